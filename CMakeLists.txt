@@ -1,0 +1,82 @@
+# SPDX-License-Identifier: MIT
+# colorsurf: color 3D laser scans to clean, light, color-faithful meshes and CAD surfaces.
+cmake_minimum_required(VERSION 3.21)
+project(colorsurf VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COLORSURF_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(COLORSURF_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(COLORSURF_BUILD_PEERS "Build bench/peers when the peer libraries are installed" ON)
+option(COLORSURF_BUILD_CLI "Build the colorsurf command-line tool" ON)
+option(COLORSURF_BUILD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+option(COLORSURF_WERROR "Treat warnings as errors" OFF)
+option(COLORSURF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers apply to the project's own targets only.
+add_library(colorsurf_options INTERFACE)
+target_compile_options(colorsurf_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wno-missing-field-initializers)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false -Wrestrict positives on "literal" + std::string at -O3 (GCC bug 105651).
+  target_compile_options(colorsurf_options INTERFACE -Wno-restrict)
+endif()
+if(COLORSURF_WERROR)
+  target_compile_options(colorsurf_options INTERFACE -Werror)
+endif()
+if(COLORSURF_SANITIZE)
+  target_compile_options(colorsurf_options INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(colorsurf_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(COLORSURF_BUILD_FUZZ)
+  target_compile_options(colorsurf_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-omit-frame-pointer)
+  target_link_options(colorsurf_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# colorsurf_add_library(NAME SOURCES... DEPS ...): one static library per src/colorsurf folder.
+function(colorsurf_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(colorsurf_${name} STATIC ${ARG_SOURCES})
+  add_library(colorsurf::${name} ALIAS colorsurf_${name})
+  target_include_directories(colorsurf_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(colorsurf_${name} PUBLIC ${ARG_DEPS} PRIVATE colorsurf_options)
+endfunction()
+
+add_subdirectory(src/colorsurf/core)
+add_subdirectory(src/colorsurf/io)
+add_subdirectory(src/colorsurf/scan)
+add_subdirectory(src/colorsurf/pipeline)
+
+add_library(colorsurf INTERFACE)
+add_library(colorsurf::colorsurf ALIAS colorsurf)
+target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::scan
+                      colorsurf::pipeline)
+
+if(COLORSURF_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
+if(COLORSURF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(COLORSURF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(COLORSURF_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

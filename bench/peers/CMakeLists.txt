@@ -1,0 +1,12 @@
+# Side-by-side benchmarks against peer libraries, built only when they are installed
+# (scripts/setup.sh --peers). Each runs the same operation on the same data in one process.
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  add_executable(colorsurf_peers_open3d open3d_bench.cpp)
+  target_include_directories(colorsurf_peers_open3d PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_open3d PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        Open3D::Open3D)
+  message(STATUS "colorsurf: Open3D ${Open3D_VERSION} found, building bench/peers/open3d_bench")
+else()
+  message(STATUS "colorsurf: Open3D not found, skipping its side-by-side benchmark")
+endif()

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+// colorsurf vs Open3D reading the same files in one process: the ASC/XYZRGB text reader and
+// the binary PLY reader (issue 2: text >= 3x, binary PLY >= 2x Open3D's).
+#include "bench_data.h"
+
+#include <benchmark/benchmark.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/io/PointCloudIO.h>
+
+namespace colorsurf::bench
+{
+namespace
+{
+
+constexpr std::uint32_t kPoints = 1'000'000;
+
+void colorsurf_read(benchmark::State& state, const std::string& extension)
+{
+    const auto path = file_of(kPoints, extension);
+    std::size_t n = 0;
+    for (auto _ : state)
+    {
+        const ScanCloud cloud = io::read_scan(path);
+        n = cloud.size();
+        benchmark::DoNotOptimize(cloud.positions.data());
+    }
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+    state.SetBytesProcessed(
+        static_cast<int64_t>(state.iterations() * std::filesystem::file_size(path)));
+}
+
+void open3d_read(benchmark::State& state, const std::string& extension)
+{
+    const auto path = file_of(kPoints, extension);
+    std::size_t n = 0;
+    for (auto _ : state)
+    {
+        open3d::geometry::PointCloud pcd;
+        open3d::io::ReadPointCloudOption option;
+        option.print_progress = false;
+        if (!open3d::io::ReadPointCloud(path.string(), pcd, option))
+            state.SkipWithError("Open3D could not read the file");
+        n = pcd.points_.size();
+        benchmark::DoNotOptimize(pcd.points_.data());
+    }
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+    state.SetBytesProcessed(
+        static_cast<int64_t>(state.iterations() * std::filesystem::file_size(path)));
+}
+
+// Text: Open3D's xyzrgb reader against ours on the same .xyzrgb file, and ours on the .asc
+// (scan lines, 0..255 colors) of the same points.
+void BM_Text_Open3D_xyzrgb(benchmark::State& s)
+{
+    open3d_read(s, ".xyzrgb");
+}
+void BM_Text_colorsurf_xyzrgb(benchmark::State& s)
+{
+    colorsurf_read(s, ".xyzrgb");
+}
+void BM_Text_colorsurf_asc(benchmark::State& s)
+{
+    colorsurf_read(s, ".asc");
+}
+void BM_PlyBinary_Open3D(benchmark::State& s)
+{
+    open3d_read(s, ".ply");
+}
+void BM_PlyBinary_colorsurf(benchmark::State& s)
+{
+    colorsurf_read(s, ".ply");
+}
+
+BENCHMARK(BM_Text_Open3D_xyzrgb)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Text_colorsurf_xyzrgb)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Text_colorsurf_asc)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlyBinary_Open3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlyBinary_colorsurf)->Unit(benchmark::kMillisecond);
+
+} // namespace
+} // namespace colorsurf::bench
+
+BENCHMARK_MAIN();

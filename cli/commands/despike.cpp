@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// colorsurf despike IN OUT: spike deletion along scan lines (SPEC §3).
+#include "../common.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/scan/spikes.h"
+
+#include <memory>
+
+namespace colorsurf::cli
+{
+
+void add_despike(CLI::App& app, Context& ctx)
+{
+    auto* cmd =
+        app.add_subcommand("despike", "Delete spikes along scan lines (angle, chord height)");
+    struct Options
+    {
+        std::string in, out;
+        scan::SpikeParams p;
+    };
+    auto o = std::make_shared<Options>();
+    cmd->add_option("IN", o->in, "Input scan")->required();
+    cmd->add_option("OUT", o->out, "Output scan")->required();
+    cmd->add_option("--max-angle", o->p.max_angle_deg, "Curvature-angle limit, degrees")
+        ->capture_default_str();
+    cmd->add_option("--max-height", o->p.max_height,
+                    "Chord-height limit, scan units (default: 3 x median point spacing)");
+    cmd->add_option("--max-run", o->p.max_run, "Longest run of spike points judged as one")
+        ->capture_default_str();
+    add_common_flags(*cmd, ctx, true);
+    cmd->callback(
+        [&ctx, o]
+        {
+            run_scan_step(
+                ctx, "despike", o->in, o->out,
+                [&](const ScanCloud& cloud)
+                {
+                    auto [r, ms] =
+                        pipeline::timed([&] { return scan::remove_spikes(cloud, o->p); });
+                    StepOutput s;
+                    s.cloud = select_points(cloud, r.keep);
+                    s.ms = ms;
+                    s.params = {{"max_angle", r.params.max_angle_deg},
+                                {"max_height", r.params.max_height},
+                                {"max_run", r.params.max_run}};
+                    s.extra = {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}};
+                    return s;
+                });
+        });
+}
+
+} // namespace colorsurf::cli

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: MIT
+// colorsurf process [IN]: the whole chapter-6 job; with no input, on the built-in sample scan.
+#include "../common.h"
+#include "colorsurf/io/file.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/scan/synth.h"
+
+#include <fmt/format.h>
+#include <memory>
+
+namespace colorsurf::cli
+{
+
+namespace
+{
+
+pipeline::StepReport step(std::string name, std::size_t in, std::size_t out, double ms)
+{
+    pipeline::StepReport s;
+    s.name = std::move(name);
+    s.input_points = in;
+    s.output_points = out;
+    s.ms = ms;
+    return s;
+}
+
+} // namespace
+
+void add_process(CLI::App& app, Context& ctx)
+{
+    auto* cmd =
+        app.add_subcommand("process", "Run the whole workflow (no IN: the built-in sample)");
+    struct Options
+    {
+        std::string in, outdir = "out";
+    };
+    auto o = std::make_shared<Options>();
+    cmd->add_option("IN", o->in, "Input scan (default: synthesize the built-in sample)");
+    cmd->add_option("-o,--output-dir", o->outdir, "Directory for the outputs")
+        ->capture_default_str();
+    add_common_flags(*cmd, ctx, false);
+    cmd->callback(
+        [&ctx, o]
+        {
+            const std::string &in = o->in, &outdir = o->outdir;
+            std::filesystem::create_directories(outdir);
+            const std::filesystem::path dir(outdir);
+            pipeline::Report report;
+            std::filesystem::path input = in;
+
+            if (input.empty())
+            {
+                const auto params = pipeline::sample_scan_params();
+                auto [sample, ms] = pipeline::timed([&] { return scan::synthesize(params); });
+                report.steps.push_back(step("synthesize", 0, sample.cloud.size(), ms));
+                report.steps.back().params = pipeline::to_json(params, sample.truth)["params"];
+                input = dir / "sample.asc";
+                auto [ok, wms] = pipeline::timed(
+                    [&]
+                    {
+                        write_output(sample.cloud, {}, input, {}, ctx);
+                        return true;
+                    });
+                report.steps.push_back(
+                    step("write asc", sample.cloud.size(), sample.cloud.size(), wms));
+                io::AtomicWriter truth(dir / "sample_truth.json");
+                truth.write(pipeline::to_json(params, sample.truth).dump(1) + "\n");
+                truth.commit();
+            }
+
+            auto [geometry, rms] = pipeline::timed([&] { return read_input(input, ctx); });
+            require_points(geometry, input);
+            report.steps.push_back(step("read", 0, geometry.points.size(), rms));
+            report.steps.back().extra = {{"lines", geometry.points.line_count()},
+                                         {"file", input.string()}};
+
+            const ScanCloud& cloud = geometry.points;
+            const auto ply = dir / (input.stem().string() + ".ply");
+            auto [ok, pms] = pipeline::timed(
+                [&]
+                {
+                    write_output(cloud, geometry.faces, ply, input, ctx);
+                    return true;
+                });
+            report.steps.push_back(step("write ply", cloud.size(), cloud.size(), pms));
+            report.steps.back().extra = {{"file", ply.string()}};
+
+            const nlohmann::json j = pipeline::to_json(report);
+            {
+                io::AtomicWriter w(dir / "report.json");
+                w.write(j.dump(2) + "\n");
+                w.commit();
+            }
+            std::string text =
+                fmt::format("colorsurf process: {} -> {}/\n", input.string(), outdir);
+            text += fmt::format("  {:<12} {:>10} {:>10} {:>10}\n", "step", "in", "out", "ms");
+            for (const auto& s : report.steps)
+                text += fmt::format("  {:<12} {:>10} {:>10} {:>10.1f}\n", s.name, s.input_points,
+                                    s.output_points, s.ms);
+            text += fmt::format("  {} scan lines; outputs: {}, {}/report.json\n",
+                                cloud.line_count(), ply.string(), outdir);
+            finish(ctx, j, text);
+        });
+}
+
+} // namespace colorsurf::cli

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: MIT
+#include "common.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/file.h"
+
+#include <cstdio>
+#include <fmt/format.h>
+#include <iostream>
+#include <unistd.h>
+
+namespace colorsurf::cli
+{
+
+void add_common_flags(CLI::App& command, Context& ctx, bool writes)
+{
+    command.add_flag("--json", ctx.json, "Print one JSON object with the results to stdout");
+    command.add_flag("-q,--quiet", ctx.quiet, "Print nothing but errors");
+    command.add_option("--threads", ctx.threads, "Worker threads (0 = all cores)")
+        ->check(CLI::NonNegativeNumber);
+    command.add_flag("--lenient", ctx.lenient,
+                     "Skip malformed records (counted and reported) instead of failing");
+    if (writes)
+        command.add_flag("--in-place", ctx.in_place, "Allow the output to overwrite the input");
+}
+
+ProgressBar::ProgressBar(const Context& ctx)
+    : enabled_(!ctx.quiet && !ctx.json && ::isatty(STDERR_FILENO))
+    , start_(std::chrono::steady_clock::now())
+    , last_(start_)
+    , progress_([this](std::string_view stage, std::size_t done, std::size_t total)
+                { draw(stage, done, total); })
+{
+}
+
+ProgressBar::~ProgressBar()
+{
+    if (drawn_)
+        std::fputs("\r\033[K", stderr);
+}
+
+void ProgressBar::draw(std::string_view stage, std::size_t done, std::size_t total)
+{
+    if (!enabled_ || total == 0)
+        return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(100))
+        return;
+    last_ = now;
+    drawn_ = true;
+    const double f = std::min(1.0, double(done) / double(total));
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(f * kWidth);
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stderr, "\r%-12.*s [%s] %3d%%", static_cast<int>(stage.size()), stage.data(),
+                 bar.c_str(), static_cast<int>(f * 100));
+    std::fflush(stderr);
+}
+
+io::Geometry read_input(const std::filesystem::path& path, Context& ctx)
+{
+    ProgressBar bar(ctx);
+    return io::read(path, {.lenient = ctx.lenient, .progress = bar.get()}, &ctx.diagnostics);
+}
+
+void require_points(const io::Geometry& geometry, const std::filesystem::path& path)
+{
+    if (geometry.points.empty())
+        throw InvalidInput(path.string() + ": holds no points");
+}
+
+void write_output(const ScanCloud& points, std::span<const Face> faces,
+                  const std::filesystem::path& path, const std::filesystem::path& input,
+                  Context& ctx, const io::WriteOptions& options)
+{
+    if (!ctx.in_place && !input.empty())
+        io::check_not_same_file(input, path);
+    ProgressBar bar(ctx);
+    io::WriteOptions o = options;
+    o.progress = bar.get();
+    io::write(points, faces, path, o, &ctx.diagnostics);
+}
+
+void finish(const Context& ctx, const nlohmann::json& result, const std::string& human)
+{
+    if (!ctx.quiet)
+    {
+        for (const auto& w : ctx.diagnostics.warnings)
+            std::cerr << "colorsurf: warning: " << w << "\n";
+        if (ctx.diagnostics.warning_count > ctx.diagnostics.warnings.size())
+            std::cerr << "colorsurf: warning: ... and "
+                      << ctx.diagnostics.warning_count - ctx.diagnostics.warnings.size()
+                      << " more\n";
+    }
+    if (ctx.json)
+    {
+        nlohmann::json j = result;
+        j["warnings"] = ctx.diagnostics.warning_count;
+        j["skipped"] = ctx.diagnostics.skipped;
+        std::cout << j.dump(2) << "\n";
+    }
+    else if (!ctx.quiet)
+        std::cout << human;
+}
+
+void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
+                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step)
+{
+    io::format_of(out); // an unsupported output type fails before the work
+    if (!ctx.in_place)
+        io::check_not_same_file(in, out);
+    const io::Geometry g = read_input(in, ctx);
+    require_points(g, in);
+    if (!g.faces.empty())
+        ctx.diagnostics.warn(in + ": " + std::to_string(g.faces.size()) + " faces dropped (" +
+                             name + " works on scan points)");
+    StepOutput result = step(g.points);
+    write_output(result.cloud, {}, out, in, ctx);
+    nlohmann::json j = counts(g.points.size(), result.cloud.size(), g.faces.size(), 0, result.ms);
+    j["params"] = result.params;
+    j["input_lines"] = g.points.line_count();
+    j["output_lines"] = result.cloud.line_count();
+    j.update(result.extra);
+    finish(ctx, j,
+           fmt::format(
+               "{}: {} -> {} points ({} removed), {} -> {} lines ({:.1f} ms) -> {}\n", name,
+               g.points.size(), result.cloud.size(),
+               g.points.size() >= result.cloud.size() ? g.points.size() - result.cloud.size() : 0,
+               g.points.line_count(), result.cloud.line_count(), result.ms, out));
+}
+
+nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,
+                      std::size_t output_faces, double ms)
+{
+    return {{"input_points", input_points},
+            {"output_points", output_points},
+            {"input_faces", input_faces},
+            {"output_faces", output_faces},
+            {"ms", ms}};
+}
+
+} // namespace colorsurf::cli

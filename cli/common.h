@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: MIT
+// What every colorsurf command shares: global flags, reading/writing with the CLI's guarantees,
+// the progress bar, and printing results.
+#pragma once
+
+#include "colorsurf/core/diagnostics.h"
+#include "colorsurf/core/progress.h"
+#include "colorsurf/io/io.h"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace colorsurf::cli
+{
+
+/// Flags every command takes.
+struct Context
+{
+    bool json = false;
+    bool quiet = false;
+    bool lenient = false;
+    bool in_place = false;
+    int threads = 0; ///< 0 = all cores
+    Diagnostics diagnostics;
+};
+
+/// Adds --json, -q, --threads, --lenient (and --in-place when `writes`) to a command.
+void add_common_flags(CLI::App& command, Context& ctx, bool writes);
+
+/// A progress bar on stderr, drawn only on a terminal, only when not quiet, and only once the
+/// work has taken more than a second.
+class ProgressBar
+{
+public:
+    explicit ProgressBar(const Context& ctx);
+    ~ProgressBar();
+    const Progress* get() const { return &progress_; }
+
+private:
+    void draw(std::string_view stage, std::size_t done, std::size_t total);
+
+    bool enabled_ = false;
+    bool drawn_ = false;
+    std::chrono::steady_clock::time_point start_, last_;
+    Progress progress_;
+};
+
+/// Reads a file with the context's options (lenient, progress).
+io::Geometry read_input(const std::filesystem::path& path, Context& ctx);
+/// Refuses a point-free input with an InvalidInput naming the file (commands that transform
+/// points have nothing to do on it).
+void require_points(const io::Geometry& geometry, const std::filesystem::path& path);
+/// Writes atomically; refuses to overwrite `input` unless --in-place.
+void write_output(const ScanCloud& points, std::span<const Face> faces,
+                  const std::filesystem::path& path, const std::filesystem::path& input,
+                  Context& ctx, const io::WriteOptions& options = {});
+
+/// Prints the command's result: JSON on stdout with --json, else `human` unless quiet.
+/// Warnings collected in ctx.diagnostics go to stderr unless quiet.
+void finish(const Context& ctx, const nlohmann::json& result, const std::string& human);
+
+/// Standard JSON fields of a transforming command (DESIGN.md, CLI contract).
+nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,
+                      std::size_t output_faces, double ms);
+
+/// The shape of every scan-line command: read IN, run `step` on the cloud (it returns the
+/// cloud to write plus JSON describing what it did and the parameters it used, and its time),
+/// write OUT, print the counts. Faces of a mesh input are dropped with a warning, since the
+/// points they index change.
+struct StepOutput
+{
+    ScanCloud cloud;
+    nlohmann::json params = nlohmann::json::object();
+    nlohmann::json extra = nlohmann::json::object();
+    double ms = 0;
+};
+void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
+                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step);
+
+// One registration function per command (cli/commands/<name>.cpp).
+void add_info(CLI::App& app, Context& ctx);
+void add_convert(CLI::App& app, Context& ctx);
+void add_synth(CLI::App& app, Context& ctx);
+void add_process(CLI::App& app, Context& ctx);
+void add_despike(CLI::App& app, Context& ctx);
+void add_smooth(CLI::App& app, Context& ctx);
+void add_outliers(CLI::App& app, Context& ctx);
+
+} // namespace colorsurf::cli

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// Camera: the gluProject / gluUnProject math that selection through the view relies on (SPEC §2,
+// §11).
+#pragma once
+
+#include "colorsurf/core/types.h"
+
+#include <array>
+
+namespace colorsurf
+{
+
+/// A view as OpenGL sets it up: model-view and projection (column-major), viewport in pixels.
+/// Window coordinates follow OpenGL: origin at the bottom-left of the viewport's window,
+/// depth 0 (near) .. 1 (far). Mouse pixels (origin top-left) convert with mouse_to_window().
+struct Camera
+{
+    Mat4d view = Mat4d::Identity();
+    Mat4d projection = Mat4d::Identity();
+    std::array<int, 4> viewport{0, 0, 1, 1}; ///< x, y, width, height
+
+    /// World point to window (x, y, depth), the gluProject formula. A point at or behind the
+    /// eye plane (clip w <= 0) has no window position: it returns depth +inf.
+    Vec3d project(const Vec3d& world) const;
+    /// Window (x, y, depth) back to world, the gluUnProject formula.
+    Vec3d unproject(const Vec3d& window) const;
+    /// Mouse pixel (origin top-left of the window) to OpenGL window x, y.
+    Eigen::Vector2d mouse_to_window(double px, double py) const
+    {
+        return {px, static_cast<double>(viewport[1] + viewport[3]) - py};
+    }
+};
+
+/// Right-handed look-at matrix (gluLookAt).
+Mat4d look_at(const Vec3d& eye, const Vec3d& center, const Vec3d& up);
+/// Perspective projection (gluPerspective); fov_y in degrees.
+Mat4d perspective(double fov_y_degrees, double aspect, double z_near, double z_far);
+
+/// A camera looking at the box center from distance d = (h/2)·cot(θ/2) (SPEC §11), along
+/// `direction` (from the eye to the center), with a viewport of width × height pixels.
+Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees = 45.0,
+                  const Vec3d& direction = Vec3d(0, 0, -1), const Vec3d& up = Vec3d(0, 1, 0));
+
+} // namespace colorsurf

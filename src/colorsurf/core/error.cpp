@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/error.h"
+
+namespace colorsurf
+{
+
+namespace
+{
+std::string locate(const std::filesystem::path& file, std::size_t line, const std::string& message)
+{
+    std::string where = file.string();
+    if (line > 0)
+    {
+        where += ':';
+        where += std::to_string(line);
+    }
+    where += ": ";
+    where += message;
+    return where;
+}
+} // namespace
+
+ParseError::ParseError(const std::filesystem::path& file, std::size_t line,
+                       const std::string& message)
+    : Error(locate(file, line, message))
+    , file_(file)
+    , line_(line)
+{
+}
+
+std::string excerpt(std::string_view text, std::size_t max_chars)
+{
+    while (!text.empty() && (text.back() == '\r' || text.back() == '\n'))
+        text.remove_suffix(1);
+    std::string out = "'";
+    for (char c : text.substr(0, max_chars))
+        out +=
+            (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) ? '?' : c;
+    if (text.size() > max_chars)
+        out += "...";
+    return out + "'";
+}
+
+} // namespace colorsurf

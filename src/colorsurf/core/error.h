@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// The exceptions colorsurf throws. The library throws only these; front-ends catch them once.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace colorsurf
+{
+
+/// Base of every error the library reports to a user.
+class Error : public std::runtime_error
+{
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// A violated precondition: bad parameters or data an algorithm cannot work on.
+/// Messages name `Struct.field` and the value.
+class InvalidInput : public Error
+{
+public:
+    using Error::Error;
+};
+
+/// A malformed file. what() is "path:line: message" (or "path: message" when line is 0,
+/// as in binary files, where the message names the element instead).
+class ParseError : public Error
+{
+public:
+    ParseError(const std::filesystem::path& file, std::size_t line, const std::string& message);
+    const std::filesystem::path& file() const { return file_; }
+    std::size_t line() const { return line_; }
+
+private:
+    std::filesystem::path file_;
+    std::size_t line_ = 0;
+};
+
+/// A file that cannot be opened, read, written or renamed (carries strerror text).
+class IoError : public Error
+{
+public:
+    using Error::Error;
+};
+
+/// Thrown when a Progress was cancelled; work stops at a consistent state.
+class Cancelled : public Error
+{
+public:
+    Cancelled()
+        : Error("cancelled")
+    {
+    }
+};
+
+/// Up to `max_chars` of `text` in quotes, for messages ("got '1 2 oops'").
+std::string excerpt(std::string_view text, std::size_t max_chars = 60);
+
+} // namespace colorsurf

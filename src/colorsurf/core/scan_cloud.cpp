@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/scan_cloud.h"
+
+#include "colorsurf/core/error.h"
+
+#include <cmath>
+#include <string>
+
+namespace colorsurf
+{
+
+std::string_view to_string(ScanMode mode)
+{
+    switch (mode)
+    {
+    case ScanMode::Translating:
+        return "translating";
+    case ScanMode::Rotating:
+        return "rotating";
+    case ScanMode::Unknown:
+        break;
+    }
+    return "unknown";
+}
+
+ScanMode scan_mode_from_string(std::string_view text)
+{
+    if (text == "translating")
+        return ScanMode::Translating;
+    if (text == "rotating")
+        return ScanMode::Rotating;
+    if (text == "unknown")
+        return ScanMode::Unknown;
+    throw InvalidInput("scan mode must be translating, rotating or unknown, got '" +
+                       std::string(text) + "'");
+}
+
+void validate(const ScanCloud& cloud)
+{
+    const std::size_t n = cloud.size();
+    auto check_channel = [n](std::size_t size, const char* name)
+    {
+        if (size != 0 && size != n)
+            throw InvalidInput(std::string("ScanCloud.") + name + " has " + std::to_string(size) +
+                               " values for " + std::to_string(n) + " points");
+    };
+    check_channel(cloud.colors.size(), "colors");
+    check_channel(cloud.normals.size(), "normals");
+    check_channel(cloud.intensity.size(), "intensity");
+    check_channel(cloud.sample_index.size(), "sample_index");
+    const auto& off = cloud.line_offsets;
+    if (off.empty() || off.front() != 0)
+        throw InvalidInput("ScanCloud.line_offsets must start with 0");
+    if (off.back() != n)
+        throw InvalidInput("ScanCloud.line_offsets ends at " + std::to_string(off.back()) +
+                           ", expected the point count " + std::to_string(n));
+    for (std::size_t k = 1; k < off.size(); ++k)
+        if (off[k] < off[k - 1])
+            throw InvalidInput("ScanCloud.line_offsets decreases at line " + std::to_string(k - 1));
+    for (std::size_t i = 0; i < n; ++i)
+        if (!cloud.positions[i].allFinite())
+            throw InvalidInput("ScanCloud.positions[" + std::to_string(i) + "] is not finite");
+    if (!cloud.origin.allFinite())
+        throw InvalidInput("ScanCloud.origin is not finite");
+}
+
+ScanCloud select_points(const ScanCloud& cloud, const Mask& mask, SelectStats* stats)
+{
+    if (mask.size() != cloud.size())
+        throw InvalidInput("mask has " + std::to_string(mask.size()) + " flags for " +
+                           std::to_string(cloud.size()) + " points");
+    std::size_t kept = 0;
+    for (auto flag : mask)
+        kept += flag != 0;
+
+    ScanCloud out;
+    out.mode = cloud.mode;
+    out.origin = cloud.origin;
+    out.positions.reserve(kept);
+    if (cloud.has_colors())
+        out.colors.reserve(kept);
+    if (cloud.has_normals())
+        out.normals.reserve(kept);
+    if (cloud.has_intensity())
+        out.intensity.reserve(kept);
+    if (cloud.has_sample_index())
+        out.sample_index.reserve(kept);
+    out.line_offsets.reserve(cloud.line_offsets.size());
+
+    std::size_t removed_lines = 0;
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            if (!mask[i])
+                continue;
+            out.positions.push_back(cloud.positions[i]);
+            if (cloud.has_colors())
+                out.colors.push_back(cloud.colors[i]);
+            if (cloud.has_normals())
+                out.normals.push_back(cloud.normals[i]);
+            if (cloud.has_intensity())
+                out.intensity.push_back(cloud.intensity[i]);
+            if (cloud.has_sample_index())
+                out.sample_index.push_back(cloud.sample_index[i]);
+        }
+        if (out.line_offsets.back() == out.positions.size())
+            removed_lines += end > begin;
+        out.end_line();
+    }
+    if (stats)
+        *stats = {cloud.size() - kept, removed_lines};
+    return out;
+}
+
+Mask inverted(const Mask& mask)
+{
+    Mask out(mask.size());
+    for (std::size_t i = 0; i < mask.size(); ++i)
+        out[i] = mask[i] ? 0 : 1;
+    return out;
+}
+
+BBox bounding_box(const ScanCloud& cloud)
+{
+    BBox box;
+    if (cloud.empty())
+        return box;
+    Eigen::Vector3f lo = cloud.positions.front(), hi = lo;
+    for (const auto& p : cloud.positions)
+    {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    box.add(cloud.origin + lo.cast<double>());
+    box.add(cloud.origin + hi.cast<double>());
+    return box;
+}
+
+} // namespace colorsurf

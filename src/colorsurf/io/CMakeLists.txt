@@ -1,0 +1,3 @@
+colorsurf_add_library(io
+  SOURCES io.cpp file.cpp asc.cpp ply.cpp ptx.cpp pcd.cpp camera_json.cpp
+  DEPS colorsurf::core nlohmann_json::nlohmann_json)

@@ -1,0 +1,939 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/io/ply.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/cloud_builder.h"
+#include "colorsurf/io/text.h"
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace colorsurf::io
+{
+
+namespace
+{
+
+enum class Type : std::uint8_t
+{
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Float32,
+    Float64,
+};
+
+constexpr std::size_t size_of(Type t)
+{
+    constexpr std::size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+    return sizes[static_cast<int>(t)];
+}
+
+bool parse_type(std::string_view s, Type& t)
+{
+    static constexpr std::pair<std::string_view, Type> kNames[] = {
+        {"char", Type::Int8},      {"int8", Type::Int8},       {"uchar", Type::UInt8},
+        {"uint8", Type::UInt8},    {"short", Type::Int16},     {"int16", Type::Int16},
+        {"ushort", Type::UInt16},  {"uint16", Type::UInt16},   {"int", Type::Int32},
+        {"int32", Type::Int32},    {"uint", Type::UInt32},     {"uint32", Type::UInt32},
+        {"float", Type::Float32},  {"float32", Type::Float32}, {"double", Type::Float64},
+        {"float64", Type::Float64}};
+    for (const auto& [name, type] : kNames)
+        if (s == name)
+        {
+            t = type;
+            return true;
+        }
+    return false;
+}
+
+struct Property
+{
+    std::string name;
+    Type type = Type::Float32;
+    bool is_list = false;
+    Type count_type = Type::UInt8;
+};
+
+struct Element
+{
+    std::string name;
+    std::size_t count = 0;
+    std::vector<Property> properties;
+    std::size_t header_line = 0;
+
+    int find(std::initializer_list<std::string_view> names) const
+    {
+        for (auto wanted : names)
+            for (std::size_t i = 0; i < properties.size(); ++i)
+                if (properties[i].name == wanted)
+                    return static_cast<int>(i);
+        return -1;
+    }
+    bool fixed_size() const
+    {
+        for (const auto& p : properties)
+            if (p.is_list)
+                return false;
+        return true;
+    }
+    std::size_t stride() const
+    {
+        std::size_t s = 0;
+        for (const auto& p : properties)
+            s += size_of(p.type);
+        return s;
+    }
+};
+
+enum class Format
+{
+    Ascii,
+    LittleEndian,
+    BigEndian,
+};
+
+struct Header
+{
+    Format format = Format::Ascii;
+    std::vector<Element> elements;
+    ScanMode mode = ScanMode::Unknown;
+    std::size_t data_offset = 0;
+    std::size_t lines = 0; // header lines, so ascii data line numbers continue from here
+};
+
+std::vector<std::string_view> words(std::string_view line)
+{
+    std::vector<std::string_view> out;
+    std::size_t i = 0;
+    while (i < line.size())
+    {
+        while (i < line.size() && is_space(line[i]))
+            ++i;
+        const std::size_t start = i;
+        while (i < line.size() && !is_space(line[i]))
+            ++i;
+        if (i > start)
+            out.push_back(line.substr(start, i - start));
+    }
+    return out;
+}
+
+Header parse_header(std::string_view data, const std::filesystem::path& source)
+{
+    Header h;
+    LineCursor cursor(data);
+    std::string_view line;
+    if (!cursor.next(line) || trim(line) != "ply")
+        throw ParseError(source, 1, "expected the PLY magic 'ply', got " + excerpt(line));
+    bool have_format = false;
+    while (true)
+    {
+        if (!cursor.next(line))
+            throw ParseError(source, cursor.line_no(), "expected 'end_header' before end of file");
+        const auto w = words(line);
+        const std::size_t n = cursor.line_no();
+        if (w.empty())
+            continue;
+        if (w[0] == "end_header")
+            break;
+        if (w[0] == "comment" || w[0] == "obj_info")
+        {
+            if (w.size() >= 4 && w[1] == "colorsurf" && w[2] == "scan_mode")
+                h.mode = scan_mode_from_string(w[3]);
+            continue;
+        }
+        if (w[0] == "format")
+        {
+            if (w.size() != 3 || w[2] != "1.0")
+                throw ParseError(source, n,
+                                 "expected 'format <encoding> 1.0', got " + excerpt(line));
+            if (w[1] == "ascii")
+                h.format = Format::Ascii;
+            else if (w[1] == "binary_little_endian")
+                h.format = Format::LittleEndian;
+            else if (w[1] == "binary_big_endian")
+                h.format = Format::BigEndian;
+            else
+                throw ParseError(source, n,
+                                 "expected ascii, binary_little_endian or binary_big_endian, got " +
+                                     excerpt(w[1]));
+            have_format = true;
+            continue;
+        }
+        if (w[0] == "element")
+        {
+            std::size_t count = 0;
+            if (w.size() != 3 ||
+                std::from_chars(w[2].data(), w[2].data() + w[2].size(), count).ec != std::errc())
+                throw ParseError(source, n,
+                                 "expected 'element <name> <count>', got " + excerpt(line));
+            h.elements.push_back({std::string(w[1]), count, {}, n});
+            continue;
+        }
+        if (w[0] == "property")
+        {
+            if (h.elements.empty())
+                throw ParseError(source, n, "property before any element");
+            Property p;
+            if (w.size() == 5 && w[1] == "list")
+            {
+                p.is_list = true;
+                if (!parse_type(w[2], p.count_type) || !parse_type(w[3], p.type))
+                    throw ParseError(source, n, "unknown type in " + excerpt(line));
+                if (p.count_type == Type::Float32 || p.count_type == Type::Float64)
+                    throw ParseError(source, n, "list count type must be an integer type");
+                p.name = std::string(w[4]);
+            }
+            else if (w.size() == 3)
+            {
+                if (!parse_type(w[1], p.type))
+                    throw ParseError(source, n, "unknown type " + excerpt(w[1]));
+                p.name = std::string(w[2]);
+            }
+            else
+                throw ParseError(source, n,
+                                 "expected 'property <type> <name>' or 'property list <count type> "
+                                 "<type> <name>', got " +
+                                     excerpt(line));
+            h.elements.back().properties.push_back(std::move(p));
+            continue;
+        }
+        throw ParseError(source, n, "unexpected header line " + excerpt(line));
+    }
+    if (!have_format)
+        throw ParseError(source, 2, "expected a 'format' line in the header");
+    h.data_offset = cursor.offset();
+    h.lines = cursor.line_no();
+    return h;
+}
+
+template <class T>
+T load(const char* p, bool swap)
+{
+    using U = std::conditional_t<
+        sizeof(T) == 1, std::uint8_t,
+        std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                           std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
+    U u;
+    std::memcpy(&u, p, sizeof(U));
+    if (swap)
+    {
+        if constexpr (sizeof(U) == 2)
+            u = __builtin_bswap16(u);
+        else if constexpr (sizeof(U) == 4)
+            u = __builtin_bswap32(u);
+        else if constexpr (sizeof(U) == 8)
+            u = __builtin_bswap64(u);
+    }
+    return std::bit_cast<T>(u);
+}
+
+double load_value(Type t, const char* p, bool swap)
+{
+    switch (t)
+    {
+    case Type::Int8:
+        return load<std::int8_t>(p, swap);
+    case Type::UInt8:
+        return load<std::uint8_t>(p, swap);
+    case Type::Int16:
+        return load<std::int16_t>(p, swap);
+    case Type::UInt16:
+        return load<std::uint16_t>(p, swap);
+    case Type::Int32:
+        return load<std::int32_t>(p, swap);
+    case Type::UInt32:
+        return load<std::uint32_t>(p, swap);
+    case Type::Float32:
+        return load<float>(p, swap);
+    case Type::Float64:
+        return load<double>(p, swap);
+    }
+    return 0;
+}
+
+// Calls f(T{}) with the C++ type of a PLY type, so loops over a column are typed, not switched.
+template <class F>
+void with_type(Type t, F&& f)
+{
+    switch (t)
+    {
+    case Type::Int8:
+        return f(std::int8_t{});
+    case Type::UInt8:
+        return f(std::uint8_t{});
+    case Type::Int16:
+        return f(std::int16_t{});
+    case Type::UInt16:
+        return f(std::uint16_t{});
+    case Type::Int32:
+        return f(std::int32_t{});
+    case Type::UInt32:
+        return f(std::uint32_t{});
+    case Type::Float32:
+        return f(float{});
+    case Type::Float64:
+        return f(double{});
+    }
+}
+
+// sink(r, value) for property `offset` of each of n fixed-size records.
+template <class Sink>
+void for_column(const char* base, std::size_t n, std::size_t stride, std::size_t offset, Type t,
+                bool swap, Sink&& sink)
+{
+    with_type(t,
+              [&](auto tag)
+              {
+                  using T = decltype(tag);
+                  const char* q = base + offset;
+                  for (std::size_t r = 0; r < n; ++r, q += stride)
+                      sink(r, load<T>(q, swap));
+              });
+}
+
+std::uint8_t color_byte(double v, Type t)
+{
+    if (t == Type::Float32 || t == Type::Float64)
+        v *= 255.0;
+    else if (t == Type::UInt16)
+        v /= 257.0;
+    if (!(v > 0))
+        return 0;
+    return v >= 255 ? 255 : static_cast<std::uint8_t>(std::lround(v));
+}
+
+// The vertex properties colorsurf understands, as indices into Element::properties (-1 = absent).
+struct VertexSlots
+{
+    int x, y, z, r, g, b, nx, ny, nz, intensity, line, sample;
+
+    explicit VertexSlots(const Element& e)
+        : x(e.find({"x"}))
+        , y(e.find({"y"}))
+        , z(e.find({"z"}))
+        , r(e.find({"red", "r", "diffuse_red"}))
+        , g(e.find({"green", "g", "diffuse_green"}))
+        , b(e.find({"blue", "b", "diffuse_blue"}))
+        , nx(e.find({"nx", "normal_x"}))
+        , ny(e.find({"ny", "normal_y"}))
+        , nz(e.find({"nz", "normal_z"}))
+        , intensity(e.find({"intensity", "scalar_intensity", "scalar_Intensity"}))
+        , line(e.find({"scan_line"}))
+        , sample(e.find({"scan_sample"}))
+    {
+    }
+    bool colors() const { return r >= 0 && g >= 0 && b >= 0; }
+    bool normals() const { return nx >= 0 && ny >= 0 && nz >= 0; }
+};
+
+// Collects vertices and faces, whatever the encoding.
+class Builder
+{
+public:
+    Builder(const Element& vertex, const std::filesystem::path& source, const ReadOptions& options,
+            Diagnostics* diagnostics, bool has_faces)
+        : vertex_(vertex)
+        , slots_(vertex)
+        , source_(source)
+        , options_(options)
+        , diagnostics_(diagnostics)
+        , has_faces_(has_faces)
+        , frame_(geometry.points, options.shift_large_coordinates)
+    {
+        for (const char* name : {"x", "y", "z"})
+            if (vertex.find({name}) < 0)
+                throw ParseError(source, vertex.header_line,
+                                 std::string("element vertex has no property ") + name);
+        auto& pts = geometry.points;
+        pts.positions.reserve(vertex.count);
+        if (slots_.colors())
+            pts.colors.reserve(vertex.count);
+        if (slots_.normals())
+            pts.normals.reserve(vertex.count);
+        if (slots_.intensity >= 0)
+            pts.intensity.reserve(vertex.count);
+        if (slots_.sample >= 0)
+            pts.sample_index.reserve(vertex.count);
+    }
+
+    // values[k] is property k of the vertex element; `where` names it for messages.
+    void add_vertex(const double* values, std::size_t line_no, std::size_t index)
+    {
+        auto& pts = geometry.points;
+        const double x = values[slots_.x], y = values[slots_.y], z = values[slots_.z];
+        if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)))
+        {
+            const std::string message =
+                "vertex " + std::to_string(index) + ": expected finite coordinates";
+            if (!options_.lenient || has_faces_)
+                throw ParseError(source_, line_no, message);
+            if (diagnostics_)
+                diagnostics_->skip(ParseError(source_, line_no, message).what());
+            return;
+        }
+        if (slots_.line >= 0)
+        {
+            const double line = values[slots_.line];
+            if (have_line_ && line != current_line_)
+                pts.end_line();
+            have_line_ = true;
+            current_line_ = line;
+        }
+        pts.positions.push_back(frame_(x, y, z));
+        if (slots_.colors())
+            pts.colors.push_back({color_byte(values[slots_.r], vertex_.properties[slots_.r].type),
+                                  color_byte(values[slots_.g], vertex_.properties[slots_.g].type),
+                                  color_byte(values[slots_.b], vertex_.properties[slots_.b].type)});
+        if (slots_.normals())
+            pts.normals.emplace_back(static_cast<float>(values[slots_.nx]),
+                                     static_cast<float>(values[slots_.ny]),
+                                     static_cast<float>(values[slots_.nz]));
+        if (slots_.intensity >= 0)
+            pts.intensity.push_back(static_cast<float>(values[slots_.intensity]));
+        if (slots_.sample >= 0)
+        {
+            const double s = values[slots_.sample];
+            pts.sample_index.push_back(s >= 0 && s <= 4294967295.0 ? static_cast<std::uint32_t>(s)
+                                                                   : 0u);
+        }
+    }
+
+    void add_polygon(const double* indices, std::size_t count, std::size_t line_no,
+                     std::size_t index)
+    {
+        auto bad = [&](const std::string& what)
+        {
+            const std::string message = "face " + std::to_string(index) + ": " + what;
+            if (!options_.lenient)
+                throw ParseError(source_, line_no, message);
+            if (diagnostics_)
+                diagnostics_->skip(ParseError(source_, line_no, message).what());
+        };
+        if (count < 3)
+            return bad("expected at least 3 vertex indices, got " + std::to_string(count));
+        for (std::size_t k = 0; k < count; ++k)
+            if (!(indices[k] >= 0 && indices[k] < static_cast<double>(vertex_.count)))
+                return bad("vertex index " + std::to_string(static_cast<long long>(indices[k])) +
+                           " is out of range (" + std::to_string(vertex_.count) + " vertices)");
+        const auto v0 = static_cast<std::uint32_t>(indices[0]);
+        for (std::size_t k = 1; k + 1 < count; ++k)
+            geometry.faces.push_back({v0, static_cast<std::uint32_t>(indices[k]),
+                                      static_cast<std::uint32_t>(indices[k + 1])});
+    }
+
+    /// Reads n fixed-size binary vertex records column by column (the fast path). Returns false,
+    /// touching nothing, when a coordinate is not finite: the caller then takes the
+    /// record-by-record path, which reports it.
+    bool add_fixed_records(const char* base, std::size_t n, std::size_t stride,
+                           const std::size_t* offsets, bool swap)
+    {
+        auto& pts = geometry.points;
+        if (n == 0 || !pts.empty())
+            return n == 0;
+        const auto& props = vertex_.properties;
+        auto value = [&](int k, std::size_t r)
+        { return load_value(props[k].type, base + r * stride + offsets[k], swap); };
+        const double x0 = value(slots_.x, 0), y0 = value(slots_.y, 0), z0 = value(slots_.z, 0);
+        if (!(std::isfinite(x0) && std::isfinite(y0) && std::isfinite(z0)))
+            return false;
+        (void)frame_(x0, y0, z0); // fixes the global shift from the first point
+        const Vec3d o = pts.origin;
+        pts.positions.resize(n);
+        const int axes[3] = {slots_.x, slots_.y, slots_.z};
+        for (int a = 0; a < 3; ++a)
+            for_column(base, n, stride, offsets[axes[a]], props[axes[a]].type, swap,
+                       [&](std::size_t r, auto v) {
+                           pts.positions[r][a] = static_cast<float>(static_cast<double>(v) - o[a]);
+                       });
+        for (const Vec3f& q : pts.positions)
+            if (!q.allFinite())
+            {
+                pts.positions.clear();
+                return false;
+            }
+        if (slots_.colors())
+        {
+            pts.colors.resize(n);
+            const int channels[3] = {slots_.r, slots_.g, slots_.b};
+            for (int c = 0; c < 3; ++c)
+            {
+                const Type t = props[channels[c]].type;
+                for_column(base, n, stride, offsets[channels[c]], t, swap,
+                           [&](std::size_t r, auto v)
+                           {
+                               std::uint8_t byte;
+                               if constexpr (std::is_same_v<decltype(v), std::uint8_t>)
+                                   byte = v;
+                               else
+                                   byte = color_byte(static_cast<double>(v), t);
+                               (&pts.colors[r].r)[c] = byte;
+                           });
+            }
+        }
+        if (slots_.normals())
+        {
+            pts.normals.resize(n);
+            const int axes_n[3] = {slots_.nx, slots_.ny, slots_.nz};
+            for (int a = 0; a < 3; ++a)
+                for_column(base, n, stride, offsets[axes_n[a]], props[axes_n[a]].type, swap,
+                           [&](std::size_t r, auto v)
+                           { pts.normals[r][a] = static_cast<float>(v); });
+        }
+        if (slots_.intensity >= 0)
+        {
+            pts.intensity.resize(n);
+            for_column(base, n, stride, offsets[slots_.intensity], props[slots_.intensity].type,
+                       swap,
+                       [&](std::size_t r, auto v) { pts.intensity[r] = static_cast<float>(v); });
+        }
+        if (slots_.sample >= 0)
+        {
+            pts.sample_index.resize(n);
+            for_column(base, n, stride, offsets[slots_.sample], props[slots_.sample].type, swap,
+                       [&](std::size_t r, auto v)
+                       {
+                           const double d = static_cast<double>(v);
+                           pts.sample_index[r] =
+                               d >= 0 && d <= 4294967295.0 ? static_cast<std::uint32_t>(d) : 0u;
+                       });
+        }
+        if (slots_.line >= 0)
+            for_column(base, n, stride, offsets[slots_.line], props[slots_.line].type, swap,
+                       [&](std::size_t r, auto v)
+                       {
+                           const double line = static_cast<double>(v);
+                           if (have_line_ && line != current_line_)
+                               pts.line_offsets.push_back(static_cast<std::uint32_t>(r));
+                           have_line_ = true;
+                           current_line_ = line;
+                       });
+        return true;
+    }
+
+    Geometry geometry;
+
+private:
+    const Element& vertex_;
+    VertexSlots slots_;
+    const std::filesystem::path& source_;
+    const ReadOptions& options_;
+    Diagnostics* diagnostics_;
+    bool has_faces_;
+    LocalFrame frame_;
+    bool have_line_ = false;
+    double current_line_ = 0;
+};
+
+int face_list(const Element& e)
+{
+    const int k = e.find({"vertex_indices", "vertex_index"});
+    return k >= 0 && e.properties[k].is_list ? k : -1;
+}
+
+void read_ascii(std::string_view body, const Header& h, Builder& builder,
+                const std::filesystem::path& source, const ReadOptions& options)
+{
+    LineCursor cursor(body);
+    std::vector<double> values(4096);
+    std::string_view line;
+    for (const Element& e : h.elements)
+    {
+        const bool is_vertex = e.name == "vertex";
+        const int face_prop = e.name == "face" ? face_list(e) : -1;
+        for (std::size_t r = 0; r < e.count; ++r)
+        {
+            do
+            {
+                if (!cursor.next(line))
+                    throw ParseError(source, h.lines + cursor.line_no(),
+                                     "expected " + std::to_string(e.count) + " " + e.name +
+                                         " records, the file ends after " + std::to_string(r));
+            } while (trim(line).empty());
+            const std::size_t line_no = h.lines + cursor.line_no();
+            if (r % 65536 == 0)
+                report(options.progress, "read", cursor.offset(), body.size());
+            const NumberSplit split =
+                split_numbers(line, values.data(), static_cast<int>(values.size()));
+            if (split.count < 0)
+                throw ParseError(source, line_no,
+                                 "expected a number in " + e.name + " " + std::to_string(r) +
+                                     ", got " + excerpt(split.bad_token));
+            if (split.count > static_cast<int>(values.size()))
+                throw ParseError(source, line_no,
+                                 "more than " + std::to_string(values.size()) + " numbers in " +
+                                     e.name + " " + std::to_string(r));
+            // Walk the properties over the numbers; lists carry their own count.
+            std::size_t at = 0;
+            const auto n = static_cast<std::size_t>(split.count);
+            std::array<double, 64> props{};
+            const double* face_indices = nullptr;
+            std::size_t face_count = 0;
+            for (std::size_t k = 0; k < e.properties.size(); ++k)
+            {
+                const Property& p = e.properties[k];
+                if (at >= n)
+                    throw ParseError(source, line_no,
+                                     "expected property " + p.name + " of " + e.name + " " +
+                                         std::to_string(r) + ", the line ends");
+                if (!p.is_list)
+                {
+                    if (k < props.size())
+                        props[k] = values[at];
+                    ++at;
+                    continue;
+                }
+                const double c = values[at++];
+                if (!(c >= 0 && c <= static_cast<double>(n - at)) || c != std::floor(c))
+                    throw ParseError(source, line_no,
+                                     "list " + p.name + " claims " + excerpt(std::to_string(c)) +
+                                         " entries, the line has " + std::to_string(n - at));
+                if (static_cast<int>(k) == face_prop)
+                {
+                    face_indices = values.data() + at;
+                    face_count = static_cast<std::size_t>(c);
+                }
+                at += static_cast<std::size_t>(c);
+            }
+            if (at != n)
+                throw ParseError(source, line_no,
+                                 "expected " + std::to_string(at) + " numbers for " + e.name + " " +
+                                     std::to_string(r) + ", got " + std::to_string(n));
+            if (is_vertex)
+                builder.add_vertex(props.data(), line_no, r);
+            else if (face_indices)
+                builder.add_polygon(face_indices, face_count, line_no, r);
+        }
+    }
+}
+
+void read_binary(std::string_view body, const Header& h, Builder& builder,
+                 const std::filesystem::path& source, const ReadOptions& options)
+{
+    const bool swap = (h.format == Format::BigEndian) != (std::endian::native == std::endian::big);
+    const char* p = body.data();
+    const char* const end = body.data() + body.size();
+    auto truncated = [&](const Element& e, std::size_t r)
+    {
+        return ParseError(source, 0,
+                          "binary data ends inside " + e.name + " " + std::to_string(r) + " of " +
+                              std::to_string(e.count));
+    };
+    std::vector<double> list_values;
+    std::array<double, 64> props{};
+    for (const Element& e : h.elements)
+    {
+        const bool is_vertex = e.name == "vertex";
+        const int face_prop = e.name == "face" ? face_list(e) : -1;
+        if (e.fixed_size())
+        {
+            // Fixed-size records: check the whole extent once, then read without bounds checks.
+            const std::size_t stride = e.stride();
+            if (stride > 0 && e.count > static_cast<std::size_t>(end - p) / stride)
+                throw truncated(e, static_cast<std::size_t>(end - p) / stride);
+            if (!is_vertex)
+            {
+                p += stride * e.count;
+                continue;
+            }
+            std::array<std::size_t, 64> offsets{};
+            std::size_t off = 0;
+            const std::size_t np = std::min(e.properties.size(), props.size());
+            for (std::size_t k = 0; k < np; ++k)
+            {
+                offsets[k] = off;
+                off += size_of(e.properties[k].type);
+            }
+            if (builder.add_fixed_records(p, e.count, stride, offsets.data(), swap))
+            {
+                p += stride * e.count;
+                continue;
+            }
+            for (std::size_t r = 0; r < e.count; ++r, p += stride)
+            {
+                for (std::size_t k = 0; k < np; ++k)
+                    props[k] = load_value(e.properties[k].type, p + offsets[k], swap);
+                builder.add_vertex(props.data(), 0, r);
+                if (r % 65536 == 0)
+                    report(options.progress, "read", static_cast<std::size_t>(p - body.data()),
+                           body.size());
+            }
+            continue;
+        }
+        for (std::size_t r = 0; r < e.count; ++r)
+        {
+            std::size_t face_count = 0;
+            for (std::size_t k = 0; k < e.properties.size(); ++k)
+            {
+                const Property& prop = e.properties[k];
+                if (!prop.is_list)
+                {
+                    const std::size_t s = size_of(prop.type);
+                    if (static_cast<std::size_t>(end - p) < s)
+                        throw truncated(e, r);
+                    if (k < props.size())
+                        props[k] = load_value(prop.type, p, swap);
+                    p += s;
+                    continue;
+                }
+                const std::size_t cs = size_of(prop.count_type);
+                if (static_cast<std::size_t>(end - p) < cs)
+                    throw truncated(e, r);
+                const double c = load_value(prop.count_type, p, swap);
+                p += cs;
+                const std::size_t s = size_of(prop.type);
+                if (!(c >= 0) ||
+                    static_cast<std::size_t>(c) > static_cast<std::size_t>(end - p) / s)
+                    throw truncated(e, r);
+                const auto count = static_cast<std::size_t>(c);
+                if (static_cast<int>(k) == face_prop)
+                {
+                    list_values.resize(count);
+                    for (std::size_t j = 0; j < count; ++j)
+                        list_values[j] = load_value(prop.type, p + j * s, swap);
+                    face_count = count;
+                }
+                p += count * s;
+            }
+            if (is_vertex)
+                builder.add_vertex(props.data(), 0, r);
+            else if (face_prop >= 0)
+                builder.add_polygon(list_values.data(), face_count, 0, r);
+            if (r % 65536 == 0)
+                report(options.progress, "read", static_cast<std::size_t>(p - body.data()),
+                       body.size());
+        }
+    }
+}
+
+} // namespace
+
+Geometry read_ply(std::string_view data, const std::filesystem::path& source,
+                  const ReadOptions& options, Diagnostics* diagnostics)
+{
+    const Header h = parse_header(data, source);
+    const Element* vertex = nullptr;
+    bool has_faces = false;
+    for (const Element& e : h.elements)
+    {
+        if (e.name == "vertex")
+            vertex = &e;
+        if (e.name == "face" && e.count > 0)
+        {
+            if (face_list(e) < 0)
+                throw ParseError(source, e.header_line,
+                                 "element face has no list property vertex_indices");
+            has_faces = true;
+        }
+        if (e.properties.size() > 64 && e.name == "vertex")
+            throw ParseError(source, e.header_line, "more than 64 vertex properties");
+    }
+    if (!vertex)
+    {
+        if (has_faces)
+            throw ParseError(source, 0, "faces without an element vertex");
+        Geometry empty;
+        warn(diagnostics, source.string() + ": holds no points");
+        return empty;
+    }
+    // Each vertex takes at least one byte (binary) or two characters (ascii): a count beyond that
+    // is a corrupt header, caught before reserving memory for it.
+    const std::string_view body = data.substr(h.data_offset);
+    for (const Element& e : h.elements)
+        if (e.count > body.size())
+            throw ParseError(source, e.header_line,
+                             "element " + e.name + " claims " + std::to_string(e.count) +
+                                 " records, more than the file's " + std::to_string(body.size()) +
+                                 " data bytes can hold");
+    Builder builder(*vertex, source, options, diagnostics, has_faces);
+    if (h.format == Format::Ascii)
+        read_ascii(body, h, builder, source, options);
+    else
+        read_binary(body, h, builder, source, options);
+    Geometry g = std::move(builder.geometry);
+    g.points.end_line();
+    g.points.mode = h.mode;
+    if (g.points.empty())
+        warn(diagnostics, source.string() + ": holds no points");
+    report(options.progress, "read", body.size(), body.size());
+    return g;
+}
+
+namespace
+{
+
+template <class T>
+char* store(char* p, T v, bool swap)
+{
+    if (swap)
+    {
+        using U =
+            std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                               std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
+        if constexpr (sizeof(T) > 1)
+        {
+            U u = std::bit_cast<U>(v);
+            if constexpr (sizeof(T) == 2)
+                u = __builtin_bswap16(u);
+            else if constexpr (sizeof(T) == 4)
+                u = __builtin_bswap32(u);
+            else
+                u = __builtin_bswap64(u);
+            std::memcpy(p, &u, sizeof(U));
+            return p + sizeof(T);
+        }
+    }
+    std::memcpy(p, &v, sizeof(T));
+    return p + sizeof(T);
+}
+
+} // namespace
+
+void write_ply(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
+               const WriteOptions& options)
+{
+    const bool ascii = options.encoding == Encoding::Ascii;
+    const bool big = options.encoding == Encoding::BinaryBigEndian;
+    const bool swap = big != (std::endian::native == std::endian::big);
+    const bool shifted = !points.origin.isZero();
+    const bool lines = points.line_count() > 1;
+    const char* coord = shifted ? "double" : "float";
+
+    std::string header = "ply\nformat ";
+    header += ascii ? "ascii" : big ? "binary_big_endian" : "binary_little_endian";
+    header += " 1.0\ncomment written by colorsurf\n";
+    if (points.mode != ScanMode::Unknown)
+        header += "comment colorsurf scan_mode " + std::string(to_string(points.mode)) + "\n";
+    header += "element vertex " + std::to_string(points.size()) + "\n";
+    for (const char* axis : {"x", "y", "z"})
+        header += std::string("property ") + coord + " " + axis + "\n";
+    if (points.has_colors())
+        header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    if (points.has_normals())
+        header += "property float nx\nproperty float ny\nproperty float nz\n";
+    if (points.has_intensity())
+        header += "property float intensity\n";
+    if (lines)
+        header += "property uint scan_line\n";
+    if (points.has_sample_index())
+        header += "property uint scan_sample\n";
+    if (!faces.empty())
+        header += "element face " + std::to_string(faces.size()) +
+                  "\nproperty list uchar uint vertex_indices\n";
+    header += "end_header\n";
+    out.write(header);
+
+    for (std::size_t k = 0; k < points.line_count(); ++k)
+    {
+        const auto [begin, end] = points.line_range(k);
+        const auto line = static_cast<std::uint32_t>(k);
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            char* const start = out.reserve(256);
+            char* p = start;
+            if (ascii)
+            {
+                for (int a = 0; a < 3; ++a)
+                {
+                    if (a)
+                        *p++ = ' ';
+                    p = shifted ? format_number(p, points.world(i)[a])
+                                : format_number(p, points.positions[i][a]);
+                }
+                if (points.has_colors())
+                    for (std::uint8_t c :
+                         {points.colors[i].r, points.colors[i].g, points.colors[i].b})
+                    {
+                        *p++ = ' ';
+                        p = format_number(p, unsigned{c});
+                    }
+                if (points.has_normals())
+                    for (int a = 0; a < 3; ++a)
+                    {
+                        *p++ = ' ';
+                        p = format_number(p, points.normals[i][a]);
+                    }
+                if (points.has_intensity())
+                {
+                    *p++ = ' ';
+                    p = format_number(p, points.intensity[i]);
+                }
+                if (lines)
+                {
+                    *p++ = ' ';
+                    p = format_number(p, unsigned{line});
+                }
+                if (points.has_sample_index())
+                {
+                    *p++ = ' ';
+                    p = format_number(p, unsigned{points.sample_index[i]});
+                }
+                *p++ = '\n';
+            }
+            else
+            {
+                if (shifted)
+                {
+                    const Vec3d w = points.world(i);
+                    for (int a = 0; a < 3; ++a)
+                        p = store(p, w[a], swap);
+                }
+                else
+                    for (int a = 0; a < 3; ++a)
+                        p = store(p, points.positions[i][a], swap);
+                if (points.has_colors())
+                {
+                    *p++ = static_cast<char>(points.colors[i].r);
+                    *p++ = static_cast<char>(points.colors[i].g);
+                    *p++ = static_cast<char>(points.colors[i].b);
+                }
+                if (points.has_normals())
+                    for (int a = 0; a < 3; ++a)
+                        p = store(p, points.normals[i][a], swap);
+                if (points.has_intensity())
+                    p = store(p, points.intensity[i], swap);
+                if (lines)
+                    p = store(p, line, swap);
+                if (points.has_sample_index())
+                    p = store(p, points.sample_index[i], swap);
+            }
+            out.commit_bytes(static_cast<std::size_t>(p - start));
+        }
+        if (k % 256 == 0)
+            report(options.progress, "write", begin, points.size());
+    }
+    for (const Face& f : faces)
+    {
+        char* const start = out.reserve(64);
+        char* p = start;
+        if (ascii)
+        {
+            *p++ = '3';
+            for (auto v : f)
+            {
+                *p++ = ' ';
+                p = format_number(p, unsigned{v});
+            }
+            *p++ = '\n';
+        }
+        else
+        {
+            *p++ = 3;
+            for (auto v : f)
+                p = store(p, v, swap);
+        }
+        out.commit_bytes(static_cast<std::size_t>(p - start));
+    }
+}
+
+} // namespace colorsurf::io

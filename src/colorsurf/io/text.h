@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: MIT
+// Locale-independent, allocation-free text scanning and number formatting for the text formats.
+#pragma once
+
+#include <charconv>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+
+namespace colorsurf::io
+{
+
+/// Walks a buffer line by line, counting line numbers from 1. Lines exclude '\n' and a trailing
+/// '\r'.
+class LineCursor
+{
+public:
+    explicit LineCursor(std::string_view data)
+        : data_(data)
+    {
+    }
+
+    bool next(std::string_view& line)
+    {
+        if (pos_ >= data_.size())
+            return false;
+        const char* begin = data_.data() + pos_;
+        const void* nl = std::memchr(begin, '\n', data_.size() - pos_);
+        const std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - begin)
+                                   : data_.size() - pos_;
+        pos_ += len + (nl ? 1 : 0);
+        ++line_no_;
+        line = std::string_view(begin, len);
+        if (!line.empty() && line.back() == '\r')
+            line.remove_suffix(1);
+        return true;
+    }
+    std::size_t line_no() const { return line_no_; } ///< number of the line last returned
+    std::size_t offset() const { return pos_; }      ///< bytes consumed so far
+    std::string_view rest() const { return data_.substr(pos_); }
+
+private:
+    std::string_view data_;
+    std::size_t pos_ = 0;
+    std::size_t line_no_ = 0;
+};
+
+inline bool is_separator(char c)
+{
+    return c == ' ' || c == '\t' || c == ',' || c == ';' || c == '\r' || c == '\f' || c == '\v';
+}
+inline bool is_space(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
+
+/// Strips leading and trailing whitespace.
+inline std::string_view trim(std::string_view s)
+{
+    while (!s.empty() && is_space(s.front()))
+        s.remove_prefix(1);
+    while (!s.empty() && is_space(s.back()))
+        s.remove_suffix(1);
+    return s;
+}
+
+/// True when `s` starts with `prefix`, ignoring ASCII case.
+inline bool starts_with_nocase(std::string_view s, std::string_view prefix)
+{
+    if (s.size() < prefix.size())
+        return false;
+    for (std::size_t i = 0; i < prefix.size(); ++i)
+    {
+        char a = s[i], b = prefix[i];
+        if (a >= 'A' && a <= 'Z')
+            a = static_cast<char>(a - 'A' + 'a');
+        if (b >= 'A' && b <= 'Z')
+            b = static_cast<char>(b - 'A' + 'a');
+        if (a != b)
+            return false;
+    }
+    return true;
+}
+
+/// Result of split_numbers: how many numbers were read, or -1 when a token is not a number
+/// (then `bad_token` is that token), or max + 1 when there were more than max.
+struct NumberSplit
+{
+    int count = 0;
+    std::string_view bad_token;
+};
+
+/// Reads up to `max` numbers separated by spaces, tabs, commas or semicolons.
+/// Accepts what std::from_chars accepts plus a leading '+' (so "nan" and "inf" parse;
+/// callers check finiteness). Never allocates.
+inline NumberSplit split_numbers(std::string_view line, double* out, int max)
+{
+    const char* p = line.data();
+    const char* end = p + line.size();
+    NumberSplit r;
+    while (true)
+    {
+        while (p < end && is_separator(*p))
+            ++p;
+        if (p == end)
+            return r;
+        const char* start = p;
+        if (*p == '+')
+            ++p;
+        double v = 0;
+        auto [q, ec] = std::from_chars(p, end, v);
+        if (ec != std::errc() || (q < end && !is_separator(*q)))
+        {
+            const char* tok_end = start;
+            while (tok_end < end && !is_separator(*tok_end))
+                ++tok_end;
+            r.count = -1;
+            r.bad_token = std::string_view(start, static_cast<std::size_t>(tok_end - start));
+            return r;
+        }
+        if (r.count == max)
+        {
+            r.count = max + 1;
+            return r;
+        }
+        out[r.count++] = v;
+        p = q;
+    }
+}
+
+/// Shortest text that reads back as exactly `v` (std::to_chars). `p` needs 32 bytes of room.
+inline char* format_number(char* p, float v)
+{
+    return std::to_chars(p, p + 32, v).ptr;
+}
+inline char* format_number(char* p, double v)
+{
+    return std::to_chars(p, p + 32, v).ptr;
+}
+/// Integers: `p` needs 24 bytes of room.
+inline char* format_number(char* p, std::uint64_t v)
+{
+    return std::to_chars(p, p + 24, v).ptr;
+}
+inline char* format_number(char* p, unsigned v)
+{
+    return std::to_chars(p, p + 24, v).ptr;
+}
+inline char* format_number(char* p, int v)
+{
+    return std::to_chars(p, p + 24, v).ptr;
+}
+
+} // namespace colorsurf::io

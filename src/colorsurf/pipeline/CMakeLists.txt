@@ -1,0 +1,2 @@
+colorsurf_add_library(
+    pipeline SOURCES pipeline.cpp DEPS colorsurf::core colorsurf::scan nlohmann_json::nlohmann_json)

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+// The chapter-6 job (SPEC §12) as measured steps, and the summaries the fronts print.
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/scan/synth.h"
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace colorsurf::pipeline
+{
+
+/// One step of a job: what went in, what came out, how long the work alone took.
+struct StepReport
+{
+    std::string name;
+    std::size_t input_points = 0;
+    std::size_t output_points = 0;
+    std::size_t input_faces = 0;
+    std::size_t output_faces = 0;
+    double ms = 0.0;
+    nlohmann::json params = nlohmann::json::object(); ///< the parameters used
+    nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
+};
+
+/// The steps of a job in order.
+struct Report
+{
+    std::vector<StepReport> steps;
+    double total_ms() const;
+};
+
+nlohmann::json to_json(const StepReport& step);
+nlohmann::json to_json(const Report& report);
+
+/// Milliseconds taken by fn() (steady clock), and fn's result.
+template <class F>
+auto timed(F&& fn)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    auto result = fn();
+    const auto t1 = std::chrono::steady_clock::now();
+    return std::pair{std::move(result), std::chrono::duration<double, std::milli>(t1 - t0).count()};
+}
+
+/// The built-in sample scan of `colorsurf process` with no input: a rotating scan of the
+/// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
+scan::SynthParams sample_scan_params();
+
+/// Summary statistics of a cloud, as `colorsurf info` shows them.
+struct CloudSummary
+{
+    std::size_t points = 0;
+    std::size_t lines = 0;
+    std::size_t min_line_points = 0, max_line_points = 0;
+    double mean_line_points = 0;
+    double min_line_length = 0, max_line_length = 0, mean_line_length = 0; ///< polyline length
+    double median_spacing = 0; ///< median distance between neighbours on a line
+    BBox bbox;
+    bool colors = false;
+    std::array<double, 3> mean_color{}; ///< 0..255
+    std::array<int, 3> min_color{}, max_color{};
+    std::size_t distinct_colors = 0;
+    bool intensity = false, normals = false;
+    ScanMode mode = ScanMode::Unknown;
+    Vec3d origin = Vec3d::Zero();
+};
+
+CloudSummary summarize(const ScanCloud& cloud);
+nlohmann::json to_json(const CloudSummary& summary);
+
+/// Truth of a synthetic scan as JSON: the parameters and, per kind, the indices of the points.
+nlohmann::json to_json(const scan::SynthParams& params, const scan::SynthTruth& truth);
+
+} // namespace colorsurf::pipeline

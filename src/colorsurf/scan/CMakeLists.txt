@@ -1,0 +1,3 @@
+colorsurf_add_library(scan
+  SOURCES spacing.cpp point_grid.cpp synth.cpp spikes.cpp smooth.cpp outliers.cpp
+  DEPS colorsurf::core TBB::tbb nanoflann::nanoflann)

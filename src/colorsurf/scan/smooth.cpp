@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/scan/smooth.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/spacing.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <vector>
+
+namespace colorsurf::scan
+{
+
+SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud)
+{
+    SmoothParams p = params;
+    if (p.window < 3 || p.window % 2 == 0 || p.window > 101)
+        throw InvalidInput("SmoothParams.window must be odd and in 3..101, got " +
+                           std::to_string(p.window));
+    if (p.iterations < 1 || p.iterations > 1000)
+        throw InvalidInput("SmoothParams.iterations must be in 1..1000, got " +
+                           std::to_string(p.iterations));
+    if (!(p.sigma >= 0.0) || !std::isfinite(p.sigma))
+        throw InvalidInput("SmoothParams.sigma must be >= 0, got " + std::to_string(p.sigma));
+    if (!(p.lambda > 0.0 && p.lambda <= 1.0))
+        throw InvalidInput("SmoothParams.lambda must be in (0, 1], got " +
+                           std::to_string(p.lambda));
+    if (p.filter == SmoothFilter::Gaussian && p.anti_shrink && !(p.mu < -p.lambda))
+        throw InvalidInput("SmoothParams.mu must be < -lambda for anti-shrink, got " +
+                           std::to_string(p.mu));
+    if (!(p.max_gap >= 0.0) || !std::isfinite(p.max_gap))
+        throw InvalidInput("SmoothParams.max_gap must be >= 0, got " + std::to_string(p.max_gap));
+    if (p.sigma == 0.0)
+        p.sigma = p.window / 4.0;
+    if (p.max_gap == 0.0)
+        p.max_gap = 5.0 * median_spacing(cloud);
+    return p;
+}
+
+namespace
+{
+
+// One pass of the filter over the piece [0, n) of `in`, written to `out`; ends copied.
+void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams& p,
+                  const std::vector<float>& weights)
+{
+    const std::size_t half = p.window / 2;
+    out[0] = in[0];
+    out[n - 1] = in[n - 1];
+    std::array<float, 101> scratch{};
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+        const std::size_t h = std::min({half, i, n - 1 - i}); // symmetric near the ends
+        if (p.filter == SmoothFilter::Median)
+        {
+            const std::size_t m = 2 * h + 1;
+            for (int a = 0; a < 3; ++a)
+            {
+                for (std::size_t j = 0; j < m; ++j)
+                    scratch[j] = in[i - h + j][a];
+                std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(h),
+                                 scratch.begin() + static_cast<std::ptrdiff_t>(m));
+                out[i][a] = scratch[h];
+            }
+            continue;
+        }
+        Vec3f sum = Vec3f::Zero();
+        float wsum = 0;
+        for (std::size_t j = i - h; j <= i + h; ++j)
+        {
+            const float w = p.filter == SmoothFilter::Mean ? 1.0f : weights[j + half - i];
+            sum += w * in[j];
+            wsum += w;
+        }
+        out[i] = sum / wsum;
+    }
+}
+
+} // namespace
+
+SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params)
+{
+    const SmoothParams p = resolve(params, cloud);
+    std::vector<float> weights(p.window);
+    const int half = static_cast<int>(p.window / 2);
+    for (int j = -half; j <= half; ++j)
+        weights[static_cast<std::size_t>(j + half)] =
+            static_cast<float>(std::exp(-0.5 * (j * j) / (p.sigma * p.sigma)));
+    const float gap2 = static_cast<float>(p.max_gap * p.max_gap);
+    const bool taubin = p.filter == SmoothFilter::Gaussian && p.anti_shrink;
+
+    tbb::enumerable_thread_specific<std::vector<Vec3f>> buffers;
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
+        [&](const tbb::blocked_range<std::size_t>& lines)
+        {
+            std::vector<Vec3f>& tmp = buffers.local();
+            for (std::size_t k = lines.begin(); k != lines.end(); ++k)
+            {
+                const auto [begin, end] = cloud.line_range(k);
+                std::size_t a = begin;
+                while (a < end)
+                {
+                    // The piece [a, b): no sample gap, no jump longer than max_gap.
+                    std::size_t b = a + 1;
+                    while (b < end &&
+                           !(cloud.has_sample_index() &&
+                             cloud.sample_index[b] != cloud.sample_index[b - 1] + 1) &&
+                           (cloud.positions[b] - cloud.positions[b - 1]).squaredNorm() <= gap2)
+                        ++b;
+                    const std::size_t n = b - a;
+                    if (n >= 3)
+                    {
+                        Vec3f* pts = cloud.positions.data() + a;
+                        tmp.resize(n);
+                        for (std::uint32_t it = 0; it < p.iterations; ++it)
+                        {
+                            filter_piece(pts, tmp.data(), n, p, weights);
+                            if (!taubin)
+                            {
+                                std::copy(tmp.begin(), tmp.end(), pts);
+                                continue;
+                            }
+                            // λ step towards the smoothed position, then μ step back (no shrink).
+                            for (std::size_t i = 0; i < n; ++i)
+                                tmp[i] = pts[i] + float(p.lambda) * (tmp[i] - pts[i]);
+                            std::copy(tmp.begin(), tmp.end(), pts);
+                            filter_piece(pts, tmp.data(), n, p, weights);
+                            for (std::size_t i = 0; i < n; ++i)
+                                pts[i] = pts[i] + float(p.mu) * (tmp[i] - pts[i]);
+                        }
+                    }
+                    a = b;
+                }
+            }
+        });
+    return p;
+}
+
+} // namespace colorsurf::scan

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// Scan-line smoothing (SPEC §4, thesis 3.2.2): positions only, colors untouched, ends fixed.
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+
+#include <cstdint>
+
+namespace colorsurf::scan
+{
+
+enum class SmoothFilter
+{
+    Median,   ///< per-coordinate median of the window: removes spikes, keeps steps
+    Mean,     ///< box average of the window (thesis 3.5)
+    Gaussian, ///< Gaussian weights along the line, optionally with Taubin λ|μ anti-shrink
+};
+
+struct SmoothParams
+{
+    SmoothFilter filter = SmoothFilter::Gaussian;
+    std::uint32_t window = 5;     ///< odd, >= 3: points in the window centred on each point
+    std::uint32_t iterations = 1; ///< >= 1
+    double sigma = 0.0;           ///< Gaussian sigma in samples; 0 = window / 4
+    bool anti_shrink = true;      ///< Gaussian only: a λ step then a μ step (Taubin, 4.3.2)
+    double lambda = 0.5;          ///< 0 < λ <= 1
+    double mu = -0.53;            ///< μ < -λ (k_PB = 1/λ + 1/μ ≈ 0.11)
+    double max_gap = 0.0; ///< a jump longer than this splits a line into pieces smoothed apart
+                          ///< (each piece keeps its ends); 0 = 5 s
+};
+
+/// The parameters with the data-derived defaults filled in.
+/// \throws InvalidInput naming the SmoothParams field that is out of range.
+SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud);
+
+/// \brief Smooths every scan line in place (SPEC §4). Near the ends of a piece the window
+/// shrinks symmetrically, so the ends stay fixed and nothing is dragged towards them. Pieces
+/// are split at gaps: a sample_index step > 1 or a jump longer than max_gap. Parallel over lines;
+/// results do not depend on the thread count.
+/// \returns the resolved parameters used.
+SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params = {});
+
+} // namespace colorsurf::scan

@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/scan/spikes.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/spacing.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+namespace colorsurf::scan
+{
+
+SpikeParams resolve(const SpikeParams& params, const ScanCloud& cloud)
+{
+    SpikeParams p = params;
+    if (!(p.max_angle_deg > 0.0 && p.max_angle_deg <= 180.0))
+        throw InvalidInput("SpikeParams.max_angle_deg must be in (0, 180], got " +
+                           std::to_string(p.max_angle_deg));
+    if (!(p.max_height >= 0.0) || !std::isfinite(p.max_height))
+        throw InvalidInput("SpikeParams.max_height must be >= 0, got " +
+                           std::to_string(p.max_height));
+    if (p.max_run < 1 || p.max_run > 8)
+        throw InvalidInput("SpikeParams.max_run must be in 1..8, got " + std::to_string(p.max_run));
+    if (!(p.return_factor > 0.0) || !std::isfinite(p.return_factor))
+        throw InvalidInput("SpikeParams.return_factor must be > 0, got " +
+                           std::to_string(p.return_factor));
+    if (p.max_height == 0.0)
+        p.max_height = 3.0 * median_spacing(cloud);
+    return p;
+}
+
+namespace
+{
+
+struct Counts
+{
+    std::size_t single = 0, runs = 0, removed = 0;
+};
+
+// Judges one line in place; see remove_spikes() for the rule.
+Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
+                  const SpikeParams& p, double fallback_spacing, Mask& keep)
+{
+    Counts c;
+    if (end - begin < 3)
+        return c;
+    const float h2_max = static_cast<float>(p.max_height * p.max_height);
+    // Curvature angle above θ_max <=> cos(angle) < cos(θ_max); compared without acos.
+    const float cos_max = static_cast<float>(std::cos(p.max_angle_deg * std::numbers::pi / 180.0));
+    const float s_floor = static_cast<float>(fallback_spacing);
+
+    std::size_t p0 = begin;      // last kept point
+    std::size_t p0_prev = begin; // the kept point before it, for the local spacing
+    std::size_t i = begin + 1;
+    while (i + 1 < end)
+    {
+        const Vec3f P0 = pts[p0];
+        std::size_t matched = 0;
+        for (std::size_t r = 1; r <= p.max_run && i + r < end; ++r)
+        {
+            const Vec3f Q = pts[i + r];
+            // The line must come back near where it left: spikes return, steps and gaps do not.
+            // The local spacing is measured behind P0, on points already judged clean (ahead
+            // of the run, a spike's jump back would inflate it).
+            const float local = std::max((P0 - pts[p0_prev]).norm(), s_floor);
+            const float limit = static_cast<float>(p.return_factor) * float(r + 1) * local;
+            const Vec3f chord = Q - P0;
+            const float chord2 = chord.squaredNorm();
+            if (chord2 > limit * limit)
+                continue;
+            bool all_off = true;
+            for (std::size_t j = i; j < i + r && all_off; ++j)
+            {
+                const Vec3f a = pts[j] - P0;
+                const Vec3f b = Q - pts[j];
+                // Chord height: distance from P_j to the line P0 Q (3.4).
+                const float h2 =
+                    chord2 > 0 ? a.cross(chord).squaredNorm() / chord2 : a.squaredNorm();
+                const float na = a.norm(), nb = b.norm();
+                const bool sharp = na > 0 && nb > 0 && a.dot(b) < cos_max * na * nb;
+                all_off = h2 > h2_max || sharp;
+            }
+            if (all_off)
+            {
+                matched = r;
+                break;
+            }
+        }
+        if (matched == 0)
+        {
+            p0_prev = p0;
+            p0 = i;
+            ++i;
+            continue;
+        }
+        for (std::size_t j = i; j < i + matched; ++j)
+            keep[j] = 0;
+        (matched == 1 ? c.single : c.runs) += 1;
+        c.removed += matched;
+        i += matched;
+    }
+    return c;
+}
+
+} // namespace
+
+SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params)
+{
+    SpikeResult result;
+    result.params = resolve(params, cloud);
+    result.keep.assign(cloud.size(), 1);
+    const double spacing = median_spacing(cloud);
+    const auto total = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, cloud.line_count(), 64), Counts{},
+        [&](const tbb::blocked_range<std::size_t>& lines, Counts acc)
+        {
+            for (std::size_t k = lines.begin(); k != lines.end(); ++k)
+            {
+                const auto [begin, end] = cloud.line_range(k);
+                const Counts c =
+                    judge_line(cloud.positions, begin, end, result.params, spacing, result.keep);
+                acc.single += c.single;
+                acc.runs += c.runs;
+                acc.removed += c.removed;
+            }
+            return acc;
+        },
+        [](Counts a, const Counts& b)
+        {
+            a.single += b.single;
+            a.runs += b.runs;
+            a.removed += b.removed;
+            return a;
+        });
+    result.single_spikes = total.single;
+    result.run_spikes = total.runs;
+    result.removed = total.removed;
+    return result;
+}
+
+} // namespace colorsurf::scan

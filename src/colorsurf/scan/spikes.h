@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// Noise (spike) deletion along scan lines by system judgment (SPEC §3, thesis 3.2.1).
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace colorsurf::scan
+{
+
+struct SpikeParams
+{
+    double max_angle_deg = 120.0; ///< curvature-angle limit θ_max, degrees in (0, 180]; a spike
+                                  ///< that goes out and comes back turns by ~180°
+    double max_height = 0.0;      ///< chord-height limit h_max, scan units; 0 = 3 s (s = median
+                                  ///< point spacing, scan::median_spacing)
+    std::uint32_t max_run = 2;    ///< longest run of consecutive spike points judged as one, 1..8
+    double return_factor = 2.0;   ///< a run is a spike only if the line comes back: the chord
+                                  ///< over it is at most return_factor·(run+1)·local spacing long
+};
+
+/// The parameters with the data-derived defaults filled in (what remove_spikes() uses).
+/// \throws InvalidInput naming the SpikeParams field that is out of range.
+SpikeParams resolve(const SpikeParams& params, const ScanCloud& cloud);
+
+struct SpikeResult
+{
+    Mask keep;                     ///< one flag per point, 0 = spike
+    std::size_t single_spikes = 0; ///< runs of one point removed
+    std::size_t run_spikes = 0;    ///< runs of two or more points removed
+    std::size_t removed = 0;       ///< points removed
+    SpikeParams params;            ///< the resolved parameters used
+};
+
+/// \brief Finds spikes along each scan line (SPEC §3, thesis 3.2.1).
+/// \details With P0 the nearest *kept* predecessor, a run of r <= max_run points P1..Pr before Q
+/// is a spike when every point of the run has chord height h (distance to the line P0 Q) above
+/// h_max or curvature angle (between P_j - P0 and Q - P_j) above θ_max, and the line comes back
+/// (|P0 Q| is short, see return_factor). r = 1 is the thesis' three-point test; longer runs catch
+/// two-point spikes, and the return condition keeps real steps and gaps. End points are kept.
+/// Lines are independent and judged in parallel; results do not depend on the thread count.
+[[nodiscard]] SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params = {});
+
+} // namespace colorsurf::scan

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(colorsurf_test_support STATIC support/test_util.cpp)
+target_include_directories(colorsurf_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(colorsurf_test_support PUBLIC colorsurf::colorsurf GTest::gtest GTest::gmock
+                      PRIVATE colorsurf_options)
+target_compile_definitions(colorsurf_test_support PUBLIC
+  COLORSURF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_executable(colorsurf_tests
+  core/scan_cloud_test.cpp
+  core/camera_test.cpp
+  io/asc_test.cpp
+  io/ply_test.cpp
+  io/ptx_test.cpp
+  io/pcd_test.cpp
+  io/io_test.cpp
+  scan/synth_test.cpp
+  scan/spikes_test.cpp
+  scan/smooth_test.cpp
+  scan/outliers_test.cpp
+  pipeline/pipeline_test.cpp)
+target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
+                      colorsurf_options)
+gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)
+
+if(COLORSURF_BUILD_CLI)
+  add_executable(colorsurf_cli_tests cli/cli_test.cpp)
+  target_link_libraries(colorsurf_cli_tests PRIVATE colorsurf_test_support GTest::gmock_main
+                        colorsurf_options)
+  target_compile_definitions(colorsurf_cli_tests PRIVATE
+    COLORSURF_CLI="$<TARGET_FILE:colorsurf_cli>")
+  add_dependencies(colorsurf_cli_tests colorsurf_cli)
+  gtest_discover_tests(colorsurf_cli_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: MIT
+// The CLI contract of DESIGN.md: exit codes, --json keys, no partial or overwritten files.
+#include "support/test_util.h"
+
+#include <cstdio>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+namespace colorsurf
+{
+namespace
+{
+
+using testing::HasSubstr;
+
+struct RunResult
+{
+    int exit_code = -1;
+    std::string out;
+    std::string err;
+};
+
+RunResult run(const std::string& args, const test::TempDir& dir)
+{
+    const auto err_file = dir / "stderr.txt";
+    const std::string command =
+        std::string(COLORSURF_CLI) + " " + args + " 2>" + err_file.string() + " </dev/null";
+    RunResult r;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe)
+        return r;
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0)
+        r.out.append(buf, n);
+    const int status = ::pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.err = test::read_file(err_file);
+    return r;
+}
+
+std::string q(const std::filesystem::path& p)
+{
+    return "'" + p.string() + "'";
+}
+
+TEST(Cli, SynthThenInfoJsonHasTheContractKeys)
+{
+    test::TempDir dir;
+    const RunResult s = run("synth " + q(dir / "s.asc") +
+                                " --object sphere --lines 20 "
+                                "--points-per-line 50 --truth " +
+                                q(dir / "t.json") + " -q",
+                            dir);
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    const RunResult r = run("info " + q(dir / "s.asc") + " --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"points", "lines", "colors", "faces", "bbox", "input_points",
+                            "output_points", "input_faces", "output_faces", "ms"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_GT(j["points"].get<int>(), 0);
+    EXPECT_EQ(j["lines"], 20);
+    EXPECT_EQ(j["colors"], true);
+    const auto truth = nlohmann::json::parse(test::read_file(dir / "t.json"));
+    EXPECT_EQ(truth["params"]["object"], "sphere");
+}
+
+TEST(Cli, EveryBadFileExitsTwoNamingFileAndLineAndWritesNothing)
+{
+    test::TempDir dir;
+    std::size_t checked = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(test::data_dir() / "bad"))
+    {
+        const auto name = entry.path().filename().string();
+        const auto out = dir / (name + ".out.ply");
+        const RunResult r = run("convert " + q(entry.path()) + " " + q(out), dir);
+        EXPECT_EQ(r.exit_code, 2) << name << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("colorsurf: error: ")) << name;
+        EXPECT_THAT(r.err, HasSubstr(name)) << name;
+        EXPECT_FALSE(std::filesystem::exists(out)) << name;
+        ++checked;
+    }
+    EXPECT_GE(checked, 20u);
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                            std::filesystem::directory_iterator()),
+              1); // only stderr.txt: no partial outputs, no temporaries
+}
+
+TEST(Cli, NeverOverwritesTheInputUnlessInPlace)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "a.ply") + " --lines 5 --points-per-line 10 -q", dir).exit_code, 0);
+    const auto before = test::read_file(dir / "a.ply");
+    const RunResult r =
+        run("convert " + q(dir / "a.ply") + " " + q(dir / "a.ply") + " --encoding ascii", dir);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("refusing to overwrite the input"));
+    EXPECT_EQ(test::read_file(dir / "a.ply"), before);
+    EXPECT_EQ(run("convert " + q(dir / "a.ply") + " " + q(dir / "a.ply") +
+                      " --encoding ascii --in-place -q",
+                  dir)
+                  .exit_code,
+              0);
+    EXPECT_NE(test::read_file(dir / "a.ply"), before);
+}
+
+TEST(Cli, UsageErrorsExitOne)
+{
+    test::TempDir dir;
+    EXPECT_EQ(run("", dir).exit_code, 1);
+    EXPECT_EQ(run("frobnicate", dir).exit_code, 1);
+    EXPECT_EQ(run("info", dir).exit_code, 1);
+    EXPECT_EQ(run("synth x.asc --mode sideways", dir).exit_code, 1);
+    EXPECT_EQ(run("--help", dir).exit_code, 0);
+    EXPECT_EQ(run("process --help", dir).exit_code, 0);
+    const RunResult v = run("--version", dir);
+    EXPECT_EQ(v.exit_code, 0);
+    EXPECT_THAT(v.out, HasSubstr("colorsurf "));
+}
+
+TEST(Cli, UnreadableAndUnsupportedFilesExitTwo)
+{
+    test::TempDir dir;
+    EXPECT_EQ(run("info " + q(dir / "missing.asc"), dir).exit_code, 2);
+    EXPECT_EQ(run("info " + q(dir / "x.e57"), dir).exit_code, 2);
+    test::write_file(dir / "empty.asc", "");
+    const RunResult e = run("convert " + q(dir / "empty.asc") + " " + q(dir / "e.ply"), dir);
+    EXPECT_EQ(e.exit_code, 2);
+    EXPECT_THAT(e.err, HasSubstr("holds no points"));
+    EXPECT_EQ(run("info " + q(dir / "empty.asc") + " -q", dir).exit_code, 0);
+}
+
+TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
+{
+    test::TempDir dir;
+    const RunResult r = run("process -o " + q(dir / "out") + " --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["output_points"].get<int>(), 10000);
+    for (const char* f : {"sample.asc", "sample.ply", "report.json", "sample_truth.json"})
+        EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+    const auto report = nlohmann::json::parse(test::read_file(dir / "out" / "report.json"));
+    EXPECT_EQ(report["steps"].size(), j["steps"].size());
+    for (const auto& step : report["steps"])
+        EXPECT_TRUE(step.contains("ms") && step.contains("output_points")) << step.dump();
+}
+
+} // namespace
+} // namespace colorsurf

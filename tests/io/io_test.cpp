@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/camera_json.h"
+#include "colorsurf/io/file.h"
+#include "colorsurf/io/io.h"
+#include "support/test_util.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace colorsurf
+{
+namespace
+{
+
+using testing::HasSubstr;
+using testing::ThrowsMessage;
+
+ScanCloud small_cloud()
+{
+    ScanCloud c;
+    c.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)};
+    c.colors = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+    c.end_line();
+    return c;
+}
+
+std::size_t files_in(const std::filesystem::path& dir)
+{
+    return static_cast<std::size_t>(std::distance(std::filesystem::directory_iterator(dir),
+                                                  std::filesystem::directory_iterator()));
+}
+
+TEST(FormatOf, DispatchesByExtensionInAnyCase)
+{
+    EXPECT_EQ(io::format_of("a.ASC"), io::Format::Asc);
+    EXPECT_EQ(io::format_of("dir.v2/a.PlY"), io::Format::Ply);
+    EXPECT_EQ(io::format_of("a.xyzrgb"), io::Format::Xyz);
+    EXPECT_EQ(io::format_of("a.pcd"), io::Format::Pcd);
+    EXPECT_EQ(io::format_of("a.ptx"), io::Format::Ptx);
+    EXPECT_THAT([] { (void)io::format_of("scan.e57"); },
+                ThrowsMessage<InvalidInput>(HasSubstr("unsupported file type '.e57'")));
+    EXPECT_THROW((void)io::format_of("noextension"), InvalidInput);
+}
+
+TEST(Read, MissingFileAndDirectoryAreIoErrors)
+{
+    test::TempDir dir;
+    EXPECT_THAT([&] { (void)io::read(dir / "nope.asc"); },
+                ThrowsMessage<IoError>(HasSubstr("nope.asc: No such file")));
+    std::filesystem::create_directory(dir / "d.ply");
+    EXPECT_THAT([&] { (void)io::read(dir / "d.ply"); },
+                ThrowsMessage<IoError>(HasSubstr("is a directory")));
+}
+
+TEST(Write, IsAtomicAndLeavesNothingBehindOnFailure)
+{
+    test::TempDir dir;
+    io::write_scan(small_cloud(), dir / "a.ply");
+    EXPECT_EQ(files_in(dir.path()), 1u); // no temporary left beside it
+
+    ScanCloud broken = small_cloud();
+    broken.colors.pop_back(); // invalid: fails before any byte is written
+    EXPECT_THROW(io::write_scan(broken, dir / "b.ply"), InvalidInput);
+    EXPECT_FALSE(std::filesystem::exists(dir / "b.ply"));
+
+    // An existing target is only replaced by a complete file.
+    const auto before = test::read_file(dir / "a.ply");
+    EXPECT_THROW(io::write_scan(broken, dir / "a.ply"), InvalidInput);
+    EXPECT_EQ(test::read_file(dir / "a.ply"), before);
+    EXPECT_EQ(files_in(dir.path()), 1u);
+}
+
+TEST(Write, IntoAMissingDirectoryIsAnIoErrorNamingIt)
+{
+    test::TempDir dir;
+    EXPECT_THAT([&] { io::write_scan(small_cloud(), dir / "no" / "such" / "a.asc"); },
+                ThrowsMessage<IoError>(HasSubstr("a.asc")));
+}
+
+TEST(Write, FacesToAPointFormatAreDroppedWithAWarning)
+{
+    test::TempDir dir;
+    Diagnostics d;
+    const std::vector<Face> faces{{0, 1, 2}};
+    io::write(small_cloud(), faces, dir / "a.asc", {}, &d);
+    ASSERT_EQ(d.warning_count, 1u);
+    EXPECT_THAT(d.warnings[0], HasSubstr("1 faces not written"));
+}
+
+TEST(CheckNotSameFile, RefusesTheInputItself)
+{
+    test::TempDir dir;
+    io::write_scan(small_cloud(), dir / "a.asc");
+    EXPECT_THROW(io::check_not_same_file(dir / "a.asc", dir / "." / "a.asc"), IoError);
+    EXPECT_NO_THROW(io::check_not_same_file(dir / "a.asc", dir / "b.asc"));
+}
+
+TEST(CameraJson, RoundTripsAndRejectsMalformedFiles)
+{
+    test::TempDir dir;
+    Camera cam = fit_camera(bounding_box(small_cloud()), 640, 480);
+    io::write_camera(cam, dir / "cam.json");
+    const Camera back = io::read_camera(dir / "cam.json");
+    EXPECT_TRUE(back.view.isApprox(cam.view));
+    EXPECT_TRUE(back.projection.isApprox(cam.projection));
+    EXPECT_EQ(back.viewport, cam.viewport);
+
+    EXPECT_THAT([] { (void)io::parse_camera("{\"view\": [1,2]}", "c.json"); },
+                ThrowsMessage<ParseError>(HasSubstr("c.json: camera: expected \"view\"")));
+    EXPECT_THAT([] { (void)io::parse_camera("{\n\"view\": [1,2,\n", "c.json"); },
+                ThrowsMessage<ParseError>(HasSubstr("c.json:3: camera: malformed JSON")));
+}
+
+} // namespace
+} // namespace colorsurf

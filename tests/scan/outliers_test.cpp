@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/outliers.h"
+#include "colorsurf/scan/synth.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <tbb/global_control.h>
+
+namespace colorsurf::scan
+{
+namespace
+{
+
+// A synthetic surface plus uniformly scattered far outliers in its bounding box grown by 50 %.
+struct Noisy
+{
+    ScanCloud cloud;
+    Mask outlier;
+};
+
+Noisy scattered(std::size_t outliers)
+{
+    Noisy n;
+    n.cloud = synthesize({.object = SynthObject::Vase, .lines = 100, .points_per_line = 200}).cloud;
+    n.outlier.assign(n.cloud.size(), 0);
+    const BBox box = bounding_box(n.cloud);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-0.5, 1.5);
+    for (std::size_t i = 0; i < outliers; ++i)
+    {
+        const Vec3d p = box.min + (box.max - box.min).cwiseProduct(Vec3d(u(rng), u(rng), u(rng)));
+        n.cloud.positions.push_back(p.cast<float>());
+        n.cloud.colors.push_back({0, 0, 0});
+        n.cloud.sample_index.push_back(0);
+        n.outlier.push_back(1);
+    }
+    n.cloud.line_offsets = {0, static_cast<std::uint32_t>(n.cloud.size())}; // unorganized
+    return n;
+}
+
+TEST(StatisticalOutliers, RemovesScatteredPointsAndKeepsTheSurface)
+{
+    const Noisy n = scattered(300);
+    const auto r = remove_statistical_outliers(n.cloud, {.k = 16, .std_ratio = 2.0});
+    std::size_t found = 0, lost = 0;
+    for (std::size_t i = 0; i < n.cloud.size(); ++i)
+    {
+        found += n.outlier[i] && !r.keep[i];
+        lost += !n.outlier[i] && !r.keep[i];
+    }
+    EXPECT_GE(found, 270u);                // >= 90 % of the scattered points
+    EXPECT_LE(lost, n.cloud.size() / 200); // <= 0.5 % of the surface
+    EXPECT_GT(r.threshold, r.mean_distance);
+}
+
+TEST(RadiusOutliers, RemovesIsolatedPointsAndKeepsTheSurface)
+{
+    const Noisy n = scattered(300);
+    const auto r = remove_radius_outliers(n.cloud);
+    std::size_t found = 0, lost = 0;
+    for (std::size_t i = 0; i < n.cloud.size(); ++i)
+    {
+        found += n.outlier[i] && !r.keep[i];
+        lost += !n.outlier[i] && !r.keep[i];
+    }
+    EXPECT_GE(found, 270u);
+    EXPECT_LE(lost, n.cloud.size() / 200);
+    EXPECT_GT(r.threshold, 0.0);
+}
+
+// The grid k-NN (with its k-d tree fallback) must give exactly what brute force gives.
+TEST(StatisticalOutliers, AgreesWithBruteForceNeighbours)
+{
+    Noisy n = scattered(200);
+    n.cloud = select_points(n.cloud, [&] {
+        Mask every_fifth(n.cloud.size(), 0);
+        for (std::size_t i = 0; i < every_fifth.size(); i += 5)
+            every_fifth[i] = 1;
+        return every_fifth;
+    }());
+    const std::uint32_t k = 8;
+    const auto r = remove_statistical_outliers(n.cloud, {.k = k, .std_ratio = 1.0});
+    std::vector<double> mean(n.cloud.size());
+    for (std::size_t i = 0; i < n.cloud.size(); ++i)
+    {
+        std::vector<float> d;
+        for (std::size_t j = 0; j < n.cloud.size(); ++j)
+            if (j != i)
+                d.push_back((n.cloud.positions[j] - n.cloud.positions[i]).norm());
+        std::partial_sort(d.begin(), d.begin() + k, d.end());
+        mean[i] = std::accumulate(d.begin(), d.begin() + k, 0.0) / k;
+    }
+    std::size_t disagree = 0;
+    for (std::size_t i = 0; i < n.cloud.size(); ++i)
+        // Exactly at the threshold float rounding may differ; away from it the answer may not.
+        if (std::abs(mean[i] - r.threshold) > 1e-4 * r.threshold)
+            disagree += (mean[i] > r.threshold) != (r.keep[i] == 0);
+    EXPECT_EQ(disagree, 0u);
+    EXPECT_GT(r.removed, 0u);
+}
+
+TEST(Outliers, ResultsDoNotDependOnTheThreadCount)
+{
+    const Noisy n = scattered(100);
+    Mask a, b, c, d;
+    {
+        tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+        a = remove_statistical_outliers(n.cloud).keep;
+        c = remove_radius_outliers(n.cloud).keep;
+    }
+    {
+        tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+        b = remove_statistical_outliers(n.cloud).keep;
+        d = remove_radius_outliers(n.cloud).keep;
+    }
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(c, d);
+}
+
+TEST(Outliers, TinyCloudsAndBadParams)
+{
+    ScanCloud two;
+    two.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0)};
+    two.end_line();
+    EXPECT_EQ(remove_statistical_outliers(two).removed, 0u);
+    EXPECT_THAT(
+        [&] { (void)remove_statistical_outliers(two, {.k = 0}); },
+        testing::ThrowsMessage<InvalidInput>(testing::HasSubstr("StatisticalOutlierParams.k")));
+    EXPECT_THAT(
+        [&] { (void)remove_radius_outliers(two, {.radius = -1}); },
+        testing::ThrowsMessage<InvalidInput>(testing::HasSubstr("RadiusOutlierParams.radius")));
+}
+
+} // namespace
+} // namespace colorsurf::scan

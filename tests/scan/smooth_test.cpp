@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/smooth.h"
+#include "colorsurf/scan/synth.h"
+
+#include <cmath>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace colorsurf::scan
+{
+namespace
+{
+
+double rms_error(const SynthParams& params, const ScanCloud& cloud)
+{
+    double sum = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+    {
+        const double d = surface_distance(params, cloud.world(i));
+        sum += d * d;
+    }
+    return std::sqrt(sum / double(cloud.size()));
+}
+
+class SmoothLines : public testing::TestWithParam<SmoothFilter>
+{
+};
+
+// SPEC §4: smoothing reduces the noise against the analytic surface, moves no end point and
+// touches no color.
+TEST_P(SmoothLines, ReducesNoiseAgainstTheSurfaceKeepsEndsAndColors)
+{
+    for (ScanMode mode : {ScanMode::Rotating, ScanMode::Translating})
+    {
+        const SynthParams params{.object = SynthObject::Sphere,
+                                 .mode = mode,
+                                 .lines = 60,
+                                 .points_per_line = 600,
+                                 .noise = 0.1,
+                                 .seed = 3};
+        const ScanCloud before = synthesize(params).cloud;
+        ScanCloud after = before;
+        smooth_lines(after, {.filter = GetParam(), .window = 7, .iterations = 2});
+        EXPECT_LT(rms_error(params, after), 0.75 * rms_error(params, before))
+            << "mode " << to_string(mode);
+        EXPECT_EQ(after.colors, before.colors);
+        for (std::size_t k = 0; k < after.line_count(); ++k)
+        {
+            const auto [b, e] = after.line_range(k);
+            EXPECT_EQ(after.positions[b], before.positions[b]);
+            EXPECT_EQ(after.positions[e - 1], before.positions[e - 1]);
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Filters, SmoothLines,
+                         testing::Values(SmoothFilter::Median, SmoothFilter::Mean,
+                                         SmoothFilter::Gaussian));
+
+TEST(SmoothLinesTaubin, AntiShrinkKeepsACircleRoundWhereGaussianShrinksIt)
+{
+    // A dense circle of radius 10 as one line: plain Gaussian pulls it inwards, λ|μ does not.
+    ScanCloud c;
+    for (int i = 0; i <= 2000; ++i)
+    {
+        const double t = 2 * 3.14159265358979 * i / 2000.0;
+        c.positions.emplace_back(float(10 * std::cos(t)), float(10 * std::sin(t)), 0.0f);
+    }
+    c.end_line();
+    auto mean_radius = [](const ScanCloud& s)
+    {
+        double r = 0;
+        for (const auto& p : s.positions)
+            r += p.norm();
+        return r / double(s.size());
+    };
+    ScanCloud plain = c, taubin = c;
+    smooth_lines(plain, {.window = 41, .iterations = 20, .anti_shrink = false, .max_gap = 1.0});
+    smooth_lines(taubin, {.window = 41, .iterations = 20, .anti_shrink = true, .max_gap = 1.0});
+    const double shrink_plain = 10 - mean_radius(plain);
+    const double shrink_taubin = std::abs(10 - mean_radius(taubin));
+    EXPECT_GT(shrink_plain, 1e-3);
+    EXPECT_LT(shrink_taubin, 0.2 * shrink_plain);
+}
+
+TEST(SmoothLinesGaps, PiecesAcrossAGapAreSmoothedApart)
+{
+    // Two flat pieces at different heights with a sample gap: nothing crosses the gap.
+    ScanCloud c;
+    for (std::uint32_t i = 0; i < 40; ++i)
+    {
+        if (i >= 18 && i < 22)
+            continue;
+        c.positions.emplace_back(float(i), i < 20 ? 0.0f : 5.0f, 0.0f);
+        c.sample_index.push_back(i);
+    }
+    c.end_line();
+    ScanCloud s = c;
+    smooth_lines(s, {.filter = SmoothFilter::Mean, .window = 9, .iterations = 3, .max_gap = 100});
+    for (std::size_t i = 0; i < s.size(); ++i)
+        EXPECT_FLOAT_EQ(s.positions[i].y(), c.positions[i].y()) << i;
+}
+
+TEST(SmoothLinesMedian, RemovesASpikeAndKeepsAStep)
+{
+    ScanCloud c;
+    for (int i = 0; i < 40; ++i)
+        c.positions.emplace_back(float(i), i < 20 ? 0.0f : 3.0f, 0.0f);
+    c.positions[8].y() = 9.0f;
+    c.end_line();
+    smooth_lines(c, {.filter = SmoothFilter::Median, .window = 5, .max_gap = 100});
+    EXPECT_FLOAT_EQ(c.positions[8].y(), 0.0f);
+    EXPECT_FLOAT_EQ(c.positions[18].y(), 0.0f);
+    EXPECT_FLOAT_EQ(c.positions[21].y(), 3.0f);
+}
+
+TEST(SmoothLinesParams, OutOfRangeValuesNameTheField)
+{
+    ScanCloud c;
+    EXPECT_THAT([&] { smooth_lines(c, {.window = 4}); },
+                testing::ThrowsMessage<InvalidInput>(testing::HasSubstr("SmoothParams.window")));
+    EXPECT_THAT([&] { smooth_lines(c, {.lambda = 0.5, .mu = -0.4}); },
+                testing::ThrowsMessage<InvalidInput>(testing::HasSubstr("SmoothParams.mu")));
+}
+
+} // namespace
+} // namespace colorsurf::scan
