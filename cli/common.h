@@ -89,5 +89,7 @@ void add_process(CLI::App& app, Context& ctx);
 void add_despike(CLI::App& app, Context& ctx);
 void add_smooth(CLI::App& app, Context& ctx);
 void add_outliers(CLI::App& app, Context& ctx);
+void add_delete(CLI::App& app, Context& ctx);
+void add_simplify(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

@@ -23,6 +23,8 @@ int main(int argc, char** argv)
     cli::add_despike(app, ctx);
     cli::add_smooth(app, ctx);
     cli::add_outliers(app, ctx);
+    cli::add_delete(app, ctx);
+    cli::add_simplify(app, ctx);
 
     std::unique_ptr<tbb::global_control> threads;
     app.parse_complete_callback(

@@ -17,6 +17,6 @@ for target in asc ply ptx pcd camera; do
   echo "-- fuzz_$target for ${seconds}s"
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     "build/fuzz/fuzz/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 \
-    -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 2>&1 | tail -n 12
+    -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=build/fuzz/ 2>&1 | tail -n 12
   echo "fuzz_$target: no crash in ${seconds}s"
 done

@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 if [[ "${1:-}" == "--peers" ]]; then
-  packages+=(libopen3d-dev)
+  packages+=(libopen3d-dev libpcl-dev)
 fi
 
 missing=()

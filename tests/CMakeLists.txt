@@ -17,6 +17,9 @@ add_executable(colorsurf_tests
   io/pcd_test.cpp
   io/io_test.cpp
   scan/synth_test.cpp
+  scan/color_boundary_test.cpp
+  scan/simplify_test.cpp
+  scan/select_test.cpp
   scan/spikes_test.cpp
   scan/smooth_test.cpp
   scan/outliers_test.cpp

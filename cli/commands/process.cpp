@@ -74,12 +74,23 @@ void add_process(CLI::App& app, Context& ctx)
             report.steps.back().extra = {{"lines", geometry.points.line_count()},
                                          {"file", input.string()}};
 
-            const ScanCloud& cloud = geometry.points;
-            const auto ply = dir / (input.stem().string() + ".ply");
+            if (!geometry.faces.empty())
+                ctx.diagnostics.warn(input.string() + ": " + std::to_string(geometry.faces.size()) +
+                                     " faces dropped (the job starts from scan points)");
+            pipeline::JobResult job = [&]
+            {
+                ProgressBar bar(ctx);
+                return pipeline::run_job(geometry.points, {}, bar.get());
+            }();
+            for (auto& s : job.report.steps)
+                report.steps.push_back(std::move(s));
+
+            const ScanCloud& cloud = job.cloud;
+            const auto ply = dir / (input.stem().string() + "_processed.ply");
             auto [ok, pms] = pipeline::timed(
                 [&]
                 {
-                    write_output(cloud, geometry.faces, ply, input, ctx);
+                    write_output(cloud, {}, ply, input, ctx);
                     return true;
                 });
             report.steps.push_back(step("write ply", cloud.size(), cloud.size(), pms));
@@ -93,9 +104,9 @@ void add_process(CLI::App& app, Context& ctx)
             }
             std::string text =
                 fmt::format("colorsurf process: {} -> {}/\n", input.string(), outdir);
-            text += fmt::format("  {:<12} {:>10} {:>10} {:>10}\n", "step", "in", "out", "ms");
+            text += fmt::format("  {:<20} {:>10} {:>10} {:>10}\n", "step", "in", "out", "ms");
             for (const auto& s : report.steps)
-                text += fmt::format("  {:<12} {:>10} {:>10} {:>10.1f}\n", s.name, s.input_points,
+                text += fmt::format("  {:<20} {:>10} {:>10} {:>10.1f}\n", s.name, s.input_points,
                                     s.output_points, s.ms);
             text += fmt::format("  {} scan lines; outputs: {}, {}/report.json\n",
                                 cloud.line_count(), ply.string(), outdir);

@@ -134,19 +134,72 @@ TEST(Cli, UnreadableAndUnsupportedFilesExitTwo)
     EXPECT_EQ(run("info " + q(dir / "empty.asc") + " -q", dir).exit_code, 0);
 }
 
+// Every scan-line command runs on a synthetic scan, reports the contract keys and the resolved
+// parameters, and writes a lighter (or, for smooth, equally large) cloud.
+TEST(Cli, ScanLineCommandsReportCountsAndParameters)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.ply") + " --spikes 0.01 --noise 0.02 --broken-lines 3 -q", dir)
+            .exit_code,
+        0);
+    const std::vector<std::string> commands = {"despike",
+                                               "smooth --filter median",
+                                               "outliers --k 10",
+                                               "outliers --radius 2",
+                                               "simplify --method chord",
+                                               "simplify --method factor --n 3",
+                                               "simplify --method grid",
+                                               "simplify --method voxel",
+                                               "delete --min-line-points 6",
+                                               "delete --components",
+                                               "delete --box -1000,-1000,-1000,1000,1000,50"};
+    for (const auto& c : commands)
+    {
+        const auto space = c.find(' ');
+        const RunResult r =
+            run(c.substr(0, space) + " " + q(dir / "s.ply") + " " + q(dir / "o.ply") +
+                    (space == std::string::npos ? "" : c.substr(space)) + " --json",
+                dir);
+        ASSERT_EQ(r.exit_code, 0) << c << ": " << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        for (const char* key :
+             {"input_points", "output_points", "input_faces", "output_faces", "ms", "params"})
+            EXPECT_TRUE(j.contains(key)) << c << " lacks " << key;
+        if (c.rfind("smooth", 0) == 0)
+            EXPECT_EQ(j["output_points"], j["input_points"]) << c;
+        else
+            EXPECT_LT(j["output_points"].get<int>(), j["input_points"].get<int>()) << c;
+    }
+    // Two selections at once is a usage error.
+    EXPECT_EQ(run("delete " + q(dir / "s.ply") + " " + q(dir / "o.ply") +
+                      " --min-line-points 3 --components",
+                  dir)
+                  .exit_code,
+              1);
+}
+
 TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
 {
     test::TempDir dir;
     const RunResult r = run("process -o " + q(dir / "out") + " --json", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    EXPECT_GT(j["output_points"].get<int>(), 10000);
-    for (const char* f : {"sample.asc", "sample.ply", "report.json", "sample_truth.json"})
+    EXPECT_GT(j["output_points"].get<int>(), 1000);
+    for (const char* f : {"sample.asc", "sample_processed.ply", "report.json", "sample_truth.json"})
         EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
     const auto report = nlohmann::json::parse(test::read_file(dir / "out" / "report.json"));
     EXPECT_EQ(report["steps"].size(), j["steps"].size());
+    std::vector<std::string> names;
     for (const auto& step : report["steps"])
+    {
         EXPECT_TRUE(step.contains("ms") && step.contains("output_points")) << step.dump();
+        names.push_back(step["name"]);
+    }
+    // The chapter-6 scan-line stages ran, in order, and the job made the scan lighter.
+    EXPECT_THAT(names, testing::IsSupersetOf(
+                           {"read", "delete broken lines", "despike", "smooth", "simplify chord"}));
+    EXPECT_LT(j["output_points"].get<int>(), report["steps"][0]["output_points"].get<int>());
 }
 
 } // namespace

@@ -108,6 +108,10 @@ TEST(CameraJson, RoundTripsAndRejectsMalformedFiles)
 
     EXPECT_THAT([] { (void)io::parse_camera("{\"view\": [1,2]}", "c.json"); },
                 ThrowsMessage<ParseError>(HasSubstr("c.json: camera: expected \"view\"")));
+    // Found by fuzz_camera: a number beyond double range is an error, not a crash.
+    EXPECT_THAT(
+        [] { (void)io::read_camera(test::data_dir() / "bad" / "camera_number_overflow.json"); },
+        ThrowsMessage<ParseError>(HasSubstr("camera_number_overflow.json: camera: ")));
     EXPECT_THAT([] { (void)io::parse_camera("{\n\"view\": [1,2,\n", "c.json"); },
                 ThrowsMessage<ParseError>(HasSubstr("c.json:3: camera: malformed JSON")));
 }

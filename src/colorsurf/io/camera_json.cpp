@@ -47,6 +47,10 @@ Camera parse_camera(std::string_view json, const std::filesystem::path& source)
             line += json[i] == '\n';
         throw ParseError(source, line, std::string("camera: malformed JSON (") + e.what() + ")");
     }
+    catch (const nlohmann::json::exception& e) // e.g. a number too large for a double
+    {
+        throw ParseError(source, 0, std::string("camera: unreadable JSON (") + e.what() + ")");
+    }
     if (!j.is_object())
         throw ParseError(source, 1, "camera: expected a JSON object");
     Camera cam;

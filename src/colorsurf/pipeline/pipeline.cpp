@@ -48,6 +48,91 @@ nlohmann::json to_json(const Report& report)
     return j;
 }
 
+namespace
+{
+
+StepReport make_step(std::string name, const ScanCloud& in, const ScanCloud& out, double ms)
+{
+    StepReport s;
+    s.name = std::move(name);
+    s.input_points = in.size();
+    s.output_points = out.size();
+    s.ms = ms;
+    s.extra = {{"input_lines", in.line_count()}, {"output_lines", out.line_count()}};
+    return s;
+}
+
+} // namespace
+
+JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress)
+{
+    JobResult job;
+    job.cloud = input;
+    const int stages =
+        params.delete_broken_lines + params.despike + params.smooth + params.simplify;
+    int done = 0;
+    auto next = [&](std::string_view stage)
+    { report(progress, stage, done++, std::size_t(stages)); };
+
+    if (params.delete_broken_lines)
+    {
+        next("broken lines");
+        auto [out, ms] = timed(
+            [&]
+            {
+                return select_points(
+                    job.cloud, inverted(scan::select_broken_lines(job.cloud, params.broken_lines)));
+            });
+        job.report.steps.push_back(make_step("delete broken lines", job.cloud, out, ms));
+        job.report.steps.back().params = {{"min_points", params.broken_lines.min_points},
+                                          {"min_length", params.broken_lines.min_length}};
+        job.cloud = std::move(out);
+    }
+    if (params.despike)
+    {
+        next("despike");
+        auto [r, ms] = timed([&] { return scan::remove_spikes(job.cloud, params.spikes); });
+        ScanCloud out = select_points(job.cloud, r.keep);
+        job.report.steps.push_back(make_step("despike", job.cloud, out, ms));
+        job.report.steps.back().params = {{"max_angle", r.params.max_angle_deg},
+                                          {"max_height", r.params.max_height},
+                                          {"max_run", r.params.max_run}};
+        job.report.steps.back().extra.update(
+            {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}});
+        job.cloud = std::move(out);
+    }
+    if (params.smooth)
+    {
+        next("smooth");
+        const std::size_t n = job.cloud.size();
+        auto [used, ms] = timed([&] { return scan::smooth_lines(job.cloud, params.smoothing); });
+        job.report.steps.push_back(make_step("smooth", job.cloud, job.cloud, ms));
+        job.report.steps.back().input_points = n;
+        const char* filters[] = {"median", "mean", "gaussian"};
+        job.report.steps.back().params = {{"filter", filters[static_cast<int>(used.filter)]},
+                                          {"window", used.window},
+                                          {"iterations", used.iterations},
+                                          {"anti_shrink", used.anti_shrink}};
+    }
+    if (params.simplify)
+    {
+        next("simplify");
+        auto [out, ms] = timed(
+            [&]
+            { return select_points(job.cloud, scan::simplify_chord(job.cloud, params.chord)); });
+        job.report.steps.push_back(make_step("simplify chord", job.cloud, out, ms));
+        job.report.steps.back().params = {
+            {"tolerance", params.chord.tolerance},
+            {"color_boundary", params.chord.color.enabled},
+            {"tau", params.chord.color.threshold > 0
+                        ? params.chord.color.threshold
+                        : scan::default_threshold(params.chord.color.metric)}};
+        job.cloud = std::move(out);
+    }
+    report(progress, "done", std::size_t(stages), std::size_t(stages));
+    return job;
+}
+
 scan::SynthParams sample_scan_params()
 {
     return {.object = scan::SynthObject::Vase,

@@ -2,7 +2,12 @@
 // The chapter-6 job (SPEC §12) as measured steps, and the summaries the fronts print.
 #pragma once
 
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/scan/select.h"
+#include "colorsurf/scan/simplify.h"
+#include "colorsurf/scan/smooth.h"
+#include "colorsurf/scan/spikes.h"
 #include "colorsurf/scan/synth.h"
 
 #include <array>
@@ -52,6 +57,30 @@ auto timed(F&& fn)
 /// The built-in sample scan of `colorsurf process` with no input: a rotating scan of the
 /// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
 scan::SynthParams sample_scan_params();
+
+/// The chapter-6 job's scan-line steps (SPEC §12), in order; each can be switched off.
+struct JobParams
+{
+    bool delete_broken_lines = true;
+    scan::BrokenLineParams broken_lines;
+    bool despike = true;
+    scan::SpikeParams spikes;
+    bool smooth = true;
+    scan::SmoothParams smoothing;
+    bool simplify = true;
+    scan::ChordParams chord; ///< chord simplification, color boundaries kept
+};
+
+struct JobResult
+{
+    ScanCloud cloud;
+    Report report; ///< one step per stage that ran
+};
+
+/// Runs the scan-line stages of the chapter-6 job on `input`, measuring each.
+/// 	hrows InvalidInput from a stage's parameter validation; Cancelled from `progress`.
+JobResult run_job(const ScanCloud& input, const JobParams& params = {},
+                  const Progress* progress = nullptr);
 
 /// Summary statistics of a cloud, as `colorsurf info` shows them.
 struct CloudSummary

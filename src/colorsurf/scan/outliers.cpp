@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/point_grid.h"
+#include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
 #include <array>
@@ -45,8 +46,6 @@ std::unique_ptr<KdTree> build_tree(const PointsAdaptor& adaptor)
     return tree;
 }
 
-
-
 } // namespace
 
 OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
@@ -62,61 +61,65 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
     const std::size_t n = cloud.size();
     r.keep.assign(n, 1);
     if (n <= params.k)
-        return r;  // too few points to judge: nothing is an outlier
+        return r; // too few points to judge: nothing is an outlier
 
     // k-NN from the 27 cells around each point's cell: exact whenever the k-th distance is at
     // most one cell (nothing outside the block can be closer); otherwise the k-d tree answers.
     const std::size_t k = params.k;
-    const PointGrid grid(cloud.positions, cell_for_knn(cloud.positions, double(k + 1) / 2.0));
+    const PointGrid grid = make_knn_grid(cloud.positions, 0.6 * double(k + 1));
     const float cell2 = static_cast<float>(grid.cell() * grid.cell());
     std::vector<float> mean_distance(n);
     Mask fallback(n, 0);
-    auto mean_of_smallest = [k](std::vector<float>& d2) {
+    auto mean_of_smallest = [k](std::vector<float>& d2)
+    {
         std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(k - 1), d2.end());
-        std::sort(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(k));  // fixed sum order
+        std::sort(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(k)); // fixed sum order
         double sum = 0;
         for (std::size_t j = 0; j < k; ++j)
             sum += std::sqrt(d2[j]);
         return std::pair{static_cast<float>(sum / double(k)), d2[k - 1]};
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cell_count(), 64),
-                      [&](const tbb::blocked_range<std::size_t>& cells) {
-        std::vector<Vec3f> candidates;
-        std::vector<std::uint32_t> ids;
-        std::vector<float> d2;
-        const auto& order = grid.order();
-        for (std::size_t c = cells.begin(); c != cells.end(); ++c)
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, grid.cell_count(), 64),
+        [&](const tbb::blocked_range<std::size_t>& cells)
         {
-            candidates.clear();
-            ids.clear();
-            grid.for_block(c, [&](std::uint32_t a, std::uint32_t b) {
-                for (std::uint32_t j = a; j < b; ++j)
-                {
-                    ids.push_back(order[j]);
-                    candidates.push_back(cloud.positions[order[j]]);
-                }
-            });
-            for (std::uint32_t s = grid.starts()[c]; s < grid.starts()[c + 1]; ++s)
+            std::vector<Vec3f> candidates;
+            std::vector<std::uint32_t> ids;
+            std::vector<float> d2;
+            const auto& order = grid.order();
+            for (std::size_t c = cells.begin(); c != cells.end(); ++c)
             {
-                const std::uint32_t i = order[s];
-                const Vec3f p = cloud.positions[i];
-                d2.clear();
-                for (std::size_t j = 0; j < candidates.size(); ++j)
-                    if (ids[j] != i)
-                        d2.push_back((candidates[j] - p).squaredNorm());
-                if (d2.size() < k)
+                candidates.clear();
+                ids.clear();
+                grid.for_block(c,
+                               [&](std::uint32_t a, std::uint32_t b)
+                               {
+                                   for (std::uint32_t j = a; j < b; ++j)
+                                   {
+                                       ids.push_back(order[j]);
+                                       candidates.push_back(cloud.positions[order[j]]);
+                                   }
+                               });
+                for (std::uint32_t s = grid.starts()[c]; s < grid.starts()[c + 1]; ++s)
                 {
-                    fallback[i] = 1;
-                    continue;
+                    const std::uint32_t i = order[s];
+                    const Vec3f p = cloud.positions[i];
+                    // Only candidates within one cell can be among the k nearest when the answer
+                    // is exact, so the selection runs on a few dozen values, not the whole block.
+                    d2.clear();
+                    for (std::size_t j = 0; j < candidates.size(); ++j)
+                    {
+                        const float dd = (candidates[j] - p).squaredNorm();
+                        if (dd <= cell2 && ids[j] != i)
+                            d2.push_back(dd);
+                    }
+                    if (d2.size() < k)
+                        fallback[i] = 1;
+                    else
+                        mean_distance[i] = mean_of_smallest(d2).first;
                 }
-                const auto [mean, kth2] = mean_of_smallest(d2);
-                if (kth2 > cell2)
-                    fallback[i] = 1;
-                else
-                    mean_distance[i] = mean;
             }
-        }
-    });
+        });
     std::vector<std::uint32_t> rest;
     for (std::size_t i = 0; i < n; ++i)
         if (fallback[i])
@@ -126,23 +129,24 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
         const PointsAdaptor adaptor{cloud.positions};
         const auto tree = build_tree(adaptor);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rest.size(), 256),
-                          [&](const tbb::blocked_range<std::size_t>& range) {
-            std::array<std::uint32_t, 257> idx{};
-            std::array<float, 257> dist{};
-            std::vector<float> d2;
-            for (std::size_t t = range.begin(); t != range.end(); ++t)
-            {
-                const std::uint32_t i = rest[t];
-                const std::size_t found =
-                    tree->knnSearch(cloud.positions[i].data(), k + 1, idx.data(), dist.data());
-                d2.clear();
-                for (std::size_t j = 0; j < found; ++j)
-                    if (idx[j] != i)
-                        d2.push_back(dist[j]);
-                d2.resize(k, d2.empty() ? 0.0f : d2.back());
-                mean_distance[i] = mean_of_smallest(d2).first;
-            }
-        });
+                          [&](const tbb::blocked_range<std::size_t>& range)
+                          {
+                              std::array<std::uint32_t, 257> idx{};
+                              std::array<float, 257> dist{};
+                              std::vector<float> d2;
+                              for (std::size_t t = range.begin(); t != range.end(); ++t)
+                              {
+                                  const std::uint32_t i = rest[t];
+                                  const std::size_t found = tree->knnSearch(
+                                      cloud.positions[i].data(), k + 1, idx.data(), dist.data());
+                                  d2.clear();
+                                  for (std::size_t j = 0; j < found; ++j)
+                                      if (idx[j] != i)
+                                          d2.push_back(dist[j]);
+                                  d2.resize(k, d2.empty() ? 0.0f : d2.back());
+                                  mean_distance[i] = mean_of_smallest(d2).first;
+                              }
+                          });
     }
     // Sums in a fixed order, so the threshold does not depend on the thread count.
     double sum = 0, sum2 = 0;
@@ -179,28 +183,31 @@ OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlier
     if (radius == 0.0)
         radius = 4.0 * median_nearest_distance(cloud.positions);
     if (!(radius > 0.0))
-        return r;  // all points coincide: none is isolated
+        return r; // all points coincide: none is isolated
     r.threshold = radius;
     // With cells as large as the radius, every neighbour lies in the 27-cell block: exact.
     const PointGrid grid(cloud.positions, radius);
     const auto radius2 = static_cast<float>(radius * radius);
     r.removed = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, grid.cell_count(), 64), std::size_t{0},
-        [&](const tbb::blocked_range<std::size_t>& cells, std::size_t removed) {
+        [&](const tbb::blocked_range<std::size_t>& cells, std::size_t removed)
+        {
             std::vector<Vec3f> candidates;
             const auto& order = grid.order();
             for (std::size_t c = cells.begin(); c != cells.end(); ++c)
             {
                 candidates.clear();
-                grid.for_block(c, [&](std::uint32_t a, std::uint32_t b) {
-                    for (std::uint32_t j = a; j < b; ++j)
-                        candidates.push_back(cloud.positions[order[j]]);
-                });
+                grid.for_block(c,
+                               [&](std::uint32_t a, std::uint32_t b)
+                               {
+                                   for (std::uint32_t j = a; j < b; ++j)
+                                       candidates.push_back(cloud.positions[order[j]]);
+                               });
                 for (std::uint32_t s = grid.starts()[c]; s < grid.starts()[c + 1]; ++s)
                 {
                     const std::uint32_t i = order[s];
                     const Vec3f p = cloud.positions[i];
-                    std::size_t count = 0;  // includes the point itself
+                    std::size_t count = 0; // includes the point itself
                     for (std::size_t j = 0; j < candidates.size() && count <= params.min_neighbors;
                          ++j)
                         count += (candidates[j] - p).squaredNorm() <= radius2;
@@ -217,31 +224,4 @@ OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlier
     return r;
 }
 
-double median_nearest_distance(const std::vector<Vec3f>& points)
-{
-    if (points.size() < 2)
-        return 0.0;
-    const PointGrid grid(points, cell_for_knn(points, 4.0));
-    const float cell2 = static_cast<float>(grid.cell() * grid.cell());
-    const std::size_t step = std::max<std::size_t>(1, points.size() / 20000);
-    std::vector<float> nn;
-    const auto& order = grid.order();
-    for (std::size_t i = 0; i < points.size(); i += step)
-    {
-        float best = std::numeric_limits<float>::infinity();
-        grid.for_block(grid.cell_of()[i], [&](std::uint32_t a, std::uint32_t b) {
-            for (std::uint32_t j = a; j < b; ++j)
-                if (order[j] != i)
-                    best = std::min(best, (points[order[j]] - points[i]).squaredNorm());
-        });
-        if (best <= cell2)
-            nn.push_back(std::sqrt(best));
-    }
-    if (nn.empty())
-        return grid.cell();
-    const auto mid = nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2);
-    std::nth_element(nn.begin(), mid, nn.end());
-    return *mid;
-}
-
-}  // namespace colorsurf::scan
+} // namespace colorsurf::scan

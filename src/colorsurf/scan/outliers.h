@@ -46,8 +46,4 @@ remove_statistical_outliers(const ScanCloud& cloud, const StatisticalOutlierPara
 [[nodiscard]] OutlierResult remove_radius_outliers(const ScanCloud& cloud,
                                                    const RadiusOutlierParams& params = {});
 
-/// Median distance from a point to its nearest neighbour, over an evenly spread sample of up to
-/// ~20k points (the scale of an unorganized cloud, where line spacing means nothing).
-double median_nearest_distance(const std::vector<Vec3f>& points);
-
 } // namespace colorsurf::scan

@@ -9,7 +9,8 @@
 namespace colorsurf::scan
 {
 
-PointGrid::PointGrid(const std::vector<Vec3f>& points, double cell) : cell_(cell)
+PointGrid::PointGrid(const std::vector<Vec3f>& points, double cell)
+    : cell_(cell)
 {
     if (!(cell > 0.0) || !std::isfinite(cell))
         throw InvalidInput("PointGrid: cell must be > 0");
@@ -25,7 +26,8 @@ PointGrid::PointGrid(const std::vector<Vec3f>& points, double cell) : cell_(cell
         }
     }
     // Grow the cell until the key space fits 62 bits (a huge extent with a tiny cell).
-    auto dims = [&](double c) {
+    auto dims = [&](double c)
+    {
         return std::array<double, 3>{std::floor((hi.x() - lo.x()) / c) + 1,
                                      std::floor((hi.y() - lo.y()) / c) + 1,
                                      std::floor((hi.z() - lo.z()) / c) + 1};
@@ -54,7 +56,8 @@ PointGrid::PointGrid(const std::vector<Vec3f>& points, double cell) : cell_(cell
         const auto cx = std::uint64_t((points[i].x() - lo.x()) * inv);
         const auto cy = std::uint64_t((points[i].y() - lo.y()) * inv);
         const auto cz = std::uint64_t((points[i].z() - lo.z()) * inv);
-        rec[i] = {(std::min(cx, nx_ - 1) * ny_ + std::min(cy, ny_ - 1)) * nz_ + std::min(cz, nz_ - 1),
+        rec[i] = {(std::min(cx, nx_ - 1) * ny_ + std::min(cy, ny_ - 1)) * nz_ +
+                      std::min(cz, nz_ - 1),
                   static_cast<std::uint32_t>(i)};
     }
     const std::uint64_t max_key = nx_ * ny_ * nz_ - 1;
@@ -97,30 +100,25 @@ std::size_t PointGrid::lower(std::uint64_t key) const
                                     keys_.begin());
 }
 
-double cell_for_knn(const std::vector<Vec3f>& points, double per_cell)
+PointGrid make_knn_grid(const std::vector<Vec3f>& points, double per_cell)
 {
     if (points.size() < 2)
-        return 1.0;
+        return PointGrid(points, 1.0);
     Eigen::Vector3f lo = points.front(), hi = lo;
     for (const auto& p : points)
     {
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
     }
-    const double extent = std::max<double>((hi - lo).maxCoeff(), 1e-12);
-    // First guess: a surface of extent² area sampled by n points.
-    double cell = extent * std::sqrt(per_cell / double(points.size()));
-    for (int round = 0; round < 2; ++round)
-    {
-        const PointGrid grid(points, cell);
-        const double occupancy = double(points.size()) / double(grid.cell_count());
-        // On a surface the occupancy grows with cell²; correct towards per_cell.
-        const double factor = std::sqrt(per_cell / std::max(occupancy, 1e-9));
-        if (factor > 0.8 && factor < 1.25)
-            break;
-        cell = grid.cell() * std::clamp(factor, 0.1, 10.0);
-    }
-    return cell;
+    const Eigen::Vector3d e = (hi - lo).cast<double>().cwiseMax(1e-9);
+    const double area = e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+    PointGrid grid(points, std::sqrt(area * per_cell / double(points.size())));
+    const double occupancy = double(points.size()) / double(grid.cell_count());
+    // On a surface the occupancy grows with cell^2: one correction lands close enough.
+    const double factor = std::sqrt(per_cell / occupancy);
+    if (factor > 0.7 && factor < 1.4)
+        return grid;
+    return PointGrid(points, grid.cell() * std::clamp(factor, 0.1, 10.0));
 }
 
-}  // namespace colorsurf::scan
+} // namespace colorsurf::scan

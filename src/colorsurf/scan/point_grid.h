@@ -42,7 +42,8 @@ public:
                     continue;
                 const std::uint64_t row = (std::uint64_t(xx) * ny_ + std::uint64_t(yy)) * nz_;
                 const std::uint64_t lo = row + std::uint64_t(z > 0 ? z - 1 : 0);
-                const std::uint64_t hi = row + std::uint64_t(std::min<std::int64_t>(z + 1, nz_ - 1));
+                const std::uint64_t hi =
+                    row + std::uint64_t(std::min<std::int64_t>(z + 1, nz_ - 1));
                 const std::size_t a = lower(lo), b = lower(hi + 1);
                 if (a < b)
                     fn(starts_[a], starts_[b]);
@@ -56,15 +57,16 @@ private:
 
     double cell_;
     std::uint64_t nx_ = 1, ny_ = 1, nz_ = 1;
-    std::vector<std::uint64_t> keys_;     // one per non-empty cell, ascending
-    std::vector<std::uint32_t> starts_;   // cell_count() + 1 offsets into order_
-    std::vector<std::uint32_t> order_;    // point indices grouped by cell
-    std::vector<std::uint32_t> cell_of_;  // point -> cell
+    std::vector<std::uint64_t> keys_;    // one per non-empty cell, ascending
+    std::vector<std::uint32_t> starts_;  // cell_count() + 1 offsets into order_
+    std::vector<std::uint32_t> order_;   // point indices grouped by cell
+    std::vector<std::uint32_t> cell_of_; // point -> cell
 };
 
-/// A cell edge for k-nearest-neighbour queries: about `per_cell` points per occupied cell,
-/// found by bucketing once at a guess and correcting for the measured occupancy (assumes the
-/// points sample a surface, as scans do; only speed depends on it, never results).
-double cell_for_knn(const std::vector<Vec3f>& points, double per_cell);
+/// A grid for k-nearest-neighbour queries with about `per_cell` points per occupied cell: built
+/// at a guess (the points sample a surface, as scans do, of area ~ the sum of the bounding box's
+/// face areas) and rebuilt once if the measured occupancy is far off. Only speed depends on the
+/// cell, never results.
+PointGrid make_knn_grid(const std::vector<Vec3f>& points, double per_cell);
 
-}  // namespace colorsurf::scan
+} // namespace colorsurf::scan

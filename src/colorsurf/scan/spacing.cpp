@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/scan/spacing.h"
 
+#include "colorsurf/scan/point_grid.h"
+
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 namespace colorsurf::scan
@@ -9,6 +13,8 @@ namespace colorsurf::scan
 
 double median_spacing(const ScanCloud& cloud)
 {
+    if (cloud.line_count() == 1)
+        return median_nearest_distance(cloud.positions);
     constexpr std::size_t kMaxSamples = 200'000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
     std::vector<float> gaps;
@@ -23,6 +29,36 @@ double median_spacing(const ScanCloud& cloud)
         return 0.0;
     const auto mid = gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2);
     std::nth_element(gaps.begin(), mid, gaps.end());
+    return *mid;
+}
+
+double median_nearest_distance(const std::vector<Vec3f>& points)
+{
+    if (points.size() < 2)
+        return 0.0;
+    const PointGrid grid = make_knn_grid(points, 4.0);
+    const float cell2 = static_cast<float>(grid.cell() * grid.cell());
+    const std::size_t step = std::max<std::size_t>(1, points.size() / 20000);
+    std::vector<float> nn;
+    const auto& order = grid.order();
+    for (std::size_t i = 0; i < points.size(); i += step)
+    {
+        float best = std::numeric_limits<float>::infinity();
+        grid.for_block(grid.cell_of()[i],
+                       [&](std::uint32_t a, std::uint32_t b)
+                       {
+                           for (std::uint32_t j = a; j < b; ++j)
+                               if (order[j] != i)
+                                   best =
+                                       std::min(best, (points[order[j]] - points[i]).squaredNorm());
+                       });
+        if (best <= cell2)
+            nn.push_back(std::sqrt(best));
+    }
+    if (nn.empty())
+        return grid.cell();
+    const auto mid = nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2);
+    std::nth_element(nn.begin(), mid, nn.end());
     return *mid;
 }
 

@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: MIT
+// colorsurf delete IN OUT: redundant-data deletion through the camera, by line, by partition
+// (SPEC §2).
+#include "../common.h"
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/camera_json.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/scan/select.h"
+
+#include <fmt/format.h>
+#include <memory>
+#include <sstream>
+
+namespace colorsurf::cli
+{
+
+namespace
+{
+
+// "x,y x,y ..." (window pixels, origin top-left).
+std::vector<scan::Vec2d> parse_polygon(const std::string& text)
+{
+    std::vector<scan::Vec2d> out;
+    std::istringstream in(text);
+    std::string vertex;
+    while (in >> vertex)
+    {
+        double x = 0, y = 0;
+        char comma = 0;
+        std::istringstream v(vertex);
+        if (!(v >> x >> comma >> y) || comma != ',' || !v.eof())
+            throw InvalidInput("--polygon: expected 'x,y x,y ...' in pixels, got '" + vertex + "'");
+        out.emplace_back(x, y);
+    }
+    if (out.size() < 3)
+        throw InvalidInput("--polygon: needs at least 3 vertices, got " +
+                           std::to_string(out.size()));
+    return out;
+}
+
+} // namespace
+
+void add_delete(CLI::App& app, Context& ctx)
+{
+    auto* cmd = app.add_subcommand(
+        "delete", "Delete points in a screen polygon, whole lines, or a spatial partition");
+    struct Options
+    {
+        std::string in, out, polygon, camera;
+        bool visible_only = false, keep_inside = false, components = false;
+        std::vector<std::uint32_t> lines;
+        std::uint32_t min_line_points = 0;
+        double min_line_length = 0;
+        std::vector<double> box, halfspace;
+        scan::ComponentParams component;
+    };
+    auto o = std::make_shared<Options>();
+    cmd->add_option("IN", o->in, "Input scan")->required();
+    cmd->add_option("OUT", o->out, "Output scan")->required();
+    auto* poly = cmd->add_option("--polygon", o->polygon,
+                                 "Screen polygon \"x,y x,y ...\" in pixels (origin top-left)");
+    cmd->add_option("--camera", o->camera, "Camera JSON (view, projection, viewport)")->needs(poly);
+    poly->needs("--camera");
+    cmd->add_flag("--visible-only", o->visible_only, "Only points not occluded in the view")
+        ->needs(poly);
+    auto* lines =
+        cmd->add_option("--lines", o->lines, "Scan-line indices, e.g. 0,5,7")->delimiter(',');
+    auto* minp = cmd->add_option("--min-line-points", o->min_line_points,
+                                 "Delete lines with fewer points (broken lines)");
+    cmd->add_option("--min-line-length", o->min_line_length, "...or shorter than this");
+    auto* box = cmd->add_option("--box", o->box, "World box x0,y0,z0,x1,y1,z1")
+                    ->delimiter(',')
+                    ->expected(6);
+    auto* half = cmd->add_option("--halfspace", o->halfspace,
+                                 "Plane point and normal px,py,pz,nx,ny,nz: the positive side")
+                     ->delimiter(',')
+                     ->expected(6);
+    auto* comp = cmd->add_flag("--components", o->components,
+                               "Everything outside the largest connected component(s)");
+    cmd->add_option("--radius", o->component.radius,
+                    "Component linking radius (default 3 x spacing)")
+        ->needs(comp);
+    cmd->add_option("--keep-largest", o->component.keep_largest, "Components kept")->needs(comp);
+    cmd->add_flag("--keep-inside", o->keep_inside, "Keep the selection, delete the rest");
+    for (auto* a : {poly, lines, minp, box, half, comp})
+        for (auto* b : {poly, lines, minp, box, half, comp})
+            if (a != b)
+                a->excludes(b);
+    add_common_flags(*cmd, ctx, true);
+    cmd->callback(
+        [&ctx, o, poly, lines, minp, box, half, comp]
+        {
+            if (!poly->count() && !lines->count() && !minp->count() && !box->count() &&
+                !half->count() && !comp->count())
+                throw CLI::RequiredError("one of --polygon, --lines, --min-line-points, --box, "
+                                         "--halfspace, --components");
+            const Camera camera = poly->count() ? io::read_camera(o->camera) : Camera{};
+            const auto polygon =
+                poly->count() ? parse_polygon(o->polygon) : std::vector<scan::Vec2d>{};
+            run_scan_step(
+                ctx, "delete", o->in, o->out,
+                [&](const ScanCloud& cloud)
+                {
+                    StepOutput s;
+                    nlohmann::json params;
+                    auto [selection, ms] = pipeline::timed(
+                        [&]
+                        {
+                            if (poly->count())
+                            {
+                                params = {{"selection", "polygon"},
+                                          {"polygon", o->polygon},
+                                          {"visible_only", o->visible_only}};
+                                return scan::select_in_polygon(cloud, camera, polygon,
+                                                               {.visible_only = o->visible_only});
+                            }
+                            if (lines->count())
+                            {
+                                params = {{"selection", "lines"}, {"lines", o->lines}};
+                                return scan::select_lines(cloud, o->lines);
+                            }
+                            if (minp->count())
+                            {
+                                params = {{"selection", "broken lines"},
+                                          {"min_line_points", o->min_line_points},
+                                          {"min_line_length", o->min_line_length}};
+                                return scan::select_broken_lines(
+                                    cloud, {.min_points = o->min_line_points,
+                                            .min_length = o->min_line_length});
+                            }
+                            if (box->count())
+                            {
+                                BBox b;
+                                b.add(Vec3d(o->box[0], o->box[1], o->box[2]));
+                                b.add(Vec3d(o->box[3], o->box[4], o->box[5]));
+                                params = {{"selection", "box"}, {"box", o->box}};
+                                return scan::select_in_box(cloud, b);
+                            }
+                            if (half->count())
+                            {
+                                params = {{"selection", "halfspace"}, {"halfspace", o->halfspace}};
+                                return scan::select_halfspace(
+                                    cloud, Vec3d(o->halfspace[0], o->halfspace[1], o->halfspace[2]),
+                                    Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5]));
+                            }
+                            params = {{"selection", "components"},
+                                      {"radius", o->component.radius},
+                                      {"keep_largest", o->component.keep_largest}};
+                            return scan::select_small_components(cloud, o->component);
+                        });
+                    params["keep_inside"] = o->keep_inside;
+                    s.cloud =
+                        select_points(cloud, o->keep_inside ? selection : inverted(selection));
+                    s.ms = ms;
+                    s.params = params;
+                    return s;
+                });
+        });
+}
+
+} // namespace colorsurf::cli

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+// Color boundaries along scan lines: the points every simplifier must keep (SPEC §5, thesis 3.4).
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+
+#include <array>
+
+namespace colorsurf::scan
+{
+
+enum class ColorMetric
+{
+    L1,       ///< |dR| + |dG| + |dB|, 0..765 (thesis eq. 3.8)
+    L2,       ///< Euclidean RGB distance, 0..441 (thesis eq. 3.7)
+    DeltaE76, ///< CIE76 ΔE in CIE L*a*b* (D65): perceptual, ~2.3 = just noticeable
+};
+
+struct ColorBoundaryParams
+{
+    bool enabled = true;
+    ColorMetric metric = ColorMetric::L1;
+    double threshold = 0.0;    ///< tau, finite, >= 0; 0 = the metric's default_threshold()
+    bool across_lines = false; ///< also compare each point with the nearest sample of the
+                               ///< neighbouring lines (see color_boundaries())
+};
+
+/// tau used when ColorBoundaryParams.threshold is 0: L1 75 (the thesis finds 50..100 good),
+/// L2 45, ΔE76 20.
+double default_threshold(ColorMetric metric);
+
+/// CIE L*a*b* of an 8-bit sRGB color: sRGB companding (a 256-entry table), the sRGB matrix to
+/// XYZ, D65 white taken as the matrix's row sums so that white is exactly L* 100, a* = b* = 0.
+std::array<float, 3> to_lab(Rgb8 color);
+
+/// Color distance of two colors in `metric` (L1 eq. 3.8, L2 eq. 3.7, or CIE76 ΔE in Lab).
+double color_distance(Rgb8 a, Rgb8 b, ColorMetric metric);
+
+/// \brief Marks color-boundary points (SPEC §5, thesis 3.4.1).
+/// \details Adjacent points on a line whose color distance exceeds tau (strictly) are both
+/// boundary points; the last point of a line and the first of the next are not adjacent.
+/// With across_lines, each point is also paired with its nearest point of the previous and of
+/// the next line (for rotating scans with >= 3 lines the last line neighbours the first), and
+/// each point of those lines with its nearest point here; both points of a pair whose colors
+/// differ by more than tau are boundary points. "Nearest" is by sample_index when both lines
+/// have non-decreasing indices, else by proportional position (point j of n pairs with
+/// round(j (m - 1) / (n - 1)) of m). Lines run in parallel; the mask is the same for any thread
+/// count. O(n) (ΔE: one Lab conversion per run of equal colors).
+/// \return One flag per point, 1 = boundary (all zeros when disabled or the cloud has no colors).
+/// \throws InvalidInput on a negative or non-finite threshold (naming
+/// `ColorBoundaryParams.threshold`), an unknown metric, or a cloud that fails validate().
+[[nodiscard]] Mask color_boundaries(const ScanCloud& cloud, const ColorBoundaryParams& params = {});
+
+} // namespace colorsurf::scan

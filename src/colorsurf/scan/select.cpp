@@ -1,0 +1,935 @@
+// SPDX-License-Identifier: MIT
+// Redundant-data deletion (SPEC §2, thesis 3.1). Selection through the view projects every point
+// with one 4x4 matrix (view, projection, viewport and the cloud's origin folded together) and
+// tests it against the polygon; "visible only" builds the depth buffer from the cloud itself, so
+// it needs no OpenGL context and gives the same answer headless and in the viewer.
+#include "colorsurf/scan/select.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/spacing.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <optional>
+#include <span>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <utility>
+#include <vector>
+
+namespace colorsurf::scan
+{
+namespace
+{
+
+constexpr std::size_t kGrain = 16'384; // points per TBB task: enough work to beat the overhead
+
+// The largest depth buffer visible_only builds (8192 x 8192 floats = 256 MiB), so that a camera
+// file with an absurd viewport is an error instead of an allocation failure.
+constexpr std::int64_t kMaxDepthPixels = std::int64_t{8192} * 8192;
+constexpr std::size_t kMaxComponentPoints = std::size_t{1} << 29;
+// OpenGL implementations cap point sizes around 64 too; larger squares would only cost time.
+constexpr int kMaxPointSize = 64;
+
+std::string str(double v)
+{
+    // std::to_string prints 6 fixed decimals, which turns 1e-9 into 0.000000 in a message.
+    std::array<char, 32> buf{};
+    const int len = std::snprintf(buf.data(), buf.size(), "%.9g", v);
+    return std::string(buf.data(), static_cast<std::size_t>(std::max(len, 0)));
+}
+
+double cross(const Vec2d& a, const Vec2d& b)
+{
+    return a.x() * b.y() - a.y() * b.x();
+}
+
+// (b - a) × (p - a), the thesis' E × V (eq. 3.3). Every test below uses exactly this expression,
+// so the convex and the winding tests agree on which side of an edge a point lies.
+double side(const Vec2d& a, const Vec2d& b, const Vec2d& p)
+{
+    return cross(b - a, p - a);
+}
+
+bool within_extent(const Vec2d& a, const Vec2d& b, const Vec2d& p)
+{
+    return p.x() >= std::min(a.x(), b.x()) && p.x() <= std::max(a.x(), b.x()) &&
+           p.y() >= std::min(a.y(), b.y()) && p.y() <= std::max(a.y(), b.y());
+}
+
+// The unchecked tests: polygon has >= 3 vertices and p is finite.
+bool inside_convex_unchecked(std::span<const Vec2d> polygon, const Vec2d& p)
+{
+    const std::size_t n = polygon.size();
+    bool positive = false;
+    bool negative = false;
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+    {
+        const double s = side(polygon[j], polygon[i], p);
+        positive = positive || s > 0.0;
+        negative = negative || s < 0.0;
+        if (positive && negative)
+            return false;
+    }
+    return true;
+}
+
+// One edge a -> b of Dan Sunday's winding number: an upward edge counts when p is strictly left
+// of it, a downward edge when p is strictly right, with half-open y ranges so that a vertex at
+// p's height counts once. Returns true when p lies on the edge (inside, as inside_convex()
+// counts it). An edge whose y range misses p.y changes nothing, which EdgeBands relies on.
+bool winding_step(const Vec2d& a, const Vec2d& b, const Vec2d& p, int& winding)
+{
+    const double s = side(a, b, p);
+    if (s == 0.0 && within_extent(a, b, p))
+        return true;
+    if (a.y() <= p.y())
+    {
+        if (b.y() > p.y() && s > 0.0)
+            ++winding;
+    }
+    else if (b.y() <= p.y() && s < 0.0)
+    {
+        --winding;
+    }
+    return false;
+}
+
+bool inside_polygon_unchecked(std::span<const Vec2d> polygon, const Vec2d& p)
+{
+    const std::size_t n = polygon.size();
+    int winding = 0;
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+        if (winding_step(polygon[j], polygon[i], p, winding))
+            return true;
+    return winding != 0;
+}
+
+// The polygon's edges bucketed into horizontal bands, so that a point meets only the edges
+// whose y range can hold its y: a lasso of hundreds of vertices costs a few edges per point.
+// Bands come from one monotone formula for edge ends and points alike, so an edge whose y range
+// holds p.y is always in p's band and the answer is exactly inside_polygon_unchecked()'s.
+class EdgeBands
+{
+public:
+    EdgeBands(std::span<const Vec2d> polygon, double y_min, double y_max)
+        : y_min_(y_min)
+    {
+        const std::size_t n = polygon.size();
+        // About one band per edge, halved until the copies of long edges stay within 8 n.
+        bands_ = std::clamp<std::size_t>(n, 1, 4096);
+        for (;; bands_ = std::max<std::size_t>(1, bands_ / 2))
+        {
+            scale_ = y_max > y_min ? double(bands_) / (y_max - y_min) : 0.0;
+            std::size_t total = 0;
+            for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+                total +=
+                    span(polygon[j], polygon[i]).second - span(polygon[j], polygon[i]).first + 1;
+            if (total <= 8 * n || bands_ == 1)
+                break;
+        }
+        start_.assign(bands_ + 1, 0);
+        for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+        {
+            const auto [lo, hi] = span(polygon[j], polygon[i]);
+            for (std::size_t k = lo; k <= hi; ++k)
+                ++start_[k + 1];
+        }
+        for (std::size_t k = 0; k < bands_; ++k)
+            start_[k + 1] += start_[k];
+        edges_.resize(start_.back());
+        std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+        for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+        {
+            const auto [lo, hi] = span(polygon[j], polygon[i]);
+            for (std::size_t k = lo; k <= hi; ++k)
+                edges_[fill[k]++] = {polygon[j], polygon[i]};
+        }
+    }
+
+    /// p must lie within the polygon's bounding box.
+    bool inside(const Vec2d& p) const
+    {
+        const std::size_t k = band(p.y());
+        int winding = 0;
+        for (std::size_t e = start_[k]; e < start_[k + 1]; ++e)
+            if (winding_step(edges_[e].first, edges_[e].second, p, winding))
+                return true;
+        return winding != 0;
+    }
+
+private:
+    std::size_t band(double y) const
+    {
+        const double t = std::floor((y - y_min_) * scale_);
+        return t > 0.0 ? std::min(static_cast<std::size_t>(std::min(t, 1e18)), bands_ - 1) : 0;
+    }
+    std::pair<std::size_t, std::size_t> span(const Vec2d& a, const Vec2d& b) const
+    {
+        return {band(std::min(a.y(), b.y())), band(std::max(a.y(), b.y()))};
+    }
+
+    double y_min_ = 0.0;
+    double scale_ = 0.0;
+    std::size_t bands_ = 1;
+    std::vector<std::size_t> start_;
+    std::vector<std::pair<Vec2d, Vec2d>> edges_;
+};
+
+// Depth keys: a float's bits reordered so that unsigned order is numeric order (negative depths
+// occur with orthographic cameras), which lets the buffer take an atomic integer minimum.
+std::uint32_t depth_key(float depth)
+{
+    const auto bits = std::bit_cast<std::uint32_t>(depth);
+    return (bits & 0x8000'0000u) ? ~bits : bits | 0x8000'0000u;
+}
+
+float key_depth(std::uint32_t key)
+{
+    return std::bit_cast<float>((key & 0x8000'0000u) ? key & 0x7fff'ffffu : ~key);
+}
+
+constexpr std::uint32_t kEmptyKey = 0xffff'ffffu; // above every finite depth's key
+
+void atomic_min(std::uint32_t& slot, std::uint32_t key)
+{
+    std::atomic_ref<std::uint32_t> ref(slot);
+    std::uint32_t current = ref.load(std::memory_order_relaxed);
+    while (key < current && !ref.compare_exchange_weak(current, key, std::memory_order_relaxed))
+    {
+    }
+}
+
+// World point (relative to the cloud's origin) to window x, y and eye-space depth, in one 4x4
+// product: rows 0 and 1 carry the viewport transform times clip w, row 2 is the clip z (for the
+// near/far test), row 3 clip w; the eye depth is one more dot product.
+struct Projector
+{
+    Mat4d window_h;  // (x_win * w, y_win * w, z_clip, w)
+    Vec4d eye_depth; // -(view * translate(origin)).row(2): distance along the view direction
+    double pixel_per_w = 0.0; // eye-space width of one pixel per unit of clip w
+
+    Projector(const Camera& camera, const Vec3d& origin)
+    {
+        Mat4d shift = Mat4d::Identity();
+        shift.block<3, 1>(0, 3) = origin;
+        const Mat4d view = camera.view * shift;
+        const Mat4d clip = camera.projection * view;
+        const double half_w = 0.5 * camera.viewport[2];
+        const double half_h = 0.5 * camera.viewport[3];
+        window_h = clip;
+        window_h.row(0) = half_w * clip.row(0) + (camera.viewport[0] + half_w) * clip.row(3);
+        window_h.row(1) = half_h * clip.row(1) + (camera.viewport[1] + half_h) * clip.row(3);
+        eye_depth = -view.row(2).transpose();
+        // Window x = half_w * P00 * x_eye / w + ..., so one pixel spans 2 w / (width * P00) in
+        // eye space (w = depth for gluPerspective, 1 for glOrtho); the finer axis counts.
+        const double scale = std::max(camera.viewport[2] * std::abs(camera.projection(0, 0)),
+                                      camera.viewport[3] * std::abs(camera.projection(1, 1)));
+        pixel_per_w = scale > 0.0 ? 2.0 / scale : 0.0;
+    }
+};
+
+struct Projected
+{
+    Vec2d window;
+    double depth = 0.0;    // eye-space distance along the view direction
+    double w = 0.0;        // clip w
+    bool front = false;    // clip w > 0: the point has a window position
+    bool in_depth = false; // within the near and far planes, so a renderer would draw it
+};
+
+Projected project(const Projector& pr, const Vec3f& position)
+{
+    const Vec4d p(position.x(), position.y(), position.z(), 1.0);
+    const Vec4d h = pr.window_h * p;
+    Projected out;
+    out.front = h.w() > 0.0;
+    if (!out.front)
+        return out;
+    out.window = Vec2d(h.x() / h.w(), h.y() / h.w());
+    out.in_depth = h.z() >= -h.w() && h.z() <= h.w();
+    out.depth = pr.eye_depth.dot(p);
+    out.w = h.w();
+    return out;
+}
+
+struct Box2
+{
+    Vec2d min;
+    Vec2d max;
+    bool contains(const Vec2d& p) const // false for NaN
+    {
+        return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
+    }
+};
+
+// The depth buffer of the cloud drawn as point_size squares (SPEC §2, thesis 5.2.3), one float
+// per viewport pixel.
+class DepthBuffer
+{
+public:
+    DepthBuffer(const Camera& camera, int point_size)
+        : x0_(camera.viewport[0])
+        , y0_(camera.viewport[1])
+        , width_(camera.viewport[2])
+        , height_(camera.viewport[3])
+        , size_(point_size)
+        , keys_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), kEmptyKey)
+    {
+    }
+
+    // The pixel holding a window position, or -1 outside the viewport.
+    std::int64_t pixel(const Vec2d& w) const
+    {
+        const double fx = std::floor(w.x() - x0_);
+        const double fy = std::floor(w.y() - y0_);
+        if (!(fx >= 0.0 && fx < width_ && fy >= 0.0 && fy < height_))
+            return -1;
+        return static_cast<std::int64_t>(fy) * width_ + static_cast<std::int64_t>(fx);
+    }
+
+    // As OpenGL rasterizes a point of size s: the s x s pixels whose centres lie in the square
+    // of side s around the window position. Concurrent calls are safe (atomic minimum).
+    void splat(const Vec2d& w, float depth)
+    {
+        const double half = 0.5 * size_;
+        const double fx = std::floor(w.x() - x0_ - half + 0.5);
+        const double fy = std::floor(w.y() - y0_ - half + 0.5);
+        // Clamp in double before the int conversion: off-screen positions can be huge.
+        const auto lo_x = static_cast<int>(std::clamp(fx, 0.0, double(width_)));
+        const auto hi_x = static_cast<int>(std::clamp(fx + size_, 0.0, double(width_)));
+        const auto lo_y = static_cast<int>(std::clamp(fy, 0.0, double(height_)));
+        const auto hi_y = static_cast<int>(std::clamp(fy + size_, 0.0, double(height_)));
+        const std::uint32_t key = depth_key(depth);
+        for (int y = lo_y; y < hi_y; ++y)
+            for (int x = lo_x; x < hi_x; ++x)
+                atomic_min(keys_[static_cast<std::size_t>(y) * width_ + x], key);
+    }
+
+    float depth(std::int64_t pixel) const
+    {
+        return key_depth(keys_[static_cast<std::size_t>(pixel)]);
+    }
+
+private:
+    int x0_;
+    int y0_;
+    int width_;
+    int height_;
+    int size_;
+    std::vector<std::uint32_t> keys_;
+};
+
+void validate_polygon_inputs(const Camera& camera, std::span<const Vec2d> polygon,
+                             const PolygonSelectParams& params)
+{
+    if (polygon.size() < 3)
+        throw InvalidInput("select_in_polygon: the polygon needs at least 3 vertices, got " +
+                           std::to_string(polygon.size()));
+    for (std::size_t i = 0; i < polygon.size(); ++i)
+        if (!polygon[i].allFinite())
+            throw InvalidInput("select_in_polygon: polygon vertex " + std::to_string(i) +
+                               " is not finite");
+    if (params.point_size < 1 || params.point_size > kMaxPointSize)
+        throw InvalidInput("PolygonSelectParams.point_size must be within 1.." +
+                           std::to_string(kMaxPointSize) + ", got " +
+                           std::to_string(params.point_size));
+    if (!(std::isfinite(params.depth_tolerance) && params.depth_tolerance >= 0.0))
+        throw InvalidInput("PolygonSelectParams.depth_tolerance must be finite and >= 0, got " +
+                           str(params.depth_tolerance));
+    if (!camera.view.allFinite() || !camera.projection.allFinite())
+        throw InvalidInput("select_in_polygon: the camera's view or projection is not finite");
+    const auto& vp = camera.viewport;
+    if (vp[2] <= 0 || vp[3] <= 0)
+        throw InvalidInput("Camera.viewport must be at least 1x1 pixels, got " +
+                           std::to_string(vp[2]) + "x" + std::to_string(vp[3]));
+    if (params.visible_only && std::int64_t{vp[2]} * vp[3] > kMaxDepthPixels)
+        throw InvalidInput("Camera.viewport " + std::to_string(vp[2]) + "x" +
+                           std::to_string(vp[3]) +
+                           " is too large for PolygonSelectParams.visible_only (at most " +
+                           std::to_string(kMaxDepthPixels) + " pixels)");
+}
+
+// Union-find whose root is always the smallest index of its set (a larger root is linked under
+// a smaller one), so component labels do not depend on the order of the unions.
+class DisjointSets
+{
+public:
+    explicit DisjointSets(std::size_t n)
+        : parent_(n)
+    {
+        for (std::size_t i = 0; i < n; ++i)
+            parent_[i] = static_cast<std::uint32_t>(i);
+    }
+
+    std::uint32_t find(std::uint32_t i)
+    {
+        while (parent_[i] != i)
+        {
+            parent_[i] = parent_[parent_[i]]; // path halving
+            i = parent_[i];
+        }
+        return i;
+    }
+
+    void unite(std::uint32_t a, std::uint32_t b)
+    {
+        a = find(a);
+        b = find(b);
+        if (a == b)
+            return;
+        if (a < b)
+            parent_[b] = a;
+        else
+            parent_[a] = b;
+    }
+
+private:
+    std::vector<std::uint32_t> parent_;
+};
+
+using Cell = std::array<std::int64_t, 3>;
+
+std::uint64_t cell_hash(const Cell& c)
+{
+    // Teschner et al. 2003 primes, mixed once more so that the low bits (the table index) see
+    // every coordinate.
+    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 73'856'093u ^
+                      static_cast<std::uint64_t>(c[1]) * 19'349'663u ^
+                      static_cast<std::uint64_t>(c[2]) * 83'492'791u;
+    h ^= h >> 29;
+    h *= 0xbf58'476d'1ce4'e5b9ull;
+    return h ^ (h >> 32);
+}
+
+// Distinct cells in first-seen order: a hash table with the cell inline (one cache miss per
+// probe), grown at half load. Scan lines visit a cell several times in a row, so the last cell
+// is remembered and most points need no probe at all.
+class CellIndex
+{
+public:
+    std::uint32_t insert(const Cell& c)
+    {
+        if (!cells.empty() && c == cells[last_])
+            return last_;
+        if (2 * (cells.size() + 1) > slots_.size())
+            grow();
+        std::size_t slot = cell_hash(c) & (slots_.size() - 1);
+        while (slots_[slot].id != kEmpty)
+        {
+            if (slots_[slot].cell == c)
+                return last_ = slots_[slot].id;
+            slot = (slot + 1) & (slots_.size() - 1);
+        }
+        slots_[slot] = {c, static_cast<std::uint32_t>(cells.size())};
+        cells.push_back(c);
+        return last_ = slots_[slot].id;
+    }
+
+    std::vector<Cell> cells;
+
+private:
+    static constexpr std::uint32_t kEmpty = 0xffff'ffffu;
+    struct Slot
+    {
+        Cell cell{};
+        std::uint32_t id = kEmpty;
+    };
+
+    void grow()
+    {
+        std::vector<Slot> old(std::max<std::size_t>(1024, 2 * slots_.size()));
+        old.swap(slots_);
+        for (const Slot& s : old)
+        {
+            if (s.id == kEmpty)
+                continue;
+            std::size_t slot = cell_hash(s.cell) & (slots_.size() - 1);
+            while (slots_[slot].id != kEmpty)
+                slot = (slot + 1) & (slots_.size() - 1);
+            slots_[slot] = s;
+        }
+    }
+
+    std::vector<Slot> slots_;
+    std::uint32_t last_ = 0;
+};
+
+// A uniform grid of cubic cells of side `radius`, each split into 8 octants of side radius / 2.
+// An octant's diagonal is 0.87 radius, so its points are pairwise connected: a clique that needs
+// no distance test, and one close pair joins two whole octants. Cells are numbered in
+// lexicographic (x, y, z) order, so the neighbours of successive cells are found by cursors
+// that only move forward (a merge join, no hash lookups). CSR form: octant o of cell c holds
+// order[start[8c + o] .. start[8c + o + 1]).
+class OctantGrid
+{
+public:
+    OctantGrid(const std::vector<Vec3f>& positions, double radius)
+    {
+        const std::size_t n = positions.size();
+        const double inv = 1.0 / radius;
+        std::vector<std::uint32_t> bucket_of(n);
+        CellIndex index;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            const Eigen::Vector3d t = positions[i].cast<double>() * inv;
+            const Eigen::Vector3d f = t.array().floor();
+            // 2t is exact, so floor(2t) - 2 floor(t) is 0 or 1 without rounding surprises.
+            const Eigen::Vector3d half = (2.0 * t).array().floor() - 2.0 * f.array();
+            const std::uint32_t id =
+                index.insert({static_cast<std::int64_t>(f.x()), static_cast<std::int64_t>(f.y()),
+                              static_cast<std::int64_t>(f.z())});
+            bucket_of[i] =
+                8 * id + static_cast<std::uint32_t>(half.x() + 2.0 * half.y() + 4.0 * half.z());
+        }
+        std::vector<std::uint32_t> sorted(index.cells.size());
+        std::iota(sorted.begin(), sorted.end(), 0u);
+        std::sort(sorted.begin(), sorted.end(),
+                  [&](std::uint32_t a, std::uint32_t b)
+                  { return index.cells[a] < index.cells[b]; });
+        std::vector<std::uint32_t> rank(sorted.size());
+        cells_.resize(sorted.size());
+        for (std::size_t k = 0; k < sorted.size(); ++k)
+        {
+            rank[sorted[k]] = static_cast<std::uint32_t>(k);
+            cells_[k] = index.cells[sorted[k]];
+        }
+        start_.assign(8 * cells_.size() + 1, 0);
+        for (auto& k : bucket_of)
+        {
+            k = 8 * rank[k / 8] + k % 8;
+            ++start_[k + 1];
+        }
+        for (std::size_t k = 0; k + 1 < start_.size(); ++k)
+            start_[k + 1] += start_[k];
+        order_.resize(n);
+        std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+        for (std::size_t i = 0; i < n; ++i)
+            order_[fill[bucket_of[i]]++] = static_cast<std::uint32_t>(i);
+        occupied_.assign(cells_.size(), 0);
+        for (std::size_t k = 0; k + 1 < start_.size(); ++k)
+            if (start_[k + 1] > start_[k])
+                occupied_[k / 8] |= static_cast<std::uint8_t>(1u << (k % 8));
+    }
+
+    /// Bit o set when octant o of cell c holds a point.
+    std::uint8_t occupied(std::size_t c) const { return occupied_[c]; }
+
+    std::size_t cell_count() const { return cells_.size(); }
+    const Cell& cell(std::size_t c) const { return cells_[c]; }
+    std::span<const std::uint32_t> octant(std::size_t c, int o) const
+    {
+        const std::size_t k = 8 * c + static_cast<std::size_t>(o);
+        return {order_.data() + start_[k], order_.data() + start_[k + 1]};
+    }
+
+    // Calls f(c, d, offset) once for every unordered pair of occupied neighbouring cells, with
+    // d the cell at c + offset and offset lexicographically positive (13 of the 26).
+    template <class F>
+    void for_each_neighbour_pair(F&& f) const
+    {
+        // One cursor per row (dx, dy) of forward neighbours; row (0, 0) only holds z + 1.
+        constexpr std::array<std::array<int, 2>, 5> kRows{
+            {{0, 0}, {0, 1}, {1, -1}, {1, 0}, {1, 1}}};
+        std::array<std::size_t, 5> cursor{};
+        for (std::size_t c = 0; c < cells_.size(); ++c)
+        {
+            const Cell& cc = cells_[c];
+            for (std::size_t r = 0; r < kRows.size(); ++r)
+            {
+                const auto [dx, dy] = kRows[r];
+                const int dz_min = r == 0 ? 1 : -1;
+                const Cell first{cc[0] + dx, cc[1] + dy, cc[2] + dz_min};
+                const Cell last{cc[0] + dx, cc[1] + dy, cc[2] + 1};
+                std::size_t& k = cursor[r];
+                while (k < cells_.size() && cells_[k] < first)
+                    ++k;
+                for (std::size_t j = k; j < cells_.size() && cells_[j] <= last; ++j)
+                    f(c, j, Cell{dx, dy, cells_[j][2] - cc[2]});
+            }
+        }
+    }
+
+private:
+    std::vector<Cell> cells_; // sorted
+    std::vector<std::uint32_t> start_;
+    std::vector<std::uint32_t> order_;
+    std::vector<std::uint8_t> occupied_;
+};
+
+// near[offset][o]: bit q set when octant q of the cell at `offset` (index (dx+1)*9 + (dy+1)*3 +
+// (dz+1)) can hold a point closer than radius to octant o of this cell: the boxes' gap, in
+// half cells along each axis max(|2 d + q - o| - 1, 0), is below 2 in length.
+std::array<std::array<std::uint8_t, 8>, 27> near_octants()
+{
+    std::array<std::array<std::uint8_t, 8>, 27> near{};
+    for (int off = 0; off < 27; ++off)
+    {
+        const std::array<int, 3> d{off / 9 - 1, off / 3 % 3 - 1, off % 3 - 1};
+        for (int o = 0; o < 8; ++o)
+            for (int q = 0; q < 8; ++q)
+            {
+                int gap2 = 0;
+                for (std::size_t axis = 0; axis < 3; ++axis)
+                {
+                    const int g = std::abs(2 * d[axis] + ((q >> axis) & 1) - ((o >> axis) & 1)) - 1;
+                    gap2 += g > 0 ? g * g : 0;
+                }
+                if (gap2 < 4)
+                    near[static_cast<std::size_t>(off)][static_cast<std::size_t>(o)] |=
+                        static_cast<std::uint8_t>(1u << q);
+            }
+    }
+    return near;
+}
+
+} // namespace
+
+bool is_convex(std::span<const Vec2d> polygon)
+{
+    // Consecutive duplicates (a double click, or the first vertex repeated at the end) are not
+    // edges; drop them so they neither count as turns nor break the sign test.
+    std::vector<Vec2d> v;
+    v.reserve(polygon.size());
+    for (const Vec2d& p : polygon)
+    {
+        if (!p.allFinite())
+            return false;
+        if (v.empty() || p != v.back())
+            v.push_back(p);
+    }
+    while (v.size() > 1 && v.back() == v.front())
+        v.pop_back();
+    const std::size_t n = v.size();
+    if (n < 3)
+        return false;
+    int sign = 0;
+    double turning = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const Vec2d e1 = v[(i + 1) % n] - v[i];
+        const Vec2d e2 = v[(i + 2) % n] - v[(i + 1) % n];
+        const double turn = cross(e1, e2);
+        if (turn == 0.0)
+        {
+            if (e1.dot(e2) < 0.0)
+                return false; // the outline doubles back on itself
+            continue;         // collinear vertex: allowed
+        }
+        const int s = turn > 0.0 ? 1 : -1;
+        if (sign == 0)
+            sign = s;
+        else if (s != sign)
+            return false;
+        turning += std::atan2(turn, e1.dot(e2));
+    }
+    // Same-signed turns alone also admit star polygons (a pentagram turns by 4π): a convex
+    // outline winds exactly once, 2π, and the next possible total is 4π.
+    return sign != 0 && std::abs(turning) < 3.0 * std::numbers::pi;
+}
+
+bool inside_convex(std::span<const Vec2d> polygon, const Vec2d& p)
+{
+    if (polygon.size() < 3 || !p.allFinite())
+        return false;
+    return inside_convex_unchecked(polygon, p);
+}
+
+bool inside_polygon(std::span<const Vec2d> polygon, const Vec2d& p)
+{
+    if (polygon.size() < 3 || !p.allFinite())
+        return false;
+    return inside_polygon_unchecked(polygon, p);
+}
+
+Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
+                       std::span<const Vec2d> polygon_pixels, const PolygonSelectParams& params)
+{
+    validate_polygon_inputs(camera, polygon_pixels, params);
+    validate(cloud);
+
+    std::vector<Vec2d> polygon;
+    polygon.reserve(polygon_pixels.size());
+    Box2 bounds{Vec2d::Constant(std::numeric_limits<double>::infinity()),
+                Vec2d::Constant(-std::numeric_limits<double>::infinity())};
+    for (const Vec2d& px : polygon_pixels)
+    {
+        polygon.push_back(camera.mouse_to_window(px.x(), px.y()));
+        bounds.min = bounds.min.cwiseMin(polygon.back());
+        bounds.max = bounds.max.cwiseMax(polygon.back());
+    }
+    const bool convex = is_convex(polygon);
+    std::optional<EdgeBands> bands;
+    if (!convex)
+        bands.emplace(polygon, bounds.min.y(), bounds.max.y());
+    const Projector projector(camera, cloud.origin);
+    const std::size_t n = cloud.size();
+    Mask selected(n, 0);
+
+    auto inside = [&](const Projected& q)
+    {
+        if (!q.front || !bounds.contains(q.window))
+            return false;
+        return convex ? inside_convex_unchecked(polygon, q.window) : bands->inside(q.window);
+    };
+
+    if (!params.visible_only)
+    {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain),
+                          [&](const tbb::blocked_range<std::size_t>& range)
+                          {
+                              for (std::size_t i = range.begin(); i < range.end(); ++i)
+                                  selected[i] = inside(project(projector, cloud.positions[i]));
+                          });
+        return selected;
+    }
+
+    // A point inside the polygon looks only at its own pixel, whose centre is covered only by
+    // squares centred within point_size / 2 + 1/2 of it: points farther from the polygon's
+    // bounds than point_size / 2 + 1 cannot matter.
+    const double margin = 0.5 * params.point_size + 1.0;
+    const Box2 writers{bounds.min - Vec2d::Constant(margin), bounds.max + Vec2d::Constant(margin)};
+    DepthBuffer buffer(camera, params.point_size);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t i = range.begin(); i < range.end(); ++i)
+                          {
+                              const Projected q = project(projector, cloud.positions[i]);
+                              if (q.front && q.in_depth && writers.contains(q.window))
+                                  buffer.splat(q.window, static_cast<float>(q.depth));
+                          }
+                      });
+    // The default tolerance adds the width of a point's square at its depth: a neighbour on the
+    // same surface, tilted by up to 45 degrees, covers the point's pixel at most that much nearer
+    // (its square reaches (point_size + 1) / 2 pixels, the spacing term covers the rest), so
+    // tilted surfaces are not hidden by their own points. An explicit tolerance is taken as is.
+    const bool explicit_tolerance = params.depth_tolerance > 0.0;
+    const double base = explicit_tolerance ? params.depth_tolerance : 2.0 * median_spacing(cloud);
+    const double footprint = explicit_tolerance ? 0.0 : params.point_size * projector.pixel_per_w;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t i = range.begin(); i < range.end(); ++i)
+                          {
+                              const Projected q = project(projector, cloud.positions[i]);
+                              if (!q.in_depth || !inside(q))
+                                  continue;
+                              const std::int64_t pixel = buffer.pixel(q.window);
+                              // The point's own depth goes through float as it did into the buffer,
+                              // so the nearest point of a pixel always passes, even with tolerance
+                              // 0.
+                              selected[i] = pixel >= 0 && double(static_cast<float>(q.depth)) <=
+                                                              double(buffer.depth(pixel)) + base +
+                                                                  footprint * q.w;
+                          }
+                      });
+    return selected;
+}
+
+Mask select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines)
+{
+    validate(cloud);
+    for (std::uint32_t k : lines)
+        if (k >= cloud.line_count())
+            throw InvalidInput("select_lines: line index " + std::to_string(k) +
+                               " is out of range, the cloud has " +
+                               std::to_string(cloud.line_count()) + " lines");
+    Mask selected(cloud.size(), 0);
+    for (std::uint32_t k : lines)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        std::fill(selected.begin() + static_cast<std::ptrdiff_t>(begin),
+                  selected.begin() + static_cast<std::ptrdiff_t>(end), std::uint8_t{1});
+    }
+    return selected;
+}
+
+Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
+{
+    if (!(std::isfinite(params.min_length) && params.min_length >= 0.0))
+        throw InvalidInput("BrokenLineParams.min_length must be finite and >= 0, got " +
+                           str(params.min_length));
+    validate(cloud);
+    Mask selected(cloud.size(), 0);
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        bool broken = end - begin < params.min_points;
+        if (!broken && params.min_length > 0.0)
+        {
+            double length = 0.0;
+            for (std::size_t i = begin + 1; i < end; ++i)
+                length += (cloud.positions[i] - cloud.positions[i - 1]).cast<double>().norm();
+            broken = length < params.min_length;
+        }
+        if (broken)
+            std::fill(selected.begin() + static_cast<std::ptrdiff_t>(begin),
+                      selected.begin() + static_cast<std::ptrdiff_t>(end), std::uint8_t{1});
+    }
+    return selected;
+}
+
+Mask select_in_box(const ScanCloud& cloud, const BBox& box)
+{
+    if (box.min.hasNaN() || box.max.hasNaN())
+        throw InvalidInput("select_in_box: the box has a NaN coordinate");
+    validate(cloud);
+    Mask selected(cloud.size(), 0);
+    if (box.empty())
+        return selected;
+    // Shift the box into the stored frame once instead of adding the origin to every point.
+    const Vec3d lo = box.min - cloud.origin;
+    const Vec3d hi = box.max - cloud.origin;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t i = range.begin(); i < range.end(); ++i)
+                          {
+                              const Vec3d p = cloud.positions[i].cast<double>();
+                              selected[i] = (p.array() >= lo.array()).all() &&
+                                            (p.array() <= hi.array()).all();
+                          }
+                      });
+    return selected;
+}
+
+Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& normal)
+{
+    if (!point.allFinite())
+        throw InvalidInput("select_halfspace: the plane's point is not finite");
+    if (!normal.allFinite() || normal.isZero(0.0))
+        throw InvalidInput(
+            "select_halfspace: the plane's normal must be finite and non-zero, got (" +
+            str(normal.x()) + ", " + str(normal.y()) + ", " + str(normal.z()) + ")");
+    validate(cloud);
+    // n · (origin + p - point) > 0  <=>  n · p > n · (point - origin), computed once.
+    const double offset = normal.dot(point - cloud.origin);
+    Mask selected(cloud.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t i = range.begin(); i < range.end(); ++i)
+                              selected[i] = normal.dot(cloud.positions[i].cast<double>()) > offset;
+                      });
+    return selected;
+}
+
+Mask select_small_components(const ScanCloud& cloud, const ComponentParams& params)
+{
+    if (!(std::isfinite(params.radius) && params.radius >= 0.0))
+        throw InvalidInput("ComponentParams.radius must be finite and >= 0, got " +
+                           str(params.radius));
+    validate(cloud);
+    const std::size_t n = cloud.size();
+    if (n > kMaxComponentPoints) // the grid numbers octants 8 * cell + o in 32 bits
+        throw InvalidInput("select_small_components: at most " +
+                           std::to_string(kMaxComponentPoints) + " points, got " +
+                           std::to_string(n));
+    Mask selected(n, 0);
+    if (n <= params.keep_largest)
+        return selected; // every point is in one of the kept components
+    const double radius = params.radius > 0.0 ? params.radius : 3.0 * median_spacing(cloud);
+    if (!(radius > 0.0))
+        throw InvalidInput("ComponentParams.radius = 0 asks for 3 x the median point spacing, "
+                           "which is 0 for this cloud; give a radius");
+    BBox box;
+    for (const Vec3f& p : cloud.positions)
+        box.add(p.cast<double>());
+    const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
+    if (reach / radius > 1e15) // grid coordinates must stay exact in double and fit int64
+        throw InvalidInput("ComponentParams.radius = " + str(radius) +
+                           " is too small for coordinates as large as " + str(reach));
+
+    const OctantGrid grid(cloud.positions, radius);
+    const double r2 = radius * radius;
+    DisjointSets sets(n);
+    // Joins two octants, each a clique in one set: nothing to do when they share it already,
+    // and the first close pair suffices otherwise.
+    auto join = [&](std::span<const std::uint32_t> a, std::span<const std::uint32_t> b)
+    {
+        if (sets.find(a[0]) == sets.find(b[0]))
+            return;
+        for (const std::uint32_t i : a)
+        {
+            const Vec3d pa = cloud.positions[i].cast<double>();
+            for (const std::uint32_t j : b)
+                if ((cloud.positions[j].cast<double>() - pa).squaredNorm() < r2)
+                {
+                    sets.unite(i, j);
+                    return;
+                }
+        }
+    };
+    // Within a cell: unions touch only the cell's own points, so cells run in parallel, and
+    // the partition (hence every label, the smallest index of its set) cannot depend on order.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cell_count(), 1024),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t c = range.begin(); c < range.end(); ++c)
+                          {
+                              for (int o = 0; o < 8; ++o)
+                              {
+                                  const auto pts = grid.octant(c, o);
+                                  for (std::size_t k = 1; k < pts.size(); ++k)
+                                      sets.unite(pts[0], pts[k]);
+                              }
+                              // Octants of one cell are at most a cell diagonal apart: test all.
+                              const unsigned occupied = grid.occupied(c);
+                              for (unsigned a = occupied; a != 0; a &= a - 1)
+                                  for (unsigned b = a & (a - 1); b != 0; b &= b - 1)
+                                      join(grid.octant(c, std::countr_zero(a)),
+                                           grid.octant(c, std::countr_zero(b)));
+                          }
+                      });
+    // Between cells, serially: only octant pairs that can hold points closer than radius.
+    const auto near = near_octants();
+    grid.for_each_neighbour_pair(
+        [&](std::size_t c, std::size_t d, const Cell& offset)
+        {
+            const auto& near_of = near[static_cast<std::size_t>(
+                (offset[0] + 1) * 9 + (offset[1] + 1) * 3 + (offset[2] + 1))];
+            const unsigned there = grid.occupied(d);
+            for (unsigned here = grid.occupied(c); here != 0; here &= here - 1)
+            {
+                const int o = std::countr_zero(here);
+                for (unsigned q = near_of[static_cast<std::size_t>(o)] & there; q != 0; q &= q - 1)
+                    join(grid.octant(c, o), grid.octant(d, std::countr_zero(q)));
+            }
+        });
+
+    // Components by size, ties to the one holding the smaller index (its root).
+    std::vector<std::uint32_t> root(n);
+    std::vector<std::uint32_t> size(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        root[i] = sets.find(static_cast<std::uint32_t>(i));
+        ++size[root[i]];
+    }
+    std::vector<std::uint32_t> roots;
+    for (std::size_t i = 0; i < n; ++i)
+        if (root[i] == i)
+            roots.push_back(static_cast<std::uint32_t>(i));
+    const std::size_t kept = std::min<std::size_t>(params.keep_largest, roots.size());
+    std::partial_sort(roots.begin(), roots.begin() + static_cast<std::ptrdiff_t>(kept), roots.end(),
+                      [&](std::uint32_t a, std::uint32_t b)
+                      { return size[a] != size[b] ? size[a] > size[b] : a < b; });
+    std::vector<std::uint8_t> keep(n, 0);
+    for (std::size_t k = 0; k < kept; ++k)
+        keep[roots[k]] = 1;
+    for (std::size_t i = 0; i < n; ++i)
+        selected[i] = !keep[root[i]];
+    return selected;
+}
+
+} // namespace colorsurf::scan

@@ -1,0 +1,881 @@
+// SPDX-License-Identifier: MIT
+// Scan-line simplification (SPEC §5, thesis 3.3-3.4) and the voxel downsample.
+//
+// Every line is simplified on its own, so lines run in parallel (TBB) and each task writes only
+// its own line's part of a preallocated mask or output cloud: results do not depend on the
+// thread count. The simplifiers that build a new cloud (height, grid) run a counting pass, lay
+// out the output, then a writing pass that repeats the same decisions.
+#include "colorsurf/scan/simplify.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/scan/spacing.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <utility>
+#include <vector>
+
+namespace colorsurf::scan
+{
+namespace
+{
+
+constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+
+std::string format_number(double value)
+{
+    std::array<char, 32> buffer{};
+    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+    return ec == std::errc{} ? std::string(buffer.data(), end) : std::string("?");
+}
+
+void check_scale(double value, const char* field)
+{
+    if (!(std::isfinite(value) && value >= 0.0))
+        throw InvalidInput(std::string(field) +
+                           " must be finite and >= 0 (0 = derived from the point spacing), got " +
+                           format_number(value));
+}
+
+// A scale parameter in scan units: the user's value, or factor times the median spacing.
+double resolve_scale(double value, double factor, const ScanCloud& cloud)
+{
+    return value > 0.0 ? value : factor * median_spacing(cloud);
+}
+
+Vec3d at(const ScanCloud& cloud, std::size_t i)
+{
+    return cloud.positions[i].cast<double>();
+}
+
+// Calls fn(k) for every line, in parallel over blocks of lines.
+template <typename Fn>
+void for_each_line(const ScanCloud& cloud, Fn&& fn)
+{
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t k = range.begin(); k != range.end(); ++k)
+                              fn(k);
+                      });
+}
+
+// ---- chord (3.3.4) -------------------------------------------------------------------------
+
+// The chord test for one anchor: exact, and O(1) per extension most of the time.
+//
+// Checking every point between the anchor A and the new end q costs O(m) per extension and
+// O(m²) per chord. Instead, after an exact check succeeds for direction u, we keep
+// D = max distance of the points between to the line (A, u) and R = max distance to A. For a new
+// direction ŵ, each such point's distance to the line (A, ŵ) is at most D + R |ŵ - u|; when that
+// is within S (and R <= |q - A|, so every point projects inside the segment) the new chord is
+// good without looking at the points. Only when the bound fails do we check exactly, which also
+// refreshes u, D and R. Points farther than S from A that lie within S of the line cannot cross
+// to the anchor's back side while the bound holds, since that would take them farther than S
+// from it; a point that joins on the back side sends the next step to the exact check.
+// The slack shrinks as the chord nears its end, so a chord of m points takes about log2(m)
+// exact checks: measured on the synthetic scans, about 4 point tests per input point in all.
+// Plain scalar 3-vectors for the chord's inner loops: Eigen's Vector3d spends more instructions
+// shuffling its 2 + 1 SSE lanes than on the arithmetic here.
+struct V3
+{
+    double x, y, z;
+};
+inline V3 operator-(V3 a, V3 b)
+{
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline double dot(V3 a, V3 b)
+{
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline double cross2(V3 a, V3 b) // |a x b|²
+{
+    const double cx = a.y * b.z - a.z * b.y;
+    const double cy = a.z * b.x - a.x * b.z;
+    const double cz = a.x * b.y - a.y * b.x;
+    return cx * cx + cy * cy + cz * cz;
+}
+
+class ChordAnchor
+{
+public:
+    ChordAnchor(const Vec3f* points, std::size_t anchor, double tolerance)
+        : points_(points)
+        , anchor_(anchor)
+        , a_(point(anchor))
+        , s2_(tolerance * tolerance)
+        // The O(1) test gives up 2e-9 S² to the rounding of the bound (relative 1e-15 each).
+        , bound_s2_(s2_ * (1.0 - 2e-9))
+        , last_w_(point(anchor + 1) - a_)
+        , last_ww_(dot(last_w_, last_w_))
+    {
+    }
+
+    // True when every point strictly between the anchor and q lies within S of segment A q.
+    // Calls must come in order, q = anchor + 2, anchor + 3, ...
+    bool accepts(std::size_t q)
+    {
+        const V3 w = point(q) - a_;
+        const double ww = dot(w, w);
+        // The point that joins the points between: the end of the previous call.
+        const V3 v = last_w_;
+        const double r2 = last_ww_;
+        last_w_ = w;
+        last_ww_ = ww;
+        if (has_ref_)
+        {
+            if (r2 > s2_ && dot(v, u_) <= 0.0)
+                bound_usable_ = false;
+            d2_ = std::max(d2_, cross2(v, u_));
+            r2_ = std::max(r2_, r2);
+            if (bound_usable_ && ww > 0.0 && r2_ <= ww && dot(w, u_) > 0.0)
+            {
+                // |ŵ - u|² <= sin²θ (1 + sin²θ) for the angle θ < 90° between w and u, so
+                // X = R² sin²θ (1 + sin²θ) >= (R |ŵ - u|)², Y = D², and sqrt(X) + sqrt(Y) <= S
+                // reads S² - X - Y >= 2 sqrt(XY): no square root, one division.
+                const double cw = cross2(w, u_);
+                const double x = r2_ * cw * (ww + cw) / (ww * ww);
+                const double room = bound_s2_ - x - d2_;
+                if (room >= 0.0 && 4.0 * x * d2_ <= room * room)
+                    return true;
+            }
+        }
+        return check_exactly(q, w, ww);
+    }
+
+private:
+    V3 point(std::size_t i) const
+    {
+        const Vec3f& p = points_[i];
+        return {p.x(), p.y(), p.z()};
+    }
+
+    bool check_exactly(std::size_t q, V3 w, double ww)
+    {
+        double max_c2 = 0.0, max_r2 = 0.0;
+        const double s2ww = s2_ * ww;
+        for (std::size_t i = anchor_ + 1; i < q; ++i)
+        {
+            const V3 v = point(i) - a_;
+            const double t = dot(v, w);
+            const double r2 = dot(v, v);
+            const double c2 = cross2(v, w); // = line distance² * ww
+            bool inside;
+            if (t <= 0.0)
+                inside = r2 <= s2_;
+            else if (t >= ww)
+            {
+                const V3 beyond = v - w;
+                inside = dot(beyond, beyond) <= s2_;
+            }
+            else
+                inside = c2 <= s2ww;
+            if (!inside)
+                return false;
+            max_c2 = std::max(max_c2, c2);
+            max_r2 = std::max(max_r2, r2);
+        }
+        has_ref_ = ww > 0.0;
+        if (has_ref_)
+        {
+            const double inv = 1.0 / std::sqrt(ww);
+            u_ = {w.x * inv, w.y * inv, w.z * inv};
+            d2_ = max_c2 / ww;
+            r2_ = max_r2;
+            bound_usable_ = true;
+        }
+        return true;
+    }
+
+    const Vec3f* points_; // not the cloud: stores into the mask would make it reload the vector
+    std::size_t anchor_;
+    V3 a_;
+    double s2_, bound_s2_;
+    V3 last_w_; // the previous end minus the anchor, and its squared length
+    double last_ww_;
+    bool has_ref_ = false;
+    bool bound_usable_ = true;
+    V3 u_{0.0, 0.0, 0.0};
+    double d2_ = 0.0, r2_ = 0.0; // D² and R² at u
+};
+
+// keep holds the forced points of the line on entry (plus its end points).
+void chord_line(const ScanCloud& cloud, std::size_t b, std::size_t e, double tolerance,
+                std::uint8_t* keep)
+{
+    keep[b] = keep[e - 1] = 1;
+    // A hair under S, so that the promise holds however a caller rounds the distance.
+    const double s = tolerance * (1.0 - 1e-9);
+    std::size_t a = b;
+    std::size_t forced = b; // the next kept point after a: a chord never passes it
+    while (a < e - 1)
+    {
+        if (forced <= a)
+        {
+            forced = a + 1;
+            while (!keep[forced])
+                ++forced;
+        }
+        ChordAnchor chord(cloud.positions.data(), a, s);
+        std::size_t k = a + 1;
+        while (k < forced && chord.accepts(k + 1))
+            ++k;
+        keep[k] = 1;
+        a = k;
+    }
+}
+
+// ---- output clouds (height, grid) ----------------------------------------------------------
+
+// Lays out a new cloud with the given point count per line and every channel the input has.
+ScanCloud make_output(const ScanCloud& in, const std::vector<std::size_t>& counts, const char* what)
+{
+    ScanCloud out;
+    out.mode = in.mode;
+    out.origin = in.origin;
+    // Built apart and moved in: resizing the default {0} in place trips a GCC 12
+    // -Warray-bounds false positive.
+    std::vector<std::uint32_t> offsets;
+    offsets.reserve(counts.size() + 1);
+    offsets.push_back(0);
+    std::size_t total = 0;
+    for (const std::size_t count : counts)
+    {
+        total += count;
+        if (total > std::numeric_limits<std::uint32_t>::max())
+            throw InvalidInput(std::string(what) + " would create more than " +
+                               std::to_string(std::numeric_limits<std::uint32_t>::max()) +
+                               " points, more than a ScanCloud can index");
+        offsets.push_back(static_cast<std::uint32_t>(total));
+    }
+    out.line_offsets = std::move(offsets);
+    out.positions.resize(total);
+    if (in.has_colors())
+        out.colors.resize(total);
+    if (in.has_normals())
+        out.normals.resize(total);
+    if (in.has_intensity())
+        out.intensity.resize(total);
+    if (in.has_sample_index())
+        out.sample_index.resize(total);
+    return out;
+}
+
+std::uint8_t round_channel(double value)
+{
+    return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+}
+
+// Writes output points with all channels kept in step (DESIGN.md "nothing lost").
+class PointWriter
+{
+public:
+    PointWriter(const ScanCloud& in, ScanCloud& out)
+        : in_(in)
+        , out_(out)
+    {
+    }
+
+    void copy(std::size_t dst, std::size_t src) const
+    {
+        out_.positions[dst] = in_.positions[src];
+        if (in_.has_colors())
+            out_.colors[dst] = in_.colors[src];
+        if (in_.has_normals())
+            out_.normals[dst] = in_.normals[src];
+        if (in_.has_intensity())
+            out_.intensity[dst] = in_.intensity[src];
+        if (in_.has_sample_index())
+            out_.sample_index[dst] = in_.sample_index[src];
+    }
+
+    // The point at parameter t in [0, 1] on the segment from point a to point r.
+    void lerp(std::size_t dst, std::size_t a, std::size_t r, double t) const
+    {
+        out_.positions[dst] = (at(in_, a) + t * (at(in_, r) - at(in_, a))).cast<float>();
+        if (in_.has_colors())
+        {
+            const Rgb8 ca = in_.colors[a], cr = in_.colors[r];
+            out_.colors[dst] = {round_channel(ca.r + t * (cr.r - ca.r)),
+                                round_channel(ca.g + t * (cr.g - ca.g)),
+                                round_channel(ca.b + t * (cr.b - ca.b))};
+        }
+        const std::size_t nearer = t < 0.5 ? a : r;
+        if (in_.has_normals())
+        {
+            const Vec3d n = in_.normals[a].cast<double>() +
+                            t * (in_.normals[r].cast<double>() - in_.normals[a].cast<double>());
+            const double len = n.norm();
+            out_.normals[dst] = len > 0.0 ? Vec3f((n / len).cast<float>()) : in_.normals[nearer];
+        }
+        if (in_.has_intensity())
+            out_.intensity[dst] = static_cast<float>(
+                in_.intensity[a] + t * (double(in_.intensity[r]) - in_.intensity[a]));
+        if (in_.has_sample_index())
+            out_.sample_index[dst] = in_.sample_index[nearer];
+    }
+
+    // The mean of points [first, last): a new point, every channel averaged; sample_index of
+    // the source point nearest to the mean.
+    void mean(std::size_t dst, std::size_t first, std::size_t last) const
+    {
+        const double count = static_cast<double>(last - first);
+        Vec3d p = Vec3d::Zero();
+        for (std::size_t i = first; i < last; ++i)
+            p += at(in_, i);
+        p /= count;
+        out_.positions[dst] = p.cast<float>();
+        if (in_.has_colors())
+        {
+            std::array<double, 3> sum{};
+            for (std::size_t i = first; i < last; ++i)
+            {
+                sum[0] += in_.colors[i].r;
+                sum[1] += in_.colors[i].g;
+                sum[2] += in_.colors[i].b;
+            }
+            out_.colors[dst] = {round_channel(sum[0] / count), round_channel(sum[1] / count),
+                                round_channel(sum[2] / count)};
+        }
+        std::size_t nearest = first;
+        if (in_.has_normals() || in_.has_sample_index())
+        {
+            double best = std::numeric_limits<double>::infinity();
+            for (std::size_t i = first; i < last; ++i)
+            {
+                const double d = (at(in_, i) - p).squaredNorm();
+                if (d < best)
+                {
+                    best = d;
+                    nearest = i;
+                }
+            }
+        }
+        if (in_.has_normals())
+        {
+            Vec3d n = Vec3d::Zero();
+            for (std::size_t i = first; i < last; ++i)
+                n += in_.normals[i].cast<double>();
+            const double len = n.norm();
+            out_.normals[dst] = len > 0.0 ? Vec3f((n / len).cast<float>()) : in_.normals[nearest];
+        }
+        if (in_.has_intensity())
+        {
+            double sum = 0.0;
+            for (std::size_t i = first; i < last; ++i)
+                sum += in_.intensity[i];
+            out_.intensity[dst] = static_cast<float>(sum / count);
+        }
+        if (in_.has_sample_index())
+            out_.sample_index[dst] = in_.sample_index[nearest];
+    }
+
+private:
+    const ScanCloud& in_;
+    ScanCloud& out_;
+};
+
+// Runs a per-line generator twice: once counting, once writing at the line's output offset.
+// gen(k, emit) calls emit.copy(src), emit.lerp(a, r, t) or emit.mean(first, last) in order;
+// synthetic (if non-null) marks the lerp points.
+template <typename Gen>
+ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* synthetic)
+{
+    struct Counter
+    {
+        std::size_t n = 0;
+        void copy(std::size_t) { ++n; }
+        void lerp(std::size_t, std::size_t, double) { ++n; }
+        void mean(std::size_t, std::size_t) { ++n; }
+    };
+    std::vector<std::size_t> counts(in.line_count(), 0);
+    for_each_line(in,
+                  [&](std::size_t k)
+                  {
+                      Counter counter;
+                      gen(k, counter);
+                      counts[k] = counter.n;
+                  });
+    ScanCloud out = make_output(in, counts, what);
+    if (synthetic)
+        synthetic->assign(out.size(), 0);
+    const PointWriter writer(in, out);
+    struct Writer
+    {
+        const PointWriter& writer;
+        std::uint8_t* synthetic;
+        std::size_t next;
+        void copy(std::size_t src) { writer.copy(next++, src); }
+        void lerp(std::size_t a, std::size_t r, double t)
+        {
+            if (synthetic)
+                synthetic[next] = 1;
+            writer.lerp(next++, a, r, t);
+        }
+        void mean(std::size_t first, std::size_t last) { writer.mean(next++, first, last); }
+    };
+    std::uint8_t* marks = synthetic ? synthetic->data() : nullptr;
+    for_each_line(in,
+                  [&](std::size_t k)
+                  {
+                      Writer emit{writer, marks, out.line_offsets[k]};
+                      gen(k, emit);
+                  });
+    return out;
+}
+
+// ---- height decision (3.3.3) ---------------------------------------------------------------
+
+// The unit chord direction of line [b, e): first to last point; for a line that ends where it
+// starts, first to the point farthest from the first. Zero for a line of coincident points.
+Vec3d chord_direction(const ScanCloud& cloud, std::size_t b, std::size_t e)
+{
+    Vec3d d = at(cloud, e - 1) - at(cloud, b);
+    if (d.squaredNorm() == 0.0)
+    {
+        double best = 0.0;
+        for (std::size_t i = b + 1; i < e; ++i)
+        {
+            const Vec3d v = at(cloud, i) - at(cloud, b);
+            if (v.squaredNorm() > best)
+            {
+                best = v.squaredNorm();
+                d = v;
+            }
+        }
+    }
+    const double len = d.norm();
+    return len > 0.0 ? Vec3d(d / len) : Vec3d::Zero();
+}
+
+// `window` caps how many points one step looks at: on a scan line (x growing) the points within
+// 2T are far fewer, but on an unorganized "line" almost every later point can be, and the
+// search would turn quadratic.
+template <typename Emit>
+void height_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, double step,
+                 std::size_t window, Emit& emit)
+{
+    const auto [b, e] = cloud.line_range(k);
+    if (e - b <= 2 || step <= 0.0)
+    {
+        for (std::size_t i = b; i < e; ++i)
+            emit.copy(i);
+        return;
+    }
+    const Vec3d dir = chord_direction(cloud, b, e);
+    const Vec3d first = at(cloud, b);
+    auto x = [&](std::size_t i) { return (at(cloud, i) - first).dot(dir); };
+
+    emit.copy(b);
+    std::size_t a = b; // the last real point kept
+    double xc = 0.0;   // x of the current point: a, or a point inserted after it
+    while (a < e - 1)
+    {
+        // The point nearest to xc + T within 2T; never past a forced point or the line's end.
+        std::size_t best = kNone;
+        double best_err = std::numeric_limits<double>::infinity();
+        const std::size_t last = std::min(e - 1, a + window);
+        for (std::size_t j = a + 1; j <= last; ++j)
+        {
+            const double xj = x(j);
+            if (xj - xc > 2.0 * step)
+                break;
+            const double err = std::abs(xj - (xc + step));
+            if (err < best_err)
+            {
+                best_err = err;
+                best = j;
+            }
+            if (forced[j])
+                break;
+        }
+        if (best == kNone)
+        {
+            // Nothing within 2T: insert at xc + T on the segment to the next point (eq. 3.5,
+            // which the thesis writes for the midpoint; a step of T keeps the spacing even).
+            const double xa = x(a), xr = x(a + 1);
+            const double xs = xc + step;
+            emit.lerp(a, a + 1, (xs - xa) / (xr - xa));
+            xc = xs;
+            continue;
+        }
+        emit.copy(best);
+        a = best;
+        xc = x(best);
+    }
+}
+
+// ---- grid (3.3.5, 3.4.2) -------------------------------------------------------------------
+
+enum : std::uint8_t
+{
+    kInside = 0, // averaged (plain) or dropped (color mode)
+    kKeep = 1,   // a real point in the output
+    kSplit = 2,  // plain mode: starts a new cell
+};
+
+// A function of the angle atan2(sine, cosine) in [0, π] that grows with it (0 .. 2), for
+// comparing curvature angles: a division instead of an atan2, and as precise for small angles.
+double pseudo_angle(double sine, double cosine)
+{
+    const double sum = sine + std::abs(cosine);
+    if (!(sum > 0.0))
+        return 0.0; // a repeated point: no direction, no curvature
+    const double p = sine / sum;
+    return cosine >= 0.0 ? p : 2.0 - p;
+}
+
+// Per-task scratch for one line at a time, reused across the lines of a block.
+struct GridScratch
+{
+    std::vector<double> arc;         // arc length from the line's first point
+    std::vector<double> angle;       // curvature angle, as pseudo_angle() (0 at the ends)
+    std::vector<std::uint32_t> tree; // segment tree of argmax(angle), 2 * size
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> stack;
+};
+
+// Marks the cells of line k in codes[b, e) (SPEC §5). Within each stretch between kept points
+// (line ends, forced points) a cell [l, r] longer than T (arc length L) is split at the interior
+// point of largest curvature angle, the split point bounding both halves, until no cell is
+// longer than T or has no interior point left. The split point is chosen among the points whose
+// arc position lies in the middle half of the cell (and, when L <= 2T, leaves both halves no
+// longer than T): taken literally, the rule splits a line whose curvature grows steadily at the
+// point next to its end again and again, peeling off one point at a time and keeping them all.
+// With the margin, cells end between T/4 and T long, and the depth is logarithmic.
+void grid_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, double cell,
+               bool color_mode, std::uint8_t* codes, GridScratch& s)
+{
+    const auto [b, e] = cloud.line_range(k);
+    const std::size_t n = e - b;
+    if (n == 0)
+        return;
+    for (std::size_t i = b; i < e; ++i)
+        codes[i] = forced[i] ? kKeep : kInside;
+    codes[b] = codes[e - 1] = kKeep;
+    if (n <= 2)
+        return;
+
+    s.arc.resize(n);
+    s.angle.resize(n);
+    s.arc[0] = 0.0;
+    for (std::size_t j = 1; j < n; ++j)
+        s.arc[j] = s.arc[j - 1] + (at(cloud, b + j) - at(cloud, b + j - 1)).norm();
+    s.angle[0] = s.angle[n - 1] = 0.0;
+    for (std::size_t j = 1; j + 1 < n; ++j)
+    {
+        const Vec3d v1 = at(cloud, b + j) - at(cloud, b + j - 1);
+        const Vec3d v2 = at(cloud, b + j + 1) - at(cloud, b + j);
+        s.angle[j] = pseudo_angle(v1.cross(v2).norm(), v1.dot(v2));
+    }
+    // A segment tree of argmax(angle), ties to the lower index: O(log n) per split in 2n
+    // entries (a sparse table would answer in O(1) but take n log n, too much for a long line).
+    s.tree.resize(2 * n);
+    auto better = [&](std::uint32_t p, std::uint32_t q)
+    { return s.angle[q] > s.angle[p] || (s.angle[q] == s.angle[p] && q < p) ? q : p; };
+    for (std::size_t j = 0; j < n; ++j)
+        s.tree[n + j] = static_cast<std::uint32_t>(j);
+    for (std::size_t j = n - 1; j >= 1; --j)
+        s.tree[j] = better(s.tree[2 * j], s.tree[2 * j + 1]);
+    auto argmax = [&](std::size_t lo, std::size_t hi) // inclusive
+    {
+        std::uint32_t best = static_cast<std::uint32_t>(lo);
+        for (std::size_t l = lo + n, r = hi + n + 1; l < r; l >>= 1, r >>= 1)
+        {
+            if (l & 1)
+                best = better(best, s.tree[l++]);
+            if (r & 1)
+                best = better(best, s.tree[--r]);
+        }
+        return static_cast<std::size_t>(best);
+    };
+
+    const std::uint8_t split_code = color_mode ? kKeep : kSplit;
+    std::size_t l = 0;
+    for (std::size_t r = 1; r < n; ++r)
+    {
+        if (codes[b + r] != kKeep)
+            continue;
+        s.stack.clear();
+        s.stack.emplace_back(static_cast<std::uint32_t>(l), static_cast<std::uint32_t>(r));
+        while (!s.stack.empty())
+        {
+            const auto [cl, cr] = s.stack.back();
+            s.stack.pop_back();
+            const double* arc = s.arc.data();
+            const double length = arc[cr] - arc[cl];
+            if (cr - cl < 2 || !(length > cell))
+                continue;
+            double from = 0.25 * length, to = 0.75 * length;
+            if (length <= 2.0 * cell)
+            {
+                from = std::max(from, length - cell);
+                to = std::min(to, cell);
+            }
+            const std::size_t lo = static_cast<std::size_t>(
+                std::lower_bound(arc + cl + 1, arc + cr, arc[cl] + from) - arc);
+            const std::size_t hi = static_cast<std::size_t>(
+                std::upper_bound(arc + cl + 1, arc + cr, arc[cl] + to) - arc);
+            std::size_t m;
+            if (lo < hi)
+                m = argmax(lo, hi - 1);
+            else
+            {
+                // No point that far from both ends (a sparse stretch): the one nearest the middle.
+                const double mid = 0.5 * (arc[cl] + arc[cr]);
+                m = static_cast<std::size_t>(std::lower_bound(arc + cl + 1, arc + cr, mid) - arc);
+                if (m == cr || (m > cl + 1 && mid - arc[m - 1] <= arc[m] - mid))
+                    --m;
+            }
+            codes[b + m] = split_code;
+            s.stack.emplace_back(cl, static_cast<std::uint32_t>(m));
+            s.stack.emplace_back(static_cast<std::uint32_t>(m), cr);
+        }
+        l = r;
+    }
+}
+
+// Emits line k from its codes. Color mode: the kept points as they are. Plain mode: each run of
+// points from a split point (or after a kept point) up to the next kept or split point is one cell,
+// emitted as its mean; the cells are disjoint, so no point counts twice and no mean falls into a
+// gap between two cells.
+template <typename Emit>
+void grid_emit(const ScanCloud& cloud, const std::uint8_t* codes, std::size_t k, bool color_mode,
+               Emit& emit)
+{
+    const auto [b, e] = cloud.line_range(k);
+    if (color_mode)
+    {
+        for (std::size_t i = b; i < e; ++i)
+            if (codes[i] == kKeep)
+                emit.copy(i);
+        return;
+    }
+    std::size_t open = kNone;
+    for (std::size_t i = b; i < e; ++i)
+    {
+        const std::uint8_t code = codes[i];
+        if (code == kInside)
+        {
+            if (open == kNone)
+                open = i;
+            continue;
+        }
+        if (open != kNone)
+            emit.mean(open, i);
+        open = kNone;
+        if (code == kKeep)
+            emit.copy(i);
+        else
+            open = i;
+    }
+}
+
+// ---- voxel downsample ----------------------------------------------------------------------
+
+struct VoxelKey
+{
+    std::int32_t x, y, z;
+    bool operator==(const VoxelKey&) const = default;
+};
+
+std::uint64_t hash_key(const VoxelKey& key)
+{
+    std::uint64_t h = static_cast<std::uint32_t>(key.x);
+    h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(key.y);
+    h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(key.z);
+    h ^= h >> 31; // splitmix64 finaliser: spreads the bits the table index takes
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 27;
+    h *= 0x94D049BB133111EBull;
+    return h ^ (h >> 31);
+}
+
+} // namespace
+
+Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params)
+{
+    if (params.n < 2)
+        throw InvalidInput("FactorParams.n must be >= 2, got " + std::to_string(params.n));
+    Mask keep = color_boundaries(cloud, params.color);
+    const std::size_t n = params.n;
+    std::uint8_t* flags = keep.data();
+    for_each_line(cloud,
+                  [&](std::size_t k)
+                  {
+                      const auto [b, e] = cloud.line_range(k);
+                      if (b == e)
+                          return;
+                      for (std::size_t i = b; i < e; i += n)
+                          flags[i] = 1;
+                      flags[e - 1] = 1;
+                  });
+    return keep;
+}
+
+Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params)
+{
+    check_scale(params.distance, "SpatialParams.distance");
+    Mask keep = color_boundaries(cloud, params.color);
+    const double d = resolve_scale(params.distance, 3.0, cloud);
+    const double d2 = d * d;
+    std::uint8_t* flags = keep.data();
+    for_each_line(cloud,
+                  [&](std::size_t k)
+                  {
+                      const auto [b, e] = cloud.line_range(k);
+                      if (b == e)
+                          return;
+                      flags[b] = flags[e - 1] = 1;
+                      Vec3d last = at(cloud, b);
+                      for (std::size_t i = b + 1; i + 1 < e; ++i)
+                      {
+                          const Vec3d p = at(cloud, i);
+                          if (flags[i] || (p - last).squaredNorm() >= d2)
+                          {
+                              flags[i] = 1;
+                              last = p;
+                          }
+                      }
+                  });
+    return keep;
+}
+
+HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params)
+{
+    check_scale(params.step, "HeightParams.step");
+    const Mask forced = color_boundaries(cloud, params.color);
+    const double spacing = median_spacing(cloud);
+    const double step = params.step > 0.0 ? params.step : 3.0 * spacing;
+    const double ratio = spacing > 0.0 ? step / spacing : 0.0;
+    const std::size_t window =
+        ratio < 1e6 ? 64 + 16 * static_cast<std::size_t>(std::ceil(ratio)) : cloud.size();
+    HeightResult result;
+    result.cloud = build_output(
+        cloud, "simplify_height",
+        [&](std::size_t k, auto& emit) { height_line(cloud, forced, k, step, window, emit); },
+        &result.synthetic);
+    return result;
+}
+
+Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params)
+{
+    check_scale(params.tolerance, "ChordParams.tolerance");
+    Mask keep = color_boundaries(cloud, params.color);
+    const double tolerance = resolve_scale(params.tolerance, 0.5, cloud);
+    std::uint8_t* flags = keep.data();
+    for_each_line(cloud,
+                  [&](std::size_t k)
+                  {
+                      const auto [b, e] = cloud.line_range(k);
+                      if (b != e)
+                          chord_line(cloud, b, e, tolerance, flags);
+                  });
+    return keep;
+}
+
+ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params)
+{
+    check_scale(params.cell, "GridParams.cell");
+    const Mask forced = color_boundaries(cloud, params.color);
+    const double cell = resolve_scale(params.cell, 4.0, cloud);
+    std::vector<std::uint8_t> codes(cloud.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          GridScratch scratch;
+                          for (std::size_t k = range.begin(); k != range.end(); ++k)
+                              grid_line(cloud, forced, k, cell, params.color_mode, codes.data(),
+                                        scratch);
+                      });
+    return build_output(
+        cloud, "simplify_grid",
+        [&](std::size_t k, auto& emit)
+        { grid_emit(cloud, codes.data(), k, params.color_mode, emit); },
+        nullptr);
+}
+
+Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
+{
+    check_scale(params.voxel, "VoxelParams.voxel");
+    validate(cloud);
+    const std::size_t n = cloud.size();
+    const double voxel = resolve_scale(params.voxel, 3.0, cloud);
+    if (n == 0 || !(voxel > 0.0))
+        return Mask(n, 1);
+
+    Eigen::Vector3f lo = cloud.positions.front(), hi = lo;
+    for (const auto& p : cloud.positions)
+    {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    const Vec3d origin = lo.cast<double>();
+    const Vec3d cells = (hi.cast<double>() - origin) / voxel;
+    if (!(cells.maxCoeff() < static_cast<double>(std::numeric_limits<std::int32_t>::max() - 1)))
+        throw InvalidInput("VoxelParams.voxel = " + format_number(voxel) +
+                           " is too small for the cloud's extent (more than 2^31 voxels a side)");
+
+    // Open addressing, at most half full, so a lookup takes a probe or two.
+    const std::size_t capacity = std::bit_ceil(2 * n);
+    const std::size_t slot_mask = capacity - 1;
+    constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> slots(capacity, kEmpty); // voxel id per slot
+    std::vector<VoxelKey> keys;                         // key per voxel id
+    std::vector<std::uint32_t> voxel_of(n);
+    keys.reserve(n / 4 + 16);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const Vec3d c = (at(cloud, i) - origin) / voxel;
+        const VoxelKey key{static_cast<std::int32_t>(c.x()), static_cast<std::int32_t>(c.y()),
+                           static_cast<std::int32_t>(c.z())}; // c >= 0: truncation is floor
+        std::size_t slot = hash_key(key) & slot_mask;
+        while (slots[slot] != kEmpty && !(keys[slots[slot]] == key))
+            slot = (slot + 1) & slot_mask;
+        if (slots[slot] == kEmpty)
+        {
+            slots[slot] = static_cast<std::uint32_t>(keys.size());
+            keys.push_back(key);
+        }
+        voxel_of[i] = slots[slot];
+    }
+    slots = {};
+
+    const std::size_t voxels = keys.size();
+    std::vector<Vec3d> centroid(voxels, Vec3d::Zero());
+    std::vector<std::uint32_t> count(voxels, 0);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        centroid[voxel_of[i]] += at(cloud, i);
+        ++count[voxel_of[i]];
+    }
+    for (std::size_t v = 0; v < voxels; ++v)
+        centroid[v] /= static_cast<double>(count[v]);
+    std::vector<std::uint32_t> best(voxels, kEmpty);
+    std::vector<double> best_d2(voxels, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const std::uint32_t v = voxel_of[i];
+        const double d2 = (at(cloud, i) - centroid[v]).squaredNorm();
+        if (d2 < best_d2[v]) // strict: the lowest index wins a tie
+        {
+            best_d2[v] = d2;
+            best[v] = static_cast<std::uint32_t>(i);
+        }
+    }
+    Mask keep(n, 0);
+    for (std::size_t v = 0; v < voxels; ++v)
+        keep[best[v]] = 1;
+    return keep;
+}
+
+} // namespace colorsurf::scan
