@@ -2,6 +2,7 @@
 // Scan-line algorithms at 100k and 1M points (points/s): despike, smoothing, outliers.
 #include "bench_data.h"
 #include "colorsurf/scan/outliers.h"
+#include "colorsurf/scan/simplify.h"
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/spikes.h"
 
@@ -92,6 +93,45 @@ void BM_RadiusOutliers(benchmark::State& state)
     threads_label(state);
 }
 
+// The simplifiers on the painted vase (color boundaries on, defaults from the data's spacing).
+template <class Fn>
+void simplifier(benchmark::State& state, Fn&& fn)
+{
+    const ScanCloud& cloud = spiky_scan(static_cast<std::uint32_t>(state.range(0)));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                static_cast<std::size_t>(state.range(1)));
+    for (auto _ : state)
+        fn(cloud);
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * cloud.size()));
+    threads_label(state);
+}
+
+void BM_SimplifyFactor(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_factor(c, {.n = 3}).data()); });
+}
+void BM_SimplifySpatial(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_spatial(c, {.distance = 0.5}).data()); });
+}
+void BM_SimplifyHeight(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_height(c, {.step = 0.5}).cloud.size()); });
+}
+void BM_SimplifyChord(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_chord(c, {.tolerance = 0.05}).data()); });
+}
+void BM_SimplifyGridColor(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_grid(c, {.cell = 0.8}).size()); });
+}
+
 void sizes_and_threads(benchmark::internal::Benchmark* b)
 {
     for (int points : {100'000, 1'000'000})
@@ -107,7 +147,12 @@ BENCHMARK_CAPTURE(BM_SmoothLines, gaussian_taubin, scan::SmoothFilter::Gaussian)
     ->Apply(sizes_and_threads);
 BENCHMARK(BM_StatisticalOutliers)->Apply(sizes_and_threads);
 BENCHMARK(BM_RadiusOutliers)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyFactor)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifySpatial)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyHeight)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyChord)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyGridColor)->Apply(sizes_and_threads);
 
-}  // namespace
-}  // namespace colorsurf::bench
+} // namespace
+} // namespace colorsurf::bench
 BENCHMARK_MAIN();

@@ -2,8 +2,7 @@
 // colorsurf vs Open3D reading the same files in one process: the ASC/XYZRGB text reader and
 // the binary PLY reader (issue 2: text >= 3x, binary PLY >= 2x Open3D's).
 #include "bench_data.h"
-#include "colorsurf/scan/outliers.h"
-#include "colorsurf/scan/simplify.h"
+#include "filters.h"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
@@ -97,29 +96,13 @@ open3d::geometry::PointCloud to_open3d(const ScanCloud& cloud)
     return pcd;
 }
 
-constexpr int kK = 20;
-constexpr double kStd = 2.0;
-constexpr double kVoxel = 0.5; // scan units; the 1M-point sphere scan has 0.1..0.3 spacing
-
 void BM_StatisticalOutliers_Open3D(benchmark::State& state)
 {
     const auto pcd = to_open3d(scan_of(kPoints));
     std::size_t kept = 0;
     for (auto _ : state)
         kept = std::get<1>(pcd.RemoveStatisticalOutliers(kK, kStd)).size();
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pcd.points_.size()));
-}
-
-void BM_StatisticalOutliers_colorsurf(benchmark::State& state)
-{
-    const ScanCloud& cloud = scan_of(kPoints);
-    std::size_t kept = 0;
-    for (auto _ : state)
-        kept = cloud.size() -
-               scan::remove_statistical_outliers(cloud, {.k = kK, .std_ratio = kStd}).removed;
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * cloud.size()));
+    report_filter(state, kept, pcd.points_.size());
 }
 
 void BM_VoxelDownsample_Open3D(benchmark::State& state)
@@ -128,21 +111,7 @@ void BM_VoxelDownsample_Open3D(benchmark::State& state)
     std::size_t kept = 0;
     for (auto _ : state)
         kept = pcd.VoxelDownSample(kVoxel)->points_.size();
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pcd.points_.size()));
-}
-
-void BM_VoxelDownsample_colorsurf(benchmark::State& state)
-{
-    const ScanCloud& cloud = scan_of(kPoints);
-    std::size_t kept = 0;
-    for (auto _ : state)
-    {
-        const Mask keep = scan::downsample_voxel(cloud, {.voxel = kVoxel});
-        kept = std::size_t(std::count(keep.begin(), keep.end(), 1));
-    }
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * cloud.size()));
+    report_filter(state, kept, pcd.points_.size());
 }
 
 BENCHMARK(BM_StatisticalOutliers_Open3D)->Unit(benchmark::kMillisecond);

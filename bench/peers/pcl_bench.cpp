@@ -2,8 +2,7 @@
 // colorsurf vs PCL on the same 1M-point cloud with the same parameters: statistical outlier
 // removal and voxel-grid downsampling (issue 3: colorsurf must be faster).
 #include "bench_data.h"
-#include "colorsurf/scan/outliers.h"
-#include "colorsurf/scan/simplify.h"
+#include "filters.h"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
@@ -16,11 +15,6 @@ namespace colorsurf::bench
 {
 namespace
 {
-
-constexpr std::uint32_t kPoints = 1'000'000;
-constexpr int kK = 20;
-constexpr double kStd = 2.0;
-constexpr float kVoxel = 0.5f;
 
 pcl::PointCloud<pcl::PointXYZRGB>::Ptr to_pcl(const ScanCloud& cloud)
 {
@@ -42,7 +36,7 @@ pcl::PointCloud<pcl::PointXYZRGB>::Ptr to_pcl(const ScanCloud& cloud)
 
 void BM_StatisticalOutliers_PCL(benchmark::State& state)
 {
-    const auto pc = to_pcl(scan_of(kPoints));
+    const auto pc = to_pcl(scan_of(kFilterPoints));
     std::size_t kept = 0;
     for (auto _ : state)
     {
@@ -54,49 +48,23 @@ void BM_StatisticalOutliers_PCL(benchmark::State& state)
         sor.filter(out);
         kept = out.size();
     }
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pc->size()));
-}
-
-void BM_StatisticalOutliers_colorsurf(benchmark::State& state)
-{
-    const ScanCloud& cloud = scan_of(kPoints);
-    std::size_t kept = 0;
-    for (auto _ : state)
-        kept = cloud.size() -
-               scan::remove_statistical_outliers(cloud, {.k = kK, .std_ratio = kStd}).removed;
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * cloud.size()));
+    report_filter(state, kept, pc->size());
 }
 
 void BM_VoxelDownsample_PCL(benchmark::State& state)
 {
-    const auto pc = to_pcl(scan_of(kPoints));
+    const auto pc = to_pcl(scan_of(kFilterPoints));
     std::size_t kept = 0;
     for (auto _ : state)
     {
         pcl::PointCloud<pcl::PointXYZRGB> out;
         pcl::VoxelGrid<pcl::PointXYZRGB> grid;
         grid.setInputCloud(pc);
-        grid.setLeafSize(kVoxel, kVoxel, kVoxel);
+        grid.setLeafSize(float(kVoxel), float(kVoxel), float(kVoxel));
         grid.filter(out);
         kept = out.size();
     }
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pc->size()));
-}
-
-void BM_VoxelDownsample_colorsurf(benchmark::State& state)
-{
-    const ScanCloud& cloud = scan_of(kPoints);
-    std::size_t kept = 0;
-    for (auto _ : state)
-    {
-        const Mask keep = scan::downsample_voxel(cloud, {.voxel = kVoxel});
-        kept = std::size_t(std::count(keep.begin(), keep.end(), 1));
-    }
-    state.counters["kept"] = double(kept);
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * cloud.size()));
+    report_filter(state, kept, pc->size());
 }
 
 BENCHMARK(BM_StatisticalOutliers_PCL)->Unit(benchmark::kMillisecond);
