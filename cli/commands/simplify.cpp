@@ -96,15 +96,21 @@ void add_simplify(CLI::App& app, Context& ctx)
                     if (m == "factor")
                         s.params["n"] = o->n;
                     else if (m == "spatial")
-                        s.params["distance"] = o->distance;
+                        s.params["distance"] =
+                            scan::resolve_scale(o->distance, scan::kSpatialSpacingFactor, cloud);
                     else if (m == "height")
-                        s.params["step"] = o->step;
+                        s.params["step"] =
+                            scan::resolve_scale(o->step, scan::kHeightSpacingFactor, cloud);
                     else if (m == "chord")
-                        s.params["tolerance"] = o->tolerance;
+                        s.params["tolerance"] =
+                            scan::resolve_scale(o->tolerance, scan::kChordSpacingFactor, cloud);
                     else if (m == "grid")
-                        s.params.update({{"cell", o->cell}, {"color_mode", !o->grid_plain}});
+                        s.params.update({{"cell", scan::resolve_scale(
+                                                      o->cell, scan::kGridSpacingFactor, cloud)},
+                                         {"color_mode", !o->grid_plain}});
                     else
-                        s.params["voxel"] = o->voxel;
+                        s.params["voxel"] =
+                            scan::resolve_scale(o->voxel, scan::kVoxelSpacingFactor, cloud);
                     return s;
                 });
         });

@@ -46,12 +46,6 @@ void check_scale(double value, const char* field)
                            format_number(value));
 }
 
-// A scale parameter in scan units: the user's value, or factor times the median spacing.
-double resolve_scale(double value, double factor, const ScanCloud& cloud)
-{
-    return value > 0.0 ? value : factor * median_spacing(cloud);
-}
-
 Vec3d at(const ScanCloud& cloud, std::size_t i)
 {
     return cloud.positions[i].cast<double>();
@@ -702,6 +696,11 @@ std::uint64_t hash_key(const VoxelKey& key)
 
 } // namespace
 
+double resolve_scale(double value, double factor, const ScanCloud& cloud)
+{
+    return value > 0.0 ? value : factor * median_spacing(cloud);
+}
+
 Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params)
 {
     if (params.n < 2)
@@ -726,7 +725,7 @@ Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params)
 {
     check_scale(params.distance, "SpatialParams.distance");
     Mask keep = color_boundaries(cloud, params.color);
-    const double d = resolve_scale(params.distance, 3.0, cloud);
+    const double d = resolve_scale(params.distance, kSpatialSpacingFactor, cloud);
     const double d2 = d * d;
     std::uint8_t* flags = keep.data();
     for_each_line(cloud,
@@ -755,7 +754,7 @@ HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params)
     check_scale(params.step, "HeightParams.step");
     const Mask forced = color_boundaries(cloud, params.color);
     const double spacing = median_spacing(cloud);
-    const double step = params.step > 0.0 ? params.step : 3.0 * spacing;
+    const double step = params.step > 0.0 ? params.step : kHeightSpacingFactor * spacing;
     const double ratio = spacing > 0.0 ? step / spacing : 0.0;
     const std::size_t window =
         ratio < 1e6 ? 64 + 16 * static_cast<std::size_t>(std::ceil(ratio)) : cloud.size();
@@ -771,7 +770,7 @@ Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params)
 {
     check_scale(params.tolerance, "ChordParams.tolerance");
     Mask keep = color_boundaries(cloud, params.color);
-    const double tolerance = resolve_scale(params.tolerance, 0.5, cloud);
+    const double tolerance = resolve_scale(params.tolerance, kChordSpacingFactor, cloud);
     std::uint8_t* flags = keep.data();
     for_each_line(cloud,
                   [&](std::size_t k)
@@ -787,7 +786,7 @@ ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params)
 {
     check_scale(params.cell, "GridParams.cell");
     const Mask forced = color_boundaries(cloud, params.color);
-    const double cell = resolve_scale(params.cell, 4.0, cloud);
+    const double cell = resolve_scale(params.cell, kGridSpacingFactor, cloud);
     std::vector<std::uint8_t> codes(cloud.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
                       [&](const tbb::blocked_range<std::size_t>& range)
@@ -809,7 +808,7 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
     check_scale(params.voxel, "VoxelParams.voxel");
     validate(cloud);
     const std::size_t n = cloud.size();
-    const double voxel = resolve_scale(params.voxel, 3.0, cloud);
+    const double voxel = resolve_scale(params.voxel, kVoxelSpacingFactor, cloud);
     if (n == 0 || !(voxel > 0.0))
         return Mask(n, 1);
 

@@ -20,6 +20,16 @@ namespace colorsurf::scan
 // params and the cloud (validate()) on entry and throws InvalidInput naming `Struct.field` and
 // the value.
 
+/// Factors of the median spacing s that the scale parameters default to (0 = derived).
+inline constexpr double kSpatialSpacingFactor = 3.0;
+inline constexpr double kHeightSpacingFactor = 3.0;
+inline constexpr double kChordSpacingFactor = 0.5;
+inline constexpr double kGridSpacingFactor = 4.0;
+inline constexpr double kVoxelSpacingFactor = 3.0;
+
+/// A scale parameter as the simplifiers use it: `value` when > 0, else factor × median spacing.
+double resolve_scale(double value, double factor, const ScanCloud& cloud);
+
 struct FactorParams
 {
     std::uint32_t n = 2; ///< keep every n-th point, >= 2
