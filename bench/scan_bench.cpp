@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Scan-line algorithms at 100k and 1M points (points/s): despike, smoothing, outliers.
+// Scan-line algorithms at 100k and 1M points (points/s): despike, smoothing, outliers,
+// simplifiers.
 #include "bench_data.h"
 #include "colorsurf/scan/outliers.h"
 #include "colorsurf/scan/simplify.h"
@@ -126,6 +127,22 @@ void BM_SimplifyChord(benchmark::State& state)
     simplifier(state, [](const ScanCloud& c)
                { benchmark::DoNotOptimize(scan::simplify_chord(c, {.tolerance = 0.05}).data()); });
 }
+// S = 0: derived from the median spacing (0.5 s), so this includes median_spacing().
+void BM_SimplifyChordDefault(benchmark::State& state)
+{
+    simplifier(state, [](const ScanCloud& c)
+               { benchmark::DoNotOptimize(scan::simplify_chord(c).data()); });
+}
+// With a Progress whose callback does nothing: the cost of reporting.
+void BM_SimplifyChordProgress(benchmark::State& state)
+{
+    static const Progress progress([](std::string_view, std::size_t, std::size_t) {});
+    simplifier(state,
+               [](const ScanCloud& c) {
+                   benchmark::DoNotOptimize(
+                       scan::simplify_chord(c, {.tolerance = 0.05}, &progress).data());
+               });
+}
 void BM_SimplifyGridColor(benchmark::State& state)
 {
     simplifier(state, [](const ScanCloud& c)
@@ -151,6 +168,8 @@ BENCHMARK(BM_SimplifyFactor)->Apply(sizes_and_threads);
 BENCHMARK(BM_SimplifySpatial)->Apply(sizes_and_threads);
 BENCHMARK(BM_SimplifyHeight)->Apply(sizes_and_threads);
 BENCHMARK(BM_SimplifyChord)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyChordDefault)->Apply(sizes_and_threads);
+BENCHMARK(BM_SimplifyChordProgress)->Apply(sizes_and_threads);
 BENCHMARK(BM_SimplifyGridColor)->Apply(sizes_and_threads);
 
 } // namespace

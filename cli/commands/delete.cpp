@@ -103,6 +103,7 @@ void add_delete(CLI::App& app, Context& ctx)
                 {
                     StepOutput s;
                     nlohmann::json params;
+                    const ProgressBar bar(ctx);
                     auto [selection, ms] = pipeline::timed(
                         [&]
                         {
@@ -112,7 +113,8 @@ void add_delete(CLI::App& app, Context& ctx)
                                           {"polygon", o->polygon},
                                           {"visible_only", o->visible_only}};
                                 return scan::select_in_polygon(cloud, camera, polygon,
-                                                               {.visible_only = o->visible_only});
+                                                               {.visible_only = o->visible_only},
+                                                               bar.get());
                             }
                             if (lines->count())
                             {
@@ -146,7 +148,7 @@ void add_delete(CLI::App& app, Context& ctx)
                             params = {{"selection", "components"},
                                       {"radius", o->component.radius},
                                       {"keep_largest", o->component.keep_largest}};
-                            return scan::select_small_components(cloud, o->component);
+                            return scan::select_small_components(cloud, o->component, bar.get());
                         });
                     params["keep_inside"] = o->keep_inside;
                     s.cloud =

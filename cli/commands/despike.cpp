@@ -35,8 +35,9 @@ void add_despike(CLI::App& app, Context& ctx)
                 ctx, "despike", o->in, o->out,
                 [&](const ScanCloud& cloud)
                 {
-                    auto [r, ms] =
-                        pipeline::timed([&] { return scan::remove_spikes(cloud, o->p); });
+                    const ProgressBar bar(ctx);
+                    auto [r, ms] = pipeline::timed(
+                        [&] { return scan::remove_spikes(cloud, o->p, bar.get()); });
                     StepOutput s;
                     s.cloud = select_points(cloud, r.keep);
                     s.ms = ms;

@@ -43,11 +43,13 @@ void add_outliers(CLI::App& app, Context& ctx)
                 ctx, "outliers", o->in, o->out,
                 [&](const ScanCloud& cloud)
                 {
+                    const ProgressBar bar(ctx);
+                    const Progress* p = bar.get();
                     auto [res, ms] = pipeline::timed(
                         [&]
                         {
-                            return by_radius ? scan::remove_radius_outliers(cloud, o->radius)
-                                             : scan::remove_statistical_outliers(cloud, o->stat);
+                            return by_radius ? scan::remove_radius_outliers(cloud, o->radius, p)
+                                             : scan::remove_statistical_outliers(cloud, o->stat, p);
                         });
                     StepOutput s;
                     s.cloud = select_points(cloud, res.keep);

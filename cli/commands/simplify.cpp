@@ -62,24 +62,30 @@ void add_simplify(CLI::App& app, Context& ctx)
                 {
                     StepOutput s;
                     const auto& m = o->method;
+                    const ProgressBar bar(ctx);
+                    const Progress* progress = bar.get();
                     const auto [ms_cloud, ms] = pipeline::timed(
                         [&]
                         {
                             if (m == "factor")
-                                return select_points(
-                                    cloud, scan::simplify_factor(cloud, {o->n, o->color}));
+                                return select_points(cloud, scan::simplify_factor(
+                                                                cloud, {o->n, o->color}, progress));
                             if (m == "spatial")
                                 return select_points(
-                                    cloud, scan::simplify_spatial(cloud, {o->distance, o->color}));
+                                    cloud, scan::simplify_spatial(cloud, {o->distance, o->color},
+                                                                  progress));
                             if (m == "height")
-                                return scan::simplify_height(cloud, {o->step, o->color}).cloud;
+                                return scan::simplify_height(cloud, {o->step, o->color}, progress)
+                                    .cloud;
                             if (m == "chord")
                                 return select_points(
-                                    cloud, scan::simplify_chord(cloud, {o->tolerance, o->color}));
+                                    cloud, scan::simplify_chord(cloud, {o->tolerance, o->color},
+                                                                progress));
                             if (m == "grid")
-                                return scan::simplify_grid(cloud,
-                                                           {o->cell, !o->grid_plain, o->color});
-                            return select_points(cloud, scan::downsample_voxel(cloud, {o->voxel}));
+                                return scan::simplify_grid(
+                                    cloud, {o->cell, !o->grid_plain, o->color}, progress);
+                            return select_points(
+                                cloud, scan::downsample_voxel(cloud, {o->voxel}, progress));
                         });
                     s.cloud = ms_cloud;
                     s.ms = ms;

@@ -47,8 +47,9 @@ void add_smooth(CLI::App& app, Context& ctx)
                           {
                               StepOutput s;
                               s.cloud = cloud;
+                              const ProgressBar bar(ctx);
                               auto [used, ms] = pipeline::timed(
-                                  [&] { return scan::smooth_lines(s.cloud, o->p); });
+                                  [&] { return scan::smooth_lines(s.cloud, o->p, bar.get()); });
                               s.ms = ms;
                               const char* names[] = {"median", "mean", "gaussian"};
                               s.params = {{"filter", names[static_cast<int>(used.filter)]},

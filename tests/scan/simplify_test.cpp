@@ -3,6 +3,7 @@
 // a property on synthetic scans, and the thesis' claim (Table 3.2, Fig 6.9) that keeping the
 // color boundary gives a smaller color error at a similar point count.
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/progress.h"
 #include "colorsurf/scan/color_boundary.h"
 #include "colorsurf/scan/simplify.h"
 #include "colorsurf/scan/spacing.h"
@@ -20,6 +21,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <string_view>
 #include <tbb/global_control.h>
 #include <tuple>
 #include <utility>
@@ -490,6 +492,150 @@ TEST(SimplifyChord, SimplifiesASmoothLineByALot)
         const Mask keep = simplify_chord(cloud, {.color = {.enabled = false}}); // S = 0.5 s
         EXPECT_LT(count(keep), cloud.size() / 5) << to_string(mode);
         EXPECT_LE(max_bracketed_distance(cloud, keep), 0.5 * median_spacing(cloud));
+    }
+}
+
+// Noisy random lines in 3D: a slow random turn plus noise, a repeated point now and then (a
+// zero-length chord), coordinates far from 0, and a noise level that changes from line to line.
+ScanCloud noisy_lines(std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    ScanCloud cloud;
+    for (int line = 0; line < 12; ++line)
+    {
+        const double noise = 0.002 * (line % 4) * (line % 4);
+        Vec3d p(1000.0 + line, -250.0, 40.0 * line);
+        Vec3d dir(1.0, 0.0, 0.0);
+        for (int j = 0; j < 1500; ++j)
+        {
+            dir = (dir + 0.05 * Vec3d(gauss(rng), gauss(rng), gauss(rng))).normalized();
+            p += 0.1 * dir;
+            const Vec3d q = p + noise * Vec3d(gauss(rng), gauss(rng), gauss(rng));
+            cloud.positions.push_back(q.cast<float>());
+            if (j % 101 == 7)
+                cloud.positions.push_back(cloud.positions.back());
+        }
+        cloud.end_line();
+    }
+    return cloud;
+}
+
+TEST(SimplifyChord, PropertyOnNoisyLinesForManyTolerances)
+{
+    for (const std::uint64_t seed : {1u, 2u, 3u})
+    {
+        const ScanCloud cloud = noisy_lines(seed);
+        const Mask none(cloud.size(), 0);
+        for (const double tolerance : {1e-9, 0.001, 0.005, 0.02, 0.05, 0.2, 1.0, 5.0})
+        {
+            const Mask keep = simplify_chord(cloud, {.tolerance = tolerance});
+            ASSERT_EQ(keep.size(), cloud.size());
+            // The guarantee, against the polyline of kept points of each line...
+            for (std::size_t k = 0; k < cloud.line_count(); ++k)
+            {
+                const auto [b, e] = cloud.line_range(k);
+                ASSERT_TRUE(keep[b] && keep[e - 1]);
+                const auto polyline = kept_polyline(cloud, keep, k);
+                for (std::size_t i = b; i < e; ++i)
+                    if (!keep[i])
+                    {
+                        ASSERT_LE(distance_to_polyline(at(cloud, i), polyline), tolerance)
+                            << "seed " << seed << " S " << tolerance << " point " << i;
+                    }
+            }
+            // ... the chord each point was removed under, and the spec's greedy rule itself.
+            EXPECT_LE(max_bracketed_distance(cloud, keep), tolerance);
+            EXPECT_EQ(keep, naive_chord(cloud, none, tolerance * (1.0 - 1e-9)))
+                << "seed " << seed << " S " << tolerance;
+        }
+        // S -> 0 keeps every point but one of each repeated pair (it lies on its chord exactly).
+        const Mask tiny = simplify_chord(cloud, {.tolerance = 1e-12});
+        for (std::size_t i = 1; i + 1 < cloud.size(); ++i)
+            if (!(cloud.positions[i] == cloud.positions[i - 1]) &&
+                !(cloud.positions[i] == cloud.positions[i + 1]))
+            {
+                ASSERT_TRUE(tiny[i]) << "point " << i;
+            }
+    }
+}
+
+// ---- progress and cancellation -----------------------------------------------------------
+
+TEST(SimplifyProgress, ReportsNonDecreasingDoneEndingAtTotalAndChangesNothing)
+{
+    const ScanCloud cloud = vase(ScanMode::Rotating, 0.03, 400, 500); // 200k points
+    for (const int threads : {1, 2})
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        std::vector<std::pair<std::size_t, std::size_t>> calls;
+        const Progress progress(
+            [&](std::string_view stage, std::size_t done, std::size_t total)
+            {
+                EXPECT_EQ(stage, "simplify_chord");
+                calls.emplace_back(done, total);
+            });
+        EXPECT_EQ(simplify_chord(cloud, {}, &progress), simplify_chord(cloud));
+        ASSERT_GE(calls.size(), 2u);
+        EXPECT_EQ(calls.front().first, 0u);
+        EXPECT_EQ(calls.back().first, cloud.size());
+        for (std::size_t c = 0; c < calls.size(); ++c)
+        {
+            EXPECT_EQ(calls[c].second, cloud.size());
+            if (c > 0)
+            {
+                EXPECT_GE(calls[c].first, calls[c - 1].first) << "call " << c;
+            }
+        }
+        // Every other simplifier ends its reports at its total as well.
+        auto last_done_is_total = [&](auto&& run)
+        {
+            std::size_t done = 0, total = 1;
+            const Progress p(
+                [&](std::string_view, std::size_t d, std::size_t t)
+                {
+                    EXPECT_GE(d, done);
+                    done = d;
+                    total = t;
+                });
+            run(&p);
+            return done == total;
+        };
+        EXPECT_TRUE(
+            last_done_is_total([&](const Progress* p) { (void)simplify_factor(cloud, {}, p); }));
+        EXPECT_TRUE(
+            last_done_is_total([&](const Progress* p) { (void)simplify_spatial(cloud, {}, p); }));
+        EXPECT_TRUE(
+            last_done_is_total([&](const Progress* p) { (void)simplify_height(cloud, {}, p); }));
+        EXPECT_TRUE(
+            last_done_is_total([&](const Progress* p) { (void)simplify_grid(cloud, {}, p); }));
+        EXPECT_TRUE(
+            last_done_is_total([&](const Progress* p) { (void)downsample_voxel(cloud, {}, p); }));
+    }
+}
+
+TEST(SimplifyProgress, CancelledProgressThrowsCancelled)
+{
+    const ScanCloud cloud = vase(ScanMode::Rotating, 0.03, 400, 500);
+    Progress cancelled;
+    cancelled.cancel();
+    EXPECT_THROW((void)simplify_chord(cloud, {}, &cancelled), Cancelled);
+    EXPECT_THROW((void)simplify_grid(cloud, {}, &cancelled), Cancelled);
+    EXPECT_THROW((void)downsample_voxel(cloud, {}, &cancelled), Cancelled);
+    // Cancelled while the lines run (from a task, on any thread): the exception comes out of
+    // the parallel loop in the calling thread, with its type.
+    for (const int threads : {1, 2})
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        Progress* self = nullptr;
+        Progress midway(
+            [&](std::string_view, std::size_t done, std::size_t)
+            {
+                if (done > 0)
+                    self->cancel();
+            });
+        self = &midway;
+        EXPECT_THROW((void)simplify_chord(cloud, {}, &midway), Cancelled) << threads;
     }
 }
 

@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/point_grid.h"
+#include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
@@ -49,7 +50,8 @@ std::unique_ptr<KdTree> build_tree(const PointsAdaptor& adaptor)
 } // namespace
 
 OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
-                                          const StatisticalOutlierParams& params)
+                                          const StatisticalOutlierParams& params,
+                                          const Progress* progress)
 {
     if (params.k < 1 || params.k > 256)
         throw InvalidInput("StatisticalOutlierParams.k must be in 1..256, got " +
@@ -68,6 +70,8 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
     const std::size_t k = params.k;
     const PointGrid grid = make_knn_grid(cloud.positions, 0.6 * double(k + 1));
     const float cell2 = static_cast<float>(grid.cell() * grid.cell());
+    // The grid's points, then those the k-d tree answers (counted as points again).
+    detail::ProgressCounter counter(progress, "remove_statistical_outliers", 2 * n);
     std::vector<float> mean_distance(n);
     Mask fallback(n, 0);
     auto mean_of_smallest = [k](std::vector<float>& d2)
@@ -119,6 +123,7 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
                         mean_distance[i] = mean_of_smallest(d2).first;
                 }
             }
+            counter.add(grid.starts()[cells.end()] - grid.starts()[cells.begin()]);
         });
     std::vector<std::uint32_t> rest;
     for (std::size_t i = 0; i < n; ++i)
@@ -146,6 +151,7 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
                                   d2.resize(k, d2.empty() ? 0.0f : d2.back());
                                   mean_distance[i] = mean_of_smallest(d2).first;
                               }
+                              counter.add(range.size() * n / rest.size());
                           });
     }
     // Sums in a fixed order, so the threshold does not depend on the thread count.
@@ -164,10 +170,12 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
             r.keep[i] = 0;
             ++r.removed;
         }
+    counter.finish();
     return r;
 }
 
-OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlierParams& params)
+OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlierParams& params,
+                                     const Progress* progress)
 {
     if (!(params.radius >= 0.0) || !std::isfinite(params.radius))
         throw InvalidInput("RadiusOutlierParams.radius must be >= 0, got " +
@@ -188,6 +196,7 @@ OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlier
     // With cells as large as the radius, every neighbour lies in the 27-cell block: exact.
     const PointGrid grid(cloud.positions, radius);
     const auto radius2 = static_cast<float>(radius * radius);
+    detail::ProgressCounter counter(progress, "remove_radius_outliers", n);
     r.removed = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, grid.cell_count(), 64), std::size_t{0},
         [&](const tbb::blocked_range<std::size_t>& cells, std::size_t removed)
@@ -218,9 +227,11 @@ OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlier
                     }
                 }
             }
+            counter.add(grid.starts()[cells.end()] - grid.starts()[cells.begin()]);
             return removed;
         },
         std::plus<>());
+    counter.finish();
     return r;
 }
 

@@ -2,6 +2,7 @@
 // Outlier removal for unorganized clouds (SPEC §3, "beyond the thesis"): statistical and radius.
 #pragma once
 
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <cstddef>
@@ -36,14 +37,18 @@ struct OutlierResult
 /// each point to its k nearest neighbours is compared with mean + std_ratio·sigma of all of them.
 /// Neighbours come from a uniform grid (exact: a point whose k-th neighbour might lie outside
 /// its 27-cell block is answered by a nanoflann k-d tree); parallel over cells, results do not
-/// depend on the thread count.
-/// \throws InvalidInput naming the field that is out of range.
-[[nodiscard]] OutlierResult
-remove_statistical_outliers(const ScanCloud& cloud, const StatisticalOutlierParams& params = {});
+/// depend on the thread count. Reports to `progress` per block of cells.
+/// \throws InvalidInput naming the field that is out of range; Cancelled once `progress` is
+/// cancelled.
+[[nodiscard]] OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
+                                                        const StatisticalOutlierParams& params = {},
+                                                        const Progress* progress = nullptr);
 
 /// \brief Radius outlier removal: a point with fewer than min_neighbors other points within
-/// radius is an outlier.
+/// radius is an outlier. Reports to `progress` per block of cells.
+/// \throws Cancelled once `progress` is cancelled.
 [[nodiscard]] OutlierResult remove_radius_outliers(const ScanCloud& cloud,
-                                                   const RadiusOutlierParams& params = {});
+                                                   const RadiusOutlierParams& params = {},
+                                                   const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

@@ -6,6 +6,7 @@
 #include "colorsurf/scan/select.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
@@ -653,7 +654,8 @@ bool inside_polygon(std::span<const Vec2d> polygon, const Vec2d& p)
 }
 
 Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
-                       std::span<const Vec2d> polygon_pixels, const PolygonSelectParams& params)
+                       std::span<const Vec2d> polygon_pixels, const PolygonSelectParams& params,
+                       const Progress* progress)
 {
     validate_polygon_inputs(camera, polygon_pixels, params);
     validate(cloud);
@@ -675,6 +677,8 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
     const Projector projector(camera, cloud.origin);
     const std::size_t n = cloud.size();
     Mask selected(n, 0);
+    // One pass over the points, two with the depth buffer.
+    detail::ProgressCounter counter(progress, "select_in_polygon", params.visible_only ? 2 * n : n);
 
     auto inside = [&](const Projected& q)
     {
@@ -690,7 +694,9 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                           {
                               for (std::size_t i = range.begin(); i < range.end(); ++i)
                                   selected[i] = inside(project(projector, cloud.positions[i]));
+                              counter.add(range.size());
                           });
+        counter.finish();
         return selected;
     }
 
@@ -709,6 +715,7 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                               if (q.front && q.in_depth && writers.contains(q.window))
                                   buffer.splat(q.window, static_cast<float>(q.depth));
                           }
+                          counter.add(range.size());
                       });
     // The default tolerance adds the width of a point's square at its depth: a neighbour on the
     // same surface, tilted by up to 45 degrees, covers the point's pixel at most that much nearer
@@ -733,7 +740,9 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                                                               double(buffer.depth(pixel)) + base +
                                                                   footprint * q.w;
                           }
+                          counter.add(range.size());
                       });
+    counter.finish();
     return selected;
 }
 
@@ -825,7 +834,8 @@ Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& n
     return selected;
 }
 
-Mask select_small_components(const ScanCloud& cloud, const ComponentParams& params)
+Mask select_small_components(const ScanCloud& cloud, const ComponentParams& params,
+                             const Progress* progress)
 {
     if (!(std::isfinite(params.radius) && params.radius >= 0.0))
         throw InvalidInput("ComponentParams.radius must be finite and >= 0, got " +
@@ -852,6 +862,9 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
                            " is too small for coordinates as large as " + str(reach));
 
     const OctantGrid grid(cloud.positions, radius);
+    // Cells (counted by cell), then the joins between cells (reported when done), then labels.
+    const std::size_t cells = grid.cell_count();
+    detail::ProgressCounter counter(progress, "select_small_components", 3 * cells);
     const double r2 = radius * radius;
     DisjointSets sets(n);
     // Joins two octants, each a clique in one set: nothing to do when they share it already,
@@ -891,6 +904,7 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
                                       join(grid.octant(c, std::countr_zero(a)),
                                            grid.octant(c, std::countr_zero(b)));
                           }
+                          counter.add(range.size());
                       });
     // Between cells, serially: only octant pairs that can hold points closer than radius.
     const auto near = near_octants();
@@ -908,6 +922,7 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
             }
         });
 
+    report(progress, "select_small_components", 2 * cells, 3 * cells);
     // Components by size, ties to the one holding the smaller index (its root).
     std::vector<std::uint32_t> root(n);
     std::vector<std::uint32_t> size(n, 0);
@@ -929,6 +944,7 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
         keep[roots[k]] = 1;
     for (std::size_t i = 0; i < n; ++i)
         selected[i] = !keep[root[i]];
+    counter.finish();
     return selected;
 }
 

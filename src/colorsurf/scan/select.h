@@ -5,6 +5,7 @@
 #pragma once
 
 #include "colorsurf/core/camera.h"
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <cstdint>
@@ -50,13 +51,14 @@ struct PolygonSelectParams
 /// viewport's size, each point a point_size square holding its eye-space depth, and keeps the
 /// points whose depth is within depth_tolerance of their own pixel's nearest depth; points
 /// outside the viewport or outside the near/far planes are not visible. No GL context is needed;
-/// the result is the same for any thread count.
+/// the result is the same for any thread count. Reports to `progress` per block of points.
 /// \throws InvalidInput for fewer than 3 vertices or a non-finite one, invalid params, a camera
 /// with non-finite matrices or an empty viewport (or, with visible_only, one over 8192 x 8192
-/// pixels), or a cloud that fails validate().
+/// pixels), or a cloud that fails validate(); Cancelled once `progress` is cancelled.
 [[nodiscard]] Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                                      std::span<const Vec2d> polygon_pixels,
-                                     const PolygonSelectParams& params = {});
+                                     const PolygonSelectParams& params = {},
+                                     const Progress* progress = nullptr);
 
 /// Every point of the listed scan lines (SPEC §2, thesis 6.2); repeated indices are harmless.
 /// \throws InvalidInput naming the first index out of range and the line count.
@@ -94,9 +96,11 @@ struct ComponentParams
 /// \brief Partition deletion by connected component (Fig 6.6c): selects every point outside the
 /// keep_largest largest components, e.g. platform points or stray fragments. Ties in size go to
 /// the component holding the smaller point index. Expected O(n): a hash grid of cell = radius.
+/// Reports to `progress` per block of cells.
 /// \throws InvalidInput for a negative or non-finite radius, or when the default radius is 0
-/// (the median point spacing is 0).
+/// (the median point spacing is 0); Cancelled once `progress` is cancelled.
 [[nodiscard]] Mask select_small_components(const ScanCloud& cloud,
-                                           const ComponentParams& params = {});
+                                           const ComponentParams& params = {},
+                                           const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

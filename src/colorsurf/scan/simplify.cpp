@@ -8,6 +8,7 @@
 #include "colorsurf/scan/simplify.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
@@ -51,33 +52,29 @@ Vec3d at(const ScanCloud& cloud, std::size_t i)
     return cloud.positions[i].cast<double>();
 }
 
-// Calls fn(k) for every line, in parallel over blocks of lines.
+using detail::ProgressCounter;
+
+// The points of lines [first, last).
+std::size_t points_of(const ScanCloud& cloud, std::size_t first, std::size_t last)
+{
+    return cloud.line_offsets[last] - cloud.line_offsets[first];
+}
+
+// Calls fn(k) for every line, in parallel over blocks of lines; counts each block's points.
 template <typename Fn>
-void for_each_line(const ScanCloud& cloud, Fn&& fn)
+void for_each_line(const ScanCloud& cloud, ProgressCounter& progress, Fn&& fn)
 {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           for (std::size_t k = range.begin(); k != range.end(); ++k)
                               fn(k);
+                          progress.add(points_of(cloud, range.begin(), range.end()));
                       });
 }
 
 // ---- chord (3.3.4) -------------------------------------------------------------------------
 
-// The chord test for one anchor: exact, and O(1) per extension most of the time.
-//
-// Checking every point between the anchor A and the new end q costs O(m) per extension and
-// O(m²) per chord. Instead, after an exact check succeeds for direction u, we keep
-// D = max distance of the points between to the line (A, u) and R = max distance to A. For a new
-// direction ŵ, each such point's distance to the line (A, ŵ) is at most D + R |ŵ - u|; when that
-// is within S (and R <= |q - A|, so every point projects inside the segment) the new chord is
-// good without looking at the points. Only when the bound fails do we check exactly, which also
-// refreshes u, D and R. Points farther than S from A that lie within S of the line cannot cross
-// to the anchor's back side while the bound holds, since that would take them farther than S
-// from it; a point that joins on the back side sends the next step to the exact check.
-// The slack shrinks as the chord nears its end, so a chord of m points takes about log2(m)
-// exact checks: measured on the synthetic scans, about 4 point tests per input point in all.
 // Plain scalar 3-vectors for the chord's inner loops: Eigen's Vector3d spends more instructions
 // shuffling its 2 + 1 SSE lanes than on the arithmetic here.
 struct V3
@@ -100,18 +97,45 @@ inline double cross2(V3 a, V3 b) // |a x b|²
     return cx * cx + cy * cy + cz * cz;
 }
 
+// A point between the anchor and the chord's end: v = P - A and |v|².
+struct ChordPoint
+{
+    V3 v;
+    double r2;
+};
+
+// The chord test for one anchor: exact, and O(1) per extension most of the time.
+//
+// Checking every point between the anchor A and the new end Q costs O(m) per extension and
+// O(m²) per chord. Instead, an exact check that succeeds for w_ref = Q - A (direction u) leaves
+// a bound. A point between that lies farther than S from A (nearer ones are within S of every
+// chord) is at distance d <= D from the line (A, u) and projects at t > 0 on u; for a new end
+// whose direction ŵ makes an angle θ < 90° with u, its distance to the line (A, ŵ) is at most
+// d + t sin θ (split the point into t u and the rest). So sin θ <= σ = min over the points of
+// (S - d) / t puts every point within S of that line, and R = max |P - A| <= |w| puts their
+// projections inside the segment. No point crosses to the anchor's back side on the way from u
+// to ŵ (sin θ only grows along the way, so the bound holds all along, and crossing would take
+// the point farther than S from the line), so that is all. Each point's share of σ is taken as
+// (S² - d²) / ((S + D) t) <= (S - d) / t: no square root per point.
+//
+// The point that joins the points between (the previous end) is tested exactly against the new
+// end and only then added to σ and R, so that the test, a branch the processor cannot predict,
+// waits on no division. Only when the bound fails do we check every point exactly, which also
+// recomputes σ, D and R at the new direction. The bound keeps 4e-9 S for the rounding of its
+// own arithmetic, so what it accepts the exact test accepts too: the result is exactly the
+// greedy rule's. On the synthetic scans at S = 0.5 s, about 3 point tests per input point.
 class ChordAnchor
 {
 public:
-    ChordAnchor(const Vec3f* points, std::size_t anchor, double tolerance)
+    // `between` has room for every point of the line.
+    ChordAnchor(const Vec3f* points, std::size_t anchor, double tolerance, ChordPoint* between)
         : points_(points)
-        , anchor_(anchor)
         , a_(point(anchor))
         , s2_(tolerance * tolerance)
-        // The O(1) test gives up 2e-9 S² to the rounding of the bound (relative 1e-15 each).
-        , bound_s2_(s2_ * (1.0 - 2e-9))
-        , last_w_(point(anchor + 1) - a_)
-        , last_ww_(dot(last_w_, last_w_))
+        , bound_s_(tolerance * (1.0 - 4e-9))
+        , between_(between)
+        , next_(point(anchor + 1) - a_)
+        , next_ww_(dot(next_, next_))
     {
     }
 
@@ -122,29 +146,31 @@ public:
         const V3 w = point(q) - a_;
         const double ww = dot(w, w);
         // The point that joins the points between: the end of the previous call.
-        const V3 v = last_w_;
-        const double r2 = last_ww_;
-        last_w_ = w;
-        last_ww_ = ww;
-        if (has_ref_)
+        const V3 v = next_;
+        const double r2 = next_ww_;
+        const double tv = next_tw_, cv = next_c_;
+        between_[count_++] = {v, r2};
+        // w against the reference, kept for when w joins the points between.
+        const double tw = dot(w, ref_);
+        const double c = ww * ref_ww_up_ - tw * tw;
+        next_ = w;
+        next_ww_ = ww;
+        next_tw_ = tw;
+        next_c_ = c;
+        const bool near = r2 <= s2_;
+        if (max_r2_ == 0.0 && near)
+            return true; // every point between is within S of A
+        if (has_ref_ && max_r2_ <= ww && tw > 0.0 && c <= k_ * ww && inside(v, r2, w, ww))
         {
-            if (r2 > s2_ && dot(v, u_) <= 0.0)
-                bound_usable_ = false;
-            d2_ = std::max(d2_, cross2(v, u_));
-            r2_ = std::max(r2_, r2);
-            if (bound_usable_ && ww > 0.0 && r2_ <= ww && dot(w, u_) > 0.0)
+            if (!near)
             {
-                // |ŵ - u|² <= sin²θ (1 + sin²θ) for the angle θ < 90° between w and u, so
-                // X = R² sin²θ (1 + sin²θ) >= (R |ŵ - u|)², Y = D², and sqrt(X) + sqrt(Y) <= S
-                // reads S² - X - Y >= 2 sqrt(XY): no square root, one division.
-                const double cw = cross2(w, u_);
-                const double x = r2_ * cw * (ww + cw) / (ww * ww);
-                const double room = bound_s2_ - x - d2_;
-                if (room >= 0.0 && 4.0 * x * d2_ <= room * room)
-                    return true;
+                max_r2_ = std::max(max_r2_, r2);
+                add_to_bound(tv, cv);
             }
+            return true;
         }
-        return check_exactly(q, w, ww);
+        max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
+        return check_exactly(w, ww);
     }
 
 private:
@@ -154,60 +180,112 @@ private:
         return {p.x(), p.y(), p.z()};
     }
 
-    bool check_exactly(std::size_t q, V3 w, double ww)
+    // The exact test of one point v against the segment from 0 to w, without branches.
+    bool inside(V3 v, double r2, V3 w, double ww) const
     {
-        double max_c2 = 0.0, max_r2 = 0.0;
+        const double t = dot(v, w);
+        const V3 beyond = v - w;
+        const bool before = r2 <= s2_;
+        const bool after = dot(beyond, beyond) <= s2_;
+        const bool along = cross2(v, w) <= s2_ * ww;
+        return t <= 0.0 ? before : t >= ww ? after : along;
+    }
+
+    // Adds to σ a point farther than S from A, at t = v · w_ref and c >= |v x w_ref|² (see
+    // accepts()). Where its d may exceed D it takes 2S for S + D.
+    void add_to_bound(double t, double c)
+    {
+        const double scale = c <= max_c_ ? sd_len_ : ss_len_;
+        const double room = bound_s2ww_ - c;
+        const double sigma = t > 0.0 && room > 0.0 ? room / (scale * t) : -1.0;
+        set_sigma(std::min(sigma_, sigma));
+    }
+
+    // Keeps σ (<= 0: no bound) also as K = σ² |w_ref|², the form the test needs. Below 1e-6
+    // the bound would not survive its rounding; the exact check is cheap there.
+    void set_sigma(double sigma)
+    {
+        sigma_ = sigma;
+        k_ = sigma >= 1e-6 ? sigma * sigma * ref_ww_ : -1.0;
+    }
+
+    bool check_exactly(V3 w, double ww)
+    {
         const double s2ww = s2_ * ww;
-        for (std::size_t i = anchor_ + 1; i < q; ++i)
+        const double bound_s2ww = bound_s_ * bound_s_ * ww;
+        double max_c = 0.0;
+        double min_ratio = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < count_; ++i)
         {
-            const V3 v = point(i) - a_;
-            const double t = dot(v, w);
-            const double r2 = dot(v, v);
-            const double c2 = cross2(v, w); // = line distance² * ww
-            bool inside;
+            const ChordPoint& p = between_[i];
+            const double t = dot(p.v, w);
+            const double c = cross2(p.v, w); // line distance² * ww
+            bool in;
             if (t <= 0.0)
-                inside = r2 <= s2_;
+                in = p.r2 <= s2_;
             else if (t >= ww)
             {
-                const V3 beyond = v - w;
-                inside = dot(beyond, beyond) <= s2_;
+                const V3 beyond = p.v - w;
+                in = dot(beyond, beyond) <= s2_;
             }
             else
-                inside = c2 <= s2ww;
-            if (!inside)
+                in = c <= s2ww;
+            if (!in)
                 return false;
-            max_c2 = std::max(max_c2, c2);
-            max_r2 = std::max(max_r2, r2);
+            // A point farther than S from A that is inside has t > 0.
+            const bool constrained = p.r2 > s2_;
+            max_c = constrained ? std::max(max_c, c) : max_c;
+            min_ratio = constrained ? std::min(min_ratio, (bound_s2ww - c) / t) : min_ratio;
         }
         has_ref_ = ww > 0.0;
         if (has_ref_)
         {
-            const double inv = 1.0 / std::sqrt(ww);
-            u_ = {w.x * inv, w.y * inv, w.z * inv};
-            d2_ = max_c2 / ww;
-            r2_ = max_r2;
-            bound_usable_ = true;
+            ref_ = w;
+            ref_ww_ = ww;
+            ref_ww_up_ = ww * kRoundingUp;
+            bound_s2ww_ = bound_s2ww;
+            max_c_ = max_c;
+            const double len = std::sqrt(ww);
+            sd_len_ = bound_s_ * len + std::sqrt(max_c);
+            ss_len_ = 2.0 * bound_s_ * len;
+            set_sigma(min_ratio / sd_len_);
+            next_tw_ = ww; // the end is the next to join
+            next_c_ = ww * ref_ww_up_ - ww * ww;
         }
         return true;
     }
 
+    // |v|² |w|² - (v · w)² >= |v x w|² - 16 ulp |v|² |w|²: taking |v|² |w|² (1 + 2^-48) makes
+    // the difference an upper bound of |v x w|² however much it cancels, so the bound stays
+    // safe (if loose) when S is tiny against the chord.
+    static constexpr double kRoundingUp = 1.0 + 0x1p-48;
+
     const Vec3f* points_; // not the cloud: stores into the mask would make it reload the vector
-    std::size_t anchor_;
     V3 a_;
-    double s2_, bound_s2_;
-    V3 last_w_; // the previous end minus the anchor, and its squared length
-    double last_ww_;
+    double s2_, bound_s_;
+    ChordPoint* between_; // the points between the anchor and the end
+    std::size_t count_ = 0;
+    V3 next_;        // the end of the previous call minus the anchor: the next to join; its |v|²,
+    double next_ww_; // v · w_ref and upper bound of |v x w_ref|²
+    double next_tw_ = 0.0, next_c_ = 0.0;
+    double max_r2_ = 0.0; // R² (0: every point between lies within S of A)
     bool has_ref_ = false;
-    bool bound_usable_ = true;
-    V3 u_{0.0, 0.0, 0.0};
-    double d2_ = 0.0, r2_ = 0.0; // D² and R² at u
+    V3 ref_{0.0, 0.0, 0.0}; // w_ref
+    double ref_ww_ = 0.0, ref_ww_up_ = 0.0;
+    double bound_s2ww_ = 0.0;            // S² |w_ref|², with the bound's S
+    double max_c_ = 0.0;                 // D² |w_ref|²
+    double sd_len_ = 0.0, ss_len_ = 0.0; // (S + D) |w_ref| and 2 S |w_ref|
+    double sigma_ = 0.0, k_ = -1.0;      // σ and σ² |w_ref|²
 };
 
-// keep holds the forced points of the line on entry (plus its end points).
+// keep holds the forced points of the line on entry (plus its end points). scratch is the
+// calling task's, reused across its lines.
 void chord_line(const ScanCloud& cloud, std::size_t b, std::size_t e, double tolerance,
-                std::uint8_t* keep)
+                std::uint8_t* keep, std::vector<ChordPoint>& scratch)
 {
     keep[b] = keep[e - 1] = 1;
+    if (scratch.size() < e - b)
+        scratch.resize(e - b);
     // A hair under S, so that the promise holds however a caller rounds the distance.
     const double s = tolerance * (1.0 - 1e-9);
     std::size_t a = b;
@@ -220,7 +298,7 @@ void chord_line(const ScanCloud& cloud, std::size_t b, std::size_t e, double tol
             while (!keep[forced])
                 ++forced;
         }
-        ChordAnchor chord(cloud.positions.data(), a, s);
+        ChordAnchor chord(cloud.positions.data(), a, s, scratch.data());
         std::size_t k = a + 1;
         while (k < forced && chord.accepts(k + 1))
             ++k;
@@ -383,7 +461,8 @@ private:
 // gen(k, emit) calls emit.copy(src), emit.lerp(a, r, t) or emit.mean(first, last) in order;
 // synthetic (if non-null) marks the lerp points.
 template <typename Gen>
-ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* synthetic)
+ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* synthetic,
+                       ProgressCounter& progress)
 {
     struct Counter
     {
@@ -393,7 +472,7 @@ ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* s
         void mean(std::size_t, std::size_t) { ++n; }
     };
     std::vector<std::size_t> counts(in.line_count(), 0);
-    for_each_line(in,
+    for_each_line(in, progress,
                   [&](std::size_t k)
                   {
                       Counter counter;
@@ -419,7 +498,7 @@ ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* s
         void mean(std::size_t first, std::size_t last) { writer.mean(next++, first, last); }
     };
     std::uint8_t* marks = synthetic ? synthetic->data() : nullptr;
-    for_each_line(in,
+    for_each_line(in, progress,
                   [&](std::size_t k)
                   {
                       Writer emit{writer, marks, out.line_offsets[k]};
@@ -701,14 +780,15 @@ double resolve_scale(double value, double factor, const ScanCloud& cloud)
     return value > 0.0 ? value : factor * median_spacing(cloud);
 }
 
-Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params)
+Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params, const Progress* progress)
 {
     if (params.n < 2)
         throw InvalidInput("FactorParams.n must be >= 2, got " + std::to_string(params.n));
     Mask keep = color_boundaries(cloud, params.color);
+    ProgressCounter counter(progress, "simplify_factor", cloud.size());
     const std::size_t n = params.n;
     std::uint8_t* flags = keep.data();
-    for_each_line(cloud,
+    for_each_line(cloud, counter,
                   [&](std::size_t k)
                   {
                       const auto [b, e] = cloud.line_range(k);
@@ -718,17 +798,19 @@ Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params)
                           flags[i] = 1;
                       flags[e - 1] = 1;
                   });
+    counter.finish();
     return keep;
 }
 
-Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params)
+Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params, const Progress* progress)
 {
     check_scale(params.distance, "SpatialParams.distance");
     Mask keep = color_boundaries(cloud, params.color);
     const double d = resolve_scale(params.distance, kSpatialSpacingFactor, cloud);
     const double d2 = d * d;
+    ProgressCounter counter(progress, "simplify_spatial", cloud.size());
     std::uint8_t* flags = keep.data();
-    for_each_line(cloud,
+    for_each_line(cloud, counter,
                   [&](std::size_t k)
                   {
                       const auto [b, e] = cloud.line_range(k);
@@ -746,10 +828,12 @@ Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params)
                           }
                       }
                   });
+    counter.finish();
     return keep;
 }
 
-HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params)
+HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params,
+                             const Progress* progress)
 {
     check_scale(params.step, "HeightParams.step");
     const Mask forced = color_boundaries(cloud, params.color);
@@ -758,35 +842,46 @@ HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params)
     const double ratio = spacing > 0.0 ? step / spacing : 0.0;
     const std::size_t window =
         ratio < 1e6 ? 64 + 16 * static_cast<std::size_t>(std::ceil(ratio)) : cloud.size();
+    ProgressCounter counter(progress, "simplify_height", 2 * cloud.size()); // count, write
     HeightResult result;
     result.cloud = build_output(
         cloud, "simplify_height",
         [&](std::size_t k, auto& emit) { height_line(cloud, forced, k, step, window, emit); },
-        &result.synthetic);
+        &result.synthetic, counter);
+    counter.finish();
     return result;
 }
 
-Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params)
+Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params, const Progress* progress)
 {
     check_scale(params.tolerance, "ChordParams.tolerance");
     Mask keep = color_boundaries(cloud, params.color);
     const double tolerance = resolve_scale(params.tolerance, kChordSpacingFactor, cloud);
+    ProgressCounter counter(progress, "simplify_chord", cloud.size());
     std::uint8_t* flags = keep.data();
-    for_each_line(cloud,
-                  [&](std::size_t k)
-                  {
-                      const auto [b, e] = cloud.line_range(k);
-                      if (b != e)
-                          chord_line(cloud, b, e, tolerance, flags);
-                  });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          std::vector<ChordPoint> scratch;
+                          for (std::size_t k = range.begin(); k != range.end(); ++k)
+                          {
+                              const auto [b, e] = cloud.line_range(k);
+                              if (b != e)
+                                  chord_line(cloud, b, e, tolerance, flags, scratch);
+                          }
+                          counter.add(points_of(cloud, range.begin(), range.end()));
+                      });
+    counter.finish();
     return keep;
 }
 
-ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params)
+ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params, const Progress* progress)
 {
     check_scale(params.cell, "GridParams.cell");
     const Mask forced = color_boundaries(cloud, params.color);
     const double cell = resolve_scale(params.cell, kGridSpacingFactor, cloud);
+    // Three passes over the points: cells, then the output's count and its writing.
+    ProgressCounter counter(progress, "simplify_grid", 3 * cloud.size());
     std::vector<std::uint8_t> codes(cloud.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
                       [&](const tbb::blocked_range<std::size_t>& range)
@@ -795,22 +890,35 @@ ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params)
                           for (std::size_t k = range.begin(); k != range.end(); ++k)
                               grid_line(cloud, forced, k, cell, params.color_mode, codes.data(),
                                         scratch);
+                          counter.add(points_of(cloud, range.begin(), range.end()));
                       });
-    return build_output(
+    ScanCloud out = build_output(
         cloud, "simplify_grid",
         [&](std::size_t k, auto& emit)
         { grid_emit(cloud, codes.data(), k, params.color_mode, emit); },
-        nullptr);
+        nullptr, counter);
+    counter.finish();
+    return out;
 }
 
-Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
+Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const Progress* progress)
 {
     check_scale(params.voxel, "VoxelParams.voxel");
     validate(cloud);
     const std::size_t n = cloud.size();
     const double voxel = resolve_scale(params.voxel, kVoxelSpacingFactor, cloud);
+    // Three passes over the points: voxel ids, centroids, nearest points.
+    ProgressCounter counter(progress, "downsample_voxel", 3 * n);
+    auto step = [&](std::size_t i)
+    {
+        if ((i + 1) % ProgressCounter::kStep == 0)
+            counter.add(ProgressCounter::kStep);
+    };
     if (n == 0 || !(voxel > 0.0))
+    {
+        counter.finish();
         return Mask(n, 1);
+    }
 
     Eigen::Vector3f lo = cloud.positions.front(), hi = lo;
     for (const auto& p : cloud.positions)
@@ -846,6 +954,7 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
             keys.push_back(key);
         }
         voxel_of[i] = slots[slot];
+        step(i);
     }
     slots = {};
 
@@ -856,6 +965,7 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
     {
         centroid[voxel_of[i]] += at(cloud, i);
         ++count[voxel_of[i]];
+        step(i);
     }
     for (std::size_t v = 0; v < voxels; ++v)
         centroid[v] /= static_cast<double>(count[v]);
@@ -870,10 +980,12 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params)
             best_d2[v] = d2;
             best[v] = static_cast<std::uint32_t>(i);
         }
+        step(i);
     }
     Mask keep(n, 0);
     for (std::size_t v = 0; v < voxels; ++v)
         keep[best[v]] = 1;
+    counter.finish();
     return keep;
 }
 

@@ -3,6 +3,7 @@
 // boundaries (3.4), and a voxel-grid downsample for unorganized clouds.
 #pragma once
 
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/scan/color_boundary.h"
 
@@ -18,7 +19,8 @@ namespace colorsurf::scan
 // (color.enabled and the cloud has colors; color_boundaries() decides). All run in O(n) or
 // O(n log n), lines in parallel, with the same result for any thread count. Each validates its
 // params and the cloud (validate()) on entry and throws InvalidInput naming `Struct.field` and
-// the value.
+// the value. Each takes an optional Progress (null = none), reports to it per block of lines,
+// and throws Cancelled from the calling thread once it is cancelled.
 
 /// Factors of the median spacing s that the scale parameters default to (0 = derived).
 inline constexpr double kSpatialSpacingFactor = 3.0;
@@ -38,7 +40,8 @@ struct FactorParams
 
 /// \brief Keeps every n-th point of each line (SPEC §5, thesis 3.3.1): points b, b + n, ...
 /// of a line starting at b, its last point and the color-boundary points.
-[[nodiscard]] Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params = {});
+[[nodiscard]] Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params = {},
+                                   const Progress* progress = nullptr);
 
 struct SpatialParams
 {
@@ -51,7 +54,8 @@ struct SpatialParams
 /// become the last kept point.
 /// \post Consecutive kept points are at least d apart unless the second is forced; every removed
 /// point lies closer than d to the kept point before it.
-[[nodiscard]] Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params = {});
+[[nodiscard]] Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params = {},
+                                    const Progress* progress = nullptr);
 
 struct HeightParams
 {
@@ -78,7 +82,8 @@ struct HeightResult
 /// 64 + 16 ⌈T / s⌉ points ahead per step (never the limit on a scan line; it keeps an
 /// unorganized cloud from taking quadratic time).
 /// Lines, mode and origin are kept; real points are copied with all their channels.
-[[nodiscard]] HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params = {});
+[[nodiscard]] HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params = {},
+                                           const Progress* progress = nullptr);
 
 struct ChordParams
 {
@@ -90,11 +95,12 @@ struct ChordParams
 /// P_a P_k while every point between lies within S of the segment; when one does not, P_{k-1}
 /// is kept and becomes the next anchor. A forced point (color boundary, line end) ends the
 /// chord there. Exactly this greedy rule, with an O(1) bound that saves rechecking the points
-/// between at most extensions (about 4 point tests per point on scans).
+/// between at most extensions (about 3 point tests per point on scans at the default S).
 /// \post Every removed point lies within S of the segment of the two kept points around it,
 /// so within S of its line's polyline of kept points (S shaved by 1e-9 relative, so this holds
 /// however the caller rounds).
-[[nodiscard]] Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params = {});
+[[nodiscard]] Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params = {},
+                                  const Progress* progress = nullptr);
 
 struct GridParams
 {
@@ -118,7 +124,8 @@ struct GridParams
 /// is the thesis' grid, which blurs color boundaries.
 /// \post Color mode: consecutive kept points are at most T apart along the line (or were
 /// neighbours). Lines, mode and origin are kept.
-[[nodiscard]] ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params = {});
+[[nodiscard]] ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params = {},
+                                      const Progress* progress = nullptr);
 
 struct VoxelParams
 {
@@ -130,6 +137,7 @@ struct VoxelParams
 /// lower index), not an average. Voxels are aligned to the minimum corner of the stored
 /// positions' bounding box; lines are ignored. O(n) with a hash table; deterministic.
 /// \throws InvalidInput also when the cloud spans more than 2^31 voxels along an axis.
-[[nodiscard]] Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params = {});
+[[nodiscard]] Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params = {},
+                                    const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

@@ -2,6 +2,7 @@
 #include "colorsurf/scan/smooth.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
@@ -83,9 +84,10 @@ void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams
 
 } // namespace
 
-SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params)
+SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Progress* progress)
 {
     const SmoothParams p = resolve(params, cloud);
+    detail::ProgressCounter counter(progress, "smooth_lines", cloud.size());
     std::vector<float> weights(p.window);
     const int half = static_cast<int>(p.window / 2);
     for (int j = -half; j <= half; ++j)
@@ -138,7 +140,9 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params)
                     a = b;
                 }
             }
+            counter.add(cloud.line_offsets[lines.end()] - cloud.line_offsets[lines.begin()]);
         });
+    counter.finish();
     return p;
 }
 

@@ -2,6 +2,7 @@
 // Scan-line smoothing (SPEC §4, thesis 3.2.2): positions only, colors untouched, ends fixed.
 #pragma once
 
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <cstdint>
@@ -36,8 +37,10 @@ SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud);
 /// \brief Smooths every scan line in place (SPEC §4). Near the ends of a piece the window
 /// shrinks symmetrically, so the ends stay fixed and nothing is dragged towards them. Pieces
 /// are split at gaps: a sample_index step > 1 or a jump longer than max_gap. Parallel over lines;
-/// results do not depend on the thread count.
+/// results do not depend on the thread count. Reports to `progress` per block of lines.
 /// \returns the resolved parameters used.
-SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params = {});
+/// \throws Cancelled once `progress` is cancelled (the cloud is then partly smoothed).
+SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params = {},
+                          const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

@@ -2,6 +2,7 @@
 #include "colorsurf/scan/spikes.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <Eigen/Geometry>
@@ -108,12 +109,14 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
 
 } // namespace
 
-SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params)
+SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
+                          const Progress* progress)
 {
     SpikeResult result;
     result.params = resolve(params, cloud);
     result.keep.assign(cloud.size(), 1);
     const double spacing = median_spacing(cloud);
+    detail::ProgressCounter counter(progress, "remove_spikes", cloud.size());
     const auto total = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, cloud.line_count(), 64), Counts{},
         [&](const tbb::blocked_range<std::size_t>& lines, Counts acc)
@@ -127,6 +130,7 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params)
                 acc.runs += c.runs;
                 acc.removed += c.removed;
             }
+            counter.add(cloud.line_offsets[lines.end()] - cloud.line_offsets[lines.begin()]);
             return acc;
         },
         [](Counts a, const Counts& b)
@@ -139,6 +143,7 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params)
     result.single_spikes = total.single;
     result.run_spikes = total.runs;
     result.removed = total.removed;
+    counter.finish();
     return result;
 }
 

@@ -2,6 +2,7 @@
 // Noise (spike) deletion along scan lines by system judgment (SPEC §3, thesis 3.2.1).
 #pragma once
 
+#include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <cstddef>
@@ -41,6 +42,8 @@ struct SpikeResult
 /// (|P0 Q| is short, see return_factor). r = 1 is the thesis' three-point test; longer runs catch
 /// two-point spikes, and the return condition keeps real steps and gaps. End points are kept.
 /// Lines are independent and judged in parallel; results do not depend on the thread count.
-[[nodiscard]] SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params = {});
+/// Reports to `progress` per block of lines; throws Cancelled once it is cancelled.
+[[nodiscard]] SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params = {},
+                                        const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan
