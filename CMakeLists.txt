@@ -60,12 +60,13 @@ endfunction()
 add_subdirectory(src/colorsurf/core)
 add_subdirectory(src/colorsurf/io)
 add_subdirectory(src/colorsurf/scan)
+add_subdirectory(src/colorsurf/mesh)
 add_subdirectory(src/colorsurf/pipeline)
 
 add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
 target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::scan
-                      colorsurf::pipeline)
+                      colorsurf::mesh colorsurf::pipeline)
 
 if(COLORSURF_BUILD_CLI)
   add_subdirectory(cli)

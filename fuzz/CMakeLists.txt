@@ -1,7 +1,12 @@
 # One libFuzzer target per reader. Build with the "fuzz" preset (clang); run with
 # scripts/fuzz.sh, which the test command calls for a bounded time per target.
-foreach(reader asc ply ptx pcd camera)
+foreach(reader asc ply ptx pcd camera obj stl off wrl gltf)
   add_executable(fuzz_${reader} ${reader}_fuzz.cpp)
   target_link_libraries(fuzz_${reader} PRIVATE colorsurf::io colorsurf_options)
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The pipeline file of `colorsurf process --pipeline` (parsed in pipeline/, not io/).
+add_executable(fuzz_pipeline pipeline_fuzz.cpp)
+target_link_libraries(fuzz_pipeline PRIVATE colorsurf::pipeline colorsurf_options)
+target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)

@@ -1,19 +1,25 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan+UBSan) and runs each for a bounded time, seeded with
 # the checked-in fixtures. Fails on the first crash, leak, UB report or timeout.
-# Usage: scripts/fuzz.sh [seconds per target, default 30]
+# Usage: scripts/fuzz.sh [seconds per target, default 20]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${1:-30}
+seconds=${1:-20}
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$(nproc)"
 work=build/fuzz/corpus
-for target in asc ply ptx pcd camera; do
+for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline; do
   corpus="$work/$target"
   mkdir -p "$corpus"
   # Seed with every fixture of this format (good and bad).
-  find tests/data fuzz/seeds -type f -name "*.$target" -exec cp -t "$corpus" {} + 2>/dev/null || true
-  [[ $target == camera ]] && find tests/data fuzz/seeds -type f -name "*.json" -exec cp -t "$corpus" {} + 2>/dev/null || true
+  case $target in
+    camera | pipeline) extensions=(json) ;;
+    gltf) extensions=(gltf glb) ;;
+    *) extensions=("$target") ;;
+  esac
+  for ext in "${extensions[@]}"; do
+    find tests/data fuzz/seeds -type f -name "*.$ext" -exec cp -t "$corpus" {} + 2>/dev/null || true
+  done
   echo "-- fuzz_$target for ${seconds}s"
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     "build/fuzz/fuzz/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 \

@@ -9,6 +9,7 @@ packages=(
   clang libclang-rt-14-dev            # libFuzzer targets
   libeigen3-dev libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libassimp-dev                       # tests: our meshes must load in assimp
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev)

@@ -11,11 +11,20 @@ target_compile_definitions(colorsurf_test_support PUBLIC
 add_executable(colorsurf_tests
   core/scan_cloud_test.cpp
   core/camera_test.cpp
+  core/half_edge_mesh_test.cpp
+  mesh/triangulate_test.cpp
+  mesh/normals_test.cpp
+  mesh/checks_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp
   io/pcd_test.cpp
   io/io_test.cpp
+  io/obj_test.cpp
+  io/stl_test.cpp
+  io/off_test.cpp
+  io/vrml_test.cpp
+  io/gltf_test.cpp
   scan/synth_test.cpp
   scan/color_boundary_test.cpp
   scan/simplify_test.cpp
@@ -36,4 +45,13 @@ if(COLORSURF_BUILD_CLI)
     COLORSURF_CLI="$<TARGET_FILE:colorsurf_cli>")
   add_dependencies(colorsurf_cli_tests colorsurf_cli)
   gtest_discover_tests(colorsurf_cli_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# Our written meshes must load in another library: assimp, when installed.
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  add_executable(colorsurf_assimp_tests io/assimp_test.cpp)
+  target_link_libraries(colorsurf_assimp_tests PRIVATE colorsurf_test_support GTest::gmock_main
+                        assimp::assimp colorsurf_options)
+  gtest_discover_tests(colorsurf_assimp_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -23,3 +23,16 @@ if(PCL_FOUND)
 else()
   message(STATUS "colorsurf: PCL not found, skipping its side-by-side benchmark")
 endif()
+
+# OrganizedFastMesh lives in PCL's surface module; find_package(PCL COMPONENTS surface) drags in
+# VTK's MPI targets, so link the one library directly next to the components found above.
+find_library(COLORSURF_PCL_SURFACE pcl_surface)
+if(PCL_FOUND AND COLORSURF_PCL_SURFACE)
+  add_executable(colorsurf_peers_pcl_mesh pcl_mesh_bench.cpp)
+  target_include_directories(colorsurf_peers_pcl_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_include_directories(colorsurf_peers_pcl_mesh PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_compile_definitions(colorsurf_peers_pcl_mesh PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(colorsurf_peers_pcl_mesh PRIVATE colorsurf::colorsurf
+                        benchmark::benchmark ${COLORSURF_PCL_SURFACE} ${PCL_LIBRARIES})
+  message(STATUS "colorsurf: PCL surface found, building bench/peers/pcl_mesh_bench")
+endif()

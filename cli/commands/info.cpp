@@ -11,7 +11,8 @@ namespace colorsurf::cli
 
 void add_info(CLI::App& app, Context& ctx)
 {
-    auto* cmd = app.add_subcommand("info", "Show points, scan lines, line lengths, bbox, colors");
+    auto* cmd = app.add_subcommand(
+        "info", "Show points, scan lines, line lengths, bbox, colors; mesh stats and defects");
     auto path = std::make_shared<std::string>();
     cmd->add_option("FILE", *path, "Scan or mesh file")->required();
     add_common_flags(*cmd, ctx, false);
@@ -53,6 +54,24 @@ void add_info(CLI::App& app, Context& ctx)
                 if (!s.origin.isZero())
                     text += fmt::format("  global shift     ({}, {}, {})\n", s.origin.x(),
                                         s.origin.y(), s.origin.z());
+            }
+            if (!geometry.faces.empty())
+            {
+                const mesh::MeshStats m =
+                    mesh::mesh_stats(to_tri_mesh(geometry.points, geometry.faces));
+                j["mesh"] = pipeline::to_json(m);
+                text +=
+                    fmt::format("  mesh             {} edges, {} boundary edges in {} loops, "
+                                "{} components, area {:.6g}\n",
+                                m.edges, m.boundary_edges, m.boundary_loops, m.components, m.area);
+                text += fmt::format("  edge length      min {:.4g}  mean {:.4g}  max {:.4g}\n",
+                                    m.edge_min, m.edge_mean, m.edge_max);
+                text += fmt::format("  defects          {} non-manifold edges, {} inconsistent "
+                                    "edges, {} non-manifold vertices, {} degenerate faces, {} "
+                                    "isolated vertices{}\n",
+                                    m.non_manifold_edges, m.inconsistent_edges,
+                                    m.non_manifold_vertices, m.degenerate_faces,
+                                    m.isolated_vertices, m.is_clean_manifold() ? " (clean)" : "");
             }
             finish(ctx, j, text);
         });

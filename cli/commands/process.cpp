@@ -2,6 +2,7 @@
 // colorsurf process [IN]: the whole chapter-6 job; with no input, on the built-in sample scan.
 #include "../common.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/scan/synth.h"
 
@@ -32,17 +33,25 @@ void add_process(CLI::App& app, Context& ctx)
         app.add_subcommand("process", "Run the whole workflow (no IN: the built-in sample)");
     struct Options
     {
-        std::string in, outdir = "out";
+        std::string in, outdir = "out", pipeline;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input scan (default: synthesize the built-in sample)");
     cmd->add_option("-o,--output-dir", o->outdir, "Directory for the outputs")
         ->capture_default_str();
+    cmd->add_option("--pipeline", o->pipeline,
+                    "JSON file choosing the steps and their parameters (see docs/PIPELINE.md)");
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
         [&ctx, o]
         {
             const std::string &in = o->in, &outdir = o->outdir;
+            pipeline::JobParams job_params;
+            if (!o->pipeline.empty())
+            {
+                const io::MappedFile file(o->pipeline);
+                job_params = pipeline::parse_job_params(file.data(), o->pipeline);
+            }
             std::filesystem::create_directories(outdir);
             const std::filesystem::path dir(outdir);
             pipeline::Report report;
@@ -80,7 +89,7 @@ void add_process(CLI::App& app, Context& ctx)
             pipeline::JobResult job = [&]
             {
                 ProgressBar bar(ctx);
-                return pipeline::run_job(geometry.points, {}, bar.get());
+                return pipeline::run_job(geometry.points, job_params, bar.get());
             }();
             for (auto& s : job.report.steps)
                 report.steps.push_back(std::move(s));
@@ -90,13 +99,15 @@ void add_process(CLI::App& app, Context& ctx)
             auto [ok, pms] = pipeline::timed(
                 [&]
                 {
-                    write_output(cloud, {}, ply, input, ctx);
+                    write_output(cloud, job.faces, ply, input, ctx);
                     return true;
                 });
             report.steps.push_back(step("write ply", cloud.size(), cloud.size(), pms));
+            report.steps.back().input_faces = report.steps.back().output_faces = job.faces.size();
             report.steps.back().extra = {{"file", ply.string()}};
 
-            const nlohmann::json j = pipeline::to_json(report);
+            nlohmann::json j = pipeline::to_json(report);
+            j["pipeline"] = pipeline::to_json(job_params);
             {
                 io::AtomicWriter w(dir / "report.json");
                 w.write(j.dump(2) + "\n");
@@ -104,12 +115,13 @@ void add_process(CLI::App& app, Context& ctx)
             }
             std::string text =
                 fmt::format("colorsurf process: {} -> {}/\n", input.string(), outdir);
-            text += fmt::format("  {:<20} {:>10} {:>10} {:>10}\n", "step", "in", "out", "ms");
+            text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10}\n", "step", "in", "out",
+                                "faces", "ms");
             for (const auto& s : report.steps)
-                text += fmt::format("  {:<20} {:>10} {:>10} {:>10.1f}\n", s.name, s.input_points,
-                                    s.output_points, s.ms);
-            text += fmt::format("  {} scan lines; outputs: {}, {}/report.json\n",
-                                cloud.line_count(), ply.string(), outdir);
+                text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
+                                    s.input_points, s.output_points, s.output_faces, s.ms);
+            text += fmt::format("  {} scan lines, {} triangles; outputs: {}, {}/report.json\n",
+                                cloud.line_count(), job.faces.size(), ply.string(), outdir);
             finish(ctx, j, text);
         });
 }

@@ -197,9 +197,104 @@ TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
         names.push_back(step["name"]);
     }
     // The chapter-6 scan-line stages ran, in order, and the job made the scan lighter.
-    EXPECT_THAT(names, testing::IsSupersetOf(
-                           {"read", "delete broken lines", "despike", "smooth", "simplify chord"}));
+    EXPECT_THAT(names, testing::IsSupersetOf({"read", "delete broken lines", "despike", "smooth",
+                                              "simplify chord", "mesh"}));
     EXPECT_LT(j["output_points"].get<int>(), report["steps"][0]["output_points"].get<int>());
+    // The processed file is the mesh: its faces are the job's, and it is a clean manifold.
+    EXPECT_GT(j["output_faces"].get<int>(), j["output_points"].get<int>());
+    const RunResult info = run("info " + q(dir / "out" / "sample_processed.ply") + " --json", dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const auto m = nlohmann::json::parse(info.out);
+    EXPECT_EQ(m["faces"], j["output_faces"]);
+    EXPECT_TRUE(m["mesh"]["clean_manifold"].get<bool>()) << m["mesh"].dump();
+    EXPECT_EQ(m["mesh"]["isolated_vertices"], 0);
+}
+
+TEST(Cli, ProcessFollowsAPipelineFile)
+{
+    test::TempDir dir;
+    test::write_file(dir / "p.json", R"({"despike": false, "smooth": {"filter": "median"},
+                                        "simplify": {"tolerance": 0.05}, "mesh": false})");
+    const RunResult r =
+        run("process -o " + q(dir / "out") + " --pipeline " + q(dir / "p.json") + " --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    std::vector<std::string> names;
+    for (const auto& step : j["steps"])
+    {
+        names.push_back(step["name"]);
+        if (step["name"] == "smooth")
+        {
+            EXPECT_EQ(step["params"]["filter"], "median");
+        }
+        if (step["name"] == "simplify chord")
+        {
+            EXPECT_DOUBLE_EQ(step["params"]["tolerance"].get<double>(), 0.05);
+        }
+    }
+    EXPECT_THAT(names, testing::Not(testing::Contains("despike")));
+    EXPECT_THAT(names, testing::Not(testing::Contains("mesh")));
+    EXPECT_EQ(j["output_faces"], 0);
+    EXPECT_EQ(j["pipeline"]["despike"], false);
+
+    // A typo in a step or a parameter is bad input (exit 2) naming the file, and nothing runs.
+    test::write_file(dir / "bad.json", R"({"smooth": {"windw": 5}})");
+    const RunResult bad =
+        run("process -o " + q(dir / "out2") + " --pipeline " + q(dir / "bad.json"), dir);
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_THAT(bad.err, HasSubstr("bad.json"));
+    EXPECT_THAT(bad.err, HasSubstr("windw"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "out2" / "report.json"));
+    test::write_file(dir / "broken.json", "{\n  \"mesh\": {\n    \"max_edge\": ,\n}");
+    const RunResult broken =
+        run("process -o " + q(dir / "out3") + " --pipeline " + q(dir / "broken.json"), dir);
+    EXPECT_EQ(broken.exit_code, 2);
+    EXPECT_THAT(broken.err, HasSubstr("broken.json:3"));
+}
+
+TEST(Cli, MeshTriangulatesAScanAndReportsItsDefects)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.ply") + " --object sphere --lines 40 --points-per-line 60 -q",
+            dir)
+            .exit_code,
+        0);
+    const RunResult r =
+        run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " --check --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"input_points", "output_points", "input_faces", "output_faces", "ms"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_GT(j["output_faces"].get<int>(), 0);
+    EXPECT_TRUE(j["triangulation"]["closed"].get<bool>()); // a rotating scan
+    EXPECT_TRUE(j["mesh"]["clean_manifold"].get<bool>());
+    EXPECT_EQ(j["mesh"]["boundary_loops"], 2); // the rims at the poles
+    const RunResult info = run("info " + q(dir / "m.ply") + " --json", dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const auto i = nlohmann::json::parse(info.out);
+    EXPECT_EQ(i["faces"], j["output_faces"]);
+    EXPECT_EQ(i["mesh"]["boundary_loops"], 2);
+    EXPECT_TRUE(i["normals"].get<bool>());
+
+    const RunResult open = run("mesh " + q(dir / "s.ply") + " " + q(dir / "o.ply") +
+                                   " --open --max-edge 2.5 --normals none --json",
+                               dir);
+    ASSERT_EQ(open.exit_code, 0) << open.err;
+    const auto o = nlohmann::json::parse(open.out);
+    EXPECT_FALSE(o["triangulation"]["closed"].get<bool>());
+    EXPECT_DOUBLE_EQ(o["triangulation"]["max_edge_along"].get<double>(), 2.5);
+    EXPECT_LT(o["output_faces"].get<int>(), j["output_faces"].get<int>());
+
+    // An unorganized cloud has no lines to stitch: bad input, nothing written.
+    test::write_file(dir / "flat.xyz", "0 0 0\n1 0 0\n0 1 0\n");
+    const RunResult flat = run("mesh " + q(dir / "flat.xyz") + " " + q(dir / "f.ply"), dir);
+    EXPECT_EQ(flat.exit_code, 2);
+    EXPECT_THAT(flat.err, HasSubstr("scan lines"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "f.ply"));
+    EXPECT_EQ(run("mesh " + q(dir / "s.ply") + " " + q(dir / "x.ply") + " --open --closed", dir)
+                  .exit_code,
+              1);
 }
 
 } // namespace

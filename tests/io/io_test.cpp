@@ -38,9 +38,68 @@ TEST(FormatOf, DispatchesByExtensionInAnyCase)
     EXPECT_EQ(io::format_of("a.xyzrgb"), io::Format::Xyz);
     EXPECT_EQ(io::format_of("a.pcd"), io::Format::Pcd);
     EXPECT_EQ(io::format_of("a.ptx"), io::Format::Ptx);
+    EXPECT_EQ(io::format_of("a.OBJ"), io::Format::Obj);
+    EXPECT_EQ(io::format_of("a.Stl"), io::Format::Stl);
+    EXPECT_EQ(io::format_of("a.off"), io::Format::Off);
+    EXPECT_EQ(io::format_of("a.WRL"), io::Format::Vrml);
+    EXPECT_EQ(io::format_of("a.gltf"), io::Format::Gltf);
+    EXPECT_EQ(io::format_of("a.GLB"), io::Format::Glb);
     EXPECT_THAT([] { (void)io::format_of("scan.e57"); },
                 ThrowsMessage<InvalidInput>(HasSubstr("unsupported file type '.e57'")));
     EXPECT_THROW((void)io::format_of("noextension"), InvalidInput);
+}
+
+TEST(FormatOf, MeshFormatsStoreFacesAndPointFormatsDoNot)
+{
+    for (auto f : {io::Format::Ply, io::Format::Obj, io::Format::Stl, io::Format::Off,
+                   io::Format::Vrml, io::Format::Gltf, io::Format::Glb})
+        EXPECT_TRUE(io::has_faces(f)) << io::to_string(f);
+    for (auto f :
+         {io::Format::Asc, io::Format::Xyz, io::Format::Csv, io::Format::Ptx, io::Format::Pcd})
+        EXPECT_FALSE(io::has_faces(f)) << io::to_string(f);
+    EXPECT_THAT([] { (void)io::format_of("a.e57"); },
+                ThrowsMessage<InvalidInput>(HasSubstr(".obj .stl .off .wrl .gltf .glb")));
+}
+
+// Every file in tests/data/bad that io::read dispatches is a ParseError naming the file; the
+// format tests check each one's line (or element) and message.
+TEST(Read, EveryBadFixtureIsAParseErrorNamingTheFile)
+{
+    std::size_t checked = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(test::data_dir() / "bad"))
+    {
+        const auto& path = entry.path();
+        try
+        {
+            (void)io::format_of(path);
+        }
+        catch (const InvalidInput&)
+        {
+            continue; // not a format io::read reads (camera JSON)
+        }
+        ++checked;
+        EXPECT_THAT([&] { (void)io::read(path); },
+                    ThrowsMessage<ParseError>(HasSubstr(path.filename().string() + ":")))
+            << path.filename();
+    }
+    EXPECT_GT(checked, 100u);
+}
+
+TEST(Read, EveryGoodMeshFixtureReadsWithoutWarnings)
+{
+    std::size_t checked = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(test::data_dir() / "good"))
+    {
+        if (entry.path().filename().string().rfind("mesh_", 0) != 0)
+            continue;
+        ++checked;
+        Diagnostics d;
+        const io::Geometry g = io::read(entry.path(), {}, &d);
+        EXPECT_EQ(d.warning_count, 0u) << entry.path().filename();
+        EXPECT_GE(g.faces.size(), 2u) << entry.path().filename();
+        EXPECT_NO_THROW(validate(g.points));
+    }
+    EXPECT_EQ(checked, 7u);
 }
 
 TEST(Read, MissingFileAndDirectoryAreIoErrors)

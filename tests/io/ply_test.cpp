@@ -142,6 +142,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"ply_ascii_truncated.ply", "ply_ascii_truncated.ply:", "expected 2 vertex records"},
         BadFile{"ply_face_index_out_of_range.ply",
                 "ply_face_index_out_of_range.ply:12: ", "vertex index 7 is out of range"},
+        // Found by fuzz_ply: an index beyond any integer type must be reported, not converted.
+        BadFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is out of range"},
         BadFile{"ply_ascii_not_a_number.ply",
                 "ply_ascii_not_a_number.ply:8: ", "expected a number in vertex 0, got 'zero'"},
         BadFile{"ply_binary_truncated.ply",

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
+#include "colorsurf/core/error.h"
+#include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 namespace colorsurf
@@ -59,6 +62,88 @@ TEST(Timed, ReturnsTheResultAndANonNegativeTime)
     auto [value, ms] = pipeline::timed([] { return 42; });
     EXPECT_EQ(value, 42);
     EXPECT_GE(ms, 0.0);
+}
+
+using pipeline::JobParams;
+using pipeline::JobResult;
+using pipeline::parse_job_params;
+using pipeline::run_job;
+using pipeline::sample_scan_params;
+using pipeline::to_json;
+
+TEST(JobFile, RoundTripsEveryParameter)
+{
+    JobParams p;
+    p.despike = false;
+    p.smoothing.filter = scan::SmoothFilter::Median;
+    p.smoothing.window = 7;
+    p.chord.tolerance = 0.25;
+    p.chord.color.metric = scan::ColorMetric::DeltaE76;
+    p.triangulation.closure = mesh::Closure::Closed;
+    p.triangulation.max_edge = 3.5;
+    p.normals = mesh::NormalWeighting::Area;
+    const nlohmann::json j = to_json(p);
+    const JobParams back = parse_job_params(j.dump(), "p.json");
+    EXPECT_EQ(to_json(back), j);
+    EXPECT_FALSE(back.despike);
+    EXPECT_EQ(back.smoothing.window, 7u);
+    EXPECT_EQ(back.triangulation.closure, mesh::Closure::Closed);
+    EXPECT_EQ(back.normals, mesh::NormalWeighting::Area);
+}
+
+TEST(JobFile, OmittedStepsKeepDefaultsAndTrueMeansDefaults)
+{
+    const JobParams p = parse_job_params(R"({"mesh": true, "smooth": {"iterations": 3}})", "p");
+    EXPECT_TRUE(p.despike && p.simplify && p.build_mesh && p.smooth);
+    EXPECT_EQ(p.smoothing.iterations, 3u);
+    EXPECT_EQ(p.smoothing.window, JobParams{}.smoothing.window);
+}
+
+TEST(JobFile, RejectsWhatItDoesNotKnow)
+{
+    for (const char* text : {
+             R"({"despik": false})",                  // unknown step
+             R"({"despike": {"max_angel": 100}})",    // unknown parameter
+             R"({"despike": {"max_angle": "wide"}})", // wrong type
+             R"({"smooth": {"window": -3}})",         // negative integer
+             R"({"smooth": {"filter": "box"}})",      // unknown choice
+             R"({"mesh": 3})",                        // neither bool nor object
+             R"([1, 2])",                             // not an object
+             "{\n\"mesh\": {,}\n}",                   // malformed
+         })
+    {
+        try
+        {
+            (void)parse_job_params(text, "job.json");
+            ADD_FAILURE() << "accepted " << text;
+        }
+        catch (const ParseError& e)
+        {
+            EXPECT_THAT(e.what(), testing::HasSubstr("job.json")) << text;
+        }
+    }
+}
+
+TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 90;
+    sp.points_per_line = 200;
+    const auto sample = scan::synthesize(sp);
+    const JobResult job = run_job(sample.cloud);
+    ASSERT_FALSE(job.faces.empty());
+    EXPECT_EQ(job.cloud.normals.size(), job.cloud.size());
+    EXPECT_EQ(job.report.steps.back().name, "mesh");
+    EXPECT_EQ(job.report.steps.back().output_faces, job.faces.size());
+    const mesh::MeshStats st = mesh::mesh_stats(to_tri_mesh(job.cloud, job.faces));
+    EXPECT_TRUE(st.is_clean_manifold());
+    EXPECT_EQ(st.isolated_vertices, 0u);
+    // Rotating: closed around, so only the rims (object top and bottom, platform) stay open.
+    EXPECT_LE(st.boundary_loops, 4u);
+
+    JobParams no_mesh;
+    no_mesh.build_mesh = false;
+    EXPECT_TRUE(run_job(sample.cloud, no_mesh).faces.empty());
 }
 
 } // namespace

@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 
 #include <string>
+#include <utility>
 
 namespace colorsurf
 {
@@ -25,6 +26,28 @@ void validate(const TriMesh& mesh)
             if (v >= n)
                 throw InvalidInput("TriMesh.faces[" + std::to_string(f) + "] refers to vertex " +
                                    std::to_string(v) + " of " + std::to_string(n));
+}
+
+TriMesh to_tri_mesh(const ScanCloud& points, std::vector<Face> faces)
+{
+    TriMesh mesh;
+    mesh.positions = points.positions;
+    mesh.colors = points.colors;
+    mesh.normals = points.normals;
+    mesh.faces = std::move(faces);
+    mesh.origin = points.origin;
+    return mesh;
+}
+
+ScanCloud to_scan_cloud(const TriMesh& mesh)
+{
+    ScanCloud cloud;
+    cloud.positions = mesh.positions;
+    cloud.colors = mesh.colors;
+    cloud.normals = mesh.normals;
+    cloud.origin = mesh.origin;
+    cloud.end_line();
+    return cloud;
 }
 
 } // namespace colorsurf

@@ -2,6 +2,7 @@
 // TriMesh: an indexed triangle mesh with per-vertex channels (plain data).
 #pragma once
 
+#include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/types.h"
 
 #include <array>
@@ -32,5 +33,12 @@ struct TriMesh
 /// Checks channel sizes, finite positions and face indices in range.
 /// \throws InvalidInput naming the first broken invariant.
 void validate(const TriMesh& mesh);
+
+/// A mesh over the points of a cloud: vertex i is point i with its color, normal and the
+/// cloud's origin (intensity, lines and sample indices stay with the cloud).
+[[nodiscard]] TriMesh to_tri_mesh(const ScanCloud& points, std::vector<Face> faces);
+
+/// The vertices of a mesh as a cloud of one line (for writers, which take points + faces).
+[[nodiscard]] ScanCloud to_scan_cloud(const TriMesh& mesh);
 
 } // namespace colorsurf

@@ -73,8 +73,26 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
         while (start < line.size() && is_space(line[start]))
             ++start;
         line.remove_prefix(start);
-        if (line.empty() || line.front() == '#')
+        if (line.empty())
             continue;
+        if (line.front() == '#')
+        {
+            // Our own writer records how the scan was taken (a plain comment to others).
+            constexpr std::string_view tag = "# colorsurf scan_mode ";
+            if (line.starts_with(tag))
+            {
+                try
+                {
+                    cloud.mode = scan_mode_from_string(trim(line.substr(tag.size())));
+                }
+                catch (const InvalidInput&)
+                {
+                    warn(diagnostics, source.string() + ":" + std::to_string(cursor.line_no()) +
+                                          ": unknown scan mode " + excerpt(line) + " ignored");
+                }
+            }
+            continue;
+        }
 
         const char c0 = line.front();
         if (c0 == 'S' || c0 == 's')
@@ -179,6 +197,8 @@ void write_asc(const ScanCloud& cloud, AtomicWriter& out, TextLayout layout,
             header += ",r,g,b";
         out.write(header + "\n");
     }
+    if (layout == TextLayout::Asc && cloud.mode != ScanMode::Unknown)
+        out.write("# colorsurf scan_mode " + std::string(to_string(cloud.mode)) + "\n");
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
     {
         const auto [begin, end] = cloud.line_range(k);

@@ -4,9 +4,14 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/io/asc.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/io/gltf.h"
+#include "colorsurf/io/obj.h"
+#include "colorsurf/io/off.h"
 #include "colorsurf/io/pcd.h"
 #include "colorsurf/io/ply.h"
 #include "colorsurf/io/ptx.h"
+#include "colorsurf/io/stl.h"
+#include "colorsurf/io/vrml.h"
 
 #include <algorithm>
 #include <string>
@@ -30,6 +35,18 @@ std::string_view to_string(Format format)
         return "ptx";
     case Format::Pcd:
         return "pcd";
+    case Format::Obj:
+        return "obj";
+    case Format::Stl:
+        return "stl";
+    case Format::Off:
+        return "off";
+    case Format::Vrml:
+        return "wrl";
+    case Format::Gltf:
+        return "gltf";
+    case Format::Glb:
+        return "glb";
     }
     return "?";
 }
@@ -51,13 +68,43 @@ Format format_of(const std::filesystem::path& path)
         return Format::Ptx;
     if (ext == ".pcd")
         return Format::Pcd;
+    if (ext == ".obj")
+        return Format::Obj;
+    if (ext == ".stl")
+        return Format::Stl;
+    if (ext == ".off")
+        return Format::Off;
+    if (ext == ".wrl")
+        return Format::Vrml;
+    if (ext == ".gltf")
+        return Format::Gltf;
+    if (ext == ".glb")
+        return Format::Glb;
     throw InvalidInput(path.string() + ": unsupported file type '" + ext +
-                       "' (supported: .asc .xyz .xyzrgb .txt .pts .csv .ply .ptx .pcd)");
+                       "' (supported: .asc .xyz .xyzrgb .txt .pts .csv .ply .ptx .pcd .obj .stl "
+                       ".off .wrl .gltf .glb)");
 }
 
 bool has_faces(Format format)
 {
-    return format == Format::Ply;
+    switch (format)
+    {
+    case Format::Ply:
+    case Format::Obj:
+    case Format::Stl:
+    case Format::Off:
+    case Format::Vrml:
+    case Format::Gltf:
+    case Format::Glb:
+        return true;
+    case Format::Asc:
+    case Format::Xyz:
+    case Format::Csv:
+    case Format::Ptx:
+    case Format::Pcd:
+        return false;
+    }
+    return false;
 }
 
 Geometry read(const std::filesystem::path& path, const ReadOptions& options,
@@ -82,6 +129,22 @@ Geometry read(const std::filesystem::path& path, const ReadOptions& options,
         break;
     case Format::Pcd:
         g.points = read_pcd(data, path, options, diagnostics);
+        break;
+    case Format::Obj:
+        g = read_obj(data, path, options, diagnostics);
+        break;
+    case Format::Stl:
+        g = read_stl(data, path, options, diagnostics);
+        break;
+    case Format::Off:
+        g = read_off(data, path, options, diagnostics);
+        break;
+    case Format::Vrml:
+        g = read_vrml(data, path, options, diagnostics);
+        break;
+    case Format::Gltf:
+    case Format::Glb:
+        g = read_gltf(data, path, options, diagnostics);
         break;
     }
     return g;
@@ -111,6 +174,15 @@ void write(const ScanCloud& points, std::span<const Face> faces, const std::file
         warn(diagnostics, path.string() + ": " + std::string(to_string(format)) +
                               " stores no faces; " + std::to_string(faces.size()) +
                               " faces not written");
+    if (format == Format::Stl)
+    {
+        // STL holds triangles only (DESIGN: a writer that cannot store a channel says so).
+        if (faces.empty() && !points.empty())
+            warn(diagnostics, path.string() + ": stl stores only triangles; " +
+                                  std::to_string(points.size()) + " points not written");
+        if (points.has_colors() && options.encoding == Encoding::Ascii)
+            warn(diagnostics, path.string() + ": ascii stl stores no colors (binary stl does)");
+    }
     AtomicWriter out(path);
     switch (format)
     {
@@ -131,6 +203,24 @@ void write(const ScanCloud& points, std::span<const Face> faces, const std::file
         break;
     case Format::Pcd:
         write_pcd(points, out, options);
+        break;
+    case Format::Obj:
+        write_obj(points, faces, out, options);
+        break;
+    case Format::Stl:
+        write_stl(points, faces, out, options);
+        break;
+    case Format::Off:
+        write_off(points, faces, out, options);
+        break;
+    case Format::Vrml:
+        write_vrml(points, faces, out, options);
+        break;
+    case Format::Gltf:
+        write_gltf(points, faces, out, options);
+        break;
+    case Format::Glb:
+        write_glb(points, faces, out, options);
         break;
     }
     out.commit();

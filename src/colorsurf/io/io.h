@@ -14,12 +14,18 @@ namespace colorsurf::io
 
 enum class Format
 {
-    Asc, ///< .asc: scan lines ended by Sendscan<N>, **end cloud**
-    Xyz, ///< .xyz .xyzrgb .txt .pts: one point per line, no line structure
-    Csv, ///< .csv: comma separated, optional header row
-    Ply, ///< .ply: ascii or binary, colors, faces, scan_line property
-    Ptx, ///< .ptx: Leica, one or more organized scans
-    Pcd, ///< .pcd: PCL, ascii/binary/binary_compressed, organized or not
+    Asc,  ///< .asc: scan lines ended by Sendscan<N>, **end cloud**
+    Xyz,  ///< .xyz .xyzrgb .txt .pts: one point per line, no line structure
+    Csv,  ///< .csv: comma separated, optional header row
+    Ply,  ///< .ply: ascii or binary, colors, faces, scan_line property
+    Ptx,  ///< .ptx: Leica, one or more organized scans
+    Pcd,  ///< .pcd: PCL, ascii/binary/binary_compressed, organized or not
+    Obj,  ///< .obj: Wavefront, `v x y z r g b` colors, polygon faces
+    Stl,  ///< .stl: ascii or binary triangles, VisCAM/SolidView 15-bit face colors
+    Off,  ///< .off: OFF / COFF, per-vertex colors, polygon faces
+    Vrml, ///< .wrl: VRML97 IndexedFaceSet / PointSet with per-vertex Color
+    Gltf, ///< .gltf: glTF 2.0 JSON with an embedded buffer
+    Glb,  ///< .glb: glTF 2.0 binary container
 };
 
 std::string_view to_string(Format format);

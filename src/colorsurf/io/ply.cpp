@@ -424,8 +424,16 @@ public:
             return bad("expected at least 3 vertex indices, got " + std::to_string(count));
         for (std::size_t k = 0; k < count; ++k)
             if (!(indices[k] >= 0 && indices[k] < static_cast<double>(vertex_.count)))
-                return bad("vertex index " + std::to_string(static_cast<long long>(indices[k])) +
-                           " is out of range (" + std::to_string(vertex_.count) + " vertices)");
+            {
+                // The index as written: an integer when it is one, else the number itself (a
+                // huge or fractional value must not overflow the conversion).
+                const double v = indices[k];
+                const std::string shown = std::abs(v) < 9e15 && v == std::floor(v)
+                                              ? std::to_string(static_cast<long long>(v))
+                                              : excerpt(std::to_string(v));
+                return bad("vertex index " + shown + " is out of range (" +
+                           std::to_string(vertex_.count) + " vertices)");
+            }
         const auto v0 = static_cast<std::uint32_t>(indices[0]);
         for (std::size_t k = 1; k + 1 < count; ++k)
             geometry.faces.push_back({v0, static_cast<std::uint32_t>(indices[k]),

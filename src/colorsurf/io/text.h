@@ -2,6 +2,7 @@
 // Locale-independent, allocation-free text scanning and number formatting for the text formats.
 #pragma once
 
+#include <array>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
@@ -150,6 +151,37 @@ inline char* format_number(char* p, unsigned v)
 inline char* format_number(char* p, int v)
 {
     return std::to_chars(p, p + 24, v).ptr;
+}
+
+/// An 8-bit color channel as a 0..1 float in text: the shortest text of float(c / 255), which
+/// reads back to c exactly (OBJ and VRML store colors this way), formatted once for all 256.
+struct UnitColorText
+{
+    std::array<std::array<char, 16>, 256> text{};
+    std::array<std::uint8_t, 256> size{};
+
+    UnitColorText()
+    {
+        for (unsigned c = 0; c < 256; ++c)
+        {
+            char* const start = text[c].data();
+            const float v = static_cast<float>(c) / 255.0f;
+            size[c] = static_cast<std::uint8_t>(
+                std::to_chars(start, start + text[c].size(), v).ptr - start);
+        }
+    }
+    char* put(char* p, std::uint8_t c) const
+    {
+        std::memcpy(p, text[c].data(), size[c]);
+        return p + size[c];
+    }
+};
+
+/// The table, built on first use.
+inline const UnitColorText& unit_color_text()
+{
+    static const UnitColorText table;
+    return table;
 }
 
 } // namespace colorsurf::io

@@ -1,2 +1,2 @@
 colorsurf_add_library(
-    pipeline SOURCES pipeline.cpp DEPS colorsurf::core colorsurf::scan nlohmann_json::nlohmann_json)
+    pipeline SOURCES pipeline.cpp job_file.cpp DEPS colorsurf::core colorsurf::scan colorsurf::mesh nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <unordered_set>
 
@@ -68,8 +69,8 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
 {
     JobResult job;
     job.cloud = input;
-    const int stages =
-        params.delete_broken_lines + params.despike + params.smooth + params.simplify;
+    const int stages = params.delete_broken_lines + params.despike + params.smooth +
+                       params.simplify + params.build_mesh;
     int done = 0;
     auto next = [&](std::string_view stage)
     { report(progress, stage, done++, std::size_t(stages)); };
@@ -129,6 +130,28 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
                         ? params.chord.color.threshold
                         : scan::default_threshold(params.chord.color.metric)}};
         job.cloud = std::move(out);
+    }
+    if (params.build_mesh)
+    {
+        next("mesh");
+        auto [r, ms] = timed(
+            [&]
+            {
+                mesh::TriangulateResult t = mesh::triangulate_scan(job.cloud, params.triangulation);
+                mesh::compute_normals(t.mesh, params.normals);
+                return t;
+            });
+        StepReport step = make_step("mesh", job.cloud, job.cloud, ms);
+        step.output_faces = r.mesh.face_count();
+        const char* closures[] = {"auto", "open", "closed"};
+        step.params = {{"max_edge", params.triangulation.max_edge},
+                       {"closure", closures[static_cast<int>(params.triangulation.closure)]},
+                       {"organized", params.triangulation.organized},
+                       {"normals", to_string(params.normals)}};
+        step.extra.update(to_json(r.stats));
+        job.report.steps.push_back(std::move(step));
+        job.cloud.normals = std::move(r.mesh.normals);
+        job.faces = std::move(r.mesh.faces);
     }
     report(progress, "done", std::size_t(stages), std::size_t(stages));
     return job;
@@ -234,6 +257,42 @@ nlohmann::json to_json(const CloudSummary& s)
                             {"distinct", s.distinct_colors},
                             {"distinct_capped_at", 65536}};
     return j;
+}
+
+nlohmann::json to_json(const mesh::MeshStats& s)
+{
+    return {{"vertices", s.vertices},
+            {"faces", s.faces},
+            {"edges", s.edges},
+            {"boundary_edges", s.boundary_edges},
+            {"boundary_loops", s.boundary_loops},
+            {"non_manifold_edges", s.non_manifold_edges},
+            {"inconsistent_edges", s.inconsistent_edges},
+            {"non_manifold_vertices", s.non_manifold_vertices},
+            {"degenerate_faces", s.degenerate_faces},
+            {"isolated_vertices", s.isolated_vertices},
+            {"components", s.components},
+            {"edge_min", s.edge_min},
+            {"edge_mean", s.edge_mean},
+            {"edge_max", s.edge_max},
+            {"area", s.area},
+            {"clean_manifold", s.is_clean_manifold()}};
+}
+
+nlohmann::json to_json(const mesh::TriangulateStats& s)
+{
+    auto limit = [](double v)
+    { return std::isinf(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+    return {{"triangles", s.triangles},
+            {"strips", s.strips},
+            {"organized_strips", s.organized_strips},
+            {"long_edge_skipped", s.long_edge_skipped},
+            {"degenerate_skipped", s.degenerate_skipped},
+            {"reversed_lines", s.reversed_lines},
+            {"max_edge_along", limit(s.max_edge_along)},
+            {"max_edge_across", limit(s.max_edge_across)},
+            {"closed", s.closed},
+            {"flipped", s.flipped}};
 }
 
 nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth)

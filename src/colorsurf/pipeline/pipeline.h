@@ -4,6 +4,9 @@
 
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/mesh/checks.h"
+#include "colorsurf/mesh/normals.h"
+#include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/scan/select.h"
 #include "colorsurf/scan/simplify.h"
 #include "colorsurf/scan/smooth.h"
@@ -58,7 +61,7 @@ auto timed(F&& fn)
 /// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
 scan::SynthParams sample_scan_params();
 
-/// The chapter-6 job's scan-line steps (SPEC §12), in order; each can be switched off.
+/// The chapter-6 job's steps (SPEC §12), in order; each can be switched off.
 struct JobParams
 {
     bool delete_broken_lines = true;
@@ -69,16 +72,21 @@ struct JobParams
     scan::SmoothParams smoothing;
     bool simplify = true;
     scan::ChordParams chord; ///< chord simplification, color boundaries kept
+    bool build_mesh = true;
+    mesh::TriangulateParams triangulation;
+    mesh::NormalWeighting normals = mesh::NormalWeighting::Angle;
 };
 
 struct JobResult
 {
-    ScanCloud cloud;
-    Report report; ///< one step per stage that ran
+    ScanCloud cloud;         ///< the processed points; with vertex normals when meshed
+    std::vector<Face> faces; ///< the scan-line mesh over `cloud` (empty without the mesh step)
+    Report report;           ///< one step per stage that ran
 };
 
-/// Runs the scan-line stages of the chapter-6 job on `input`, measuring each.
-/// 	hrows InvalidInput from a stage's parameter validation; Cancelled from `progress`.
+/// Runs the stages of the chapter-6 job on `input`, measuring each: the scan-line steps, then
+/// the scan-line triangulation with vertex normals.
+/// \throws InvalidInput from a stage's parameter validation; Cancelled from `progress`.
 JobResult run_job(const ScanCloud& input, const JobParams& params = {},
                   const Progress* progress = nullptr);
 
@@ -103,6 +111,9 @@ struct CloudSummary
 
 CloudSummary summarize(const ScanCloud& cloud);
 nlohmann::json to_json(const CloudSummary& summary);
+
+nlohmann::json to_json(const mesh::MeshStats& stats);
+nlohmann::json to_json(const mesh::TriangulateStats& stats);
 
 /// Truth of a synthetic scan as JSON: the parameters and, per kind, the indices of the points.
 nlohmann::json to_json(const scan::SynthParams& params, const scan::SynthTruth& truth);

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+// libFuzzer target: the STL reader must only ever throw colorsurf::Error, and what it returns must
+// be valid (channels in step, faces in range).
+#include "colorsurf/core/error.h"
+#include "colorsurf/core/tri_mesh.h"
+#include "colorsurf/io/stl.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+{
+    const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+    for (bool lenient : {false, true})
+    {
+        try
+        {
+            const auto g = colorsurf::io::read_stl(bytes, "fuzz.stl", {.lenient = lenient});
+            colorsurf::validate(g.points);
+            for (const auto& f : g.faces)
+                for (auto v : f)
+                    if (v >= g.points.size())
+                        std::abort();
+        }
+        catch (const colorsurf::Error&)
+        {
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/mesh/normals.h"
+#include "support/mesh_fixtures.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+namespace colorsurf::mesh
+{
+namespace
+{
+
+double angle_deg(const Vec3f& a, const Vec3f& b)
+{
+    return std::acos(std::clamp(double(a.normalized().dot(b.normalized())), -1.0, 1.0)) * 180.0 /
+           3.14159265358979323846;
+}
+
+class SphereNormals : public testing::TestWithParam<NormalWeighting>
+{
+};
+
+TEST_P(SphereNormals, PointOutwardAlongTheAnalyticNormal)
+{
+    const TriMesh sphere = test::uv_sphere(40, 80, 2.0f);
+    const std::vector<Vec3f> n = vertex_normals(sphere, GetParam());
+    ASSERT_EQ(n.size(), sphere.vertex_count());
+    double worst = 0.0;
+    for (std::size_t v = 0; v < n.size(); ++v)
+    {
+        EXPECT_NEAR(n[v].norm(), 1.0f, 1e-5f);
+        worst = std::max(worst, angle_deg(n[v], sphere.positions[v]));
+    }
+    // The UV sphere's quads are split along one diagonal, which tilts unweighted normals most.
+    EXPECT_LT(worst, GetParam() == NormalWeighting::Unweighted ? 2.5 : 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Normals, SphereNormals,
+                         testing::Values(NormalWeighting::Unweighted, NormalWeighting::Area,
+                                         NormalWeighting::Angle),
+                         [](const testing::TestParamInfo<NormalWeighting>& p)
+                         {
+                             switch (p.param)
+                             {
+                             case NormalWeighting::Unweighted:
+                                 return "Unweighted";
+                             case NormalWeighting::Area:
+                                 return "Area";
+                             case NormalWeighting::Angle:
+                                 break;
+                             }
+                             return "Angle";
+                         });
+
+TEST(Normals, FaceNormalsOfASphereAreOutwardUnitVectors)
+{
+    const TriMesh sphere = test::uv_sphere(12, 24);
+    const std::vector<Vec3f> n = face_normals(sphere);
+    for (std::size_t f = 0; f < n.size(); ++f)
+    {
+        Vec3f centroid = Vec3f::Zero();
+        for (auto v : sphere.faces[f])
+            centroid += sphere.positions[v] / 3.0f;
+        EXPECT_NEAR(n[f].norm(), 1.0f, 1e-5f);
+        EXPECT_LT(angle_deg(n[f], centroid), 10.0);
+    }
+}
+
+TEST(Normals, FlatGridIsUpEverywhereAndIsolatedVerticesKeepTheirs)
+{
+    TriMesh grid = test::grid_mesh(4, 5);
+    grid.positions.emplace_back(9.0f, 9.0f, 9.0f); // in no face
+    grid.colors.push_back({});
+    grid.normals.assign(grid.vertex_count(), Vec3f(1.0f, 0.0f, 0.0f));
+    // A zero-area face must not disturb anything.
+    grid.faces.push_back({0, 1, 2});
+    grid.positions[2] = grid.positions[1];
+    compute_normals(grid, NormalWeighting::Area);
+    for (std::size_t v = 0; v + 1 < grid.vertex_count(); ++v)
+    {
+        if (v != 2 && v != 1)
+        {
+            EXPECT_LT(angle_deg(grid.normals[v], Vec3f(0, 0, 1)), 1e-3) << v;
+        }
+    }
+    EXPECT_EQ(grid.normals.back(), Vec3f(1.0f, 0.0f, 0.0f));
+    const std::vector<Vec3f> fn = face_normals(grid);
+    EXPECT_EQ(fn.back(), Vec3f::Zero());
+}
+
+} // namespace
+} // namespace colorsurf::mesh
