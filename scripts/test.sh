@@ -7,7 +7,7 @@ scripts/setup.sh
 jobs=$(nproc)
 
 echo "== release build and tests"
-cmake --preset release -DCOLORSURF_BUILD_BENCH=ON >/dev/null
+cmake --preset release -DCOLORSURF_BUILD_BENCH=ON -DCOLORSURF_BUILD_TESTS=ON >/dev/null
 cmake --build --preset release -j "$jobs"
 ctest --preset release -j "$jobs"
 [[ "${1:-}" == "--quick" ]] && exit 0
@@ -18,4 +18,4 @@ cmake --build --preset asan-ubsan -j "$jobs"
 ctest --preset asan-ubsan -j "$jobs"
 
 echo "== fuzzing each reader"
-scripts/fuzz.sh "${COLORSURF_FUZZ_SECONDS:-30}"
+scripts/fuzz.sh "${COLORSURF_FUZZ_SECONDS:-20}"

@@ -144,6 +144,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "ply_face_index_out_of_range.ply:12: ", "vertex index 7 is out of range"},
         // Found by fuzz_ply: an index beyond any integer type must be reported, not converted.
         BadFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is out of range"},
+        // Found by fuzz_ply: two vertex elements with different layouts overflowed the reader.
+        BadFile{"ply_vertex_declared_twice.ply", "ply_vertex_declared_twice.ply:7: ",
+                "element vertex is declared twice (first on line 3)"},
         BadFile{"ply_ascii_not_a_number.ply",
                 "ply_ascii_not_a_number.ply:8: ", "expected a number in vertex 0, got 'zero'"},
         BadFile{"ply_binary_truncated.ply",

@@ -732,10 +732,20 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
     const Header h = parse_header(data, source);
     const Element* vertex = nullptr;
     bool has_faces = false;
+    const Element* face = nullptr;
     for (const Element& e : h.elements)
     {
-        if (e.name == "vertex")
-            vertex = &e;
+        // One layout per element name: a second "vertex" or "face" would be read with the
+        // first one's (found by fuzz_ply).
+        if (e.name == "vertex" || e.name == "face")
+        {
+            const Element*& seen = e.name == "vertex" ? vertex : face;
+            if (seen)
+                throw ParseError(source, e.header_line,
+                                 "element " + e.name + " is declared twice (first on line " +
+                                     std::to_string(seen->header_line) + ")");
+            seen = &e;
+        }
         if (e.name == "face" && e.count > 0)
         {
             if (face_list(e) < 0)
