@@ -80,11 +80,8 @@ void add_mesh(CLI::App& app, Context& ctx)
 
             nlohmann::json j =
                 counts(g.points.size(), points.size(), g.faces.size(), r.mesh.face_count(), ms);
-            const char* closures[] = {"auto", "open", "closed"};
-            j["params"] = {{"max_edge", p.max_edge},
-                           {"closure", closures[static_cast<int>(p.closure)]},
-                           {"organized", p.organized},
-                           {"normals", o->normals}};
+            j["params"] = pipeline::to_json(p);
+            j["params"]["normals"] = o->normals;
             j["triangulation"] = pipeline::to_json(r.stats);
             std::string text = fmt::format(
                 "mesh: {} points in {} lines -> {} triangles ({} strips{}, {} skipped over the "

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
 
+#include <algorithm>
+
 namespace colorsurf
 {
 
@@ -26,6 +28,12 @@ ParseError::ParseError(const std::filesystem::path& file, std::size_t line,
     , file_(file)
     , line_(line)
 {
+}
+
+std::size_t line_of_offset(std::string_view text, std::size_t offset)
+{
+    const std::string_view before = text.substr(0, std::min(offset, text.size()));
+    return 1 + static_cast<std::size_t>(std::count(before.begin(), before.end(), '\n'));
 }
 
 std::string excerpt(std::string_view text, std::size_t max_chars)

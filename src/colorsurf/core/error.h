@@ -59,4 +59,8 @@ public:
 /// Up to `max_chars` of `text` in quotes, for messages ("got '1 2 oops'").
 std::string excerpt(std::string_view text, std::size_t max_chars = 60);
 
+/// The 1-based line of byte `offset` in `text` (for parsers that report byte offsets, such as
+/// nlohmann::json's parse errors).
+std::size_t line_of_offset(std::string_view text, std::size_t offset);
+
 } // namespace colorsurf

@@ -41,11 +41,8 @@ Camera parse_camera(std::string_view json, const std::filesystem::path& source)
     }
     catch (const nlohmann::json::parse_error& e)
     {
-        // nlohmann reports a byte offset; turn it into a line number.
-        std::size_t line = 1;
-        for (std::size_t i = 0; i < std::min<std::size_t>(e.byte, json.size()); ++i)
-            line += json[i] == '\n';
-        throw ParseError(source, line, std::string("camera: malformed JSON (") + e.what() + ")");
+        throw ParseError(source, line_of_offset(json, e.byte),
+                         std::string("camera: malformed JSON (") + e.what() + ")");
     }
     catch (const nlohmann::json::exception& e) // e.g. a number too large for a double
     {

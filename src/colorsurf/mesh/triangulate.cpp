@@ -339,6 +339,20 @@ Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
 
 } // namespace
 
+std::string_view to_string(Closure closure)
+{
+    switch (closure)
+    {
+    case Closure::Open:
+        return "open";
+    case Closure::Closed:
+        return "closed";
+    case Closure::Auto:
+        break;
+    }
+    return "auto";
+}
+
 TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulateParams& params,
                                    const Progress* progress)
 {
@@ -507,11 +521,7 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
                           [&](std::size_t f) { std::swap(faces[f][1], faces[f][2]); });
     }
 
-    TriMesh& mesh = result.mesh;
-    mesh.positions = cloud.positions;
-    mesh.colors = cloud.colors;
-    mesh.normals = cloud.normals;
-    mesh.origin = cloud.origin;
+    result.mesh = to_tri_mesh(cloud, std::move(faces));
     report(progress, "triangulate", slot[strips], slot[strips]);
     return result;
 }

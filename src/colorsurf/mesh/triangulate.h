@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <string_view>
 
 namespace colorsurf::mesh
 {
@@ -23,6 +24,8 @@ enum class Closure
     Open,   ///< the first and last lines are not joined
     Closed, ///< the last line is stitched to the first (a rotating scan's seam)
 };
+
+std::string_view to_string(Closure closure);
 
 struct TriangulateParams
 {

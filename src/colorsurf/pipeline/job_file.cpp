@@ -119,10 +119,8 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
     }
     catch (const nlohmann::json::parse_error& e)
     {
-        std::size_t line = 1;
-        for (std::size_t i = 0; i < std::min<std::size_t>(e.byte, json.size()); ++i)
-            line += json[i] == '\n';
-        throw ParseError(source, line, std::string("pipeline: malformed JSON (") + e.what() + ")");
+        throw ParseError(source, line_of_offset(json, e.byte),
+                         std::string("pipeline: malformed JSON (") + e.what() + ")");
     }
     catch (const nlohmann::json::exception& e)
     {

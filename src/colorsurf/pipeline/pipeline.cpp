@@ -143,11 +143,8 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
             });
         StepReport step = make_step("mesh", job.cloud, job.cloud, ms);
         step.output_faces = r.mesh.face_count();
-        const char* closures[] = {"auto", "open", "closed"};
-        step.params = {{"max_edge", params.triangulation.max_edge},
-                       {"closure", closures[static_cast<int>(params.triangulation.closure)]},
-                       {"organized", params.triangulation.organized},
-                       {"normals", to_string(params.normals)}};
+        step.params = to_json(params.triangulation);
+        step.params["normals"] = to_string(params.normals);
         step.extra.update(to_json(r.stats));
         job.report.steps.push_back(std::move(step));
         job.cloud.normals = std::move(r.mesh.normals);
@@ -277,6 +274,13 @@ nlohmann::json to_json(const mesh::MeshStats& s)
             {"edge_max", s.edge_max},
             {"area", s.area},
             {"clean_manifold", s.is_clean_manifold()}};
+}
+
+nlohmann::json to_json(const mesh::TriangulateParams& p)
+{
+    return {{"max_edge", p.max_edge},
+            {"closure", mesh::to_string(p.closure)},
+            {"organized", p.organized}};
 }
 
 nlohmann::json to_json(const mesh::TriangulateStats& s)

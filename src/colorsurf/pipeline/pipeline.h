@@ -114,6 +114,8 @@ nlohmann::json to_json(const CloudSummary& summary);
 
 nlohmann::json to_json(const mesh::MeshStats& stats);
 nlohmann::json to_json(const mesh::TriangulateStats& stats);
+/// max_edge, closure and organized, as the job report and `colorsurf mesh --json` print them.
+nlohmann::json to_json(const mesh::TriangulateParams& params);
 
 /// Truth of a synthetic scan as JSON: the parameters and, per kind, the indices of the points.
 nlohmann::json to_json(const scan::SynthParams& params, const scan::SynthTruth& truth);
