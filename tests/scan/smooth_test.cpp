@@ -3,9 +3,12 @@
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/synth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <random>
+#include <vector>
 
 namespace colorsurf::scan
 {
@@ -113,6 +116,38 @@ TEST(SmoothLinesMedian, RemovesASpikeAndKeepsAStep)
     EXPECT_FLOAT_EQ(c.positions[8].y(), 0.0f);
     EXPECT_FLOAT_EQ(c.positions[18].y(), 0.0f);
     EXPECT_FLOAT_EQ(c.positions[21].y(), 3.0f);
+}
+
+// The median is the middle of the sorted window, per coordinate, for every window size (3 and 5
+// take a branch-free path, larger ones a selection): checked against sorting, on random values
+// with many ties, near the ends too (the window shrinks to stay symmetric).
+TEST(SmoothLinesMedian, IsTheMiddleOfTheSortedWindow)
+{
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> value(0, 6);
+    for (std::uint32_t window : {3u, 5u, 7u, 9u})
+    {
+        ScanCloud c;
+        for (int i = 0; i < 400; ++i)
+            c.positions.emplace_back(float(value(rng)), float(value(rng)),
+                                     float(value(rng)) * 0.5f);
+        c.end_line();
+        ScanCloud s = c;
+        smooth_lines(s, {.filter = SmoothFilter::Median, .window = window, .max_gap = 100});
+        const std::size_t n = c.size();
+        for (std::size_t i = 1; i + 1 < n; ++i)
+        {
+            const std::size_t h = std::min<std::size_t>({window / 2, i, n - 1 - i});
+            for (int a = 0; a < 3; ++a)
+            {
+                std::vector<float> w;
+                for (std::size_t j = i - h; j <= i + h; ++j)
+                    w.push_back(c.positions[j][a]);
+                std::sort(w.begin(), w.end());
+                ASSERT_EQ(s.positions[i][a], w[h]) << "window " << window << " point " << i;
+            }
+        }
+    }
 }
 
 TEST(SmoothLinesParams, OutOfRangeValuesNameTheField)

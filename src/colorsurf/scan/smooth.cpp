@@ -46,6 +46,52 @@ SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud)
 namespace
 {
 
+float median3(float a, float b, float c)
+{
+    return std::max(std::min(a, b), std::min(std::max(a, b), c));
+}
+
+// The median of five without branches: sort the pairs (a, b) and (c, d); the lower of the two
+// pair minima has at most one value below it, so it is not the median and drops out. Of the four
+// left the median is the second smallest, which a second such step picks.
+float median5(float a, float b, float c, float d, float e)
+{
+    const float lo1 = std::min(a, b), hi1 = std::max(a, b);
+    const float lo2 = std::min(c, d), hi2 = std::max(c, d);
+    // Drop min(lo1, lo2); left: the other pair (lo, hi), the dropped one's partner x, and e.
+    const bool first = lo1 < lo2;
+    const float lo = first ? lo2 : lo1, hi = first ? hi2 : hi1;
+    const float x = first ? hi1 : hi2;
+    const float lo3 = std::min(x, e), hi3 = std::max(x, e);
+    // Two sorted pairs (lo, hi) and (lo3, hi3): the second smallest of the four.
+    return lo < lo3 ? std::min(hi, lo3) : std::min(lo, hi3);
+}
+
+// The per-coordinate median of the m = 2h + 1 points from `in`; scratch has room for m.
+Vec3f median_of(const Vec3f* in, std::size_t h, float* scratch)
+{
+    if (h == 1)
+        return {median3(in[0].x(), in[1].x(), in[2].x()), median3(in[0].y(), in[1].y(), in[2].y()),
+                median3(in[0].z(), in[1].z(), in[2].z())};
+    if (h == 2)
+    {
+        Vec3f out;
+        for (int a = 0; a < 3; ++a)
+            out[a] = median5(in[0][a], in[1][a], in[2][a], in[3][a], in[4][a]);
+        return out;
+    }
+    const std::size_t m = 2 * h + 1;
+    Vec3f out;
+    for (int a = 0; a < 3; ++a)
+    {
+        for (std::size_t j = 0; j < m; ++j)
+            scratch[j] = in[j][a];
+        std::nth_element(scratch, scratch + h, scratch + m);
+        out[a] = scratch[h];
+    }
+    return out;
+}
+
 // One pass of the filter over the piece [0, n) of `in`, written to `out`; ends copied.
 void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams& p,
                   const std::vector<float>& weights)
@@ -59,15 +105,7 @@ void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams
         const std::size_t h = std::min({half, i, n - 1 - i}); // symmetric near the ends
         if (p.filter == SmoothFilter::Median)
         {
-            const std::size_t m = 2 * h + 1;
-            for (int a = 0; a < 3; ++a)
-            {
-                for (std::size_t j = 0; j < m; ++j)
-                    scratch[j] = in[i - h + j][a];
-                std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(h),
-                                 scratch.begin() + static_cast<std::ptrdiff_t>(m));
-                out[i][a] = scratch[h];
-            }
+            out[i] = median_of(in + (i - h), h, scratch.data());
             continue;
         }
         Vec3f sum = Vec3f::Zero();

@@ -50,9 +50,20 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
     if (end - begin < 3)
         return c;
     const float h2_max = static_cast<float>(p.max_height * p.max_height);
-    // Curvature angle above θ_max <=> cos(angle) < cos(θ_max); compared without acos.
+    // Curvature angle above θ_max <=> a·b < cos θ_max |a| |b|, compared squared: no acos, no sqrt.
     const float cos_max = static_cast<float>(std::cos(p.max_angle_deg * std::numbers::pi / 180.0));
+    const float cos2_max = cos_max * cos_max;
+    const auto sharp = [&](const Vec3f& a, const Vec3f& b)
+    {
+        const float d = a.dot(b);
+        const float q = a.squaredNorm() * b.squaredNorm();
+        if (!(q > 0.0f))
+            return false; // a repeated point has no direction
+        return cos_max >= 0.0f ? d < 0.0f || d * d < cos2_max * q
+                               : d < 0.0f && d * d > cos2_max * q;
+    };
     const float s_floor = static_cast<float>(fallback_spacing);
+    const float return_factor = static_cast<float>(p.return_factor);
 
     std::size_t p0 = begin;      // last kept point
     std::size_t p0_prev = begin; // the kept point before it, for the local spacing
@@ -60,15 +71,15 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
     while (i + 1 < end)
     {
         const Vec3f P0 = pts[p0];
+        // The line must come back near where it left: spikes return, steps and gaps do not.
+        // The local spacing is measured behind P0, on points already judged clean (ahead of the
+        // run, a spike's jump back would inflate it).
+        const float local = std::max((P0 - pts[p0_prev]).norm(), s_floor);
         std::size_t matched = 0;
         for (std::size_t r = 1; r <= p.max_run && i + r < end; ++r)
         {
             const Vec3f Q = pts[i + r];
-            // The line must come back near where it left: spikes return, steps and gaps do not.
-            // The local spacing is measured behind P0, on points already judged clean (ahead
-            // of the run, a spike's jump back would inflate it).
-            const float local = std::max((P0 - pts[p0_prev]).norm(), s_floor);
-            const float limit = static_cast<float>(p.return_factor) * float(r + 1) * local;
+            const float limit = return_factor * float(r + 1) * local;
             const Vec3f chord = Q - P0;
             const float chord2 = chord.squaredNorm();
             if (chord2 > limit * limit)
@@ -77,13 +88,13 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
             for (std::size_t j = i; j < i + r && all_off; ++j)
             {
                 const Vec3f a = pts[j] - P0;
-                const Vec3f b = Q - pts[j];
-                // Chord height: distance from P_j to the line P0 Q (3.4).
-                const float h2 =
-                    chord2 > 0 ? a.cross(chord).squaredNorm() / chord2 : a.squaredNorm();
-                const float na = a.norm(), nb = b.norm();
-                const bool sharp = na > 0 && nb > 0 && a.dot(b) < cos_max * na * nb;
-                all_off = h2 > h2_max || sharp;
+                // Chord height: distance from P_j to the line P0 Q (3.4), compared squared. It is
+                // at most |a|, so most points need no cross product.
+                const float a2 = a.squaredNorm();
+                const bool high =
+                    a2 > h2_max &&
+                    (chord2 > 0 ? a.cross(chord).squaredNorm() > h2_max * chord2 : true);
+                all_off = high || sharp(a, Q - pts[j]);
             }
             if (all_off)
             {
