@@ -34,6 +34,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false -Wrestrict positives on "literal" + std::string at -O3 (GCC bug 105651).
   target_compile_options(colorsurf_options INTERFACE -Wno-restrict)
 endif()
+# Nothing here reads errno after a math call; without this, GCC keeps a scalar branch to libm
+# around every sqrt, and no loop with a sqrt vectorizes.
+target_compile_options(colorsurf_options INTERFACE -fno-math-errno)
 if(COLORSURF_WERROR)
   target_compile_options(colorsurf_options INTERFACE -Werror)
 endif()

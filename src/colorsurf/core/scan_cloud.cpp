@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/error.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -57,9 +58,20 @@ void validate(const ScanCloud& cloud)
     for (std::size_t k = 1; k < off.size(); ++k)
         if (off[k] < off[k - 1])
             throw InvalidInput("ScanCloud.line_offsets decreases at line " + std::to_string(k - 1));
-    for (std::size_t i = 0; i < n; ++i)
-        if (!cloud.positions[i].allFinite())
-            throw InvalidInput("ScanCloud.positions[" + std::to_string(i) + "] is not finite");
+    // Blocks scanned without a branch (x - x is 0 only for a finite x), searched only on failure.
+    const Vec3f* p = cloud.positions.data();
+    for (std::size_t begin = 0; begin < n; begin += 4096)
+    {
+        const std::size_t end = std::min(n, begin + 4096);
+        bool finite = true;
+        for (std::size_t i = begin; i < end; ++i)
+            finite &= (p[i].x() - p[i].x()) + (p[i].y() - p[i].y()) + (p[i].z() - p[i].z()) == 0.0f;
+        if (finite)
+            continue;
+        for (std::size_t i = begin; i < end; ++i)
+            if (!p[i].allFinite())
+                throw InvalidInput("ScanCloud.positions[" + std::to_string(i) + "] is not finite");
+    }
     if (!cloud.origin.allFinite())
         throw InvalidInput("ScanCloud.origin is not finite");
 }

@@ -76,10 +76,16 @@ void check_params(const ColorBoundaryParams& params)
 
 // "Colors i and j differ by more than tau", specialised per metric so the per-pair test is a
 // few integer operations (L1, L2) or a squared float distance (ΔE on precomputed Lab): no sqrt.
+// For an integer d, d > t <=> d > floor(t); clamped above the largest d (3 * 255^2).
+int integer_threshold(double t)
+{
+    return static_cast<int>(std::min(std::floor(t), 200000.0));
+}
+
 struct L1Exceeds
 {
     const Rgb8* colors;
-    double tau;
+    int tau; // integer_threshold(tau)
     bool operator()(std::size_t i, std::size_t j) const
     {
         const Rgb8 a = colors[i], b = colors[j];
@@ -91,7 +97,7 @@ struct L1Exceeds
 struct L2Exceeds
 {
     const Rgb8* colors;
-    double tau_squared;
+    int tau_squared; // integer_threshold(tau²)
     bool operator()(std::size_t i, std::size_t j) const
     {
         const Rgb8 a = colors[i], b = colors[j];
@@ -182,9 +188,17 @@ void mark_boundaries(const ScanCloud& cloud, const ColorBoundaryParams& params,
                           for (std::size_t k = range.begin(); k != range.end(); ++k)
                           {
                               const auto [b, e] = cloud.line_range(k);
+                              // Without a branch: a point is marked when the step before
+                              // or after it exceeds tau (the flags are 0 on entry).
+                              std::uint8_t before = 0;
                               for (std::size_t i = b; i + 1 < e; ++i)
-                                  if (exceeds(i, i + 1))
-                                      flags[i] = flags[i + 1] = 1;
+                              {
+                                  const std::uint8_t after = exceeds(i, i + 1) ? 1 : 0;
+                                  flags[i] = before | after;
+                                  before = after;
+                              }
+                              if (b != e)
+                                  flags[e - 1] = before;
                               if (!params.across_lines || b == e)
                                   continue;
                               // Pairs (p, nearest of p in the neighbour) and (nearest of q in this
@@ -283,10 +297,12 @@ Mask color_boundaries(const ScanCloud& cloud, const ColorBoundaryParams& params)
     switch (params.metric)
     {
     case ColorMetric::L1:
-        mark_boundaries(cloud, params, L1Exceeds{cloud.colors.data(), tau}, out);
+        mark_boundaries(cloud, params, L1Exceeds{cloud.colors.data(), integer_threshold(tau)},
+                        out);
         break;
     case ColorMetric::L2:
-        mark_boundaries(cloud, params, L2Exceeds{cloud.colors.data(), tau * tau}, out);
+        mark_boundaries(cloud, params,
+                        L2Exceeds{cloud.colors.data(), integer_threshold(tau * tau)}, out);
         break;
     case ColorMetric::DeltaE76:
     {

@@ -593,31 +593,43 @@ void height_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, doub
 enum : std::uint8_t
 {
     kInside = 0, // averaged (plain) or dropped (color mode)
-    kKeep = 1,   // a real point in the output
+    kKeep = 1,   // a real point in the output; the value color_boundaries() marks with
     kSplit = 2,  // plain mode: starts a new cell
 };
 
 // A function of the angle atan2(sine, cosine) in [0, π] that grows with it (0 .. 2), for
 // comparing curvature angles: a division instead of an atan2, and as precise for small angles.
+// Branch-free, so that loops over it vectorize.
 double pseudo_angle(double sine, double cosine)
 {
     const double sum = sine + std::abs(cosine);
-    if (!(sum > 0.0))
-        return 0.0; // a repeated point: no direction, no curvature
-    const double p = sine / sum;
+    // A repeated point (sum 0: no direction) has no curvature: sine 0 and cosine 0 give 0.
+    const double p = sine / (sum > 0.0 ? sum : 1.0);
     return cosine >= 0.0 ? p : 2.0 - p;
 }
 
 // Per-task scratch for one line at a time, reused across the lines of a block.
 struct GridScratch
 {
-    std::vector<double> arc;         // arc length from the line's first point
-    std::vector<double> angle;       // curvature angle, as pseudo_angle() (0 at the ends)
-    std::vector<std::uint32_t> tree; // segment tree of argmax(angle), 2 * size
+    std::vector<double> arc; // arc length from the line's first point
+    // A segment tree of the points' keys, 2 * size: a key is the curvature angle as float bits
+    // (pseudo_angle() >= 0, so the bits order as the values) above the complement of the index,
+    // so that the largest key is the largest angle, ties to the lower index, with no branch.
+    std::vector<std::uint64_t> tree;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> stack;
 };
 
-// Marks the cells of line k in codes[b, e) (SPEC §5). Within each stretch between kept points
+// Cells of at most this many points are searched by a scan rather than the tree.
+constexpr std::size_t kGridScanCell = 32;
+
+std::uint64_t angle_key(double angle, std::size_t j)
+{
+    return std::uint64_t{std::bit_cast<std::uint32_t>(static_cast<float>(angle))} << 32 |
+           (0xFFFFFFFFu - static_cast<std::uint32_t>(j));
+}
+
+// Marks the cells of line k in codes[b, e), which hold kKeep at the forced points and kInside
+// elsewhere on entry (SPEC §5). Within each stretch between kept points
 // (line ends, forced points) a cell [l, r] longer than T (arc length L) is split at the interior
 // point of largest curvature angle, the split point bounding both halves, until no cell is
 // longer than T or has no interior point left. The split point is chosen among the points whose
@@ -625,51 +637,60 @@ struct GridScratch
 // longer than T): taken literally, the rule splits a line whose curvature grows steadily at the
 // point next to its end again and again, peeling off one point at a time and keeping them all.
 // With the margin, cells end between T/4 and T long, and the depth is logarithmic.
-void grid_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, double cell,
-               bool color_mode, std::uint8_t* codes, GridScratch& s)
+void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mode,
+               std::uint8_t* codes, GridScratch& s)
 {
     const auto [b, e] = cloud.line_range(k);
     const std::size_t n = e - b;
     if (n == 0)
         return;
-    for (std::size_t i = b; i < e; ++i)
-        codes[i] = forced[i] ? kKeep : kInside;
     codes[b] = codes[e - 1] = kKeep;
     if (n <= 2)
         return;
 
+    // Arc lengths and curvature angles in one pass, each segment's vector computed once. The
+    // leaves of the segment tree (O(log n) per split in 2n entries; a sparse table would answer
+    // in O(1) but take n log n, too much for a long line).
     s.arc.resize(n);
-    s.angle.resize(n);
-    s.arc[0] = 0.0;
+    s.tree.resize(2 * n);
+    std::uint64_t* leaf = s.tree.data() + n;
+    const Vec3f* p = cloud.positions.data() + b;
+    const auto segment = [p](std::size_t j) // p[j + 1] - p[j]
+    {
+        return V3{double(p[j + 1].x()) - p[j].x(), double(p[j + 1].y()) - p[j].y(),
+                  double(p[j + 1].z()) - p[j].z()};
+    };
+    // Three simple loops rather than one, so that the compiler vectorizes the first and last
+    // and only the running sum is a chain.
+    double* arc = s.arc.data();
+    arc[0] = 0.0;
+    for (std::size_t j = 0; j + 1 < n; ++j)
+    {
+        const V3 v = segment(j);
+        arc[j + 1] = std::sqrt(dot(v, v));
+    }
     for (std::size_t j = 1; j < n; ++j)
-        s.arc[j] = s.arc[j - 1] + (at(cloud, b + j) - at(cloud, b + j - 1)).norm();
-    s.angle[0] = s.angle[n - 1] = 0.0;
+        arc[j] += arc[j - 1];
+    leaf[0] = angle_key(0.0, 0);
     for (std::size_t j = 1; j + 1 < n; ++j)
     {
-        const Vec3d v1 = at(cloud, b + j) - at(cloud, b + j - 1);
-        const Vec3d v2 = at(cloud, b + j + 1) - at(cloud, b + j);
-        s.angle[j] = pseudo_angle(v1.cross(v2).norm(), v1.dot(v2));
+        const V3 v1 = segment(j - 1), v2 = segment(j);
+        leaf[j] = angle_key(pseudo_angle(std::sqrt(cross2(v1, v2)), dot(v1, v2)), j);
     }
-    // A segment tree of argmax(angle), ties to the lower index: O(log n) per split in 2n
-    // entries (a sparse table would answer in O(1) but take n log n, too much for a long line).
-    s.tree.resize(2 * n);
-    auto better = [&](std::uint32_t p, std::uint32_t q)
-    { return s.angle[q] > s.angle[p] || (s.angle[q] == s.angle[p] && q < p) ? q : p; };
-    for (std::size_t j = 0; j < n; ++j)
-        s.tree[n + j] = static_cast<std::uint32_t>(j);
+    leaf[n - 1] = angle_key(0.0, n - 1);
     for (std::size_t j = n - 1; j >= 1; --j)
-        s.tree[j] = better(s.tree[2 * j], s.tree[2 * j + 1]);
+        s.tree[j] = std::max(s.tree[2 * j], s.tree[2 * j + 1]);
     auto argmax = [&](std::size_t lo, std::size_t hi) // inclusive
     {
-        std::uint32_t best = static_cast<std::uint32_t>(lo);
+        std::uint64_t best = 0;
         for (std::size_t l = lo + n, r = hi + n + 1; l < r; l >>= 1, r >>= 1)
         {
             if (l & 1)
-                best = better(best, s.tree[l++]);
+                best = std::max(best, s.tree[l++]);
             if (r & 1)
-                best = better(best, s.tree[--r]);
+                best = std::max(best, s.tree[--r]);
         }
-        return static_cast<std::size_t>(best);
+        return static_cast<std::size_t>(0xFFFFFFFFu - static_cast<std::uint32_t>(best));
     };
 
     const std::uint8_t split_code = color_mode ? kKeep : kSplit;
@@ -684,7 +705,6 @@ void grid_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, double
         {
             const auto [cl, cr] = s.stack.back();
             s.stack.pop_back();
-            const double* arc = s.arc.data();
             const double length = arc[cr] - arc[cl];
             if (cr - cl < 2 || !(length > cell))
                 continue;
@@ -694,14 +714,28 @@ void grid_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, double
                 from = std::max(from, length - cell);
                 to = std::min(to, cell);
             }
-            const std::size_t lo = static_cast<std::size_t>(
-                std::lower_bound(arc + cl + 1, arc + cr, arc[cl] + from) - arc);
-            const std::size_t hi = static_cast<std::size_t>(
-                std::upper_bound(arc + cl + 1, arc + cr, arc[cl] + to) - arc);
-            std::size_t m;
-            if (lo < hi)
-                m = argmax(lo, hi - 1);
+            const double first = arc[cl] + from, last = arc[cl] + to;
+            std::size_t m = kNone;
+            if (cr - cl <= kGridScanCell)
+            {
+                // A short cell: one branch-free pass over it finds the candidate of largest
+                // key (0: none; a key is never 0), as the tree would.
+                std::uint64_t best = 0;
+                for (std::size_t j = cl + 1; j < cr; ++j)
+                    best = std::max(best, arc[j] >= first && arc[j] <= last ? leaf[j] : 0);
+                if (best != 0)
+                    m = 0xFFFFFFFFu - static_cast<std::uint32_t>(best);
+            }
             else
+            {
+                const std::size_t lo = static_cast<std::size_t>(
+                    std::lower_bound(arc + cl + 1, arc + cr, first) - arc);
+                const std::size_t hi = static_cast<std::size_t>(
+                    std::upper_bound(arc + cl + 1, arc + cr, last) - arc);
+                if (lo < hi)
+                    m = argmax(lo, hi - 1);
+            }
+            if (m == kNone)
             {
                 // No point that far from both ends (a sparse stretch): the one nearest the middle.
                 const double mid = 0.5 * (arc[cl] + arc[cr]);
@@ -878,18 +912,17 @@ Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params, const Pro
 ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params, const Progress* progress)
 {
     check_scale(params.cell, "GridParams.cell");
-    const Mask forced = color_boundaries(cloud, params.color);
+    // The forced points (1 = kKeep) become the cells' codes in place.
+    Mask codes = color_boundaries(cloud, params.color);
     const double cell = resolve_scale(params.cell, kGridSpacingFactor, cloud);
     // Three passes over the points: cells, then the output's count and its writing.
     ProgressCounter counter(progress, "simplify_grid", 3 * cloud.size());
-    std::vector<std::uint8_t> codes(cloud.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           GridScratch scratch;
                           for (std::size_t k = range.begin(); k != range.end(); ++k)
-                              grid_line(cloud, forced, k, cell, params.color_mode, codes.data(),
-                                        scratch);
+                              grid_line(cloud, k, cell, params.color_mode, codes.data(), scratch);
                           counter.add(points_of(cloud, range.begin(), range.end()));
                       });
     ScanCloud out = build_output(
