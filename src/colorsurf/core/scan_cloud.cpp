@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace colorsurf
@@ -58,18 +60,24 @@ void validate(const ScanCloud& cloud)
     for (std::size_t k = 1; k < off.size(); ++k)
         if (off[k] < off[k - 1])
             throw InvalidInput("ScanCloud.line_offsets decreases at line " + std::to_string(k - 1));
-    // Blocks scanned without a branch (x - x is 0 only for a finite x), searched only on failure.
-    const Vec3f* p = cloud.positions.data();
-    for (std::size_t begin = 0; begin < n; begin += 4096)
+    // Blocks of coordinates scanned as bits without a branch (a float is not finite when its
+    // exponent bits are all set), searched only on failure.
+    const std::size_t values = 3 * n;
+    for (std::size_t begin = 0; begin < values; begin += 3 * 4096)
     {
-        const std::size_t end = std::min(n, begin + 4096);
-        bool finite = true;
+        const std::size_t end = std::min(values, begin + 3 * 4096);
+        const float* f = cloud.positions.data()->data();
+        std::uint32_t bad = 0;
         for (std::size_t i = begin; i < end; ++i)
-            finite &= (p[i].x() - p[i].x()) + (p[i].y() - p[i].y()) + (p[i].z() - p[i].z()) == 0.0f;
-        if (finite)
+        {
+            std::uint32_t bits;
+            std::memcpy(&bits, f + i, sizeof bits);
+            bad |= static_cast<std::uint32_t>((bits & 0x7F800000u) == 0x7F800000u);
+        }
+        if (bad == 0)
             continue;
-        for (std::size_t i = begin; i < end; ++i)
-            if (!p[i].allFinite())
+        for (std::size_t i = begin / 3; i < end / 3; ++i)
+            if (!cloud.positions[i].allFinite())
                 throw InvalidInput("ScanCloud.positions[" + std::to_string(i) + "] is not finite");
     }
     if (!cloud.origin.allFinite())

@@ -223,16 +223,10 @@ void mark_boundaries(const ScanCloud& cloud, const ColorBoundaryParams& params,
                                   const bool by_sample = !sorted.empty() && sorted[k] && sorted[m];
                                   for_nearest(cloud, by_sample, b, e, nb, ne,
                                               [&](std::size_t i, std::size_t j)
-                                              {
-                                                  if (exceeds(i, j))
-                                                      flags[i] = 1;
-                                              });
+                                              { flags[i] |= exceeds(i, j) ? 1 : 0; });
                                   for_nearest(cloud, by_sample, nb, ne, b, e,
                                               [&](std::size_t j, std::size_t i)
-                                              {
-                                                  if (exceeds(j, i))
-                                                      flags[i] = 1;
-                                              });
+                                              { flags[i] |= exceeds(j, i) ? 1 : 0; });
                               }
                           }
                       });
@@ -297,12 +291,11 @@ Mask color_boundaries(const ScanCloud& cloud, const ColorBoundaryParams& params)
     switch (params.metric)
     {
     case ColorMetric::L1:
-        mark_boundaries(cloud, params, L1Exceeds{cloud.colors.data(), integer_threshold(tau)},
-                        out);
+        mark_boundaries(cloud, params, L1Exceeds{cloud.colors.data(), integer_threshold(tau)}, out);
         break;
     case ColorMetric::L2:
-        mark_boundaries(cloud, params,
-                        L2Exceeds{cloud.colors.data(), integer_threshold(tau * tau)}, out);
+        mark_boundaries(cloud, params, L2Exceeds{cloud.colors.data(), integer_threshold(tau * tau)},
+                        out);
         break;
     case ColorMetric::DeltaE76:
     {

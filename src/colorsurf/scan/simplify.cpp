@@ -160,6 +160,11 @@ public:
         const bool near = r2 <= s2_;
         if (max_r2_ == 0.0 && near)
             return true; // every point between is within S of A
+        if (count_ < kShort)
+        {
+            max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
+            return all_inside(w, ww);
+        }
         if (has_ref_ && max_r2_ <= ww && tw > 0.0 && c <= k_ * ww && inside(v, r2, w, ww))
         {
             if (!near)
@@ -207,6 +212,15 @@ private:
     {
         sigma_ = sigma;
         k_ = sigma >= 1e-6 ? sigma * sigma * ref_ww_ : -1.0;
+    }
+
+    // A short chord: every point tested, no bound kept (its branches would cost more).
+    bool all_inside(V3 w, double ww) const
+    {
+        bool in = true;
+        for (std::size_t i = 0; i < count_; ++i)
+            in &= inside(between_[i].v, between_[i].r2, w, ww);
+        return in;
     }
 
     bool check_exactly(V3 w, double ww)
@@ -259,6 +273,8 @@ private:
     // the difference an upper bound of |v x w|² however much it cancels, so the bound stays
     // safe (if loose) when S is tiny against the chord.
     static constexpr double kRoundingUp = 1.0 + 0x1p-48;
+    // Chords with fewer points between are checked in full each time.
+    static constexpr std::size_t kShort = 6;
 
     const Vec3f* points_; // not the cloud: stores into the mask would make it reload the vector
     V3 a_;
@@ -728,10 +744,10 @@ void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mo
             }
             else
             {
-                const std::size_t lo = static_cast<std::size_t>(
-                    std::lower_bound(arc + cl + 1, arc + cr, first) - arc);
-                const std::size_t hi = static_cast<std::size_t>(
-                    std::upper_bound(arc + cl + 1, arc + cr, last) - arc);
+                const std::size_t lo =
+                    static_cast<std::size_t>(std::lower_bound(arc + cl + 1, arc + cr, first) - arc);
+                const std::size_t hi =
+                    static_cast<std::size_t>(std::upper_bound(arc + cl + 1, arc + cr, last) - arc);
                 if (lo < hi)
                     m = argmax(lo, hi - 1);
             }
