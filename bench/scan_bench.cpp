@@ -174,4 +174,3 @@ BENCHMARK(BM_SimplifyGridColor)->Apply(sizes_and_threads);
 
 } // namespace
 } // namespace colorsurf::bench
-BENCHMARK_MAIN();

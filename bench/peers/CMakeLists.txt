@@ -2,7 +2,7 @@
 # (scripts/setup.sh --peers). Each runs the same operation on the same data in one process.
 find_package(Open3D QUIET)
 if(Open3D_FOUND)
-  add_executable(colorsurf_peers_open3d open3d_bench.cpp)
+  add_executable(colorsurf_peers_open3d ../main.cpp open3d_bench.cpp)
   target_include_directories(colorsurf_peers_open3d PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(colorsurf_peers_open3d PRIVATE colorsurf::colorsurf benchmark::benchmark
                         Open3D::Open3D)
@@ -13,7 +13,7 @@ endif()
 
 find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree)
 if(PCL_FOUND)
-  add_executable(colorsurf_peers_pcl pcl_bench.cpp)
+  add_executable(colorsurf_peers_pcl ../main.cpp pcl_bench.cpp)
   target_include_directories(colorsurf_peers_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_include_directories(colorsurf_peers_pcl PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(colorsurf_peers_pcl PRIVATE ${PCL_DEFINITIONS})
@@ -28,7 +28,7 @@ endif()
 # VTK's MPI targets, so link the one library directly next to the components found above.
 find_library(COLORSURF_PCL_SURFACE pcl_surface)
 if(PCL_FOUND AND COLORSURF_PCL_SURFACE)
-  add_executable(colorsurf_peers_pcl_mesh pcl_mesh_bench.cpp)
+  add_executable(colorsurf_peers_pcl_mesh ../main.cpp pcl_mesh_bench.cpp)
   target_include_directories(colorsurf_peers_pcl_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_include_directories(colorsurf_peers_pcl_mesh PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(colorsurf_peers_pcl_mesh PRIVATE ${PCL_DEFINITIONS})

@@ -121,5 +121,3 @@ BENCHMARK(BM_VoxelDownsample_colorsurf)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace colorsurf::bench
-
-BENCHMARK_MAIN();

@@ -92,5 +92,3 @@ BENCHMARK(BM_OrganizedMesh_colorsurf)->Arg(1)->Arg(2)->Unit(benchmark::kMillisec
 
 } // namespace
 } // namespace colorsurf::bench
-
-BENCHMARK_MAIN();

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <tbb/blocked_range.h>
@@ -95,6 +96,17 @@ inline double cross2(V3 a, V3 b) // |a x b|²
     const double cy = a.z * b.x - a.x * b.z;
     const double cz = a.x * b.y - a.y * b.x;
     return cx * cx + cy * cy + cz * cz;
+}
+
+// Two doubles and a lane mask as GCC and Clang vector extensions (SSE2 or NEON registers), for
+// the loops GCC does not vectorize itself (selects, min/max).
+using V2 = double __attribute__((vector_size(16)));
+
+inline V2 load2(const double* p)
+{
+    V2 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
 }
 
 // A point between the anchor and the chord's end: v = P - A and |v|².
@@ -613,23 +625,24 @@ enum : std::uint8_t
     kSplit = 2,  // plain mode: starts a new cell
 };
 
-// A function of the angle atan2(sine, cosine) in [0, π] that grows with it (0 .. 2), for
-// comparing curvature angles: a division instead of an atan2, and as precise for small angles.
-// Branch-free, so that loops over it vectorize.
-double pseudo_angle(double sine, double cosine)
+// A function of the curvature angle θ in [0, π] between segments v1 and v2 that grows with it
+// (0 .. 2), for comparing angles: sin²θ up to 90°, 2 - sin²θ beyond. No square root, no atan2,
+// and as precise as the cross product for small angles. A repeated point (no direction) has no
+// curvature: 0.
+double curvature_key(V3 v1, V3 v2)
 {
-    const double sum = sine + std::abs(cosine);
-    // A repeated point (sum 0: no direction) has no curvature: sine 0 and cosine 0 give 0.
-    const double p = sine / (sum > 0.0 ? sum : 1.0);
-    return cosine >= 0.0 ? p : 2.0 - p;
+    const double lengths = dot(v1, v1) * dot(v2, v2);
+    const double sine2 = cross2(v1, v2) / (lengths > 0.0 ? lengths : 1.0);
+    return dot(v1, v2) >= 0.0 ? sine2 : 2.0 - sine2;
 }
 
 // Per-task scratch for one line at a time, reused across the lines of a block.
 struct GridScratch
 {
-    std::vector<double> arc; // arc length from the line's first point
+    std::vector<double> x, y, z; // the line's points
+    std::vector<double> arc;     // arc length from the line's first point
     // A segment tree of the points' keys, 2 * size: a key is the curvature angle as float bits
-    // (pseudo_angle() >= 0, so the bits order as the values) above the complement of the index,
+    // (curvature_key() >= 0, so the bits order as the values) above the complement of the index,
     // so that the largest key is the largest angle, ties to the lower index, with no branch.
     std::vector<std::uint64_t> tree;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> stack;
@@ -642,6 +655,71 @@ std::uint64_t angle_key(double angle, std::size_t j)
 {
     return std::uint64_t{std::bit_cast<std::uint32_t>(static_cast<float>(angle))} << 32 |
            (0xFFFFFFFFu - static_cast<std::uint32_t>(j));
+}
+
+// Fills s.arc (arc length from the first point) and s.tree (the segment tree of the curvature
+// keys; O(log n) per split in 2n entries, where a sparse table would answer in O(1) but take
+// n log n, too much for a long line) for the n >= 3 points at p (x, y, z floats). The line is
+// first copied to double arrays, one per coordinate, so that the loops after vectorize.
+void measure_line(const float* p, std::size_t n, GridScratch& s)
+{
+    for (std::vector<double>* a : {&s.x, &s.y, &s.z, &s.arc})
+        a->resize(n);
+    s.tree.resize(2 * n);
+    double* x = s.x.data();
+    double* y = s.y.data();
+    double* z = s.z.data();
+    double* arc = s.arc.data();
+    std::uint64_t* leaf = s.tree.data() + n;
+    for (std::size_t j = 0; j < n; ++j)
+    {
+        x[j] = p[3 * j];
+        y[j] = p[3 * j + 1];
+        z[j] = p[3 * j + 2];
+    }
+    arc[0] = 0.0;
+    for (std::size_t j = 0; j < n - 1; ++j)
+    {
+        const double dx = x[j + 1] - x[j], dy = y[j + 1] - y[j], dz = z[j + 1] - z[j];
+        arc[j + 1] = std::sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    // The running sum two segments a step, which halves its chain of dependent additions (and
+    // stays non-decreasing: a + x <= a + (x + y) for y >= 0).
+    std::size_t j = 1;
+    for (; j + 1 < n; j += 2)
+    {
+        const double pair = arc[j] + arc[j + 1];
+        arc[j] += arc[j - 1];
+        arc[j + 1] = arc[j - 1] + pair;
+    }
+    if (j < n)
+        arc[j] += arc[j - 1];
+    // The curvature keys two at a time (GCC does not vectorize the selects), then the last.
+    leaf[0] = angle_key(0.0, 0);
+    for (j = 1; j + 1 < n - 1; j += 2)
+    {
+        const V2 x0 = load2(x + j - 1), x1 = load2(x + j), x2 = load2(x + j + 1);
+        const V2 y0 = load2(y + j - 1), y1 = load2(y + j), y2 = load2(y + j + 1);
+        const V2 z0 = load2(z + j - 1), z1 = load2(z + j), z2 = load2(z + j + 1);
+        const V2 ax = x1 - x0, ay = y1 - y0, az = z1 - z0;
+        const V2 bx = x2 - x1, by = y2 - y1, bz = z2 - z1;
+        const V2 lengths = (ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz);
+        const V2 cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+        const V2 sine2 = (cx * cx + cy * cy + cz * cz) / (lengths > 0.0 ? lengths : 1.0);
+        const V2 cosine = ax * bx + ay * by + az * bz;
+        const V2 key = cosine >= 0.0 ? sine2 : 2.0 - sine2;
+        leaf[j] = angle_key(key[0], j);
+        leaf[j + 1] = angle_key(key[1], j + 1);
+    }
+    for (; j < n - 1; ++j)
+    {
+        const V3 v1{x[j] - x[j - 1], y[j] - y[j - 1], z[j] - z[j - 1]};
+        const V3 v2{x[j + 1] - x[j], y[j + 1] - y[j], z[j + 1] - z[j]};
+        leaf[j] = angle_key(curvature_key(v1, v2), j);
+    }
+    leaf[n - 1] = angle_key(0.0, n - 1);
+    for (j = n - 1; j >= 1; --j)
+        s.tree[j] = std::max(s.tree[2 * j], s.tree[2 * j + 1]);
 }
 
 // Marks the cells of line k in codes[b, e), which hold kKeep at the forced points and kInside
@@ -664,38 +742,9 @@ void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mo
     if (n <= 2)
         return;
 
-    // Arc lengths and curvature angles in one pass, each segment's vector computed once. The
-    // leaves of the segment tree (O(log n) per split in 2n entries; a sparse table would answer
-    // in O(1) but take n log n, too much for a long line).
-    s.arc.resize(n);
-    s.tree.resize(2 * n);
-    std::uint64_t* leaf = s.tree.data() + n;
-    const Vec3f* p = cloud.positions.data() + b;
-    const auto segment = [p](std::size_t j) // p[j + 1] - p[j]
-    {
-        return V3{double(p[j + 1].x()) - p[j].x(), double(p[j + 1].y()) - p[j].y(),
-                  double(p[j + 1].z()) - p[j].z()};
-    };
-    // Three simple loops rather than one, so that the compiler vectorizes the first and last
-    // and only the running sum is a chain.
-    double* arc = s.arc.data();
-    arc[0] = 0.0;
-    for (std::size_t j = 0; j + 1 < n; ++j)
-    {
-        const V3 v = segment(j);
-        arc[j + 1] = std::sqrt(dot(v, v));
-    }
-    for (std::size_t j = 1; j < n; ++j)
-        arc[j] += arc[j - 1];
-    leaf[0] = angle_key(0.0, 0);
-    for (std::size_t j = 1; j + 1 < n; ++j)
-    {
-        const V3 v1 = segment(j - 1), v2 = segment(j);
-        leaf[j] = angle_key(pseudo_angle(std::sqrt(cross2(v1, v2)), dot(v1, v2)), j);
-    }
-    leaf[n - 1] = angle_key(0.0, n - 1);
-    for (std::size_t j = n - 1; j >= 1; --j)
-        s.tree[j] = std::max(s.tree[2 * j], s.tree[2 * j + 1]);
+    measure_line(cloud.positions[b].data(), n, s);
+    const double* arc = s.arc.data();
+    const std::uint64_t* leaf = s.tree.data() + n;
     auto argmax = [&](std::size_t lo, std::size_t hi) // inclusive
     {
         std::uint64_t best = 0;
@@ -710,20 +759,24 @@ void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mo
     };
 
     const std::uint8_t split_code = color_mode ? kKeep : kSplit;
+    // Only cells that will be split go on the stack.
+    const auto push = [&](std::size_t cl, std::size_t cr)
+    {
+        if (cr - cl >= 2 && arc[cr] - arc[cl] > cell)
+            s.stack.emplace_back(static_cast<std::uint32_t>(cl), static_cast<std::uint32_t>(cr));
+    };
     std::size_t l = 0;
     for (std::size_t r = 1; r < n; ++r)
     {
         if (codes[b + r] != kKeep)
             continue;
         s.stack.clear();
-        s.stack.emplace_back(static_cast<std::uint32_t>(l), static_cast<std::uint32_t>(r));
+        push(l, r);
         while (!s.stack.empty())
         {
             const auto [cl, cr] = s.stack.back();
             s.stack.pop_back();
             const double length = arc[cr] - arc[cl];
-            if (cr - cl < 2 || !(length > cell))
-                continue;
             double from = 0.25 * length, to = 0.75 * length;
             if (length <= 2.0 * cell)
             {
@@ -734,7 +787,7 @@ void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mo
             std::size_t m = kNone;
             if (cr - cl <= kGridScanCell)
             {
-                // A short cell: one branch-free pass over it finds the candidate of largest
+                // A short cell: one pass over it finds the candidate of largest
                 // key (0: none; a key is never 0), as the tree would.
                 std::uint64_t best = 0;
                 for (std::size_t j = cl + 1; j < cr; ++j)
@@ -760,8 +813,8 @@ void grid_line(const ScanCloud& cloud, std::size_t k, double cell, bool color_mo
                     --m;
             }
             codes[b + m] = split_code;
-            s.stack.emplace_back(cl, static_cast<std::uint32_t>(m));
-            s.stack.emplace_back(static_cast<std::uint32_t>(m), cr);
+            push(cl, m);
+            push(m, cr);
         }
         l = r;
     }
