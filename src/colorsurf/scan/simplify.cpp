@@ -130,12 +130,14 @@ struct ChordPoint
 // the point farther than S from the line), so that is all. Each point's share of σ is taken as
 // (S² - d²) / ((S + D) t) <= (S - d) / t: no square root per point.
 //
-// The point that joins the points between (the previous end) is tested exactly against the new
-// end and only then added to σ and R, so that the test, a branch the processor cannot predict,
-// waits on no division. Only when the bound fails do we check every point exactly, which also
-// recomputes σ, D and R at the new direction. The bound keeps 4e-9 S for the rounding of its
-// own arithmetic, so what it accepts the exact test accepts too: the result is exactly the
-// greedy rule's. On the synthetic scans at S = 0.5 s, about 3 point tests per input point.
+// The point that joins the points between (the previous end) is covered by its own share of σ
+// (when its |v| <= |w|) or else tested exactly, and only then added to σ and R. σ is kept as a
+// fraction, so that no test, a branch the processor cannot predict, waits on a division. Only
+// when the bound fails do we check every point exactly, which also recomputes σ, D and R at the
+// new direction. The bound keeps 4e-9 S for the rounding of its own arithmetic, so what it
+// accepts the exact test accepts too: the result is exactly the greedy rule's. A chord with
+// fewer than kShort points between is simply checked in full at each extension: on noisy scans
+// most chords are that short, and the bound's unpredictable branches cost more than the tests.
 class ChordAnchor
 {
 public:
@@ -177,14 +179,23 @@ public:
             max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
             return all_inside(w, ww);
         }
-        if (has_ref_ && max_r2_ <= ww && tw > 0.0 && c <= k_ * ww && inside(v, r2, w, ww))
+        if (has_ref_ && max_r2_ <= ww && tw > 0.0 && c * kd_ <= kn_ * ww)
         {
-            if (!near)
+            if (near)
+                return true;
+            // The joining point: its own bound covers w, or the exact test does.
+            const Bound own = bound_of(tv, cv);
+            if ((r2 <= ww && c * own.kd <= own.kn * ww) || inside(v, r2, w, ww))
             {
                 max_r2_ = std::max(max_r2_, r2);
-                add_to_bound(tv, cv);
+                if (own.kn * kd_ < kn_ * own.kd)
+                {
+                    kn_ = own.kn;
+                    kd_ = own.kd;
+                }
+                return true;
             }
-            return true;
+            return false;
         }
         max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
         return check_exactly(w, ww);
@@ -208,22 +219,24 @@ private:
         return t <= 0.0 ? before : t >= ww ? after : along;
     }
 
-    // Adds to σ a point farther than S from A, at t = v · w_ref and c >= |v x w_ref|² (see
-    // accepts()). Where its d may exceed D it takes 2S for S + D.
-    void add_to_bound(double t, double c)
+    // σ² |w_ref|² as a fraction kn / kd (kd >= 0), so that no division holds up a test: the
+    // test sin θ <= σ reads c kd <= kn |w|². 1 / 0 is no limit; -1 / 1 no bound.
+    struct Bound
+    {
+        double kn, kd;
+    };
+
+    // The bound of a point farther than S from A, at t = v · w_ref and c >= |v x w_ref|² (see
+    // accepts()). Where its d may exceed D it takes 2S for S + D. Below σ = 1e-6 (and where
+    // d >= S) there is no bound: it would not survive its rounding.
+    Bound bound_of(double t, double c) const
     {
         const double scale = c <= max_c_ ? sd_len_ : ss_len_;
         const double room = bound_s2ww_ - c;
-        const double sigma = t > 0.0 && room > 0.0 ? room / (scale * t) : -1.0;
-        set_sigma(std::min(sigma_, sigma));
-    }
-
-    // Keeps σ (<= 0: no bound) also as K = σ² |w_ref|², the form the test needs. Below 1e-6
-    // the bound would not survive its rounding; the exact check is cheap there.
-    void set_sigma(double sigma)
-    {
-        sigma_ = sigma;
-        k_ = sigma >= 1e-6 ? sigma * sigma * ref_ww_ : -1.0;
+        const double den = scale * t;
+        if (!(t > 0.0 && room >= 1e-6 * den))
+            return {-1.0, 1.0};
+        return {room * room * ref_ww_, den * den};
     }
 
     // A short chord: every point tested, no bound kept (its branches would cost more).
@@ -274,7 +287,11 @@ private:
             const double len = std::sqrt(ww);
             sd_len_ = bound_s_ * len + std::sqrt(max_c);
             ss_len_ = 2.0 * bound_s_ * len;
-            set_sigma(min_ratio / sd_len_);
+            const double sigma = min_ratio / sd_len_;
+            // 1 / 0 when no point is farther than S from A (σ infinite).
+            const bool unlimited = !(sigma < std::numeric_limits<double>::infinity());
+            kn_ = unlimited ? 1.0 : sigma >= 1e-6 ? sigma * sigma * ww : -1.0;
+            kd_ = unlimited ? 0.0 : 1.0;
             next_tw_ = ww; // the end is the next to join
             next_c_ = ww * ref_ww_up_ - ww * ww;
         }
@@ -303,7 +320,7 @@ private:
     double bound_s2ww_ = 0.0;            // S² |w_ref|², with the bound's S
     double max_c_ = 0.0;                 // D² |w_ref|²
     double sd_len_ = 0.0, ss_len_ = 0.0; // (S + D) |w_ref| and 2 S |w_ref|
-    double sigma_ = 0.0, k_ = -1.0;      // σ and σ² |w_ref|²
+    double kn_ = -1.0, kd_ = 1.0;        // the least σ² |w_ref|², as a Bound
 };
 
 // keep holds the forced points of the line on entry (plus its end points). scratch is the
