@@ -1,13 +1,11 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: the glTF reader must only ever throw colorsurf::Error, and what it returns
-// must be valid (channels in step, faces in range). The first byte picks the path: a file as it
-// is ('{', white space or the GLB magic's 'g': the checked-in .gltf and .glb seeds), or, for any
-// other first byte, the rest wrapped in a well-formed GLB container (JSON chunk up to the first
-// NUL byte, BIN chunk after it), so mutations reach the accessor and buffer checks behind the
-// container instead of dying at its header.
-#include "colorsurf/core/error.h"
-#include "colorsurf/core/tri_mesh.h"
+// libFuzzer target: the glTF reader (see mesh_reader_fuzz.h for what is checked). The first byte
+// picks the path: a file as it is ('{', white space or the GLB magic's 'g': the checked-in .gltf
+// and .glb seeds), or, for any other first byte, the rest wrapped in a well-formed GLB container
+// (JSON chunk up to the first NUL byte, BIN chunk after it), so mutations reach the accessor and
+// buffer checks behind the container instead of dying at its header.
 #include "colorsurf/io/gltf.h"
+#include "mesh_reader_fuzz.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -53,24 +51,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const char c = all.front();
     const bool as_is = c == '{' || c == 'g' || c == ' ' || c == '\n' || c == '\r' || c == '\t';
     const std::string bytes = as_is ? std::string(all) : wrap_glb(all.substr(1));
-    for (bool lenient : {false, true})
-    {
-        try
-        {
-            // Relative buffer files resolve under a directory that does not exist, so the data
-            // comes from data URIs and the BIN chunk (a name climbing out with ".." can reach a
-            // real file, which is then only read).
-            const auto g = colorsurf::io::read_gltf(bytes, "/nonexistent-fuzz-dir/fuzz.gltf",
-                                                    {.lenient = lenient});
-            colorsurf::validate(g.points);
-            for (const auto& f : g.faces)
-                for (auto v : f)
-                    if (v >= g.points.size())
-                        std::abort();
-        }
-        catch (const colorsurf::Error&)
-        {
-        }
-    }
-    return 0;
+    // Relative buffer files resolve under a directory that does not exist, so the data comes
+    // from data URIs and the BIN chunk (a name climbing out with ".." can reach a real file,
+    // which is then only read).
+    return colorsurf::fuzz::check_mesh_reader(bytes,
+                                              [](std::string_view in, bool lenient) {
+                                                  return colorsurf::io::read_gltf(
+                                                      in, "/nonexistent-fuzz-dir/fuzz.gltf",
+                                                      {.lenient = lenient});
+                                              });
 }

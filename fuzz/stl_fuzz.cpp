@@ -1,31 +1,16 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: the STL reader must only ever throw colorsurf::Error, and what it returns must
-// be valid (channels in step, faces in range).
-#include "colorsurf/core/error.h"
-#include "colorsurf/core/tri_mesh.h"
+// libFuzzer target: the STL (ascii and binary) reader (see mesh_reader_fuzz.h for what is checked).
 #include "colorsurf/io/stl.h"
+#include "mesh_reader_fuzz.h"
 
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
+#include <string_view>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
-    const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-    for (bool lenient : {false, true})
-    {
-        try
-        {
-            const auto g = colorsurf::io::read_stl(bytes, "fuzz.stl", {.lenient = lenient});
-            colorsurf::validate(g.points);
-            for (const auto& f : g.faces)
-                for (auto v : f)
-                    if (v >= g.points.size())
-                        std::abort();
-        }
-        catch (const colorsurf::Error&)
-        {
-        }
-    }
-    return 0;
+    return colorsurf::fuzz::check_mesh_reader(
+        std::string_view(reinterpret_cast<const char*>(data), size),
+        [](std::string_view bytes, bool lenient)
+        { return colorsurf::io::read_stl(bytes, "fuzz.stl", {.lenient = lenient}); });
 }

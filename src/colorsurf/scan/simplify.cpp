@@ -179,23 +179,18 @@ public:
             max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
             return all_inside(w, ww);
         }
-        if (has_ref_ && max_r2_ <= ww && tw > 0.0 && c * kd_ <= kn_ * ww)
+        // The bound covers the points between, and the joining point is within S of A, or its
+        // own bound covers w, or the exact test says it is inside: all of it computed without a
+        // branch, so that one branch decides.
+        const Bound own = bound_of(tv, cv);
+        const bool joins = near | ((r2 <= ww) & (c * own.kd <= own.kn * ww)) | inside(v, r2, w, ww);
+        if (has_ref_ & (max_r2_ <= ww) & (tw > 0.0) & (c * kd_ <= kn_ * ww) & joins)
         {
-            if (near)
-                return true;
-            // The joining point: its own bound covers w, or the exact test does.
-            const Bound own = bound_of(tv, cv);
-            if ((r2 <= ww && c * own.kd <= own.kn * ww) || inside(v, r2, w, ww))
-            {
-                max_r2_ = std::max(max_r2_, r2);
-                if (own.kn * kd_ < kn_ * own.kd)
-                {
-                    kn_ = own.kn;
-                    kd_ = own.kd;
-                }
-                return true;
-            }
-            return false;
+            max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
+            const bool tighter = !near && own.kn * kd_ < kn_ * own.kd;
+            kn_ = tighter ? own.kn : kn_;
+            kd_ = tighter ? own.kd : kd_;
+            return true;
         }
         max_r2_ = std::max(max_r2_, near ? 0.0 : r2);
         return check_exactly(w, ww);
@@ -234,9 +229,8 @@ private:
         const double scale = c <= max_c_ ? sd_len_ : ss_len_;
         const double room = bound_s2ww_ - c;
         const double den = scale * t;
-        if (!(t > 0.0 && room >= 1e-6 * den))
-            return {-1.0, 1.0};
-        return {room * room * ref_ww_, den * den};
+        const bool bounded = t > 0.0 && room >= 1e-6 * den;
+        return {bounded ? room * room * ref_ww_ : -1.0, bounded ? den * den : 1.0};
     }
 
     // A short chord: every point tested, no bound kept (its branches would cost more).
