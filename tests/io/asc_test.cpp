@@ -189,6 +189,8 @@ INSTANTIATE_TEST_SUITE_P(
                     BadFile{"asc_negative_color.asc", 1, "expected colors in 0..255"},
                     BadFile{"asc_nan_coordinate.asc", 2, "expected finite coordinates"},
                     BadFile{"asc_inf_coordinate.asc", 2, "expected finite coordinates"},
+                    // 4e62 is a finite double but no float: the cloud must not get an inf.
+                    BadFile{"asc_coordinate_beyond_float.asc", 2, "within the float range"},
                     BadFile{"asc_bad_sendscan.asc", 2, "expected 'Sendscan<N>'"}),
     [](const auto& param_info)
     {

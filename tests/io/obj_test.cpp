@@ -143,6 +143,7 @@ INSTANTIATE_TEST_SUITE_P(
     testing::Values(
         BadFile{"obj_not_a_number.obj", 2, "expected 'v x y z' or 'v x y z r g b', got"},
         BadFile{"obj_nan_vertex.obj", 2, "expected finite coordinates"},
+        BadFile{"obj_coordinate_beyond_float.obj", 2, "within the float range"},
         BadFile{"obj_color_out_of_range.obj", 2, "expected colors in 0..1 or 0..255"},
         BadFile{"obj_face_index_out_of_range.obj", 4,
                 "vertex index 4 is out of range (3 vertices)"},

@@ -133,6 +133,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"off_face_index_out_of_range.off", 7,
                 "face 1: vertex index 7 is out of range (3 vertices)", 1},
         BadFile{"off_not_a_number.off", 4, "vertex 1: expected a number, got 'oops'", 2},
+        BadFile{"off_coordinate_beyond_float.off", 4, "vertex 1: expected finite coordinates", 2},
         BadFile{"off_color_out_of_range.off", 4, "vertex 1: expected colors in 0..255 or 0..1", 2},
         BadFile{"off_column_count_changes.off", 4, "expected 7 numbers as on line 3, got 6", 2},
         BadFile{"off_face_too_short.off", 7, "face 1: expected 'n i0 ... i(n-1)'", 1}),

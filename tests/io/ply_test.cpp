@@ -153,6 +153,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "ply_binary_truncated.ply: ", "binary data ends inside vertex"},
         BadFile{"ply_huge_count.ply", "ply_huge_count.ply:3: ", "claims 99999999999 records"},
         BadFile{"ply_nan_vertex.ply", "ply_nan_vertex.ply:8: ", "expected finite coordinates"},
+        // Found by fuzz_ply: 4e62 is a finite double but no float; the cloud got an inf.
+        BadFile{"ply_coordinate_beyond_float.ply", "ply_coordinate_beyond_float.ply:9: ",
+                "vertex 1: expected finite coordinates (within the float range)"},
         BadFile{"ply_no_end_header.ply", "ply_no_end_header.ply:", "expected 'end_header'"}),
     [](const auto& param_info)
     {

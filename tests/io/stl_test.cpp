@@ -210,6 +210,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"stl_binary_nan.stl",
                 "stl_binary_nan.stl: triangle 1: ", "expected finite vertex coordinates", 1},
         BadFile{"stl_binary_short.stl", "stl_binary_short.stl: ", "fewer than the 84", 0},
+        // Found by fuzz_stl: float corners 6e38 apart have no float position relative to the
+        // first (the global shift's origin); the second became inf.
+        BadFile{"stl_binary_beyond_float.stl",
+                "stl_binary_beyond_float.stl: triangle 1: ", "a vertex beyond the float range", 1},
+        BadFile{"stl_ascii_coordinate_beyond_float.stl",
+                "stl_ascii_coordinate_beyond_float.stl:9: ",
+                "facet 1: a vertex beyond the float range", 1},
         BadFile{"stl_ascii_bad_vertex.stl", "stl_ascii_bad_vertex.stl:12: ",
                 "facet 1: expected 'vertex x y z' with finite numbers", 1},
         BadFile{"stl_ascii_two_vertices.stl", "stl_ascii_two_vertices.stl:6: ",

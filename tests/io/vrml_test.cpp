@@ -160,6 +160,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"wrl_index_out_of_range.wrl", 5,
                 "coordIndex[6]: vertex index 3 is out of range (3 points)", 1},
         BadFile{"wrl_not_a_number.wrl", 5, "expected a number in point, got 'one'", 0},
+        BadFile{"wrl_coordinate_beyond_float.wrl", 4, "Coordinate point 3: expected finite", 2},
         BadFile{"wrl_point_not_triples.wrl", 4, "Coordinate: expected x y z triples, got 8", 0},
         BadFile{"wrl_unclosed_bracket.wrl", 4, "point: '[' not closed", 0},
         BadFile{"wrl_missing_open_brace.wrl", 4, "expected '{' after 'IndexedFaceSet'", 0},

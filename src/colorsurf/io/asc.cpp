@@ -151,9 +151,9 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
                    excerpt(line));
             continue;
         }
-        if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])))
+        if (!frame.fits(v[0], v[1], v[2]))
         {
-            reject("expected finite coordinates, got " + excerpt(line));
+            reject("expected finite coordinates (within the float range), got " + excerpt(line));
             continue;
         }
         const bool with_intensity = columns == 4 || columns == 7;

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace colorsurf::io
@@ -27,22 +28,39 @@ public:
     {
     }
 
+    /// True when (x, y, z) is finite and has a local float position: no coordinate more than
+    /// FLT_MAX (~3.4e38) from the origin. Decides nothing, so that a point the reader rejects
+    /// does not fix the origin. Readers test this before operator().
+    bool fits(double x, double y, double z) const
+    {
+        if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)))
+            return false;
+        const Vec3d o = decided_ ? cloud_.origin : origin_for(x, y, z);
+        constexpr double kMax = std::numeric_limits<float>::max();
+        return std::fabs(x - o.x()) <= kMax && std::fabs(y - o.y()) <= kMax &&
+               std::fabs(z - o.z()) <= kMax;
+    }
+
+    /// The local float position of a point that fits().
     Vec3f operator()(double x, double y, double z)
     {
         if (!decided_)
-            decide(x, y, z);
+        {
+            decided_ = true;
+            cloud_.origin = origin_for(x, y, z);
+        }
         const Vec3d& o = cloud_.origin;
         return {static_cast<float>(x - o.x()), static_cast<float>(y - o.y()),
                 static_cast<float>(z - o.z())};
     }
 
 private:
-    void decide(double x, double y, double z)
+    static Vec3d origin_for(double x, double y, double z)
     {
-        decided_ = true;
         if (std::fabs(x) > kShiftThreshold || std::fabs(y) > kShiftThreshold ||
             std::fabs(z) > kShiftThreshold)
-            cloud_.origin = Vec3d(std::round(x), std::round(y), std::round(z));
+            return {std::round(x), std::round(y), std::round(z)};
+        return Vec3d::Zero();
     }
 
     ScanCloud& cloud_;

@@ -702,7 +702,7 @@ private:
             const Vec3d local(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2));
             const Vec3d w = untransformed ? Vec3d(local + world.topRightCorner<3, 1>())
                                           : Vec3d((world * local.homogeneous()).head<3>());
-            if (!w.allFinite())
+            if (!frame_->fits(w.x(), w.y(), w.z()))
             {
                 faces_.reject(0, pos.name + " (POSITION): element " + std::to_string(i) +
                                      " is not finite");

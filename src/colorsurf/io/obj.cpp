@@ -128,8 +128,9 @@ Geometry read_obj(std::string_view data, const std::filesystem::path& source,
             std::string problem;
             if (!ok)
                 problem = "expected 'v x y z' or 'v x y z r g b', got " + excerpt(line);
-            else if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])))
-                problem = "expected finite coordinates, got " + excerpt(line);
+            else if (!frame.fits(v[0], v[1], v[2]))
+                problem =
+                    "expected finite coordinates (within the float range), got " + excerpt(line);
             else if (split.count >= 6)
                 for (int c = 3; c < 6; ++c)
                     if (!(v[c] >= 0 && v[c] <= 255))

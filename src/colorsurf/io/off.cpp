@@ -192,9 +192,9 @@ Geometry read_off(std::string_view data, const std::filesystem::path& source,
             bad("expected a number, got " + excerpt(words[k]));
             continue;
         }
-        if (!(std::isfinite(values[0]) && std::isfinite(values[1]) && std::isfinite(values[2])))
+        if (!frame.fits(values[0], values[1], values[2]))
         {
-            bad("expected finite coordinates, got " + excerpt(line));
+            bad("expected finite coordinates (within the float range), got " + excerpt(line));
             continue;
         }
         const std::size_t c0 = 3 + (layout.normals ? 3 : 0);

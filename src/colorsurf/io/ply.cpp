@@ -372,10 +372,10 @@ public:
     {
         auto& pts = geometry.points;
         const double x = values[slots_.x], y = values[slots_.y], z = values[slots_.z];
-        if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)))
+        if (!frame_.fits(x, y, z))
         {
-            const std::string message =
-                "vertex " + std::to_string(index) + ": expected finite coordinates";
+            const std::string message = "vertex " + std::to_string(index) +
+                                        ": expected finite coordinates (within the float range)";
             if (!options_.lenient || has_faces_)
                 throw ParseError(source_, line_no, message);
             if (diagnostics_)

@@ -100,9 +100,22 @@ public:
     void add(const std::array<Vec3d, 3>& corners, const Rgb8* color, std::size_t line,
              std::string_view where, std::size_t index)
     {
+        // Each corner against the origin the ones before it fixed.
+        std::array<Vec3f, 3> local;
+        for (int k = 0; k < 3; ++k)
+        {
+            const Vec3d& c = corners[k];
+            if (!frame_.fits(c.x(), c.y(), c.z()))
+            {
+                faces_.reject(line, std::string(where) + " " + std::to_string(index) +
+                                        ": a vertex beyond the float range");
+                return;
+            }
+            local[k] = frame_(c.x(), c.y(), c.z());
+        }
         Face f{};
         for (int k = 0; k < 3; ++k)
-            f[k] = vertex(frame_(corners[k].x(), corners[k].y(), corners[k].z()), color);
+            f[k] = vertex(local[k], color);
         faces_.add_triangle(f, line, where, index);
     }
     void reserve(std::size_t triangles)

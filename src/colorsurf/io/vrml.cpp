@@ -621,10 +621,11 @@ private:
         for (std::size_t i = 0; i < n; ++i)
         {
             const double x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
-            if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)))
+            if (!frame_.fits(x, y, z))
             {
-                faces_.reject(s.coord.line, "Coordinate point " + std::to_string(i) +
-                                                ": expected finite coordinates");
+                faces_.reject(s.coord.line,
+                              "Coordinate point " + std::to_string(i) +
+                                  ": expected finite coordinates (within the float range)");
                 faces_.add_vertex(false);
                 continue;
             }
