@@ -22,20 +22,6 @@ namespace
 
 constexpr std::size_t kProgressEvery = 1 << 16; // lines between progress reports
 
-// Splits off the first whitespace-separated word of `line`.
-std::string_view take_word(std::string_view& line)
-{
-    std::size_t i = 0;
-    while (i < line.size() && is_space(line[i]))
-        ++i;
-    std::size_t j = i;
-    while (j < line.size() && !is_space(line[j]))
-        ++j;
-    const std::string_view word = line.substr(i, j - i);
-    line.remove_prefix(j);
-    return word;
-}
-
 // Records that carry no geometry colorsurf keeps; skipped without a word.
 bool is_ignored_keyword(std::string_view k)
 {

@@ -22,25 +22,6 @@ namespace
 constexpr std::size_t kProgressEvery = 1 << 16;
 constexpr std::size_t kMaxColumns = 16; // x y z, normal, r g b a, s t: 12 at most
 
-// The words of a line up to a '#' comment.
-std::size_t split_words(std::string_view line, std::vector<std::string_view>& out)
-{
-    out.clear();
-    line = line.substr(0, line.find('#'));
-    std::size_t i = 0;
-    while (i < line.size())
-    {
-        while (i < line.size() && is_space(line[i]))
-            ++i;
-        const std::size_t start = i;
-        while (i < line.size() && !is_space(line[i]))
-            ++i;
-        if (i > start)
-            out.push_back(line.substr(start, i - start));
-    }
-    return out.size();
-}
-
 bool parse_double(std::string_view s, double& v)
 {
     if (!s.empty() && s.front() == '+')
@@ -101,11 +82,11 @@ Geometry read_off(std::string_view data, const std::filesystem::path& source,
     std::string_view line;
     std::vector<std::string_view> words;
     std::size_t n = 0;
-    // The next line with words; false at the end of the file.
+    // The next line with words before any '#' comment; false at the end of the file.
     auto next = [&]
     {
         while (cursor.next(line))
-            if ((n = split_words(line, words)) > 0)
+            if ((n = split_words(line.substr(0, line.find('#')), words)) > 0)
                 return true;
         return false;
     };

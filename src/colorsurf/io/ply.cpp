@@ -111,23 +111,6 @@ struct Header
     std::size_t lines = 0; // header lines, so ascii data line numbers continue from here
 };
 
-std::vector<std::string_view> words(std::string_view line)
-{
-    std::vector<std::string_view> out;
-    std::size_t i = 0;
-    while (i < line.size())
-    {
-        while (i < line.size() && is_space(line[i]))
-            ++i;
-        const std::size_t start = i;
-        while (i < line.size() && !is_space(line[i]))
-            ++i;
-        if (i > start)
-            out.push_back(line.substr(start, i - start));
-    }
-    return out;
-}
-
 Header parse_header(std::string_view data, const std::filesystem::path& source)
 {
     Header h;
@@ -140,7 +123,8 @@ Header parse_header(std::string_view data, const std::filesystem::path& source)
     {
         if (!cursor.next(line))
             throw ParseError(source, cursor.line_no(), "expected 'end_header' before end of file");
-        const auto w = words(line);
+        std::vector<std::string_view> w;
+        split_words(line, w);
         const std::size_t n = cursor.line_no();
         if (w.empty())
             continue;

@@ -71,19 +71,6 @@ bool eq_nocase(std::string_view a, std::string_view b)
     return a.size() == b.size() && starts_with_nocase(a, b);
 }
 
-std::string_view take_word(std::string_view& line)
-{
-    std::size_t i = 0;
-    while (i < line.size() && is_space(line[i]))
-        ++i;
-    std::size_t j = i;
-    while (j < line.size() && !is_space(line[j]))
-        ++j;
-    const std::string_view word = line.substr(i, j - i);
-    line.remove_prefix(j);
-    return word;
-}
-
 // Collects triangles, merging vertices whose local float coordinates are bitwise equal.
 class Merger
 {

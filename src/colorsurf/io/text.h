@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string_view>
+#include <vector>
 
 namespace colorsurf::io
 {
@@ -57,6 +58,29 @@ inline bool is_space(char c)
 }
 
 /// Strips leading and trailing whitespace.
+/// Splits off the first word of `line` (words are separated by runs of is_space()).
+inline std::string_view take_word(std::string_view& line)
+{
+    std::size_t i = 0;
+    while (i < line.size() && is_space(line[i]))
+        ++i;
+    std::size_t j = i;
+    while (j < line.size() && !is_space(line[j]))
+        ++j;
+    const std::string_view word = line.substr(i, j - i);
+    line.remove_prefix(j);
+    return word;
+}
+
+/// The words of `line` into `out` (cleared first); returns how many.
+inline std::size_t split_words(std::string_view line, std::vector<std::string_view>& out)
+{
+    out.clear();
+    for (std::string_view word = take_word(line); !word.empty(); word = take_word(line))
+        out.push_back(word);
+    return out.size();
+}
+
 inline std::string_view trim(std::string_view s)
 {
     while (!s.empty() && is_space(s.front()))
