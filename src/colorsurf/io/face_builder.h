@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Shared piece of the mesh readers: checked, fanned polygons and the count of degenerate faces.
+// Shared pieces of the mesh readers: checked, fanned polygons and the count of degenerate faces;
+// the vertex channels of files made of several meshes.
 #pragma once
 
 #include "colorsurf/core/diagnostics.h"
@@ -13,6 +14,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace colorsurf::io
@@ -142,6 +144,45 @@ private:
     std::uint32_t stored_ = 0;
     std::size_t degenerate_ = 0;
     std::string first_degenerate_;
+};
+
+/// The vertex colors and normals of a file made of several meshes (glTF primitives, VRML
+/// shapes), some with them and some without: from the first colored mesh on, every vertex has
+/// a color (white where its mesh has none, the vertices before it too); normals are kept only
+/// when every mesh has them.
+class MeshChannels
+{
+public:
+    /// Before the vertices of a mesh, with `vertices` stored so far.
+    void begin_mesh(bool colored, bool with_normals, std::size_t vertices)
+    {
+        if (colored && !any_color_)
+        {
+            any_color_ = true;
+            colors_.assign(vertices, kWhite);
+        }
+        all_normals_ = all_normals_ && with_normals;
+    }
+    /// Whether add_color() must be called for every vertex stored from now on.
+    bool any_color() const { return any_color_; }
+    void add_color(Rgb8 c) { colors_.push_back(c); }
+    void add_normal(const Vec3f& n) { normals_.push_back(n); }
+    /// Moves the channels that every vertex has into the cloud.
+    void finish(ScanCloud& points)
+    {
+        if (any_color_)
+            points.colors = std::move(colors_);
+        if (all_normals_ && !normals_.empty())
+            points.normals = std::move(normals_);
+    }
+
+    static constexpr Rgb8 kWhite{255, 255, 255};
+
+private:
+    std::vector<Rgb8> colors_;
+    std::vector<Vec3f> normals_;
+    bool any_color_ = false;
+    bool all_normals_ = true;
 };
 
 } // namespace colorsurf::io

@@ -251,10 +251,7 @@ public:
         faces_.finish();
         ScanCloud& pts = g_.points;
         pts.end_line();
-        if (any_color_)
-            pts.colors = std::move(colors_);
-        if (all_normals_ && !normals_.empty())
-            pts.normals = std::move(normals_);
+        channels_.finish(pts);
         if (pts.empty())
             warn(diagnostics_, source_.string() + ": holds no points");
         return std::move(g_);
@@ -684,12 +681,7 @@ private:
             frame_.emplace(pts, options_.shift_large_coordinates);
         }
         const bool colored = color.has_value();
-        if (colored && !any_color_)
-        {
-            any_color_ = true;
-            colors_.assign(pts.size(), Rgb8{255, 255, 255});
-        }
-        all_normals_ = all_normals_ && normal.has_value();
+        channels_.begin_mesh(colored, normal.has_value(), pts.size());
         const Eigen::Matrix3d linear = world.topLeftCorner<3, 3>();
         const bool untransformed = linear.isIdentity(0);
         const Eigen::Matrix3d normal_matrix = untransformed
@@ -711,9 +703,9 @@ private:
             }
             pts.positions.push_back((*frame_)(w.x(), w.y(), w.z()));
             faces_.add_vertex(true);
-            if (any_color_)
+            if (channels_.any_color())
             {
-                Rgb8 c{255, 255, 255};
+                Rgb8 c = MeshChannels::kWhite;
                 if (colored)
                 {
                     auto byte = [&](int k)
@@ -724,7 +716,7 @@ private:
                     };
                     c = {byte(0), byte(1), byte(2)};
                 }
-                colors_.push_back(c);
+                channels_.add_color(c);
             }
             if (normal)
             {
@@ -736,7 +728,7 @@ private:
                     n.setZero();
                 else if (!untransformed && n.norm() > 0)
                     n.normalize();
-                normals_.push_back(n.cast<float>());
+                channels_.add_normal(n.cast<float>());
             }
         }
         if (mode == 0)
@@ -798,10 +790,7 @@ private:
     std::vector<std::optional<std::string_view>> buffers_;
     std::vector<std::unique_ptr<std::string>> owned_;
     std::vector<std::unique_ptr<MappedFile>> files_;
-    std::vector<Rgb8> colors_;
-    std::vector<Vec3f> normals_;
-    bool any_color_ = false;
-    bool all_normals_ = true;
+    MeshChannels channels_;
 };
 
 // The JSON and the binary buffer of one file; the JSON's buffer 0 has no uri yet.

@@ -234,10 +234,7 @@ public:
         faces_.finish();
         ScanCloud& pts = g_.points;
         pts.end_line();
-        if (any_color_)
-            pts.colors = std::move(colors_);
-        if (all_normals_ && !normals_.empty())
-            pts.normals = std::move(normals_);
+        channels_.finish(pts);
         if (pts.empty())
             warn(diagnostics_, source_.string() + ": holds no points");
         return std::move(g_);
@@ -610,12 +607,7 @@ private:
             warn(diagnostics_,
                  ParseError(source_, s.normal.line, "Normal not per vertex and unindexed: ignored")
                      .what());
-        all_normals_ = all_normals_ && with_normals;
-        if (colored && !any_color_)
-        {
-            any_color_ = true;
-            colors_.assign(g_.points.size(), Rgb8{255, 255, 255});
-        }
+        channels_.begin_mesh(colored, with_normals, g_.points.size());
         const std::int64_t base = faces_.file_vertex_count();
         ScanCloud& pts = g_.points;
         for (std::size_t i = 0; i < n; ++i)
@@ -631,8 +623,8 @@ private:
             }
             pts.positions.push_back(frame_(x, y, z));
             faces_.add_vertex(true);
-            if (any_color_)
-                colors_.push_back(colored ? colors[i] : Rgb8{255, 255, 255});
+            if (channels_.any_color())
+                channels_.add_color(colored ? colors[i] : MeshChannels::kWhite);
             if (with_normals)
             {
                 Vec3f v(static_cast<float>(s.normal.values[3 * i]),
@@ -642,7 +634,7 @@ private:
                     v.setZero();
                 else if (v.norm() > 0)
                     v.normalize();
-                normals_.push_back(v);
+                channels_.add_normal(v);
             }
         }
         if (!s.faces)
@@ -690,10 +682,7 @@ private:
     Geometry g_;
     LocalFrame frame_;
     FaceBuilder faces_;
-    std::vector<Rgb8> colors_;
-    std::vector<Vec3f> normals_;
-    bool any_color_ = false;
-    bool all_normals_ = true;
+    MeshChannels channels_;
     std::size_t progress_step_ = 0;
 };
 
