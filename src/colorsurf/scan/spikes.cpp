@@ -53,10 +53,11 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
     // Curvature angle above θ_max <=> a·b < cos θ_max |a| |b|, compared squared: no acos, no sqrt.
     const float cos_max = static_cast<float>(std::cos(p.max_angle_deg * std::numbers::pi / 180.0));
     const float cos2_max = cos_max * cos_max;
-    const auto sharp = [&](const Vec3f& a, const Vec3f& b)
+    // a = P - P0 with a2 = |a|² (known to the caller), b = Q - P.
+    const auto sharp = [&](const Vec3f& a, float a2, const Vec3f& b)
     {
         const float d = a.dot(b);
-        const float q = a.squaredNorm() * b.squaredNorm();
+        const float q = a2 * b.squaredNorm();
         if (!(q > 0.0f))
             return false; // a repeated point has no direction
         return cos_max >= 0.0f ? d < 0.0f || d * d < cos2_max * q
@@ -94,7 +95,7 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
                 const bool high =
                     a2 > h2_max &&
                     (chord2 > 0 ? a.cross(chord).squaredNorm() > h2_max * chord2 : true);
-                all_off = high || sharp(a, Q - pts[j]);
+                all_off = high || sharp(a, a2, Q - pts[j]);
             }
             if (all_off)
             {
