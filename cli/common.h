@@ -23,12 +23,14 @@ struct Context
     bool json = false;
     bool quiet = false;
     bool lenient = false;
+    bool apply_viewpoint = false; ///< PCD: move points by the file's VIEWPOINT
     bool in_place = false;
     int threads = 0; ///< 0 = all cores
     Diagnostics diagnostics;
 };
 
-/// Adds --json, -q, --threads, --lenient (and --in-place when `writes`) to a command.
+/// Adds --json, -q, --threads, --lenient, --apply-viewpoint (and --in-place when `writes`) to a
+/// command.
 void add_common_flags(CLI::App& command, Context& ctx, bool writes);
 
 /// A progress bar on stderr, drawn only on a terminal, only when not quiet, and only once the
@@ -49,7 +51,7 @@ private:
     Progress progress_;
 };
 
-/// Reads a file with the context's options (lenient, progress).
+/// Reads a file with the context's options (lenient, apply_viewpoint, progress).
 io::Geometry read_input(const std::filesystem::path& path, Context& ctx);
 /// Refuses a point-free input with an InvalidInput naming the file (commands that transform
 /// points have nothing to do on it).

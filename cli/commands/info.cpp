@@ -28,6 +28,13 @@ void add_info(CLI::App& app, Context& ctx)
             j["file"] = file;
             j["format"] = std::string(io::to_string(io::format_of(file)));
             j["faces"] = geometry.faces.size();
+            if (const auto& vp = geometry.viewpoint)
+            {
+                const Eigen::Quaterniond& q = vp->orientation;
+                j["viewpoint"] = {{"origin", {vp->origin.x(), vp->origin.y(), vp->origin.z()}},
+                                  {"orientation", {q.w(), q.x(), q.y(), q.z()}},
+                                  {"applied", vp->applied}};
+            }
 
             std::string text = fmt::format("{}: {} points in {} scan lines, {} faces\n", file,
                                            s.points, s.lines, geometry.faces.size());
@@ -54,6 +61,15 @@ void add_info(CLI::App& app, Context& ctx)
                 if (!s.origin.isZero())
                     text += fmt::format("  global shift     ({}, {}, {})\n", s.origin.x(),
                                         s.origin.y(), s.origin.z());
+            }
+            if (const auto& vp = geometry.viewpoint)
+            {
+                const Eigen::Quaterniond& q = vp->orientation;
+                text += fmt::format(
+                    "  viewpoint        origin ({}, {}, {}), orientation w x y z ({}, {}, {}, {}), "
+                    "{}\n",
+                    vp->origin.x(), vp->origin.y(), vp->origin.z(), q.w(), q.x(), q.y(), q.z(),
+                    vp->applied ? "applied to the points" : "not applied (--apply-viewpoint)");
             }
             if (!geometry.faces.empty())
             {

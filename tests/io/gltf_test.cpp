@@ -101,6 +101,33 @@ TEST(WriteGltf, JsonFollowsTheSpecification)
         EXPECT_EQ(view["byteOffset"].get<int>() % 4, 0);
 }
 
+TEST(WriteGltf, EveryPrimitiveUsesOneMatteNonMetallicMaterial)
+{
+    // Without a material, viewers use glTF's default (metallic 1): colors show dark.
+    test::TempDir dir;
+    const io::Geometry g = test::grid_mesh();
+    io::write(g.points, g.faces, dir / "m.gltf");
+    io::write_scan(g.points, dir / "p.gltf");
+    for (const char* name : {"m.gltf", "p.gltf"})
+    {
+        SCOPED_TRACE(name);
+        const auto j = nlohmann::json::parse(test::read_file(dir / name));
+        ASSERT_EQ(j["materials"].size(), 1u);
+        const auto& m = j["materials"][0];
+        EXPECT_TRUE(m.contains("name"));
+        EXPECT_EQ(m["pbrMetallicRoughness"]["baseColorFactor"],
+                  nlohmann::json({1.0, 1.0, 1.0, 1.0}));
+        EXPECT_EQ(m["pbrMetallicRoughness"]["metallicFactor"], 0.0);
+        EXPECT_EQ(m["pbrMetallicRoughness"]["roughnessFactor"], 1.0);
+        EXPECT_EQ(m["doubleSided"], true);
+        for (const auto& mesh : j["meshes"])
+            for (const auto& prim : mesh["primitives"])
+                EXPECT_EQ(prim["material"], 0);
+    }
+    const io::Geometry back = io::read(dir / "m.gltf");
+    EXPECT_EQ(back.faces, g.faces);
+}
+
 TEST(WriteGlb, ContainerIsAlignedAndPadded)
 {
     test::TempDir dir;

@@ -2,6 +2,7 @@
 // Tests of io/pcd.h: ascii, binary and binary_compressed, organized clouds, packed colors,
 // VIEWPOINT, errors and round trips (SPEC §1).
 #include "colorsurf/core/error.h"
+#include "colorsurf/io/io.h"
 #include "colorsurf/io/pcd.h"
 #include "support/test_util.h"
 
@@ -14,6 +15,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -343,7 +345,7 @@ TEST(ReadPcd, PackedColorsDecodeFromFloatAndUint)
     EXPECT_EQ(read_text(ascii).colors, (std::vector<Rgb8>{a, b, a}));
 }
 
-TEST(ReadPcd, ViewpointRotatesThenTranslatesPointsAndRotatesNormals)
+TEST(ReadPcd, ApplyViewpointRotatesThenTranslatesPointsAndRotatesNormals)
 {
     const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
     const Vec3d t(10, 20, 30);
@@ -353,7 +355,11 @@ TEST(ReadPcd, ViewpointRotatesThenTranslatesPointsAndRotatesNormals)
     const std::string text = header("x y z normal_x normal_y normal_z", "4 4 4 4 4 4",
                                     "F F F F F F", "1 1 1 1 1 1", 2, 1, "ascii", vp) +
                              "1 0 0 0 0 1\n0.5 -2 4 1 0 0\n";
-    const ScanCloud cloud = read_text(text);
+    std::optional<Viewpoint> viewpoint;
+    const ScanCloud cloud =
+        read_pcd(text, "vp.pcd", {.apply_viewpoint = true}, nullptr, &viewpoint);
+    ASSERT_TRUE(viewpoint.has_value());
+    EXPECT_TRUE(viewpoint->applied);
     ASSERT_EQ(cloud.size(), 2u);
     const Vec3d p[2] = {{1, 0, 0}, {0.5, -2, 4}};
     const Vec3d n[2] = {{0, 0, 1}, {1, 0, 0}};
@@ -363,6 +369,102 @@ TEST(ReadPcd, ViewpointRotatesThenTranslatesPointsAndRotatesNormals)
         EXPECT_LT((cloud.normals[i].cast<double>() - q * n[i]).norm(), 1e-6) << i;
     }
     EXPECT_GT((cloud.world(0) - (p[0] + t)).norm(), 0.1); // the rotation did something
+}
+
+// A PCD with a sensor pose: VIEWPOINT t q (rotation 0.7 rad about (1, 2, 3)).
+std::string posed_pcd(const Vec3d& t, Eigen::Quaterniond& q)
+{
+    q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+    char vp[256];
+    std::snprintf(vp, sizeof vp, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g", t.x(), t.y(), t.z(),
+                  q.w(), q.x(), q.y(), q.z());
+    return header("x y z normal_x normal_y normal_z", "4 4 4 4 4 4", "F F F F F F", "1 1 1 1 1 1",
+                  2, 1, "ascii", vp) +
+           "1 0 0 0 0 1\n0.5 -2 4 1 0 0\n";
+}
+
+TEST(ReadPcd, PointsStayAsStoredAndTheViewpointIsReported)
+{
+    // PCL and CloudCompare keep points as stored; VIEWPOINT is the sensor pose beside them.
+    Eigen::Quaterniond q;
+    const Vec3d t(10, 20, 3.0e6);
+    const std::string text = posed_pcd(t, q);
+    std::optional<Viewpoint> viewpoint;
+    Diagnostics d;
+    const ScanCloud cloud = read_pcd(text, "vp.pcd", {}, &d, &viewpoint);
+    EXPECT_EQ(d.warning_count, 0u);
+    EXPECT_EQ(cloud.origin, Vec3d::Zero());
+    EXPECT_EQ(cloud.positions, (std::vector<Vec3f>{{1, 0, 0}, {0.5f, -2, 4}}));
+    EXPECT_EQ(cloud.normals, (std::vector<Vec3f>{{0, 0, 1}, {1, 0, 0}}));
+    ASSERT_TRUE(viewpoint.has_value());
+    EXPECT_FALSE(viewpoint->applied);
+    EXPECT_EQ(viewpoint->origin, t);
+    EXPECT_LT((viewpoint->orientation.coeffs() - q.coeffs()).norm(), 1e-12);
+
+    // io::read keeps it in the Geometry, and applies it on request.
+    test::TempDir dir;
+    test::write_file(dir / "vp.pcd", text);
+    const io::Geometry g = io::read(dir / "vp.pcd");
+    ASSERT_TRUE(g.viewpoint.has_value());
+    EXPECT_EQ(g.viewpoint->origin, t);
+    EXPECT_EQ(g.points.positions, cloud.positions);
+    const io::Geometry moved = io::read(dir / "vp.pcd", {.apply_viewpoint = true});
+    ASSERT_TRUE(moved.viewpoint.has_value());
+    EXPECT_TRUE(moved.viewpoint->applied);
+    EXPECT_LT((moved.points.world(1) - (q * Vec3d(0.5, -2, 4) + t)).norm(), 1e-4);
+}
+
+TEST(ReadPcd, AnIdentityViewpointIsNoViewpoint)
+{
+    for (const char* vp : {"0 0 0 1 0 0 0", "0 0 0 2 0 0 0"})
+    {
+        std::optional<Viewpoint> viewpoint = Viewpoint{};
+        (void)read_pcd(header("x y z", "4 4 4", "F F F", "1 1 1", 1, 1, "ascii", vp) + "1 2 3\n",
+                       "id.pcd", {}, nullptr, &viewpoint);
+        EXPECT_FALSE(viewpoint.has_value()) << vp;
+    }
+}
+
+TEST(ReadPcd, TheGlobalShiftOfColorsurfsOwnFilesIsNoViewpoint)
+{
+    // colorsurf stores ScanCloud::origin as the VIEWPOINT translation and signs its files; a
+    // file without the signature (rewritten by PCL, which drops comments) has a sensor origin.
+    const ScanCloud cloud = make_scan(3, 8, Vec3d(1.0e6, -2.5e6, 120.0));
+    const std::string bytes = write_bytes(cloud);
+    std::optional<Viewpoint> viewpoint;
+    expect_same(read_pcd(bytes, "own.pcd", {}, nullptr, &viewpoint), cloud);
+    EXPECT_FALSE(viewpoint.has_value());
+
+    const std::string unsigned_bytes = bytes.substr(bytes.find('\n') + 1);
+    const ScanCloud as_stored = read_pcd(unsigned_bytes, "pcl.pcd", {}, nullptr, &viewpoint);
+    EXPECT_EQ(as_stored.origin, Vec3d::Zero());
+    EXPECT_EQ(as_stored.positions, cloud.positions);
+    ASSERT_TRUE(viewpoint.has_value());
+    EXPECT_EQ(viewpoint->origin, cloud.origin);
+    expect_same(read_pcd(unsigned_bytes, "pcl.pcd", {.apply_viewpoint = true}), cloud);
+}
+
+TEST(ReadPcd, PaddingAfterTheDataIsSilent)
+{
+    // PCL writes the compressed block and may size the file beyond it (older versions stretch
+    // every binary file to a page beyond the data).
+    const ScanCloud cloud = make_scan(4, 9);
+    const std::string binary = write_bytes(cloud);
+    const std::string compressed = to_compressed(binary);
+    for (const std::string& tail : {std::string(3000, '\0'), std::string("\x01\x02junk")})
+    {
+        Diagnostics d;
+        expect_same(read_text(compressed + tail, {}, &d), cloud);
+        EXPECT_EQ(d.warning_count, 0u);
+    }
+    Diagnostics zeros;
+    expect_same(read_text(binary + std::string(3000, '\0'), {}, &zeros), cloud);
+    EXPECT_EQ(zeros.warning_count, 0u);
+    // Other bytes after binary points may mean a wrong header: a warning, still.
+    Diagnostics junk;
+    expect_same(read_text(binary + "junk", {}, &junk), cloud);
+    ASSERT_EQ(junk.warning_count, 1u);
+    EXPECT_THAT(junk.warnings[0], HasSubstr("4 bytes after the last point ignored"));
 }
 
 TEST(ReadPcd, SkipsOtherFieldsWithCountsAndReadsAnyIntensityType)

@@ -4,6 +4,7 @@
 #include "colorsurf/io/ply.h"
 #include "support/test_util.h"
 
+#include <algorithm>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <random>
@@ -32,6 +33,7 @@ io::Geometry make_geometry()
             c.normals.push_back(Vec3f(u(rng), u(rng), 1.0f).normalized());
             c.intensity.push_back(u(rng));
             c.sample_index.push_back(static_cast<std::uint32_t>(2 * i));
+            c.line_break.push_back(i > 0 && i % 4 == 0 ? 1 : 0);
         }
         c.end_line();
     }
@@ -48,6 +50,7 @@ void expect_same(const io::Geometry& a, const io::Geometry& b)
     EXPECT_EQ(a.points.normals, b.points.normals);
     EXPECT_EQ(a.points.intensity, b.points.intensity);
     EXPECT_EQ(a.points.sample_index, b.points.sample_index);
+    EXPECT_EQ(a.points.line_break, b.points.line_break);
     EXPECT_EQ(a.points.line_offsets, b.points.line_offsets);
     EXPECT_EQ(a.points.mode, b.points.mode);
     EXPECT_EQ(a.faces, b.faces);
@@ -65,9 +68,132 @@ TEST_P(PlyEncoding, RoundTripKeepsEveryChannelLinesAndFaces)
     expect_same(io::read(dir / "m.ply"), g);
 }
 
+TEST_P(PlyEncoding, LineBreaksAreAUcharVertexPropertyOnlyWhenTheCloudHasThem)
+{
+    test::TempDir dir;
+    io::Geometry g = make_geometry();
+    ASSERT_TRUE(g.points.has_line_breaks());
+    io::write(g.points, g.faces, dir / "b.ply", {.encoding = GetParam()});
+    EXPECT_THAT(test::read_file(dir / "b.ply"), HasSubstr("property uchar line_break\n"));
+    const io::Geometry back = io::read(dir / "b.ply");
+    EXPECT_EQ(back.points.line_break, g.points.line_break);
+    EXPECT_GT(std::count(back.points.line_break.begin(), back.points.line_break.end(), 1), 0);
+
+    g.points.line_break.clear();
+    io::write(g.points, g.faces, dir / "n.ply", {.encoding = GetParam()});
+    EXPECT_THAT(test::read_file(dir / "n.ply"), testing::Not(HasSubstr("line_break")));
+    EXPECT_FALSE(io::read(dir / "n.ply").points.has_line_breaks());
+}
+
 INSTANTIATE_TEST_SUITE_P(All, PlyEncoding,
                          testing::Values(io::Encoding::Ascii, io::Encoding::BinaryLittleEndian,
                                          io::Encoding::BinaryBigEndian));
+
+TEST(ReadPly, LineBreakOfAnyTypeIsNonZeroMeansBreak)
+{
+    for (const char* type : {"int", "float", "char"})
+    {
+        SCOPED_TRACE(type);
+        const std::string text = std::string("ply\nformat ascii 1.0\nelement vertex 4\n"
+                                             "property float x\nproperty float y\n"
+                                             "property float z\nproperty ") +
+                                 type +
+                                 " line_break\nend_header\n0 0 0 0\n1 0 0 2\n2 0 0 -1\n3 0 0 0\n";
+        EXPECT_EQ(io::read_ply(text, "b.ply").points.line_break,
+                  (std::vector<std::uint8_t>{0, 1, 1, 0}));
+    }
+    // The binary fast path (fixed-size records) reads it too.
+    std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 2\n"
+                         "property float x\nproperty float y\nproperty float z\n"
+                         "property short line_break\nend_header\n";
+    for (const auto& [x, b] : {std::pair<float, std::int16_t>{1, 0}, {2, 7}})
+    {
+        for (float v : {x, 0.0f, 0.0f})
+            binary.append(reinterpret_cast<const char*>(&v), sizeof v);
+        binary.append(reinterpret_cast<const char*>(&b), sizeof b);
+    }
+    EXPECT_EQ(io::read_ply(binary, "b.ply").points.line_break, (std::vector<std::uint8_t>{0, 1}));
+}
+
+// tests/data/good/range_grid_*.ply: a 4 x 5 grid (rows top to bottom) with holes
+//     row 0: X X . X X      row 2: . . . . .  (no point: no scan line)
+//     row 1: X . . X X      row 3: X X X . X
+// whose 11 vertices are stored in a scrambled order, plus a 12th in no cell. Vertex of cell
+// (r, c): x = c / 8, y = -r / 8, z = 0.5 + k / 64, intensity k / 32 with k = 5 r + c.
+class ReadPlyRangeGrid : public testing::TestWithParam<const char*>
+{
+};
+
+TEST_P(ReadPlyRangeGrid, IsAnOrganizedScanOneLinePerRowWithColumnsAsSampleIndices)
+{
+    Diagnostics d;
+    const io::Geometry g = io::read(test::data_dir() / "good" / GetParam(), {}, &d);
+    const ScanCloud& c = g.points;
+    validate(c);
+    EXPECT_TRUE(g.faces.empty());
+    EXPECT_EQ(c.line_offsets, (std::vector<std::uint32_t>{0, 4, 7, 11}));
+    EXPECT_EQ(c.sample_index, (std::vector<std::uint32_t>{0, 1, 3, 4, 0, 3, 4, 0, 1, 2, 4}));
+    const int rows[] = {0, 1, 3};
+    ASSERT_EQ(c.size(), 11u);
+    ASSERT_TRUE(c.has_intensity()); // confidence is ignored, intensity kept
+    EXPECT_FALSE(c.has_colors());
+    for (std::size_t k = 0; k < c.line_count(); ++k)
+    {
+        const auto [begin, end] = c.line_range(k);
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            const int r = rows[k], col = static_cast<int>(c.sample_index[i]);
+            const int cell = 5 * r + col;
+            EXPECT_EQ(c.positions[i], Vec3f(col / 8.0f, -r / 8.0f, 0.5f + cell / 64.0f)) << i;
+            EXPECT_EQ(c.intensity[i], cell / 32.0f) << i;
+        }
+    }
+    ASSERT_EQ(d.warning_count, 1u);
+    EXPECT_THAT(d.warnings[0], HasSubstr("1 vertices in no range_grid cell dropped"));
+}
+
+INSTANTIATE_TEST_SUITE_P(AsciiAndBigEndian, ReadPlyRangeGrid,
+                         testing::Values("range_grid_ascii.ply", "range_grid_binary.ply"),
+                         [](const auto& param_info)
+                         {
+                             std::string n = param_info.param;
+                             return n.substr(0, n.find('.'));
+                         });
+
+TEST(ReadPly, RangeGridFacesAreRenumberedAndThoseOfDroppedVerticesDropped)
+{
+    // A 2 x 2 grid whose cells hold vertices 3 2 . 0 (vertex 1 and 4 in no cell); faces use the
+    // file's numbering.
+    const std::string text = "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 2\n"
+                             "element vertex 5\nproperty float x\nproperty float y\n"
+                             "property float z\nelement range_grid 4\n"
+                             "property list uchar int vertex_indices\nelement face 2\n"
+                             "property list uchar int vertex_indices\nend_header\n"
+                             "1 1 0\n9 9 9\n1 0 0\n0 0 0\n8 8 8\n"
+                             "1 3\n1 2\n0\n1 0\n"
+                             "3 3 2 0\n3 0 1 2\n";
+    Diagnostics d;
+    const io::Geometry g = io::read_ply(text, "faces.ply", {}, &d);
+    EXPECT_EQ(g.points.positions, (std::vector<Vec3f>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}));
+    EXPECT_EQ(g.points.line_offsets, (std::vector<std::uint32_t>{0, 2, 3}));
+    EXPECT_EQ(g.points.sample_index, (std::vector<std::uint32_t>{0, 1, 1}));
+    ASSERT_EQ(g.faces.size(), 1u);
+    EXPECT_EQ(g.faces[0], (Face{0, 1, 2}));
+    ASSERT_EQ(d.warning_count, 1u);
+    EXPECT_THAT(d.warnings[0], HasSubstr("faces.ply: 2 vertices in no range_grid cell dropped, "
+                                         "with the 1 faces using them"));
+}
+
+TEST(ReadPly, LenientRangeGridTreatsABadCellAsEmpty)
+{
+    Diagnostics d;
+    const io::Geometry g = io::read(
+        test::data_dir() / "bad" / "ply_range_grid_index_out_of_range.ply", {.lenient = true}, &d);
+    EXPECT_EQ(d.skipped, 1u);
+    EXPECT_EQ(g.points.size(), 10u); // cell (0, 3) lost its point
+    EXPECT_EQ(g.points.sample_index[2], 4u);
+    validate(g.points);
+}
 
 TEST(ReadPly, ForeignLayoutsAreUnderstood)
 {
@@ -156,7 +282,21 @@ INSTANTIATE_TEST_SUITE_P(
         // Found by fuzz_ply: 4e62 is a finite double but no float; the cloud got an inf.
         BadFile{"ply_coordinate_beyond_float.ply", "ply_coordinate_beyond_float.ply:9: ",
                 "vertex 1: expected finite coordinates (within the float range)"},
-        BadFile{"ply_no_end_header.ply", "ply_no_end_header.ply:", "expected 'end_header'"}),
+        BadFile{"ply_no_end_header.ply", "ply_no_end_header.ply:", "expected 'end_header'"},
+        BadFile{"ply_range_grid_index_out_of_range.ply",
+                "ply_range_grid_index_out_of_range.ply:31: ",
+                "range_grid cell 3 (row 0, column 3): vertex index 99 is out of range (12 "
+                "vertices)"},
+        BadFile{"ply_range_grid_two_vertices.ply", "ply_range_grid_two_vertices.ply:35: ",
+                "range_grid cell 7 (row 1, column 2): expected 0 or 1 vertex indices, got 2"},
+        BadFile{"ply_range_grid_vertex_twice.ply", "ply_range_grid_vertex_twice.ply:30: ",
+                "range_grid cell 2 (row 0, column 2): vertex 7 is already in cell 0"},
+        BadFile{"ply_range_grid_wrong_count.ply", "ply_range_grid_wrong_count.ply:13: ",
+                "element range_grid has 19 cells, expected num_rows x num_cols = 4 x 5"},
+        BadFile{"ply_range_grid_no_rows.ply", "ply_range_grid_no_rows.ply:12: ",
+                "element range_grid needs 'obj_info num_cols <C>' and 'obj_info num_rows <R>'"},
+        BadFile{"ply_range_grid_binary_bad_index.ply", "ply_range_grid_binary_bad_index.ply: ",
+                "range_grid cell 6 (row 1, column 1): vertex index -1 is out of range"}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

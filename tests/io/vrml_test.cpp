@@ -64,6 +64,59 @@ TEST(VrmlRoundTrip, SurveyOriginSurvives)
     test::expect_same_mesh(back, g, 1e-6);
 }
 
+// Count of non-overlapping occurrences of `what` in `text`.
+std::size_t occurrences(const std::string& text, const std::string& what)
+{
+    std::size_t n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
+    return n;
+}
+
+TEST(WriteVrml, MeshesGetAMatteDiffuseMaterialSoViewersLightThem)
+{
+    // Without a Material, VRML97 turns lighting off: meshes are drawn as flat silhouettes.
+    test::TempDir dir;
+    for (const bool colors : {true, false})
+    {
+        SCOPED_TRACE(colors ? "colored" : "colorless");
+        io::Geometry g = test::grid_mesh();
+        if (!colors)
+            g.points.colors.clear();
+        io::write(g.points, g.faces, dir / "m.wrl");
+        const std::string text = test::read_file(dir / "m.wrl");
+        EXPECT_EQ(occurrences(text, "Shape {"), 1u);
+        EXPECT_EQ(occurrences(text, "appearance Appearance {"), 1u);
+        EXPECT_THAT(text, HasSubstr("material Material {\n      diffuseColor 0.8 0.8 0.8\n"
+                                    "      specularColor 0 0 0\n      ambientIntensity 0.2\n"));
+        EXPECT_LT(text.find("appearance"), text.find("geometry IndexedFaceSet"));
+        EXPECT_THAT(text, testing::Not(HasSubstr("emissiveColor")));
+        Diagnostics d;
+        const io::Geometry back = io::read(dir / "m.wrl", {}, &d);
+        EXPECT_EQ(d.warning_count, 0u);
+        EXPECT_EQ(back.points.positions, g.points.positions);
+        EXPECT_EQ(back.points.colors, g.points.colors);
+        EXPECT_EQ(back.faces, g.faces);
+    }
+}
+
+TEST(WriteVrml, PointSetsGetAnEmissiveMaterialSoColorlessCloudsAreNotBlack)
+{
+    // VRML97 never lights a PointSet; without colors it is drawn in the emissiveColor (default
+    // black).
+    test::TempDir dir;
+    io::Geometry g = test::grid_mesh();
+    g.points.colors.clear();
+    io::write_scan(g.points, dir / "p.wrl");
+    const std::string text = test::read_file(dir / "p.wrl");
+    EXPECT_THAT(text, HasSubstr("material Material {\n      emissiveColor 0.8 0.8 0.8\n"));
+    EXPECT_LT(text.find("appearance"), text.find("geometry PointSet"));
+    EXPECT_THAT(text, testing::Not(HasSubstr("diffuseColor")));
+    const io::Geometry back = io::read(dir / "p.wrl");
+    EXPECT_EQ(back.points.positions, g.points.positions);
+    EXPECT_FALSE(back.points.has_colors());
+}
+
 TEST(ReadVrml, HandWrittenScenesAreUnderstood)
 {
     const std::string text = R"(#VRML V2.0 utf8
@@ -100,6 +153,39 @@ ROUTE Top.translation TO Top.translation
     EXPECT_EQ(g.points.colors[0], (Rgb8{0, 0, 255}));     // the face's color
     EXPECT_EQ(g.points.colors[4], (Rgb8{255, 255, 255})); // the PointSet has none
     EXPECT_EQ(g.points.positions[4], Vec3f(5, 5, 5));
+}
+
+TEST(ReadVrml, ForeignAppearancesAreIgnored)
+{
+    // Textures, texture coordinates, shared (DEF / USE) appearances and every Material field.
+    const std::string text = R"(#VRML V2.0 utf8
+Shape {
+  appearance DEF Look Appearance {
+    material Material { ambientIntensity 0.3 diffuseColor 1 0.5 0 emissiveColor 0 0 0
+                        shininess 0.9 specularColor 1 1 1 transparency 0.25 }
+    texture ImageTexture { url [ "skin.png" "http://example.com/skin.jpg" ] repeatS FALSE }
+    textureTransform TextureTransform { scale 2 2 rotation 0.5 center 0.5 0.5 }
+  }
+  geometry IndexedFaceSet {
+    coord Coordinate { point [ 0 0 0, 1 0 0, 1 1 0 ] }
+    texCoord TextureCoordinate { point [ 0 0, 1 0, 1 1 ] }
+    texCoordIndex [ 0 1 2 -1 ]
+    coordIndex [ 0 1 2 -1 ]
+    creaseAngle 0.5 ccw TRUE convex TRUE
+  }
+}
+Shape { appearance USE Look geometry IndexedFaceSet {
+  coord Coordinate { point [ 0 0 1, 1 0 1, 1 1 1 ] } coordIndex [ 0 1 2 -1 ] } }
+Shape { appearance Appearance { material NULL } geometry PointSet {
+  coord Coordinate { point [ 5 5 5 ] } } }
+)";
+    Diagnostics d;
+    const auto g = io::read_vrml(text, "looks.wrl", {}, &d);
+    EXPECT_EQ(d.warning_count, 0u);
+    ASSERT_EQ(g.points.size(), 7u);
+    ASSERT_EQ(g.faces.size(), 2u);
+    EXPECT_EQ(g.faces[1], (Face{3, 4, 5}));
+    EXPECT_FALSE(g.points.has_colors()); // a Material's color is no vertex color
 }
 
 TEST(ReadVrml, ColorIndexPerVertexAndDegenerateFaces)

@@ -880,7 +880,12 @@ Document build(const ScanCloud& points, std::span<const Face> faces, const Write
                              {"type", "VEC3"}});
         attributes["NORMAL"] = accessors.size() - 1;
     }
-    OJson primitive = {{"attributes", attributes}, {"mode", faces.empty() ? 0 : 4}};
+    // One matte, non-metallic material for every primitive: without one a viewer uses the
+    // specification's default (metallic 1), which shows vertex colors dark and mirror-like. Its
+    // base color is white, so COLOR_0 is the surface color; double sided, since scans are open
+    // surfaces seen from both sides. Points without normals are drawn unlit in that color.
+    OJson primitive = {
+        {"attributes", attributes}, {"mode", faces.empty() ? 0 : 4}, {"material", 0}};
     if (!faces.empty())
     {
         offset = d.bin.size();
@@ -900,6 +905,12 @@ Document build(const ScanCloud& points, std::span<const Face> faces, const Write
     d.json["scenes"] = OJson::array({{{"nodes", {0}}}});
     d.json["nodes"] = OJson::array({node});
     d.json["meshes"] = OJson::array({{{"primitives", OJson::array({primitive})}}});
+    d.json["materials"] = OJson::array({{{"name", "colorsurf matte"},
+                                         {"pbrMetallicRoughness",
+                                          {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
+                                           {"metallicFactor", 0.0},
+                                           {"roughnessFactor", 1.0}}},
+                                         {"doubleSided", true}}});
     d.json["buffers"] = OJson::array({{{"byteLength", d.bin.size()}}});
     d.json["bufferViews"] = std::move(views);
     d.json["accessors"] = std::move(accessors);

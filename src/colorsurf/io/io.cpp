@@ -128,7 +128,7 @@ Geometry read(const std::filesystem::path& path, const ReadOptions& options,
         g.points = read_ptx(data, path, options, diagnostics);
         break;
     case Format::Pcd:
-        g.points = read_pcd(data, path, options, diagnostics);
+        g.points = read_pcd(data, path, options, diagnostics, &g.viewpoint);
         break;
     case Format::Obj:
         g = read_obj(data, path, options, diagnostics);

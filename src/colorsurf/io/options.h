@@ -6,6 +6,7 @@
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/tri_mesh.h"
 
+#include <optional>
 #include <vector>
 
 namespace colorsurf::io
@@ -16,6 +17,10 @@ struct ReadOptions
     bool lenient = false; ///< skip bad records (counted in Diagnostics) instead of failing
     bool shift_large_coordinates = true; ///< choose ScanCloud::origin when coordinates are large
     const Progress* progress = nullptr;  ///< bytes done / total
+    /// PCD: move the points by the file's VIEWPOINT (rotate, then translate), as colorsurf did
+    /// before. By default points stay as stored, as PCL and CloudCompare keep them, and the
+    /// VIEWPOINT is only reported (Geometry::viewpoint).
+    bool apply_viewpoint = false;
 };
 
 enum class Encoding
@@ -32,12 +37,23 @@ struct WriteOptions
     const Progress* progress = nullptr; ///< points done / total
 };
 
+/// The pose of the sensor that took a scan, as a file stores it (PCD VIEWPOINT): sensor frame to
+/// the points' frame, rotation first.
+struct Viewpoint
+{
+    Vec3d origin = Vec3d::Zero();                                    ///< sensor position
+    Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity(); ///< unit length
+    bool applied = false; ///< the points were moved by it (ReadOptions::apply_viewpoint)
+};
+
 /// What a file holds: points (with lines and channels) and, for mesh formats, triangles
 /// indexing those points.
 struct Geometry
 {
     ScanCloud points;
     std::vector<Face> faces;
+    std::optional<Viewpoint> viewpoint; ///< a sensor pose other than the identity, when the file
+                                        ///< has one
 };
 
 } // namespace colorsurf::io

@@ -31,6 +31,9 @@ constexpr std::uint64_t kMaxStride = std::uint64_t{1} << 30;
 /// An LZF back-reference of 3 bytes expands to at most 264 bytes, so no valid stream decompresses
 /// to more than 88 times its size: a bigger claim is rejected before anything is allocated.
 constexpr std::uint64_t kMaxLzfRatio = 88;
+/// The first line of every PCD colorsurf writes. It tells the reader that the VIEWPOINT
+/// translation is ScanCloud::origin, not a sensor position (see write_pcd).
+constexpr std::string_view kSignature = "# .PCD v0.7 - Point Cloud Data file format (colorsurf)";
 
 enum class DataKind
 {
@@ -57,6 +60,7 @@ struct Header
     std::uint64_t width = 0, height = 1, points = 0;
     double viewpoint[7] = {0, 0, 0, 1, 0, 0, 0}; // tx ty tz qw qx qy qz
     DataKind kind = DataKind::Ascii;
+    bool by_colorsurf = false;   // the first line is kSignature
     std::size_t data_offset = 0; // first byte after the DATA line
     std::uint64_t stride = 0;    // bytes per point record
     std::uint64_t values = 0;    // numbers per ascii line
@@ -236,6 +240,8 @@ public:
     {
     }
 
+    const std::optional<Viewpoint>& viewpoint() const { return viewpoint_; }
+
     ScanCloud run()
     {
         if (data_.find_first_not_of(" \t\r\n\f\v") == std::string_view::npos)
@@ -286,6 +292,8 @@ private:
                 fail(cursor.line_no() + 1,
                      "expected a DATA line ending the header, got the end of the file");
             const std::string_view t = trim(line);
+            if (cursor.line_no() == 1 && t == kSignature)
+                h_.by_colorsurf = true;
             if (t.empty() || t.front() == '#')
                 continue;
             split_tokens(t, tok);
@@ -505,6 +513,19 @@ private:
         rotation_ = q.normalized().toRotationMatrix();
         rotated_ = rotation_ != Eigen::Matrix3d::Identity();
         translation_ = Vec3d(vp[0], vp[1], vp[2]);
+        const bool posed = rotated_ || translation_ != Vec3d::Zero();
+        // colorsurf stores its global shift as the VIEWPOINT translation: that is where its
+        // points belong, not a sensor pose.
+        const bool shift = h_.by_colorsurf && !rotated_;
+        if (posed && !shift)
+            viewpoint_ = Viewpoint{translation_, q.normalized(), options_.apply_viewpoint};
+        if (!shift && !options_.apply_viewpoint)
+        {
+            // Points as stored (PCL and CloudCompare keep them so); the pose is only reported.
+            rotation_.setIdentity();
+            rotated_ = false;
+            translation_.setZero();
+        }
     }
 
     const Field& field(int f) const { return h_.fields[static_cast<std::size_t>(f)]; }
@@ -782,8 +803,11 @@ private:
                         " bytes, expected " + std::to_string(needed) + " (" +
                         std::to_string(h_.points) + " points x " + std::to_string(h_.stride) +
                         " bytes)");
-        if (bytes.size() > needed)
-            warn(diagnostics_, source_.string() + ": " + std::to_string(bytes.size() - needed) +
+        // Older PCL versions stretch the file to a page beyond the data (lseek + a zero byte),
+        // so zero bytes after the points are padding; anything else may be a wrong header.
+        const std::string_view rest = bytes.substr(needed);
+        if (rest.find_first_not_of('\0') != std::string_view::npos)
+            warn(diagnostics_, source_.string() + ": " + std::to_string(rest.size()) +
                                    " bytes after the last point ignored");
         std::vector<const char*> base(h_.fields.size());
         std::vector<std::uint64_t> step(h_.fields.size(), h_.stride);
@@ -815,10 +839,9 @@ private:
         if (uncompressed > compressed * kMaxLzfRatio)
             fail(0, "binary_compressed data: " + std::to_string(compressed) +
                         " compressed bytes cannot hold " + std::to_string(uncompressed) + " bytes");
-        if (bytes.size() - 8 > compressed)
-            warn(diagnostics_, source_.string() + ": " +
-                                   std::to_string(bytes.size() - 8 - compressed) +
-                                   " bytes after the compressed data ignored");
+        // Bytes after the compressed block are normal: older PCL versions stretch the file to a
+        // page beyond the data, and the block's own sizes, checked by decompressing it, say
+        // where the data ends.
         std::vector<unsigned char> raw(static_cast<std::size_t>(uncompressed));
         lzf_decompress(reinterpret_cast<const unsigned char*>(bytes.data() + 8),
                        static_cast<std::size_t>(compressed), raw.data(), raw.size(), source_);
@@ -853,6 +876,7 @@ private:
     ScanCloud cloud_;
     std::optional<LocalFrame> frame_;
     std::string_view viewpoint_text_;
+    std::optional<Viewpoint> viewpoint_;
     int x_ = -1, y_ = -1, z_ = -1, rgb_ = -1, intensity_ = -1;
     int normal_[3] = {-1, -1, -1};
     Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
@@ -894,9 +918,14 @@ void check_placement(const ScanCloud& cloud, std::uint64_t& width)
 } // namespace
 
 ScanCloud read_pcd(std::string_view data, const std::filesystem::path& source,
-                   const ReadOptions& options, Diagnostics* diagnostics)
+                   const ReadOptions& options, Diagnostics* diagnostics,
+                   std::optional<Viewpoint>* viewpoint)
 {
-    return PcdReader(data, source, options, diagnostics).run();
+    PcdReader reader(data, source, options, diagnostics);
+    ScanCloud cloud = reader.run();
+    if (viewpoint)
+        *viewpoint = reader.viewpoint();
+    return cloud;
 }
 
 void write_pcd(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& options)
@@ -918,7 +947,7 @@ void write_pcd(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
 
     const bool rgb = cloud.has_colors(), intensity = cloud.has_intensity(),
                normals = cloud.has_normals();
-    std::string header = "# .PCD v0.7 - Point Cloud Data file format (colorsurf)\nVERSION 0.7\n";
+    std::string header = std::string(kSignature) + "\nVERSION 0.7\n";
     std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
     auto add_field = [&](const char* name)
     {
@@ -939,8 +968,9 @@ void write_pcd(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
         add_field("normal_z");
     }
     // PCD positions are float32. A shifted cloud keeps its local floats and stores the shift as
-    // the VIEWPOINT translation (which PCL applies as the sensor origin), so nothing is rounded;
-    // read_pcd turns that translation back into ScanCloud::origin.
+    // the VIEWPOINT translation, so nothing is rounded: read_pcd knows colorsurf's files by their
+    // first line (kSignature) and turns it back into ScanCloud::origin; PCL keeps the local
+    // points with the shift as the sensor origin, from which the world points can be had.
     char number[32];
     std::string viewpoint = "VIEWPOINT";
     for (int k = 0; k < 3; ++k)

@@ -109,6 +109,9 @@ struct Header
     ScanMode mode = ScanMode::Unknown;
     std::size_t data_offset = 0;
     std::size_t lines = 0; // header lines, so ascii data line numbers continue from here
+    // Stanford range scans: `obj_info num_cols C` / `obj_info num_rows R` give the size of the
+    // range_grid element (0 = not given).
+    std::size_t grid_cols = 0, grid_rows = 0;
 };
 
 Header parse_header(std::string_view data, const std::filesystem::path& source)
@@ -134,6 +137,18 @@ Header parse_header(std::string_view data, const std::filesystem::path& source)
         {
             if (w.size() >= 4 && w[1] == "colorsurf" && w[2] == "scan_mode")
                 h.mode = scan_mode_from_string(w[3]);
+            if (w[0] == "obj_info" && w.size() >= 2 && (w[1] == "num_cols" || w[1] == "num_rows"))
+            {
+                std::size_t v = 0;
+                if (w.size() != 3 ||
+                    std::from_chars(w[2].data(), w[2].data() + w[2].size(), v).ec != std::errc() ||
+                    v == 0)
+                    throw ParseError(source, n,
+                                     "expected 'obj_info " + std::string(w[1]) +
+                                         " <count>' with a count of at least 1, got " +
+                                         excerpt(line));
+                (w[1] == "num_cols" ? h.grid_cols : h.grid_rows) = v;
+            }
             continue;
         }
         if (w[0] == "format")
@@ -300,7 +315,7 @@ std::uint8_t color_byte(double v, Type t)
 // The vertex properties colorsurf understands, as indices into Element::properties (-1 = absent).
 struct VertexSlots
 {
-    int x, y, z, r, g, b, nx, ny, nz, intensity, line, sample;
+    int x, y, z, r, g, b, nx, ny, nz, intensity, line, sample, line_break;
 
     explicit VertexSlots(const Element& e)
         : x(e.find({"x"}))
@@ -315,6 +330,7 @@ struct VertexSlots
         , intensity(e.find({"intensity", "scalar_intensity", "scalar_Intensity"}))
         , line(e.find({"scan_line"}))
         , sample(e.find({"scan_sample"}))
+        , line_break(e.find({"line_break"}))
     {
     }
     bool colors() const { return r >= 0 && g >= 0 && b >= 0; }
@@ -325,14 +341,16 @@ struct VertexSlots
 class Builder
 {
 public:
+    /// `numbered`: faces or a range grid refer to vertices by number, so a bad vertex cannot be
+    /// skipped.
     Builder(const Element& vertex, const std::filesystem::path& source, const ReadOptions& options,
-            Diagnostics* diagnostics, bool has_faces)
+            Diagnostics* diagnostics, bool numbered)
         : vertex_(vertex)
         , slots_(vertex)
         , source_(source)
         , options_(options)
         , diagnostics_(diagnostics)
-        , has_faces_(has_faces)
+        , numbered_(numbered)
         , frame_(geometry.points, options.shift_large_coordinates)
     {
         for (const char* name : {"x", "y", "z"})
@@ -349,6 +367,8 @@ public:
             pts.intensity.reserve(vertex.count);
         if (slots_.sample >= 0)
             pts.sample_index.reserve(vertex.count);
+        if (slots_.line_break >= 0)
+            pts.line_break.reserve(vertex.count);
     }
 
     // values[k] is property k of the vertex element; `where` names it for messages.
@@ -360,7 +380,7 @@ public:
         {
             const std::string message = "vertex " + std::to_string(index) +
                                         ": expected finite coordinates (within the float range)";
-            if (!options_.lenient || has_faces_)
+            if (!options_.lenient || numbered_)
                 throw ParseError(source_, line_no, message);
             if (diagnostics_)
                 diagnostics_->skip(ParseError(source_, line_no, message).what());
@@ -391,6 +411,45 @@ public:
             pts.sample_index.push_back(s >= 0 && s <= 4294967295.0 ? static_cast<std::uint32_t>(s)
                                                                    : 0u);
         }
+        if (slots_.line_break >= 0)
+            pts.line_break.push_back(values[slots_.line_break] != 0 ? 1 : 0);
+    }
+
+    /// Cell `index` of a range grid of `cols` columns: `count` vertex indices, 0 (no point) or 1.
+    void add_grid_cell(const double* indices, std::size_t count, std::size_t line_no,
+                       std::size_t index, std::size_t cols)
+    {
+        if (grid.empty())
+            vertex_cell_.assign(vertex_.count, kNoCell);
+        std::uint32_t vertex = kNoCell;
+        auto bad = [&](const std::string& what)
+        {
+            const std::string message = "range_grid cell " + std::to_string(index) + " (row " +
+                                        std::to_string(index / cols) + ", column " +
+                                        std::to_string(index % cols) + "): " + what;
+            if (!options_.lenient)
+                throw ParseError(source_, line_no, message);
+            if (diagnostics_)
+                diagnostics_->skip(ParseError(source_, line_no, message).what());
+        };
+        if (count > 1)
+            bad("expected 0 or 1 vertex indices, got " + std::to_string(count));
+        else if (count == 1)
+        {
+            const double v = indices[0];
+            if (!(v >= 0 && v < static_cast<double>(vertex_.count)) || v != std::floor(v))
+                bad("vertex index " + shown_index(v) + " is out of range (" +
+                    std::to_string(vertex_.count) + " vertices)");
+            else if (vertex_cell_[static_cast<std::size_t>(v)] != kNoCell)
+                bad("vertex " + shown_index(v) + " is already in cell " +
+                    std::to_string(vertex_cell_[static_cast<std::size_t>(v)]));
+            else
+            {
+                vertex = static_cast<std::uint32_t>(v);
+                vertex_cell_[vertex] = static_cast<std::uint32_t>(index);
+            }
+        }
+        grid.push_back(vertex);
     }
 
     void add_polygon(const double* indices, std::size_t count, std::size_t line_no,
@@ -408,16 +467,8 @@ public:
             return bad("expected at least 3 vertex indices, got " + std::to_string(count));
         for (std::size_t k = 0; k < count; ++k)
             if (!(indices[k] >= 0 && indices[k] < static_cast<double>(vertex_.count)))
-            {
-                // The index as written: an integer when it is one, else the number itself (a
-                // huge or fractional value must not overflow the conversion).
-                const double v = indices[k];
-                const std::string shown = std::abs(v) < 9e15 && v == std::floor(v)
-                                              ? std::to_string(static_cast<long long>(v))
-                                              : excerpt(std::to_string(v));
-                return bad("vertex index " + shown + " is out of range (" +
+                return bad("vertex index " + shown_index(indices[k]) + " is out of range (" +
                            std::to_string(vertex_.count) + " vertices)");
-            }
         const auto v0 = static_cast<std::uint32_t>(indices[0]);
         for (std::size_t k = 1; k + 1 < count; ++k)
             geometry.faces.push_back({v0, static_cast<std::uint32_t>(indices[k]),
@@ -500,6 +551,13 @@ public:
                                d >= 0 && d <= 4294967295.0 ? static_cast<std::uint32_t>(d) : 0u;
                        });
         }
+        if (slots_.line_break >= 0)
+        {
+            pts.line_break.resize(n);
+            for_column(
+                base, n, stride, offsets[slots_.line_break], props[slots_.line_break].type, swap,
+                [&](std::size_t r, auto v) { pts.line_break[r] = v != decltype(v){0} ? 1 : 0; });
+        }
         if (slots_.line >= 0)
             for_column(base, n, stride, offsets[slots_.line], props[slots_.line].type, swap,
                        [&](std::size_t r, auto v)
@@ -514,14 +572,26 @@ public:
     }
 
     Geometry geometry;
+    std::vector<std::uint32_t> grid; ///< range grid cells, row-major: vertex or kNoCell
+
+    static constexpr std::uint32_t kNoCell = std::numeric_limits<std::uint32_t>::max();
 
 private:
+    // The index as written: an integer when it is one, else the number itself (a huge or
+    // fractional value must not overflow the conversion).
+    static std::string shown_index(double v)
+    {
+        return std::abs(v) < 9e15 && v == std::floor(v) ? std::to_string(static_cast<long long>(v))
+                                                        : excerpt(std::to_string(v));
+    }
+
     const Element& vertex_;
     VertexSlots slots_;
     const std::filesystem::path& source_;
     const ReadOptions& options_;
     Diagnostics* diagnostics_;
-    bool has_faces_;
+    bool numbered_;
+    std::vector<std::uint32_t> vertex_cell_; ///< the grid cell holding each vertex, or kNoCell
     LocalFrame frame_;
     bool have_line_ = false;
     double current_line_ = 0;
@@ -542,7 +612,8 @@ void read_ascii(std::string_view body, const Header& h, Builder& builder,
     for (const Element& e : h.elements)
     {
         const bool is_vertex = e.name == "vertex";
-        const int face_prop = e.name == "face" ? face_list(e) : -1;
+        const bool is_grid = e.name == "range_grid";
+        const int face_prop = e.name == "face" || is_grid ? face_list(e) : -1;
         for (std::size_t r = 0; r < e.count; ++r)
         {
             do
@@ -603,6 +674,8 @@ void read_ascii(std::string_view body, const Header& h, Builder& builder,
                                      std::to_string(r) + ", got " + std::to_string(n));
             if (is_vertex)
                 builder.add_vertex(props.data(), line_no, r);
+            else if (is_grid)
+                builder.add_grid_cell(face_indices, face_count, line_no, r, h.grid_cols);
             else if (face_indices)
                 builder.add_polygon(face_indices, face_count, line_no, r);
         }
@@ -626,7 +699,8 @@ void read_binary(std::string_view body, const Header& h, Builder& builder,
     for (const Element& e : h.elements)
     {
         const bool is_vertex = e.name == "vertex";
-        const int face_prop = e.name == "face" ? face_list(e) : -1;
+        const bool is_grid = e.name == "range_grid";
+        const int face_prop = e.name == "face" || is_grid ? face_list(e) : -1;
         if (e.fixed_size())
         {
             // Fixed-size records: check the whole extent once, then read without bounds checks.
@@ -699,6 +773,8 @@ void read_binary(std::string_view body, const Header& h, Builder& builder,
             }
             if (is_vertex)
                 builder.add_vertex(props.data(), 0, r);
+            else if (is_grid)
+                builder.add_grid_cell(list_values.data(), face_count, 0, r, h.grid_cols);
             else if (face_prop >= 0)
                 builder.add_polygon(list_values.data(), face_count, 0, r);
             if (r % 65536 == 0)
@@ -706,6 +782,66 @@ void read_binary(std::string_view body, const Header& h, Builder& builder,
                        body.size());
         }
     }
+}
+
+/// Turns the vertices of a range scan into an organized cloud: one scan line per grid row that
+/// holds a point, the points in column order with their column as sample index. Vertices in no
+/// cell are dropped, faces renumbered (those using a dropped vertex dropped too).
+void organize_by_grid(Geometry& g, const std::vector<std::uint32_t>& grid, std::size_t cols,
+                      const std::filesystem::path& source, Diagnostics* diagnostics)
+{
+    const ScanCloud& in = g.points;
+    ScanCloud out;
+    out.origin = in.origin;
+    out.mode = in.mode;
+    std::vector<std::uint32_t> renumbered(in.size(), Builder::kNoCell);
+    std::size_t kept = 0;
+    for (std::uint32_t v : grid)
+        kept += v != Builder::kNoCell && v < in.size();
+    out.positions.reserve(kept);
+    out.sample_index.reserve(kept);
+    for (std::size_t cell = 0; cell < grid.size(); ++cell)
+    {
+        const std::uint32_t v = grid[cell];
+        if (v != Builder::kNoCell && v < in.size())
+        {
+            renumbered[v] = static_cast<std::uint32_t>(out.size());
+            out.positions.push_back(in.positions[v]);
+            if (in.has_colors())
+                out.colors.push_back(in.colors[v]);
+            if (in.has_normals())
+                out.normals.push_back(in.normals[v]);
+            if (in.has_intensity())
+                out.intensity.push_back(in.intensity[v]);
+            if (in.has_line_breaks())
+                out.line_break.push_back(in.line_break[v]);
+            out.sample_index.push_back(static_cast<std::uint32_t>(cell % cols));
+        }
+        if ((cell + 1) % cols == 0)
+            out.end_line();
+    }
+    out.end_line();
+    std::size_t dropped_faces = 0;
+    std::vector<Face> faces;
+    faces.reserve(g.faces.size());
+    auto renumber = [&](std::uint32_t v)
+    { return v < renumbered.size() ? renumbered[v] : Builder::kNoCell; };
+    for (const Face& f : g.faces)
+    {
+        const Face r{renumber(f[0]), renumber(f[1]), renumber(f[2])};
+        if (r[0] == Builder::kNoCell || r[1] == Builder::kNoCell || r[2] == Builder::kNoCell)
+            ++dropped_faces;
+        else
+            faces.push_back(r);
+    }
+    if (kept < in.size())
+        warn(diagnostics, source.string() + ": " + std::to_string(in.size() - kept) +
+                              " vertices in no range_grid cell dropped" +
+                              (dropped_faces ? ", with the " + std::to_string(dropped_faces) +
+                                                   " faces using them"
+                                             : std::string()));
+    g.points = std::move(out);
+    g.faces = std::move(faces);
 }
 
 } // namespace
@@ -717,13 +853,14 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
     const Element* vertex = nullptr;
     bool has_faces = false;
     const Element* face = nullptr;
+    const Element* grid = nullptr;
     for (const Element& e : h.elements)
     {
         // One layout per element name: a second "vertex" or "face" would be read with the
         // first one's (found by fuzz_ply).
-        if (e.name == "vertex" || e.name == "face")
+        if (e.name == "vertex" || e.name == "face" || e.name == "range_grid")
         {
-            const Element*& seen = e.name == "vertex" ? vertex : face;
+            const Element*& seen = e.name == "vertex" ? vertex : e.name == "face" ? face : grid;
             if (seen)
                 throw ParseError(source, e.header_line,
                                  "element " + e.name + " is declared twice (first on line " +
@@ -740,10 +877,30 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
         if (e.properties.size() > 64 && e.name == "vertex")
             throw ParseError(source, e.header_line, "more than 64 vertex properties");
     }
+    if (grid)
+    {
+        // Stanford range scans (also read by MeshLab): cell (row, column) of the scanner's grid
+        // lists the vertex sampled there, or none.
+        if (face_list(*grid) < 0)
+            throw ParseError(source, grid->header_line,
+                             "element range_grid has no list property vertex_indices");
+        if (h.grid_cols == 0 || h.grid_rows == 0)
+            throw ParseError(source, grid->header_line,
+                             "element range_grid needs 'obj_info num_cols <C>' and "
+                             "'obj_info num_rows <R>' in the header");
+        if (h.grid_rows > std::numeric_limits<std::size_t>::max() / h.grid_cols ||
+            grid->count != h.grid_rows * h.grid_cols)
+            throw ParseError(source, grid->header_line,
+                             "element range_grid has " + std::to_string(grid->count) +
+                                 " cells, expected num_rows x num_cols = " +
+                                 std::to_string(h.grid_rows) + " x " + std::to_string(h.grid_cols));
+    }
     if (!vertex)
     {
-        if (has_faces)
-            throw ParseError(source, 0, "faces without an element vertex");
+        if (has_faces || (grid && grid->count > 0))
+            throw ParseError(source, 0,
+                             std::string(has_faces ? "faces" : "a range grid") +
+                                 " without an element vertex");
         Geometry empty;
         warn(diagnostics, source.string() + ": holds no points");
         return empty;
@@ -757,7 +914,7 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
                              "element " + e.name + " claims " + std::to_string(e.count) +
                                  " records, more than the file's " + std::to_string(body.size()) +
                                  " data bytes can hold");
-    Builder builder(*vertex, source, options, diagnostics, has_faces);
+    Builder builder(*vertex, source, options, diagnostics, has_faces || grid);
     if (h.format == Format::Ascii)
         read_ascii(body, h, builder, source, options);
     else
@@ -765,6 +922,8 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
     Geometry g = std::move(builder.geometry);
     g.points.end_line();
     g.points.mode = h.mode;
+    if (grid)
+        organize_by_grid(g, builder.grid, h.grid_cols, source, diagnostics);
     if (g.points.empty())
         warn(diagnostics, source.string() + ": holds no points");
     report(options.progress, "read", body.size(), body.size());
@@ -829,6 +988,8 @@ void write_ply(const ScanCloud& points, std::span<const Face> faces, AtomicWrite
         header += "property uint scan_line\n";
     if (points.has_sample_index())
         header += "property uint scan_sample\n";
+    if (points.has_line_breaks())
+        header += "property uchar line_break\n";
     if (!faces.empty())
         header += "element face " + std::to_string(faces.size()) +
                   "\nproperty list uchar uint vertex_indices\n";
@@ -880,6 +1041,11 @@ void write_ply(const ScanCloud& points, std::span<const Face> faces, AtomicWrite
                     *p++ = ' ';
                     p = format_number(p, unsigned{points.sample_index[i]});
                 }
+                if (points.has_line_breaks())
+                {
+                    *p++ = ' ';
+                    *p++ = points.line_break[i] ? '1' : '0';
+                }
                 *p++ = '\n';
             }
             else
@@ -908,6 +1074,8 @@ void write_ply(const ScanCloud& points, std::span<const Face> faces, AtomicWrite
                     p = store(p, line, swap);
                 if (points.has_sample_index())
                     p = store(p, points.sample_index[i], swap);
+                if (points.has_line_breaks())
+                    *p++ = static_cast<char>(points.line_break[i] ? 1 : 0);
             }
             out.commit_bytes(static_cast<std::size_t>(p - start));
         }

@@ -709,7 +709,16 @@ void write_vrml(const ScanCloud& points, std::span<const Face> faces, AtomicWrit
     const UnitColorText& unit = unit_color_text();
     const bool shifted = !points.origin.isZero();
     const bool mesh = !faces.empty();
-    std::string head = "#VRML V2.0 utf8\n# written by colorsurf\nShape {\n  geometry ";
+    // Without a Material a VRML97 viewer draws the geometry unlit (lighting model, ISO/IEC
+    // 14772-1 4.14): a mesh as flat silhouettes. A mesh gets a matte diffuse gray, which
+    // per-vertex colors replace, so colors show shaded; a PointSet is never lit and takes the
+    // emissiveColor when it has no colors (else it would be black).
+    std::string head = "#VRML V2.0 utf8\n# written by colorsurf\nShape {\n"
+                       "  appearance Appearance {\n    material Material {\n";
+    head += mesh ? "      diffuseColor 0.8 0.8 0.8\n      specularColor 0 0 0\n"
+                   "      ambientIntensity 0.2\n"
+                 : "      emissiveColor 0.8 0.8 0.8\n";
+    head += "    }\n  }\n  geometry ";
     head += mesh ? "IndexedFaceSet {\n    solid FALSE\n    colorPerVertex TRUE\n" : "PointSet {\n";
     head += "    coord Coordinate {\n      point [\n";
     out.write(head);
