@@ -20,6 +20,8 @@ void add_common_flags(CLI::App& command, Context& ctx, bool writes)
         ->check(CLI::NonNegativeNumber);
     command.add_flag("--lenient", ctx.lenient,
                      "Skip malformed records (counted and reported) instead of failing");
+    command.add_flag("--apply-viewpoint", ctx.apply_viewpoint,
+                     "Move PCD points by the file's VIEWPOINT sensor pose (default: as stored)");
     if (writes)
         command.add_flag("--in-place", ctx.in_place, "Allow the output to overwrite the input");
 }
@@ -61,7 +63,10 @@ void ProgressBar::draw(std::string_view stage, std::size_t done, std::size_t tot
 io::Geometry read_input(const std::filesystem::path& path, Context& ctx)
 {
     ProgressBar bar(ctx);
-    return io::read(path, {.lenient = ctx.lenient, .progress = bar.get()}, &ctx.diagnostics);
+    return io::read(
+        path,
+        {.lenient = ctx.lenient, .progress = bar.get(), .apply_viewpoint = ctx.apply_viewpoint},
+        &ctx.diagnostics);
 }
 
 void require_points(const io::Geometry& geometry, const std::filesystem::path& path)
