@@ -26,6 +26,7 @@ add_executable(colorsurf_tests
   io/vrml_test.cpp
   io/gltf_test.cpp
   scan/synth_test.cpp
+  scan/depth_frame_test.cpp
   scan/color_boundary_test.cpp
   scan/simplify_test.cpp
   scan/select_test.cpp

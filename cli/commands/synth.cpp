@@ -1,31 +1,43 @@
 // SPDX-License-Identifier: MIT
-// colorsurf synth OUT: a synthetic color scan with known ground truth.
+// colorsurf synth OUT: a synthetic color scan, or a depth-camera frame, with known ground truth.
 #include "colorsurf/scan/synth.h"
 
 #include "../common.h"
 #include "colorsurf/io/file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/scan/depth_frame.h"
 
+#include <array>
 #include <fmt/format.h>
 #include <memory>
+#include <span>
 
 namespace colorsurf::cli
 {
 
 void add_synth(CLI::App& app, Context& ctx)
 {
-    auto* cmd =
-        app.add_subcommand("synth", "Write a synthetic color laser scan (ground truth known)");
+    auto* cmd = app.add_subcommand(
+        "synth", "Write a synthetic color laser scan or depth-camera frame (ground truth known)");
+    cmd->footer(
+        "--mode depth: one RGB-D frame (metres, camera coordinates, rows are the scan lines) of "
+        "an office corner, as a structured-light camera takes it. It takes --width, --height, "
+        "--fov, --noise (a scale: sigma(z) = NOISE * 1.5 mm * z^2), --quantization, --dropouts, "
+        "--spikes (0..0.05), --no-shadow and --seed; --object, --lines, --points-per-line, "
+        "--size, --spike-height, --platform and --broken-lines are for the laser scan modes "
+        "only, as the depth flags are for depth only.");
     struct Options
     {
         std::string out, truth, mode = "rotating", object = "vase";
         scan::SynthParams p;
+        scan::DepthFrameParams depth;
+        bool no_shadow = false;
     };
     auto o = std::make_shared<Options>();
     Options& opt = *o;
     cmd->add_option("OUT", opt.out, "Output file")->required();
-    cmd->add_option("--mode", opt.mode, "rotating or translating")
-        ->check(CLI::IsMember({"rotating", "translating"}))
+    cmd->add_option("--mode", opt.mode, "rotating, translating (laser scans) or depth (a frame)")
+        ->check(CLI::IsMember({"rotating", "translating", "depth"}))
         ->capture_default_str();
     cmd->add_option("--object", opt.object, "sphere, vase, box or flowerpot")
         ->check(CLI::IsMember({"sphere", "vase", "box", "flowerpot"}))
@@ -34,24 +46,79 @@ void add_synth(CLI::App& app, Context& ctx)
     cmd->add_option("--points-per-line", opt.p.points_per_line, "Samples per line")
         ->capture_default_str();
     cmd->add_option("--size", opt.p.size, "Object height in scan units")->capture_default_str();
-    cmd->add_option("--noise", opt.p.noise, "Noise sigma along the ray")->capture_default_str();
-    cmd->add_option("--spikes", opt.p.spike_rate, "Fraction of points made spikes (0..0.2)")
+    cmd->add_option("--noise", opt.p.noise,
+                    "Noise sigma along the ray in scan units (default 0); depth: the scale of "
+                    "sigma(z) = NOISE * 1.5 mm * z^2 (default 1)");
+    cmd->add_option("--spikes", opt.p.spike_rate,
+                    "Fraction of points made spikes (0..0.2; depth: 0..0.05)")
         ->capture_default_str();
     cmd->add_option("--spike-height", opt.p.spike_height, "Spike offset (0 = size/10)");
     cmd->add_flag("--platform", opt.p.platform, "Also scan the platform under the object");
     cmd->add_option("--broken-lines", opt.p.broken_lines, "Stray short lines appended");
+    cmd->add_option("--width", opt.depth.width, "depth: pixels per row")->capture_default_str();
+    cmd->add_option("--height", opt.depth.height, "depth: rows")->capture_default_str();
+    cmd->add_option("--fov", opt.depth.fov_deg, "depth: horizontal field of view, degrees")
+        ->capture_default_str();
+    cmd->add_option("--quantization", opt.depth.quantization,
+                    "depth: scale of the disparity steps q(z) = Q * 2.85 mm * z^2 (0 = none)")
+        ->capture_default_str();
+    cmd->add_option("--dropouts", opt.depth.dropouts,
+                    "depth: fraction of the returns lost in blobs (0..0.5)")
+        ->capture_default_str();
+    cmd->add_flag("--no-shadow", opt.no_shadow, "depth: keep the pixels the projector misses");
     cmd->add_option("--seed", opt.p.seed, "Random seed")->capture_default_str();
     cmd->add_option("--truth", opt.truth, "Write the ground truth as JSON to this file");
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
-        [&ctx, o]
+        [&ctx, o, cmd]
         {
             const std::string& out = o->out;
             const std::string& truth = o->truth;
             const std::string& mode = o->mode;
             const std::string& object = o->object;
-            scan::SynthParams& p = o->p;
             io::format_of(out);
+            const bool depth = mode == "depth";
+            // A flag of the other kind of scan would be silently ignored: refuse it instead.
+            static constexpr std::array kScanFlags{
+                "--object",       "--lines",    "--points-per-line", "--size",
+                "--spike-height", "--platform", "--broken-lines"};
+            static constexpr std::array kDepthFlags{"--width",        "--height",   "--fov",
+                                                    "--quantization", "--dropouts", "--no-shadow"};
+            for (const char* flag : depth ? std::span<const char* const>(kScanFlags)
+                                          : std::span<const char* const>(kDepthFlags))
+                if (cmd->count(flag) > 0)
+                    throw CLI::ValidationError(
+                        flag, depth ? "is for --mode rotating or translating, not depth"
+                                    : "is for --mode depth only");
+            if (depth)
+            {
+                scan::DepthFrameParams& d = o->depth;
+                if (cmd->count("--noise") > 0)
+                    d.noise = o->p.noise;
+                d.spike_rate = o->p.spike_rate;
+                d.shadow = !o->no_shadow;
+                d.seed = o->p.seed;
+                auto [result, ms] =
+                    pipeline::timed([&] { return scan::synthesize_depth_frame(d); });
+                write_output(result.cloud, {}, out, {}, ctx);
+                const nlohmann::json truth_json = pipeline::to_json(d, result.truth);
+                if (!truth.empty())
+                {
+                    io::AtomicWriter w(truth);
+                    w.write(truth_json.dump(1) + "\n");
+                    w.commit();
+                }
+                nlohmann::json j = counts(0, result.cloud.size(), 0, 0, ms);
+                j["params"] = truth_json["params"];
+                j["lines"] = result.cloud.line_count();
+                finish(ctx, j,
+                       fmt::format("{}: synthetic {}x{} depth frame of an office corner, {} "
+                                   "points in {} rows ({:.0f} ms)\n",
+                                   out, d.width, d.height, result.cloud.size(),
+                                   result.cloud.line_count(), ms));
+                return;
+            }
+            scan::SynthParams& p = o->p;
             p.mode = scan_mode_from_string(mode);
             p.object = scan::synth_object_from_string(object);
             auto [result, ms] = pipeline::timed([&] { return scan::synthesize(p); });

@@ -327,4 +327,28 @@ nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth
             {"broken_lines", truth.broken_lines}};
 }
 
+nlohmann::json to_json(const scan::DepthFrameParams& p, const scan::SynthTruth& truth)
+{
+    nlohmann::json spikes = nlohmann::json::array();
+    for (std::size_t i = 0; i < truth.spike.size(); ++i)
+        if (truth.spike[i])
+            spikes.push_back(i);
+    return {{"params",
+             {{"mode", "depth"},
+              {"width", p.width},
+              {"height", p.height},
+              {"fov_deg", p.fov_deg},
+              {"focal_length", scan::depth_frame_focal_length(p)},
+              {"noise", p.noise},
+              {"quantization", p.quantization},
+              {"dropouts", p.dropouts},
+              {"spike_rate", p.spike_rate},
+              {"shadow", p.shadow},
+              {"seed", p.seed}}},
+            {"spacing", truth.spacing},
+            {"spikes", std::move(spikes)},
+            {"platform", nlohmann::json::array()},
+            {"broken_lines", truth.broken_lines}};
+}
+
 } // namespace colorsurf::pipeline

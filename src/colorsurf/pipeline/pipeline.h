@@ -7,6 +7,7 @@
 #include "colorsurf/mesh/checks.h"
 #include "colorsurf/mesh/normals.h"
 #include "colorsurf/mesh/triangulate.h"
+#include "colorsurf/scan/depth_frame.h"
 #include "colorsurf/scan/select.h"
 #include "colorsurf/scan/simplify.h"
 #include "colorsurf/scan/smooth.h"
@@ -119,5 +120,8 @@ nlohmann::json to_json(const mesh::TriangulateParams& params);
 
 /// Truth of a synthetic scan as JSON: the parameters and, per kind, the indices of the points.
 nlohmann::json to_json(const scan::SynthParams& params, const scan::SynthTruth& truth);
+/// Truth of a synthetic depth frame in the same shape: "params" (mode "depth", the frame's
+/// parameters, focal_length in pixels), spacing (the pixel pitch at 1 m) and the spike indices.
+nlohmann::json to_json(const scan::DepthFrameParams& params, const scan::SynthTruth& truth);
 
 } // namespace colorsurf::pipeline
