@@ -12,6 +12,7 @@ add_executable(colorsurf_tests
   core/scan_cloud_test.cpp
   core/camera_test.cpp
   core/half_edge_mesh_test.cpp
+  core/line_breaks_test.cpp
   mesh/triangulate_test.cpp
   mesh/normals_test.cpp
   mesh/checks_test.cpp

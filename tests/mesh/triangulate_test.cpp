@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/mesh/checks.h"
 #include "colorsurf/mesh/triangulate.h"
@@ -9,6 +10,7 @@
 
 #include <cmath>
 #include <gtest/gtest.h>
+#include <map>
 #include <tbb/global_control.h>
 
 namespace colorsurf::mesh
@@ -59,7 +61,7 @@ TEST_P(FullGrid, GivesTwoTrianglesPerCellConsistentlyOriented)
     EXPECT_TRUE(st.is_clean_manifold());
     EXPECT_EQ(st.boundary_loops, 1u);
     EXPECT_EQ(st.components, 1u);
-    EXPECT_LE(longest_edge(r.mesh), r.stats.max_edge_across);
+    EXPECT_LE(longest_edge(r.mesh), std::sqrt(2.0) + 0.02); // cell diagonals
     // Translating: every face looks at the scanner on -y.
     for (const Face& f : r.mesh.faces)
         EXPECT_LT(face_normal(r.mesh, f).y(), 0.0);
@@ -88,7 +90,6 @@ TEST(Triangulate, MissingGridSamplesLeaveHolesNotBridges)
         EXPECT_EQ(st.boundary_loops, 2u) << organized; // the border and the hole
         // Never across the gap (line 8 jumps from sample 9 to 15); a grid cell is exact.
         EXPECT_LT(longest_edge(r.mesh), 6.0 - 1e-3) << organized;
-        EXPECT_LE(longest_edge(r.mesh), r.stats.max_edge_across) << organized;
         if (organized)
         {
             EXPECT_LE(longest_edge(r.mesh), std::sqrt(2.0) + 1e-5);
@@ -293,6 +294,117 @@ TEST(Triangulate, CancelStops)
     Progress progress;
     progress.cancel();
     EXPECT_THROW((void)triangulate_scan(cloud, {}, &progress), Cancelled);
+}
+
+} // namespace
+} // namespace colorsurf::mesh
+
+namespace colorsurf::mesh
+{
+namespace
+{
+
+// Number of interior edges whose two faces fold back on each other (normals more than 120°
+// apart), as ../shared/tools/meshmeasure.py folds counts them.
+std::size_t folds(const TriMesh& m)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
+    for (std::size_t f = 0; f < m.faces.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    std::size_t n = 0;
+    for (const auto& [edge, faces] : edge_faces)
+        if (faces.size() == 2)
+        {
+            const Vec3d a = face_normal(m, m.faces[faces[0]]).normalized();
+            const Vec3d b = face_normal(m, m.faces[faces[1]]).normalized();
+            n += a.dot(b) < std::cos(120.0 * 3.14159265358979 / 180.0);
+        }
+    return n;
+}
+
+class SimplifiedRuns : public testing::TestWithParam<bool>
+{
+};
+
+TEST_P(SimplifiedRuns, AreBridgedWhileRealGapsStayOpen)
+{
+    // A plane scanned in 20 lines of 60 samples; line 8 misses samples 20..29 (a real hole).
+    const bool organized = GetParam();
+    ScanCloud full = grid_scan(20, 60, organized);
+    Mask holes(full.size(), 1);
+    for (std::uint32_t i = 20; i < 30; ++i)
+        holes[8 * 60 + i] = 0;
+    ScanCloud raw = select_points(full, holes);
+    ensure_line_breaks(raw);
+    // What a simplifier does on a plane: it keeps a few points of each line, the ends, and
+    // here none of those next to the hole.
+    Mask keep(raw.size(), 0);
+    for (std::size_t k = 0; k < raw.line_count(); ++k)
+    {
+        const auto [b, e] = raw.line_range(k);
+        for (std::size_t i = b; i < e; ++i)
+            keep[i] = i == b || i + 1 == e || (i - b) % (7 + k % 5) == 0;
+    }
+    const ScanCloud simplified = select_points(raw, keep);
+    ASSERT_LT(simplified.size(), raw.size() / 4);
+
+    const TriangulateResult r = triangulate_scan(simplified);
+    const MeshStats st = mesh_stats(r.mesh);
+    EXPECT_TRUE(st.is_clean_manifold());
+    EXPECT_EQ(st.boundary_loops, 2u) << "the border and the real hole, no other";
+    EXPECT_EQ(r.stats.organized_strips, 0u) << "simplified lines are no grid columns";
+    // The plane is 19 × 59; the hole takes at most the two strips of line 8 over the missing
+    // samples (11) and the runs the simplifier removed beside them (< 12 each side), and some
+    // area of them stays open.
+    EXPECT_GT(st.area, 19.0 * 59.0 - 2.0 * (11.0 + 2.0 * 12.0));
+    EXPECT_LT(st.area, 19.0 * 59.0 - 1.0);
+    EXPECT_EQ(folds(r.mesh), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Triangulate, SimplifiedRuns, testing::Bool(),
+                         [](const testing::TestParamInfo<bool>& p)
+                         { return p.param ? "SampleIndex" : "Geometry"; });
+
+TEST(Triangulate, RawGridWithBreaksIsStitchedByCell)
+{
+    ScanCloud full = grid_scan(10, 30);
+    Mask keep(full.size(), 1);
+    for (std::uint32_t i = 5; i < 8; ++i)
+        keep[4 * 30 + i] = 0;
+    ScanCloud cloud = select_points(full, keep);
+    ensure_line_breaks(cloud);
+    const TriangulateResult r = triangulate_scan(cloud);
+    EXPECT_EQ(r.stats.organized_strips, 9u) << "a missing run is a break, not a simplification";
+    EXPECT_LE(longest_edge(r.mesh), std::sqrt(2.0) + 1e-5);
+}
+
+TEST(Triangulate, StrayLinesAreNotStitchedNorClosedOnTheSeam)
+{
+    // The built-in sample's shape: a rotating scan with short stray lines appended last.
+    scan::SynthParams p{.object = scan::SynthObject::Vase,
+                        .mode = ScanMode::Rotating,
+                        .lines = 90,
+                        .points_per_line = 120,
+                        .noise = 0.02,
+                        .broken_lines = 4,
+                        .seed = 7};
+    const scan::SynthResult s = scan::synthesize(p);
+    const TriangulateResult r = triangulate_scan(s.cloud);
+    EXPECT_TRUE(r.stats.closed);
+    EXPECT_EQ(r.stats.stray_lines, s.truth.broken_lines.size());
+    EXPECT_EQ(r.stats.strips, std::size_t(p.lines));
+    for (std::uint32_t k : s.truth.broken_lines)
+    {
+        const auto [b, e] = s.cloud.line_range(k);
+        for (const Face& f : r.mesh.faces)
+            for (std::uint32_t v : f)
+                ASSERT_FALSE(v >= b && v < e) << "stray line " << k << " stitched";
+    }
+    EXPECT_EQ(folds(r.mesh), 0u);
 }
 
 } // namespace

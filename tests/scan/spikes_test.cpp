@@ -56,8 +56,8 @@ TEST_P(RemoveSpikes, FindsInjectedSpikesAndSparesCleanPoints)
     EXPECT_GE(double(found), 0.99 * double(spikes)) << found << " of " << spikes;
     EXPECT_LE(double(lost), 0.005 * double(clean)) << lost << " of " << clean;
     EXPECT_EQ(result.removed, found + lost);
-    EXPECT_GT(result.run_spikes, 0u); // the two-point spikes were judged as runs
-    EXPECT_GT(result.params.max_height, 0.0);
+    EXPECT_GT(result.run_spikes, 0u);         // the two-point spikes were judged as runs
+    EXPECT_EQ(result.params.max_height, 0.0); // derived per point, not one number
 }
 
 INSTANTIATE_TEST_SUITE_P(ObjectsAndModes, RemoveSpikes,
@@ -105,8 +105,9 @@ TEST(RemoveSpikesLine, MaxRunOneMissesTwoPointSpikes)
     for (int i = 0; i < 30; ++i)
         c.positions.emplace_back(float(i), (i == 14 || i == 15) ? 8.0f : 0.0f, 0.0f);
     c.end_line();
-    const auto r1 = remove_spikes(c, {.max_angle_deg = 180.0, .max_height = 1.0, .max_run = 1});
-    const auto r2 = remove_spikes(c, {.max_angle_deg = 180.0, .max_height = 1.0, .max_run = 2});
+    // Any turn passes the angle test: the height decides.
+    const auto r1 = remove_spikes(c, {.max_angle_deg = 1.0, .max_height = 1.0, .max_run = 1});
+    const auto r2 = remove_spikes(c, {.max_angle_deg = 1.0, .max_height = 1.0, .max_run = 2});
     EXPECT_LT(r1.removed, 2u);
     EXPECT_EQ(r2.removed, 2u);
 }

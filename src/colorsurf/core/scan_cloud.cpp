@@ -51,6 +51,7 @@ void validate(const ScanCloud& cloud)
     check_channel(cloud.normals.size(), "normals");
     check_channel(cloud.intensity.size(), "intensity");
     check_channel(cloud.sample_index.size(), "sample_index");
+    check_channel(cloud.line_break.size(), "line_break");
     const auto& off = cloud.line_offsets;
     if (off.empty() || off.front() != 0)
         throw InvalidInput("ScanCloud.line_offsets must start with 0");
@@ -105,16 +106,31 @@ ScanCloud select_points(const ScanCloud& cloud, const Mask& mask, SelectStats* s
         out.intensity.reserve(kept);
     if (cloud.has_sample_index())
         out.sample_index.reserve(kept);
+    if (cloud.has_line_breaks())
+        out.line_break.reserve(kept);
     out.line_offsets.reserve(cloud.line_offsets.size());
 
     std::size_t removed_lines = 0;
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
     {
         const auto [begin, end] = cloud.line_range(k);
+        std::uint8_t pending_break = 0; // of removed points since the last kept one
         for (std::size_t i = begin; i < end; ++i)
         {
             if (!mask[i])
+            {
+                if (cloud.has_line_breaks())
+                    pending_break |= cloud.line_break[i];
                 continue;
+            }
+            if (cloud.has_line_breaks())
+            {
+                // A break before the line's first kept point breaks nothing.
+                const bool first = out.line_offsets.back() == out.positions.size();
+                out.line_break.push_back(first ? 0
+                                               : std::uint8_t(pending_break | cloud.line_break[i]));
+                pending_break = 0;
+            }
             out.positions.push_back(cloud.positions[i]);
             if (cloud.has_colors())
                 out.colors.push_back(cloud.colors[i]);

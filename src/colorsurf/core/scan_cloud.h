@@ -37,12 +37,19 @@ using Mask = std::vector<std::uint8_t>; ///< one flag per point, 1 = keep (bytes
 struct ScanCloud
 {
     std::vector<Vec3f> positions;
-    std::vector<Rgb8> colors;                   ///< empty = no color
-    std::vector<Vec3f> normals;                 ///< optional, unit length
-    std::vector<float> intensity;               ///< optional, as the scanner reported it
-    std::vector<std::uint32_t> sample_index;    ///< optional: index of the point's sample on its
-                                                ///< line in the scanner's grid (PTX row, PCD
-                                                ///< column), so missing samples leave visible gaps
+    std::vector<Rgb8> colors;                ///< empty = no color
+    std::vector<Vec3f> normals;              ///< optional, unit length
+    std::vector<float> intensity;            ///< optional, as the scanner reported it
+    std::vector<std::uint32_t> sample_index; ///< optional: index of the point's sample on its
+                                             ///< line in the scanner's grid (PTX row, PCD
+                                             ///< column), so missing samples leave visible gaps
+    std::vector<std::uint8_t> line_break;    ///< optional: 1 = the line truly breaks just before
+                                             ///< this point (missing samples, no return, a jump):
+                                             ///< meshing never bridges it, and bridges every other
+                                             ///< step however long (a simplified run is not a gap).
+                                             ///< Found on the raw scan (scan::mark_line_breaks),
+                                             ///< then carried: removing a point moves its break to
+                                             ///< the next point kept on its line
     std::vector<std::uint32_t> line_offsets{0}; ///< line_count() + 1 entries, first 0, last size()
     ScanMode mode = ScanMode::Unknown;
     Vec3d origin = Vec3d::Zero(); ///< global shift: world position = origin + positions[i]
@@ -59,6 +66,7 @@ struct ScanCloud
     bool has_normals() const { return !normals.empty(); }
     bool has_intensity() const { return !intensity.empty(); }
     bool has_sample_index() const { return !sample_index.empty(); }
+    bool has_line_breaks() const { return !line_break.empty(); }
     Vec3d world(std::size_t i) const { return origin + positions[i].cast<double>(); }
 
     /// Ends the current scan line at the current point count; an empty line is not recorded.
@@ -81,7 +89,8 @@ struct SelectStats
 };
 
 /// Keeps the points whose mask flag is non-zero, with every channel and the line structure kept
-/// in step; lines left empty vanish. mask.size() must equal cloud.size().
+/// in step; lines left empty vanish; a removed point's line break moves to the next point kept
+/// on its line. mask.size() must equal cloud.size().
 /// \throws InvalidInput on a mask of the wrong size.
 [[nodiscard]] ScanCloud select_points(const ScanCloud& cloud, const Mask& mask,
                                       SelectStats* stats = nullptr);

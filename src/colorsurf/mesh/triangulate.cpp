@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/half_edge_mesh.h"
+#include "colorsurf/core/line_breaks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,9 +29,13 @@ float dist2(const Vec3f& a, const Vec3f& b)
 // One line of a strip as the walk sees it: its points in walking order. `order` lists the
 // global indices of the points the walk uses (all of the line's points, or those left after
 // dropping stray runs), `first` is the line's first point (grid cells index from it).
+// `metric` is what the walk measures its diagonals on: the positions, or for a scan in its
+// scanner's frame the directions from the scanner, where range noise does not reach (on noisy
+// far points the 3D diagonals would choose at random and the walk drift off its neighbour).
 struct LineView
 {
     const Vec3f* points;
+    const Vec3f* metric;
     const std::uint32_t* order;
     std::uint32_t first;
     std::uint32_t size;
@@ -38,25 +43,33 @@ struct LineView
 
     std::uint32_t index(std::uint32_t i) const { return order[reversed ? size - 1 - i : i]; }
     const Vec3f& at(std::uint32_t i) const { return points[index(i)]; }
+    const Vec3f& measured(std::uint32_t i) const { return metric[index(i)]; }
 };
 
-// Runs of fewer points than this between gaps along a line (spikes, stray returns) are left out
-// of the shortest-diagonal walk: a far point would pull the walk off its neighbour line and
-// leave a hole around it.
-constexpr std::uint32_t kMinRun = 3;
+// Runs of fewer points than this between line breaks (a stray return between two jumps) are
+// left out of the shortest-diagonal walk: a lone far point would pull the walk off its
+// neighbour line and leave a hole around it. Two points are kept: after simplification they
+// may stand for a long run (spikes are no breaks, so they do not make runs).
+constexpr std::uint32_t kMinRun = 2;
+
+// A line with fewer points than this share of the median line's (or than kMinLinePoints) is a
+// stray line (a few returns off the object): strips skip it, so it is neither stitched to its
+// neighbours nor, at a rotating scan's seam, to the first line.
+constexpr double kStrayLineShare = 0.05;
+constexpr std::uint32_t kMinLinePoints = 3;
 
 // The points of line [b, e) the walk uses, appended to `out`: every point except those in
-// runs shorter than kMinRun between steps longer than `limit2` (squared). Returns the count.
-std::uint32_t walk_points(const Vec3f* pos, std::uint32_t b, std::uint32_t e, float limit2,
+// runs shorter than kMinRun between line breaks. Returns the count.
+std::uint32_t walk_points(const std::uint8_t* breaks, std::uint32_t b, std::uint32_t e,
                           std::uint32_t* out)
 {
     std::uint32_t n = 0;
     std::uint32_t run = b;
     for (std::uint32_t i = b + 1; i <= e; ++i)
     {
-        if (i < e && dist2(pos[i - 1], pos[i]) <= limit2)
+        if (i < e && !breaks[i])
             continue;
-        // [run, i) is a run between gaps (or line ends).
+        // [run, i) is a run between breaks (or line ends).
         if (i - run >= kMinRun || (run == b && i == e))
             for (std::uint32_t k = run; k < i; ++k)
                 out[n++] = k;
@@ -77,12 +90,12 @@ void walk(const LineView& p, const LineView& q, AlongQ&& along_q, AlongP&& along
     std::uint32_t j0 = 0;
     float dj = std::numeric_limits<float>::infinity();
     for (std::uint32_t j = 0; j < std::max(1u, q.size / 2); ++j)
-        if (const float d = dist2(p.at(0), q.at(j)); d < dj)
+        if (const float d = dist2(p.measured(0), q.measured(j)); d < dj)
             dj = d, j0 = j;
     std::uint32_t i0 = 0;
     float di = std::numeric_limits<float>::infinity();
     for (std::uint32_t i = 0; i < std::max(1u, p.size / 2); ++i)
-        if (const float d = dist2(q.at(0), p.at(i)); d < di)
+        if (const float d = dist2(q.measured(0), p.measured(i)); d < di)
             di = d, i0 = i;
     std::uint32_t i = 0;
     std::uint32_t j = 0;
@@ -94,7 +107,7 @@ void walk(const LineView& p, const LineView& q, AlongQ&& along_q, AlongP&& along
             along_p(i, j);
     while (i + 1 < p.size && j + 1 < q.size)
     {
-        if (dist2(p.at(i), q.at(j + 1)) <= dist2(p.at(i + 1), q.at(j)))
+        if (dist2(p.measured(i), q.measured(j + 1)) <= dist2(p.measured(i + 1), q.measured(j)))
             along_q(i, j++);
         else
             along_p(i++, j);
@@ -105,42 +118,71 @@ void walk(const LineView& p, const LineView& q, AlongQ&& along_q, AlongP&& along
         along_p(i, j);
 }
 
-// True when sample indices rise strictly along the line and most steps are to the next sample:
-// a usable grid column. A simplified line keeps its points' indices but not the grid (its
-// neighbours are many samples apart), and is stitched by the walk instead.
-bool grid_line(const std::vector<std::uint32_t>& sample, std::uint32_t begin, std::uint32_t end)
+// True when sample indices rise strictly along the line and every step is to the next sample
+// or a line break (missing samples): a grid column as scanned. A simplified line keeps its
+// points' indices but not the grid (removed points are no gap), and is stitched by the walk.
+bool grid_line(const std::vector<std::uint32_t>& sample, const std::uint8_t* breaks,
+               std::uint32_t begin, std::uint32_t end)
 {
-    std::uint32_t unit_steps = 0;
     for (std::uint32_t i = begin + 1; i < end; ++i)
-    {
-        if (sample[i] <= sample[i - 1])
+        if (sample[i] <= sample[i - 1] || (sample[i] != sample[i - 1] + 1 && !breaks[i]))
             return false;
-        unit_steps += sample[i] == sample[i - 1] + 1;
-    }
-    return end - begin < 2 || 2 * unit_steps >= end - begin - 1;
+    return true;
 }
 
+float point_segment_dist2(const Vec3f& c, const Vec3f& a, const Vec3f& b)
+{
+    const Vec3f ab = b - a;
+    const float len2 = ab.squaredNorm();
+    const float t = len2 > 0.0f ? std::clamp((c - a).dot(ab) / len2, 0.0f, 1.0f) : 0.0f;
+    return dist2(c, a + t * ab);
+}
+
+// When a triangle is too long across: either every edge against absolute limits (a max_edge the
+// user gave), or the apex's distance to the edge along its neighbour line against
+// kMaxEdgeSpacingFactor × the spacing across lines at the apex (grows with range when the scan
+// is in its scanner's frame). The edge along a line is never limited by length: only a line
+// break stops it (a simplified run is not a gap).
 struct Limits
 {
+    bool absolute;
     float along2;
     float across2;
+    RangeProfile across; // relative limits: the spacing across lines by range
+    std::optional<Vec3f> scanner;
+
+    float across_limit2(const Vec3f& apex) const
+    {
+        const float l =
+            float(kMaxEdgeSpacingFactor * across.at(scanner ? (apex - *scanner).norm() : 0.0f));
+        return across.value.empty() ? std::numeric_limits<float>::infinity() : l * l;
+    }
 };
 
-// Emits triangles into a strip's slot of the output, skipping those over the limits or of zero
-// area, and winding them the strip's way.
+// Emits triangles into a strip's slot of the output, skipping those across a line break, over
+// the limits or of zero area, and winding them the strip's way.
 struct StripWriter
 {
     const Vec3f* pos;
-    Limits limits;
+    const std::uint8_t* breaks;
+    const Limits& limits;
     bool flip;
     Face* out;
     std::size_t count = 0;
     std::size_t long_edges = 0;
+    std::size_t broken = 0;
     std::size_t degenerate = 0;
 
-    // Triangle (a, b, c) whose edge a-b runs along a line and b-c, c-a across.
+    // Triangle (a, b, c) whose edge a-b runs along a line (a and b neighbours in walking
+    // order, maybe with a dropped stray run between) and c lies on the other line.
     void emit(std::uint32_t a, std::uint32_t b, std::uint32_t c)
     {
+        for (std::uint32_t i = std::min(a, b) + 1; i <= std::max(a, b); ++i)
+            if (breaks[i])
+            {
+                ++broken;
+                return;
+            }
         const Vec3f& pa = pos[a];
         const Vec3f& pb = pos[b];
         const Vec3f& pc = pos[c];
@@ -148,8 +190,11 @@ struct StripWriter
         const Vec3f ac = pc - pa;
         const float lab = ab.squaredNorm();
         const float lac = ac.squaredNorm();
-        const float lbc = dist2(pb, pc);
-        if (!(lab <= limits.along2 && lac <= limits.across2 && lbc <= limits.across2))
+        const bool fits =
+            limits.absolute
+                ? lab <= limits.along2 && lac <= limits.across2 && dist2(pb, pc) <= limits.across2
+                : point_segment_dist2(pc, pa, pb) <= limits.across_limit2(pc);
+        if (!fits)
         {
             ++long_edges;
             return;
@@ -220,22 +265,17 @@ void stitch_grid(const LineView& p, const LineView& q, const std::uint32_t* samp
     }
 }
 
-// Median of a sample, 0 when empty.
-float median(std::vector<float>& v)
-{
-    if (v.empty())
-        return 0.0f;
-    auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
-}
-
-LineView line_view(const ScanCloud& cloud, const std::vector<std::uint32_t>& order, std::size_t k,
-                   bool reversed, std::uint32_t size = kNoIndex)
+LineView line_view(const ScanCloud& cloud, const Vec3f* metric,
+                   const std::vector<std::uint32_t>& order, std::size_t k, bool reversed,
+                   std::uint32_t size = kNoIndex)
 {
     const auto [b, e] = cloud.line_range(k);
-    return {cloud.positions.data(), order.data() + b, static_cast<std::uint32_t>(b),
-            size == kNoIndex ? static_cast<std::uint32_t>(e - b) : size, reversed};
+    return {cloud.positions.data(),
+            metric,
+            order.data() + b,
+            static_cast<std::uint32_t>(b),
+            size == kNoIndex ? static_cast<std::uint32_t>(e - b) : size,
+            reversed};
 }
 
 Vec3f line_direction(const ScanCloud& cloud, std::size_t k)
@@ -249,42 +289,41 @@ Vec3f line_direction(const ScanCloud& cloud, std::size_t k)
     return d;
 }
 
-// Median spacing along lines and across them (the rungs of the walk), from up to 64 strips
-// spread evenly over the scan.
-std::pair<double, double>
-strip_spacing(const ScanCloud& cloud, const std::vector<std::uint8_t>& reversed, std::size_t strips)
+// Distance across lines, from a point to the neighbouring line's polyline at the rungs of the
+// walk, by range from the scanner when there is one, over up to 64 strips spread evenly over
+// the scan. Simplified lines do not change it: the distance to a chord is that to the points it
+// replaced, within the tolerance.
+RangeProfile across_spacing(const ScanCloud& cloud, const Vec3f* metric,
+                            const std::vector<std::size_t>& lattice,
+                            const std::vector<std::uint8_t>& reversed, std::size_t strips,
+                            const std::optional<Vec3f>& scanner)
 {
-    std::vector<float> along;
-    std::vector<float> across;
-    const std::size_t lines = cloud.line_count();
+    std::vector<std::pair<float, float>> across;
+    const std::size_t lines = lattice.size();
     const std::size_t step = std::max<std::size_t>(1, strips / 64);
     std::vector<std::uint32_t> order(cloud.size());
     std::iota(order.begin(), order.end(), 0u);
     for (std::size_t s = 0; s < strips; s += step)
     {
-        const LineView p = line_view(cloud, order, s, false);
-        const LineView q = line_view(cloud, order, (s + 1) % lines, reversed[s]);
+        const LineView p = line_view(cloud, metric, order, lattice[s], false);
+        const LineView q = line_view(cloud, metric, order, lattice[(s + 1) % lines], reversed[s]);
         const std::uint32_t stride = std::max(1u, (p.size + q.size) / 512);
         std::uint32_t n = 0;
         auto rung = [&](std::uint32_t i, std::uint32_t j)
         {
-            if (n++ % stride == 0)
-                across.push_back(dist2(p.at(i), q.at(j)));
+            if (n++ % stride != 0)
+                return;
+            const Vec3f& c = p.at(i);
+            float d2 = dist2(c, q.at(j));
+            if (j + 1 < q.size)
+                d2 = std::min(d2, point_segment_dist2(c, q.at(j), q.at(j + 1)));
+            if (j > 0)
+                d2 = std::min(d2, point_segment_dist2(c, q.at(j - 1), q.at(j)));
+            across.emplace_back(scanner ? (c - *scanner).norm() : 0.0f, std::sqrt(d2));
         };
         walk(p, q, rung, rung);
-        for (std::uint32_t i = 0; i + 1 < p.size; i += stride)
-            along.push_back(dist2(p.at(i), p.at(i + 1)));
     }
-    // Along a line the 90th percentile: simplified lines have long chords by design, and
-    // those are not gaps.
-    float along90 = 0.0f;
-    if (!along.empty())
-    {
-        auto at = along.begin() + std::ptrdiff_t(along.size() * 9 / 10);
-        std::nth_element(along.begin(), at, along.end());
-        along90 = *at;
-    }
-    return {std::sqrt(double(along90)), std::sqrt(double(median(across)))};
+    return make_range_profile(std::move(across), bool(scanner), kAcrossQuantile);
 }
 
 // The direction faces should face at a point (local coordinates), by the rule documented on
@@ -319,21 +358,17 @@ Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
     if (params.viewpoint)
         return {Facing::Towards, *params.viewpoint - cloud.origin};
     Vec3d centroid = Vec3d::Zero();
-    BBox box;
     const std::size_t step = std::max<std::size_t>(1, cloud.size() / 4096);
     std::size_t n = 0;
     for (std::size_t i = 0; i < cloud.size(); i += step, ++n)
     {
         centroid += cloud.positions[i].cast<double>();
-        box.add(cloud.positions[i].cast<double>());
     }
     centroid /= double(std::max<std::size_t>(n, 1));
     if (cloud.mode == ScanMode::Translating)
         return {Facing::Direction, Vec3d(0.0, -1.0, 0.0)};
-    const Vec3d world_origin = -cloud.origin;
-    if (cloud.mode == ScanMode::Unknown &&
-        (world_origin.array() < box.min.array() || world_origin.array() > box.max.array()).any())
-        return {Facing::Towards, world_origin};
+    if (const auto scanner = scanner_position(cloud))
+        return {Facing::Towards, *scanner};
     return {Facing::Away, centroid};
 }
 
@@ -369,12 +404,36 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
 
     TriangulateResult result;
     TriangulateStats& st = result.stats;
+
+    // The lattice: every line but the stray ones, in order.
+    std::vector<std::uint32_t> sizes(lines);
+    for (std::size_t k = 0; k < lines; ++k)
+        sizes[k] = std::uint32_t(cloud.line_size(k));
+    std::vector<std::uint32_t> sorted = sizes;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(lines / 2), sorted.end());
+    const double stray_below =
+        std::max<double>(kMinLinePoints, kStrayLineShare * sorted[lines / 2]);
+    std::vector<std::size_t> lattice;
+    for (std::size_t k = 0; k < lines; ++k)
+        if (sizes[k] >= stray_below)
+            lattice.push_back(k);
+    st.stray_lines = lines - lattice.size();
+    const std::size_t lat = lattice.size();
+
     st.closed = params.closure == Closure::Closed ||
                 (params.closure == Closure::Auto && cloud.mode == ScanMode::Rotating);
-    if (lines == 2)
+    if (lat <= 2)
         st.closed = false; // the "seam" would be the same strip again
-    const std::size_t strips = st.closed ? lines : lines - 1;
+    const std::size_t strips = lat < 2 ? 0 : st.closed ? lat : lat - 1;
     st.strips = strips;
+    auto first_line = [&](std::size_t s) { return lattice[s]; };
+    auto second_line = [&](std::size_t s) { return lattice[(s + 1) % lat]; };
+
+    // Where lines truly break: carried from the raw scan, else found now.
+    std::vector<std::uint8_t> found;
+    if (!cloud.has_line_breaks())
+        found = find_line_breaks(cloud);
+    const std::uint8_t* breaks = cloud.has_line_breaks() ? cloud.line_break.data() : found.data();
 
     const bool grid = params.organized && cloud.has_sample_index();
     std::vector<std::uint8_t> grid_ok(lines, 0);
@@ -383,12 +442,12 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
                           [&](std::size_t k)
                           {
                               const auto [b, e] = cloud.line_range(k);
-                              grid_ok[k] =
-                                  grid_line(cloud.sample_index, std::uint32_t(b), std::uint32_t(e));
+                              grid_ok[k] = grid_line(cloud.sample_index, breaks, std::uint32_t(b),
+                                                     std::uint32_t(e));
                           });
 
     auto organized_strip = [&](std::size_t s)
-    { return grid && grid_ok[s] && grid_ok[(s + 1) % lines]; };
+    { return grid && grid_ok[first_line(s)] && grid_ok[second_line(s)]; };
 
     // Walking direction of each strip's second line, and each strip's winding so neighbouring
     // strips agree (a shared line must be walked in opposite directions by its two strips).
@@ -397,31 +456,57 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
     std::vector<std::uint8_t> flip(strips, 0);
     for (std::size_t s = 0; s < strips; ++s)
     {
-        const std::size_t k = (s + 1) % lines;
         reversed[s] =
-            !organized_strip(s) && line_direction(cloud, s).dot(line_direction(cloud, k)) < 0.0f;
+            !organized_strip(s) &&
+            line_direction(cloud, first_line(s)).dot(line_direction(cloud, second_line(s))) < 0.0f;
         st.reversed_lines += reversed[s];
         if (s > 0)
             flip[s] = flip[s - 1] ^ reversed[s - 1];
     }
 
+    // The walk's metric: directions from the scanner when there is one.
+    const std::optional<Vec3d> scanner = scanner_position(cloud);
+    std::vector<Vec3f> directions;
+    if (scanner)
+    {
+        directions.resize(cloud.size());
+        const Vec3f origin = scanner->cast<float>();
+        tbb::parallel_for(std::size_t(0), cloud.size(),
+                          [&](std::size_t i)
+                          {
+                              const Vec3f d = cloud.positions[i] - origin;
+                              const float len = d.norm();
+                              directions[i] = len > 0.0f ? Vec3f(d / len) : d;
+                          });
+    }
+    const Vec3f* metric = scanner ? directions.data() : cloud.positions.data();
+
+    Limits limits{};
+    const double inf = std::numeric_limits<double>::infinity();
     if (params.max_edge > 0.0)
     {
         st.max_edge_along = st.max_edge_across = params.max_edge;
+        const float l2 = float(params.max_edge * params.max_edge);
+        limits = {true, l2, l2, {}, std::nullopt};
     }
     else
     {
-        const auto [along, across] = strip_spacing(cloud, reversed, strips);
-        const double inf = std::numeric_limits<double>::infinity();
-        st.max_edge_along = along > 0.0 ? kMaxEdgeSpacingFactor * along : inf;
-        // A rung reaches along the neighbour line too: on simplified lines (long chords) it
-        // is as long as half a chord, so the limit across is never below two chords.
-        st.max_edge_across =
-            across > 0.0 ? std::max(kMaxEdgeSpacingFactor * across, 2.0 * along) : inf;
+        if (scanner)
+            limits.scanner = scanner->cast<float>();
+        limits.across = across_spacing(cloud, metric, lattice, reversed, strips, limits.scanner);
+        limits.absolute = false;
+        st.max_edge_along = inf;
+        // Reported: the limit at the middle of the ranges (the only one without a scanner).
+        const auto& v = limits.across.value;
+        st.max_edge_across = v.empty() || !(v[v.size() / 2] > 0.0f)
+                                 ? inf
+                                 : kMaxEdgeSpacingFactor * double(v[v.size() / 2]);
+        st.across_by_range = v.size() > 1;
+        for (std::size_t k = 0; k < v.size(); ++k)
+            st.across_limits.emplace_back(
+                limits.across.range.empty() ? 0.0 : double(limits.across.range[k]),
+                kMaxEdgeSpacingFactor * double(v[k]));
     }
-    auto square = [](double v)
-    { return std::isinf(v) ? std::numeric_limits<float>::infinity() : float(v * v); };
-    const Limits limits{square(st.max_edge_along), square(st.max_edge_across)};
 
     // The points each line offers the walk (all of them for grid lines, which index by cell).
     std::vector<std::uint32_t> order(cloud.size());
@@ -437,37 +522,39 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
                               walk_size[k] = std::uint32_t(e - b);
                           }
                           else
-                              walk_size[k] =
-                                  walk_points(cloud.positions.data(), std::uint32_t(b),
-                                              std::uint32_t(e), limits.along2, order.data() + b);
+                              walk_size[k] = walk_points(breaks, std::uint32_t(b), std::uint32_t(e),
+                                                         order.data() + b);
                       });
 
     // Each strip writes into its own slot (a strip makes at most |p| + |q| triangles), then the
     // slots are packed in strip order: the same faces for any thread count.
     std::vector<std::size_t> slot(strips + 1, 0);
     for (std::size_t s = 0; s < strips; ++s)
-        slot[s + 1] = slot[s] + cloud.line_size(s) + cloud.line_size((s + 1) % lines);
+        slot[s + 1] = slot[s] + sizes[first_line(s)] + sizes[second_line(s)];
     std::vector<Face>& faces = result.mesh.faces;
     faces.resize(slot[strips]);
     struct Counts
     {
-        std::size_t count, long_edges, degenerate;
+        std::size_t count, long_edges, broken, degenerate;
         bool organized;
     };
     std::vector<Counts> counts(strips);
     auto stitch = [&](std::size_t s)
     {
-        const std::size_t k = (s + 1) % lines;
+        const std::size_t j = first_line(s);
+        const std::size_t k = second_line(s);
         const bool organized = organized_strip(s);
-        const LineView p = line_view(cloud, order, s, false, organized ? kNoIndex : walk_size[s]);
-        const LineView q =
-            line_view(cloud, order, k, bool(reversed[s]), organized ? kNoIndex : walk_size[k]);
-        StripWriter w{cloud.positions.data(), limits, bool(flip[s]), faces.data() + slot[s]};
+        const LineView p =
+            line_view(cloud, metric, order, j, false, organized ? kNoIndex : walk_size[j]);
+        const LineView q = line_view(cloud, metric, order, k, bool(reversed[s]),
+                                     organized ? kNoIndex : walk_size[k]);
+        StripWriter w{cloud.positions.data(), breaks, limits, bool(flip[s]),
+                      faces.data() + slot[s]};
         if (organized)
             stitch_grid(p, q, cloud.sample_index.data(), w);
         else
             stitch_walk(p, q, w);
-        counts[s] = {w.count, w.long_edges, w.degenerate, organized};
+        counts[s] = {w.count, w.long_edges, w.broken, w.degenerate, organized};
     };
     // Batches of about a million points between progress reports (and cancellation checks).
     std::size_t s0 = 0;
@@ -493,6 +580,7 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
                          counts[s].count * sizeof(Face));
         n += counts[s].count;
         st.long_edge_skipped += counts[s].long_edges;
+        st.break_skipped += counts[s].broken;
         st.degenerate_skipped += counts[s].degenerate;
         st.organized_strips += counts[s].organized;
     }

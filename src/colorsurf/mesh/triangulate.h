@@ -10,13 +10,18 @@
 #include <cstddef>
 #include <optional>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace colorsurf::mesh
 {
 
-/// The derived edge limits are this many spacings (see TriangulateParams::max_edge): a wider
-/// step is a gap, never bridged.
-inline constexpr double kMaxEdgeSpacingFactor = 5.0;
+/// The derived limit across lines is this many times the 90th percentile of the distance between
+/// neighbouring lines (see TriangulateParams::max_edge): a wider step is a gap, never bridged.
+/// The percentile, not the median: quantized depth makes that distance bimodal (one level or
+/// the next), and a whole level is no gap.
+inline constexpr double kMaxEdgeSpacingFactor = 3.0;
+inline constexpr double kAcrossQuantile = 0.9;
 
 enum class Closure
 {
@@ -30,10 +35,13 @@ std::string_view to_string(Closure closure);
 struct TriangulateParams
 {
     double max_edge = 0.0; ///< no triangle gets an edge longer than this, finite, >= 0; 0 =
-                           ///< derived: kMaxEdgeSpacingFactor × the spacing along lines (its
-                           ///< 90th percentile, so a simplified line's long chords are not
-                           ///< gaps) for edges along a line, and × the median spacing across
-                           ///< lines (at least 2 × the along spacing) for the others
+                           ///< derived from the data where the points are: along a line only
+                           ///< line breaks stop the mesh (however long a simplified chord is),
+                           ///< and across, a triangle's corner on one line may lie at most
+                           ///< kMaxEdgeSpacingFactor × the spacing between lines (its
+                           ///< kAcrossQuantile) from its edge on the other; in a scanner's
+                           ///< frame, that at the corner's range (spacing and noise grow with
+                           ///< range)
     Closure closure = Closure::Auto;
     bool organized = true; ///< lines with sample indices (PTX/PCD grids) are stitched by grid
                            ///< cell, so missing samples leave holes
@@ -46,11 +54,15 @@ struct TriangulateStats
     std::size_t triangles = 0;
     std::size_t strips = 0;             ///< pairs of neighbouring lines stitched
     std::size_t organized_strips = 0;   ///< of which stitched by grid cell
-    std::size_t long_edge_skipped = 0;  ///< triangles not made: an edge over the limit (a gap)
+    std::size_t long_edge_skipped = 0;  ///< triangles not made: too long across (a gap)
+    std::size_t break_skipped = 0;      ///< triangles not made: across a line break
+    std::size_t stray_lines = 0;        ///< lines left out of the strips (see triangulate_scan)
     std::size_t degenerate_skipped = 0; ///< triangles not made: zero area
     std::size_t reversed_lines = 0;     ///< lines running against their predecessor (zigzag)
-    double max_edge_along = 0.0;        ///< limits used (infinity = none)
-    double max_edge_across = 0.0;
+    double max_edge_along = 0.0;        ///< limits used (infinity = none: only line breaks stop it)
+    double max_edge_across = 0.0; ///< at the middle range from the scanner when across_by_range
+    bool across_by_range = false; ///< the limit across follows the range (a scanner's frame)
+    std::vector<std::pair<double, double>> across_limits; ///< (range, limit) where it changes
     bool closed = false;
     bool flipped = false; ///< the whole mesh was turned to face the viewpoint
 };
@@ -65,11 +77,14 @@ struct TriangulateResult
 /// \details Between lines p and q the shortest diagonal advances: from (p_i, q_j) the triangle
 /// (p_i, q_j+1, q_j) is made when |p_i q_j+1| <= |p_i+1 q_j|, else (p_i, p_i+1, q_j); the ends
 /// close with fans. Beyond the thesis: the walk starts at the closest pair of the lines' starts
-/// (points before it fan into it); no triangle with an edge over the limit is made, so gaps
-/// and line ends stay open; zero-area triangles are skipped; a line running against its
-/// predecessor is walked backwards; rotating scans are closed last-to-first. Lines with
-/// strictly increasing sample indices, most of them consecutive (a grid column, not a simplified
-/// line), are stitched cell by cell of the scanner grid (two
+/// (points before it fan into it); no triangle spans a line break (ScanCloud::line_break, found
+/// with find_line_breaks() when the cloud has none) or is too long across (see max_edge), so
+/// gaps and line ends stay open while a simplified run is bridged; runs of fewer than 3 points
+/// between breaks are left out; zero-area triangles are skipped; a line running against its
+/// predecessor is walked backwards; stray lines (fewer than 3 points, or than 5 % of the median
+/// line's) are skipped, so strips join the lines around them; rotating scans are closed
+/// last-to-first. Lines whose sample indices rise by one at every step but line breaks (a grid
+/// column as scanned, not a simplified line) are stitched cell by cell of the scanner grid (two
 /// triangles on the shorter diagonal of each full cell, one for a cell missing one corner), so
 /// an R × C grid gives 2 (R-1)(C-1) triangles. No edge is shared by more than two faces; a
 /// point where skipped triangles meet from both of its strips may join two fans (a

@@ -6,6 +6,7 @@
 #include "colorsurf/scan/select.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
@@ -769,23 +770,41 @@ Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
     if (!(std::isfinite(params.min_length) && params.min_length >= 0.0))
         throw InvalidInput("BrokenLineParams.min_length must be finite and >= 0, got " +
                            str(params.min_length));
+    if (!(params.min_share >= 0.0 && params.min_share < 1.0))
+        throw InvalidInput("BrokenLineParams.min_share must be in [0, 1), got " +
+                           str(params.min_share));
     validate(cloud);
-    Mask selected(cloud.size(), 0);
-    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    const std::size_t lines = cloud.line_count();
+    std::vector<double> length(lines, 0.0);
+    std::vector<std::size_t> points(lines);
+    for (std::size_t k = 0; k < lines; ++k)
     {
         const auto [begin, end] = cloud.line_range(k);
-        bool broken = end - begin < params.min_points;
-        if (!broken && params.min_length > 0.0)
+        points[k] = end - begin;
+        for (std::size_t i = begin + 1; i < end; ++i)
+            length[k] += (cloud.positions[i] - cloud.positions[i - 1]).cast<double>().norm();
+    }
+    auto median_of = [](auto values)
+    {
+        const auto mid = values.begin() + std::ptrdiff_t(values.size() / 2);
+        std::nth_element(values.begin(), mid, values.end());
+        return double(*mid);
+    };
+    double min_points = params.min_points;
+    double min_length = params.min_length;
+    if (params.min_share > 0.0 && lines > 1)
+    {
+        min_points = std::max(min_points, params.min_share * median_of(points));
+        min_length = std::max(min_length, params.min_share * median_of(length));
+    }
+    Mask selected(cloud.size(), 0);
+    for (std::size_t k = 0; k < lines; ++k)
+        if (double(points[k]) < min_points || length[k] < min_length)
         {
-            double length = 0.0;
-            for (std::size_t i = begin + 1; i < end; ++i)
-                length += (cloud.positions[i] - cloud.positions[i - 1]).cast<double>().norm();
-            broken = length < params.min_length;
-        }
-        if (broken)
+            const auto [begin, end] = cloud.line_range(k);
             std::fill(selected.begin() + static_cast<std::ptrdiff_t>(begin),
                       selected.begin() + static_cast<std::ptrdiff_t>(end), std::uint8_t{1});
-    }
+        }
     return selected;
 }
 
@@ -834,6 +853,22 @@ Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& n
     return selected;
 }
 
+double component_radius(const ScanCloud& cloud, const ComponentParams& params)
+{
+    if (params.radius > 0.0)
+        return params.radius;
+    const SamplingScale scale = cloud.line_count() > 1 ? sampling_scale(cloud) : SamplingScale{};
+    if (!scale.scanner || cloud.empty())
+        return 3.0 * median_spacing(cloud);
+    const std::size_t step = std::max<std::size_t>(1, cloud.size() / 20000);
+    std::vector<float> ranges;
+    for (std::size_t i = 0; i < cloud.size(); i += step)
+        ranges.push_back((cloud.positions[i] - *scale.scanner).norm());
+    const auto at = ranges.begin() + std::ptrdiff_t(ranges.size() * 95 / 100);
+    std::nth_element(ranges.begin(), at, ranges.end());
+    return 3.0 * scale.along.at(*at);
+}
+
 Mask select_small_components(const ScanCloud& cloud, const ComponentParams& params,
                              const Progress* progress)
 {
@@ -849,9 +884,9 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
     Mask selected(n, 0);
     if (n <= params.keep_largest)
         return selected; // every point is in one of the kept components
-    const double radius = params.radius > 0.0 ? params.radius : 3.0 * median_spacing(cloud);
+    const double radius = component_radius(cloud, params);
     if (!(radius > 0.0))
-        throw InvalidInput("ComponentParams.radius = 0 asks for 3 x the median point spacing, "
+        throw InvalidInput("ComponentParams.radius = 0 asks for 3 x the point spacing, "
                            "which is 0 for this cloud; give a radius");
     BBox box;
     for (const Vec3f& p : cloud.positions)

@@ -68,11 +68,17 @@ struct BrokenLineParams
 {
     std::uint32_t min_points = 5; ///< a line with fewer points is broken
     double min_length = 0.0;      ///< a line shorter than this (polyline length) is broken; 0 = off
+    double min_share = 0.05;      ///< relative to the scan's typical line, in [0, 1): a line with
+                                  ///< fewer points than this share of the median line's, or shorter
+                                  ///< than this share of the median line length, is broken; 0 = off
 };
 
 /// \brief Every point of the "broken" lines (SPEC §2, thesis 6.2, Fig 6.6b): fewer than
-/// min_points points, or (when min_length > 0) a polyline shorter than min_length.
-/// \throws InvalidInput for a negative or non-finite min_length.
+/// min_points points, (when min_length > 0) a polyline shorter than min_length, or (when
+/// min_share > 0) fewer points or a shorter polyline than min_share of the median line's: stray
+/// lines are judged against the scan's own lines, whatever its size and unit. A cloud of one
+/// line is judged by min_points and min_length alone.
+/// \throws InvalidInput for a negative or non-finite min_length, or min_share outside [0, 1).
 [[nodiscard]] Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params = {});
 
 /// Points inside an axis-aligned box given in world coordinates (the global shift included),
@@ -89,9 +95,15 @@ struct BrokenLineParams
 struct ComponentParams
 {
     double radius = 0.0;            ///< points closer than this (strictly) are connected, >= 0;
-                                    ///< 0 = 3 s
+                                    ///< 0 = derived: component_radius()
     std::uint32_t keep_largest = 1; ///< number of largest components that are not selected
 };
+
+/// The radius select_small_components() uses: params.radius, or when 0, 3 × the spacing where
+/// the points are sparsest: in a scanner's frame (sampling_scale) the spacing at the 95th
+/// percentile of the range, so the far half of a frame stays connected; else 3 × the median
+/// spacing (scan::median_spacing).
+double component_radius(const ScanCloud& cloud, const ComponentParams& params);
 
 /// \brief Partition deletion by connected component (Fig 6.6c): selects every point outside the
 /// keep_largest largest components, e.g. platform points or stray fragments. Ties in size go to

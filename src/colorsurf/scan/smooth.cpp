@@ -2,12 +2,13 @@
 #include "colorsurf/scan/smooth.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/scan/progress_counter.h"
-#include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -38,8 +39,7 @@ SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud)
         throw InvalidInput("SmoothParams.max_gap must be >= 0, got " + std::to_string(p.max_gap));
     if (p.sigma == 0.0)
         p.sigma = p.window / 4.0;
-    if (p.max_gap == 0.0)
-        p.max_gap = 5.0 * median_spacing(cloud);
+    (void)cloud;
     return p;
 }
 
@@ -131,7 +131,14 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Pr
     for (int j = -half; j <= half; ++j)
         weights[static_cast<std::size_t>(j + half)] =
             static_cast<float>(std::exp(-0.5 * (j * j) / (p.sigma * p.sigma)));
-    const float gap2 = static_cast<float>(p.max_gap * p.max_gap);
+    // Pieces end at line breaks (carried from the raw scan, else found now), or at any jump
+    // longer than a max_gap that the caller gave.
+    std::vector<std::uint8_t> found;
+    if (!cloud.has_line_breaks())
+        found = find_line_breaks(cloud);
+    const std::uint8_t* breaks = cloud.has_line_breaks() ? cloud.line_break.data() : found.data();
+    const float gap2 = p.max_gap > 0.0 ? static_cast<float>(p.max_gap * p.max_gap)
+                                       : std::numeric_limits<float>::infinity();
     const bool taubin = p.filter == SmoothFilter::Gaussian && p.anti_shrink;
 
     tbb::enumerable_thread_specific<std::vector<Vec3f>> buffers;
@@ -146,11 +153,9 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Pr
                 std::size_t a = begin;
                 while (a < end)
                 {
-                    // The piece [a, b): no sample gap, no jump longer than max_gap.
+                    // The piece [a, b): no line break, no jump longer than max_gap.
                     std::size_t b = a + 1;
-                    while (b < end &&
-                           !(cloud.has_sample_index() &&
-                             cloud.sample_index[b] != cloud.sample_index[b - 1] + 1) &&
+                    while (b < end && !breaks[b] &&
                            (cloud.positions[b] - cloud.positions[b - 1]).squaredNorm() <= gap2)
                         ++b;
                     const std::size_t n = b - a;

@@ -27,7 +27,8 @@ struct SmoothParams
     double lambda = 0.5;          ///< 0 < λ <= 1
     double mu = -0.53;            ///< μ < -λ (k_PB = 1/λ + 1/μ ≈ 0.11)
     double max_gap = 0.0; ///< a jump longer than this splits a line into pieces smoothed apart
-                          ///< (each piece keeps its ends); 0 = 5 s
+                          ///< (each piece keeps its ends); 0 = none: only line breaks split
+                          ///< (ScanCloud::line_break, found by find_line_breaks when absent)
 };
 
 /// The parameters with the data-derived defaults filled in.
@@ -36,7 +37,8 @@ SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud);
 
 /// \brief Smooths every scan line in place (SPEC §4). Near the ends of a piece the window
 /// shrinks symmetrically, so the ends stay fixed and nothing is dragged towards them. Pieces
-/// are split at gaps: a sample_index step > 1 or a jump longer than max_gap. Parallel over lines;
+/// are split at line breaks (missing samples, jumps relative to the local spacing) and at jumps
+/// longer than max_gap when it is set. Parallel over lines;
 /// results do not depend on the thread count. Reports to `progress` per block of lines.
 /// \returns the resolved parameters used.
 /// \throws Cancelled once `progress` is cancelled (the cloud is then partly smoothed).

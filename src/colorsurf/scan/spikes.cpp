@@ -2,14 +2,15 @@
 #include "colorsurf/scan/spikes.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/scan/progress_counter.h"
-#include "colorsurf/scan/spacing.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <string>
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_reduce.h>
 
 namespace colorsurf::scan
@@ -29,27 +30,57 @@ SpikeParams resolve(const SpikeParams& params, const ScanCloud& cloud)
     if (!(p.return_factor > 0.0) || !std::isfinite(p.return_factor))
         throw InvalidInput("SpikeParams.return_factor must be > 0, got " +
                            std::to_string(p.return_factor));
-    if (p.max_height == 0.0)
-        p.max_height = 3.0 * median_spacing(cloud);
+    (void)cloud;
     return p;
 }
 
 namespace
 {
 
+// The derived height limit (SpikeParams::max_height = 0): this many local spacings, and this
+// many times the mean chord height of the kNoiseWindow points on each side.
+constexpr double kHeightSpacingFactor = 3.0;
+constexpr double kNoiseFactor = 6.0;
+constexpr std::size_t kNoiseWindow = 8;
+
 struct Counts
 {
     std::size_t single = 0, runs = 0, removed = 0;
 };
 
+// Chord heights of the points of [begin, end) over their two neighbours (0 at the ends), summed
+// as a prefix so any window's mean is two lookups.
+void roughness_prefix(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
+                      std::vector<double>& prefix)
+{
+    const std::size_t n = end - begin;
+    prefix.assign(n + 1, 0.0);
+    for (std::size_t j = 1; j < n; ++j)
+    {
+        double h = 0.0;
+        if (j + 1 < n)
+        {
+            const Vec3f& a = pts[begin + j - 1];
+            const Vec3f chord = pts[begin + j + 1] - a;
+            const float c2 = chord.squaredNorm();
+            if (c2 > 0.0f)
+                h = std::sqrt(double((pts[begin + j] - a).cross(chord).squaredNorm() / c2));
+        }
+        prefix[j + 1] = prefix[j] + h;
+    }
+}
+
 // Judges one line in place; see remove_spikes() for the rule.
 Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
-                  const SpikeParams& p, double fallback_spacing, Mask& keep)
+                  const SpikeParams& p, const SamplingScale& scale, std::vector<double>& prefix,
+                  Mask& keep)
 {
     Counts c;
     if (end - begin < 3)
         return c;
-    const float h2_max = static_cast<float>(p.max_height * p.max_height);
+    const bool derived = p.max_height == 0.0;
+    if (derived)
+        roughness_prefix(pts, begin, end, prefix);
     // Curvature angle above θ_max <=> a·b < cos θ_max |a| |b|, compared squared: no acos, no sqrt.
     const float cos_max = static_cast<float>(std::cos(p.max_angle_deg * std::numbers::pi / 180.0));
     const float cos2_max = cos_max * cos_max;
@@ -63,8 +94,8 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
         return cos_max >= 0.0f ? d < 0.0f || d * d < cos2_max * q
                                : d < 0.0f && d * d > cos2_max * q;
     };
-    const float s_floor = static_cast<float>(fallback_spacing);
     const float return_factor = static_cast<float>(p.return_factor);
+    const std::size_t n = end - begin;
 
     std::size_t p0 = begin;      // last kept point
     std::size_t p0_prev = begin; // the kept point before it, for the local spacing
@@ -72,15 +103,30 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
     while (i + 1 < end)
     {
         const Vec3f P0 = pts[p0];
+        const float spacing = static_cast<float>(scale.at(P0));
+        // The height limit: given, or above both the sampling scale and the line's own noise
+        // here (kNoiseFactor × the mean chord height of the points around: quantized depth
+        // steps and range noise are not spikes).
+        float h_max = static_cast<float>(p.max_height);
+        if (derived)
+        {
+            const std::size_t j = i - begin;
+            const std::size_t lo = j > kNoiseWindow ? j - kNoiseWindow : 0;
+            const std::size_t hi = std::min(n, j + kNoiseWindow + 1);
+            const double noise = (prefix[hi] - prefix[lo]) / double(hi - lo);
+            h_max = static_cast<float>(
+                std::max(kHeightSpacingFactor * double(spacing), kNoiseFactor * noise));
+        }
+        const float h2_max = h_max * h_max;
         // The line must come back near where it left: spikes return, steps and gaps do not.
         // The local spacing is measured behind P0, on points already judged clean (ahead of the
-        // run, a spike's jump back would inflate it).
-        const float local = std::max((P0 - pts[p0_prev]).norm(), s_floor);
+        // run, a spike's jump back would inflate it); coming back within h_max counts.
+        const float local = std::max((P0 - pts[p0_prev]).norm(), spacing);
         std::size_t matched = 0;
         for (std::size_t r = 1; r <= p.max_run && i + r < end; ++r)
         {
             const Vec3f Q = pts[i + r];
-            const float limit = return_factor * float(r + 1) * local;
+            const float limit = return_factor * float(r + 1) * local + h_max;
             const Vec3f chord = Q - P0;
             const float chord2 = chord.squaredNorm();
             if (chord2 > limit * limit)
@@ -95,7 +141,7 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
                 const bool high =
                     a2 > h2_max &&
                     (chord2 > 0 ? a.cross(chord).squaredNorm() > h2_max * chord2 : true);
-                all_off = high || sharp(a, a2, Q - pts[j]);
+                all_off = high && sharp(a, a2, Q - pts[j]);
             }
             if (all_off)
             {
@@ -127,17 +173,19 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
     SpikeResult result;
     result.params = resolve(params, cloud);
     result.keep.assign(cloud.size(), 1);
-    const double spacing = median_spacing(cloud);
+    const SamplingScale scale = sampling_scale(cloud);
+    tbb::enumerable_thread_specific<std::vector<double>> prefixes;
     detail::ProgressCounter counter(progress, "remove_spikes", cloud.size());
     const auto total = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, cloud.line_count(), 64), Counts{},
         [&](const tbb::blocked_range<std::size_t>& lines, Counts acc)
         {
+            std::vector<double>& prefix = prefixes.local();
             for (std::size_t k = lines.begin(); k != lines.end(); ++k)
             {
                 const auto [begin, end] = cloud.line_range(k);
-                const Counts c =
-                    judge_line(cloud.positions, begin, end, result.params, spacing, result.keep);
+                const Counts c = judge_line(cloud.positions, begin, end, result.params, scale,
+                                            prefix, result.keep);
                 acc.single += c.single;
                 acc.runs += c.runs;
                 acc.removed += c.removed;

@@ -15,8 +15,11 @@ struct SpikeParams
 {
     double max_angle_deg = 120.0; ///< curvature-angle limit θ_max, degrees in (0, 180]; a spike
                                   ///< that goes out and comes back turns by ~180°
-    double max_height = 0.0;      ///< chord-height limit h_max, scan units; 0 = 3 s (s = median
-                                  ///< point spacing, scan::median_spacing)
+    double max_height = 0.0;      ///< chord-height limit h_max, scan units; 0 = derived where
+                                  ///< each point is: the larger of 3 × the local sampling
+                                  ///< spacing (sampling_scale: grows with range in a scanner's
+                                  ///< frame) and 6 × the mean chord height of the 8 points on
+                                  ///< each side (the line's own noise and depth quantization)
     std::uint32_t max_run = 2;    ///< longest run of consecutive spike points judged as one, 1..8
     double return_factor = 2.0;   ///< a run is a spike only if the line comes back: the chord
                                   ///< over it is at most return_factor·(run+1)·local spacing long
@@ -37,10 +40,13 @@ struct SpikeResult
 
 /// \brief Finds spikes along each scan line (SPEC §3, thesis 3.2.1).
 /// \details With P0 the nearest *kept* predecessor, a run of r <= max_run points P1..Pr before Q
-/// is a spike when every point of the run has chord height h (distance to the line P0 Q) above
-/// h_max or curvature angle (between P_j - P0 and Q - P_j) above θ_max, and the line comes back
-/// (|P0 Q| is short, see return_factor). r = 1 is the thesis' three-point test; longer runs catch
-/// two-point spikes, and the return condition keeps real steps and gaps. End points are kept.
+/// is a spike when every point of the run has both a chord height h (distance to the line P0 Q)
+/// above h_max and a curvature angle (between P_j - P0 and Q - P_j) above θ_max, and the line
+/// comes back (|P0 Q| <= return_factor·(r+1)·local spacing + h_max). r = 1 is the thesis'
+/// three-point test; longer runs catch two-point spikes. Both tests must hold (the thesis
+/// allows either): a sharp turn within the noise (a zigzag of range noise, one step of quantized
+/// depth and back) is no spike, nor is a smooth bump; the return condition keeps real steps and
+/// gaps. End points are kept.
 /// Lines are independent and judged in parallel; results do not depend on the thread count.
 /// Reports to `progress` per block of lines; throws Cancelled once it is cancelled.
 [[nodiscard]] SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params = {},

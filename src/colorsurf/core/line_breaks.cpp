@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/line_breaks.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace colorsurf
+{
+
+std::optional<Vec3d> scanner_position(const ScanCloud& cloud)
+{
+    if (cloud.mode != ScanMode::Unknown || cloud.empty())
+        return std::nullopt;
+    const Vec3d world_origin = Vec3d::Zero();
+    const BBox box = bounding_box(cloud);
+    if ((world_origin.array() >= box.min.array() && world_origin.array() <= box.max.array()).all())
+        return std::nullopt;
+    return world_origin - cloud.origin;
+}
+
+namespace
+{
+
+bool sample_gap(const ScanCloud& cloud, std::size_t i)
+{
+    return cloud.has_sample_index() && cloud.sample_index[i] != cloud.sample_index[i - 1] + 1;
+}
+
+} // namespace
+
+double RangeProfile::at(float r) const
+{
+    if (value.empty())
+        return 0.0;
+    if (range.empty() || r <= range.front())
+        return value.front();
+    if (r >= range.back())
+        return value.back();
+    const auto hi = std::size_t(std::upper_bound(range.begin(), range.end(), r) - range.begin());
+    const std::size_t lo = hi - 1;
+    const float t = (r - range[lo]) / (range[hi] - range[lo]);
+    return double(value[lo] + t * (value[hi] - value[lo]));
+}
+
+RangeProfile make_range_profile(std::vector<std::pair<float, float>> samples, bool by_range,
+                                double quantile, std::size_t bins)
+{
+    RangeProfile profile;
+    if (samples.empty())
+        return profile;
+    auto median_value = [quantile](auto first, auto last)
+    {
+        const auto mid = first + std::ptrdiff_t(double(last - first - 1) * quantile + 0.5);
+        std::nth_element(first, mid, last,
+                         [](const auto& a, const auto& b) { return a.second < b.second; });
+        return mid->second;
+    };
+    if (!by_range || samples.size() < 2 * bins)
+    {
+        profile.value.push_back(median_value(samples.begin(), samples.end()));
+        return profile;
+    }
+    std::sort(samples.begin(), samples.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t k = 0; k < bins; ++k)
+    {
+        const auto first = samples.begin() + std::ptrdiff_t(samples.size() * k / bins);
+        const auto last = samples.begin() + std::ptrdiff_t(samples.size() * (k + 1) / bins);
+        const float r = (first + (last - first) / 2)->first; // sorted by range still
+        const float v = median_value(first, last);
+        if (!profile.range.empty() && !(r > profile.range.back()))
+            continue; // ranges must increase: a bin of one range joins the one before
+        profile.range.push_back(r);
+        profile.value.push_back(v);
+    }
+    return profile;
+}
+
+SamplingScale sampling_scale(const ScanCloud& cloud)
+{
+    SamplingScale scale;
+    if (const auto s = scanner_position(cloud))
+        scale.scanner = s->cast<float>();
+    constexpr std::size_t kMaxSamples = 100'000;
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
+    std::vector<std::pair<float, float>> steps;
+    steps.reserve(std::min(cloud.size(), kMaxSamples + cloud.line_count()));
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        for (std::size_t i = begin + 1; i < end; i += stride)
+        {
+            if (sample_gap(cloud, i))
+                continue;
+            const Vec3f& a = cloud.positions[i - 1];
+            const Vec3f& b = cloud.positions[i];
+            const float range = scale.scanner ? (0.5f * (a + b) - *scale.scanner).norm() : 0.0f;
+            steps.emplace_back(range, (b - a).norm());
+        }
+    }
+    scale.along = make_range_profile(std::move(steps), bool(scale.scanner));
+    return scale;
+}
+
+std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
+{
+    std::vector<std::uint8_t> breaks(cloud.size(), 0);
+    if (cloud.line_count() < 2 && !cloud.has_sample_index())
+        return breaks; // an unorganized cloud has no lines to break
+    const SamplingScale scale = sampling_scale(cloud);
+    const float factor = float(kBreakSpacingFactor);
+    const Vec3f* pos = cloud.positions.data();
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
+        [&](const tbb::blocked_range<std::size_t>& lines)
+        {
+            std::vector<float> step;
+            for (std::size_t k = lines.begin(); k != lines.end(); ++k)
+            {
+                const auto [b, e] = cloud.line_range(k);
+                if (e - b < 2)
+                    continue;
+                // step[i - b] = |p_i - p_i-1|, i in (b, e).
+                step.resize(e - b);
+                step[0] = 0.0f;
+                for (std::size_t i = b + 1; i < e; ++i)
+                    step[i - b] = (pos[i] - pos[i - 1]).norm();
+                for (std::size_t i = b + 1; i < e; ++i)
+                {
+                    if (sample_gap(cloud, i))
+                    {
+                        breaks[i] = 1;
+                        continue;
+                    }
+                    const float length = step[i - b];
+                    const float model = float(std::max(scale.at(pos[i - 1]), scale.at(pos[i])));
+                    if (length <= factor * model)
+                        continue; // the usual case: no need for the local median
+                    std::array<float, 8> around{};
+                    std::size_t n = 0;
+                    for (std::size_t j = std::max(b + 1, i > 4 ? i - 4 : 0); j < std::min(e, i + 5);
+                         ++j)
+                        if (j != i)
+                            around[n++] = step[j - b];
+                    float local = model;
+                    if (n > 0)
+                    {
+                        std::nth_element(around.begin(), around.begin() + n / 2,
+                                         around.begin() + n);
+                        local = std::max(local, around[n / 2]);
+                    }
+                    const float reach = factor * local;
+                    if (length <= reach)
+                        continue;
+                    // A spike goes out and comes back: some point before the step is within
+                    // reach of some point after it, other than the step's own ends.
+                    bool returns = false;
+                    const std::size_t lo = i >= b + kBreakReturnSteps ? i - kBreakReturnSteps : b;
+                    const std::size_t hi = std::min(e - 1, i + kBreakReturnSteps - 1);
+                    for (std::size_t a = lo; a < i && !returns; ++a)
+                        for (std::size_t c = i; c <= hi && !returns; ++c)
+                            if (!(a == i - 1 && c == i))
+                                returns = (pos[c] - pos[a]).squaredNorm() <= reach * reach;
+                    breaks[i] = !returns;
+                }
+            }
+        });
+    return breaks;
+}
+
+void ensure_line_breaks(ScanCloud& cloud)
+{
+    if (!cloud.has_line_breaks())
+        cloud.line_break = find_line_breaks(cloud);
+}
+
+} // namespace colorsurf

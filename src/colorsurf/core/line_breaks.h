@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+// Where scan lines truly break, and the sampling scale they are judged by: scale-dependent
+// decisions follow the spacing where the points are, not one global figure (issue 9).
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace colorsurf
+{
+
+/// A step along a line longer than this many local spacings is a jump (a gap) unless the line
+/// comes back within kBreakReturnSteps points (a spike, which despiking removes).
+inline constexpr double kBreakSpacingFactor = 5.0;
+inline constexpr std::size_t kBreakReturnSteps = 3;
+
+/// The scanner's position in the cloud's local coordinates when the cloud is in the scanner's
+/// own frame: a cloud of unknown mode whose world origin lies outside its bounding box (a depth
+/// camera frame, a terrestrial scan as stored). Then spacing grows with the range from it.
+std::optional<Vec3d> scanner_position(const ScanCloud& cloud);
+
+/// A typical distance as a function of the range from the scanner: quantiles of samples in bins
+/// of equal count along the range, interpolated linearly between the bins' median ranges (and
+/// constant beyond the first and last). With no range (no scanner), one constant. Noise and
+/// spacing grow with range (noise faster: ~z² for structured light), so one ratio to the range
+/// would be too tight far away and too loose near.
+struct RangeProfile
+{
+    std::vector<float> range; ///< increasing; empty = constant `value.front()`
+    std::vector<float> value; ///< same size as range, or one value; empty = 0
+
+    double at(float r) const;
+};
+
+/// The profile of (range, distance) samples in up to `bins` bins (ranges ignored when
+/// `by_range` is false: one bin), each bin's value its `quantile` (0.5 = the median). Takes the
+/// samples by value and reorders them.
+RangeProfile make_range_profile(std::vector<std::pair<float, float>> samples, bool by_range,
+                                double quantile = 0.5, std::size_t bins = 16);
+
+/// The spacing to expect between neighbouring samples of a line at a point: a profile over the
+/// range from the scanner when there is one, else one median.
+struct SamplingScale
+{
+    std::optional<Vec3f> scanner; ///< local coordinates
+    RangeProfile along;           ///< median step along a line
+
+    double at(const Vec3f& p) const { return along.at(scanner ? (p - *scanner).norm() : 0.0f); }
+};
+
+/// The scale from the steps between consecutive samples (no sample gap between them) of an
+/// evenly spread sample of the cloud's lines; 0 everywhere when no line has two points.
+SamplingScale sampling_scale(const ScanCloud& cloud);
+
+/// \brief Line breaks of a raw scan: a sample_index step other than +1 (missing samples), or
+/// a jump: a step longer than kBreakSpacingFactor × the local spacing (the larger of the scale
+/// at its ends and the median of the 8 steps around it) after which the line does not come
+/// back (no point within kBreakReturnSteps on either side is within that reach of the other
+/// side, so spikes are not breaks). The first point of each line is 0; a cloud of one line
+/// without sample indices (unorganized) has none. Parallel over lines.
+[[nodiscard]] std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud);
+
+/// Fills cloud.line_break with find_line_breaks() when the cloud has none yet: call it before
+/// removing any point, so that what a step removes is never taken for a gap later.
+void ensure_line_breaks(ScanCloud& cloud);
+
+} // namespace colorsurf
