@@ -2,6 +2,7 @@
 #include "common.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/file.h"
 
 #include <cstdio>
@@ -115,11 +116,14 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
     io::format_of(out); // an unsupported output type fails before the work
     if (!ctx.in_place)
         io::check_not_same_file(in, out);
-    const io::Geometry g = read_input(in, ctx);
+    io::Geometry g = read_input(in, ctx);
     require_points(g, in);
     if (!g.faces.empty())
         ctx.diagnostics.warn(in + ": " + std::to_string(g.faces.size()) + " faces dropped (" +
                              name + " works on scan points)");
+    // Found before anything is removed and written with the result, so a later step (the mesh)
+    // tells what this one removed from a real gap.
+    ensure_line_breaks(g.points);
     StepOutput result = step(g.points);
     write_output(result.cloud, {}, out, in, ctx);
     nlohmann::json j = counts(g.points.size(), result.cloud.size(), g.faces.size(), 0, result.ms);

@@ -67,7 +67,8 @@ void add_delete(CLI::App& app, Context& ctx)
         cmd->add_option("--lines", o->lines, "Scan-line indices, e.g. 0,5,7")->delimiter(',');
     auto* minp = cmd->add_option("--min-line-points", o->min_line_points,
                                  "Delete lines with fewer points (broken lines)");
-    cmd->add_option("--min-line-length", o->min_line_length, "...or shorter than this");
+    auto* minl =
+        cmd->add_option("--min-line-length", o->min_line_length, "Delete lines shorter than this");
     auto* box = cmd->add_option("--box", o->box, "World box x0,y0,z0,x1,y1,z1")
                     ->delimiter(',')
                     ->expected(6);
@@ -78,7 +79,7 @@ void add_delete(CLI::App& app, Context& ctx)
     auto* comp = cmd->add_flag("--components", o->components,
                                "Everything outside the largest connected component(s)");
     cmd->add_option("--radius", o->component.radius,
-                    "Component linking radius (default 3 x spacing)")
+                    "Component linking radius (default 3 x the spacing of the sparsest points)")
         ->needs(comp);
     cmd->add_option("--keep-largest", o->component.keep_largest, "Components kept")->needs(comp);
     cmd->add_flag("--keep-inside", o->keep_inside, "Keep the selection, delete the rest");
@@ -86,14 +87,17 @@ void add_delete(CLI::App& app, Context& ctx)
         for (auto* b : {poly, lines, minp, box, half, comp})
             if (a != b)
                 a->excludes(b);
+    for (auto* b : {poly, lines, box, half, comp})
+        minl->excludes(b);
     add_common_flags(*cmd, ctx, true);
     cmd->callback(
-        [&ctx, o, poly, lines, minp, box, half, comp]
+        [&ctx, o, poly, lines, minp, minl, box, half, comp]
         {
-            if (!poly->count() && !lines->count() && !minp->count() && !box->count() &&
-                !half->count() && !comp->count())
-                throw CLI::RequiredError("one of --polygon, --lines, --min-line-points, --box, "
-                                         "--halfspace, --components");
+            const bool broken = minp->count() || minl->count();
+            if (!poly->count() && !lines->count() && !broken && !box->count() && !half->count() &&
+                !comp->count())
+                throw CLI::RequiredError("one of --polygon, --lines, --min-line-points, "
+                                         "--min-line-length, --box, --halfspace, --components");
             const Camera camera = poly->count() ? io::read_camera(o->camera) : Camera{};
             const auto polygon =
                 poly->count() ? parse_polygon(o->polygon) : std::vector<scan::Vec2d>{};
@@ -121,14 +125,16 @@ void add_delete(CLI::App& app, Context& ctx)
                                 params = {{"selection", "lines"}, {"lines", o->lines}};
                                 return scan::select_lines(cloud, o->lines);
                             }
-                            if (minp->count())
+                            if (broken)
                             {
                                 params = {{"selection", "broken lines"},
                                           {"min_line_points", o->min_line_points},
                                           {"min_line_length", o->min_line_length}};
-                                return scan::select_broken_lines(
-                                    cloud, {.min_points = o->min_line_points,
-                                            .min_length = o->min_line_length});
+                                // Only the thresholds given: no share of the typical line.
+                                return scan::select_broken_lines(cloud,
+                                                                 {.min_points = o->min_line_points,
+                                                                  .min_length = o->min_line_length,
+                                                                  .min_share = 0.0});
                             }
                             if (box->count())
                             {
@@ -146,7 +152,7 @@ void add_delete(CLI::App& app, Context& ctx)
                                     Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5]));
                             }
                             params = {{"selection", "components"},
-                                      {"radius", o->component.radius},
+                                      {"radius", scan::component_radius(cloud, o->component)},
                                       {"keep_largest", o->component.keep_largest}};
                             return scan::select_small_components(cloud, o->component, bar.get());
                         });

@@ -21,10 +21,16 @@ void add_despike(CLI::App& app, Context& ctx)
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input scan")->required();
     cmd->add_option("OUT", o->out, "Output scan")->required();
+    cmd->footer("A run of up to --max-run points is a spike when every point of it turns by more "
+                "than --max-angle AND stands higher than --max-height off the chord from the "
+                "last kept point to the point after the run, AND the line comes back there. "
+                "The default height follows the data where each point is: 3 x the local "
+                "spacing (grows with range in a scanner's frame) and 6 x the line's own noise "
+                "around it (range noise, depth-quantization steps), whichever is larger.");
     cmd->add_option("--max-angle", o->p.max_angle_deg, "Curvature-angle limit, degrees")
         ->capture_default_str();
     cmd->add_option("--max-height", o->p.max_height,
-                    "Chord-height limit, scan units (default: 3 x median point spacing)");
+                    "Chord-height limit, scan units (default: derived per point, see below)");
     cmd->add_option("--max-run", o->p.max_run, "Longest run of spike points judged as one")
         ->capture_default_str();
     add_common_flags(*cmd, ctx, true);
@@ -45,6 +51,10 @@ void add_despike(CLI::App& app, Context& ctx)
                                 {"max_height", r.params.max_height},
                                 {"max_run", r.params.max_run}};
                     s.extra = {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}};
+                    if (auto w = pipeline::removal_warning("despike", cloud.size(), s.cloud.size(),
+                                                           "--max-height, --max-angle");
+                        !w.empty())
+                        ctx.diagnostics.warn(o->in + ": " + w);
                     return s;
                 });
         });

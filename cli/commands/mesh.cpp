@@ -29,8 +29,8 @@ void add_mesh(CLI::App& app, Context& ctx)
     cmd->add_option("IN", o->in, "Input scan (with scan lines)")->required();
     cmd->add_option("OUT", o->out, "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)")->required();
     cmd->add_option("--max-edge", o->p.max_edge,
-                    "No edge longer than this (default: 5 x the median spacing along and "
-                    "across lines)");
+                    "No edge longer than this (default: along lines only real line breaks "
+                    "stop the mesh; across, 5 x the spacing between lines where the points are)");
     auto* closed = cmd->add_flag("--closed", o->closed, "Join the last line to the first");
     cmd->add_flag("--open", o->open, "Never join the last line to the first")->excludes(closed);
     cmd->add_flag("--no-grid", o->no_grid,
@@ -73,6 +73,9 @@ void add_mesh(CLI::App& app, Context& ctx)
                                               mesh::normal_weighting_from_string(o->normals));
                     return t;
                 });
+            if (r.mesh.face_count() == 0)
+                ctx.diagnostics.warn(o->in + ": no triangle made: the lines are too far apart "
+                                             "for the edge limit, or too short (see --max-edge)");
             ScanCloud points = g.points;
             if (o->normals != "none")
                 points.normals = r.mesh.normals;
@@ -85,9 +88,9 @@ void add_mesh(CLI::App& app, Context& ctx)
             j["triangulation"] = pipeline::to_json(r.stats);
             std::string text = fmt::format(
                 "mesh: {} points in {} lines -> {} triangles ({} strips{}, {} skipped over the "
-                "edge limit, {} degenerate) ({:.1f} ms) -> {}\n",
+                "edge limit, {} at line breaks, {} degenerate) ({:.1f} ms) -> {}\n",
                 g.points.size(), g.points.line_count(), r.mesh.face_count(), r.stats.strips,
-                r.stats.closed ? ", closed" : "", r.stats.long_edge_skipped,
+                r.stats.closed ? ", closed" : "", r.stats.long_edge_skipped, r.stats.break_skipped,
                 r.stats.degenerate_skipped, ms, o->out);
             if (o->check)
             {

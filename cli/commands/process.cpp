@@ -52,10 +52,27 @@ void add_process(CLI::App& app, Context& ctx)
                 const io::MappedFile file(o->pipeline);
                 job_params = pipeline::parse_job_params(file.data(), o->pipeline);
             }
-            std::filesystem::create_directories(outdir);
             const std::filesystem::path dir(outdir);
             pipeline::Report report;
             std::filesystem::path input = in;
+            io::Geometry geometry;
+            auto read = [&]
+            {
+                auto [g, rms] = pipeline::timed([&] { return read_input(input, ctx); });
+                require_points(g, input);
+                report.steps.push_back(step("read", 0, g.points.size(), rms));
+                report.steps.back().extra = {{"lines", g.points.line_count()},
+                                             {"file", input.string()}};
+                geometry = std::move(g);
+            };
+            // A given input is read and checked before anything is written: a job that cannot
+            // finish leaves no output directory, mesh or report behind.
+            if (!input.empty())
+            {
+                read();
+                pipeline::check_job(geometry.points, job_params);
+            }
+            std::filesystem::create_directories(outdir);
 
             if (input.empty())
             {
@@ -75,13 +92,8 @@ void add_process(CLI::App& app, Context& ctx)
                 io::AtomicWriter truth(dir / "sample_truth.json");
                 truth.write(pipeline::to_json(params, sample.truth).dump(1) + "\n");
                 truth.commit();
+                read();
             }
-
-            auto [geometry, rms] = pipeline::timed([&] { return read_input(input, ctx); });
-            require_points(geometry, input);
-            report.steps.push_back(step("read", 0, geometry.points.size(), rms));
-            report.steps.back().extra = {{"lines", geometry.points.line_count()},
-                                         {"file", input.string()}};
 
             if (!geometry.faces.empty())
                 ctx.diagnostics.warn(input.string() + ": " + std::to_string(geometry.faces.size()) +
@@ -92,7 +104,11 @@ void add_process(CLI::App& app, Context& ctx)
                 return pipeline::run_job(geometry.points, job_params, bar.get());
             }();
             for (auto& s : job.report.steps)
+            {
+                for (const auto& w : s.warnings)
+                    ctx.diagnostics.warn(s.name + ": " + w);
                 report.steps.push_back(std::move(s));
+            }
 
             const ScanCloud& cloud = job.cloud;
             const auto ply = dir / (input.stem().string() + "_processed.ply");
@@ -107,6 +123,7 @@ void add_process(CLI::App& app, Context& ctx)
             report.steps.back().extra = {{"file", ply.string()}};
 
             nlohmann::json j = pipeline::to_json(report);
+            j["input_points"] = geometry.points.size(); // of the job, not of its first step
             j["pipeline"] = pipeline::to_json(job_params);
             {
                 io::AtomicWriter w(dir / "report.json");

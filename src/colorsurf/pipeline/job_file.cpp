@@ -164,6 +164,7 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         StepReader r(*s, "delete_broken_lines", source);
         r.integer("min_points", p.broken_lines.min_points);
         r.number("min_length", p.broken_lines.min_length);
+        r.number("min_share", p.broken_lines.min_share);
         r.finish();
     }
     if (const auto* s = step("despike", p.despike))
@@ -218,7 +219,8 @@ nlohmann::json to_json(const JobParams& p)
     return {
         {"delete_broken_lines",
          on(p.delete_broken_lines, {{"min_points", p.broken_lines.min_points},
-                                    {"min_length", p.broken_lines.min_length}})},
+                                    {"min_length", p.broken_lines.min_length},
+                                    {"min_share", p.broken_lines.min_share}})},
         {"despike", on(p.despike, {{"max_angle", p.spikes.max_angle_deg},
                                    {"max_height", p.spikes.max_height},
                                    {"max_run", p.spikes.max_run},

@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/pipeline/pipeline.h"
 
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/scan/spacing.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <unordered_set>
 
@@ -30,6 +32,8 @@ nlohmann::json to_json(const StepReport& step)
                         {"params", step.params}};
     for (const auto& [key, value] : step.extra.items())
         j[key] = value;
+    if (!step.warnings.empty())
+        j["warnings"] = step.warnings;
     return j;
 }
 
@@ -65,10 +69,42 @@ StepReport make_step(std::string name, const ScanCloud& in, const ScanCloud& out
 
 } // namespace
 
+std::string removal_warning(std::string_view step, std::size_t input_points,
+                            std::size_t output_points, std::string_view check)
+{
+    if (input_points == 0 || output_points >= input_points)
+        return {};
+    const std::size_t removed = input_points - output_points;
+    const double share = double(removed) / double(input_points);
+    if (share <= kRemovalWarningShare)
+        return {};
+    char percent[32];
+    std::snprintf(percent, sizeof percent, "%.1f", 100.0 * share);
+    return std::string(step) + " removed " + percent + " % of the points (" +
+           std::to_string(removed) + " of " + std::to_string(input_points) +
+           "): more than cleaning should; check " + std::string(check);
+}
+
+void check_job(const ScanCloud& input, const JobParams& params)
+{
+    const bool line_steps = params.delete_broken_lines || params.despike || params.smooth ||
+                            params.simplify || params.build_mesh;
+    if (line_steps && input.line_count() < 2)
+        throw InvalidInput(
+            "the job's steps work along scan lines, and this cloud has " +
+            std::to_string(input.line_count()) +
+            " (an unorganized cloud: read it from a format with lines, e.g. ASC with Sendscan, "
+            "PTX, organized PCD, PLY with scan_line or range_grid), or switch the line steps "
+            "and the mesh off in the pipeline file");
+}
+
 JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress)
 {
+    check_job(input, params);
     JobResult job;
     job.cloud = input;
+    // Breaks are found on the scan as read: what the steps remove later is no gap.
+    ensure_line_breaks(job.cloud);
     const int stages = params.delete_broken_lines + params.despike + params.smooth +
                        params.simplify + params.build_mesh;
     int done = 0;
@@ -86,7 +122,12 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
             });
         job.report.steps.push_back(make_step("delete broken lines", job.cloud, out, ms));
         job.report.steps.back().params = {{"min_points", params.broken_lines.min_points},
-                                          {"min_length", params.broken_lines.min_length}};
+                                          {"min_length", params.broken_lines.min_length},
+                                          {"min_share", params.broken_lines.min_share}};
+        if (auto w = removal_warning("delete broken lines", job.cloud.size(), out.size(),
+                                     "broken_lines.min_points, min_length, min_share");
+            !w.empty())
+            job.report.steps.back().warnings.push_back(std::move(w));
         job.cloud = std::move(out);
     }
     if (params.despike)
@@ -100,6 +141,10 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
                                           {"max_run", r.params.max_run}};
         job.report.steps.back().extra.update(
             {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}});
+        if (auto w = removal_warning("despike", job.cloud.size(), out.size(),
+                                     "despike.max_height, max_angle");
+            !w.empty())
+            job.report.steps.back().warnings.push_back(std::move(w));
         job.cloud = std::move(out);
     }
     if (params.smooth)
@@ -146,6 +191,9 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
         step.params = to_json(params.triangulation);
         step.params["normals"] = to_string(params.normals);
         step.extra.update(to_json(r.stats));
+        if (r.mesh.face_count() == 0)
+            step.warnings.push_back("the mesh step made no triangle: the lines are too far apart "
+                                    "for the edge limit, or too short; check mesh.max_edge");
         job.report.steps.push_back(std::move(step));
         job.cloud.normals = std::move(r.mesh.normals);
         job.faces = std::move(r.mesh.faces);
@@ -291,6 +339,10 @@ nlohmann::json to_json(const mesh::TriangulateStats& s)
             {"strips", s.strips},
             {"organized_strips", s.organized_strips},
             {"long_edge_skipped", s.long_edge_skipped},
+            {"break_skipped", s.break_skipped},
+            {"stray_lines", s.stray_lines},
+            {"across_by_range", s.across_by_range},
+            {"across_limits", s.across_limits},
             {"degenerate_skipped", s.degenerate_skipped},
             {"reversed_lines", s.reversed_lines},
             {"max_edge_along", limit(s.max_edge_along)},

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -36,7 +37,17 @@ struct StepReport
     double ms = 0.0;
     nlohmann::json params = nlohmann::json::object(); ///< the parameters used
     nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
+    std::vector<std::string> warnings; ///< what a user should look at (the fronts print them)
 };
+
+/// A cleaning step (broken lines, despike, outliers) that removes more than this share of the
+/// points gets a warning: its parameters are probably wrong for the data.
+inline constexpr double kRemovalWarningShare = 0.10;
+
+/// The warning for a cleaning step that removed more than kRemovalWarningShare of its input,
+/// naming the parameters to check; empty otherwise.
+std::string removal_warning(std::string_view step, std::size_t input_points,
+                            std::size_t output_points, std::string_view check);
 
 /// The steps of a job in order.
 struct Report
@@ -85,9 +96,16 @@ struct JobResult
     Report report;           ///< one step per stage that ran
 };
 
+/// Throws InvalidInput when the job cannot run to its end on `input` (the scan-line steps and
+/// the mesh need scan lines: an unorganized cloud has none), so a front can refuse before any
+/// work or output.
+void check_job(const ScanCloud& input, const JobParams& params);
+
 /// Runs the stages of the chapter-6 job on `input`, measuring each: the scan-line steps, then
-/// the scan-line triangulation with vertex normals.
-/// \throws InvalidInput from a stage's parameter validation; Cancelled from `progress`.
+/// the scan-line triangulation with vertex normals. Line breaks are found on `input` first
+/// (ensure_line_breaks) and carried through every step.
+/// \throws InvalidInput from check_job() or a stage's parameter validation; Cancelled from
+/// `progress`.
 JobResult run_job(const ScanCloud& input, const JobParams& params = {},
                   const Progress* progress = nullptr);
 
