@@ -105,6 +105,31 @@ SamplingScale sampling_scale(const ScanCloud& cloud)
     return scale;
 }
 
+void local_roughness(const Vec3f* points, std::size_t n, std::size_t half_window, float* out)
+{
+    // Prefix sums of the chord heights: any window's mean is two lookups.
+    std::vector<double> prefix(n + 1, 0.0);
+    for (std::size_t j = 0; j < n; ++j)
+    {
+        double h = 0.0;
+        if (j > 0 && j + 1 < n)
+        {
+            const Vec3f& a = points[j - 1];
+            const Vec3f chord = points[j + 1] - a;
+            const float c2 = chord.squaredNorm();
+            if (c2 > 0.0f)
+                h = std::sqrt(double((points[j] - a).cross(chord).squaredNorm() / c2));
+        }
+        prefix[j + 1] = prefix[j] + h;
+    }
+    for (std::size_t j = 0; j < n; ++j)
+    {
+        const std::size_t lo = j > half_window ? j - half_window : 0;
+        const std::size_t hi = std::min(n, j + half_window + 1);
+        out[j] = float((prefix[hi] - prefix[lo]) / double(hi - lo));
+    }
+}
+
 std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
 {
     std::vector<std::uint8_t> breaks(cloud.size(), 0);

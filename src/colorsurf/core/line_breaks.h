@@ -55,6 +55,11 @@ struct SamplingScale
 /// evenly spread sample of the cloud's lines; 0 everywhere when no line has two points.
 SamplingScale sampling_scale(const ScanCloud& cloud);
 
+/// The line's own noise around each of its n points: the mean chord height (distance to the
+/// segment of the two neighbours; 0 at the ends) of the points within half_window on either
+/// side, written to out[0, n). Range noise and quantized depth show in it; a smooth curve hardly.
+void local_roughness(const Vec3f* points, std::size_t n, std::size_t half_window, float* out);
+
 /// \brief Line breaks of a raw scan: a sample_index step other than +1 (missing samples), or
 /// a jump: a step longer than kBreakSpacingFactor × the local spacing (the larger of the scale
 /// at its ends and the median of the 8 steps around it) after which the line does not come

@@ -6,6 +6,7 @@
 #include "colorsurf/core/line_breaks.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -29,9 +30,9 @@ float dist2(const Vec3f& a, const Vec3f& b)
 // One line of a strip as the walk sees it: its points in walking order. `order` lists the
 // global indices of the points the walk uses (all of the line's points, or those left after
 // dropping stray runs), `first` is the line's first point (grid cells index from it).
-// `metric` is what the walk measures its diagonals on: the positions, or for a scan in its
-// scanner's frame the directions from the scanner, where range noise does not reach (on noisy
-// far points the 3D diagonals would choose at random and the walk drift off its neighbour).
+// `metric` is what the walk measures its diagonals on: where the points are seen from the
+// scanner, which range noise does not reach (on noisy far points 3D diagonals would choose at
+// random and the walk drift off its neighbour line, and a spike would drag it along).
 struct LineView
 {
     const Vec3f* points;
@@ -138,11 +139,44 @@ float point_segment_dist2(const Vec3f& c, const Vec3f& a, const Vec3f& b)
     return dist2(c, a + t * ab);
 }
 
+// Squared distance from x to the polyline of a line [lo, hi) around its point c: the segments
+// on either side of c, unless a line break is there (then c itself).
+float polyline_dist2(const Vec3f* pos, const std::uint8_t* breaks, const Vec3f& x, std::uint32_t c,
+                     std::uint32_t lo, std::uint32_t hi)
+{
+    const bool before = c > lo && !breaks[c];
+    const bool after = c + 1 < hi && !breaks[c + 1];
+    float d2 = before || after ? std::numeric_limits<float>::infinity() : dist2(x, pos[c]);
+    if (before)
+        d2 = point_segment_dist2(x, pos[c - 1], pos[c]);
+    if (after)
+        d2 = std::min(d2, point_segment_dist2(x, pos[c], pos[c + 1]));
+    return d2;
+}
+
+// How far a triangle (a, b on one line [alo, ahi), c on the other [clo, chi)) reaches across,
+// squared: the corner c from the polyline around its edge a-b, or the edge's ends from the
+// polyline around c, whichever is nearer. The second measure follows a fan over a simplified
+// line's long chord, which the first would take for a gap; a gap in either line is no part of
+// its polyline, so a fan over a hole stays long by both.
+float across_dist2(const Vec3f* pos, const std::uint8_t* breaks, std::uint32_t a, std::uint32_t b,
+                   std::uint32_t c, std::uint32_t alo, std::uint32_t ahi, std::uint32_t clo,
+                   std::uint32_t chi, bool corner_only = false)
+{
+    const float corner = std::min(polyline_dist2(pos, breaks, pos[c], a, alo, ahi),
+                                  polyline_dist2(pos, breaks, pos[c], b, alo, ahi));
+    if (corner_only)
+        return corner;
+    const float edge = std::max(polyline_dist2(pos, breaks, pos[a], c, clo, chi),
+                                polyline_dist2(pos, breaks, pos[b], c, clo, chi));
+    return std::min(corner, edge);
+}
+
 // When a triangle is too long across: either every edge against absolute limits (a max_edge the
 // user gave), or the apex's distance to the edge along its neighbour line against
 // kMaxEdgeSpacingFactor × the spacing across lines at the apex (grows with range when the scan
-// is in its scanner's frame). The edge along a line is never limited by length: only a line
-// break stops it (a simplified run is not a gap).
+// is in its scanner's frame), measured by across_dist2(). The edge along a line is never limited by
+// length: only a line break stops it (a simplified run is not a gap).
 struct Limits
 {
     bool absolute;
@@ -168,6 +202,7 @@ struct StripWriter
     const Limits& limits;
     bool flip;
     Face* out;
+    std::array<std::uint32_t, 4> lines; // the strip's two lines: [lines[0], lines[1]), [2], [3])
     std::size_t count = 0;
     std::size_t long_edges = 0;
     std::size_t broken = 0;
@@ -190,10 +225,9 @@ struct StripWriter
         const Vec3f ac = pc - pa;
         const float lab = ab.squaredNorm();
         const float lac = ac.squaredNorm();
-        const bool fits =
-            limits.absolute
-                ? lab <= limits.along2 && lac <= limits.across2 && dist2(pb, pc) <= limits.across2
-                : point_segment_dist2(pc, pa, pb) <= limits.across_limit2(pc);
+        const bool fits = limits.absolute ? lab <= limits.along2 && lac <= limits.across2 &&
+                                                dist2(pb, pc) <= limits.across2
+                                          : across(a, b, c) <= limits.across_limit2(pc);
         if (!fits)
         {
             ++long_edges;
@@ -206,6 +240,16 @@ struct StripWriter
             return;
         }
         out[count++] = flip ? Face{a, c, b} : Face{a, b, c};
+    }
+
+    float across(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool corner_only = false) const
+    {
+        const bool c_first = c >= lines[0] && c < lines[1];
+        const std::uint32_t clo = c_first ? lines[0] : lines[2];
+        const std::uint32_t chi = c_first ? lines[1] : lines[3];
+        const std::uint32_t alo = c_first ? lines[2] : lines[0];
+        const std::uint32_t ahi = c_first ? lines[3] : lines[1];
+        return across_dist2(pos, breaks, a, b, c, alo, ahi, clo, chi, corner_only);
     }
 };
 
@@ -289,11 +333,11 @@ Vec3f line_direction(const ScanCloud& cloud, std::size_t k)
     return d;
 }
 
-// Distance across lines, from a point to the neighbouring line's polyline at the rungs of the
-// walk, by range from the scanner when there is one, over up to 64 strips spread evenly over
-// the scan. Simplified lines do not change it: the distance to a chord is that to the points it
-// replaced, within the tolerance.
-RangeProfile across_spacing(const ScanCloud& cloud, const Vec3f* metric,
+// Distance across lines, from a triangle's corner to its edge on the other line, over the
+// triangles of the walk (by range from the scanner when there is one) of up to 64 strips spread
+// evenly over the scan. Simplified lines do not change it: the distance to a chord is that to the
+// points it replaced, within the tolerance.
+RangeProfile across_spacing(const ScanCloud& cloud, const Vec3f* metric, const std::uint8_t* breaks,
                             const std::vector<std::size_t>& lattice,
                             const std::vector<std::uint8_t>& reversed, std::size_t strips,
                             const std::optional<Vec3f>& scanner)
@@ -309,19 +353,29 @@ RangeProfile across_spacing(const ScanCloud& cloud, const Vec3f* metric,
         const LineView q = line_view(cloud, metric, order, lattice[(s + 1) % lines], reversed[s]);
         const std::uint32_t stride = std::max(1u, (p.size + q.size) / 512);
         std::uint32_t n = 0;
-        auto rung = [&](std::uint32_t i, std::uint32_t j)
+        // What the limit is tested on: a triangle's corner against the other line there.
+        const Limits none{};
+        const auto [pb, pe] = cloud.line_range(lattice[s]);
+        const auto [qb, qe] = cloud.line_range(lattice[(s + 1) % lines]);
+        const StripWriter measure{
+            cloud.positions.data(),
+            breaks,
+            none,
+            false,
+            nullptr,
+            {std::uint32_t(pb), std::uint32_t(pe), std::uint32_t(qb), std::uint32_t(qe)}};
+        auto sample = [&](std::uint32_t c, std::uint32_t a, std::uint32_t b)
         {
-            if (n++ % stride != 0)
-                return;
-            const Vec3f& c = p.at(i);
-            float d2 = dist2(c, q.at(j));
-            if (j + 1 < q.size)
-                d2 = std::min(d2, point_segment_dist2(c, q.at(j), q.at(j + 1)));
-            if (j > 0)
-                d2 = std::min(d2, point_segment_dist2(c, q.at(j - 1), q.at(j)));
-            across.emplace_back(scanner ? (c - *scanner).norm() : 0.0f, std::sqrt(d2));
+            if (n++ % stride == 0)
+                across.emplace_back(scanner ? (cloud.positions[c] - *scanner).norm() : 0.0f,
+                                    std::sqrt(measure.across(a, b, c, true)));
         };
-        walk(p, q, rung, rung);
+        walk(
+            p, q,
+            [&](std::uint32_t i, std::uint32_t j)
+            { sample(p.index(i), q.index(j), q.index(j + 1)); },
+            [&](std::uint32_t i, std::uint32_t j)
+            { sample(q.index(j), p.index(i), p.index(i + 1)); });
     }
     return make_range_profile(std::move(across), bool(scanner), kAcrossQuantile);
 }
@@ -464,22 +518,33 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
             flip[s] = flip[s - 1] ^ reversed[s - 1];
     }
 
-    // The walk's metric: directions from the scanner when there is one.
+    // The walk's metric: where a point is seen, not how far (range noise, spikes and steps lie
+    // along the ray): directions from the scanner when there is one, and the coordinates across
+    // the ray for the scan modes of SPEC §0 (x and z for translating scans, which look along y;
+    // z along a rotating scan's profiles, which look at the axis).
     const std::optional<Vec3d> scanner = scanner_position(cloud);
-    std::vector<Vec3f> directions;
-    if (scanner)
+    std::vector<Vec3f> seen;
+    if (scanner || cloud.mode != ScanMode::Unknown)
     {
-        directions.resize(cloud.size());
-        const Vec3f origin = scanner->cast<float>();
+        seen.resize(cloud.size());
+        const Vec3f origin = scanner ? Vec3f(scanner->cast<float>()) : Vec3f(Vec3f::Zero());
+        const bool from_scanner = bool(scanner);
+        const bool translating = cloud.mode == ScanMode::Translating;
         tbb::parallel_for(std::size_t(0), cloud.size(),
                           [&](std::size_t i)
                           {
-                              const Vec3f d = cloud.positions[i] - origin;
-                              const float len = d.norm();
-                              directions[i] = len > 0.0f ? Vec3f(d / len) : d;
+                              const Vec3f& p = cloud.positions[i];
+                              if (from_scanner)
+                              {
+                                  const Vec3f d = p - origin;
+                                  const float len = d.norm();
+                                  seen[i] = len > 0.0f ? Vec3f(d / len) : d;
+                              }
+                              else
+                                  seen[i] = Vec3f(translating ? p.x() : 0.0f, 0.0f, p.z());
                           });
     }
-    const Vec3f* metric = scanner ? directions.data() : cloud.positions.data();
+    const Vec3f* metric = seen.empty() ? cloud.positions.data() : seen.data();
 
     Limits limits{};
     const double inf = std::numeric_limits<double>::infinity();
@@ -493,7 +558,8 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
     {
         if (scanner)
             limits.scanner = scanner->cast<float>();
-        limits.across = across_spacing(cloud, metric, lattice, reversed, strips, limits.scanner);
+        limits.across =
+            across_spacing(cloud, metric, breaks, lattice, reversed, strips, limits.scanner);
         limits.absolute = false;
         st.max_edge_along = inf;
         // Reported: the limit at the middle of the ranges (the only one without a scanner).
@@ -548,8 +614,14 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
             line_view(cloud, metric, order, j, false, organized ? kNoIndex : walk_size[j]);
         const LineView q = line_view(cloud, metric, order, k, bool(reversed[s]),
                                      organized ? kNoIndex : walk_size[k]);
-        StripWriter w{cloud.positions.data(), breaks, limits, bool(flip[s]),
-                      faces.data() + slot[s]};
+        const auto [pb, pe] = cloud.line_range(j);
+        const auto [qb, qe] = cloud.line_range(k);
+        StripWriter w{cloud.positions.data(),
+                      breaks,
+                      limits,
+                      bool(flip[s]),
+                      faces.data() + slot[s],
+                      {std::uint32_t(pb), std::uint32_t(pe), std::uint32_t(qb), std::uint32_t(qe)}};
         if (organized)
             stitch_grid(p, q, cloud.sample_index.data(), w);
         else

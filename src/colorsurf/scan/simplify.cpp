@@ -8,6 +8,7 @@
 #include "colorsurf/scan/simplify.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/scan/progress_counter.h"
 #include "colorsurf/scan/spacing.h"
 
@@ -319,14 +320,16 @@ private:
 
 // keep holds the forced points of the line on entry (plus its end points). scratch is the
 // calling task's, reused across its lines.
+// `local` (when not null) holds S for each point of the line, taken at each anchor.
 void chord_line(const ScanCloud& cloud, std::size_t b, std::size_t e, double tolerance,
-                std::uint8_t* keep, std::vector<ChordPoint>& scratch)
+                const float* local, std::uint8_t* keep, std::vector<ChordPoint>& scratch)
 {
     keep[b] = keep[e - 1] = 1;
     if (scratch.size() < e - b)
         scratch.resize(e - b);
     // A hair under S, so that the promise holds however a caller rounds the distance.
-    const double s = tolerance * (1.0 - 1e-9);
+    const double shave = 1.0 - 1e-9;
+    const double s = tolerance * shave;
     std::size_t a = b;
     std::size_t forced = b; // the next kept point after a: a chord never passes it
     while (a < e - 1)
@@ -337,7 +340,8 @@ void chord_line(const ScanCloud& cloud, std::size_t b, std::size_t e, double tol
             while (!keep[forced])
                 ++forced;
         }
-        ChordAnchor chord(cloud.positions.data(), a, s, scratch.data());
+        ChordAnchor chord(cloud.positions.data(), a, local ? double(local[a - b]) * shave : s,
+                          scratch.data());
         std::size_t k = a + 1;
         while (k < forced && chord.accepts(k + 1))
             ++k;
@@ -889,6 +893,27 @@ std::uint64_t hash_key(const VoxelKey& key)
 
 } // namespace
 
+namespace
+{
+
+// The points every simplifier keeps: the color boundaries, and both ends of every line break,
+// so that the runs between breaks keep their ends as lines do and no chord or cell spans a gap.
+Mask forced_points(const ScanCloud& cloud, const ColorBoundaryParams& color)
+{
+    Mask forced = color_boundaries(cloud, color);
+    if (cloud.has_line_breaks())
+        for (std::size_t k = 0; k < cloud.line_count(); ++k)
+        {
+            const auto [b, e] = cloud.line_range(k);
+            for (std::size_t i = b + 1; i < e; ++i)
+                if (cloud.line_break[i])
+                    forced[i - 1] = forced[i] = 1;
+        }
+    return forced;
+}
+
+} // namespace
+
 double resolve_scale(double value, double factor, const ScanCloud& cloud)
 {
     return value > 0.0 ? value : factor * median_spacing(cloud);
@@ -898,7 +923,7 @@ Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params, const P
 {
     if (params.n < 2)
         throw InvalidInput("FactorParams.n must be >= 2, got " + std::to_string(params.n));
-    Mask keep = color_boundaries(cloud, params.color);
+    Mask keep = forced_points(cloud, params.color);
     ProgressCounter counter(progress, "simplify_factor", cloud.size());
     const std::size_t n = params.n;
     std::uint8_t* flags = keep.data();
@@ -919,7 +944,7 @@ Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params, const P
 Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params, const Progress* progress)
 {
     check_scale(params.distance, "SpatialParams.distance");
-    Mask keep = color_boundaries(cloud, params.color);
+    Mask keep = forced_points(cloud, params.color);
     const double d = resolve_scale(params.distance, kSpatialSpacingFactor, cloud);
     const double d2 = d * d;
     ProgressCounter counter(progress, "simplify_spatial", cloud.size());
@@ -950,7 +975,7 @@ HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params,
                              const Progress* progress)
 {
     check_scale(params.step, "HeightParams.step");
-    const Mask forced = color_boundaries(cloud, params.color);
+    const Mask forced = forced_points(cloud, params.color);
     const double spacing = median_spacing(cloud);
     const double step = params.step > 0.0 ? params.step : kHeightSpacingFactor * spacing;
     const double ratio = spacing > 0.0 ? step / spacing : 0.0;
@@ -966,22 +991,55 @@ HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params,
     return result;
 }
 
+void local_chord_tolerance_of_line(const ScanCloud& cloud, const SamplingScale& scale,
+                                   std::size_t b, std::size_t e, float* out)
+{
+    local_roughness(cloud.positions.data() + b, e - b, kChordNoiseWindow, out);
+    for (std::size_t i = b; i < e; ++i)
+        out[i - b] = float(std::max(kChordSpacingFactor * scale.at(cloud.positions[i]),
+                                    kChordNoiseFactor * double(out[i - b])));
+}
+
+std::vector<float> local_chord_tolerance(const ScanCloud& cloud)
+{
+    std::vector<float> out(cloud.size());
+    const SamplingScale scale = sampling_scale(cloud);
+    tbb::parallel_for(std::size_t(0), cloud.line_count(),
+                      [&](std::size_t k)
+                      {
+                          const auto [b, e] = cloud.line_range(k);
+                          local_chord_tolerance_of_line(cloud, scale, b, e, out.data() + b);
+                      });
+    return out;
+}
+
 Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params, const Progress* progress)
 {
     check_scale(params.tolerance, "ChordParams.tolerance");
-    Mask keep = color_boundaries(cloud, params.color);
-    const double tolerance = resolve_scale(params.tolerance, kChordSpacingFactor, cloud);
+    Mask keep = forced_points(cloud, params.color);
+    const bool local = params.tolerance == 0.0 && cloud.line_count() > 1;
+    const double tolerance =
+        local ? 0.0 : resolve_scale(params.tolerance, kChordSpacingFactor, cloud);
+    const SamplingScale scale = local ? sampling_scale(cloud) : SamplingScale{};
     ProgressCounter counter(progress, "simplify_chord", cloud.size());
     std::uint8_t* flags = keep.data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count()),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           std::vector<ChordPoint> scratch;
+                          std::vector<float> s;
                           for (std::size_t k = range.begin(); k != range.end(); ++k)
                           {
                               const auto [b, e] = cloud.line_range(k);
-                              if (b != e)
-                                  chord_line(cloud, b, e, tolerance, flags, scratch);
+                              if (b == e)
+                                  continue;
+                              if (local)
+                              {
+                                  s.resize(e - b);
+                                  local_chord_tolerance_of_line(cloud, scale, b, e, s.data());
+                              }
+                              chord_line(cloud, b, e, tolerance, local ? s.data() : nullptr, flags,
+                                         scratch);
                           }
                           counter.add(points_of(cloud, range.begin(), range.end()));
                       });
@@ -993,7 +1051,7 @@ ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params, const 
 {
     check_scale(params.cell, "GridParams.cell");
     // The forced points (1 = kKeep) become the cells' codes in place.
-    Mask codes = color_boundaries(cloud, params.color);
+    Mask codes = forced_points(cloud, params.color);
     const double cell = resolve_scale(params.cell, kGridSpacingFactor, cloud);
     // Three passes over the points: cells, then the output's count and its writing.
     ProgressCounter counter(progress, "simplify_grid", 3 * cloud.size());

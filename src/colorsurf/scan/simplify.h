@@ -26,6 +26,11 @@ namespace colorsurf::scan
 inline constexpr double kSpatialSpacingFactor = 3.0;
 inline constexpr double kHeightSpacingFactor = 3.0;
 inline constexpr double kChordSpacingFactor = 0.5;
+/// The derived chord tolerance is also at least this many times the line's own noise there
+/// (core local_roughness over kChordNoiseWindow points on either side): keeping the noise is
+/// no fidelity.
+inline constexpr double kChordNoiseFactor = 2.5;
+inline constexpr std::size_t kChordNoiseWindow = 8;
 inline constexpr double kGridSpacingFactor = 4.0;
 inline constexpr double kVoxelSpacingFactor = 3.0;
 
@@ -87,7 +92,8 @@ struct HeightResult
 
 struct ChordParams
 {
-    double tolerance = 0.0; ///< S, finite, >= 0; 0 = 0.5 s
+    double tolerance = 0.0; ///< S, finite, >= 0; 0 = derived where the points are, per anchor
+                            ///< (local_chord_tolerance; 0.5 s for a cloud of one line)
     ColorBoundaryParams color;
 };
 
@@ -99,6 +105,12 @@ struct ChordParams
 /// \post Every removed point lies within S of the segment of the two kept points around it,
 /// so within S of its line's polyline of kept points (S shaved by 1e-9 relative, so this holds
 /// however the caller rounds).
+/// The chord tolerance simplify_chord() derives at each point when ChordParams::tolerance is 0:
+/// the larger of kChordSpacingFactor × the local sampling spacing (core sampling_scale: grows
+/// with range in a scanner's frame) and kChordNoiseFactor × the line's own noise there, so far,
+/// noisy points of a depth frame simplify as well as near ones. A chord takes its anchor's S.
+[[nodiscard]] std::vector<float> local_chord_tolerance(const ScanCloud& cloud);
+
 [[nodiscard]] Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params = {},
                                   const Progress* progress = nullptr);
 

@@ -48,31 +48,9 @@ struct Counts
     std::size_t single = 0, runs = 0, removed = 0;
 };
 
-// Chord heights of the points of [begin, end) over their two neighbours (0 at the ends), summed
-// as a prefix so any window's mean is two lookups.
-void roughness_prefix(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
-                      std::vector<double>& prefix)
-{
-    const std::size_t n = end - begin;
-    prefix.assign(n + 1, 0.0);
-    for (std::size_t j = 1; j < n; ++j)
-    {
-        double h = 0.0;
-        if (j + 1 < n)
-        {
-            const Vec3f& a = pts[begin + j - 1];
-            const Vec3f chord = pts[begin + j + 1] - a;
-            const float c2 = chord.squaredNorm();
-            if (c2 > 0.0f)
-                h = std::sqrt(double((pts[begin + j] - a).cross(chord).squaredNorm() / c2));
-        }
-        prefix[j + 1] = prefix[j] + h;
-    }
-}
-
 // Judges one line in place; see remove_spikes() for the rule.
 Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
-                  const SpikeParams& p, const SamplingScale& scale, std::vector<double>& prefix,
+                  const SpikeParams& p, const SamplingScale& scale, std::vector<float>& noise,
                   Mask& keep)
 {
     Counts c;
@@ -80,7 +58,10 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
         return c;
     const bool derived = p.max_height == 0.0;
     if (derived)
-        roughness_prefix(pts, begin, end, prefix);
+    {
+        noise.resize(end - begin);
+        local_roughness(pts.data() + begin, end - begin, kNoiseWindow, noise.data());
+    }
     // Curvature angle above θ_max <=> a·b < cos θ_max |a| |b|, compared squared: no acos, no sqrt.
     const float cos_max = static_cast<float>(std::cos(p.max_angle_deg * std::numbers::pi / 180.0));
     const float cos2_max = cos_max * cos_max;
@@ -95,7 +76,6 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
                                : d < 0.0f && d * d > cos2_max * q;
     };
     const float return_factor = static_cast<float>(p.return_factor);
-    const std::size_t n = end - begin;
 
     std::size_t p0 = begin;      // last kept point
     std::size_t p0_prev = begin; // the kept point before it, for the local spacing
@@ -109,14 +89,8 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
         // steps and range noise are not spikes).
         float h_max = static_cast<float>(p.max_height);
         if (derived)
-        {
-            const std::size_t j = i - begin;
-            const std::size_t lo = j > kNoiseWindow ? j - kNoiseWindow : 0;
-            const std::size_t hi = std::min(n, j + kNoiseWindow + 1);
-            const double noise = (prefix[hi] - prefix[lo]) / double(hi - lo);
-            h_max = static_cast<float>(
-                std::max(kHeightSpacingFactor * double(spacing), kNoiseFactor * noise));
-        }
+            h_max = static_cast<float>(std::max(kHeightSpacingFactor * double(spacing),
+                                                kNoiseFactor * double(noise[i - begin])));
         const float h2_max = h_max * h_max;
         // The line must come back near where it left: spikes return, steps and gaps do not.
         // The local spacing is measured behind P0, on points already judged clean (ahead of the
@@ -174,18 +148,18 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
     result.params = resolve(params, cloud);
     result.keep.assign(cloud.size(), 1);
     const SamplingScale scale = sampling_scale(cloud);
-    tbb::enumerable_thread_specific<std::vector<double>> prefixes;
+    tbb::enumerable_thread_specific<std::vector<float>> buffers;
     detail::ProgressCounter counter(progress, "remove_spikes", cloud.size());
     const auto total = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, cloud.line_count(), 64), Counts{},
         [&](const tbb::blocked_range<std::size_t>& lines, Counts acc)
         {
-            std::vector<double>& prefix = prefixes.local();
+            std::vector<float>& noise = buffers.local();
             for (std::size_t k = lines.begin(); k != lines.end(); ++k)
             {
                 const auto [begin, end] = cloud.line_range(k);
                 const Counts c = judge_line(cloud.positions, begin, end, result.params, scale,
-                                            prefix, result.keep);
+                                            noise, result.keep);
                 acc.single += c.single;
                 acc.runs += c.runs;
                 acc.removed += c.removed;
