@@ -34,7 +34,8 @@ add_executable(colorsurf_tests
   scan/spikes_test.cpp
   scan/smooth_test.cpp
   scan/outliers_test.cpp
-  pipeline/pipeline_test.cpp)
+  pipeline/pipeline_test.cpp
+  pipeline/real_scan_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
 gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)

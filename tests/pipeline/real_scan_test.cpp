@@ -1,0 +1,220 @@
+// SPDX-License-Identifier: MIT
+// The main job on data as ugly as real scans (issue 9): depth-camera frames whose spacing and
+// noise grow with range, quantized depth, dropouts and spikes; laser scans with dropouts and
+// stray lines. Measured as ../shared/tools measures them: coverage = the sum of |solid angle|
+// of the faces seen from the sensor, against the raw mesh of the same frame.
+#include "colorsurf/core/line_breaks.h"
+#include "colorsurf/mesh/checks.h"
+#include "colorsurf/mesh/triangulate.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/scan/depth_frame.h"
+#include "colorsurf/scan/smooth.h"
+#include "colorsurf/scan/spikes.h"
+#include "colorsurf/scan/synth.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <map>
+#include <random>
+
+namespace colorsurf
+{
+namespace
+{
+
+// Σ |solid angle| of the faces seen from `eye` (Van Oosterom & Strackee).
+double coverage(const std::vector<Vec3f>& positions, const std::vector<Face>& faces,
+                const Vec3d& eye)
+{
+    double sum = 0.0;
+    for (const Face& f : faces)
+    {
+        const Vec3d a = positions[f[0]].cast<double>() - eye;
+        const Vec3d b = positions[f[1]].cast<double>() - eye;
+        const Vec3d c = positions[f[2]].cast<double>() - eye;
+        const double la = a.norm(), lb = b.norm(), lc = c.norm();
+        const double num = a.dot(b.cross(c));
+        const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        sum += std::abs(2.0 * std::atan2(num, den));
+    }
+    return sum;
+}
+
+std::size_t boundary_loops(const std::vector<Vec3f>& positions, const std::vector<Face>& faces)
+{
+    TriMesh m;
+    m.positions = positions;
+    m.faces = faces;
+    return mesh::mesh_stats(m).boundary_loops;
+}
+
+std::size_t folds(const std::vector<Vec3f>& pos, const std::vector<Face>& faces)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
+    for (std::size_t f = 0; f < faces.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
+            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    auto normal = [&](const Face& f)
+    {
+        const Vec3d a = pos[f[0]].cast<double>();
+        return (pos[f[1]].cast<double>() - a).cross(pos[f[2]].cast<double>() - a).normalized();
+    };
+    std::size_t n = 0;
+    for (const auto& [edge, fs] : edge_faces)
+        n += fs.size() == 2 && normal(faces[fs[0]]).dot(normal(faces[fs[1]])) < -0.5;
+    return n;
+}
+
+struct Outcome
+{
+    double coverage;    ///< of the processed mesh over the raw mesh's
+    double loops;       ///< boundary loops, processed over raw
+    double points_kept; ///< processed points over input points
+};
+
+Outcome process_against_raw(const ScanCloud& scan, const Vec3d& eye)
+{
+    const mesh::TriangulateResult raw = mesh::triangulate_scan(scan);
+    const pipeline::JobResult job = pipeline::run_job(scan);
+    const double raw_cover = coverage(scan.positions, raw.mesh.faces, eye);
+    const double raw_loops =
+        double(std::max<std::size_t>(1, boundary_loops(scan.positions, raw.mesh.faces)));
+    return {coverage(job.cloud.positions, job.faces, eye) / raw_cover,
+            double(boundary_loops(job.cloud.positions, job.faces)) / raw_loops,
+            double(job.cloud.size()) / double(scan.size())};
+}
+
+class DepthFrames : public testing::TestWithParam<scan::DepthFrameParams>
+{
+};
+
+// Issue 9: the default job covers >= 98 % of the raw mesh's view with no more than 1.5 x its
+// boundary loops, keeping <= 1/3 of the points.
+TEST_P(DepthFrames, DefaultProcessIsWholeLightAndFaithful)
+{
+    const scan::SynthResult frame = scan::synthesize_depth_frame(GetParam());
+    const Outcome o = process_against_raw(frame.cloud, Vec3d::Zero());
+    EXPECT_GE(o.coverage, 0.98);
+    EXPECT_LE(o.loops, 1.5);
+    EXPECT_LE(o.points_kept, 1.0 / 3.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Job, DepthFrames,
+    testing::Values(
+        scan::DepthFrameParams{.spike_rate = 0.002, .seed = 1},
+        scan::DepthFrameParams{
+            .width = 320, .height = 240, .dropouts = 0.05, .spike_rate = 0.004, .seed = 2},
+        scan::DepthFrameParams{.noise = 1.5, .quantization = 1.5, .seed = 3}));
+
+// Laser scans with dropouts (runs of samples lost along lines) and stray lines.
+ScanCloud with_dropouts(const ScanCloud& cloud, std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    Mask keep(cloud.size(), 1);
+    std::uniform_int_distribution<std::size_t> at(0, cloud.size() - 1), length(2, 12);
+    for (std::size_t d = 0; d < cloud.size() / 400; ++d)
+    {
+        const std::size_t first = at(rng);
+        for (std::size_t i = first; i < std::min(cloud.size(), first + length(rng)); ++i)
+            keep[i] = 0;
+    }
+    return select_points(cloud, keep);
+}
+
+TEST(LaserScans, DefaultProcessIsWholeAndLightWithDropouts)
+{
+    for (const ScanMode mode : {ScanMode::Translating, ScanMode::Rotating})
+    {
+        const scan::SynthParams p{.object = scan::SynthObject::Box,
+                                  .mode = mode,
+                                  .lines = 160,
+                                  .points_per_line = 300,
+                                  .noise = 0.05,
+                                  .spike_rate = 0.002,
+                                  .broken_lines = 3,
+                                  .seed = 4};
+        const ScanCloud scan = with_dropouts(scan::synthesize(p).cloud, 9);
+        // Seen from in front (the translating scanner looks along +y), from outside (rotating).
+        const Vec3d eye = mode == ScanMode::Translating ? Vec3d(0, -300, 50) : Vec3d(300, 0, 50);
+        const Outcome o = process_against_raw(scan, eye);
+        EXPECT_GE(o.coverage, 0.98) << to_string(mode);
+        EXPECT_LE(o.loops, 1.5) << to_string(mode);
+        EXPECT_LE(o.points_kept, 1.0 / 3.0) << to_string(mode);
+    }
+}
+
+// Issue 9: the walk (no pixel indices, as from an ASC file) joins lines as completely as grid
+// cells do.
+TEST(DepthFrame, WalkCoversWhatGridCellsCover)
+{
+    const scan::SynthResult frame = scan::synthesize_depth_frame({.spike_rate = 0.002});
+    const auto grid = mesh::triangulate_scan(frame.cloud);
+    const auto walk = mesh::triangulate_scan(frame.cloud, {.organized = false});
+    ASSERT_GT(grid.stats.organized_strips, 0u);
+    EXPECT_EQ(walk.stats.organized_strips, 0u);
+    EXPECT_GE(coverage(frame.cloud.positions, walk.mesh.faces, Vec3d::Zero()),
+              0.99 * coverage(frame.cloud.positions, grid.mesh.faces, Vec3d::Zero()));
+}
+
+// Issue 9: despike tells depth-quantization steps and range noise from spikes.
+TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
+{
+    for (const std::uint64_t seed : {1u, 2u})
+    {
+        const scan::SynthResult frame =
+            scan::synthesize_depth_frame({.spike_rate = 0.005, .seed = seed});
+        const scan::SpikeResult r = scan::remove_spikes(frame.cloud);
+        std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
+        for (std::size_t i = 0; i < frame.cloud.size(); ++i)
+        {
+            if (frame.truth.spike[i])
+                ++spikes, found += r.keep[i] == 0;
+            else
+                ++clean, lost += r.keep[i] == 0;
+        }
+        ASSERT_GT(spikes, 500u);
+        EXPECT_GE(double(found), 0.95 * double(spikes)) << found << " of " << spikes;
+        EXPECT_LE(double(lost), 0.005 * double(clean)) << lost << " of " << clean;
+    }
+}
+
+// Issue 9: smoothing lowers a flat wall's deviation from its plane on the far half too.
+TEST(DepthFrame, SmoothingLowersTheFarWallsDeviation)
+{
+    const scan::DepthFrameParams params{.dropouts = 0.02};
+    const scan::SynthResult frame = scan::synthesize_depth_frame(params);
+    ScanCloud cloud = frame.cloud;
+    ensure_line_breaks(cloud);
+    (void)scan::smooth_lines(cloud);
+    // The back wall z = 3.6 (the far half of the frame's range): the RMS of z - 3.6 over the
+    // points that lie on it before and after.
+    double before = 0.0, after = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+    {
+        const Vec3f& p = frame.cloud.positions[i];
+        if (std::abs(p.z() - 3.6f) > 0.15f || std::abs(p.x()) > 0.8f || p.y() > 0.3f)
+            continue;
+        before += std::pow(double(p.z()) - 3.6, 2);
+        after += std::pow(double(cloud.positions[i].z()) - 3.6, 2);
+        ++n;
+    }
+    ASSERT_GT(n, 10000u);
+    EXPECT_LT(std::sqrt(after / double(n)), 0.95 * std::sqrt(before / double(n)));
+}
+
+// Issue 9: the built-in sample's mesh has no folded fin at its seam (nor anywhere).
+TEST(Sample, MeshHasNoFolds)
+{
+    const scan::SynthResult sample = scan::synthesize(pipeline::sample_scan_params());
+    const pipeline::JobResult job = pipeline::run_job(sample.cloud);
+    ASSERT_GT(job.faces.size(), 1000u);
+    EXPECT_EQ(folds(job.cloud.positions, job.faces), 0u);
+}
+
+} // namespace
+} // namespace colorsurf
