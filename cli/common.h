@@ -94,5 +94,6 @@ void add_outliers(CLI::App& app, Context& ctx);
 void add_delete(CLI::App& app, Context& ctx);
 void add_simplify(CLI::App& app, Context& ctx);
 void add_mesh(CLI::App& app, Context& ctx);
+void add_camera(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

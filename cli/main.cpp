@@ -78,6 +78,7 @@ int main(int argc, char** argv)
     cli::add_delete(app, ctx);
     cli::add_simplify(app, ctx);
     cli::add_mesh(app, ctx);
+    cli::add_camera(app, ctx);
 
     std::unique_ptr<tbb::global_control> threads;
     app.parse_complete_callback(

@@ -28,10 +28,13 @@ void add_despike(CLI::App& app, Context& ctx)
                 "spacing (grows with range in a scanner's frame) and 6 x the line's own noise "
                 "around it (range noise, depth-quantization steps), whichever is larger.");
     cmd->add_option("--max-angle", o->p.max_angle_deg, "Curvature-angle limit, degrees")
+        ->check(CLI::Range(1e-9, 180.0).description("in (0, 180]"))
         ->capture_default_str();
     cmd->add_option("--max-height", o->p.max_height,
-                    "Chord-height limit, scan units (default: derived per point, see below)");
+                    "Chord-height limit, scan units (default: derived per point, see below)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-run", o->p.max_run, "Longest run of spike points judged as one")
+        ->check(CLI::Range(1u, 8u))
         ->capture_default_str();
     add_common_flags(*cmd, ctx, true);
     cmd->callback(

@@ -30,7 +30,8 @@ void add_mesh(CLI::App& app, Context& ctx)
     cmd->add_option("OUT", o->out, "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)")->required();
     cmd->add_option("--max-edge", o->p.max_edge,
                     "No edge longer than this (default: along lines only real line breaks "
-                    "stop the mesh; across, 5 x the spacing between lines where the points are)");
+                    "stop the mesh; across, 3 x the spacing between lines where the points are)")
+        ->check(CLI::NonNegativeNumber);
     auto* closed = cmd->add_flag("--closed", o->closed, "Join the last line to the first");
     cmd->add_flag("--open", o->open, "Never join the last line to the first")->excludes(closed);
     cmd->add_flag("--no-grid", o->no_grid,

@@ -39,7 +39,10 @@ void add_simplify(CLI::App& app, Context& ctx)
     cmd->add_option("--n", o->n, "factor: keep every n-th point")->capture_default_str();
     cmd->add_option("--distance", o->distance, "spatial: least distance (default 3 x spacing)");
     cmd->add_option("--step", o->step, "height: step T (default 3 x spacing)");
-    cmd->add_option("--tolerance", o->tolerance, "chord: tolerance S (default 0.5 x spacing)");
+    cmd->add_option("--tolerance", o->tolerance,
+                    "chord: tolerance S (default per point: 0.5 x the local spacing, at least "
+                    "2.5 x the line's noise there)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--cell", o->cell, "grid: longest cell T (default 4 x spacing)");
     cmd->add_flag("--grid-plain", o->grid_plain, "grid: average cells (colors averaged)");
     cmd->add_option("--voxel", o->voxel, "voxel: voxel edge (default 3 x spacing)");
@@ -108,8 +111,8 @@ void add_simplify(CLI::App& app, Context& ctx)
                         s.params["step"] =
                             scan::resolve_scale(o->step, scan::kHeightSpacingFactor, cloud);
                     else if (m == "chord")
-                        s.params["tolerance"] =
-                            scan::resolve_scale(o->tolerance, scan::kChordSpacingFactor, cloud);
+                        s.params.update({{"tolerance", o->tolerance}, // 0: derived per point
+                                         {"tolerance_per_point", o->tolerance == 0.0}});
                     else if (m == "grid")
                         s.params.update({{"cell", scan::resolve_scale(
                                                       o->cell, scan::kGridSpacingFactor, cloud)},

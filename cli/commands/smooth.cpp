@@ -5,6 +5,7 @@
 #include "../common.h"
 #include "colorsurf/pipeline/pipeline.h"
 
+#include <cstdlib>
 #include <map>
 #include <memory>
 
@@ -30,13 +31,27 @@ void add_smooth(CLI::App& app, Context& ctx)
     cmd->add_option("--filter", o->p.filter, "median, mean or gaussian")
         ->transform(CLI::CheckedTransformer(filters, CLI::ignore_case))
         ->default_str("gaussian");
-    cmd->add_option("--window", o->p.window, "Odd window length, points")->capture_default_str();
-    cmd->add_option("--iterations", o->p.iterations, "Passes")->capture_default_str();
-    cmd->add_option("--sigma", o->p.sigma, "Gaussian sigma in samples (default window/4)");
+    cmd->add_option("--window", o->p.window, "Odd window length, points")
+        ->check(CLI::Validator(
+            [](const std::string& v)
+            {
+                const long w = std::strtol(v.c_str(), nullptr, 10);
+                return w >= 3 && w % 2 == 1 ? std::string() : "must be odd and >= 3";
+            },
+            "odd, >= 3"))
+        ->capture_default_str();
+    cmd->add_option("--iterations", o->p.iterations, "Passes")
+        ->check(CLI::Range(1u, 1000u))
+        ->capture_default_str();
+    cmd->add_option("--sigma", o->p.sigma, "Gaussian sigma in samples (default window/4)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--no-anti-shrink", o->no_anti_shrink, "Gaussian without the Taubin mu step");
     cmd->add_option("--lambda", o->p.lambda, "Taubin lambda")->capture_default_str();
     cmd->add_option("--mu", o->p.mu, "Taubin mu (< -lambda)")->capture_default_str();
-    cmd->add_option("--max-gap", o->p.max_gap, "Jump that splits a line (default 5 x spacing)");
+    cmd->add_option("--max-gap", o->p.max_gap,
+                    "Also split lines at jumps longer than this (default: only at line breaks: "
+                    "missing samples, jumps over the local spacing)")
+        ->check(CLI::NonNegativeNumber);
     add_common_flags(*cmd, ctx, true);
     cmd->callback(
         [&ctx, o]

@@ -227,7 +227,7 @@ struct StripWriter
         const float lac = ac.squaredNorm();
         const bool fits = limits.absolute ? lab <= limits.along2 && lac <= limits.across2 &&
                                                 dist2(pb, pc) <= limits.across2
-                                          : across(a, b, c) <= limits.across_limit2(pc);
+                                          : fits_across(a, b, c);
         if (!fits)
         {
             ++long_edges;
@@ -240,6 +240,14 @@ struct StripWriter
             return;
         }
         out[count++] = flip ? Face{a, c, b} : Face{a, b, c};
+    }
+
+    // The plain distance of c to its edge bounds across_dist2() from above: most triangles
+    // pass on it without the polylines.
+    bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c) const
+    {
+        const float limit2 = limits.across_limit2(pos[c]);
+        return point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 || across(a, b, c) <= limit2;
     }
 
     float across(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool corner_only = false) const

@@ -168,8 +168,8 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
             { return select_points(job.cloud, scan::simplify_chord(job.cloud, params.chord)); });
         job.report.steps.push_back(make_step("simplify chord", job.cloud, out, ms));
         job.report.steps.back().params = {
-            {"tolerance",
-             scan::resolve_scale(params.chord.tolerance, scan::kChordSpacingFactor, job.cloud)},
+            {"tolerance", params.chord.tolerance}, // 0: derived per point (local_chord_tolerance)
+            {"tolerance_per_point", params.chord.tolerance == 0.0},
             {"color_boundary", params.chord.color.enabled},
             {"tau", params.chord.color.threshold > 0
                         ? params.chord.color.threshold

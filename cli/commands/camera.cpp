@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// colorsurf camera IN OUT.json: a camera fitted to a scan (SPEC §11), in the camera file form
+// that `delete --polygon --camera` reads, so a selection needs no viewer.
+#include "colorsurf/core/camera.h"
+
+#include "../common.h"
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/camera_json.h"
+#include "colorsurf/pipeline/pipeline.h"
+
+#include <fmt/format.h>
+#include <memory>
+#include <sstream>
+
+namespace colorsurf::cli
+{
+
+void add_camera(CLI::App& app, Context& ctx)
+{
+    auto* cmd =
+        app.add_subcommand("camera", "Write a camera fitted to a scan (for delete --polygon)");
+    struct Options
+    {
+        std::string in, out, view = "front", size = "1024x768";
+    };
+    auto o = std::make_shared<Options>();
+    cmd->add_option("IN", o->in, "Scan or mesh")->required();
+    cmd->add_option("OUT", o->out, "Camera JSON")->required();
+    cmd->add_option("--view", o->view,
+                    "front (from -y, z up: the translating scanner's view), top (from +z, y up) "
+                    "or iso (from -x -y +z)")
+        ->check(CLI::IsMember({"front", "top", "iso"}))
+        ->capture_default_str();
+    cmd->add_option("--size", o->size, "Viewport WxH in pixels")->capture_default_str();
+    cmd->footer("The camera file is JSON: {\"view\": [16 numbers], \"projection\": [16 numbers], "
+                "\"viewport\": [x, y, width, height]}, 4x4 matrices column-major as OpenGL "
+                "takes them. delete --polygon takes window pixels of this view, origin top-left.");
+    add_common_flags(*cmd, ctx, false);
+    cmd->callback(
+        [&ctx, o]
+        {
+            int width = 0, height = 0;
+            char x = 0;
+            std::istringstream size(o->size);
+            if (!(size >> width >> x >> height) || x != 'x' || !size.eof() || width < 1 ||
+                height < 1 || width > 65536 || height > 65536)
+                throw CLI::ValidationError(
+                    "--size", "expected WxH in 1..65536, e.g. 1024x768, got '" + o->size + "'");
+            const io::Geometry g = read_input(o->in, ctx);
+            require_points(g, o->in);
+            const BBox box = bounding_box(g.points);
+            Vec3d direction(0, 1, 0), up(0, 0, 1); // front: eye at -y looking along +y
+            if (o->view == "top")
+                direction = Vec3d(0, 0, -1), up = Vec3d(0, 1, 0);
+            else if (o->view == "iso")
+                direction = Vec3d(1, 1, -1), up = Vec3d(0, 0, 1);
+            auto [camera, ms] = pipeline::timed(
+                [&] { return fit_camera(box, width, height, 45.0, direction, up); });
+            io::write_camera(camera, o->out);
+            nlohmann::json j = counts(g.points.size(), 0, g.faces.size(), 0, ms);
+            j["params"] = {{"view", o->view}, {"width", width}, {"height", height}};
+            finish(ctx, j,
+                   fmt::format("camera: {} view of {} ({}x{}) -> {}\n", o->view, o->in, width,
+                               height, o->out));
+        });
+}
+
+} // namespace colorsurf::cli
