@@ -46,6 +46,58 @@ std::string q(const std::filesystem::path& p)
     return "'" + p.string() + "'";
 }
 
+TEST(Cli, ProcessRefusesAJobItCannotFinishBeforeWritingAnything)
+{
+    test::TempDir dir;
+    test::write_file(dir / "cloud.xyz", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 0 1\n");
+    const RunResult r = run("process " + q(dir / "cloud.xyz") + " -o " + q(dir / "out"), dir);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("unorganized"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.ply") + " --lines 10 --points-per-line 20 -q", dir).exit_code, 0);
+    const RunResult r =
+        run("despike " + q(dir / "s.ply") + " " + q(dir / "o.ply") + " --max-run 9", dir);
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_THAT(r.err, HasSubstr("--max-run"));
+    const RunResult w =
+        run("smooth " + q(dir / "s.ply") + " " + q(dir / "o.ply") + " --window 4", dir);
+    EXPECT_EQ(w.exit_code, 1);
+    EXPECT_THAT(w.err, HasSubstr("--window"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
+}
+
+TEST(Cli, CameraWritesAFittedCameraThatDeleteUses)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --mode translating --lines 30 "
+                      "--points-per-line 40 -q",
+                  dir)
+                  .exit_code,
+              0);
+    const RunResult c =
+        run("camera " + q(dir / "s.ply") + " " + q(dir / "cam.json") + " --size 400x300 -q", dir);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto cam = nlohmann::json::parse(test::read_file(dir / "cam.json"));
+    EXPECT_EQ(cam["viewport"], nlohmann::json({0, 0, 400, 300}));
+    // The whole window as the polygon: the fitted view sees every point, so all go.
+    const RunResult d =
+        run("delete " + q(dir / "s.ply") + " " + q(dir / "d.ply") +
+                " --polygon '0,0 400,0 400,300 0,300' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    EXPECT_EQ(nlohmann::json::parse(d.out)["output_points"], 0);
+    EXPECT_EQ(
+        run("camera " + q(dir / "s.ply") + " " + q(dir / "c2.json") + " --size 12", dir).exit_code,
+        1);
+}
+
 TEST(Cli, SynthThenInfoJsonHasTheContractKeys)
 {
     test::TempDir dir;
