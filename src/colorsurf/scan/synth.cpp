@@ -5,6 +5,7 @@
 #include "colorsurf/scan/synth.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/scan/synth_detail.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -126,21 +127,8 @@ private:
     bool has_spare_ = false;
 };
 
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream)
-{
-    // splitmix64, so that neighbouring seeds and streams give unrelated engines
-    std::uint64_t z = seed + stream * 0x9E3779B97F4A7C15ULL;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-std::string format_number(double value)
-{
-    std::array<char, 32> buffer{};
-    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-    return ec == std::errc() ? std::string(buffer.data(), end) : std::string("?");
-}
+using detail::format_number;
+using detail::stream_seed;
 
 void validate_params(const SynthParams& params)
 {
