@@ -38,6 +38,9 @@ add_executable(colorsurf_tests
   pipeline/real_scan_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
+# Built in unity batches: GoogleTest, gmock and Eigen are parsed and their inline code generated
+# a few times, not once per test file (each file took ~25 s alone, mostly that).
+set_target_properties(colorsurf_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)
 
 if(COLORSURF_BUILD_CLI)

@@ -150,20 +150,20 @@ TEST(ReadAsc, CsvHeaderRowIsSkipped)
     EXPECT_EQ(cloud.colors[0], (Rgb8{10, 20, 30}));
 }
 
-struct BadFile
+struct BadAscFile
 {
     const char* name;
     std::size_t line;
     const char* says;
 };
 
-class ReadAscBadFile : public testing::TestWithParam<BadFile>
+class ReadAscBadFile : public testing::TestWithParam<BadAscFile>
 {
 };
 
 TEST_P(ReadAscBadFile, IsAnErrorNamingFileAndLine)
 {
-    const BadFile bad = GetParam();
+    const BadAscFile bad = GetParam();
     const auto path = test::data_dir() / "bad" / bad.name;
     const std::string where = std::string(bad.name) + ":" + std::to_string(bad.line) + ": ";
     EXPECT_THAT([&] { (void)io::read_scan(path); },
@@ -181,17 +181,17 @@ TEST_P(ReadAscBadFile, LenientReadingSkipsAndCountsTheLine)
 
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadAscBadFile,
-    testing::Values(BadFile{"asc_not_a_number.asc", 3, "expected a number, got 'oops'"},
-                    BadFile{"asc_too_few_numbers.asc", 2, "got 2 numbers"},
-                    BadFile{"asc_too_many_numbers.asc", 1, "got 8 numbers"},
-                    BadFile{"asc_column_count_changes.asc", 2, "expected 6 numbers as on line 1"},
-                    BadFile{"asc_color_out_of_range.asc", 3, "expected colors in 0..255"},
-                    BadFile{"asc_negative_color.asc", 1, "expected colors in 0..255"},
-                    BadFile{"asc_nan_coordinate.asc", 2, "expected finite coordinates"},
-                    BadFile{"asc_inf_coordinate.asc", 2, "expected finite coordinates"},
+    testing::Values(BadAscFile{"asc_not_a_number.asc", 3, "expected a number, got 'oops'"},
+                    BadAscFile{"asc_too_few_numbers.asc", 2, "got 2 numbers"},
+                    BadAscFile{"asc_too_many_numbers.asc", 1, "got 8 numbers"},
+                    BadAscFile{"asc_column_count_changes.asc", 2, "expected 6 numbers as on line 1"},
+                    BadAscFile{"asc_color_out_of_range.asc", 3, "expected colors in 0..255"},
+                    BadAscFile{"asc_negative_color.asc", 1, "expected colors in 0..255"},
+                    BadAscFile{"asc_nan_coordinate.asc", 2, "expected finite coordinates"},
+                    BadAscFile{"asc_inf_coordinate.asc", 2, "expected finite coordinates"},
                     // 4e62 is a finite double but no float: the cloud must not get an inf.
-                    BadFile{"asc_coordinate_beyond_float.asc", 2, "within the float range"},
-                    BadFile{"asc_bad_sendscan.asc", 2, "expected 'Sendscan<N>'"}),
+                    BadAscFile{"asc_coordinate_beyond_float.asc", 2, "within the float range"},
+                    BadAscFile{"asc_bad_sendscan.asc", 2, "expected 'Sendscan<N>'"}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

@@ -143,8 +143,9 @@ TEST(WriteGlb, ContainerIsAlignedAndPadded)
     EXPECT_EQ(header[3] % 4, 0u);
     EXPECT_EQ(header[4], 0x4E4F534Au);
     const std::string json = b.substr(20, header[3]);
-    EXPECT_EQ(json.substr(json.find_last_not_of(' ')),
-              "}" + std::string(header[3] - 1 - json.find_last_not_of(' '), ' '));
+    const std::size_t last = json.find_last_not_of(' '); // only spaces pad the JSON chunk
+    ASSERT_NE(last, std::string::npos);
+    EXPECT_EQ(json[last], '}');
     std::uint32_t bin[2];
     std::memcpy(bin, b.data() + 20 + header[3], sizeof bin);
     EXPECT_EQ(bin[1], 0x004E4942u);
@@ -201,20 +202,20 @@ TEST(ReadGltf, ForeignLayoutsAreUnderstood)
     EXPECT_EQ(g.faces[0], (Face{0, 1, 2}));
 }
 
-struct BadFile
+struct BadGltfFile
 {
     const char* name;
     const char* where;
     const char* says;
 };
 
-class ReadGltfBadFile : public testing::TestWithParam<BadFile>
+class ReadGltfBadFile : public testing::TestWithParam<BadGltfFile>
 {
 };
 
 TEST_P(ReadGltfBadFile, IsAnErrorNamingFileAndElement)
 {
-    const BadFile bad = GetParam();
+    const BadGltfFile bad = GetParam();
     EXPECT_THAT(
         [&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
         ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(bad.where), HasSubstr(bad.says))));
@@ -223,29 +224,29 @@ TEST_P(ReadGltfBadFile, IsAnErrorNamingFileAndElement)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadGltfBadFile,
     testing::Values(
-        BadFile{"gltf_malformed_json.gltf", "gltf_malformed_json.gltf:4: ", "malformed JSON"},
-        BadFile{"gltf_version_1.gltf", "gltf_version_1.gltf: ", "asset: version '1.0'"},
-        BadFile{"gltf_accessor_exceeds_view.gltf", "gltf_accessor_exceeds_view.gltf: accessor 0: ",
+        BadGltfFile{"gltf_malformed_json.gltf", "gltf_malformed_json.gltf:4: ", "malformed JSON"},
+        BadGltfFile{"gltf_version_1.gltf", "gltf_version_1.gltf: ", "asset: version '1.0'"},
+        BadGltfFile{"gltf_accessor_exceeds_view.gltf", "gltf_accessor_exceeds_view.gltf: accessor 0: ",
                 "4 elements of 12 bytes (stride 12) from byte 0 exceed bufferView 0's 36 bytes"},
-        BadFile{"gltf_view_exceeds_buffer.gltf",
+        BadGltfFile{"gltf_view_exceeds_buffer.gltf",
                 "gltf_view_exceeds_buffer.gltf: bufferView 1: ", "exceed its buffer of 48 bytes"},
-        BadFile{"gltf_index_out_of_range.gltf", "gltf_index_out_of_range.gltf: mesh 0 ",
+        BadGltfFile{"gltf_index_out_of_range.gltf", "gltf_index_out_of_range.gltf: mesh 0 ",
                 "primitive 0 triangle 0: vertex index 5 is out of range (3 positions)"},
-        BadFile{"gltf_missing_accessor.gltf",
+        BadGltfFile{"gltf_missing_accessor.gltf",
                 "gltf_missing_accessor.gltf: ", "refers to accessors 7, which does not exist"},
-        BadFile{"gltf_sparse.gltf", "gltf_sparse.gltf: accessor 0: ", "sparse accessors"},
-        BadFile{"gltf_bad_base64.gltf", "gltf_bad_base64.gltf: buffer 0: ", "malformed base64"},
-        BadFile{"gltf_absolute_uri.gltf",
+        BadGltfFile{"gltf_sparse.gltf", "gltf_sparse.gltf: accessor 0: ", "sparse accessors"},
+        BadGltfFile{"gltf_bad_base64.gltf", "gltf_bad_base64.gltf: buffer 0: ", "malformed base64"},
+        BadGltfFile{"gltf_absolute_uri.gltf",
                 "gltf_absolute_uri.gltf: buffer 0: ", "only data URIs and relative file names"},
-        BadFile{"gltf_bad_component_type.gltf",
+        BadGltfFile{"gltf_bad_component_type.gltf",
                 "gltf_bad_component_type.gltf: accessor 0: ", "unknown componentType 5130"},
-        BadFile{"gltf_node_cycle.gltf", "gltf_node_cycle.gltf: node 0: ", "appears twice"},
-        BadFile{"glb_truncated.glb", "glb_truncated.glb: GLB: ", "the header claims"},
-        BadFile{"glb_version_1.glb", "glb_version_1.glb: GLB: ", "version 1, expected 2"},
-        BadFile{"glb_first_chunk_not_json.glb",
+        BadGltfFile{"gltf_node_cycle.gltf", "gltf_node_cycle.gltf: node 0: ", "appears twice"},
+        BadGltfFile{"glb_truncated.glb", "glb_truncated.glb: GLB: ", "the header claims"},
+        BadGltfFile{"glb_version_1.glb", "glb_version_1.glb: GLB: ", "version 1, expected 2"},
+        BadGltfFile{"glb_first_chunk_not_json.glb",
                 "glb_first_chunk_not_json.glb: GLB: ", "chunk 0: expected the JSON chunk"},
-        BadFile{"glb_chunk_too_long.glb", "glb_chunk_too_long.glb: GLB: ", "chunk 0 claims"},
-        BadFile{"glb_no_bin_chunk.glb",
+        BadGltfFile{"glb_chunk_too_long.glb", "glb_chunk_too_long.glb: GLB: ", "chunk 0 claims"},
+        BadGltfFile{"glb_no_bin_chunk.glb",
                 "glb_no_bin_chunk.glb: buffer 0: ", "no \"uri\" and no GLB BIN chunk"}),
     [](const auto& param_info)
     {

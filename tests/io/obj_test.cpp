@@ -111,20 +111,20 @@ TEST(ReadObj, LenientSkipsABadVertexAndTheFacesUsingIt)
     EXPECT_EQ(g.faces[0], (Face{0, 1, 2})); // file vertices 1 3 4 are stored 0 1 2
 }
 
-struct BadFile
+struct BadObjFile
 {
     const char* name;
     std::size_t line;
     const char* says;
 };
 
-class ReadObjBadFile : public testing::TestWithParam<BadFile>
+class ReadObjBadFile : public testing::TestWithParam<BadObjFile>
 {
 };
 
 TEST_P(ReadObjBadFile, IsAnErrorNamingFileAndLine)
 {
-    const BadFile bad = GetParam();
+    const BadObjFile bad = GetParam();
     const std::string where = std::string(bad.name) + ":" + std::to_string(bad.line) + ": ";
     EXPECT_THAT([&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
                 ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(where), HasSubstr(bad.says))));
@@ -141,16 +141,16 @@ TEST_P(ReadObjBadFile, LenientReadingSkipsAndCountsTheRecord)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadObjBadFile,
     testing::Values(
-        BadFile{"obj_not_a_number.obj", 2, "expected 'v x y z' or 'v x y z r g b', got"},
-        BadFile{"obj_nan_vertex.obj", 2, "expected finite coordinates"},
-        BadFile{"obj_coordinate_beyond_float.obj", 2, "within the float range"},
-        BadFile{"obj_color_out_of_range.obj", 2, "expected colors in 0..1 or 0..255"},
-        BadFile{"obj_face_index_out_of_range.obj", 4,
+        BadObjFile{"obj_not_a_number.obj", 2, "expected 'v x y z' or 'v x y z r g b', got"},
+        BadObjFile{"obj_nan_vertex.obj", 2, "expected finite coordinates"},
+        BadObjFile{"obj_coordinate_beyond_float.obj", 2, "within the float range"},
+        BadObjFile{"obj_color_out_of_range.obj", 2, "expected colors in 0..1 or 0..255"},
+        BadObjFile{"obj_face_index_out_of_range.obj", 4,
                 "vertex index 4 is out of range (3 vertices)"},
-        BadFile{"obj_zero_index.obj", 4, "non-zero indices, got '0'"},
-        BadFile{"obj_too_few_corners.obj", 4, "expected at least 3 vertices, got 2"},
-        BadFile{"obj_bad_normal_index.obj", 5, "normal index 5 is out of range (1 normals)"},
-        BadFile{"obj_bad_corner.obj", 4, "got '2/x'"}),
+        BadObjFile{"obj_zero_index.obj", 4, "non-zero indices, got '0'"},
+        BadObjFile{"obj_too_few_corners.obj", 4, "expected at least 3 vertices, got 2"},
+        BadObjFile{"obj_bad_normal_index.obj", 5, "normal index 5 is out of range (1 normals)"},
+        BadObjFile{"obj_bad_corner.obj", 4, "got '2/x'"}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

@@ -87,7 +87,7 @@ TEST(ReadOff, DegenerateFacesAreKeptWithAWarning)
     EXPECT_THAT(d.warnings[0], HasSubstr("d.off:6: face 0"));
 }
 
-struct BadFile
+struct BadOffFile
 {
     const char* name;
     std::size_t line;
@@ -95,13 +95,13 @@ struct BadFile
     std::size_t lenient_skips; // 0: structural, fails in lenient mode too
 };
 
-class ReadOffBadFile : public testing::TestWithParam<BadFile>
+class ReadOffBadFile : public testing::TestWithParam<BadOffFile>
 {
 };
 
 TEST_P(ReadOffBadFile, IsAnErrorNamingFileAndLine)
 {
-    const BadFile bad = GetParam();
+    const BadOffFile bad = GetParam();
     const std::string where = std::string(bad.name) + ":" + std::to_string(bad.line) + ": ";
     EXPECT_THAT([&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
                 ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(where), HasSubstr(bad.says))));
@@ -109,7 +109,7 @@ TEST_P(ReadOffBadFile, IsAnErrorNamingFileAndLine)
 
 TEST_P(ReadOffBadFile, LenientReadingSkipsRecordsButNotStructure)
 {
-    const BadFile bad = GetParam();
+    const BadOffFile bad = GetParam();
     const auto path = test::data_dir() / "bad" / bad.name;
     if (bad.lenient_skips == 0)
     {
@@ -125,18 +125,18 @@ TEST_P(ReadOffBadFile, LenientReadingSkipsRecordsButNotStructure)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadOffBadFile,
     testing::Values(
-        BadFile{"off_bad_keyword.off", 1, "expected OFF, COFF, NOFF or CNOFF", 0},
-        BadFile{"off_bad_counts.off", 2, "expected 'vertices faces edges' counts", 0},
-        BadFile{"off_huge_count.off", 2, "counts 99999999999 1 exceed", 0},
-        BadFile{"off_vertices_truncated.off", 6, "expected 4 vertices, the file ends after 3", 0},
-        BadFile{"off_faces_truncated.off", 6, "expected 2 faces, the file ends after 1", 0},
-        BadFile{"off_face_index_out_of_range.off", 7,
+        BadOffFile{"off_bad_keyword.off", 1, "expected OFF, COFF, NOFF or CNOFF", 0},
+        BadOffFile{"off_bad_counts.off", 2, "expected 'vertices faces edges' counts", 0},
+        BadOffFile{"off_huge_count.off", 2, "counts 99999999999 1 exceed", 0},
+        BadOffFile{"off_vertices_truncated.off", 6, "expected 4 vertices, the file ends after 3", 0},
+        BadOffFile{"off_faces_truncated.off", 6, "expected 2 faces, the file ends after 1", 0},
+        BadOffFile{"off_face_index_out_of_range.off", 7,
                 "face 1: vertex index 7 is out of range (3 vertices)", 1},
-        BadFile{"off_not_a_number.off", 4, "vertex 1: expected a number, got 'oops'", 2},
-        BadFile{"off_coordinate_beyond_float.off", 4, "vertex 1: expected finite coordinates", 2},
-        BadFile{"off_color_out_of_range.off", 4, "vertex 1: expected colors in 0..255 or 0..1", 2},
-        BadFile{"off_column_count_changes.off", 4, "expected 7 numbers as on line 3, got 6", 2},
-        BadFile{"off_face_too_short.off", 7, "face 1: expected 'n i0 ... i(n-1)'", 1}),
+        BadOffFile{"off_not_a_number.off", 4, "vertex 1: expected a number, got 'oops'", 2},
+        BadOffFile{"off_coordinate_beyond_float.off", 4, "vertex 1: expected finite coordinates", 2},
+        BadOffFile{"off_color_out_of_range.off", 4, "vertex 1: expected colors in 0..255 or 0..1", 2},
+        BadOffFile{"off_column_count_changes.off", 4, "expected 7 numbers as on line 3, got 6", 2},
+        BadOffFile{"off_face_too_short.off", 7, "face 1: expected 'n i0 ... i(n-1)'", 1}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

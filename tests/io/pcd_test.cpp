@@ -29,7 +29,7 @@ using testing::HasSubstr;
 using testing::Not;
 using testing::ThrowsMessage;
 
-ScanCloud read_text(std::string_view text, const ReadOptions& options = {},
+ScanCloud read_pcd_text(std::string_view text, const ReadOptions& options = {},
                     Diagnostics* diagnostics = nullptr)
 {
     return read_pcd(text, "mem.pcd", options, diagnostics);
@@ -146,7 +146,7 @@ std::string to_compressed(const std::string& binary, std::size_t* compressed_siz
 }
 
 /// An organized scan with gaps, colors, intensity and normals.
-ScanCloud make_scan(int lines, int columns, const Vec3d& origin = Vec3d::Zero())
+ScanCloud make_pcd_scan(int lines, int columns, const Vec3d& origin = Vec3d::Zero())
 {
     ScanCloud cloud;
     cloud.origin = origin;
@@ -188,20 +188,20 @@ void expect_same(const ScanCloud& back, const ScanCloud& cloud)
 
 TEST(WritePcd, BinaryRoundTripKeepsLinesGapsAndChannels)
 {
-    const ScanCloud cloud = make_scan(6, 17);
+    const ScanCloud cloud = make_pcd_scan(6, 17);
     const std::string bytes = write_bytes(cloud);
     EXPECT_THAT(bytes, HasSubstr("\nWIDTH 17\nHEIGHT 6\n"));
     EXPECT_THAT(bytes, HasSubstr("\nDATA binary\n"));
-    expect_same(read_text(bytes), cloud);
+    expect_same(read_pcd_text(bytes), cloud);
 }
 
 TEST(WritePcd, AsciiRoundTripKeepsLinesGapsAndChannels)
 {
-    const ScanCloud cloud = make_scan(4, 11);
+    const ScanCloud cloud = make_pcd_scan(4, 11);
     const std::string bytes = write_bytes(cloud, {.encoding = Encoding::Ascii});
     EXPECT_THAT(bytes, HasSubstr("\nDATA ascii\n"));
     EXPECT_THAT(bytes, HasSubstr("FIELDS x y z rgb intensity normal_x normal_y normal_z\n"));
-    expect_same(read_text(bytes), cloud);
+    expect_same(read_pcd_text(bytes), cloud);
 }
 
 TEST(WritePcd, OneLineCloudIsUnorganized)
@@ -212,7 +212,7 @@ TEST(WritePcd, OneLineCloudIsUnorganized)
     const std::string bytes = write_bytes(cloud, {.encoding = Encoding::Ascii});
     EXPECT_THAT(bytes, HasSubstr("\nWIDTH 3\nHEIGHT 1\n"));
     EXPECT_THAT(bytes, HasSubstr("DATA ascii\n1 2 3\n4 5 6\n7 8 9\n"));
-    const ScanCloud back = read_text(bytes);
+    const ScanCloud back = read_pcd_text(bytes);
     EXPECT_EQ(back.positions, cloud.positions);
     EXPECT_FALSE(back.has_sample_index());
     EXPECT_FALSE(back.has_colors());
@@ -223,7 +223,7 @@ TEST(WritePcd, LeftPacksLinesWithoutSampleIndex)
     ScanCloud cloud;
     cloud.positions = {{1, 0, 0}, {2, 0, 0}, {1, 1, 0}};
     cloud.line_offsets = {0, 2, 3};
-    const ScanCloud back = read_text(write_bytes(cloud));
+    const ScanCloud back = read_pcd_text(write_bytes(cloud));
     EXPECT_EQ(back.positions, cloud.positions);
     EXPECT_EQ(back.line_offsets, cloud.line_offsets);
     EXPECT_EQ(back.sample_index, (std::vector<std::uint32_t>{0, 1, 0}));
@@ -232,12 +232,12 @@ TEST(WritePcd, LeftPacksLinesWithoutSampleIndex)
 TEST(WritePcd, LargeCoordinatesRoundTripExactlyThroughTheViewpoint)
 {
     const Vec3d origin(1.0e6, -2.5e6, 120.0);
-    const ScanCloud cloud = make_scan(3, 8, origin);
+    const ScanCloud cloud = make_pcd_scan(3, 8, origin);
     for (const Encoding encoding : {Encoding::Default, Encoding::Ascii})
     {
         const std::string bytes = write_bytes(cloud, {.encoding = encoding});
         EXPECT_THAT(bytes, Not(HasSubstr("VIEWPOINT 0 0 0 "))); // the shift is stored there
-        const ScanCloud back = read_text(bytes);
+        const ScanCloud back = read_pcd_text(bytes);
         expect_same(back, cloud);
         double worst = 0;
         for (std::size_t i = 0; i < cloud.size(); ++i)
@@ -261,13 +261,13 @@ TEST(WritePcd, RejectsBigEndianAndUnplaceableSamples)
 
 TEST(ReadPcd, BinaryCompressedDecodesLikeBinary)
 {
-    const ScanCloud cloud = make_scan(5, 20);
+    const ScanCloud cloud = make_pcd_scan(5, 20);
     const std::string binary = write_bytes(cloud);
     std::size_t compressed_size = 0;
     const std::string compressed = to_compressed(binary, &compressed_size);
     // The fixture must exercise back-references, not only literal runs.
     EXPECT_LT(compressed_size, binary.size() - binary.find("DATA binary\n") - 12);
-    expect_same(read_text(compressed), cloud);
+    expect_same(read_pcd_text(compressed), cloud);
 }
 
 TEST(ReadPcd, LiteralOnlyLzfStream)
@@ -280,7 +280,7 @@ TEST(ReadPcd, LiteralOnlyLzfStream)
     append(text, std::uint32_t{24});
     text += static_cast<char>(23);
     text += soa;
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_pcd_text(text);
     EXPECT_EQ(cloud.positions, (std::vector<Vec3f>{{1, 2, 3}, {4, 5, 6}}));
 }
 
@@ -291,7 +291,7 @@ TEST(ReadPcd, OrganizedRowsAreLinesAndNanPointsAreGaps)
                              "0 1 1\n1 1 1\n2 1 nan\n"
                              "nan 0 0\nnan 0 0\nnan 0 0\n";
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text(text, {}, &diagnostics);
+    const ScanCloud cloud = read_pcd_text(text, {}, &diagnostics);
     validate(cloud);
     EXPECT_EQ(cloud.line_offsets, (std::vector<std::uint32_t>{0, 2, 4}));
     EXPECT_EQ(cloud.sample_index, (std::vector<std::uint32_t>{0, 2, 0, 1}));
@@ -304,7 +304,7 @@ TEST(ReadPcd, UnorganizedCloudDropsNanPointsWithAWarning)
     const std::string text = header("x y z", "4 4 4", "F F F", "1 1 1", 4, 1, "ascii") +
                              "1 2 3\nnan 2 3\n4 5 6\n1 nan 1\n";
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text(text, {}, &diagnostics);
+    const ScanCloud cloud = read_pcd_text(text, {}, &diagnostics);
     EXPECT_EQ(cloud.size(), 2u);
     EXPECT_EQ(cloud.line_count(), 1u);
     EXPECT_FALSE(cloud.has_sample_index());
@@ -325,7 +325,7 @@ TEST(ReadPcd, PackedColorsDecodeFromFloatAndUint)
             append(f4, v);
         append(f4, std::bit_cast<float>(packed));
     }
-    EXPECT_EQ(read_text(f4).colors, (std::vector<Rgb8>{a, b}));
+    EXPECT_EQ(read_pcd_text(f4).colors, (std::vector<Rgb8>{a, b}));
     // Binary rgba U4.
     std::string u4 = header("x y z rgba", "4 4 4 4", "F F F U", "1 1 1 1", 2, 1, "binary");
     for (std::uint32_t packed : {pa, pb})
@@ -334,7 +334,7 @@ TEST(ReadPcd, PackedColorsDecodeFromFloatAndUint)
             append(u4, v);
         append(u4, packed);
     }
-    EXPECT_EQ(read_text(u4).colors, (std::vector<Rgb8>{a, b}));
+    EXPECT_EQ(read_pcd_text(u4).colors, (std::vector<Rgb8>{a, b}));
     // Ascii: the integer (PCL writes it even for TYPE F) and the float spelled out.
     char float_text[64];
     const float as_float = std::bit_cast<float>(pa);
@@ -342,7 +342,7 @@ TEST(ReadPcd, PackedColorsDecodeFromFloatAndUint)
     const std::string ascii = header("x y z rgb", "4 4 4 4", "F F F F", "1 1 1 1", 3, 1, "ascii") +
                               "1 2 3 " + std::to_string(pa) + "\n1 2 3 " + std::to_string(pb) +
                               "\n1 2 3 " + float_text + "\n";
-    EXPECT_EQ(read_text(ascii).colors, (std::vector<Rgb8>{a, b, a}));
+    EXPECT_EQ(read_pcd_text(ascii).colors, (std::vector<Rgb8>{a, b, a}));
 }
 
 TEST(ReadPcd, ApplyViewpointRotatesThenTranslatesPointsAndRotatesNormals)
@@ -429,7 +429,7 @@ TEST(ReadPcd, TheGlobalShiftOfColorsurfsOwnFilesIsNoViewpoint)
 {
     // colorsurf stores ScanCloud::origin as the VIEWPOINT translation and signs its files; a
     // file without the signature (rewritten by PCL, which drops comments) has a sensor origin.
-    const ScanCloud cloud = make_scan(3, 8, Vec3d(1.0e6, -2.5e6, 120.0));
+    const ScanCloud cloud = make_pcd_scan(3, 8, Vec3d(1.0e6, -2.5e6, 120.0));
     const std::string bytes = write_bytes(cloud);
     std::optional<Viewpoint> viewpoint;
     expect_same(read_pcd(bytes, "own.pcd", {}, nullptr, &viewpoint), cloud);
@@ -448,21 +448,21 @@ TEST(ReadPcd, PaddingAfterTheDataIsSilent)
 {
     // PCL writes the compressed block and may size the file beyond it (older versions stretch
     // every binary file to a page beyond the data).
-    const ScanCloud cloud = make_scan(4, 9);
+    const ScanCloud cloud = make_pcd_scan(4, 9);
     const std::string binary = write_bytes(cloud);
     const std::string compressed = to_compressed(binary);
     for (const std::string& tail : {std::string(3000, '\0'), std::string("\x01\x02junk")})
     {
         Diagnostics d;
-        expect_same(read_text(compressed + tail, {}, &d), cloud);
+        expect_same(read_pcd_text(compressed + tail, {}, &d), cloud);
         EXPECT_EQ(d.warning_count, 0u);
     }
     Diagnostics zeros;
-    expect_same(read_text(binary + std::string(3000, '\0'), {}, &zeros), cloud);
+    expect_same(read_pcd_text(binary + std::string(3000, '\0'), {}, &zeros), cloud);
     EXPECT_EQ(zeros.warning_count, 0u);
     // Other bytes after binary points may mean a wrong header: a warning, still.
     Diagnostics junk;
-    expect_same(read_text(binary + "junk", {}, &junk), cloud);
+    expect_same(read_pcd_text(binary + "junk", {}, &junk), cloud);
     ASSERT_EQ(junk.warning_count, 1u);
     EXPECT_THAT(junk.warnings[0], HasSubstr("4 bytes after the last point ignored"));
 }
@@ -492,7 +492,7 @@ TEST(ReadPcd, SkipsOtherFieldsWithCountsAndReadsAnyIntensityType)
     }
     for (const std::string& text : {binary, ascii})
     {
-        const ScanCloud cloud = read_text(text);
+        const ScanCloud cloud = read_pcd_text(text);
         ASSERT_EQ(cloud.size(), 2u);
         EXPECT_EQ(cloud.intensity, (std::vector<float>{17.0f, 250.0f}));
         for (std::size_t i = 0; i < 2; ++i)
@@ -505,10 +505,10 @@ TEST(ReadPcd, LenientSkipsBadLinesAndKeepsColumns)
 {
     const std::string text = header("x y z", "4 4 4", "F F F", "1 1 1", 3, 2, "ascii") +
                              "0 0 0\n1 0 oops\n2 0 0\n0 1 0\n1 1\n2 1 0\n";
-    EXPECT_THAT([&] { (void)read_text(text); },
+    EXPECT_THAT([&] { (void)read_pcd_text(text); },
                 ThrowsMessage<ParseError>(HasSubstr("mem.pcd:13: expected 3 numbers per point")));
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text(text, {.lenient = true}, &diagnostics);
+    const ScanCloud cloud = read_pcd_text(text, {.lenient = true}, &diagnostics);
     EXPECT_EQ(diagnostics.skipped, 2u);
     EXPECT_EQ(cloud.line_offsets, (std::vector<std::uint32_t>{0, 2, 4}));
     EXPECT_EQ(cloud.sample_index, (std::vector<std::uint32_t>{0, 2, 0, 2}));
@@ -518,7 +518,7 @@ TEST(ReadPcd, LenientSkipsInfiniteBinaryPoints)
 {
     const std::string text = test::read_file(test::data_dir() / "bad" / "pcd_binary_infinite.pcd");
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text(text, {.lenient = true}, &diagnostics);
+    const ScanCloud cloud = read_pcd_text(text, {.lenient = true}, &diagnostics);
     EXPECT_EQ(cloud.size(), 2u);
     EXPECT_EQ(diagnostics.skipped, 1u);
     ASSERT_FALSE(diagnostics.warnings.empty());
@@ -528,14 +528,14 @@ TEST(ReadPcd, LenientSkipsInfiniteBinaryPoints)
 TEST(ReadPcd, EmptyInputIsAnEmptyCloudWithAWarning)
 {
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text("", {}, &diagnostics);
+    const ScanCloud cloud = read_pcd_text("", {}, &diagnostics);
     EXPECT_TRUE(cloud.empty());
     ASSERT_EQ(diagnostics.warning_count, 1u);
     EXPECT_THAT(diagnostics.warnings[0], HasSubstr("empty"));
     // A header with no points is a valid empty cloud, and needs no warning.
     Diagnostics quiet;
     const ScanCloud none =
-        read_text(header("x y z", "4 4 4", "F F F", "1 1 1", 0, 1, "binary"), {}, &quiet);
+        read_pcd_text(header("x y z", "4 4 4", "F F F", "1 1 1", 0, 1, "binary"), {}, &quiet);
     EXPECT_TRUE(none.empty());
     EXPECT_EQ(quiet.warning_count, 0u);
 }
@@ -556,32 +556,25 @@ TEST(ReadPcd, ReportsProgress)
             last = done;
             ++calls;
         });
-    (void)read_text(bytes, {.progress = &progress});
+    (void)read_pcd_text(bytes, {.progress = &progress});
     EXPECT_GE(calls, 2u);
     EXPECT_EQ(last, bytes.size());
 }
 
-struct BadFile
+struct BadPcdFile
 {
     const char* name;
     const char* where; // "<line>" or ": point <i>" style suffix after the file name
     const char* gist;
 };
 
-/// "ptx_bad_point.ptx" -> "ptx_bad_point", a valid test name.
-std::string fixture_name(const testing::TestParamInfo<BadFile>& param)
-{
-    const std::string name = param.param.name;
-    return name.substr(0, name.find('.'));
-}
-
-class ReadPcdBadFile : public testing::TestWithParam<BadFile>
+class ReadPcdBadFile : public testing::TestWithParam<BadPcdFile>
 {
 };
 
 TEST_P(ReadPcdBadFile, NamesFileLineOrPointAndWhatWasExpected)
 {
-    const BadFile bad = GetParam();
+    const BadPcdFile bad = GetParam();
     const auto path = test::data_dir() / "bad" / bad.name;
     const std::string text = test::read_file(path);
     const std::string where = std::string(bad.name) + bad.where;
@@ -601,52 +594,52 @@ TEST_P(ReadPcdBadFile, NamesFileLineOrPointAndWhatWasExpected)
 INSTANTIATE_TEST_SUITE_P(
     Fixtures, ReadPcdBadFile,
     testing::Values(
-        BadFile{"pcd_points_not_width_x_height.pcd",
+        BadPcdFile{"pcd_points_not_width_x_height.pcd",
                 ":10: ", "expected POINTS = WIDTH x HEIGHT = 4, got 3"},
-        BadFile{"pcd_size_count_mismatch.pcd",
+        BadPcdFile{"pcd_size_count_mismatch.pcd",
                 ":4: ", "expected 3 SIZE values (one per field in FIELDS, line 3), got 2"},
-        BadFile{"pcd_type_count_mismatch.pcd", ":5: ", "expected 3 TYPE values"},
-        BadFile{"pcd_count_count_mismatch.pcd", ":6: ", "expected 3 COUNT values"},
-        BadFile{"pcd_unknown_type.pcd", ":5: ", "expected types I, U or F, got 'TYPE F F X'"},
-        BadFile{"pcd_bad_size.pcd", ":4: ", "expected sizes of 1, 2, 4 or 8 bytes"},
-        BadFile{"pcd_half_float.pcd",
+        BadPcdFile{"pcd_type_count_mismatch.pcd", ":5: ", "expected 3 TYPE values"},
+        BadPcdFile{"pcd_count_count_mismatch.pcd", ":6: ", "expected 3 COUNT values"},
+        BadPcdFile{"pcd_unknown_type.pcd", ":5: ", "expected types I, U or F, got 'TYPE F F X'"},
+        BadPcdFile{"pcd_bad_size.pcd", ":4: ", "expected sizes of 1, 2, 4 or 8 bytes"},
+        BadPcdFile{"pcd_half_float.pcd",
                 ":5: ", "expected TYPE F fields of SIZE 4 or 8, got F with SIZE 2 for field 'z'"},
-        BadFile{"pcd_no_z_field.pcd", ":3: ", "expected fields x, y and z, found no 'z'"},
-        BadFile{"pcd_integer_coordinates.pcd", ":5: ", "expected field 'y' of TYPE F"},
-        BadFile{"pcd_rgb_two_bytes.pcd", ":4: ", "expected field 'rgb' of SIZE 4"},
-        BadFile{"pcd_no_data_line.pcd",
+        BadPcdFile{"pcd_no_z_field.pcd", ":3: ", "expected fields x, y and z, found no 'z'"},
+        BadPcdFile{"pcd_integer_coordinates.pcd", ":5: ", "expected field 'y' of TYPE F"},
+        BadPcdFile{"pcd_rgb_two_bytes.pcd", ":4: ", "expected field 'rgb' of SIZE 4"},
+        BadPcdFile{"pcd_no_data_line.pcd",
                 ":9: ", "expected a DATA line ending the header, got the end"},
-        BadFile{"pcd_bad_data_kind.pcd",
+        BadPcdFile{"pcd_bad_data_kind.pcd",
                 ":11: ", "expected DATA ascii, binary or binary_compressed, got 'DATA zipped'"},
-        BadFile{"pcd_no_width.pcd", ":8: ", "expected a WIDTH line before DATA"},
-        BadFile{"pcd_unknown_keyword.pcd", ":6: ", "expected a PCD header line"},
-        BadFile{"pcd_short_viewpoint.pcd",
+        BadPcdFile{"pcd_no_width.pcd", ":8: ", "expected a WIDTH line before DATA"},
+        BadPcdFile{"pcd_unknown_keyword.pcd", ":6: ", "expected a PCD header line"},
+        BadPcdFile{"pcd_short_viewpoint.pcd",
                 ":8: ", "expected VIEWPOINT tx ty tz qw qx qy qz (7 numbers)"},
-        BadFile{"pcd_zero_quaternion.pcd", ":8: ", "non-zero length"},
-        BadFile{"pcd_negative_width.pcd", ":7: ", "expected WIDTH and one whole number"},
-        BadFile{"pcd_ascii_bad_line.pcd",
+        BadPcdFile{"pcd_zero_quaternion.pcd", ":8: ", "non-zero length"},
+        BadPcdFile{"pcd_negative_width.pcd", ":7: ", "expected WIDTH and one whole number"},
+        BadPcdFile{"pcd_ascii_bad_line.pcd",
                 ":13: ", "expected 3 numbers per point (FIELDS with their COUNT), got '1 2 oops'"},
-        BadFile{"pcd_ascii_short_line.pcd", ":13: ", "expected 3 numbers per point"},
-        BadFile{"pcd_ascii_truncated.pcd", ":14: ", "expected 4 points (POINTS, line 10), got 2"},
-        BadFile{"pcd_ascii_infinite.pcd", ":13: ", "infinite coordinate"},
-        BadFile{"pcd_ascii_bad_rgb.pcd", ":12: ", "expected a packed color"},
-        BadFile{"pcd_binary_truncated.pcd",
+        BadPcdFile{"pcd_ascii_short_line.pcd", ":13: ", "expected 3 numbers per point"},
+        BadPcdFile{"pcd_ascii_truncated.pcd", ":14: ", "expected 4 points (POINTS, line 10), got 2"},
+        BadPcdFile{"pcd_ascii_infinite.pcd", ":13: ", "infinite coordinate"},
+        BadPcdFile{"pcd_ascii_bad_rgb.pcd", ":12: ", "expected a packed color"},
+        BadPcdFile{"pcd_binary_truncated.pcd",
                 ": point 2: ", "binary data ends after 26 bytes, expected 48"},
-        BadFile{"pcd_binary_huge_claim.pcd", ": point 1: ", "binary data ends after 12 bytes"},
-        BadFile{"pcd_binary_infinite.pcd", ": point 1: ", "infinite coordinate"},
-        BadFile{"pcd_compressed_size_mismatch.pcd", ": binary_compressed",
+        BadPcdFile{"pcd_binary_huge_claim.pcd", ": point 1: ", "binary data ends after 12 bytes"},
+        BadPcdFile{"pcd_binary_infinite.pcd", ": point 1: ", "infinite coordinate"},
+        BadPcdFile{"pcd_compressed_size_mismatch.pcd", ": binary_compressed",
                 "uncompressed size 36 does not match POINTS x point size = 24"},
-        BadFile{"pcd_compressed_bad_backref.pcd", ": binary_compressed",
+        BadPcdFile{"pcd_compressed_bad_backref.pcd", ": binary_compressed",
                 "corrupt LZF stream at byte 0 (back-reference before the start"},
-        BadFile{"pcd_compressed_data_cut.pcd", ": binary_compressed",
+        BadPcdFile{"pcd_compressed_data_cut.pcd", ": binary_compressed",
                 "compressed size 25 exceeds the 10 bytes"},
-        BadFile{"pcd_compressed_huge_claim.pcd", ": binary_compressed",
+        BadPcdFile{"pcd_compressed_huge_claim.pcd", ": binary_compressed",
                 "4 compressed bytes cannot hold 3600000000 bytes"}),
-    fixture_name);
+    test::fixture_name<testing::TestParamInfo<BadPcdFile>>);
 
 TEST(ReadPcd, CheckedInSamplesAgree)
 {
-    // The same organized scan stored three ways (tests/data/good); see make_scan above.
+    // The same organized scan stored three ways (tests/data/good); see make_pcd_scan above.
     const auto dir = test::data_dir() / "good";
     const ScanCloud ascii = read_pcd(test::read_file(dir / "organized_ascii.pcd"), "a.pcd");
     const ScanCloud binary = read_pcd(test::read_file(dir / "organized_binary.pcd"), "b.pcd");

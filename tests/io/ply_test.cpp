@@ -239,20 +239,20 @@ TEST(ReadPly, SurveyCoordinatesRoundTripThroughDoubles)
         EXPECT_NEAR((back.world(i) - c.world(i)).norm(), 0.0, 1e-9);
 }
 
-struct BadFile
+struct BadPlyFile
 {
     const char* name;
     const char* where; // "name:line: " or "name: " for binary data
     const char* says;
 };
 
-class ReadPlyBadFile : public testing::TestWithParam<BadFile>
+class ReadPlyBadFile : public testing::TestWithParam<BadPlyFile>
 {
 };
 
 TEST_P(ReadPlyBadFile, IsAnErrorNamingFileAndPlace)
 {
-    const BadFile bad = GetParam();
+    const BadPlyFile bad = GetParam();
     EXPECT_THAT(
         [&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
         ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(bad.where), HasSubstr(bad.says))));
@@ -261,41 +261,41 @@ TEST_P(ReadPlyBadFile, IsAnErrorNamingFileAndPlace)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadPlyBadFile,
     testing::Values(
-        BadFile{"ply_bad_magic.ply", "ply_bad_magic.ply:1: ", "expected the PLY magic"},
-        BadFile{"ply_no_format.ply", "ply_no_format.ply:2: ", "expected a 'format' line"},
-        BadFile{"ply_unknown_type.ply", "ply_unknown_type.ply:4: ", "unknown type 'float128'"},
-        BadFile{"ply_missing_z.ply", "ply_missing_z.ply:3: ", "element vertex has no property z"},
-        BadFile{"ply_ascii_truncated.ply", "ply_ascii_truncated.ply:", "expected 2 vertex records"},
-        BadFile{"ply_face_index_out_of_range.ply",
+        BadPlyFile{"ply_bad_magic.ply", "ply_bad_magic.ply:1: ", "expected the PLY magic"},
+        BadPlyFile{"ply_no_format.ply", "ply_no_format.ply:2: ", "expected a 'format' line"},
+        BadPlyFile{"ply_unknown_type.ply", "ply_unknown_type.ply:4: ", "unknown type 'float128'"},
+        BadPlyFile{"ply_missing_z.ply", "ply_missing_z.ply:3: ", "element vertex has no property z"},
+        BadPlyFile{"ply_ascii_truncated.ply", "ply_ascii_truncated.ply:", "expected 2 vertex records"},
+        BadPlyFile{"ply_face_index_out_of_range.ply",
                 "ply_face_index_out_of_range.ply:12: ", "vertex index 7 is out of range"},
         // Found by fuzz_ply: an index beyond any integer type must be reported, not converted.
-        BadFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is out of range"},
+        BadPlyFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is out of range"},
         // Found by fuzz_ply: two vertex elements with different layouts overflowed the reader.
-        BadFile{"ply_vertex_declared_twice.ply", "ply_vertex_declared_twice.ply:7: ",
+        BadPlyFile{"ply_vertex_declared_twice.ply", "ply_vertex_declared_twice.ply:7: ",
                 "element vertex is declared twice (first on line 3)"},
-        BadFile{"ply_ascii_not_a_number.ply",
+        BadPlyFile{"ply_ascii_not_a_number.ply",
                 "ply_ascii_not_a_number.ply:8: ", "expected a number in vertex 0, got 'zero'"},
-        BadFile{"ply_binary_truncated.ply",
+        BadPlyFile{"ply_binary_truncated.ply",
                 "ply_binary_truncated.ply: ", "binary data ends inside vertex"},
-        BadFile{"ply_huge_count.ply", "ply_huge_count.ply:3: ", "claims 99999999999 records"},
-        BadFile{"ply_nan_vertex.ply", "ply_nan_vertex.ply:8: ", "expected finite coordinates"},
+        BadPlyFile{"ply_huge_count.ply", "ply_huge_count.ply:3: ", "claims 99999999999 records"},
+        BadPlyFile{"ply_nan_vertex.ply", "ply_nan_vertex.ply:8: ", "expected finite coordinates"},
         // Found by fuzz_ply: 4e62 is a finite double but no float; the cloud got an inf.
-        BadFile{"ply_coordinate_beyond_float.ply", "ply_coordinate_beyond_float.ply:9: ",
+        BadPlyFile{"ply_coordinate_beyond_float.ply", "ply_coordinate_beyond_float.ply:9: ",
                 "vertex 1: expected finite coordinates (within the float range)"},
-        BadFile{"ply_no_end_header.ply", "ply_no_end_header.ply:", "expected 'end_header'"},
-        BadFile{"ply_range_grid_index_out_of_range.ply",
+        BadPlyFile{"ply_no_end_header.ply", "ply_no_end_header.ply:", "expected 'end_header'"},
+        BadPlyFile{"ply_range_grid_index_out_of_range.ply",
                 "ply_range_grid_index_out_of_range.ply:31: ",
                 "range_grid cell 3 (row 0, column 3): vertex index 99 is out of range (12 "
                 "vertices)"},
-        BadFile{"ply_range_grid_two_vertices.ply", "ply_range_grid_two_vertices.ply:35: ",
+        BadPlyFile{"ply_range_grid_two_vertices.ply", "ply_range_grid_two_vertices.ply:35: ",
                 "range_grid cell 7 (row 1, column 2): expected 0 or 1 vertex indices, got 2"},
-        BadFile{"ply_range_grid_vertex_twice.ply", "ply_range_grid_vertex_twice.ply:30: ",
+        BadPlyFile{"ply_range_grid_vertex_twice.ply", "ply_range_grid_vertex_twice.ply:30: ",
                 "range_grid cell 2 (row 0, column 2): vertex 7 is already in cell 0"},
-        BadFile{"ply_range_grid_wrong_count.ply", "ply_range_grid_wrong_count.ply:13: ",
+        BadPlyFile{"ply_range_grid_wrong_count.ply", "ply_range_grid_wrong_count.ply:13: ",
                 "element range_grid has 19 cells, expected num_rows x num_cols = 4 x 5"},
-        BadFile{"ply_range_grid_no_rows.ply", "ply_range_grid_no_rows.ply:12: ",
+        BadPlyFile{"ply_range_grid_no_rows.ply", "ply_range_grid_no_rows.ply:12: ",
                 "element range_grid needs 'obj_info num_cols <C>' and 'obj_info num_rows <R>'"},
-        BadFile{"ply_range_grid_binary_bad_index.ply", "ply_range_grid_binary_bad_index.ply: ",
+        BadPlyFile{"ply_range_grid_binary_bad_index.ply", "ply_range_grid_binary_bad_index.ply: ",
                 "range_grid cell 6 (row 1, column 1): vertex index -1 is out of range"}),
     [](const auto& param_info)
     {

@@ -27,7 +27,7 @@ std::string header(long long columns, long long rows,
            "\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + transform;
 }
 
-ScanCloud read_text(const std::string& text, const ReadOptions& options = {},
+ScanCloud read_ptx_text(const std::string& text, const ReadOptions& options = {},
                     Diagnostics* diagnostics = nullptr)
 {
     return read_ptx(text, "mem.ptx", options, diagnostics);
@@ -47,7 +47,7 @@ ScanCloud round_trip(const ScanCloud& cloud, const ReadOptions& options = {})
 
 /// A colored scan of a wavy surface: `lines` columns, points at rows given by a stride pattern
 /// so sample_index has gaps.
-ScanCloud make_scan(int lines, int rows, const Vec3d& origin = Vec3d::Zero())
+ScanCloud make_ptx_scan(int lines, int rows, const Vec3d& origin = Vec3d::Zero())
 {
     ScanCloud cloud;
     cloud.origin = origin;
@@ -88,7 +88,7 @@ TEST(ReadPtx, TwoScansWithTransformBecomeOneLinePerColumn)
     }
     const std::string text = header(2, 2) + "1 2 3 0.1\n1 2 4 0.2\n2 2 3 0.3\n2 2 4 0.4\n" +
                              header(1, 3, transform) + "1 0 0 0.5\n0 1 0 0.6\n1 1 1 0.7\n";
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_ptx_text(text);
     validate(cloud);
     ASSERT_EQ(cloud.line_count(), 3u);
     EXPECT_EQ(cloud.line_size(0), 2u);
@@ -118,7 +118,7 @@ TEST(ReadPtx, ZeroPointsAreGapsThatKeepRowIndices)
 {
     const std::string text = header(2, 4) + "1 1 1 0.5\n0 0 0 0\n1 1 3 0.5\n0 0 0 0.5\n" +
                              "0 0 0 0\n2 1 2 0.5\n2 1 3 0.5\n2 1 4 0.5\n";
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_ptx_text(text);
     ASSERT_EQ(cloud.size(), 5u);
     ASSERT_EQ(cloud.line_count(), 2u);
     EXPECT_EQ(cloud.sample_index, (std::vector<std::uint32_t>{0, 2, 1, 2, 3}));
@@ -129,7 +129,7 @@ TEST(ReadPtx, ColorsAndIntensityAreKept)
 {
     const std::string text =
         header(1, 3) + "1 2 3 0.25 10 20 30\n0 0 0 0.5 0 0 0\n4 5 6 0.75 255 0 7\n";
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_ptx_text(text);
     ASSERT_EQ(cloud.size(), 2u);
     ASSERT_TRUE(cloud.has_colors());
     EXPECT_EQ(cloud.colors[0], (Rgb8{10, 20, 30}));
@@ -141,7 +141,7 @@ TEST(ReadPtx, ColorsAndIntensityAreKept)
 TEST(ReadPtx, MissingSamplesWithoutColorsDoNotDecideAColoredScan)
 {
     const std::string text = header(1, 3) + "0 0 0 0\n1 2 3 0.5 1 2 3\n0 0 0 0\n";
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_ptx_text(text);
     ASSERT_EQ(cloud.size(), 1u);
     EXPECT_TRUE(cloud.has_colors());
 }
@@ -151,7 +151,7 @@ TEST(ReadPtx, EmptyInputIsAnEmptyCloudWithAWarning)
     for (const std::string text : {"", "\n\n  \n"})
     {
         Diagnostics diagnostics;
-        const ScanCloud cloud = read_text(text, {}, &diagnostics);
+        const ScanCloud cloud = read_ptx_text(text, {}, &diagnostics);
         EXPECT_TRUE(cloud.empty());
         EXPECT_EQ(cloud.line_count(), 0u);
         ASSERT_EQ(diagnostics.warning_count, 1u);
@@ -162,9 +162,9 @@ TEST(ReadPtx, EmptyInputIsAnEmptyCloudWithAWarning)
 TEST(ReadPtx, LenientSkipsAndCountsBadPointsButKeepsRows)
 {
     const std::string text = header(1, 5) + "1 2 3 0.5\n1 2 oops 0.5\n1 2 5 0.5\n1 2\n1 2 7 0.5\n";
-    EXPECT_THROW((void)read_text(text), ParseError);
+    EXPECT_THROW((void)read_ptx_text(text), ParseError);
     Diagnostics diagnostics;
-    const ScanCloud cloud = read_text(text, {.lenient = true}, &diagnostics);
+    const ScanCloud cloud = read_ptx_text(text, {.lenient = true}, &diagnostics);
     EXPECT_EQ(cloud.size(), 3u);
     EXPECT_EQ(diagnostics.skipped, 2u);
     ASSERT_EQ(diagnostics.warnings.size(), 2u);
@@ -176,7 +176,7 @@ TEST(ReadPtx, LenientSkipsAndCountsBadPointsButKeepsRows)
 TEST(ReadPtx, LenientStillFailsOnHeaderErrors)
 {
     const std::string text = "4\nrows\n";
-    EXPECT_THAT([&] { (void)read_text(text, {.lenient = true}); },
+    EXPECT_THAT([&] { (void)read_ptx_text(text, {.lenient = true}); },
                 ThrowsMessage<ParseError>(HasSubstr("mem.ptx:2: expected the row count")));
 }
 
@@ -184,7 +184,7 @@ TEST(ReadPtx, HugeClaimedScanFailsAsTruncatedWithoutAllocating)
 {
     const std::string text = header(4000000, 4000000) + "1 2 3 0.5\n";
     EXPECT_THAT(
-        [&] { (void)read_text(text); },
+        [&] { (void)read_ptx_text(text); },
         ThrowsMessage<ParseError>(HasSubstr("mem.ptx:12: scan 1 (header at line 1) is truncated: "
                                             "expected 16000000000000 points")));
 }
@@ -192,7 +192,7 @@ TEST(ReadPtx, HugeClaimedScanFailsAsTruncatedWithoutAllocating)
 TEST(ReadPtx, ScanWithZeroRowsHasNoPointsHoweverManyColumns)
 {
     const std::string text = header(4000000000, 0) + header(1, 1) + "1 2 3 0.5\n";
-    const ScanCloud cloud = read_text(text);
+    const ScanCloud cloud = read_ptx_text(text);
     EXPECT_EQ(cloud.size(), 1u);
     EXPECT_EQ(cloud.line_count(), 1u);
 }
@@ -212,35 +212,28 @@ TEST(ReadPtx, ReportsProgressAndHonoursCancel)
             last_done = done;
             ++calls;
         });
-    (void)read_text(text, {.progress = &progress});
+    (void)read_ptx_text(text, {.progress = &progress});
     EXPECT_GE(calls, 3u);
     EXPECT_EQ(last_done, text.size());
     last_done = 0;
     progress.cancel();
-    EXPECT_THROW((void)read_text(text, {.progress = &progress}), Cancelled);
+    EXPECT_THROW((void)read_ptx_text(text, {.progress = &progress}), Cancelled);
 }
 
-struct BadFile
+struct BadPtxFile
 {
     const char* name;
     int line;
     const char* gist;
 };
 
-/// "ptx_bad_point.ptx" -> "ptx_bad_point", a valid test name.
-std::string fixture_name(const testing::TestParamInfo<BadFile>& param)
-{
-    const std::string name = param.param.name;
-    return name.substr(0, name.find('.'));
-}
-
-class ReadPtxBadFile : public testing::TestWithParam<BadFile>
+class ReadPtxBadFile : public testing::TestWithParam<BadPtxFile>
 {
 };
 
 TEST_P(ReadPtxBadFile, NamesFileLineAndWhatWasExpected)
 {
-    const BadFile bad = GetParam();
+    const BadPtxFile bad = GetParam();
     const auto path = test::data_dir() / "bad" / bad.name;
     const std::string text = test::read_file(path);
     const std::string where = std::string(bad.name) + ":" + std::to_string(bad.line) + ": ";
@@ -252,27 +245,27 @@ TEST_P(ReadPtxBadFile, NamesFileLineAndWhatWasExpected)
 INSTANTIATE_TEST_SUITE_P(
     Fixtures, ReadPtxBadFile,
     testing::Values(
-        BadFile{"ptx_bad_column_count.ptx", 1,
+        BadPtxFile{"ptx_bad_column_count.ptx", 1,
                 "expected the column count of scan 1 (one whole number), got 'abc'"},
-        BadFile{"ptx_fractional_row_count.ptx", 2, "expected the row count of scan 1"},
-        BadFile{"ptx_short_scanner_position.ptx", 3,
+        BadPtxFile{"ptx_fractional_row_count.ptx", 2, "expected the row count of scan 1"},
+        BadPtxFile{"ptx_short_scanner_position.ptx", 3,
                 "expected the scanner position of scan 1 (3 numbers)"},
-        BadFile{"ptx_bad_scanner_axis.ptx", 5,
+        BadPtxFile{"ptx_bad_scanner_axis.ptx", 5,
                 "expected scanner axis 2 of scan 1 (3 numbers), got '0 x 0'"},
-        BadFile{"ptx_column_vector_transform.ptx", 7,
+        BadPtxFile{"ptx_column_vector_transform.ptx", 7,
                 "ending in 0 (PTX transforms are row-vector style"},
-        BadFile{"ptx_header_cut_short.ptx", 9,
+        BadPtxFile{"ptx_header_cut_short.ptx", 9,
                 "expected transform row 3 of scan 1 (4 numbers), got the end"},
-        BadFile{"ptx_truncated_scan.ptx", 14,
+        BadPtxFile{"ptx_truncated_scan.ptx", 14,
                 "truncated: expected 4 points (2 columns x 2 rows), got 3"},
-        BadFile{"ptx_bad_point.ptx", 12, "expected 'x y z i', got '1 2 oops 0.5'"},
-        BadFile{"ptx_three_value_point.ptx", 12, "expected 'x y z i', got '1 2 3'"},
-        BadFile{"ptx_non_finite_point.ptx", 12, "expected finite numbers, got '1 nan 3 0.5'"},
-        BadFile{"ptx_color_out_of_range.ptx", 12, "expected colors 0..255"},
-        BadFile{"ptx_mixed_point_shapes.ptx", 12,
+        BadPtxFile{"ptx_bad_point.ptx", 12, "expected 'x y z i', got '1 2 oops 0.5'"},
+        BadPtxFile{"ptx_three_value_point.ptx", 12, "expected 'x y z i', got '1 2 3'"},
+        BadPtxFile{"ptx_non_finite_point.ptx", 12, "expected finite numbers, got '1 nan 3 0.5'"},
+        BadPtxFile{"ptx_color_out_of_range.ptx", 12, "expected colors 0..255"},
+        BadPtxFile{"ptx_mixed_point_shapes.ptx", 12,
                 "expected 'x y z i r g b' like the rest of scan 1"},
-        BadFile{"ptx_scans_disagree_on_colors.ptx", 22, "all scans must agree on colors"}),
-    fixture_name);
+        BadPtxFile{"ptx_scans_disagree_on_colors.ptx", 22, "all scans must agree on colors"}),
+    test::fixture_name<testing::TestParamInfo<BadPtxFile>>);
 
 TEST(ReadPtx, CheckedInSampleHasTwoScansAndGaps)
 {
@@ -295,7 +288,7 @@ TEST(ReadPtx, CheckedInSampleHasTwoScansAndGaps)
 
 TEST(WritePtx, RoundTripKeepsLinesGapsColorsAndPositions)
 {
-    const ScanCloud cloud = make_scan(5, 13);
+    const ScanCloud cloud = make_ptx_scan(5, 13);
     const ScanCloud back = round_trip(cloud);
     validate(back);
     EXPECT_EQ(back.line_offsets, cloud.line_offsets);
@@ -360,7 +353,7 @@ TEST(WritePtx, WritesHeaderAndMissingSamplesAsLeicaDoes)
 TEST(WritePtx, LargeCoordinatesKeepTenthOfAMillimetre)
 {
     const Vec3d origin(1.0e6, 2.0e6, 350.0);
-    const ScanCloud cloud = make_scan(4, 9, origin);
+    const ScanCloud cloud = make_ptx_scan(4, 9, origin);
     const ScanCloud back = round_trip(cloud);
     ASSERT_EQ(back.size(), cloud.size());
     EXPECT_NE(back.origin, Vec3d::Zero());

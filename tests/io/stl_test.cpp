@@ -167,7 +167,7 @@ TEST(WriteStl, PointsWithoutFacesAreReportedLost)
     EXPECT_THAT(d.warnings[0], HasSubstr("stores only triangles"));
 }
 
-struct BadFile
+struct BadStlFile
 {
     const char* name;
     const char* where; // "name:line: " (ascii) or "name: triangle k" (binary)
@@ -175,13 +175,13 @@ struct BadFile
     std::size_t lenient_skips;
 };
 
-class ReadStlBadFile : public testing::TestWithParam<BadFile>
+class ReadStlBadFile : public testing::TestWithParam<BadStlFile>
 {
 };
 
 TEST_P(ReadStlBadFile, IsAnErrorNamingFileAndPlace)
 {
-    const BadFile bad = GetParam();
+    const BadStlFile bad = GetParam();
     EXPECT_THAT(
         [&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
         ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(bad.where), HasSubstr(bad.says))));
@@ -189,7 +189,7 @@ TEST_P(ReadStlBadFile, IsAnErrorNamingFileAndPlace)
 
 TEST_P(ReadStlBadFile, LenientReadingSkipsTheFacet)
 {
-    const BadFile bad = GetParam();
+    const BadStlFile bad = GetParam();
     Diagnostics d;
     if (bad.lenient_skips == 0) // structural: nothing to skip, lenient mode fails as well
     {
@@ -205,27 +205,27 @@ TEST_P(ReadStlBadFile, LenientReadingSkipsTheFacet)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadStlBadFile,
     testing::Values(
-        BadFile{"stl_binary_truncated.stl", "stl_binary_truncated.stl: triangle 1: ",
+        BadStlFile{"stl_binary_truncated.stl", "stl_binary_truncated.stl: triangle 1: ",
                 "the file ends inside it (the header claims 3 triangles", 1},
-        BadFile{"stl_binary_nan.stl",
+        BadStlFile{"stl_binary_nan.stl",
                 "stl_binary_nan.stl: triangle 1: ", "expected finite vertex coordinates", 1},
-        BadFile{"stl_binary_short.stl", "stl_binary_short.stl: ", "fewer than the 84", 0},
+        BadStlFile{"stl_binary_short.stl", "stl_binary_short.stl: ", "fewer than the 84", 0},
         // Found by fuzz_stl: float corners 6e38 apart have no float position relative to the
         // first (the global shift's origin); the second became inf.
-        BadFile{"stl_binary_beyond_float.stl",
+        BadStlFile{"stl_binary_beyond_float.stl",
                 "stl_binary_beyond_float.stl: triangle 1: ", "a vertex beyond the float range", 1},
-        BadFile{"stl_ascii_coordinate_beyond_float.stl",
+        BadStlFile{"stl_ascii_coordinate_beyond_float.stl",
                 "stl_ascii_coordinate_beyond_float.stl:9: ",
                 "facet 1: a vertex beyond the float range", 1},
-        BadFile{"stl_ascii_bad_vertex.stl", "stl_ascii_bad_vertex.stl:12: ",
+        BadStlFile{"stl_ascii_bad_vertex.stl", "stl_ascii_bad_vertex.stl:12: ",
                 "facet 1: expected 'vertex x y z' with finite numbers", 1},
-        BadFile{"stl_ascii_two_vertices.stl", "stl_ascii_two_vertices.stl:6: ",
+        BadStlFile{"stl_ascii_two_vertices.stl", "stl_ascii_two_vertices.stl:6: ",
                 "facet 0: expected 3 vertices before 'endloop', got 2", 1},
-        BadFile{"stl_ascii_ends_inside_facet.stl",
+        BadStlFile{"stl_ascii_ends_inside_facet.stl",
                 "stl_ascii_ends_inside_facet.stl:11: ", "the file ends inside facet 1", 1},
-        BadFile{"stl_ascii_unexpected_keyword.stl", "stl_ascii_unexpected_keyword.stl:9: ",
+        BadStlFile{"stl_ascii_unexpected_keyword.stl", "stl_ascii_unexpected_keyword.stl:9: ",
                 "expected 'facet normal nx ny nz' or 'endsolid', got ' vertex 0 0 0'", 1},
-        BadFile{"stl_ascii_no_outer_loop.stl",
+        BadStlFile{"stl_ascii_no_outer_loop.stl",
                 "stl_ascii_no_outer_loop.stl:3: ", "facet 0: expected 'outer loop'", 1}),
     [](const auto& param_info)
     {

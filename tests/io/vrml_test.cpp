@@ -203,7 +203,7 @@ TEST(ReadVrml, ColorIndexPerVertexAndDegenerateFaces)
     EXPECT_THAT(d.warnings[0], HasSubstr("1 degenerate face(s)"));
 }
 
-struct BadFile
+struct BadVrmlFile
 {
     const char* name;
     std::size_t line;
@@ -211,13 +211,13 @@ struct BadFile
     std::size_t lenient_skips; // 0: a syntax error, fatal in lenient mode too
 };
 
-class ReadVrmlBadFile : public testing::TestWithParam<BadFile>
+class ReadVrmlBadFile : public testing::TestWithParam<BadVrmlFile>
 {
 };
 
 TEST_P(ReadVrmlBadFile, IsAnErrorNamingFileAndLine)
 {
-    const BadFile bad = GetParam();
+    const BadVrmlFile bad = GetParam();
     const std::string where = std::string(bad.name) + ":" + std::to_string(bad.line) + ": ";
     EXPECT_THAT([&] { (void)io::read(test::data_dir() / "bad" / bad.name); },
                 ThrowsMessage<ParseError>(testing::AllOf(HasSubstr(where), HasSubstr(bad.says))));
@@ -225,7 +225,7 @@ TEST_P(ReadVrmlBadFile, IsAnErrorNamingFileAndLine)
 
 TEST_P(ReadVrmlBadFile, LenientReadingSkipsBadFacesButNotSyntaxErrors)
 {
-    const BadFile bad = GetParam();
+    const BadVrmlFile bad = GetParam();
     const auto path = test::data_dir() / "bad" / bad.name;
     if (bad.lenient_skips == 0)
     {
@@ -241,17 +241,17 @@ TEST_P(ReadVrmlBadFile, LenientReadingSkipsBadFacesButNotSyntaxErrors)
 INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadVrmlBadFile,
     testing::Values(
-        BadFile{"wrl_bad_header.wrl", 1, "VRML 1.0 is not supported", 0},
-        BadFile{"wrl_no_header.wrl", 1, "expected the VRML97 header", 0},
-        BadFile{"wrl_index_out_of_range.wrl", 5,
+        BadVrmlFile{"wrl_bad_header.wrl", 1, "VRML 1.0 is not supported", 0},
+        BadVrmlFile{"wrl_no_header.wrl", 1, "expected the VRML97 header", 0},
+        BadVrmlFile{"wrl_index_out_of_range.wrl", 5,
                 "coordIndex[6]: vertex index 3 is out of range (3 points)", 1},
-        BadFile{"wrl_not_a_number.wrl", 5, "expected a number in point, got 'one'", 0},
-        BadFile{"wrl_coordinate_beyond_float.wrl", 4, "Coordinate point 3: expected finite", 2},
-        BadFile{"wrl_point_not_triples.wrl", 4, "Coordinate: expected x y z triples, got 8", 0},
-        BadFile{"wrl_unclosed_bracket.wrl", 4, "point: '[' not closed", 0},
-        BadFile{"wrl_missing_open_brace.wrl", 4, "expected '{' after 'IndexedFaceSet'", 0},
-        BadFile{"wrl_color_count.wrl", 5, "Color: 2 colors for 3 points", 0},
-        BadFile{"wrl_unclosed_string.wrl", 3, "string not closed", 0}),
+        BadVrmlFile{"wrl_not_a_number.wrl", 5, "expected a number in point, got 'one'", 0},
+        BadVrmlFile{"wrl_coordinate_beyond_float.wrl", 4, "Coordinate point 3: expected finite", 2},
+        BadVrmlFile{"wrl_point_not_triples.wrl", 4, "Coordinate: expected x y z triples, got 8", 0},
+        BadVrmlFile{"wrl_unclosed_bracket.wrl", 4, "point: '[' not closed", 0},
+        BadVrmlFile{"wrl_missing_open_brace.wrl", 4, "expected '{' after 'IndexedFaceSet'", 0},
+        BadVrmlFile{"wrl_color_count.wrl", 5, "Color: 2 colors for 3 points", 0},
+        BadVrmlFile{"wrl_unclosed_string.wrl", 3, "string not closed", 0}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

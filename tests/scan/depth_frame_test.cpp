@@ -5,6 +5,7 @@
 // frame for the same seed whatever the thread count.
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/depth_frame.h"
+#include "support/test_util.h"
 
 #include <algorithm>
 #include <cmath>
@@ -64,11 +65,6 @@ double median(std::vector<double> values)
     const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
     std::nth_element(values.begin(), mid, values.end());
     return *mid;
-}
-
-int color_distance(const Rgb8& a, const Rgb8& b) // SPEC §5, thesis eq. 3.8
-{
-    return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
 }
 
 TEST(SynthesizeDepthFrame, RowsAreScanLinesAndEachPointLiesOnItsPixelsRay)
@@ -440,7 +436,7 @@ TEST(SynthesizeDepthFrame, PosterAndObjectsGiveColorBoundariesAlongRows)
         const auto [begin, end] = cloud.line_range(row);
         std::size_t count = 0;
         for (std::size_t i = begin + 1; i < end; ++i)
-            count += color_distance(cloud.colors[i - 1], cloud.colors[i]) > 75;
+            count += test::color_l1(cloud.colors[i - 1], cloud.colors[i]) > 75;
         return count;
     };
     // the blue and yellow rectangles, the doorway's frame

@@ -8,6 +8,7 @@
 #include "colorsurf/scan/simplify.h"
 #include "colorsurf/scan/spacing.h"
 #include "colorsurf/scan/synth.h"
+#include "support/test_util.h"
 
 #include <algorithm>
 #include <array>
@@ -35,7 +36,6 @@ namespace
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-constexpr std::array kModes{ScanMode::Translating, ScanMode::Rotating};
 
 Vec3d at(const ScanCloud& cloud, std::size_t i)
 {
@@ -220,7 +220,7 @@ TEST(SimplifyFactor, KeepsEndsEveryNthAndColorBoundaries)
 
 TEST(SimplifyFactor, EveryLineOfASynthScan)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode);
         const Mask boundary = color_boundaries(cloud);
@@ -241,7 +241,7 @@ TEST(SimplifyFactor, EveryLineOfASynthScan)
 
 TEST(SimplifySpatial, KeptPointsAreAtLeastDApartAndRemovedOnesWithinD)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.05);
         const Mask boundary = color_boundaries(cloud);
@@ -342,7 +342,7 @@ TEST(SimplifyHeight, StepsOfTAlongTheChordAndSyntheticPointsInGaps)
 
 TEST(SimplifyHeight, KeepsColorBoundariesAndEveryChannel)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         ScanCloud cloud = vase(mode, 0.02);
         cloud.intensity.resize(cloud.size());
@@ -388,7 +388,7 @@ TEST(SimplifyHeight, KeepsColorBoundariesAndEveryChannel)
 
 TEST(SimplifyChord, RemovedPointsLieWithinToleranceOfTheKeptPolyline)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
         for (const double tolerance : {0.05, 0.2, 1.0})
         {
             const ScanCloud cloud = vase(mode, 0.03);
@@ -452,7 +452,7 @@ TEST(SimplifyChord, IsExactlyTheGreedyChordOfTheSpec)
 
 TEST(SimplifyChord, KeepsEveryColorBoundaryPointAndStillTheGuarantee)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.02);
         const Mask boundary = color_boundaries(cloud);
@@ -486,7 +486,7 @@ TEST(SimplifyChord, TinyToleranceKeepsEveryPointOfANoisyLine)
 
 TEST(SimplifyChord, SimplifiesASmoothLineByALot)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.0);
         const Mask keep = simplify_chord(cloud, {.color = {.enabled = false}}); // S = 0.5 s
@@ -668,7 +668,7 @@ std::vector<long> match_inputs(const ScanCloud& cloud, const ScanCloud& out)
 
 TEST(SimplifyGrid, ColorModeOutputsOnlyInputPointsWithTheirExactColors)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.02);
         const double cell = 4.0 * median_spacing(cloud);
@@ -715,7 +715,7 @@ TEST(SimplifyGrid, ColorModeOutputsOnlyInputPointsWithTheirExactColors)
 
 TEST(SimplifyGrid, PlainModeAveragesCellsIntoNewPoints)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         ScanCloud cloud = vase(mode, 0.0);
         cloud.intensity.assign(cloud.size(), 0.0f);
@@ -866,7 +866,7 @@ TEST(SimplifyColorBoundary, KeepsMoreBoundaryPointsAndLowerColorErrorAtTheSameCo
 {
     // SPEC §5, Table 3.2 and Fig 6.9: at a similar point count, the color-boundary restricted
     // chord keeps the boundary and so colors interpolate right; the plain chord smears them.
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.02, 60, 300);
         const Mask truth = color_boundaries(cloud); // exact painted colors: the true boundary

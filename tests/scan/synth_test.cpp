@@ -4,6 +4,7 @@
 // where the truth says and nowhere else.
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/synth.h"
+#include "support/test_util.h"
 
 #include <Eigen/Geometry>
 #include <array>
@@ -31,7 +32,6 @@ using ::testing::ThrowsMessage;
 
 constexpr std::array kObjects{SynthObject::Sphere, SynthObject::Vase, SynthObject::Box,
                               SynthObject::FlowerPot};
-constexpr std::array kModes{ScanMode::Translating, ScanMode::Rotating};
 constexpr double kOnSurface = 1e-4; // in sizes, what the brief of the scanner promises
 
 SynthParams small_scan(SynthObject object, ScanMode mode)
@@ -44,17 +44,12 @@ SynthParams small_scan(SynthObject object, ScanMode mode)
     return params;
 }
 
-int color_distance(const Rgb8& a, const Rgb8& b) // SPEC §5, thesis eq. 3.8
-{
-    return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
-}
-
 std::size_t boundaries_on_line(const ScanCloud& cloud, std::size_t line)
 {
     const auto [begin, end] = cloud.line_range(line);
     std::size_t count = 0;
     for (std::size_t i = begin + 1; i < end; ++i)
-        count += color_distance(cloud.colors[i - 1], cloud.colors[i]) > 75;
+        count += test::color_l1(cloud.colors[i - 1], cloud.colors[i]) > 75;
     return count;
 }
 
@@ -323,7 +318,7 @@ std::string scan_case_name(const ::testing::TestParamInfo<SynthScan::ParamType>&
 
 INSTANTIATE_TEST_SUITE_P(SynthEveryObject, SynthScan,
                          ::testing::Combine(::testing::ValuesIn(kObjects),
-                                            ::testing::ValuesIn(kModes)),
+                                            ::testing::ValuesIn(test::kScanModes)),
                          scan_case_name);
 
 TEST(SynthRotating, LastProfileNeighboursTheFirst)
@@ -381,7 +376,7 @@ TEST(SynthSpikes, CountFollowsTheRateHalfSingleHalfDouble)
 
 TEST(SynthSpikes, MoveOnlyTheirPointsAlongTheRayBySpikeHeight)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         SynthParams p = small_scan(SynthObject::Vase, mode);
         p.noise = 0.05;
@@ -423,7 +418,7 @@ TEST(SynthSpikes, MoveOnlyTheirPointsAlongTheRayBySpikeHeight)
 
 TEST(SynthBox, HoleLeavesGapsOnlyAtItsHeight)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         const SynthParams p = small_scan(SynthObject::Box, mode);
         const SynthResult result = synthesize(p);
@@ -455,7 +450,7 @@ TEST(SynthColors, VaseAndSphereHaveBoundariesAlongBothLineDirections)
 {
     for (const SynthObject object : {SynthObject::Vase, SynthObject::Sphere})
     {
-        for (const ScanMode mode : kModes)
+        for (const ScanMode mode : test::kScanModes)
         {
             const ScanCloud cloud = synthesize(small_scan(object, mode)).cloud;
             std::size_t crossing = 0;
@@ -475,7 +470,7 @@ TEST(SynthPlatform, PointsAreFlaggedAndLieUnderTheObject)
 {
     for (const SynthObject object : kObjects)
     {
-        for (const ScanMode mode : kModes)
+        for (const ScanMode mode : test::kScanModes)
         {
             SynthParams p = small_scan(object, mode);
             const std::string what = case_name(object, mode);
@@ -509,7 +504,7 @@ TEST(SynthPlatform, PointsAreFlaggedAndLieUnderTheObject)
 
 TEST(SynthBrokenLines, AreShortStrayLinesAtTheEnd)
 {
-    for (const ScanMode mode : kModes)
+    for (const ScanMode mode : test::kScanModes)
     {
         SynthParams p = small_scan(SynthObject::Sphere, mode);
         const std::size_t scanned_lines = synthesize(p).cloud.line_count();
