@@ -153,15 +153,18 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
                 step[0] = 0.0f;
                 for (std::size_t i = b + 1; i < e; ++i)
                     step[i - b] = (pos[i] - pos[i - 1]).norm();
+                float scale_before = float(scale.at(pos[b]));
                 for (std::size_t i = b + 1; i < e; ++i)
                 {
+                    const float scale_here = float(scale.at(pos[i]));
+                    const float model = std::max(scale_before, scale_here);
+                    scale_before = scale_here;
                     if (sample_gap(cloud, i))
                     {
                         breaks[i] = 1;
                         continue;
                     }
                     const float length = step[i - b];
-                    const float model = float(std::max(scale.at(pos[i - 1]), scale.at(pos[i])));
                     if (length <= factor * model)
                         continue; // the usual case: no need for the local median
                     std::array<float, 8> around{};

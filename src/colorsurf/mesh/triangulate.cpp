@@ -225,9 +225,11 @@ struct StripWriter
         const Vec3f ac = pc - pa;
         const float lab = ab.squaredNorm();
         const float lac = ac.squaredNorm();
-        const bool fits = limits.absolute ? lab <= limits.along2 && lac <= limits.across2 &&
-                                                dist2(pb, pc) <= limits.across2
-                                          : fits_across(a, b, c);
+        const float lbc = dist2(pb, pc);
+        const bool fits = limits.absolute
+                              ? lab <= limits.along2 && lac <= limits.across2 &&
+                                    lbc <= limits.across2
+                              : fits_across(a, b, c, std::min(lac, lbc));
         if (!fits)
         {
             ++long_edges;
@@ -242,12 +244,13 @@ struct StripWriter
         out[count++] = flip ? Face{a, c, b} : Face{a, b, c};
     }
 
-    // The plain distance of c to its edge bounds across_dist2() from above: most triangles
-    // pass on it without the polylines.
-    bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c) const
+    // The distance of c to the nearer end of its edge, then to the edge, bound across_dist2()
+    // from above: nearly every triangle passes on the first, without the polylines.
+    bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c, float nearer_end2) const
     {
         const float limit2 = limits.across_limit2(pos[c]);
-        return point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 || across(a, b, c) <= limit2;
+        return nearer_end2 <= limit2 || point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 ||
+               across(a, b, c) <= limit2;
     }
 
     float across(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool corner_only = false) const
