@@ -6,6 +6,7 @@
 #include "colorsurf/core/diagnostics.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/io/io.h"
+#include "colorsurf/pipeline/step.h"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -83,13 +84,32 @@ struct StepOutput
 void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
                    const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step);
 
+/// The CLI flag of a parameter: ParamInfo::flag, or "--" + its key with '-' for '_'.
+std::string flag_of(const ParamInfo& info);
+
+/// The command of a registered step: its key with '-' for '_' ("flip-normals").
+std::string command_name(const pipeline::Step& step);
+
+/// What a step's command adds to the generic one (cli/step_command.cpp).
+struct StepCommandHooks
+{
+    std::function<void(CLI::App&)> flags;                 ///< more flags
+    std::function<void(pipeline::StepParams&)> adjust;   ///< applies them before the run
+    std::function<void(const pipeline::JobState&, nlohmann::json&, std::string&)>
+        report; ///< adds to the JSON and the text printed
+};
+
+/// Adds the registered `step` as a command named by its key ('-' for '_'): IN OUT, one flag
+/// per parameter field (flag_of, help and limits from ParamInfo), the common flags; it reads
+/// IN, runs the step through pipeline::run_step and writes OUT.
+CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& step,
+                           StepCommandHooks hooks = {});
+
 // One registration function per command (cli/commands/<name>.cpp).
 void add_info(CLI::App& app, Context& ctx);
 void add_convert(CLI::App& app, Context& ctx);
 void add_synth(CLI::App& app, Context& ctx);
 void add_process(CLI::App& app, Context& ctx);
-void add_despike(CLI::App& app, Context& ctx);
-void add_smooth(CLI::App& app, Context& ctx);
 void add_outliers(CLI::App& app, Context& ctx);
 void add_delete(CLI::App& app, Context& ctx);
 void add_simplify(CLI::App& app, Context& ctx);

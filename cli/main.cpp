@@ -72,13 +72,16 @@ int main(int argc, char** argv)
     cli::add_convert(app, ctx);
     cli::add_synth(app, ctx);
     cli::add_process(app, ctx);
-    cli::add_despike(app, ctx);
-    cli::add_smooth(app, ctx);
     cli::add_outliers(app, ctx);
     cli::add_delete(app, ctx);
     cli::add_simplify(app, ctx);
     cli::add_mesh(app, ctx);
     cli::add_camera(app, ctx);
+    // Every other registered step is a command as it is (despike, smooth, flip-normals, ...).
+    for (const auto& step : pipeline::steps())
+        if (app.get_subcommands([&](CLI::App* c) { return c->get_name() == cli::command_name(step); })
+                .empty())
+            cli::add_step_command(app, ctx, step);
 
     std::unique_ptr<tbb::global_control> threads;
     app.parse_complete_callback(

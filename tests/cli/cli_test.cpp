@@ -72,6 +72,36 @@ TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
     EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
 }
 
+// A step registered once in the pipeline (flip_normals) is a command with its flags from the
+// step's fields, the standard --json keys and its parameters.
+TEST(Cli, ARegisteredStepIsACommand)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") + " --object sphere --lines 20 --points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    const RunResult m = run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " --json", dir);
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+    const auto mj = nlohmann::json::parse(m.out);
+    const RunResult f =
+        run("flip-normals " + q(dir / "m.ply") + " " + q(dir / "f.ply") + " --json", dir);
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    const auto fj = nlohmann::json::parse(f.out);
+    EXPECT_EQ(fj["input_faces"], mj["output_faces"]);
+    EXPECT_EQ(fj["output_faces"], mj["output_faces"]);
+    EXPECT_EQ(fj["params"]["normals"], true);
+    const RunResult keep = run("flip-normals " + q(dir / "m.ply") + " " + q(dir / "k.ply") +
+                                   " --keep-normals --json",
+                               dir);
+    ASSERT_EQ(keep.exit_code, 0) << keep.err;
+    EXPECT_EQ(nlohmann::json::parse(keep.out)["params"]["normals"], false);
+    // A scan without faces is bad input for a mesh step.
+    EXPECT_EQ(run("flip-normals " + q(dir / "s.ply") + " " + q(dir / "x.ply"), dir).exit_code, 2);
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.ply"));
+    EXPECT_THAT(run("--help", dir).out, HasSubstr("flip-normals"));
+}
+
 TEST(Cli, CameraWritesAFittedCameraThatDeleteUses)
 {
     test::TempDir dir;

@@ -2,6 +2,9 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/mesh.h"
+#include "colorsurf/scan/simplify.h"
+#include "colorsurf/scan/smooth.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -74,29 +77,35 @@ using pipeline::to_json;
 TEST(JobFile, RoundTripsEveryParameter)
 {
     JobParams p;
-    p.despike = false;
-    p.smoothing.filter = scan::SmoothFilter::Median;
-    p.smoothing.window = 7;
-    p.chord.tolerance = 0.25;
-    p.chord.color.metric = scan::ColorMetric::DeltaE76;
-    p.triangulation.closure = mesh::Closure::Closed;
-    p.triangulation.max_edge = 3.5;
-    p.normals = mesh::NormalWeighting::Area;
+    p.enabled("despike") = false;
+    auto& smoothing = p.params<scan::SmoothParams>("smooth");
+    smoothing.filter = scan::SmoothFilter::Median;
+    smoothing.window = 7;
+    auto& chord = p.params<scan::ChordParams>("simplify");
+    chord.tolerance = 0.25;
+    chord.color.metric = scan::ColorMetric::DeltaE76;
+    auto& meshing = p.params<pipeline::MeshStepParams>("mesh");
+    meshing.triangulation.closure = mesh::Closure::Closed;
+    meshing.triangulation.max_edge = 3.5;
+    meshing.normals = pipeline::VertexNormals::Area;
     const nlohmann::json j = to_json(p);
     const JobParams back = parse_job_params(j.dump(), "p.json");
     EXPECT_EQ(to_json(back), j);
-    EXPECT_FALSE(back.despike);
-    EXPECT_EQ(back.smoothing.window, 7u);
-    EXPECT_EQ(back.triangulation.closure, mesh::Closure::Closed);
-    EXPECT_EQ(back.normals, mesh::NormalWeighting::Area);
+    EXPECT_FALSE(back.enabled("despike"));
+    EXPECT_EQ(back.params<scan::SmoothParams>("smooth").window, 7u);
+    EXPECT_EQ(back.params<pipeline::MeshStepParams>("mesh").triangulation.closure,
+              mesh::Closure::Closed);
+    EXPECT_EQ(back.params<pipeline::MeshStepParams>("mesh").normals, pipeline::VertexNormals::Area);
 }
 
 TEST(JobFile, OmittedStepsKeepDefaultsAndTrueMeansDefaults)
 {
     const JobParams p = parse_job_params(R"({"mesh": true, "smooth": {"iterations": 3}})", "p");
-    EXPECT_TRUE(p.despike && p.simplify && p.build_mesh && p.smooth);
-    EXPECT_EQ(p.smoothing.iterations, 3u);
-    EXPECT_EQ(p.smoothing.window, JobParams{}.smoothing.window);
+    EXPECT_TRUE(p.enabled("despike") && p.enabled("simplify") && p.enabled("mesh") &&
+                p.enabled("smooth"));
+    EXPECT_EQ(p.params<scan::SmoothParams>("smooth").iterations, 3u);
+    EXPECT_EQ(p.params<scan::SmoothParams>("smooth").window,
+              JobParams{}.params<scan::SmoothParams>("smooth").window);
 }
 
 TEST(JobFile, RejectsWhatItDoesNotKnow)
@@ -107,6 +116,8 @@ TEST(JobFile, RejectsWhatItDoesNotKnow)
              R"({"despike": {"max_angle": "wide"}})", // wrong type
              R"({"smooth": {"window": -3}})",         // negative integer
              R"({"smooth": {"filter": "box"}})",      // unknown choice
+             R"({"smooth": {"window": 4}})",          // out of its limits (odd)
+             R"({"despike": {"max_run": 9}})",        // out of its limits
              R"({"mesh": 3})",                        // neither bool nor object
              R"([1, 2])",                             // not an object
              "{\n\"mesh\": {,}\n}",                   // malformed
@@ -142,8 +153,37 @@ TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
     EXPECT_LE(st.boundary_loops, 4u);
 
     JobParams no_mesh;
-    no_mesh.build_mesh = false;
+    no_mesh.enabled("mesh") = false;
     EXPECT_TRUE(run_job(sample.cloud, no_mesh).faces.empty());
+}
+
+// A step registered in one file (pipeline/steps/flip_normals.cpp) runs in the job when the
+// pipeline file switches it on, is reported, and does what it says: every face reversed.
+TEST(RunJob, ARegisteredStepRunsFromThePipelineFileAndIsReported)
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 40;
+    sp.points_per_line = 80;
+    const auto sample = scan::synthesize(sp);
+    const JobResult plain = run_job(sample.cloud);
+    const JobResult flipped =
+        run_job(sample.cloud, parse_job_params(R"({"flip_normals": true})", "p.json"));
+    ASSERT_EQ(flipped.report.steps.back().name, "flip normals");
+    EXPECT_EQ(flipped.report.steps.back().output_faces, plain.faces.size());
+    ASSERT_EQ(flipped.faces.size(), plain.faces.size());
+    ASSERT_FALSE(plain.faces.empty());
+    for (std::size_t f = 0; f < plain.faces.size(); ++f)
+    {
+        const Face& a = plain.faces[f];
+        const Face& b = flipped.faces[f];
+        EXPECT_TRUE(a[0] == b[0] && a[1] == b[2] && a[2] == b[1]) << "face " << f;
+    }
+    for (std::size_t i = 0; i < plain.cloud.size(); i += 97)
+        EXPECT_EQ(flipped.cloud.normals[i], -plain.cloud.normals[i]);
+    // Without a mesh before it, the job is refused before it runs.
+    EXPECT_THROW(
+        run_job(sample.cloud, parse_job_params(R"({"mesh": false, "flip_normals": true})", "p")),
+        InvalidInput);
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 // Face and vertex normals of a triangle mesh (SPEC §7, thesis eq. 4.22).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/tri_mesh.h"
 
 #include <string_view>
@@ -16,6 +17,13 @@ enum class NormalWeighting
     Area,       ///< each face by its area (the raw cross product): robust on uneven meshes
     Angle,      ///< each face by its corner angle at the vertex: independent of tessellation
 };
+
+constexpr std::array<EnumWord<NormalWeighting>, 3> enum_words(NormalWeighting)
+{
+    return {{{NormalWeighting::Unweighted, "unweighted"},
+             {NormalWeighting::Area, "area"},
+             {NormalWeighting::Angle, "angle"}}};
+}
 
 std::string_view to_string(NormalWeighting weighting);
 /// Parses "unweighted", "area", "angle"; throws InvalidInput otherwise.

@@ -3,6 +3,7 @@
 // thesis 4.2.1).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/tri_mesh.h"
@@ -30,6 +31,11 @@ enum class Closure
     Closed, ///< the last line is stitched to the first (a rotating scan's seam)
 };
 
+constexpr std::array<EnumWord<Closure>, 3> enum_words(Closure)
+{
+    return {{{Closure::Auto, "auto"}, {Closure::Open, "open"}, {Closure::Closed, "closed"}}};
+}
+
 std::string_view to_string(Closure closure);
 
 struct TriangulateParams
@@ -48,6 +54,22 @@ struct TriangulateParams
     std::optional<Vec3d> viewpoint; ///< world position the faces should face; unset = the scan
                                     ///< mode's scanner (see triangulate_scan)
 };
+
+/// The fields of TriangulateParams (core/params.h); the viewpoint is no parameter of a file.
+template <class V>
+void visit_params(TriangulateParams& p, V&& v)
+{
+    v(p.max_edge, {.key = "max_edge",
+                   .help = "No edge longer than this (0: along lines only real line breaks stop "
+                           "the mesh; across, 3 x the spacing between lines where the points are)",
+                   .min = 0.0,
+                   .zero_derived = true});
+    v(p.closure, {.key = "closure",
+                  .help = "Join the last line to the first: auto (rotating scans), open, closed"});
+    v(p.organized, {.key = "organized",
+                    .help = "Ignore sample indices (PTX/PCD grids): stitch by shortest diagonal",
+                    .flag = "--no-grid"});
+}
 
 struct TriangulateStats
 {

@@ -6,9 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <unordered_set>
+#include <variant>
 
 namespace colorsurf::pipeline
 {
@@ -53,152 +54,104 @@ nlohmann::json to_json(const Report& report)
     return j;
 }
 
-namespace
+JobParams::JobParams()
 {
-
-StepReport make_step(std::string name, const ScanCloud& in, const ScanCloud& out, double ms)
-{
-    StepReport s;
-    s.name = std::move(name);
-    s.input_points = in.size();
-    s.output_points = out.size();
-    s.ms = ms;
-    s.extra = {{"input_lines", in.line_count()}, {"output_lines", out.line_count()}};
-    return s;
+    for (const Step& s : pipeline::steps())
+        steps.push_back({&s, s.on_by_default, s.defaults()});
 }
 
-} // namespace
-
-std::string removal_warning(std::string_view step, std::size_t input_points,
-                            std::size_t output_points, std::string_view check)
+StepConfig& JobParams::step(std::string_view key)
 {
-    if (input_points == 0 || output_points >= input_points)
-        return {};
-    const std::size_t removed = input_points - output_points;
-    const double share = double(removed) / double(input_points);
-    if (share <= kRemovalWarningShare)
-        return {};
-    char percent[32];
-    std::snprintf(percent, sizeof percent, "%.1f", 100.0 * share);
-    return std::string(step) + " removed " + percent + " % of the points (" +
-           std::to_string(removed) + " of " + std::to_string(input_points) +
-           "): more than cleaning should; check " + std::string(check);
+    for (StepConfig& c : steps)
+        if (c.step->key == key)
+            return c;
+    throw std::out_of_range("JobParams: no step \"" + std::string(key) + "\"");
+}
+
+const StepConfig& JobParams::step(std::string_view key) const
+{
+    return const_cast<JobParams*>(this)->step(key);
+}
+
+StepReport run_step(const Step& step, JobState& state, const StepParams& params,
+                    const StepContext& ctx)
+{
+    StepParams checked = params;
+    for (const ParamField& f : checked.fields())
+        if (const auto* number = std::get_if<double*>(&f.ref))
+            check_limits(f.info, **number, ctx.name(step.key, f.info));
+        else if (const auto* count = std::get_if<std::uint32_t*>(&f.ref))
+            check_limits(f.info, double(**count), ctx.name(step.key, f.info));
+    if (step.needs_mesh && !state.mesh)
+        throw InvalidInput(std::string(step.title) + " works on a mesh, and there is none yet "
+                                                     "(run the mesh step before it, or give a "
+                                                     "mesh file)");
+    StepReport r;
+    r.name = std::string(step.title);
+    r.input_points = state.cloud.size();
+    r.input_faces = state.mesh ? state.mesh->face_count() : 0;
+    const std::size_t input_lines = state.cloud.line_count();
+    auto [outcome, ms] = timed([&] { return step.run(state, params, ctx); });
+    if (!step.needs_mesh && !step.makes_mesh)
+        state.mesh.reset(); // the points changed under it
+    r.ms = ms;
+    r.output_points = state.cloud.size();
+    r.output_faces = state.mesh ? state.mesh->face_count() : 0;
+    r.params = std::move(outcome.params);
+    r.extra = {{"input_lines", input_lines}, {"output_lines", state.cloud.line_count()}};
+    r.extra.update(outcome.extra);
+    r.warnings = std::move(outcome.warnings);
+    return r;
 }
 
 void check_job(const ScanCloud& input, const JobParams& params)
 {
-    const bool line_steps = params.delete_broken_lines || params.despike || params.smooth ||
-                            params.simplify || params.build_mesh;
-    if (line_steps && input.line_count() < 2)
-        throw InvalidInput(
-            "the job's steps work along scan lines, and this cloud has " +
-            std::to_string(input.line_count()) +
-            " (an unorganized cloud: read it from a format with lines, e.g. ASC with Sendscan, "
-            "PTX, organized PCD, PLY with scan_line or range_grid), or switch the line steps "
-            "and the mesh off in the pipeline file");
+    bool mesh = false;
+    for (const StepConfig& c : params.steps)
+    {
+        if (!c.enabled)
+            continue;
+        if (c.step->needs_lines && input.line_count() < 2)
+            throw InvalidInput(
+                "the job's steps work along scan lines, and this cloud has " +
+                std::to_string(input.line_count()) +
+                " (an unorganized cloud: read it from a format with lines, e.g. ASC with "
+                "Sendscan, PTX, organized PCD, PLY with scan_line or range_grid), or switch the "
+                "line steps and the mesh off in the pipeline file");
+        if (c.step->needs_mesh && !mesh)
+            throw InvalidInput("step \"" + std::string(c.step->key) +
+                               "\" works on a mesh: switch the mesh step on before it");
+        if (c.step->makes_mesh)
+            mesh = true;
+        else if (!c.step->needs_mesh)
+            mesh = false; // the points change under the mesh
+    }
 }
 
 JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress)
 {
     check_job(input, params);
-    JobResult job;
-    job.cloud = input;
+    JobState state;
+    state.cloud = input;
     // Breaks are found on the scan as read: what the steps remove later is no gap.
-    ensure_line_breaks(job.cloud);
-    const int stages = params.delete_broken_lines + params.despike + params.smooth +
-                       params.simplify + params.build_mesh;
-    int done = 0;
-    auto next = [&](std::string_view stage)
-    { report(progress, stage, done++, std::size_t(stages)); };
-
-    if (params.delete_broken_lines)
+    ensure_line_breaks(state.cloud);
+    std::size_t stages = 0;
+    for (const StepConfig& c : params.steps)
+        stages += c.enabled;
+    JobResult job;
+    std::size_t done = 0;
+    const StepContext ctx{progress, pipeline_name};
+    for (const StepConfig& c : params.steps)
     {
-        next("broken lines");
-        auto [out, ms] = timed(
-            [&]
-            {
-                return select_points(
-                    job.cloud, inverted(scan::select_broken_lines(job.cloud, params.broken_lines)));
-            });
-        job.report.steps.push_back(make_step("delete broken lines", job.cloud, out, ms));
-        job.report.steps.back().params = {{"min_points", params.broken_lines.min_points},
-                                          {"min_length", params.broken_lines.min_length},
-                                          {"min_share", params.broken_lines.min_share}};
-        if (auto w = removal_warning("delete broken lines", job.cloud.size(), out.size(),
-                                     "broken_lines.min_points, min_length, min_share");
-            !w.empty())
-            job.report.steps.back().warnings.push_back(std::move(w));
-        job.cloud = std::move(out);
+        if (!c.enabled)
+            continue;
+        report(progress, c.step->title, done++, stages);
+        job.report.steps.push_back(run_step(*c.step, state, c.params, ctx));
     }
-    if (params.despike)
-    {
-        next("despike");
-        auto [r, ms] = timed([&] { return scan::remove_spikes(job.cloud, params.spikes); });
-        ScanCloud out = select_points(job.cloud, r.keep);
-        job.report.steps.push_back(make_step("despike", job.cloud, out, ms));
-        job.report.steps.back().params = {{"max_angle", r.params.max_angle_deg},
-                                          {"max_height", r.params.max_height},
-                                          {"max_run", r.params.max_run}};
-        job.report.steps.back().extra.update(
-            {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}});
-        if (auto w = removal_warning("despike", job.cloud.size(), out.size(),
-                                     "despike.max_height, max_angle");
-            !w.empty())
-            job.report.steps.back().warnings.push_back(std::move(w));
-        job.cloud = std::move(out);
-    }
-    if (params.smooth)
-    {
-        next("smooth");
-        const std::size_t n = job.cloud.size();
-        auto [used, ms] = timed([&] { return scan::smooth_lines(job.cloud, params.smoothing); });
-        job.report.steps.push_back(make_step("smooth", job.cloud, job.cloud, ms));
-        job.report.steps.back().input_points = n;
-        const char* filters[] = {"median", "mean", "gaussian"};
-        job.report.steps.back().params = {{"filter", filters[static_cast<int>(used.filter)]},
-                                          {"window", used.window},
-                                          {"iterations", used.iterations},
-                                          {"anti_shrink", used.anti_shrink}};
-    }
-    if (params.simplify)
-    {
-        next("simplify");
-        auto [out, ms] = timed(
-            [&]
-            { return select_points(job.cloud, scan::simplify_chord(job.cloud, params.chord)); });
-        job.report.steps.push_back(make_step("simplify chord", job.cloud, out, ms));
-        job.report.steps.back().params = {
-            {"tolerance", params.chord.tolerance}, // 0: derived per point (local_chord_tolerance)
-            {"tolerance_per_point", params.chord.tolerance == 0.0},
-            {"color_boundary", params.chord.color.enabled},
-            {"tau", params.chord.color.threshold > 0
-                        ? params.chord.color.threshold
-                        : scan::default_threshold(params.chord.color.metric)}};
-        job.cloud = std::move(out);
-    }
-    if (params.build_mesh)
-    {
-        next("mesh");
-        auto [r, ms] = timed(
-            [&]
-            {
-                mesh::TriangulateResult t = mesh::triangulate_scan(job.cloud, params.triangulation);
-                mesh::compute_normals(t.mesh, params.normals);
-                return t;
-            });
-        StepReport step = make_step("mesh", job.cloud, job.cloud, ms);
-        step.output_faces = r.mesh.face_count();
-        step.params = to_json(params.triangulation);
-        step.params["normals"] = to_string(params.normals);
-        step.extra.update(to_json(r.stats));
-        if (r.mesh.face_count() == 0)
-            step.warnings.push_back("the mesh step made no triangle: the lines are too far apart "
-                                    "for the edge limit, or too short; check mesh.max_edge");
-        job.report.steps.push_back(std::move(step));
-        job.cloud.normals = std::move(r.mesh.normals);
-        job.faces = std::move(r.mesh.faces);
-    }
-    report(progress, "done", std::size_t(stages), std::size_t(stages));
+    report(progress, "done", stages, stages);
+    job.cloud = std::move(state.cloud);
+    if (state.mesh)
+        job.faces = std::move(state.mesh->faces);
     return job;
 }
 

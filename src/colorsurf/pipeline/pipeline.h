@@ -5,13 +5,9 @@
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/mesh/checks.h"
-#include "colorsurf/mesh/normals.h"
 #include "colorsurf/mesh/triangulate.h"
+#include "colorsurf/pipeline/step.h"
 #include "colorsurf/scan/depth_frame.h"
-#include "colorsurf/scan/select.h"
-#include "colorsurf/scan/simplify.h"
-#include "colorsurf/scan/smooth.h"
-#include "colorsurf/scan/spikes.h"
 #include "colorsurf/scan/synth.h"
 
 #include <array>
@@ -40,15 +36,6 @@ struct StepReport
     std::vector<std::string> warnings; ///< what a user should look at (the fronts print them)
 };
 
-/// A cleaning step (broken lines, despike, outliers) that removes more than this share of the
-/// points gets a warning: its parameters are probably wrong for the data.
-inline constexpr double kRemovalWarningShare = 0.10;
-
-/// The warning for a cleaning step that removed more than kRemovalWarningShare of its input,
-/// naming the parameters to check; empty otherwise.
-std::string removal_warning(std::string_view step, std::size_t input_points,
-                            std::size_t output_points, std::string_view check);
-
 /// The steps of a job in order.
 struct Report
 {
@@ -73,39 +60,62 @@ auto timed(F&& fn)
 /// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
 scan::SynthParams sample_scan_params();
 
-/// The chapter-6 job's steps (SPEC §12), in order; each can be switched off.
+/// A registered step of a job, switched on or off, with its parameters.
+struct StepConfig
+{
+    const Step* step = nullptr;
+    bool enabled = true;
+    StepParams params;
+};
+
+/// The chapter-6 job (SPEC §12): every registered step in order, each with its switch (the
+/// step's on_by_default) and its parameters (the step's defaults).
 struct JobParams
 {
-    bool delete_broken_lines = true;
-    scan::BrokenLineParams broken_lines;
-    bool despike = true;
-    scan::SpikeParams spikes;
-    bool smooth = true;
-    scan::SmoothParams smoothing;
-    bool simplify = true;
-    scan::ChordParams chord; ///< chord simplification, color boundaries kept
-    bool build_mesh = true;
-    mesh::TriangulateParams triangulation;
-    mesh::NormalWeighting normals = mesh::NormalWeighting::Angle;
+    JobParams();
+    std::vector<StepConfig> steps;
+
+    /// The step registered as `key`; throws std::out_of_range for a key no step has.
+    StepConfig& step(std::string_view key);
+    const StepConfig& step(std::string_view key) const;
+    bool& enabled(std::string_view key) { return step(key).enabled; }
+    bool enabled(std::string_view key) const { return step(key).enabled; }
+    /// The parameters of step `key` as their struct.
+    template <class P>
+    P& params(std::string_view key)
+    {
+        return step(key).params.as<P>();
+    }
+    template <class P>
+    const P& params(std::string_view key) const
+    {
+        return step(key).params.as<P>();
+    }
 };
 
 struct JobResult
 {
     ScanCloud cloud;         ///< the processed points; with vertex normals when meshed
-    std::vector<Face> faces; ///< the scan-line mesh over `cloud` (empty without the mesh step)
+    std::vector<Face> faces; ///< the mesh over `cloud` (empty without a mesh step)
     Report report;           ///< one step per stage that ran
 };
 
+/// Checks `params` against the limits of its fields (ParamInfo), naming a field by ctx.name,
+/// then runs `step` on `state`, measuring it: points and faces before and after, lines, the
+/// milliseconds of the work alone, the resolved parameters, the step's counts and warnings.
+/// \throws InvalidInput for a parameter out of its limits, a state the step cannot work on (no
+/// scan lines, no mesh), or from the step; Cancelled from ctx.progress.
+StepReport run_step(const Step& step, JobState& state, const StepParams& params,
+                    const StepContext& ctx = {});
+
 /// Throws InvalidInput when the job cannot run to its end on `input` (the scan-line steps and
-/// the mesh need scan lines: an unorganized cloud has none), so a front can refuse before any
-/// work or output.
+/// the mesh need scan lines: an unorganized cloud has none; a mesh step needs a mesh step
+/// before it), so a front can refuse before any work or output.
 void check_job(const ScanCloud& input, const JobParams& params);
 
-/// Runs the stages of the chapter-6 job on `input`, measuring each: the scan-line steps, then
-/// the scan-line triangulation with vertex normals. Line breaks are found on `input` first
-/// (ensure_line_breaks) and carried through every step.
-/// \throws InvalidInput from check_job() or a stage's parameter validation; Cancelled from
-/// `progress`.
+/// Runs the enabled steps of the job on `input`, in order, each through run_step(). Line breaks
+/// are found on `input` first (ensure_line_breaks) and carried through every step.
+/// \throws InvalidInput from check_job() or a step; Cancelled from `progress`.
 JobResult run_job(const ScanCloud& input, const JobParams& params = {},
                   const Progress* progress = nullptr);
 

@@ -2,6 +2,7 @@
 // Color boundaries along scan lines: the points every simplifier must keep (SPEC §5, thesis 3.4).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <array>
@@ -16,6 +17,11 @@ enum class ColorMetric
     DeltaE76, ///< CIE76 ΔE in CIE L*a*b* (D65): perceptual, ~2.3 = just noticeable
 };
 
+constexpr std::array<EnumWord<ColorMetric>, 3> enum_words(ColorMetric)
+{
+    return {{{ColorMetric::L1, "l1"}, {ColorMetric::L2, "l2"}, {ColorMetric::DeltaE76, "deltae76"}}};
+}
+
 struct ColorBoundaryParams
 {
     bool enabled = true;
@@ -24,6 +30,22 @@ struct ColorBoundaryParams
     bool across_lines = false; ///< also compare each point with the nearest sample of the
                                ///< neighbouring lines (see color_boundaries())
 };
+
+/// The fields of ColorBoundaryParams (core/params.h), as simplify's flags and keys spell them.
+template <class V>
+void visit_params(ColorBoundaryParams& p, V&& v)
+{
+    v(p.enabled, {.key = "color_boundary",
+                  .help = "Do not keep color boundaries",
+                  .flag = "--no-color-boundary"});
+    v(p.metric, {.key = "color_metric", .help = "Color distance"});
+    v(p.threshold, {.key = "tau",
+                    .help = "Color-boundary threshold tau (0: per metric; L1: 75)",
+                    .min = 0.0,
+                    .flag = "--color-boundary",
+                    .zero_derived = true});
+    v(p.across_lines, {.key = "across_lines", .help = "Also find boundaries between lines"});
+}
 
 /// tau used when ColorBoundaryParams.threshold is 0: L1 75 (the thesis finds 50..100 good),
 /// L2 45, ΔE76 20.

@@ -4,6 +4,7 @@
 // select_points(cloud, inverted(selection)).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/camera.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
@@ -72,6 +73,21 @@ struct BrokenLineParams
                                   ///< fewer points than this share of the median line's, or shorter
                                   ///< than this share of the median line length, is broken; 0 = off
 };
+
+/// The fields of BrokenLineParams (core/params.h).
+template <class V>
+void visit_params(BrokenLineParams& p, V&& v)
+{
+    v(p.min_points, {.key = "min_points", .help = "A line with fewer points is broken"});
+    v(p.min_length, {.key = "min_length",
+                     .help = "A line shorter than this (polyline length) is broken (0: off)",
+                     .min = 0.0});
+    v(p.min_share, {.key = "min_share",
+                    .help = "A line with fewer points or a shorter polyline than this share of "
+                            "the median line's is broken (0: off)",
+                    .min = 0.0,
+                    .max = 1.0});
+}
 
 /// \brief Every point of the "broken" lines (SPEC §2, thesis 6.2, Fig 6.6b): fewer than
 /// min_points points, (when min_length > 0) a polyline shorter than min_length, or (when

@@ -2,6 +2,7 @@
 // Scan-line smoothing (SPEC §4, thesis 3.2.2): positions only, colors untouched, ends fixed.
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
@@ -17,6 +18,13 @@ enum class SmoothFilter
     Gaussian, ///< Gaussian weights along the line, optionally with Taubin λ|μ anti-shrink
 };
 
+constexpr std::array<EnumWord<SmoothFilter>, 3> enum_words(SmoothFilter)
+{
+    return {{{SmoothFilter::Median, "median"},
+             {SmoothFilter::Mean, "mean"},
+             {SmoothFilter::Gaussian, "gaussian"}}};
+}
+
 struct SmoothParams
 {
     SmoothFilter filter = SmoothFilter::Gaussian;
@@ -30,6 +38,33 @@ struct SmoothParams
                           ///< (each piece keeps its ends); 0 = none: only line breaks split
                           ///< (ScanCloud::line_break, found by find_line_breaks when absent)
 };
+
+/// The fields of SmoothParams (core/params.h).
+template <class V>
+void visit_params(SmoothParams& p, V&& v)
+{
+    v(p.filter, {.key = "filter", .help = "Filter along the line"});
+    v(p.window, {.key = "window",
+                 .help = "Window length, points",
+                 .min = 3.0,
+                 .max = 1001.0,
+                 .odd = true});
+    v(p.iterations, {.key = "iterations", .help = "Passes", .min = 1.0, .max = 1000.0});
+    v(p.sigma, {.key = "sigma",
+                .help = "Gaussian sigma in samples (0: window / 4)",
+                .min = 0.0,
+                .zero_derived = true});
+    v(p.anti_shrink, {.key = "anti_shrink",
+                      .help = "Gaussian without the Taubin mu step (lines shrink)",
+                      .flag = "--no-anti-shrink"});
+    v(p.lambda, {.key = "lambda", .help = "Taubin lambda", .min = 0.0, .max = 1.0, .min_open = true});
+    v(p.mu, {.key = "mu", .help = "Taubin mu (< -lambda)", .max = 0.0});
+    v(p.max_gap, {.key = "max_gap",
+                  .help = "Also split lines at jumps longer than this (0: only at line breaks: "
+                          "missing samples, jumps over the local spacing)",
+                  .min = 0.0,
+                  .zero_derived = true});
+}
 
 /// The parameters with the data-derived defaults filled in.
 /// \throws InvalidInput naming the SmoothParams field that is out of range.

@@ -2,6 +2,7 @@
 // Noise (spike) deletion along scan lines by system judgment (SPEC §3, thesis 3.2.1).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
@@ -24,6 +25,30 @@ struct SpikeParams
     double return_factor = 2.0;   ///< a run is a spike only if the line comes back: the chord
                                   ///< over it is at most return_factor·(run+1)·local spacing long
 };
+
+/// The fields of SpikeParams (core/params.h): keys, help and limits for flags, files, reports.
+template <class V>
+void visit_params(SpikeParams& p, V&& v)
+{
+    v(p.max_angle_deg, {.key = "max_angle",
+                        .help = "Curvature-angle limit, degrees",
+                        .min = 0.0,
+                        .max = 180.0,
+                        .min_open = true});
+    v(p.max_height, {.key = "max_height",
+                     .help = "Chord-height limit, scan units (0: derived per point, see below)",
+                     .min = 0.0,
+                     .zero_derived = true});
+    v(p.max_run, {.key = "max_run",
+                  .help = "Longest run of spike points judged as one",
+                  .min = 1.0,
+                  .max = 8.0});
+    v(p.return_factor, {.key = "return_factor",
+                        .help = "The line must come back: the chord over a run of r points is "
+                                "at most this x (r + 1) local spacings",
+                        .min = 0.0,
+                        .min_open = true});
+}
 
 /// The parameters with the data-derived defaults filled in (what remove_spikes() uses).
 /// \throws InvalidInput naming the SpikeParams field that is out of range.

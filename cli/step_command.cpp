@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: MIT
+// A registered step as a command: IN OUT, one flag per parameter field, run through
+// pipeline::run_step (the same path as the step in `colorsurf process`).
+#include "colorsurf/core/line_breaks.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "common.h"
+
+#include <algorithm>
+#include <deque>
+#include <fmt/format.h>
+#include <memory>
+
+namespace colorsurf::cli
+{
+
+std::string flag_of(const ParamInfo& info)
+{
+    if (!info.flag.empty())
+        return std::string(info.flag);
+    std::string flag = "--" + std::string(info.key);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return flag;
+}
+
+std::string command_name(const pipeline::Step& step)
+{
+    std::string name(step.key);
+    std::replace(name.begin(), name.end(), '_', '-');
+    return name;
+}
+
+void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
+                     std::deque<std::string>& choices)
+{
+    for (ParamField& f : fields)
+    {
+        const ParamInfo info = f.info;
+        if (info.flag == "-")
+            continue;
+        const std::string flag = flag_of(info);
+        std::string help(info.help);
+        auto limits = [info](CLI::Option* o)
+        {
+            o->check(CLI::Validator(
+                [info](const std::string& text)
+                {
+                    char* end = nullptr;
+                    const double v = std::strtod(text.c_str(), &end);
+                    if (end == text.c_str() || *end != '\0' || !within_limits(info, v))
+                        return "must be " + describe_limits(info) + ", not " + text;
+                    return std::string();
+                },
+                describe_limits(info)));
+            if (!info.zero_derived)
+                o->capture_default_str();
+        };
+        std::visit(
+            [&](auto& ref)
+            {
+                using R = std::decay_t<decltype(ref)>;
+                if constexpr (std::is_same_v<R, bool*>)
+                    // A flag switches its field away from the default: "--no-grid" off.
+                    cmd.add_flag(flag + (*ref ? "{false}" : "{true}"), *ref, help);
+                else if constexpr (std::is_same_v<R, ChoiceRef>)
+                {
+                    std::string& value = choices.emplace_back(ref.words[ref.get()]);
+                    std::vector<std::string> words(ref.words.begin(), ref.words.end());
+                    std::string list;
+                    for (std::size_t i = 0; i < words.size(); ++i)
+                        list += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+                    cmd.add_option(flag, value, help + ": " + list)
+                        ->check(CLI::IsMember(words, CLI::ignore_case))
+                        ->capture_default_str()
+                        ->each(
+                            [ref, words](const std::string& v)
+                            {
+                                for (std::size_t i = 0; i < words.size(); ++i)
+                                    if (CLI::detail::to_lower(words[i]) == CLI::detail::to_lower(v))
+                                        ref.set(i);
+                            });
+                }
+                else
+                    limits(cmd.add_option(flag, *ref, help));
+            },
+            f.ref);
+    }
+}
+
+CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& step,
+                           StepCommandHooks hooks)
+{
+    auto* cmd = app.add_subcommand(command_name(step), std::string(step.summary));
+    struct Options
+    {
+        std::string in, out;
+        pipeline::StepParams params;
+        std::vector<ParamField> fields;
+        std::deque<std::string> choices; // storage of the enum flags' words
+    };
+    auto o = std::make_shared<Options>();
+    o->params = step.defaults();
+    o->fields = o->params.fields();
+    cmd->add_option("IN", o->in, step.needs_mesh ? "Input mesh" : "Input scan")->required();
+    cmd->add_option("OUT", o->out, step.makes_mesh || step.needs_mesh
+                                       ? "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)"
+                                       : "Output scan")
+        ->required();
+    if (!step.details.empty())
+        cmd->footer(std::string(step.details));
+    add_param_flags(*cmd, o->fields, o->choices);
+    if (hooks.flags)
+        hooks.flags(*cmd);
+    add_common_flags(*cmd, ctx, true);
+    cmd->callback(
+        [&ctx, &step, o, hooks]
+        {
+            io::format_of(o->out); // an unsupported output type fails before the work
+            if (!ctx.in_place)
+                io::check_not_same_file(o->in, o->out);
+            io::Geometry g = read_input(o->in, ctx);
+            require_points(g, o->in);
+            pipeline::JobState state;
+            if (step.needs_mesh)
+            {
+                if (g.faces.empty())
+                    throw InvalidInput(o->in + ": " + std::string(step.key) +
+                                       " works on a mesh, and this file has no faces");
+                state.mesh = to_tri_mesh(g.points, g.faces);
+            }
+            else if (!g.faces.empty())
+                ctx.diagnostics.warn(o->in + ": " + std::to_string(g.faces.size()) + " faces " +
+                                     (step.makes_mesh ? "replaced by the new mesh"
+                                                      : "dropped (the step works on scan points)"));
+            state.cloud = std::move(g.points);
+            // Found before anything is removed and written with the result, so a later step (the
+            // mesh) tells what this one removed from a real gap.
+            if (step.needs_lines)
+                ensure_line_breaks(state.cloud);
+            const std::size_t input_points = state.cloud.size();
+            const std::size_t input_lines = state.cloud.line_count();
+            if (hooks.adjust)
+                hooks.adjust(o->params);
+            pipeline::StepContext sctx;
+            sctx.name = [](std::string_view, const ParamInfo& info) { return flag_of(info); };
+            pipeline::StepReport r = [&]
+            {
+                const ProgressBar bar(ctx);
+                sctx.progress = bar.get();
+                return pipeline::run_step(step, state, o->params, sctx);
+            }();
+            for (const auto& w : r.warnings)
+                ctx.diagnostics.warn(o->in + ": " + w);
+            const std::span<const Face> faces =
+                state.mesh ? std::span<const Face>(state.mesh->faces) : std::span<const Face>();
+            write_output(state.cloud, faces, o->out, o->in, ctx);
+            nlohmann::json j = counts(r.input_points, r.output_points, g.faces.size(),
+                                      r.output_faces, r.ms);
+            j["params"] = r.params;
+            j.update(r.extra);
+            std::string text =
+                step.makes_mesh
+                    ? fmt::format("{}: {} points in {} lines -> {} triangles ({:.1f} ms) -> {}\n",
+                                  command_name(step), input_points, input_lines, r.output_faces,
+                                  r.ms, o->out)
+                    : fmt::format("{}: {} -> {} points ({} removed), {} -> {} lines ({:.1f} ms) "
+                                  "-> {}\n",
+                                  command_name(step), r.input_points, r.output_points,
+                                  r.input_points - std::min(r.input_points, r.output_points),
+                                  input_lines, state.cloud.line_count(), r.ms, o->out);
+            if (hooks.report)
+                hooks.report(state, j, text);
+            finish(ctx, j, text);
+        });
+    return cmd;
+}
+
+} // namespace colorsurf::cli

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/core/params.h"
+
+#include <charconv>
+
+namespace colorsurf
+{
+
+std::string readable_number(double value)
+{
+    if (std::isinf(value))
+        return value > 0 ? "infinity" : "-infinity";
+    char buffer[32];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+    return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+std::string describe_limits(const ParamInfo& info)
+{
+    const bool low = std::isfinite(info.min);
+    const bool high = std::isfinite(info.max);
+    std::string out = info.odd ? "odd, " : "";
+    if (low && high)
+        return out + "in " + (info.min_open ? "(" : "[") + readable_number(info.min) + ", " +
+               readable_number(info.max) + "]";
+    if (low)
+        return out + (info.min_open ? "> " : ">= ") + readable_number(info.min);
+    if (high)
+        return out + "<= " + readable_number(info.max);
+    return out + "finite";
+}
+
+bool within_limits(const ParamInfo& info, double value)
+{
+    if (!std::isfinite(value))
+        return false;
+    if (info.min_open ? !(value > info.min) : !(value >= info.min))
+        return false;
+    if (!(value <= info.max))
+        return false;
+    return !info.odd || std::fmod(value, 2.0) == 1.0;
+}
+
+void check_limits(const ParamInfo& info, double value, std::string_view name)
+{
+    if (!within_limits(info, value))
+        throw InvalidInput(std::string(name) + " must be " + describe_limits(info) + ", not " +
+                           readable_number(value));
+}
+
+} // namespace colorsurf

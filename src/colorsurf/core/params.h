@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: MIT
+// Parameters written once. Each parameter struct lists its fields beside it, with their key,
+// help and limits (`visit_params`); each enum its words (`enum_words`). CLI flags, pipeline files,
+// reports and range checks are all made from these lists, so a field is named, described and
+// bounded in one place.
+#pragma once
+
+#include "colorsurf/core/error.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace colorsurf
+{
+
+/// One word of an enum, as users type it.
+template <class E>
+struct EnumWord
+{
+    E value;
+    std::string_view word;
+};
+
+/// An enum with a word table: `enum_words(E{})` found by argument-dependent lookup returns a
+/// std::array of EnumWord<E>, declared beside the enum.
+template <class E>
+concept Worded = std::is_enum_v<E> && requires(E e) { enum_words(e); };
+
+/// The word of `value` (the first one listed when it has several).
+template <Worded E>
+std::string_view to_word(E value)
+{
+    for (const auto& w : enum_words(E{}))
+        if (w.value == value)
+            return w.word;
+    return "?";
+}
+
+/// "median, mean or gaussian": the words of E for messages and --help.
+template <Worded E>
+std::string word_list(std::string_view last_joiner = " or ")
+{
+    const auto& words = enum_words(E{});
+    std::string out;
+    for (std::size_t i = 0; i < words.size(); ++i)
+    {
+        if (i > 0)
+            out += i + 1 == words.size() ? std::string(last_joiner) : std::string(", ");
+        out += words[i].word;
+    }
+    return out;
+}
+
+/// The value whose word is `text` (case-insensitive), or nothing.
+template <Worded E>
+std::optional<E> parse_word(std::string_view text)
+{
+    auto lower = [](std::string_view s)
+    {
+        std::string out(s);
+        std::transform(out.begin(), out.end(), out.begin(),
+                       [](unsigned char c) { return char(std::tolower(c)); });
+        return out;
+    };
+    const std::string t = lower(text);
+    for (const auto& w : enum_words(E{}))
+        if (lower(w.word) == t)
+            return w.value;
+    return std::nullopt;
+}
+
+/// The value whose word is `text`; throws InvalidInput naming `what` and the words otherwise.
+template <Worded E>
+E word_to_enum(std::string_view text, std::string_view what)
+{
+    if (const auto v = parse_word<E>(text))
+        return *v;
+    throw InvalidInput(std::string(what) + " must be " + word_list<E>() + ", not '" +
+                       std::string(text) + "'");
+}
+
+/// What a parameter is: its key (snake_case: the pipeline-file and report key; the CLI flag is
+/// "--" + key with '-' for '_' unless `flag` says otherwise), one line of help, and its limits.
+struct ParamInfo
+{
+    std::string_view key;
+    std::string_view help;
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+    bool min_open = false; ///< min itself is not allowed
+    bool odd = false;      ///< an integer that must be odd
+    /// The CLI flag when it is not derived from the key ("--color-boundary"), "-" for none. A
+    /// flag starting with "--no-" switches a bool off.
+    std::string_view flag = {};
+    /// Values at which the field is derived from the data (0 = "from the spacing"): reports
+    /// print the resolved value, --help says "default: derived".
+    bool zero_derived = false;
+};
+
+/// A number for a message: the shortest text that reads back as `value` ("0.5", "1e-09").
+std::string readable_number(double value);
+
+/// The limits of `info` as a phrase: "in (0, 180]", ">= 0", "odd, >= 3".
+std::string describe_limits(const ParamInfo& info);
+
+/// True when `value` lies within the limits of `info`.
+bool within_limits(const ParamInfo& info, double value);
+
+/// Throws InvalidInput "NAME must be LIMITS, not VALUE" when `value` is outside the limits;
+/// `name` is what the user typed (`--max-run`, `despike.max_run`).
+void check_limits(const ParamInfo& info, double value, std::string_view name);
+
+/// The words of E as one static array of string views.
+template <Worded E>
+inline constexpr auto kWordsOf = []
+{
+    constexpr auto table = enum_words(E{});
+    std::array<std::string_view, table.size()> words{};
+    for (std::size_t i = 0; i < table.size(); ++i)
+        words[i] = table[i].word;
+    return words;
+}();
+
+/// An enum field seen without its type: its words and the index of its value among them.
+struct ChoiceRef
+{
+    std::span<const std::string_view> words;
+    void* field = nullptr;
+    std::size_t (*index_of)(const void* field) = nullptr;
+    void (*assign)(void* field, std::size_t index) = nullptr;
+
+    std::size_t get() const { return index_of(field); }
+    void set(std::size_t index) const { assign(field, index); }
+};
+
+/// A field seen without its struct's type, as the fronts bind flags and keys to it: a pointer
+/// into one parameter struct (valid while the struct lives and does not move).
+using ParamRef = std::variant<double*, std::uint32_t*, bool*, ChoiceRef>;
+
+struct ParamField
+{
+    ParamInfo info;
+    ParamRef ref;
+};
+
+/// The fields of `params` in the order visit_params lists them.
+template <class P>
+std::vector<ParamField> param_fields(P& params)
+{
+    std::vector<ParamField> out;
+    visit_params(params,
+                 [&](auto& field, const ParamInfo& info)
+                 {
+                     using T = std::remove_cvref_t<decltype(field)>;
+                     if constexpr (Worded<T>)
+                     {
+                         ChoiceRef c;
+                         c.words = kWordsOf<T>;
+                         c.field = &field;
+                         c.index_of = [](const void* f)
+                         {
+                             const auto& words = enum_words(T{});
+                             for (std::size_t i = 0; i < words.size(); ++i)
+                                 if (words[i].value == *static_cast<const T*>(f))
+                                     return i;
+                             return std::size_t(0);
+                         };
+                         c.assign = [](void* f, std::size_t i)
+                         { *static_cast<T*>(f) = enum_words(T{})[i].value; };
+                         out.push_back({info, c});
+                     }
+                     else
+                     {
+                         static_assert(std::is_same_v<T, double> ||
+                                           std::is_same_v<T, std::uint32_t> ||
+                                           std::is_same_v<T, bool>,
+                                       "a parameter is a double, a std::uint32_t, a bool or a "
+                                       "worded enum");
+                         out.push_back({info, &field});
+                     }
+                 });
+    return out;
+}
+
+/// Checks every field of `params` against its limits, naming a field by `name(info)`.
+template <class P, class Name>
+void check_params(const P& params, Name&& name)
+{
+    P copy = params;
+    visit_params(copy,
+                 [&](auto& field, const ParamInfo& info)
+                 {
+                     using T = std::remove_cvref_t<decltype(field)>;
+                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+                         check_limits(info, double(field), name(info));
+                 });
+}
+
+} // namespace colorsurf

@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: MIT
+// Steps registered once (DESIGN.md, "Steps"): a step's name, its parameters (their fields, so
+// JSON, CLI flags and range checks come from one list) and its run over the job's state. The
+// registration is at the same time a pipeline-file step, a CLI command and a report entry.
+#pragma once
+
+#include "colorsurf/core/params.h"
+#include "colorsurf/core/progress.h"
+#include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/core/tri_mesh.h"
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <typeinfo>
+#include <vector>
+
+namespace colorsurf::pipeline
+{
+
+/// What a job has made so far: the points, and the mesh over them once a mesh step ran. The
+/// mesh's vertices are the cloud's points, channel for channel (a step that changes the mesh's
+/// vertex channels updates the cloud's too; a step that changes the points drops the mesh).
+struct JobState
+{
+    ScanCloud cloud;
+    std::optional<TriMesh> mesh;
+};
+
+/// The parameters of one step without their type: owned, copied deeply, and seen field by field.
+class StepParams
+{
+public:
+    StepParams() = default;
+    template <class P>
+    explicit StepParams(P value)
+        : holder_(std::make_unique<Holder<P>>(std::move(value)))
+    {
+    }
+    StepParams(const StepParams& other)
+        : holder_(other.holder_ ? other.holder_->clone() : nullptr)
+    {
+    }
+    StepParams(StepParams&&) noexcept = default;
+    StepParams& operator=(const StepParams& other)
+    {
+        if (this != &other)
+            holder_ = other.holder_ ? other.holder_->clone() : nullptr;
+        return *this;
+    }
+    StepParams& operator=(StepParams&&) noexcept = default;
+
+    /// The parameters as their struct; P must be the type the step registered.
+    template <class P>
+    P& as()
+    {
+        return checked<P>()->value;
+    }
+    template <class P>
+    const P& as() const
+    {
+        return const_cast<StepParams*>(this)->checked<P>()->value;
+    }
+    /// Views into this object's fields (invalidated when it is destroyed or assigned).
+    std::vector<ParamField> fields() { return holder_ ? holder_->fields() : std::vector<ParamField>{}; }
+
+private:
+    struct Base
+    {
+        virtual ~Base() = default;
+        virtual std::unique_ptr<Base> clone() const = 0;
+        virtual std::vector<ParamField> fields() = 0;
+        virtual const std::type_info& type() const = 0;
+    };
+    template <class P>
+    struct Holder final : Base
+    {
+        explicit Holder(P v)
+            : value(std::move(v))
+        {
+        }
+        std::unique_ptr<Base> clone() const override { return std::make_unique<Holder>(value); }
+        std::vector<ParamField> fields() override { return param_fields(value); }
+        const std::type_info& type() const override { return typeid(P); }
+        P value;
+    };
+    template <class P>
+    Holder<P>* checked()
+    {
+        if (!holder_ || holder_->type() != typeid(P))
+            throw std::logic_error("StepParams::as: not the step's parameter type");
+        return static_cast<Holder<P>*>(holder_.get());
+    }
+
+    std::unique_ptr<Base> holder_;
+};
+
+/// The fields as a JSON object: one key per field, enums as their words.
+nlohmann::json params_to_json(StepParams params);
+
+/// What a step has to say about one run, besides the counts the registry measures.
+struct StepOutcome
+{
+    nlohmann::json params = nlohmann::json::object(); ///< the parameters resolved (defaults made
+                                                       ///< concrete), as the report prints them
+    nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
+    std::vector<std::string> warnings;
+};
+
+/// A cleaning step (broken lines, despike, outliers) that removes more than this share of the
+/// points gets a warning: its parameters are probably wrong for the data.
+inline constexpr double kRemovalWarningShare = 0.10;
+
+/// The warning for a cleaning step that removed more than kRemovalWarningShare of its input,
+/// naming the parameters to check; empty otherwise.
+std::string removal_warning(std::string_view step, std::size_t input_points,
+                            std::size_t output_points, std::string_view check);
+
+/// How a front names a parameter in messages: `--max-height` on the CLI, `despike.max_height`
+/// in a pipeline file.
+using ParamNamer = std::function<std::string(std::string_view step, const ParamInfo&)>;
+
+/// The pipeline file's way: "despike.max_height".
+std::string pipeline_name(std::string_view step, const ParamInfo& info);
+
+/// What a step's run gets besides the state and its parameters.
+struct StepContext
+{
+    const Progress* progress = nullptr;
+    ParamNamer name = pipeline_name;
+};
+
+/// A registered step.
+struct Step
+{
+    std::string_view key;     ///< pipeline-file key and CLI command ("despike")
+    std::string_view title;   ///< report name ("despike", "simplify chord")
+    std::string_view summary; ///< one line: the CLI command's help
+    std::string_view details; ///< how the parameters combine: the CLI command's --help footer
+    bool on_by_default = true; ///< runs in the job unless the pipeline file switches it off
+    bool needs_lines = true;   ///< works along scan lines (refuses an unorganized cloud)
+    bool needs_mesh = false;   ///< works on JobState::mesh (refuses a job without one)
+    bool makes_mesh = false;   ///< sets JobState::mesh; any other step that is not a mesh step
+                               ///< changes the points, and the mesh is dropped after it
+    std::function<StepParams()> defaults;
+    std::function<StepOutcome(JobState&, const StepParams&, const StepContext&)> run;
+};
+
+/// Every registered step, in the order the job runs them.
+const std::vector<Step>& steps();
+
+/// The step registered under `key`, or nullptr.
+const Step* find_step(std::string_view key);
+
+} // namespace colorsurf::pipeline

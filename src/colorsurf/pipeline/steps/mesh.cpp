@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+// Step "mesh": scan-line triangulation with vertex normals (SPEC §7).
+#include "colorsurf/pipeline/steps/mesh.h"
+
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/steps.h"
+
+namespace colorsurf::pipeline
+{
+
+Step mesh_step()
+{
+    return {
+        .key = "mesh",
+        .title = "mesh",
+        .summary = "Triangulate a scan between its scan lines",
+        .details = "Neighbouring lines are stitched by the shortest diagonal (or cell by cell "
+                   "of the scanner's grid when the points have sample indices); a triangle never "
+                   "spans a line break, and across lines it may reach 3 x the spacing between "
+                   "lines where its points are.",
+        .makes_mesh = true,
+        .defaults = [] { return StepParams(MeshStepParams{}); },
+        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        {
+            const auto& p = params.as<MeshStepParams>();
+            mesh::TriangulateResult t = mesh::triangulate_scan(state.cloud, p.triangulation,
+                                                               ctx.progress);
+            if (p.normals != VertexNormals::None)
+            {
+                constexpr mesh::NormalWeighting weighting[] = {mesh::NormalWeighting::Angle,
+                                                               mesh::NormalWeighting::Area,
+                                                               mesh::NormalWeighting::Unweighted};
+                mesh::compute_normals(t.mesh, weighting[static_cast<int>(p.normals)]);
+                state.cloud.normals = t.mesh.normals;
+            }
+            StepOutcome out;
+            out.params = params_to_json(params);
+            out.extra = to_json(t.stats);
+            if (t.mesh.face_count() == 0)
+                out.warnings.push_back(
+                    "the mesh step made no triangle: the lines are too far apart for the edge "
+                    "limit, or too short; check " +
+                    param_names(ctx, "mesh", params, {"max_edge"}));
+            state.mesh = std::move(t.mesh);
+            return out;
+        },
+    };
+}
+
+} // namespace colorsurf::pipeline

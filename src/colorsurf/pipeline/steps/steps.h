@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+// The registered steps (pipeline/step.cpp lists them), one file each in pipeline/steps/.
+#pragma once
+
+#include "colorsurf/pipeline/step.h"
+
+#include <initializer_list>
+
+namespace colorsurf::pipeline
+{
+
+Step delete_broken_lines_step(); ///< steps/delete_broken_lines.cpp
+Step despike_step();             ///< steps/despike.cpp
+Step smooth_step();              ///< steps/smooth.cpp
+Step simplify_step();            ///< steps/simplify.cpp
+Step mesh_step();                ///< steps/mesh.cpp
+Step flip_normals_step();        ///< steps/flip_normals.cpp
+
+/// "--max-height, --max-angle" / "despike.max_height, despike.max_angle": the names of some of
+/// a step's parameters as the front spells them, for a warning that says what to check.
+std::string param_names(const StepContext& ctx, std::string_view step, StepParams params,
+                        std::initializer_list<std::string_view> keys);
+
+} // namespace colorsurf::pipeline
