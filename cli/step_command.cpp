@@ -60,7 +60,7 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
                 using R = std::decay_t<decltype(ref)>;
                 if constexpr (std::is_same_v<R, bool*>)
                     // A flag switches its field away from the default: "--no-grid" off.
-                    cmd.add_flag(flag + (*ref ? "{false}" : "{true}"), *ref, help);
+                    cmd.add_flag_callback(flag, [field = ref, to = !*ref] { *field = to; }, help);
                 else if constexpr (std::is_same_v<R, ChoiceRef>)
                 {
                     std::string& value = choices.emplace_back(ref.words[ref.get()]);
