@@ -31,11 +31,9 @@ bool sample_gap(const ScanCloud& cloud, std::size_t i)
 
 } // namespace
 
-double RangeProfile::at(float r) const
+double RangeProfile::interpolate(float r) const
 {
-    if (value.empty())
-        return 0.0;
-    if (range.empty() || r <= range.front())
+    if (r <= range.front())
         return value.front();
     if (r >= range.back())
         return value.back();

@@ -32,7 +32,13 @@ struct RangeProfile
     std::vector<float> range; ///< increasing; empty = constant `value.front()`
     std::vector<float> value; ///< same size as range, or one value; empty = 0
 
-    double at(float r) const;
+    double at(float r) const
+    {
+        if (range.empty()) // constant: the common case without a scanner, inline
+            return value.empty() ? 0.0 : double(value.front());
+        return interpolate(r);
+    }
+    double interpolate(float r) const; ///< at() when range is not empty
 };
 
 /// The profile of (range, distance) samples in up to `bins` bins (ranges ignored when
@@ -48,7 +54,10 @@ struct SamplingScale
     std::optional<Vec3f> scanner; ///< local coordinates
     RangeProfile along;           ///< median step along a line
 
-    double at(const Vec3f& p) const { return along.at(scanner ? (p - *scanner).norm() : 0.0f); }
+    double at(const Vec3f& p) const
+    {
+        return along.at(scanner && !along.range.empty() ? (p - *scanner).norm() : 0.0f);
+    }
 };
 
 /// The scale from the steps between consecutive samples (no sample gap between them) of an

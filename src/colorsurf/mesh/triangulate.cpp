@@ -185,11 +185,23 @@ struct Limits
     RangeProfile across; // relative limits: the spacing across lines by range
     std::optional<Vec3f> scanner;
 
+    float constant2 = -1.0f; // the limit when it does not vary with range (no scanner), else < 0
+
+    void fix_constant()
+    {
+        if (across.value.empty())
+            constant2 = std::numeric_limits<float>::infinity();
+        else if (!scanner || across.range.empty())
+            constant2 = float(kMaxEdgeSpacingFactor * across.value.front()) *
+                        float(kMaxEdgeSpacingFactor * across.value.front());
+    }
+
     float across_limit2(const Vec3f& apex) const
     {
-        const float l =
-            float(kMaxEdgeSpacingFactor * across.at(scanner ? (apex - *scanner).norm() : 0.0f));
-        return across.value.empty() ? std::numeric_limits<float>::infinity() : l * l;
+        if (constant2 >= 0.0f)
+            return constant2;
+        const float l = float(kMaxEdgeSpacingFactor * across.at((apex - *scanner).norm()));
+        return l * l;
     }
 };
 
@@ -225,11 +237,9 @@ struct StripWriter
         const Vec3f ac = pc - pa;
         const float lab = ab.squaredNorm();
         const float lac = ac.squaredNorm();
-        const float lbc = dist2(pb, pc);
-        const bool fits = limits.absolute
-                              ? lab <= limits.along2 && lac <= limits.across2 &&
-                                    lbc <= limits.across2
-                              : fits_across(a, b, c, std::min(lac, lbc));
+        const bool fits = limits.absolute ? lab <= limits.along2 && lac <= limits.across2 &&
+                                                dist2(pb, pc) <= limits.across2
+                                          : fits_across(a, b, c, lac);
         if (!fits)
         {
             ++long_edges;
@@ -244,13 +254,13 @@ struct StripWriter
         out[count++] = flip ? Face{a, c, b} : Face{a, b, c};
     }
 
-    // The distance of c to the nearer end of its edge, then to the edge, bound across_dist2()
-    // from above: nearly every triangle passes on the first, without the polylines.
-    bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c, float nearer_end2) const
+    // The distance of c to an end of its edge, then to the edge, bound across_dist2() from
+    // above: nearly every triangle passes on the first, without the polylines.
+    bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c, float ac2) const
     {
         const float limit2 = limits.across_limit2(pos[c]);
-        return nearer_end2 <= limit2 || point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 ||
-               across(a, b, c) <= limit2;
+        return ac2 <= limit2 || dist2(pos[b], pos[c]) <= limit2 ||
+               point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 || across(a, b, c) <= limit2;
     }
 
     float across(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool corner_only = false) const
@@ -572,6 +582,7 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
         limits.across =
             across_spacing(cloud, metric, breaks, lattice, reversed, strips, limits.scanner);
         limits.absolute = false;
+        limits.fix_constant();
         st.max_edge_along = inf;
         // Reported: the limit at the middle of the ranges (the only one without a scanner).
         const auto& v = limits.across.value;
