@@ -41,7 +41,7 @@ inline void BM_VoxelDownsample_colorsurf(benchmark::State& state)
     std::size_t kept = 0;
     for (auto _ : state)
     {
-        const Mask keep = scan::downsample_voxel(cloud, {.voxel = kVoxel});
+        const Keep keep = scan::downsample_voxel(cloud, {.voxel = kVoxel});
         kept = std::size_t(std::count(keep.begin(), keep.end(), 1));
     }
     report_filter(state, kept, cloud.size());

@@ -158,7 +158,7 @@ void add_delete(CLI::App& app, Context& ctx)
                         });
                     params["keep_inside"] = o->keep_inside;
                     s.cloud =
-                        select_points(cloud, o->keep_inside ? selection : inverted(selection));
+                        select_points(cloud, o->keep_inside ? inside(selection) : outside(selection));
                     s.ms = ms;
                     s.params = params;
                     return s;

@@ -24,7 +24,7 @@ std::size_t count(const std::vector<std::uint8_t>& v)
 TEST(LineBreaks, MissingSamplesAreBreaks)
 {
     ScanCloud full = grid_scan(4, 20);
-    Mask keep(full.size(), 1);
+    Keep keep(full.size(), 1);
     keep[1 * 20 + 7] = keep[1 * 20 + 8] = 0; // line 1 misses samples 7, 8
     const ScanCloud cloud = select_points(full, keep);
     const auto breaks = find_line_breaks(cloud);
@@ -85,7 +85,7 @@ TEST(LineBreaks, SelectPointsMovesABreakToTheNextKeptPoint)
     ScanCloud cloud = grid_scan(2, 10);
     cloud.line_break.assign(cloud.size(), 0);
     cloud.line_break[5] = 1;
-    Mask keep(cloud.size(), 1);
+    Keep keep(cloud.size(), 1);
     keep[5] = keep[6] = 0; // the point with the break and the next one
     keep[10] = 0;          // line 1's first point
     const ScanCloud out = select_points(cloud, keep);

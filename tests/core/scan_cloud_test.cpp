@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <type_traits>
 
 namespace colorsurf
 {
@@ -34,7 +35,7 @@ ScanCloud three_lines()
 TEST(SelectPoints, KeepsEveryChannelInStepWithItsPoint)
 {
     const ScanCloud c = three_lines();
-    Mask keep(c.size(), 1);
+    Keep keep(c.size(), 1);
     keep[1] = keep[6] = keep[11] = 0;
     SelectStats stats;
     const ScanCloud out = select_points(c, keep, &stats);
@@ -56,7 +57,7 @@ TEST(SelectPoints, KeepsEveryChannelInStepWithItsPoint)
 TEST(SelectPoints, EmptiedLinesVanishAndAreCounted)
 {
     const ScanCloud c = three_lines();
-    Mask keep(c.size(), 1);
+    Keep keep(c.size(), 1);
     for (int i = 4; i < 8; ++i)
         keep[static_cast<std::size_t>(i)] = 0;
     SelectStats stats;
@@ -66,9 +67,30 @@ TEST(SelectPoints, EmptiedLinesVanishAndAreCounted)
     EXPECT_EQ(out.positions[4].y(), 2.0f);
 }
 
+// A selection (what to delete) is no keep-mask: passing one where the other is expected, or
+// plain flags where either is, does not compile.
+static_assert(!std::is_convertible_v<Selection, Keep>);
+static_assert(!std::is_convertible_v<Keep, Selection>);
+static_assert(!std::is_convertible_v<Mask, Keep>);
+static_assert(!std::is_convertible_v<Mask, Selection>);
+
+TEST(Selection, OutsideKeepsWhatIsNotSelectedAndInsideWhatIs)
+{
+    Selection selected(6, 0);
+    selected[1] = selected[4] = 1;
+    const Keep out = outside(selected);
+    const Keep in = inside(selected);
+    for (std::size_t i = 0; i < 6; ++i)
+    {
+        EXPECT_EQ(out[i] != 0, selected[i] == 0) << i;
+        EXPECT_EQ(in[i] != 0, selected[i] != 0) << i;
+    }
+    EXPECT_EQ(out.count() + in.count(), selected.size());
+}
+
 TEST(SelectPoints, RejectsAMaskOfTheWrongSize)
 {
-    EXPECT_THAT([] { (void)select_points(three_lines(), Mask(5, 1)); },
+    EXPECT_THAT([] { (void)select_points(three_lines(), Keep(5, 1)); },
                 ThrowsMessage<InvalidInput>(HasSubstr("mask has 5 flags for 12 points")));
 }
 

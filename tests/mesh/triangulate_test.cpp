@@ -77,7 +77,7 @@ TEST(Triangulate, MissingGridSamplesLeaveHolesNotBridges)
 {
     ScanCloud full = grid_scan(20, 30);
     // Drop samples 10..14 of line 8: a hole of 5 points.
-    Mask keep(full.size(), 1);
+    Keep keep(full.size(), 1);
     for (std::uint32_t i = 10; i < 15; ++i)
         keep[8 * 30 + i] = 0;
     const ScanCloud cloud = select_points(full, keep);
@@ -173,7 +173,7 @@ TEST(Triangulate, StartsAtTheClosestPair)
 {
     // Line 1 starts four samples later than line 0 and line 2.
     ScanCloud full = grid_scan(3, 20, false);
-    Mask keep(full.size(), 1);
+    Keep keep(full.size(), 1);
     for (std::uint32_t i = 0; i < 4; ++i)
         keep[20 + i] = 0;
     const ScanCloud cloud = select_points(full, keep);
@@ -335,14 +335,14 @@ TEST_P(SimplifiedRuns, AreBridgedWhileRealGapsStayOpen)
     // A plane scanned in 20 lines of 60 samples; line 8 misses samples 20..29 (a real hole).
     const bool organized = GetParam();
     ScanCloud full = grid_scan(20, 60, organized);
-    Mask holes(full.size(), 1);
+    Keep holes(full.size(), 1);
     for (std::uint32_t i = 20; i < 30; ++i)
         holes[8 * 60 + i] = 0;
     ScanCloud raw = select_points(full, holes);
     ensure_line_breaks(raw);
     // What a simplifier does on a plane: it keeps a few points of each line, the ends, and
     // here none of those next to the hole.
-    Mask keep(raw.size(), 0);
+    Keep keep(raw.size(), 0);
     for (std::size_t k = 0; k < raw.line_count(); ++k)
     {
         const auto [b, e] = raw.line_range(k);
@@ -372,7 +372,7 @@ INSTANTIATE_TEST_SUITE_P(Triangulate, SimplifiedRuns, testing::Bool(),
 TEST(Triangulate, RawGridWithBreaksIsStitchedByCell)
 {
     ScanCloud full = grid_scan(10, 30);
-    Mask keep(full.size(), 1);
+    Keep keep(full.size(), 1);
     for (std::uint32_t i = 5; i < 8; ++i)
         keep[4 * 30 + i] = 0;
     ScanCloud cloud = select_points(full, keep);

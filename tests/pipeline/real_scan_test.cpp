@@ -114,7 +114,7 @@ INSTANTIATE_TEST_SUITE_P(
 ScanCloud with_dropouts(const ScanCloud& cloud, std::uint64_t seed)
 {
     std::mt19937_64 rng(seed);
-    Mask keep(cloud.size(), 1);
+    Keep keep(cloud.size(), 1);
     std::uniform_int_distribution<std::size_t> at(0, cloud.size() - 1), length(2, 12);
     for (std::size_t d = 0; d < cloud.size() / 400; ++d)
     {

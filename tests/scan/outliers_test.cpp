@@ -77,7 +77,7 @@ TEST(StatisticalOutliers, AgreesWithBruteForceNeighbours)
 {
     Noisy n = scattered(200);
     n.cloud = select_points(n.cloud, [&] {
-        Mask every_fifth(n.cloud.size(), 0);
+        Keep every_fifth(n.cloud.size(), 0);
         for (std::size_t i = 0; i < every_fifth.size(); i += 5)
             every_fifth[i] = 1;
         return every_fifth;
@@ -106,7 +106,7 @@ TEST(StatisticalOutliers, AgreesWithBruteForceNeighbours)
 TEST(Outliers, ResultsDoNotDependOnTheThreadCount)
 {
     const Noisy n = scattered(100);
-    Mask a, b, c, d;
+    Keep a, b, c, d;
     {
         tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
         a = remove_statistical_outliers(n.cloud).keep;

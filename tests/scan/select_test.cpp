@@ -34,7 +34,7 @@ using ::testing::ThrowsMessage;
 
 using Polygon = std::vector<Vec2d>;
 
-std::size_t count(const Mask& mask)
+std::size_t count(const Selection& mask)
 {
     return static_cast<std::size_t>(
         std::count_if(mask.begin(), mask.end(), [](std::uint8_t f) { return f != 0; }));
@@ -102,7 +102,7 @@ std::optional<Vec2d> mouse_pixel(const Camera& camera, const Vec3d& world)
 std::size_t expect_selection_matches_projection(const ScanCloud& cloud, const Camera& camera,
                                                 const Polygon& polygon)
 {
-    const Mask selected = select_in_polygon(cloud, camera, polygon);
+    const Selection selected = select_in_polygon(cloud, camera, polygon);
     EXPECT_EQ(selected.size(), cloud.size());
     std::size_t inside = 0;
     std::size_t compared = 0;
@@ -404,10 +404,10 @@ TEST(SelectInPolygonVisibleOnly, SelectsTheFrontHemisphereOfASphere)
     const SphereView v = sphere_view();
     const Polygon whole{{0, 0}, {300, 0}, {300, 300}, {0, 300}};
 
-    const Mask all = select_in_polygon(v.cloud, v.camera, whole);
+    const Selection all = select_in_polygon(v.cloud, v.camera, whole);
     EXPECT_EQ(count(all), v.cloud.size()) << "without visible_only the back is selected too";
 
-    const Mask visible = select_in_polygon(v.cloud, v.camera, whole, {.visible_only = true});
+    const Selection visible = select_in_polygon(v.cloud, v.camera, whole, {.visible_only = true});
     std::size_t front = 0;
     std::size_t front_selected = 0;
     for (std::size_t i = 0; i < v.cloud.size(); ++i)
@@ -437,7 +437,7 @@ TEST(SelectInPolygonVisibleOnly, ALargerToleranceReachesTheSilhouette)
 {
     const SphereView v = sphere_view();
     const Polygon whole{{0, 0}, {300, 0}, {300, 300}, {0, 300}};
-    const Mask visible = select_in_polygon(
+    const Selection visible = select_in_polygon(
         v.cloud, v.camera, whole, {.visible_only = true, .depth_tolerance = 0.1 * v.radius});
     for (std::size_t i = 0; i < v.cloud.size(); ++i)
     {
@@ -474,7 +474,7 @@ TEST(SelectInPolygonVisibleOnly, AnOrthographicOccluderHidesWhatLiesBehindIt)
     }
     const Camera camera = ortho_camera(100, 100);
     const Polygon whole{{0, 0}, {100, 0}, {100, 100}, {0, 100}};
-    const Mask visible = select_in_polygon(cloud, camera, whole, {.visible_only = true});
+    const Selection visible = select_in_polygon(cloud, camera, whole, {.visible_only = true});
     for (std::size_t i = 0; i < cloud.size(); ++i)
     {
         const Vec3f& p = cloud.positions[i];
@@ -494,9 +494,9 @@ TEST(SelectInPolygonVisibleOnly, IsTheSameForAnyThreadCount)
     const SphereView v = sphere_view();
     const Polygon lasso = star({150, 150}, 140, 60, 6);
     const PolygonSelectParams params{.visible_only = true, .point_size = 2};
-    const Mask parallel = select_in_polygon(v.cloud, v.camera, lasso, params);
+    const Selection parallel = select_in_polygon(v.cloud, v.camera, lasso, params);
     tbb::task_arena one(1);
-    Mask serial;
+    Selection serial;
     one.execute([&] { serial = select_in_polygon(v.cloud, v.camera, lasso, params); });
     EXPECT_EQ(parallel, serial);
     EXPECT_GT(count(serial), 0u);
@@ -506,8 +506,8 @@ TEST(SelectInPolygonVisibleOnly, OnlyPointsInsideThePolygonAreSelected)
 {
     const SphereView v = sphere_view();
     const Polygon lasso = star({150, 150}, 140, 60, 6);
-    const Mask inside = select_in_polygon(v.cloud, v.camera, lasso);
-    const Mask visible = select_in_polygon(v.cloud, v.camera, lasso, {.visible_only = true});
+    const Selection inside = select_in_polygon(v.cloud, v.camera, lasso);
+    const Selection visible = select_in_polygon(v.cloud, v.camera, lasso, {.visible_only = true});
     std::size_t front_inside = 0;
     for (std::size_t i = 0; i < v.cloud.size(); ++i)
     {
@@ -552,7 +552,7 @@ TEST(SelectLines, SelectsEveryPointOfTheListedLinesAndNothingElse)
 {
     const ScanCloud cloud = lines_of({4, 7, 3, 9, 5});
     const std::vector<std::uint32_t> wanted{3, 1, 3};
-    const Mask selected = select_lines(cloud, wanted);
+    const Selection selected = select_lines(cloud, wanted);
     const auto line = line_of_each_point(cloud);
     for (std::size_t i = 0; i < cloud.size(); ++i)
         EXPECT_EQ(selected[i] != 0, line[i] == 1 || line[i] == 3) << "point " << i;
@@ -580,7 +580,7 @@ TEST(SelectBrokenLines, SelectsTheSynthesizedStrayLinesAndNoRegularLine)
         params.broken_lines = 6;
         const SynthResult scan = synthesize(params);
         ASSERT_EQ(scan.truth.broken_lines.size(), 6u);
-        const Mask selected = select_broken_lines(scan.cloud, {.min_points = 6});
+        const Selection selected = select_broken_lines(scan.cloud, {.min_points = 6});
         std::vector<bool> stray(scan.cloud.line_count(), false);
         for (auto k : scan.truth.broken_lines)
             stray[k] = true;
@@ -600,7 +600,7 @@ TEST(SelectBrokenLines, ShortLinesAreBrokenWhenMinLengthIsSet)
     for (std::size_t i = 10; i < 20; ++i)
         cloud.positions[i].x() *= 0.1f;
     EXPECT_EQ(count(select_broken_lines(cloud, {.min_points = 5})), 0u);
-    const Mask selected = select_broken_lines(cloud, {.min_points = 5, .min_length = 2.0});
+    const Selection selected = select_broken_lines(cloud, {.min_points = 5, .min_length = 2.0});
     const auto line = line_of_each_point(cloud);
     for (std::size_t i = 0; i < cloud.size(); ++i)
         EXPECT_EQ(selected[i] != 0, line[i] == 1) << "point " << i;
@@ -623,7 +623,7 @@ TEST(SelectInBox, ComparesWorldCoordinates)
     BBox box;
     box.add(cloud.origin + Vec3d(3.2, 4.1, -100));
     box.add(cloud.origin + Vec3d(11.7, 9.3, 100));
-    const Mask selected = select_in_box(cloud, box);
+    const Selection selected = select_in_box(cloud, box);
     std::size_t expected = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i)
     {
@@ -648,7 +648,7 @@ TEST(SelectHalfspace, SelectsThePositiveSideInWorldCoordinates)
     const ScanCloud cloud = shifted_cloud();
     const Vec3d point = cloud.origin + Vec3d(10, 7, 0);
     const Vec3d normal(1.0, -2.0, 0.5);
-    const Mask selected = select_halfspace(cloud, point, normal);
+    const Selection selected = select_halfspace(cloud, point, normal);
     std::size_t expected = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i)
     {
@@ -679,7 +679,7 @@ TEST(SelectSmallComponents, SelectsTheSmallBlobAndKeepsTheLargest)
     const std::size_t small = 36;
     for (const double radius : {0.0, 1.5}) // 0 = 3 x median spacing = 3
     {
-        const Mask selected = select_small_components(cloud, {.radius = radius});
+        const Selection selected = select_small_components(cloud, {.radius = radius});
         for (std::size_t i = 0; i < cloud.size(); ++i)
             EXPECT_EQ(selected[i] != 0, i < small) << "point " << i << ", radius " << radius;
     }
@@ -694,7 +694,7 @@ TEST(SelectSmallComponents, TiesGoToTheComponentWithTheSmallestIndex)
     ScanCloud cloud;
     add_blob(cloud, Vec3d(50, 0, 0), 5, 1.0);
     add_blob(cloud, Vec3d(0, 0, 0), 5, 1.0);
-    const Mask selected = select_small_components(cloud, {.radius = 1.5});
+    const Selection selected = select_small_components(cloud, {.radius = 1.5});
     for (std::size_t i = 0; i < cloud.size(); ++i)
         EXPECT_EQ(selected[i] != 0, i >= 25) << "point " << i;
 }
@@ -766,7 +766,7 @@ TEST(SelectSmallComponents, MatchesBruteForceOnRandomClouds)
         {
             ASSERT_GT(roots.size(), keep + 1) << "radius " << t.radius;
             const std::vector<std::size_t> kept(roots.begin(), roots.begin() + keep);
-            const Mask selected =
+            const Selection selected =
                 select_small_components(cloud, {.radius = t.radius, .keep_largest = keep});
             for (std::size_t i = 0; i < cloud.size(); ++i)
             {
@@ -788,9 +788,9 @@ TEST(SelectSmallComponents, IsTheSameForAnyThreadCount)
     params.broken_lines = 5;
     const ScanCloud cloud = synthesize(params).cloud;
     const ComponentParams cp{.keep_largest = 2};
-    const Mask parallel = select_small_components(cloud, cp);
+    const Selection parallel = select_small_components(cloud, cp);
     tbb::task_arena one(1);
-    Mask serial;
+    Selection serial;
     one.execute([&] { serial = select_small_components(cloud, cp); });
     EXPECT_EQ(parallel, serial);
 }

@@ -60,7 +60,7 @@ double distance_to_polyline(const Vec3d& p, const std::vector<Vec3d>& polyline)
     return best;
 }
 
-std::vector<Vec3d> kept_polyline(const ScanCloud& cloud, const Mask& keep, std::size_t line)
+std::vector<Vec3d> kept_polyline(const ScanCloud& cloud, const Keep& keep, std::size_t line)
 {
     std::vector<Vec3d> out;
     const auto [b, e] = cloud.line_range(line);
@@ -70,7 +70,8 @@ std::vector<Vec3d> kept_polyline(const ScanCloud& cloud, const Mask& keep, std::
     return out;
 }
 
-std::size_t count(const Mask& mask)
+template <class Flags>
+std::size_t count(const Flags& mask)
 {
     return static_cast<std::size_t>(
         std::count_if(mask.begin(), mask.end(), [](std::uint8_t f) { return f != 0; }));
@@ -88,9 +89,11 @@ ScanCloud vase(ScanMode mode, double noise = 0.0, std::uint32_t lines = 40,
 }
 
 // The spec's chord rule written the slow, obvious way: from each anchor, extend while every
-// point between lies within S of the chord, checking all of them every time.
-Mask naive_chord(const ScanCloud& cloud, Mask keep, double s)
+// point between lies within S of the chord, checking all of them every time. `forced` points
+// (the color boundaries) are kept.
+Keep naive_chord(const ScanCloud& cloud, const Mask& boundary, double s)
 {
+    Keep keep(boundary);
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
     {
         const auto [b, e] = cloud.line_range(k);
@@ -122,7 +125,7 @@ Mask naive_chord(const ScanCloud& cloud, Mask keep, double s)
 
 // For each removed point, the distance to the segment of the two kept points that bracket it
 // (the chord it was removed under); the maximum over the cloud.
-double max_bracketed_distance(const ScanCloud& cloud, const Mask& keep)
+double max_bracketed_distance(const ScanCloud& cloud, const Keep& keep)
 {
     double worst = 0.0;
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -145,7 +148,7 @@ double max_bracketed_distance(const ScanCloud& cloud, const Mask& keep)
 // SPEC §5 color error, until meshes exist: for each original point, the Euclidean RGB error
 // (eq. 3.7) between its color and the color interpolated linearly, by arc length along its
 // line, between the two kept points that bracket it. The mean over all points.
-double mean_color_error(const ScanCloud& cloud, const Mask& keep)
+double mean_color_error(const ScanCloud& cloud, const Keep& keep)
 {
     double sum = 0.0;
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -206,8 +209,8 @@ TEST(SimplifyFactor, KeepsEndsEveryNthAndColorBoundaries)
         [](double x) {
             return x < 7.5 ? Rgb8{200, 30, 35} : Rgb8{30, 60, 170};
         });
-    const Mask keep = simplify_factor(cloud, {.n = 5});
-    Mask expected(23, 0);
+    const Keep keep = simplify_factor(cloud, {.n = 5});
+    Keep expected(23, 0);
     for (const std::size_t i : {0, 5, 10, 15, 20, 22, 7, 8})
         expected[i] = 1;
     EXPECT_EQ(keep, expected);
@@ -224,7 +227,7 @@ TEST(SimplifyFactor, EveryLineOfASynthScan)
     {
         const ScanCloud cloud = vase(mode);
         const Mask boundary = color_boundaries(cloud);
-        const Mask keep = simplify_factor(cloud, {.n = 4});
+        const Keep keep = simplify_factor(cloud, {.n = 4});
         for (std::size_t k = 0; k < cloud.line_count(); ++k)
         {
             const auto [b, e] = cloud.line_range(k);
@@ -246,7 +249,7 @@ TEST(SimplifySpatial, KeptPointsAreAtLeastDApartAndRemovedOnesWithinD)
         const ScanCloud cloud = vase(mode, 0.05);
         const Mask boundary = color_boundaries(cloud);
         const double d = 3.0 * median_spacing(cloud);
-        const Mask keep = simplify_spatial(cloud, {.distance = d});
+        const Keep keep = simplify_spatial(cloud, {.distance = d});
         EXPECT_EQ(keep, simplify_spatial(cloud)) << "0 = 3 s";
         std::size_t removed = 0;
         for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -393,7 +396,7 @@ TEST(SimplifyChord, RemovedPointsLieWithinToleranceOfTheKeptPolyline)
         {
             const ScanCloud cloud = vase(mode, 0.03);
             const ChordParams params{.tolerance = tolerance};
-            const Mask keep = simplify_chord(cloud, params);
+            const Keep keep = simplify_chord(cloud, params);
             ASSERT_EQ(keep.size(), cloud.size());
             std::size_t removed = 0;
             for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -442,7 +445,7 @@ TEST(SimplifyChord, IsExactlyTheGreedyChordOfTheSpec)
         {
             const ScanCloud& cloud = clouds[c];
             const Mask forced = color_boundaries(cloud);
-            const Mask keep = simplify_chord(cloud, {.tolerance = tolerance});
+            const Keep keep = simplify_chord(cloud, {.tolerance = tolerance});
             // The library shaves S by 1e-9 (simplify.h); so does the reference, so that the
             // two can only differ by rounding a distance that sits right at S.
             EXPECT_EQ(keep, naive_chord(cloud, forced, tolerance * (1.0 - 1e-9)))
@@ -457,7 +460,7 @@ TEST(SimplifyChord, KeepsEveryColorBoundaryPointAndStillTheGuarantee)
         const ScanCloud cloud = vase(mode, 0.02);
         const Mask boundary = color_boundaries(cloud);
         ASSERT_GT(count(boundary), 0u);
-        const Mask keep = simplify_chord(cloud, {.tolerance = 0.5});
+        const Keep keep = simplify_chord(cloud, {.tolerance = 0.5});
         for (std::size_t i = 0; i < cloud.size(); ++i)
             if (boundary[i])
             {
@@ -466,7 +469,7 @@ TEST(SimplifyChord, KeepsEveryColorBoundaryPointAndStillTheGuarantee)
         EXPECT_LE(max_bracketed_distance(cloud, keep), 0.5);
         // Across lines too.
         const Mask across = color_boundaries(cloud, {.across_lines = true});
-        const Mask keep_across =
+        const Keep keep_across =
             simplify_chord(cloud, {.tolerance = 0.5, .color = {.across_lines = true}});
         for (std::size_t i = 0; i < cloud.size(); ++i)
             if (across[i])
@@ -480,7 +483,7 @@ TEST(SimplifyChord, KeepsEveryColorBoundaryPointAndStillTheGuarantee)
 TEST(SimplifyChord, TinyToleranceKeepsEveryPointOfANoisyLine)
 {
     const ScanCloud cloud = vase(ScanMode::Rotating, 0.05, 10, 200);
-    const Mask keep = simplify_chord(cloud, {.tolerance = 1e-6 * median_spacing(cloud)});
+    const Keep keep = simplify_chord(cloud, {.tolerance = 1e-6 * median_spacing(cloud)});
     EXPECT_EQ(count(keep), cloud.size());
 }
 
@@ -489,7 +492,7 @@ TEST(SimplifyChord, SimplifiesASmoothLineByALot)
     for (const ScanMode mode : test::kScanModes)
     {
         const ScanCloud cloud = vase(mode, 0.0);
-        const Mask keep = simplify_chord(cloud, {.color = {.enabled = false}}); // S = 0.5 s
+        const Keep keep = simplify_chord(cloud, {.color = {.enabled = false}}); // S = 0.5 s
         EXPECT_LT(count(keep), cloud.size() / 5) << to_string(mode);
         EXPECT_LE(max_bracketed_distance(cloud, keep), 0.5 * median_spacing(cloud));
     }
@@ -529,7 +532,7 @@ TEST(SimplifyChord, PropertyOnNoisyLinesForManyTolerances)
         const Mask none(cloud.size(), 0);
         for (const double tolerance : {1e-9, 0.001, 0.005, 0.02, 0.05, 0.2, 1.0, 5.0})
         {
-            const Mask keep = simplify_chord(cloud, {.tolerance = tolerance});
+            const Keep keep = simplify_chord(cloud, {.tolerance = tolerance});
             ASSERT_EQ(keep.size(), cloud.size());
             // The guarantee, against the polyline of kept points of each line...
             for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -550,7 +553,7 @@ TEST(SimplifyChord, PropertyOnNoisyLinesForManyTolerances)
                 << "seed " << seed << " S " << tolerance;
         }
         // S -> 0 keeps every point but one of each repeated pair (it lies on its chord exactly).
-        const Mask tiny = simplify_chord(cloud, {.tolerance = 1e-12});
+        const Keep tiny = simplify_chord(cloud, {.tolerance = 1e-12});
         for (std::size_t i = 1; i + 1 < cloud.size(); ++i)
             if (!(cloud.positions[i] == cloud.positions[i - 1]) &&
                 !(cloud.positions[i] == cloud.positions[i + 1]))
@@ -813,7 +816,7 @@ TEST(DownsampleVoxel, OneInputPointPerOccupiedVoxelNearestItsCentroid)
             {.object = SynthObject::Sphere, .lines = 60, .points_per_line = 200, .noise = 0.05})
             .cloud;
     const double voxel = 2.5;
-    const Mask keep = downsample_voxel(cloud, {.voxel = voxel});
+    const Keep keep = downsample_voxel(cloud, {.voxel = voxel});
     ASSERT_EQ(keep.size(), cloud.size());
     // Voxels are aligned to the bounding box minimum of the stored positions.
     Eigen::Vector3f lo = cloud.positions[0];
@@ -873,12 +876,12 @@ TEST(SimplifyColorBoundary, KeepsMoreBoundaryPointsAndLowerColorErrorAtTheSameCo
         const std::size_t boundary_points = count(truth);
         ASSERT_GT(boundary_points, 100u);
         const double tolerance = 0.5 * median_spacing(cloud);
-        const Mask with_color = simplify_chord(cloud, {.tolerance = tolerance});
+        const Keep with_color = simplify_chord(cloud, {.tolerance = tolerance});
         const std::size_t target = count(with_color);
 
         // The plain run keeps fewer points at the same S; lower S until the counts agree.
         double lo = 0.01 * tolerance, hi = tolerance;
-        Mask plain;
+        Keep plain;
         for (int iteration = 0; iteration < 40; ++iteration)
         {
             const double s = std::sqrt(lo * hi);
@@ -926,7 +929,7 @@ TEST(Simplify, TinyLinesKeepAllTheirPointsAndEmptyCloudsGiveEmptyResults)
             cloud.positions.emplace_back(static_cast<float>(j), 0.0f, static_cast<float>(k));
         cloud.end_line();
     }
-    const Mask all(cloud.size(), 1);
+    const Keep all(cloud.size(), 1);
     EXPECT_EQ(simplify_factor(cloud, {.n = 10}), all);
     EXPECT_EQ(simplify_spatial(cloud, {.distance = 100.0}), all);
     EXPECT_EQ(simplify_chord(cloud, {.tolerance = 100.0}), all);

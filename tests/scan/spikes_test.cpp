@@ -82,7 +82,7 @@ TEST(RemoveSpikesLine, ThreePointTestOnAHandMadeLine)
     c.positions[21].y() = -8;
     c.end_line();
     const auto r = remove_spikes(c, {.max_height = 1.0});
-    Mask expected(c.size(), 1);
+    Keep expected(c.size(), 1);
     expected[10] = expected[20] = expected[21] = 0;
     EXPECT_EQ(r.keep, expected);
     EXPECT_EQ(r.single_spikes, 1u);
@@ -116,7 +116,7 @@ TEST(RemoveSpikesLine, ResultsDoNotDependOnTheThreadCount)
 {
     const auto scan = synthesize(
         {.lines = 200, .points_per_line = 300, .noise = 0.05, .spike_rate = 0.02, .seed = 5});
-    Mask one, two;
+    Keep one, two;
     {
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
         one = remove_spikes(scan.cloud).keep;

@@ -85,7 +85,7 @@ void validate(const ScanCloud& cloud)
         throw InvalidInput("ScanCloud.origin is not finite");
 }
 
-ScanCloud select_points(const ScanCloud& cloud, const Mask& mask, SelectStats* stats)
+ScanCloud select_points(const ScanCloud& cloud, const Keep& mask, SelectStats* stats)
 {
     if (mask.size() != cloud.size())
         throw InvalidInput("mask has " + std::to_string(mask.size()) + " flags for " +
@@ -150,12 +150,17 @@ ScanCloud select_points(const ScanCloud& cloud, const Mask& mask, SelectStats* s
     return out;
 }
 
-Mask inverted(const Mask& mask)
+Keep outside(const Selection& selection)
 {
-    Mask out(mask.size());
-    for (std::size_t i = 0; i < mask.size(); ++i)
-        out[i] = mask[i] ? 0 : 1;
+    Keep out(selection.size(), 0);
+    for (std::size_t i = 0; i < selection.size(); ++i)
+        out[i] = selection[i] ? 0 : 1;
     return out;
+}
+
+Keep inside(const Selection& selection)
+{
+    return Keep(selection.flags());
 }
 
 BBox bounding_box(const ScanCloud& cloud)

@@ -25,7 +25,64 @@ std::string_view to_string(ScanMode mode);
 /// Parses "unknown", "translating", "rotating"; throws InvalidInput otherwise.
 ScanMode scan_mode_from_string(std::string_view text);
 
-using Mask = std::vector<std::uint8_t>; ///< one flag per point, 1 = keep (bytes, so it has data())
+/// One byte flag per point, of the meaning its user documents (1 = color boundary, 1 = spike,
+/// 1 = on the platform). Bytes, so it has data().
+using Mask = std::vector<std::uint8_t>;
+
+/// Per-point flags of one fixed meaning, a distinct type per meaning (DESIGN.md: Keep and
+/// Selection), so that a selection cannot be passed where a keep-mask is expected: made only
+/// explicitly, from a size and a value or from the flags.
+template <class Meaning>
+class PointFlags
+{
+public:
+    using value_type = std::uint8_t;
+    using iterator = Mask::iterator;
+    using const_iterator = Mask::const_iterator;
+
+    PointFlags() = default;
+    PointFlags(std::size_t size, std::uint8_t value)
+        : flags_(size, value)
+    {
+    }
+    explicit PointFlags(Mask flags)
+        : flags_(std::move(flags))
+    {
+    }
+
+    std::size_t size() const { return flags_.size(); }
+    bool empty() const { return flags_.empty(); }
+    std::uint8_t& operator[](std::size_t i) { return flags_[i]; }
+    std::uint8_t operator[](std::size_t i) const { return flags_[i]; }
+    std::uint8_t* data() { return flags_.data(); }
+    const std::uint8_t* data() const { return flags_.data(); }
+    auto begin() { return flags_.begin(); }
+    auto end() { return flags_.end(); }
+    auto begin() const { return flags_.begin(); }
+    auto end() const { return flags_.end(); }
+    const Mask& flags() const { return flags_; }
+    /// Points whose flag is set.
+    std::size_t count() const
+    {
+        std::size_t n = 0;
+        for (const std::uint8_t f : flags_)
+            n += f != 0;
+        return n;
+    }
+    bool operator==(const PointFlags&) const = default;
+
+private:
+    Mask flags_;
+};
+
+struct KeepMeaning;
+struct SelectionMeaning;
+/// 1 = keep the point: what the simplifiers, despike and outlier removal return and
+/// select_points() takes.
+using Keep = PointFlags<KeepMeaning>;
+/// 1 = the point is selected (for deletion, unless the caller keeps the inside): what the
+/// select_* functions return.
+using Selection = PointFlags<SelectionMeaning>;
 
 /// A color laser scan: points in acquisition order, grouped into scan lines.
 ///
@@ -88,15 +145,17 @@ struct SelectStats
     std::size_t removed_lines = 0; ///< lines left empty, which vanish
 };
 
-/// Keeps the points whose mask flag is non-zero, with every channel and the line structure kept
-/// in step; lines left empty vanish; a removed point's line break moves to the next point kept
-/// on its line. mask.size() must equal cloud.size().
+/// Keeps the points whose flag is set, with every channel and the line structure kept in step;
+/// lines left empty vanish; a removed point's line break moves to the next point kept on its
+/// line. keep.size() must equal cloud.size().
 /// \throws InvalidInput on a mask of the wrong size.
-[[nodiscard]] ScanCloud select_points(const ScanCloud& cloud, const Mask& mask,
+[[nodiscard]] ScanCloud select_points(const ScanCloud& cloud, const Keep& keep,
                                       SelectStats* stats = nullptr);
 
-/// 1 where `mask` is 0 and 0 where it is not: a selection turned into a keep-mask.
-[[nodiscard]] Mask inverted(const Mask& mask);
+/// The points not selected: what deleting the selection keeps.
+[[nodiscard]] Keep outside(const Selection& selection);
+/// The selected points: what keeping the selection (deleting the rest) keeps.
+[[nodiscard]] Keep inside(const Selection& selection);
 
 /// Bounding box of the world positions (origin added).
 BBox bounding_box(const ScanCloud& cloud);

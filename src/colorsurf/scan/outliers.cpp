@@ -61,7 +61,7 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
                            std::to_string(params.std_ratio));
     OutlierResult r;
     const std::size_t n = cloud.size();
-    r.keep.assign(n, 1);
+    r.keep = Keep(n, 1);
     if (n <= params.k)
         return r; // too few points to judge: nothing is an outlier
 
@@ -184,7 +184,7 @@ OutlierResult remove_radius_outliers(const ScanCloud& cloud, const RadiusOutlier
         throw InvalidInput("RadiusOutlierParams.min_neighbors must be >= 1");
     OutlierResult r;
     const std::size_t n = cloud.size();
-    r.keep.assign(n, 1);
+    r.keep = Keep(n, 1);
     if (n == 0)
         return r;
     double radius = params.radius;

@@ -26,7 +26,7 @@ struct RadiusOutlierParams
 
 struct OutlierResult
 {
-    Mask keep; ///< one flag per point, 0 = outlier
+    Keep keep; ///< one flag per point, 0 = outlier
     std::size_t removed = 0;
     double mean_distance = 0.0; ///< statistical: mean of the per-point mean k-NN distances
     double sigma = 0.0;         ///< statistical: their standard deviation

@@ -654,7 +654,7 @@ bool inside_polygon(std::span<const Vec2d> polygon, const Vec2d& p)
     return inside_polygon_unchecked(polygon, p);
 }
 
-Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
+Selection select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                        std::span<const Vec2d> polygon_pixels, const PolygonSelectParams& params,
                        const Progress* progress)
 {
@@ -677,7 +677,7 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
         bands.emplace(polygon, bounds.min.y(), bounds.max.y());
     const Projector projector(camera, cloud.origin);
     const std::size_t n = cloud.size();
-    Mask selected(n, 0);
+    Selection selected(n, 0);
     // One pass over the points, two with the depth buffer.
     detail::ProgressCounter counter(progress, "select_in_polygon", params.visible_only ? 2 * n : n);
 
@@ -747,7 +747,7 @@ Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
     return selected;
 }
 
-Mask select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines)
+Selection select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines)
 {
     validate(cloud);
     for (std::uint32_t k : lines)
@@ -755,7 +755,7 @@ Mask select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines)
             throw InvalidInput("select_lines: line index " + std::to_string(k) +
                                " is out of range, the cloud has " +
                                std::to_string(cloud.line_count()) + " lines");
-    Mask selected(cloud.size(), 0);
+    Selection selected(cloud.size(), 0);
     for (std::uint32_t k : lines)
     {
         const auto [begin, end] = cloud.line_range(k);
@@ -765,7 +765,7 @@ Mask select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines)
     return selected;
 }
 
-Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
+Selection select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
 {
     if (!(std::isfinite(params.min_length) && params.min_length >= 0.0))
         throw InvalidInput("BrokenLineParams.min_length must be finite and >= 0, got " +
@@ -797,7 +797,7 @@ Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
         min_points = std::max(min_points, params.min_share * median_of(points));
         min_length = std::max(min_length, params.min_share * median_of(length));
     }
-    Mask selected(cloud.size(), 0);
+    Selection selected(cloud.size(), 0);
     for (std::size_t k = 0; k < lines; ++k)
         if (double(points[k]) < min_points || length[k] < min_length)
         {
@@ -808,12 +808,12 @@ Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params)
     return selected;
 }
 
-Mask select_in_box(const ScanCloud& cloud, const BBox& box)
+Selection select_in_box(const ScanCloud& cloud, const BBox& box)
 {
     if (box.min.hasNaN() || box.max.hasNaN())
         throw InvalidInput("select_in_box: the box has a NaN coordinate");
     validate(cloud);
-    Mask selected(cloud.size(), 0);
+    Selection selected(cloud.size(), 0);
     if (box.empty())
         return selected;
     // Shift the box into the stored frame once instead of adding the origin to every point.
@@ -832,7 +832,7 @@ Mask select_in_box(const ScanCloud& cloud, const BBox& box)
     return selected;
 }
 
-Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& normal)
+Selection select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& normal)
 {
     if (!point.allFinite())
         throw InvalidInput("select_halfspace: the plane's point is not finite");
@@ -843,7 +843,7 @@ Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec3d& n
     validate(cloud);
     // n · (origin + p - point) > 0  <=>  n · p > n · (point - origin), computed once.
     const double offset = normal.dot(point - cloud.origin);
-    Mask selected(cloud.size(), 0);
+    Selection selected(cloud.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), kGrain),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
@@ -869,7 +869,7 @@ double component_radius(const ScanCloud& cloud, const ComponentParams& params)
     return 3.0 * scale.along.at(*at);
 }
 
-Mask select_small_components(const ScanCloud& cloud, const ComponentParams& params,
+Selection select_small_components(const ScanCloud& cloud, const ComponentParams& params,
                              const Progress* progress)
 {
     if (!(std::isfinite(params.radius) && params.radius >= 0.0))
@@ -881,7 +881,7 @@ Mask select_small_components(const ScanCloud& cloud, const ComponentParams& para
         throw InvalidInput("select_small_components: at most " +
                            std::to_string(kMaxComponentPoints) + " points, got " +
                            std::to_string(n));
-    Mask selected(n, 0);
+    Selection selected(n, 0);
     if (n <= params.keep_largest)
         return selected; // every point is in one of the kept components
     const double radius = component_radius(cloud, params);

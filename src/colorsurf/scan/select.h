@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Redundant-data deletion (SPEC §2, thesis 3.1): selection through the camera, by scan line and
 // by spatial partition. Every function returns a selection mask (1 = selected); delete with
-// select_points(cloud, inverted(selection)).
+// select_points(cloud, outside(selection)).
 #pragma once
 
 #include "colorsurf/core/params.h"
@@ -56,14 +56,14 @@ struct PolygonSelectParams
 /// \throws InvalidInput for fewer than 3 vertices or a non-finite one, invalid params, a camera
 /// with non-finite matrices or an empty viewport (or, with visible_only, one over 8192 x 8192
 /// pixels), or a cloud that fails validate(); Cancelled once `progress` is cancelled.
-[[nodiscard]] Mask select_in_polygon(const ScanCloud& cloud, const Camera& camera,
+[[nodiscard]] Selection select_in_polygon(const ScanCloud& cloud, const Camera& camera,
                                      std::span<const Vec2d> polygon_pixels,
                                      const PolygonSelectParams& params = {},
                                      const Progress* progress = nullptr);
 
 /// Every point of the listed scan lines (SPEC §2, thesis 6.2); repeated indices are harmless.
 /// \throws InvalidInput naming the first index out of range and the line count.
-[[nodiscard]] Mask select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines);
+[[nodiscard]] Selection select_lines(const ScanCloud& cloud, std::span<const std::uint32_t> lines);
 
 struct BrokenLineParams
 {
@@ -95,17 +95,17 @@ void visit_params(BrokenLineParams& p, V&& v)
 /// lines are judged against the scan's own lines, whatever its size and unit. A cloud of one
 /// line is judged by min_points and min_length alone.
 /// \throws InvalidInput for a negative or non-finite min_length, or min_share outside [0, 1).
-[[nodiscard]] Mask select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params = {});
+[[nodiscard]] Selection select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params = {});
 
 /// Points inside an axis-aligned box given in world coordinates (the global shift included),
 /// bounds inclusive (SPEC §2, Fig 6.6c); an empty box selects nothing, infinite bounds are fine.
 /// \throws InvalidInput for a NaN bound.
-[[nodiscard]] Mask select_in_box(const ScanCloud& cloud, const BBox& box);
+[[nodiscard]] Selection select_in_box(const ScanCloud& cloud, const BBox& box);
 
 /// Points strictly on the positive side of the plane through `point` (world) with normal
 /// `normal`: normal · (world - point) > 0 (SPEC §2, Fig 6.6c); points on the plane are not.
 /// \throws InvalidInput for a zero or non-finite normal or a non-finite point.
-[[nodiscard]] Mask select_halfspace(const ScanCloud& cloud, const Vec3d& point,
+[[nodiscard]] Selection select_halfspace(const ScanCloud& cloud, const Vec3d& point,
                                     const Vec3d& normal);
 
 struct ComponentParams
@@ -127,7 +127,7 @@ double component_radius(const ScanCloud& cloud, const ComponentParams& params);
 /// Reports to `progress` per block of cells.
 /// \throws InvalidInput for a negative or non-finite radius, or when the default radius is 0
 /// (the median point spacing is 0); Cancelled once `progress` is cancelled.
-[[nodiscard]] Mask select_small_components(const ScanCloud& cloud,
+[[nodiscard]] Selection select_small_components(const ScanCloud& cloud,
                                            const ComponentParams& params = {},
                                            const Progress* progress = nullptr);
 

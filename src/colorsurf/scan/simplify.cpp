@@ -919,11 +919,11 @@ double resolve_scale(double value, double factor, const ScanCloud& cloud)
     return value > 0.0 ? value : factor * median_spacing(cloud);
 }
 
-Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params, const Progress* progress)
+Keep simplify_factor(const ScanCloud& cloud, const FactorParams& params, const Progress* progress)
 {
     if (params.n < 2)
         throw InvalidInput("FactorParams.n must be >= 2, got " + std::to_string(params.n));
-    Mask keep = forced_points(cloud, params.color);
+    Keep keep(forced_points(cloud, params.color)); // forced points are kept
     ProgressCounter counter(progress, "simplify_factor", cloud.size());
     const std::size_t n = params.n;
     std::uint8_t* flags = keep.data();
@@ -941,10 +941,10 @@ Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params, const P
     return keep;
 }
 
-Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params, const Progress* progress)
+Keep simplify_spatial(const ScanCloud& cloud, const SpatialParams& params, const Progress* progress)
 {
     check_scale(params.distance, "SpatialParams.distance");
-    Mask keep = forced_points(cloud, params.color);
+    Keep keep(forced_points(cloud, params.color)); // forced points are kept
     const double d = resolve_scale(params.distance, kSpatialSpacingFactor, cloud);
     const double d2 = d * d;
     ProgressCounter counter(progress, "simplify_spatial", cloud.size());
@@ -1013,10 +1013,10 @@ std::vector<float> local_chord_tolerance(const ScanCloud& cloud)
     return out;
 }
 
-Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params, const Progress* progress)
+Keep simplify_chord(const ScanCloud& cloud, const ChordParams& params, const Progress* progress)
 {
     check_scale(params.tolerance, "ChordParams.tolerance");
-    Mask keep = forced_points(cloud, params.color);
+    Keep keep(forced_points(cloud, params.color)); // forced points are kept
     const bool local = params.tolerance == 0.0 && cloud.line_count() > 1;
     const double tolerance =
         local ? 0.0 : resolve_scale(params.tolerance, kChordSpacingFactor, cloud);
@@ -1072,7 +1072,7 @@ ScanCloud simplify_grid(const ScanCloud& cloud, const GridParams& params, const 
     return out;
 }
 
-Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const Progress* progress)
+Keep downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const Progress* progress)
 {
     check_scale(params.voxel, "VoxelParams.voxel");
     validate(cloud);
@@ -1088,7 +1088,7 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const P
     if (n == 0 || !(voxel > 0.0))
     {
         counter.finish();
-        return Mask(n, 1);
+        return Keep(n, 1);
     }
 
     Eigen::Vector3f lo = cloud.positions.front(), hi = lo;
@@ -1153,7 +1153,7 @@ Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const P
         }
         step(i);
     }
-    Mask keep(n, 0);
+    Keep keep(n, 0);
     for (std::size_t v = 0; v < voxels; ++v)
         keep[best[v]] = 1;
     counter.finish();

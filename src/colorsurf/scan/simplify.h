@@ -46,7 +46,7 @@ struct FactorParams
 
 /// \brief Keeps every n-th point of each line (SPEC §5, thesis 3.3.1): points b, b + n, ...
 /// of a line starting at b, its last point and the color-boundary points.
-[[nodiscard]] Mask simplify_factor(const ScanCloud& cloud, const FactorParams& params = {},
+[[nodiscard]] Keep simplify_factor(const ScanCloud& cloud, const FactorParams& params = {},
                                    const Progress* progress = nullptr);
 
 struct SpatialParams
@@ -60,7 +60,7 @@ struct SpatialParams
 /// become the last kept point.
 /// \post Consecutive kept points are at least d apart unless the second is forced; every removed
 /// point lies closer than d to the kept point before it.
-[[nodiscard]] Mask simplify_spatial(const ScanCloud& cloud, const SpatialParams& params = {},
+[[nodiscard]] Keep simplify_spatial(const ScanCloud& cloud, const SpatialParams& params = {},
                                     const Progress* progress = nullptr);
 
 struct HeightParams
@@ -112,7 +112,7 @@ struct ChordParams
 /// noisy points of a depth frame simplify as well as near ones. A chord takes its anchor's S.
 [[nodiscard]] std::vector<float> local_chord_tolerance(const ScanCloud& cloud);
 
-[[nodiscard]] Mask simplify_chord(const ScanCloud& cloud, const ChordParams& params = {},
+[[nodiscard]] Keep simplify_chord(const ScanCloud& cloud, const ChordParams& params = {},
                                   const Progress* progress = nullptr);
 
 /// The fields of ChordParams (core/params.h), its color-boundary ones included.
@@ -162,7 +162,7 @@ struct VoxelParams
 /// lower index), not an average. Voxels are aligned to the minimum corner of the stored
 /// positions' bounding box; lines are ignored. O(n) with a hash table; deterministic.
 /// \throws InvalidInput also when the cloud spans more than 2^31 voxels along an axis.
-[[nodiscard]] Mask downsample_voxel(const ScanCloud& cloud, const VoxelParams& params = {},
+[[nodiscard]] Keep downsample_voxel(const ScanCloud& cloud, const VoxelParams& params = {},
                                     const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

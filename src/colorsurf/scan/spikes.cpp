@@ -51,7 +51,7 @@ struct Counts
 // Judges one line in place; see remove_spikes() for the rule.
 Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
                   const SpikeParams& p, const SamplingScale& scale, std::vector<float>& noise,
-                  Mask& keep)
+                  Keep& keep)
 {
     Counts c;
     if (end - begin < 3)
@@ -146,7 +146,7 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
 {
     SpikeResult result;
     result.params = resolve(params, cloud);
-    result.keep.assign(cloud.size(), 1);
+    result.keep = Keep(cloud.size(), 1);
     const SamplingScale scale = sampling_scale(cloud);
     tbb::enumerable_thread_specific<std::vector<float>> buffers;
     detail::ProgressCounter counter(progress, "remove_spikes", cloud.size());

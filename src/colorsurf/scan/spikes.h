@@ -56,7 +56,7 @@ SpikeParams resolve(const SpikeParams& params, const ScanCloud& cloud);
 
 struct SpikeResult
 {
-    Mask keep;                     ///< one flag per point, 0 = spike
+    Keep keep;                     ///< one flag per point, 0 = spike
     std::size_t single_spikes = 0; ///< runs of one point removed
     std::size_t run_spikes = 0;    ///< runs of two or more points removed
     std::size_t removed = 0;       ///< points removed

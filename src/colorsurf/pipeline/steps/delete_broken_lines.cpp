@@ -21,7 +21,7 @@ Step delete_broken_lines_step()
             const auto& p = params.as<scan::BrokenLineParams>();
             const std::size_t before = state.cloud.size();
             state.cloud = select_points(state.cloud,
-                                        inverted(scan::select_broken_lines(state.cloud, p)));
+                                        outside(scan::select_broken_lines(state.cloud, p)));
             StepOutcome out;
             out.params = params_to_json(params);
             if (auto w = removal_warning(
