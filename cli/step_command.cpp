@@ -60,7 +60,8 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
                 using R = std::decay_t<decltype(ref)>;
                 if constexpr (std::is_same_v<R, bool*>)
                     // A flag switches its field away from the default: "--no-grid" off.
-                    cmd.add_flag_callback(flag, [field = ref, to = !*ref] { *field = to; }, help);
+                    cmd.add_flag_callback(
+                        flag, [field = ref, to = !*ref] { *field = to; }, help);
                 else if constexpr (std::is_same_v<R, ChoiceRef>)
                 {
                     std::string& value = choices.emplace_back(ref.words[ref.get()]);
@@ -101,9 +102,10 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
     o->params = step.defaults();
     o->fields = o->params.fields();
     cmd->add_option("IN", o->in, step.needs_mesh ? "Input mesh" : "Input scan")->required();
-    cmd->add_option("OUT", o->out, step.makes_mesh || step.needs_mesh
-                                       ? "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)"
-                                       : "Output scan")
+    cmd->add_option("OUT", o->out,
+                    step.makes_mesh || step.needs_mesh
+                        ? "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)"
+                        : "Output scan")
         ->required();
     if (!step.details.empty())
         cmd->footer(std::string(step.details));
@@ -153,8 +155,8 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             const std::span<const Face> faces =
                 state.mesh ? std::span<const Face>(state.mesh->faces) : std::span<const Face>();
             write_output(state.cloud, faces, o->out, o->in, ctx);
-            nlohmann::json j = counts(r.input_points, r.output_points, g.faces.size(),
-                                      r.output_faces, r.ms);
+            nlohmann::json j =
+                counts(r.input_points, r.output_points, g.faces.size(), r.output_faces, r.ms);
             j["params"] = r.params;
             j.update(r.extra);
             std::string text =

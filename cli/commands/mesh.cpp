@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // colorsurf mesh IN OUT: the registered "mesh" step (scan-line triangulation with vertex
 // normals, SPEC §7) plus --closed/--open, --viewpoint and --check.
+#include "colorsurf/pipeline/steps/mesh.h"
+
 #include "../common.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/pipeline/steps/mesh.h"
 
 #include <fmt/format.h>
 #include <memory>

@@ -24,13 +24,18 @@ void add_outliers(CLI::App& app, Context& ctx)
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input cloud")->required();
     cmd->add_option("OUT", o->out, "Output cloud")->required();
-    auto* k = cmd->add_option("--k", o->stat.k, "Neighbours per point")->capture_default_str();
+    auto* k = cmd->add_option("--k", o->stat.k, "Neighbours per point")
+                  ->check(CLI::Range(1u, 256u))
+                  ->capture_default_str();
     auto* sd = cmd->add_option("--std", o->stat.std_ratio, "Sigmas above the mean distance")
+                   ->check(CLI::NonNegativeNumber)
                    ->capture_default_str();
     auto* r = cmd->add_option("--radius", o->radius.radius,
-                              "Radius (default 4 x median nearest-neighbour distance)");
+                              "Radius (default 4 x median nearest-neighbour distance)")
+                  ->check(CLI::NonNegativeNumber);
     auto* m = cmd->add_option("--min-neighbors", o->radius.min_neighbors,
                               "Fewest neighbours within the radius")
+                  ->check(CLI::PositiveNumber)
                   ->capture_default_str();
     r->excludes(k)->excludes(sd);
     m->excludes(k)->excludes(sd);

@@ -36,18 +36,25 @@ void add_simplify(CLI::App& app, Context& ctx)
     cmd->add_option("--method", o->method, "factor, spatial, height, chord, grid or voxel")
         ->check(CLI::IsMember({"factor", "spatial", "height", "chord", "grid", "voxel"}))
         ->capture_default_str();
-    cmd->add_option("--n", o->n, "factor: keep every n-th point")->capture_default_str();
-    cmd->add_option("--distance", o->distance, "spatial: least distance (default 3 x spacing)");
-    cmd->add_option("--step", o->step, "height: step T (default 3 x spacing)");
+    cmd->add_option("--n", o->n, "factor: keep every n-th point")
+        ->check(CLI::Range(2u, 1u << 30))
+        ->capture_default_str();
+    cmd->add_option("--distance", o->distance, "spatial: least distance (default 3 x spacing)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--step", o->step, "height: step T (default 3 x spacing)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--tolerance", o->tolerance,
                     "chord: tolerance S (default per point: 0.5 x the local spacing, at least "
                     "2.5 x the line's noise there)")
         ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--cell", o->cell, "grid: longest cell T (default 4 x spacing)");
+    cmd->add_option("--cell", o->cell, "grid: longest cell T (default 4 x spacing)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--grid-plain", o->grid_plain, "grid: average cells (colors averaged)");
-    cmd->add_option("--voxel", o->voxel, "voxel: voxel edge (default 3 x spacing)");
+    cmd->add_option("--voxel", o->voxel, "voxel: voxel edge (default 3 x spacing)")
+        ->check(CLI::NonNegativeNumber);
     auto* tau_opt = cmd->add_option("--color-boundary", o->color.threshold,
-                                    "Color-boundary threshold tau (default per metric; L1: 75)");
+                                    "Color-boundary threshold tau (default per metric; L1: 75)")
+                        ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--no-color-boundary", o->no_color_boundary, "Do not keep color boundaries")
         ->excludes(tau_opt);
     cmd->add_option("--color-metric", o->color.metric, "l1, l2 or deltae76")

@@ -69,6 +69,18 @@ TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
         run("smooth " + q(dir / "s.ply") + " " + q(dir / "o.ply") + " --window 4", dir);
     EXPECT_EQ(w.exit_code, 1);
     EXPECT_THAT(w.err, HasSubstr("--window"));
+    for (const char* bad : {"simplify --method factor --n 1", "simplify --voxel -1", "outliers --k 0",
+                            "outliers --radius -2", "mesh --max-edge -1", "despike --max-angle 0"})
+    {
+        const std::string c(bad);
+        const auto space = c.find(' ');
+        const std::string flag = c.substr(c.rfind("--"), c.rfind(' ') - c.rfind("--"));
+        const RunResult b = run(c.substr(0, space) + " " + q(dir / "s.ply") + " " +
+                                    q(dir / "o.ply") + c.substr(space),
+                                dir);
+        EXPECT_EQ(b.exit_code, 1) << c << ": " << b.err;
+        EXPECT_THAT(b.err, HasSubstr(flag)) << c;
+    }
     EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
 }
 

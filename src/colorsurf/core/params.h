@@ -35,7 +35,10 @@ struct EnumWord
 /// An enum with a word table: `enum_words(E{})` found by argument-dependent lookup returns a
 /// std::array of EnumWord<E>, declared beside the enum.
 template <class E>
-concept Worded = std::is_enum_v<E> && requires(E e) { enum_words(e); };
+concept Worded = std::is_enum_v<E> && requires(E e)
+{
+    enum_words(e);
+};
 
 /// The word of `value` (the first one listed when it has several).
 template <Worded E>

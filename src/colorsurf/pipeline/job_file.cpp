@@ -72,10 +72,9 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                     std::string words;
                     for (std::size_t i = 0; i < ref.words.size(); ++i)
                         words += (i ? ", \"" : "\"") + std::string(ref.words[i]) + "\"";
-                    const auto w = v.is_string()
-                                       ? std::find(ref.words.begin(), ref.words.end(),
-                                                   v.get<std::string>())
-                                       : ref.words.end();
+                    const auto w = v.is_string() ? std::find(ref.words.begin(), ref.words.end(),
+                                                             v.get<std::string>())
+                                                 : ref.words.end();
                     if (w == ref.words.end())
                         fail(info, "one of " + words);
                     ref.set(std::size_t(w - ref.words.begin()));

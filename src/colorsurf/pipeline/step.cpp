@@ -37,11 +37,7 @@ const std::vector<Step>& steps()
 {
     // The registration: one line per step, in the order the job runs them.
     static const std::vector<Step> registry{
-        delete_broken_lines_step(),
-        despike_step(),
-        smooth_step(),
-        simplify_step(),
-        mesh_step(),
+        delete_broken_lines_step(), despike_step(), smooth_step(), simplify_step(), mesh_step(),
         flip_normals_step(),
     };
     return registry;
@@ -50,7 +46,8 @@ const std::vector<Step>& steps()
 const Step* find_step(std::string_view key)
 {
     const auto& all = steps();
-    const auto it = std::find_if(all.begin(), all.end(), [&](const Step& s) { return s.key == key; });
+    const auto it =
+        std::find_if(all.begin(), all.end(), [&](const Step& s) { return s.key == key; });
     return it == all.end() ? nullptr : &*it;
 }
 

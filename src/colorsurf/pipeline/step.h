@@ -66,7 +66,10 @@ public:
         return const_cast<StepParams*>(this)->checked<P>()->value;
     }
     /// Views into this object's fields (invalidated when it is destroyed or assigned).
-    std::vector<ParamField> fields() { return holder_ ? holder_->fields() : std::vector<ParamField>{}; }
+    std::vector<ParamField> fields()
+    {
+        return holder_ ? holder_->fields() : std::vector<ParamField>{};
+    }
 
 private:
     struct Base
@@ -106,7 +109,7 @@ nlohmann::json params_to_json(StepParams params);
 struct StepOutcome
 {
     nlohmann::json params = nlohmann::json::object(); ///< the parameters resolved (defaults made
-                                                       ///< concrete), as the report prints them
+                                                      ///< concrete), as the report prints them
     nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
     std::vector<std::string> warnings;
 };
@@ -137,10 +140,10 @@ struct StepContext
 /// A registered step.
 struct Step
 {
-    std::string_view key;     ///< pipeline-file key and CLI command ("despike")
-    std::string_view title;   ///< report name ("despike", "simplify chord")
-    std::string_view summary; ///< one line: the CLI command's help
-    std::string_view details; ///< how the parameters combine: the CLI command's --help footer
+    std::string_view key;      ///< pipeline-file key and CLI command ("despike")
+    std::string_view title;    ///< report name ("despike", "simplify chord")
+    std::string_view summary;  ///< one line: the CLI command's help
+    std::string_view details;  ///< how the parameters combine: the CLI command's --help footer
     bool on_by_default = true; ///< runs in the job unless the pipeline file switches it off
     bool needs_lines = true;   ///< works along scan lines (refuses an unorganized cloud)
     bool needs_mesh = false;   ///< works on JobState::mesh (refuses a job without one)

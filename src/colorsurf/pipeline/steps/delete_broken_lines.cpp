@@ -16,18 +16,18 @@ Step delete_broken_lines_step()
                    "--min-length, or has fewer points or a shorter polyline than --min-share of "
                    "the scan's median line.",
         .defaults = [] { return StepParams(scan::BrokenLineParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const auto& p = params.as<scan::BrokenLineParams>();
             const std::size_t before = state.cloud.size();
-            state.cloud = select_points(state.cloud,
-                                        outside(scan::select_broken_lines(state.cloud, p)));
+            state.cloud =
+                select_points(state.cloud, outside(scan::select_broken_lines(state.cloud, p)));
             StepOutcome out;
             out.params = params_to_json(params);
-            if (auto w = removal_warning(
-                    "delete broken lines", before, state.cloud.size(),
-                    param_names(ctx, "delete_broken_lines", params,
-                                {"min_points", "min_length", "min_share"}));
+            if (auto w = removal_warning("delete broken lines", before, state.cloud.size(),
+                                         param_names(ctx, "delete_broken_lines", params,
+                                                     {"min_points", "min_length", "min_share"}));
                 !w.empty())
                 out.warnings.push_back(std::move(w));
             return out;

@@ -19,7 +19,8 @@ Step despike_step()
                    "local spacing (grows with range in a scanner's frame) and 6 x the line's own "
                    "noise around it (range noise, depth-quantization steps), whichever is larger.",
         .defaults = [] { return StepParams(scan::SpikeParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const scan::SpikeResult r =
                 scan::remove_spikes(state.cloud, params.as<scan::SpikeParams>(), ctx.progress);
@@ -28,9 +29,9 @@ Step despike_step()
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));
             out.extra = {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}};
-            if (auto w = removal_warning("despike", before, state.cloud.size(),
-                                         param_names(ctx, "despike", params,
-                                                     {"max_height", "max_angle"}));
+            if (auto w = removal_warning(
+                    "despike", before, state.cloud.size(),
+                    param_names(ctx, "despike", params, {"max_height", "max_angle"}));
                 !w.empty())
                 out.warnings.push_back(std::move(w));
             return out;

@@ -37,7 +37,8 @@ Step flip_normals_step()
         .needs_lines = false,
         .needs_mesh = true,
         .defaults = [] { return StepParams(FlipNormalsParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext&)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext&)
         {
             TriMesh& m = *state.mesh;
             for (Face& f : m.faces)

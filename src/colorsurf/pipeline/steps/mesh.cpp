@@ -20,11 +20,12 @@ Step mesh_step()
                    "lines where its points are.",
         .makes_mesh = true,
         .defaults = [] { return StepParams(MeshStepParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const auto& p = params.as<MeshStepParams>();
-            mesh::TriangulateResult t = mesh::triangulate_scan(state.cloud, p.triangulation,
-                                                               ctx.progress);
+            mesh::TriangulateResult t =
+                mesh::triangulate_scan(state.cloud, p.triangulation, ctx.progress);
             if (p.normals != VertexNormals::None)
             {
                 constexpr mesh::NormalWeighting weighting[] = {mesh::NormalWeighting::Angle,

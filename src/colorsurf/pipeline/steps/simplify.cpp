@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Step "simplify": chord simplification of the scan lines, color boundaries kept (SPEC §5). The
 // other simplifiers are methods of `colorsurf simplify`.
+#include "colorsurf/scan/simplify.h"
+
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/color_boundary.h"
-#include "colorsurf/scan/simplify.h"
 
 namespace colorsurf::pipeline
 {
@@ -17,7 +18,8 @@ Step simplify_step()
         .details = "Every removed point lies within the tolerance of the kept polyline; line "
                    "ends, line breaks and color boundaries are always kept.",
         .defaults = [] { return StepParams(scan::ChordParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             scan::ChordParams p = params.as<scan::ChordParams>();
             state.cloud =

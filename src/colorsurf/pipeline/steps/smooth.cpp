@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Step "smooth": scan-line smoothing, positions only (SPEC §4).
-#include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/smooth.h"
+
+#include "colorsurf/pipeline/steps/steps.h"
 
 namespace colorsurf::pipeline
 {
@@ -16,11 +17,12 @@ Step smooth_step()
                    "jumps over the local spacing; also jumps longer than --max-gap when given); "
                    "the ends of a piece stay fixed. Colors stay with their points.",
         .defaults = [] { return StepParams(scan::SmoothParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             StepOutcome out;
-            out.params = params_to_json(StepParams(scan::smooth_lines(
-                state.cloud, params.as<scan::SmoothParams>(), ctx.progress)));
+            out.params = params_to_json(StepParams(
+                scan::smooth_lines(state.cloud, params.as<scan::SmoothParams>(), ctx.progress)));
             return out;
         },
     };
