@@ -4,7 +4,6 @@
 #include "colorsurf/io/file.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/scan/synth.h"
 
 #include <fmt/format.h>
 #include <memory>
@@ -77,7 +76,7 @@ void add_process(CLI::App& app, Context& ctx)
             if (input.empty())
             {
                 const auto params = pipeline::sample_scan_params();
-                auto [sample, ms] = pipeline::timed([&] { return scan::synthesize(params); });
+                auto [sample, ms] = pipeline::timed([] { return pipeline::sample_scan(); });
                 report.steps.push_back(step("synthesize", 0, sample.cloud.size(), ms));
                 report.steps.back().params = pipeline::to_json(params, sample.truth)["params"];
                 input = dir / "sample.asc";

@@ -169,6 +169,11 @@ scan::SynthParams sample_scan_params()
             .seed = 2026};
 }
 
+scan::SynthResult sample_scan()
+{
+    return scan::synthesize(sample_scan_params());
+}
+
 CloudSummary summarize(const ScanCloud& cloud)
 {
     CloudSummary s;

@@ -60,6 +60,9 @@ auto timed(F&& fn)
 /// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
 scan::SynthParams sample_scan_params();
 
+/// The built-in sample scan itself (synthesized from sample_scan_params()), with its truth.
+scan::SynthResult sample_scan();
+
 /// A registered step of a job, switched on or off, with its parameters.
 struct StepConfig
 {
