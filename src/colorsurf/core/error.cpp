@@ -2,6 +2,8 @@
 #include "colorsurf/core/error.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 
 namespace colorsurf
 {
@@ -47,6 +49,17 @@ std::string excerpt(std::string_view text, std::size_t max_chars)
     if (text.size() > max_chars)
         out += "...";
     return out + "'";
+}
+
+std::string readable_number(double value)
+{
+    if (std::isnan(value))
+        return "nan";
+    if (std::isinf(value))
+        return value > 0 ? "infinity" : "-infinity";
+    char buffer[32];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+    return ec == std::errc() ? std::string(buffer, end) : std::string("?");
 }
 
 } // namespace colorsurf

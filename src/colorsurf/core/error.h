@@ -63,4 +63,8 @@ std::string excerpt(std::string_view text, std::size_t max_chars = 60);
 /// nlohmann::json's parse errors).
 std::size_t line_of_offset(std::string_view text, std::size_t offset);
 
+/// A number for a message: the shortest text that reads back as `value` ("0.5", "1e-09"),
+/// "infinity" or "nan"; std::to_string's six fixed decimals would print 1e-9 as 0.000000.
+std::string readable_number(double value);
+
 } // namespace colorsurf

@@ -1,19 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/params.h"
 
-#include <charconv>
 
 namespace colorsurf
 {
-
-std::string readable_number(double value)
-{
-    if (std::isinf(value))
-        return value > 0 ? "infinity" : "-infinity";
-    char buffer[32];
-    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-    return ec == std::errc() ? std::string(buffer, end) : std::string("?");
-}
 
 std::string describe_limits(const ParamInfo& info)
 {

@@ -111,9 +111,6 @@ struct ParamInfo
     bool zero_derived = false;
 };
 
-/// A number for a message: the shortest text that reads back as `value` ("0.5", "1e-09").
-std::string readable_number(double value);
-
 /// The limits of `info` as a phrase: "in (0, 180]", ">= 0", "odd, >= 3".
 std::string describe_limits(const ParamInfo& info);
 

@@ -23,13 +23,6 @@ namespace colorsurf::scan
 namespace
 {
 
-std::string format_number(double value)
-{
-    std::array<char, 32> buffer{};
-    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-    return ec == std::errc{} ? std::string(buffer.data(), end) : std::string("?");
-}
-
 // sRGB to linear RGB (IEC 61966-2-1). A table, because there are only 256 inputs and pow is
 // the expensive part of a Lab conversion.
 const std::array<double, 256>& srgb_to_linear()
@@ -71,7 +64,7 @@ void check_params(const ColorBoundaryParams& params)
         throw InvalidInput(
             "ColorBoundaryParams.threshold must be finite and >= 0 (0 = the metric's default), "
             "got " +
-            format_number(params.threshold));
+            readable_number(params.threshold));
 }
 
 // "Colors i and j differ by more than tau", specialised per metric so the per-pair test is a

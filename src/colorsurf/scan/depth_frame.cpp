@@ -170,7 +170,6 @@ private:
     bool has_spare_ = false;
 };
 
-using detail::format_number;
 using detail::stream_seed;
 
 void validate_params(const DepthFrameParams& params)
@@ -190,19 +189,19 @@ void validate_params(const DepthFrameParams& params)
             " exceeds the " + std::to_string(kMaxPoints) + " points a ScanCloud can index");
     if (!(params.fov_deg > 10.0 && params.fov_deg < 150.0))
         throw InvalidInput("DepthFrameParams.fov_deg must be within (10, 150) degrees, got " +
-                           format_number(params.fov_deg));
+                           readable_number(params.fov_deg));
     if (!(std::isfinite(params.noise) && params.noise >= 0.0))
         throw InvalidInput("DepthFrameParams.noise must be finite and >= 0, got " +
-                           format_number(params.noise));
+                           readable_number(params.noise));
     if (!(std::isfinite(params.quantization) && params.quantization >= 0.0))
         throw InvalidInput("DepthFrameParams.quantization must be finite and >= 0, got " +
-                           format_number(params.quantization));
+                           readable_number(params.quantization));
     if (!(params.dropouts >= 0.0 && params.dropouts <= 0.5))
         throw InvalidInput("DepthFrameParams.dropouts must be within 0..0.5, got " +
-                           format_number(params.dropouts));
+                           readable_number(params.dropouts));
     if (!(params.spike_rate >= 0.0 && params.spike_rate <= 0.05))
         throw InvalidInput("DepthFrameParams.spike_rate must be within 0..0.05, got " +
-                           format_number(params.spike_rate));
+                           readable_number(params.spike_rate));
 }
 
 double focal_length(const DepthFrameParams& params)

@@ -43,14 +43,6 @@ constexpr std::size_t kMaxComponentPoints = std::size_t{1} << 29;
 // OpenGL implementations cap point sizes around 64 too; larger squares would only cost time.
 constexpr int kMaxPointSize = 64;
 
-std::string str(double v)
-{
-    // std::to_string prints 6 fixed decimals, which turns 1e-9 into 0.000000 in a message.
-    std::array<char, 32> buf{};
-    const int len = std::snprintf(buf.data(), buf.size(), "%.9g", v);
-    return std::string(buf.data(), static_cast<std::size_t>(std::max(len, 0)));
-}
-
 double cross(const Vec2d& a, const Vec2d& b)
 {
     return a.x() * b.y() - a.y() * b.x();
@@ -348,7 +340,7 @@ void validate_polygon_inputs(const Camera& camera, std::span<const Vec2d> polygo
                            std::to_string(params.point_size));
     if (!(std::isfinite(params.depth_tolerance) && params.depth_tolerance >= 0.0))
         throw InvalidInput("PolygonSelectParams.depth_tolerance must be finite and >= 0, got " +
-                           str(params.depth_tolerance));
+                           readable_number(params.depth_tolerance));
     if (!camera.view.allFinite() || !camera.projection.allFinite())
         throw InvalidInput("select_in_polygon: the camera's view or projection is not finite");
     const auto& vp = camera.viewport;
@@ -769,10 +761,10 @@ Selection select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& pa
 {
     if (!(std::isfinite(params.min_length) && params.min_length >= 0.0))
         throw InvalidInput("BrokenLineParams.min_length must be finite and >= 0, got " +
-                           str(params.min_length));
+                           readable_number(params.min_length));
     if (!(params.min_share >= 0.0 && params.min_share < 1.0))
         throw InvalidInput("BrokenLineParams.min_share must be in [0, 1), got " +
-                           str(params.min_share));
+                           readable_number(params.min_share));
     validate(cloud);
     const std::size_t lines = cloud.line_count();
     std::vector<double> length(lines, 0.0);
@@ -839,7 +831,7 @@ Selection select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec
     if (!normal.allFinite() || normal.isZero(0.0))
         throw InvalidInput(
             "select_halfspace: the plane's normal must be finite and non-zero, got (" +
-            str(normal.x()) + ", " + str(normal.y()) + ", " + str(normal.z()) + ")");
+            readable_number(normal.x()) + ", " + readable_number(normal.y()) + ", " + readable_number(normal.z()) + ")");
     validate(cloud);
     // n · (origin + p - point) > 0  <=>  n · p > n · (point - origin), computed once.
     const double offset = normal.dot(point - cloud.origin);
@@ -874,7 +866,7 @@ Selection select_small_components(const ScanCloud& cloud, const ComponentParams&
 {
     if (!(std::isfinite(params.radius) && params.radius >= 0.0))
         throw InvalidInput("ComponentParams.radius must be finite and >= 0, got " +
-                           str(params.radius));
+                           readable_number(params.radius));
     validate(cloud);
     const std::size_t n = cloud.size();
     if (n > kMaxComponentPoints) // the grid numbers octants 8 * cell + o in 32 bits
@@ -893,8 +885,8 @@ Selection select_small_components(const ScanCloud& cloud, const ComponentParams&
         box.add(p.cast<double>());
     const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
     if (reach / radius > 1e15) // grid coordinates must stay exact in double and fit int64
-        throw InvalidInput("ComponentParams.radius = " + str(radius) +
-                           " is too small for coordinates as large as " + str(reach));
+        throw InvalidInput("ComponentParams.radius = " + readable_number(radius) +
+                           " is too small for coordinates as large as " + readable_number(reach));
 
     const OctantGrid grid(cloud.positions, radius);
     // Cells (counted by cell), then the joins between cells (reported when done), then labels.

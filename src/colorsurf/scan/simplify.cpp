@@ -34,19 +34,12 @@ namespace
 
 constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
 
-std::string format_number(double value)
-{
-    std::array<char, 32> buffer{};
-    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-    return ec == std::errc{} ? std::string(buffer.data(), end) : std::string("?");
-}
-
 void check_scale(double value, const char* field)
 {
     if (!(std::isfinite(value) && value >= 0.0))
         throw InvalidInput(std::string(field) +
                            " must be finite and >= 0 (0 = derived from the point spacing), got " +
-                           format_number(value));
+                           readable_number(value));
 }
 
 Vec3d at(const ScanCloud& cloud, std::size_t i)
@@ -1100,7 +1093,7 @@ Keep downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const P
     const Vec3d origin = lo.cast<double>();
     const Vec3d cells = (hi.cast<double>() - origin) / voxel;
     if (!(cells.maxCoeff() < static_cast<double>(std::numeric_limits<std::int32_t>::max() - 1)))
-        throw InvalidInput("VoxelParams.voxel = " + format_number(voxel) +
+        throw InvalidInput("VoxelParams.voxel = " + readable_number(voxel) +
                            " is too small for the cloud's extent (more than 2^31 voxels a side)");
 
     // Open addressing, at most half full, so a lookup takes a probe or two.

@@ -127,7 +127,6 @@ private:
     bool has_spare_ = false;
 };
 
-using detail::format_number;
 using detail::stream_seed;
 
 void validate_params(const SynthParams& params)
@@ -153,16 +152,16 @@ void validate_params(const SynthParams& params)
                            std::to_string(params.points_per_line));
     if (!(std::isfinite(params.size) && params.size > 0.0))
         throw InvalidInput("SynthParams.size must be finite and > 0, got " +
-                           format_number(params.size));
+                           readable_number(params.size));
     if (!(std::isfinite(params.noise) && params.noise >= 0.0))
         throw InvalidInput("SynthParams.noise must be finite and >= 0, got " +
-                           format_number(params.noise));
+                           readable_number(params.noise));
     if (!(params.spike_rate >= 0.0 && params.spike_rate <= 0.2))
         throw InvalidInput("SynthParams.spike_rate must be within 0..0.2, got " +
-                           format_number(params.spike_rate));
+                           readable_number(params.spike_rate));
     if (!(std::isfinite(params.spike_height) && params.spike_height >= 0.0))
         throw InvalidInput("SynthParams.spike_height must be finite and >= 0, got " +
-                           format_number(params.spike_height));
+                           readable_number(params.spike_height));
     // line_offsets and sample_index are 32-bit; a broken line has at most 5 points
     constexpr std::uint64_t kMaxPoints = std::numeric_limits<std::uint32_t>::max();
     const std::uint64_t grid = std::uint64_t{params.lines} * params.points_per_line;

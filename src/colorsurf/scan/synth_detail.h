@@ -1,13 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Pieces the synthetic scanners share (synth.cpp, depth_frame.cpp): seeding of independent
-// random streams and number formatting for their parameter errors.
+// random streams.
 #pragma once
 
-#include <array>
-#include <charconv>
 #include <cstdint>
-#include <string>
-#include <system_error>
 
 namespace colorsurf::scan::detail
 {
@@ -20,14 +16,6 @@ inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream)
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
     return z ^ (z >> 31);
-}
-
-/// Shortest round-trip text of a number, for messages.
-inline std::string format_number(double value)
-{
-    std::array<char, 32> buffer{};
-    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-    return ec == std::errc() ? std::string(buffer.data(), end) : std::string("?");
 }
 
 } // namespace colorsurf::scan::detail
