@@ -36,10 +36,17 @@ std::string pipeline_name(std::string_view step, const ParamInfo& info)
 const std::vector<Step>& steps()
 {
     // The registration: one line per step, in the order the job runs them.
+    // clang-format off
     static const std::vector<Step> registry{
-        delete_broken_lines_step(), despike_step(), smooth_step(), simplify_step(), mesh_step(),
+        outliers_step(),
+        delete_broken_lines_step(),
+        despike_step(),
+        smooth_step(),
+        simplify_step(),
+        mesh_step(),
         flip_normals_step(),
     };
+    // clang-format on
     return registry;
 }
 

@@ -15,6 +15,7 @@ Step smooth_step();              ///< steps/smooth.cpp
 Step simplify_step();            ///< steps/simplify.cpp
 Step mesh_step();                ///< steps/mesh.cpp
 Step flip_normals_step();        ///< steps/flip_normals.cpp
+Step outliers_step();            ///< steps/outliers.cpp
 
 /// "--max-height, --max-angle" / "despike.max_height, despike.max_angle": the names of some of
 /// a step's parameters as the front spells them, for a warning that says what to check.

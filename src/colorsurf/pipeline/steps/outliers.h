@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: MIT
+// The parameters of the "outliers" step: statistical or radius outlier removal.
+#pragma once
+
+#include "colorsurf/core/params.h"
+#include "colorsurf/scan/outliers.h"
+
+namespace colorsurf::pipeline
+{
+
+enum class OutlierMethod
+{
+    Statistical,
+    Radius,
+};
+
+constexpr std::array<EnumWord<OutlierMethod>, 2> enum_words(OutlierMethod)
+{
+    return {{{OutlierMethod::Statistical, "statistical"}, {OutlierMethod::Radius, "radius"}}};
+}
+
+struct OutlierStepParams
+{
+    OutlierMethod method = OutlierMethod::Statistical;
+    scan::StatisticalOutlierParams statistical;
+    scan::RadiusOutlierParams radius;
+};
+
+template <class V>
+void visit_params(OutlierStepParams& p, V&& v)
+{
+    v(p.method, {.key = "method", .help = "Outlier test"});
+    v(p.statistical.k,
+      {.key = "k", .help = "statistical: neighbours per point", .min = 1.0, .max = 256.0});
+    v(p.statistical.std_ratio,
+      {.key = "std", .help = "statistical: sigmas above the mean distance", .min = 0.0});
+    v(p.radius.radius, {.key = "radius",
+                        .help = "radius: the radius (0: 4 x median nearest-neighbour distance)",
+                        .min = 0.0,
+                        .zero_derived = true});
+    v(p.radius.min_neighbors, {.key = "min_neighbors",
+                               .help = "radius: fewest neighbours within the radius",
+                               .min = 1.0,
+                               .flag = "--min-neighbors"});
+}
+
+} // namespace colorsurf::pipeline
