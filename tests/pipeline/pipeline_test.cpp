@@ -3,7 +3,7 @@
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/mesh.h"
-#include "colorsurf/scan/simplify.h"
+#include "colorsurf/pipeline/steps/simplify.h"
 #include "colorsurf/scan/smooth.h"
 
 #include <gmock/gmock.h>
@@ -81,9 +81,10 @@ TEST(JobFile, RoundTripsEveryParameter)
     auto& smoothing = p.params<scan::SmoothParams>("smooth");
     smoothing.filter = scan::SmoothFilter::Median;
     smoothing.window = 7;
-    auto& chord = p.params<scan::ChordParams>("simplify");
-    chord.tolerance = 0.25;
-    chord.color.metric = scan::ColorMetric::DeltaE76;
+    auto& simplify = p.params<pipeline::SimplifyStepParams>("simplify");
+    simplify.method = pipeline::SimplifyMethod::Grid;
+    simplify.tolerance = 0.25;
+    simplify.color.metric = scan::ColorMetric::DeltaE76;
     auto& meshing = p.params<pipeline::MeshStepParams>("mesh");
     meshing.triangulation.closure = mesh::Closure::Closed;
     meshing.triangulation.max_edge = 3.5;
@@ -93,6 +94,8 @@ TEST(JobFile, RoundTripsEveryParameter)
     EXPECT_EQ(to_json(back), j);
     EXPECT_FALSE(back.enabled("despike"));
     EXPECT_EQ(back.params<scan::SmoothParams>("smooth").window, 7u);
+    EXPECT_EQ(back.params<pipeline::SimplifyStepParams>("simplify").method,
+              pipeline::SimplifyMethod::Grid);
     EXPECT_EQ(back.params<pipeline::MeshStepParams>("mesh").triangulation.closure,
               mesh::Closure::Closed);
     EXPECT_EQ(back.params<pipeline::MeshStepParams>("mesh").normals, pipeline::VertexNormals::Area);

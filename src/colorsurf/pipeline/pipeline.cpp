@@ -97,6 +97,8 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.ms = ms;
     r.output_points = state.cloud.size();
     r.output_faces = state.mesh ? state.mesh->face_count() : 0;
+    if (!outcome.name.empty())
+        r.name = std::move(outcome.name);
     r.params = std::move(outcome.params);
     r.extra = {{"input_lines", input_lines}, {"output_lines", state.cloud.line_count()}};
     r.extra.update(outcome.extra);

@@ -108,6 +108,8 @@ nlohmann::json params_to_json(StepParams params);
 /// What a step has to say about one run, besides the counts the registry measures.
 struct StepOutcome
 {
+    std::string name; ///< the report's name for this run when not the step's title
+                      ///< ("simplify grid")
     nlohmann::json params = nlohmann::json::object(); ///< the parameters resolved (defaults made
                                                       ///< concrete), as the report prints them
     nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
@@ -141,7 +143,7 @@ struct StepContext
 struct Step
 {
     std::string_view key;      ///< pipeline-file key and CLI command ("despike")
-    std::string_view title;    ///< report name ("despike", "simplify chord")
+    std::string_view title;    ///< report name ("despike", "delete broken lines")
     std::string_view summary;  ///< one line: the CLI command's help
     std::string_view details;  ///< how the parameters combine: the CLI command's --help footer
     bool on_by_default = true; ///< runs in the job unless the pipeline file switches it off

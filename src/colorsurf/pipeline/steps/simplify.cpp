@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
-// Step "simplify": chord simplification of the scan lines, color boundaries kept (SPEC §5). The
-// other simplifiers are methods of `colorsurf simplify`.
-#include "colorsurf/scan/simplify.h"
+// Step "simplify": the scan-line simplifiers and the voxel downsample, color boundaries kept
+// (SPEC §5); chord simplification by default.
+#include "colorsurf/pipeline/steps/simplify.h"
 
 #include "colorsurf/pipeline/steps/steps.h"
-#include "colorsurf/scan/color_boundary.h"
+#include "colorsurf/scan/simplify.h"
+#include "colorsurf/scan/spacing.h"
 
 namespace colorsurf::pipeline
 {
@@ -13,25 +14,53 @@ Step simplify_step()
 {
     return {
         .key = "simplify",
-        .title = "simplify chord",
-        .summary = "Simplify scan lines by chord tolerance, keeping color boundaries",
-        .details = "Every removed point lies within the tolerance of the kept polyline; line "
-                   "ends, line breaks and color boundaries are always kept.",
-        .defaults = [] { return StepParams(scan::ChordParams{}); },
-        .run =
-            [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .title = "simplify",
+        .summary = "Simplify scan lines (factor, spatial, height, chord, grid) or a cloud (voxel)",
+        .details = "chord: every removed point lies within the tolerance of the kept polyline. "
+                   "Line ends, line breaks and color boundaries are always kept (all but voxel).",
+        .defaults = [] { return StepParams(SimplifyStepParams{}); },
+        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
-            scan::ChordParams p = params.as<scan::ChordParams>();
-            state.cloud =
-                select_points(state.cloud, scan::simplify_chord(state.cloud, p, ctx.progress));
-            StepOutcome out;
-            // The tolerance stays 0 when it is derived per point (local_chord_tolerance).
-            const bool per_point = p.tolerance == 0.0;
+            SimplifyStepParams p = params.as<SimplifyStepParams>();
+            const ScanCloud& in = state.cloud;
+            const Progress* progress = ctx.progress;
+            ScanCloud out;
+            switch (p.method)
+            {
+            case SimplifyMethod::Factor:
+                out = select_points(in, scan::simplify_factor(in, {p.n, p.color}, progress));
+                break;
+            case SimplifyMethod::Spatial:
+                out = select_points(in,
+                                    scan::simplify_spatial(in, {p.distance, p.color}, progress));
+                p.distance = scan::resolve_scale(p.distance, scan::kSpatialSpacingFactor, in);
+                break;
+            case SimplifyMethod::Height:
+                out = scan::simplify_height(in, {p.step, p.color}, progress).cloud;
+                p.step = scan::resolve_scale(p.step, scan::kHeightSpacingFactor, in);
+                break;
+            case SimplifyMethod::Chord:
+                // The tolerance stays 0 when it is derived per point (local_chord_tolerance).
+                out = select_points(in, scan::simplify_chord(in, {p.tolerance, p.color}, progress));
+                break;
+            case SimplifyMethod::Grid:
+                out = scan::simplify_grid(in, {p.cell, p.color_mode, p.color}, progress);
+                p.cell = scan::resolve_scale(p.cell, scan::kGridSpacingFactor, in);
+                break;
+            case SimplifyMethod::Voxel:
+                out = select_points(in, scan::downsample_voxel(in, {p.voxel}, progress));
+                p.voxel = scan::resolve_scale(p.voxel, scan::kVoxelSpacingFactor, in);
+                break;
+            }
             if (p.color.threshold == 0.0)
                 p.color.threshold = scan::default_threshold(p.color.metric);
-            out.params = params_to_json(StepParams(p));
-            out.params["tolerance_per_point"] = per_point;
-            return out;
+            StepOutcome outcome;
+            outcome.name = "simplify " + std::string(to_word(p.method));
+            outcome.params = params_to_json(StepParams(p));
+            if (p.method == SimplifyMethod::Chord)
+                outcome.params["tolerance_per_point"] = p.tolerance == 0.0;
+            state.cloud = std::move(out);
+            return outcome;
         },
     };
 }
