@@ -26,8 +26,11 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
         throw ParseError(source, 0,
                          "pipeline: " + pipeline_name(step.key, info) + " must be " + expected);
     };
-    for (const auto& [key, v] : j.items())
+    for (const auto& item : j.items())
     {
+        // Named, not bound: lambdas below capture them (clang 14 cannot capture bindings).
+        const std::string& key = item.key();
+        const nlohmann::json& v = item.value();
         const auto f = std::find_if(fields.begin(), fields.end(),
                                     [&](const ParamField& p) { return p.info.key == key; });
         if (f == fields.end())
@@ -106,8 +109,11 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         throw ParseError(source, 1, "pipeline: expected a JSON object with one key per step");
 
     JobParams p;
-    for (const auto& [key, v] : j.items())
+    for (const auto& item : j.items())
     {
+        // Named, not bound: lambdas below capture them (clang 14 cannot capture bindings).
+        const std::string& key = item.key();
+        const nlohmann::json& v = item.value();
         const auto c = std::find_if(p.steps.begin(), p.steps.end(),
                                     [&](const StepConfig& s) { return s.step->key == key; });
         if (c == p.steps.end())
