@@ -7,13 +7,10 @@
 
 #include "colorsurf/core/error.h"
 
-#include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -48,49 +45,6 @@ std::string_view to_word(E value)
         if (w.value == value)
             return w.word;
     return "?";
-}
-
-/// "median, mean or gaussian": the words of E for messages and --help.
-template <Worded E>
-std::string word_list(std::string_view last_joiner = " or ")
-{
-    const auto& words = enum_words(E{});
-    std::string out;
-    for (std::size_t i = 0; i < words.size(); ++i)
-    {
-        if (i > 0)
-            out += i + 1 == words.size() ? std::string(last_joiner) : std::string(", ");
-        out += words[i].word;
-    }
-    return out;
-}
-
-/// The value whose word is `text` (case-insensitive), or nothing.
-template <Worded E>
-std::optional<E> parse_word(std::string_view text)
-{
-    auto lower = [](std::string_view s)
-    {
-        std::string out(s);
-        std::transform(out.begin(), out.end(), out.begin(),
-                       [](unsigned char c) { return char(std::tolower(c)); });
-        return out;
-    };
-    const std::string t = lower(text);
-    for (const auto& w : enum_words(E{}))
-        if (lower(w.word) == t)
-            return w.value;
-    return std::nullopt;
-}
-
-/// The value whose word is `text`; throws InvalidInput naming `what` and the words otherwise.
-template <Worded E>
-E word_to_enum(std::string_view text, std::string_view what)
-{
-    if (const auto v = parse_word<E>(text))
-        return *v;
-    throw InvalidInput(std::string(what) + " must be " + word_list<E>() + ", not '" +
-                       std::string(text) + "'");
 }
 
 /// What a parameter is: its key (snake_case: the pipeline-file and report key; the CLI flag is
@@ -191,20 +145,6 @@ std::vector<ParamField> param_fields(P& params)
                      }
                  });
     return out;
-}
-
-/// Checks every field of `params` against its limits, naming a field by `name(info)`.
-template <class P, class Name>
-void check_params(const P& params, Name&& name)
-{
-    P copy = params;
-    visit_params(copy,
-                 [&](auto& field, const ParamInfo& info)
-                 {
-                     using T = std::remove_cvref_t<decltype(field)>;
-                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-                         check_limits(info, double(field), name(info));
-                 });
 }
 
 } // namespace colorsurf

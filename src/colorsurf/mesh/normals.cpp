@@ -23,29 +23,6 @@ float angle_between(const Vec3f& u, const Vec3f& v)
 
 } // namespace
 
-std::string_view to_string(NormalWeighting weighting)
-{
-    switch (weighting)
-    {
-    case NormalWeighting::Unweighted:
-        return "unweighted";
-    case NormalWeighting::Area:
-        return "area";
-    case NormalWeighting::Angle:
-        break;
-    }
-    return "angle";
-}
-
-NormalWeighting normal_weighting_from_string(std::string_view text)
-{
-    for (auto w : {NormalWeighting::Unweighted, NormalWeighting::Area, NormalWeighting::Angle})
-        if (text == to_string(w))
-            return w;
-    throw InvalidInput("unknown normal weighting '" + std::string(text) +
-                       "' (expected unweighted, area or angle)");
-}
-
 std::vector<Vec3f> face_normals(const TriMesh& mesh)
 {
     validate(mesh);

@@ -25,9 +25,10 @@ constexpr std::array<EnumWord<NormalWeighting>, 3> enum_words(NormalWeighting)
              {NormalWeighting::Angle, "angle"}}};
 }
 
-std::string_view to_string(NormalWeighting weighting);
-/// Parses "unweighted", "area", "angle"; throws InvalidInput otherwise.
-NormalWeighting normal_weighting_from_string(std::string_view text);
+inline std::string_view to_string(NormalWeighting weighting)
+{
+    return to_word(weighting);
+}
 
 /// Unit normal of each face from the cross product (b - a) × (c - a); zero for a zero-area face.
 [[nodiscard]] std::vector<Vec3f> face_normals(const TriMesh& mesh);

@@ -449,20 +449,6 @@ Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
 
 } // namespace
 
-std::string_view to_string(Closure closure)
-{
-    switch (closure)
-    {
-    case Closure::Open:
-        return "open";
-    case Closure::Closed:
-        return "closed";
-    case Closure::Auto:
-        break;
-    }
-    return "auto";
-}
-
 TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulateParams& params,
                                    const Progress* progress)
 {

@@ -36,7 +36,10 @@ constexpr std::array<EnumWord<Closure>, 3> enum_words(Closure)
     return {{{Closure::Auto, "auto"}, {Closure::Open, "open"}, {Closure::Closed, "closed"}}};
 }
 
-std::string_view to_string(Closure closure);
+inline std::string_view to_string(Closure closure)
+{
+    return to_word(closure);
+}
 
 struct TriangulateParams
 {
