@@ -3,7 +3,6 @@
 // boundaries (3.4), and a voxel-grid downsample for unorganized clouds.
 #pragma once
 
-#include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/scan/color_boundary.h"
@@ -114,18 +113,6 @@ struct ChordParams
 
 [[nodiscard]] Keep simplify_chord(const ScanCloud& cloud, const ChordParams& params = {},
                                   const Progress* progress = nullptr);
-
-/// The fields of ChordParams (core/params.h), its color-boundary ones included.
-template <class V>
-void visit_params(ChordParams& p, V&& v)
-{
-    v(p.tolerance, {.key = "tolerance",
-                    .help = "Tolerance S (0: per point: 0.5 x the local spacing, at least 2.5 x "
-                            "the line's noise there)",
-                    .min = 0.0,
-                    .zero_derived = true});
-    visit_params(p.color, v);
-}
 
 struct GridParams
 {
