@@ -6,7 +6,7 @@
 #include "colorsurf/core/diagnostics.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/io/io.h"
-#include "colorsurf/pipeline/step.h"
+#include "colorsurf/pipeline/pipeline.h"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -95,7 +95,8 @@ struct StepCommandHooks
 {
     std::function<void(CLI::App&)> flags;                 ///< more flags
     std::function<void(pipeline::StepParams&)> adjust;   ///< applies them before the run
-    std::function<void(const pipeline::JobState&, nlohmann::json&, std::string&)>
+    std::function<void(const pipeline::StepReport&, const pipeline::JobState&, nlohmann::json&,
+                       std::string&)>
         report; ///< adds to the JSON and the text printed
 };
 

@@ -138,7 +138,6 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             // mesh) tells what this one removed from a real gap.
             if (step.needs_lines)
                 ensure_line_breaks(state.cloud);
-            const std::size_t input_points = state.cloud.size();
             const std::size_t input_lines = state.cloud.line_count();
             if (hooks.adjust)
                 hooks.adjust(o->params);
@@ -162,7 +161,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             std::string text =
                 step.makes_mesh
                     ? fmt::format("{}: {} points in {} lines -> {} triangles ({:.1f} ms) -> {}\n",
-                                  command_name(step), input_points, input_lines, r.output_faces,
+                                  command_name(step), r.input_points, input_lines, r.output_faces,
                                   r.ms, o->out)
                     : fmt::format("{}: {} -> {} points ({} removed), {} -> {} lines ({:.1f} ms) "
                                   "-> {}\n",
@@ -170,7 +169,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                                   r.input_points - std::min(r.input_points, r.output_points),
                                   input_lines, state.cloud.line_count(), r.ms, o->out);
             if (hooks.report)
-                hooks.report(state, j, text);
+                hooks.report(r, state, j, text);
             finish(ctx, j, text);
         });
     return cmd;

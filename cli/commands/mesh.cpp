@@ -40,17 +40,16 @@ void add_mesh(CLI::App& app, Context& ctx)
         if (o->viewpoint.size() == 3)
             p.viewpoint = Vec3d(o->viewpoint[0], o->viewpoint[1], o->viewpoint[2]);
     };
-    hooks.report = [o](const pipeline::JobState& state, nlohmann::json& j, std::string& text)
+    hooks.report = [o](const pipeline::StepReport& r, const pipeline::JobState& state,
+                       nlohmann::json& j, std::string& text)
     {
-        nlohmann::json stats = nlohmann::json::object();
-        for (const char* key : {"input_lines", "output_lines"})
-            j.erase(key);
         // The triangulation's counts under their own key too (the CLI contract before steps).
-        for (auto it = j.begin(); it != j.end(); ++it)
-            if (it.key() != "input_points" && it.key() != "output_points" &&
-                it.key() != "input_faces" && it.key() != "output_faces" && it.key() != "ms" &&
-                it.key() != "params")
-                stats[it.key()] = it.value();
+        nlohmann::json stats = r.extra;
+        for (const char* key : {"input_lines", "output_lines"})
+        {
+            stats.erase(key);
+            j.erase(key);
+        }
         const std::size_t time = text.find(" ("); // "mesh: ... triangles| (N ms) -> OUT"
         text = text.substr(0, time) +
                fmt::format(" ({} strips{}, {} skipped over the edge limit, {} at line breaks, {} "
