@@ -93,8 +93,8 @@ std::string command_name(const pipeline::Step& step);
 /// What a step's command adds to the generic one (cli/step_command.cpp).
 struct StepCommandHooks
 {
-    std::function<void(CLI::App&)> flags;                 ///< more flags
-    std::function<void(pipeline::StepParams&)> adjust;   ///< applies them before the run
+    std::function<void(CLI::App&)> flags;              ///< more flags
+    std::function<void(pipeline::StepParams&)> adjust; ///< applies them before the run
     std::function<void(const pipeline::StepReport&, const pipeline::JobState&, nlohmann::json&,
                        std::string&)>
         report; ///< adds to the JSON and the text printed

@@ -79,7 +79,8 @@ int main(int argc, char** argv)
     cli::add_camera(app, ctx);
     // Every other registered step is a command as it is (despike, smooth, flip-normals, ...).
     for (const auto& step : pipeline::steps())
-        if (app.get_subcommands([&](CLI::App* c) { return c->get_name() == cli::command_name(step); })
+        if (app.get_subcommands([&](CLI::App* c)
+                                { return c->get_name() == cli::command_name(step); })
                 .empty())
             cli::add_step_command(app, ctx, step);
 

@@ -157,8 +157,8 @@ void add_delete(CLI::App& app, Context& ctx)
                             return scan::select_small_components(cloud, o->component, bar.get());
                         });
                     params["keep_inside"] = o->keep_inside;
-                    s.cloud =
-                        select_points(cloud, o->keep_inside ? inside(selection) : outside(selection));
+                    s.cloud = select_points(cloud, o->keep_inside ? inside(selection)
+                                                                  : outside(selection));
                     s.ms = ms;
                     s.params = params;
                     return s;

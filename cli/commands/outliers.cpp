@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // colorsurf outliers IN OUT: the registered "outliers" step; the method follows from the flags
 // given (--radius or --min-neighbors: radius) unless --method says it.
-#include "../common.h"
 #include "colorsurf/pipeline/steps/outliers.h"
+
+#include "../common.h"
 
 #include <memory>
 

@@ -69,8 +69,9 @@ TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
         run("smooth " + q(dir / "s.ply") + " " + q(dir / "o.ply") + " --window 4", dir);
     EXPECT_EQ(w.exit_code, 1);
     EXPECT_THAT(w.err, HasSubstr("--window"));
-    for (const char* bad : {"simplify --method factor --n 1", "simplify --voxel -1", "outliers --k 0",
-                            "outliers --radius -2", "mesh --max-edge -1", "despike --max-angle 0"})
+    for (const char* bad :
+         {"simplify --method factor --n 1", "simplify --voxel -1", "outliers --k 0",
+          "outliers --radius -2", "mesh --max-edge -1", "despike --max-angle 0"})
     {
         const std::string c(bad);
         const auto space = c.find(' ');
@@ -89,10 +90,11 @@ TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
 TEST(Cli, ARegisteredStepIsACommand)
 {
     test::TempDir dir;
-    ASSERT_EQ(run("synth " + q(dir / "s.ply") + " --object sphere --lines 20 --points-per-line 30 -q",
-                  dir)
-                  .exit_code,
-              0);
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.ply") + " --object sphere --lines 20 --points-per-line 30 -q",
+            dir)
+            .exit_code,
+        0);
     const RunResult m = run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " --json", dir);
     ASSERT_EQ(m.exit_code, 0) << m.err;
     const auto mj = nlohmann::json::parse(m.out);
@@ -103,9 +105,9 @@ TEST(Cli, ARegisteredStepIsACommand)
     EXPECT_EQ(fj["input_faces"], mj["output_faces"]);
     EXPECT_EQ(fj["output_faces"], mj["output_faces"]);
     EXPECT_EQ(fj["params"]["normals"], true);
-    const RunResult keep = run("flip-normals " + q(dir / "m.ply") + " " + q(dir / "k.ply") +
-                                   " --keep-normals --json",
-                               dir);
+    const RunResult keep =
+        run("flip-normals " + q(dir / "m.ply") + " " + q(dir / "k.ply") + " --keep-normals --json",
+            dir);
     ASSERT_EQ(keep.exit_code, 0) << keep.err;
     EXPECT_EQ(nlohmann::json::parse(keep.out)["params"]["normals"], false);
     // A scan without faces is bad input for a mesh step.

@@ -146,7 +146,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadObjFile{"obj_coordinate_beyond_float.obj", 2, "within the float range"},
         BadObjFile{"obj_color_out_of_range.obj", 2, "expected colors in 0..1 or 0..255"},
         BadObjFile{"obj_face_index_out_of_range.obj", 4,
-                "vertex index 4 is out of range (3 vertices)"},
+                   "vertex index 4 is out of range (3 vertices)"},
         BadObjFile{"obj_zero_index.obj", 4, "non-zero indices, got '0'"},
         BadObjFile{"obj_too_few_corners.obj", 4, "expected at least 3 vertices, got 2"},
         BadObjFile{"obj_bad_normal_index.obj", 5, "normal index 5 is out of range (1 normals)"},

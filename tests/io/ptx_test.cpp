@@ -28,7 +28,7 @@ std::string header(long long columns, long long rows,
 }
 
 ScanCloud read_ptx_text(const std::string& text, const ReadOptions& options = {},
-                    Diagnostics* diagnostics = nullptr)
+                        Diagnostics* diagnostics = nullptr)
 {
     return read_ptx(text, "mem.ptx", options, diagnostics);
 }
@@ -246,24 +246,24 @@ INSTANTIATE_TEST_SUITE_P(
     Fixtures, ReadPtxBadFile,
     testing::Values(
         BadPtxFile{"ptx_bad_column_count.ptx", 1,
-                "expected the column count of scan 1 (one whole number), got 'abc'"},
+                   "expected the column count of scan 1 (one whole number), got 'abc'"},
         BadPtxFile{"ptx_fractional_row_count.ptx", 2, "expected the row count of scan 1"},
         BadPtxFile{"ptx_short_scanner_position.ptx", 3,
-                "expected the scanner position of scan 1 (3 numbers)"},
+                   "expected the scanner position of scan 1 (3 numbers)"},
         BadPtxFile{"ptx_bad_scanner_axis.ptx", 5,
-                "expected scanner axis 2 of scan 1 (3 numbers), got '0 x 0'"},
+                   "expected scanner axis 2 of scan 1 (3 numbers), got '0 x 0'"},
         BadPtxFile{"ptx_column_vector_transform.ptx", 7,
-                "ending in 0 (PTX transforms are row-vector style"},
+                   "ending in 0 (PTX transforms are row-vector style"},
         BadPtxFile{"ptx_header_cut_short.ptx", 9,
-                "expected transform row 3 of scan 1 (4 numbers), got the end"},
+                   "expected transform row 3 of scan 1 (4 numbers), got the end"},
         BadPtxFile{"ptx_truncated_scan.ptx", 14,
-                "truncated: expected 4 points (2 columns x 2 rows), got 3"},
+                   "truncated: expected 4 points (2 columns x 2 rows), got 3"},
         BadPtxFile{"ptx_bad_point.ptx", 12, "expected 'x y z i', got '1 2 oops 0.5'"},
         BadPtxFile{"ptx_three_value_point.ptx", 12, "expected 'x y z i', got '1 2 3'"},
         BadPtxFile{"ptx_non_finite_point.ptx", 12, "expected finite numbers, got '1 nan 3 0.5'"},
         BadPtxFile{"ptx_color_out_of_range.ptx", 12, "expected colors 0..255"},
         BadPtxFile{"ptx_mixed_point_shapes.ptx", 12,
-                "expected 'x y z i r g b' like the rest of scan 1"},
+                   "expected 'x y z i r g b' like the rest of scan 1"},
         BadPtxFile{"ptx_scans_disagree_on_colors.ptx", 22, "all scans must agree on colors"}),
     test::fixture_name<testing::TestParamInfo<BadPtxFile>>);
 

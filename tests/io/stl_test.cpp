@@ -206,27 +206,27 @@ INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadStlBadFile,
     testing::Values(
         BadStlFile{"stl_binary_truncated.stl", "stl_binary_truncated.stl: triangle 1: ",
-                "the file ends inside it (the header claims 3 triangles", 1},
+                   "the file ends inside it (the header claims 3 triangles", 1},
         BadStlFile{"stl_binary_nan.stl",
-                "stl_binary_nan.stl: triangle 1: ", "expected finite vertex coordinates", 1},
+                   "stl_binary_nan.stl: triangle 1: ", "expected finite vertex coordinates", 1},
         BadStlFile{"stl_binary_short.stl", "stl_binary_short.stl: ", "fewer than the 84", 0},
         // Found by fuzz_stl: float corners 6e38 apart have no float position relative to the
         // first (the global shift's origin); the second became inf.
-        BadStlFile{"stl_binary_beyond_float.stl",
-                "stl_binary_beyond_float.stl: triangle 1: ", "a vertex beyond the float range", 1},
+        BadStlFile{"stl_binary_beyond_float.stl", "stl_binary_beyond_float.stl: triangle 1: ",
+                   "a vertex beyond the float range", 1},
         BadStlFile{"stl_ascii_coordinate_beyond_float.stl",
-                "stl_ascii_coordinate_beyond_float.stl:9: ",
-                "facet 1: a vertex beyond the float range", 1},
+                   "stl_ascii_coordinate_beyond_float.stl:9: ",
+                   "facet 1: a vertex beyond the float range", 1},
         BadStlFile{"stl_ascii_bad_vertex.stl", "stl_ascii_bad_vertex.stl:12: ",
-                "facet 1: expected 'vertex x y z' with finite numbers", 1},
+                   "facet 1: expected 'vertex x y z' with finite numbers", 1},
         BadStlFile{"stl_ascii_two_vertices.stl", "stl_ascii_two_vertices.stl:6: ",
-                "facet 0: expected 3 vertices before 'endloop', got 2", 1},
+                   "facet 0: expected 3 vertices before 'endloop', got 2", 1},
         BadStlFile{"stl_ascii_ends_inside_facet.stl",
-                "stl_ascii_ends_inside_facet.stl:11: ", "the file ends inside facet 1", 1},
+                   "stl_ascii_ends_inside_facet.stl:11: ", "the file ends inside facet 1", 1},
         BadStlFile{"stl_ascii_unexpected_keyword.stl", "stl_ascii_unexpected_keyword.stl:9: ",
-                "expected 'facet normal nx ny nz' or 'endsolid', got ' vertex 0 0 0'", 1},
+                   "expected 'facet normal nx ny nz' or 'endsolid', got ' vertex 0 0 0'", 1},
         BadStlFile{"stl_ascii_no_outer_loop.stl",
-                "stl_ascii_no_outer_loop.stl:3: ", "facet 0: expected 'outer loop'", 1}),
+                   "stl_ascii_no_outer_loop.stl:3: ", "facet 0: expected 'outer loop'", 1}),
     [](const auto& param_info)
     {
         std::string n = param_info.param.name;

@@ -244,7 +244,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadVrmlFile{"wrl_bad_header.wrl", 1, "VRML 1.0 is not supported", 0},
         BadVrmlFile{"wrl_no_header.wrl", 1, "expected the VRML97 header", 0},
         BadVrmlFile{"wrl_index_out_of_range.wrl", 5,
-                "coordIndex[6]: vertex index 3 is out of range (3 points)", 1},
+                    "coordIndex[6]: vertex index 3 is out of range (3 points)", 1},
         BadVrmlFile{"wrl_not_a_number.wrl", 5, "expected a number in point, got 'one'", 0},
         BadVrmlFile{"wrl_coordinate_beyond_float.wrl", 4, "Coordinate point 3: expected finite", 2},
         BadVrmlFile{"wrl_point_not_triples.wrl", 4, "Coordinate: expected x y z triples, got 8", 0},

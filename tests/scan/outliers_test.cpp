@@ -3,9 +3,9 @@
 #include "colorsurf/scan/outliers.h"
 #include "colorsurf/scan/synth.h"
 
+#include <algorithm>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <algorithm>
 #include <numeric>
 #include <random>
 #include <tbb/global_control.h>
@@ -76,12 +76,14 @@ TEST(RadiusOutliers, RemovesIsolatedPointsAndKeepsTheSurface)
 TEST(StatisticalOutliers, AgreesWithBruteForceNeighbours)
 {
     Noisy n = scattered(200);
-    n.cloud = select_points(n.cloud, [&] {
-        Keep every_fifth(n.cloud.size(), 0);
-        for (std::size_t i = 0; i < every_fifth.size(); i += 5)
-            every_fifth[i] = 1;
-        return every_fifth;
-    }());
+    n.cloud = select_points(n.cloud,
+                            [&]
+                            {
+                                Keep every_fifth(n.cloud.size(), 0);
+                                for (std::size_t i = 0; i < every_fifth.size(); i += 5)
+                                    every_fifth[i] = 1;
+                                return every_fifth;
+                            }());
     const std::uint32_t k = 8;
     const auto r = remove_statistical_outliers(n.cloud, {.k = k, .std_ratio = 1.0});
     std::vector<double> mean(n.cloud.size());

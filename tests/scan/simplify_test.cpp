@@ -36,7 +36,6 @@ namespace
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-
 Vec3d at(const ScanCloud& cloud, std::size_t i)
 {
     return cloud.positions[i].cast<double>();

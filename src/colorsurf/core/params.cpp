@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/params.h"
 
-
 namespace colorsurf
 {
 

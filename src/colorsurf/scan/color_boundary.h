@@ -19,7 +19,8 @@ enum class ColorMetric
 
 constexpr std::array<EnumWord<ColorMetric>, 3> enum_words(ColorMetric)
 {
-    return {{{ColorMetric::L1, "l1"}, {ColorMetric::L2, "l2"}, {ColorMetric::DeltaE76, "deltae76"}}};
+    return {
+        {{ColorMetric::L1, "l1"}, {ColorMetric::L2, "l2"}, {ColorMetric::DeltaE76, "deltae76"}}};
 }
 
 struct ColorBoundaryParams

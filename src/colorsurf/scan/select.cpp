@@ -647,8 +647,8 @@ bool inside_polygon(std::span<const Vec2d> polygon, const Vec2d& p)
 }
 
 Selection select_in_polygon(const ScanCloud& cloud, const Camera& camera,
-                       std::span<const Vec2d> polygon_pixels, const PolygonSelectParams& params,
-                       const Progress* progress)
+                            std::span<const Vec2d> polygon_pixels,
+                            const PolygonSelectParams& params, const Progress* progress)
 {
     validate_polygon_inputs(camera, polygon_pixels, params);
     validate(cloud);
@@ -831,7 +831,8 @@ Selection select_halfspace(const ScanCloud& cloud, const Vec3d& point, const Vec
     if (!normal.allFinite() || normal.isZero(0.0))
         throw InvalidInput(
             "select_halfspace: the plane's normal must be finite and non-zero, got (" +
-            readable_number(normal.x()) + ", " + readable_number(normal.y()) + ", " + readable_number(normal.z()) + ")");
+            readable_number(normal.x()) + ", " + readable_number(normal.y()) + ", " +
+            readable_number(normal.z()) + ")");
     validate(cloud);
     // n · (origin + p - point) > 0  <=>  n · p > n · (point - origin), computed once.
     const double offset = normal.dot(point - cloud.origin);
@@ -862,7 +863,7 @@ double component_radius(const ScanCloud& cloud, const ComponentParams& params)
 }
 
 Selection select_small_components(const ScanCloud& cloud, const ComponentParams& params,
-                             const Progress* progress)
+                                  const Progress* progress)
 {
     if (!(std::isfinite(params.radius) && params.radius >= 0.0))
         throw InvalidInput("ComponentParams.radius must be finite and >= 0, got " +

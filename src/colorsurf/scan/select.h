@@ -4,8 +4,8 @@
 // select_points(cloud, outside(selection)).
 #pragma once
 
-#include "colorsurf/core/params.h"
 #include "colorsurf/core/camera.h"
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 
@@ -57,9 +57,9 @@ struct PolygonSelectParams
 /// with non-finite matrices or an empty viewport (or, with visible_only, one over 8192 x 8192
 /// pixels), or a cloud that fails validate(); Cancelled once `progress` is cancelled.
 [[nodiscard]] Selection select_in_polygon(const ScanCloud& cloud, const Camera& camera,
-                                     std::span<const Vec2d> polygon_pixels,
-                                     const PolygonSelectParams& params = {},
-                                     const Progress* progress = nullptr);
+                                          std::span<const Vec2d> polygon_pixels,
+                                          const PolygonSelectParams& params = {},
+                                          const Progress* progress = nullptr);
 
 /// Every point of the listed scan lines (SPEC §2, thesis 6.2); repeated indices are harmless.
 /// \throws InvalidInput naming the first index out of range and the line count.
@@ -95,7 +95,8 @@ void visit_params(BrokenLineParams& p, V&& v)
 /// lines are judged against the scan's own lines, whatever its size and unit. A cloud of one
 /// line is judged by min_points and min_length alone.
 /// \throws InvalidInput for a negative or non-finite min_length, or min_share outside [0, 1).
-[[nodiscard]] Selection select_broken_lines(const ScanCloud& cloud, const BrokenLineParams& params = {});
+[[nodiscard]] Selection select_broken_lines(const ScanCloud& cloud,
+                                            const BrokenLineParams& params = {});
 
 /// Points inside an axis-aligned box given in world coordinates (the global shift included),
 /// bounds inclusive (SPEC §2, Fig 6.6c); an empty box selects nothing, infinite bounds are fine.
@@ -106,7 +107,7 @@ void visit_params(BrokenLineParams& p, V&& v)
 /// `normal`: normal · (world - point) > 0 (SPEC §2, Fig 6.6c); points on the plane are not.
 /// \throws InvalidInput for a zero or non-finite normal or a non-finite point.
 [[nodiscard]] Selection select_halfspace(const ScanCloud& cloud, const Vec3d& point,
-                                    const Vec3d& normal);
+                                         const Vec3d& normal);
 
 struct ComponentParams
 {
@@ -128,7 +129,7 @@ double component_radius(const ScanCloud& cloud, const ComponentParams& params);
 /// \throws InvalidInput for a negative or non-finite radius, or when the default radius is 0
 /// (the median point spacing is 0); Cancelled once `progress` is cancelled.
 [[nodiscard]] Selection select_small_components(const ScanCloud& cloud,
-                                           const ComponentParams& params = {},
-                                           const Progress* progress = nullptr);
+                                                const ComponentParams& params = {},
+                                                const Progress* progress = nullptr);
 
 } // namespace colorsurf::scan

@@ -19,7 +19,8 @@ Step simplify_step()
         .details = "chord: every removed point lies within the tolerance of the kept polyline. "
                    "Line ends, line breaks and color boundaries are always kept (all but voxel).",
         .defaults = [] { return StepParams(SimplifyStepParams{}); },
-        .run = [](JobState& state, const StepParams& params, const StepContext& ctx)
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             SimplifyStepParams p = params.as<SimplifyStepParams>();
             const ScanCloud& in = state.cloud;
@@ -31,8 +32,8 @@ Step simplify_step()
                 out = select_points(in, scan::simplify_factor(in, {p.n, p.color}, progress));
                 break;
             case SimplifyMethod::Spatial:
-                out = select_points(in,
-                                    scan::simplify_spatial(in, {p.distance, p.color}, progress));
+                out =
+                    select_points(in, scan::simplify_spatial(in, {p.distance, p.color}, progress));
                 p.distance = scan::resolve_scale(p.distance, scan::kSpatialSpacingFactor, in);
                 break;
             case SimplifyMethod::Height:

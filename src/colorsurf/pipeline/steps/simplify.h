@@ -36,13 +36,13 @@ constexpr std::array<EnumWord<SimplifyMethod>, 6> enum_words(SimplifyMethod)
 struct SimplifyStepParams
 {
     SimplifyMethod method = SimplifyMethod::Chord;
-    std::uint32_t n = 2;     ///< factor
-    double distance = 0.0;   ///< spatial
-    double step = 0.0;       ///< height
-    double tolerance = 0.0;  ///< chord
-    double cell = 0.0;       ///< grid
-    bool color_mode = true;  ///< grid: keep real points only (no color averaging)
-    double voxel = 0.0;      ///< voxel
+    std::uint32_t n = 2;    ///< factor
+    double distance = 0.0;  ///< spatial
+    double step = 0.0;      ///< height
+    double tolerance = 0.0; ///< chord
+    double cell = 0.0;      ///< grid
+    bool color_mode = true; ///< grid: keep real points only (no color averaging)
+    double voxel = 0.0;     ///< voxel
     scan::ColorBoundaryParams color;
 };
 
@@ -55,10 +55,8 @@ void visit_params(SimplifyStepParams& p, V&& v)
                    .help = "spatial: least distance (0: 3 x spacing)",
                    .min = 0.0,
                    .zero_derived = true});
-    v(p.step, {.key = "step",
-               .help = "height: step T (0: 3 x spacing)",
-               .min = 0.0,
-               .zero_derived = true});
+    v(p.step,
+      {.key = "step", .help = "height: step T (0: 3 x spacing)", .min = 0.0, .zero_derived = true});
     v(p.tolerance, {.key = "tolerance",
                     .help = "chord: tolerance S (0: per point: 0.5 x the local spacing, at least "
                             "2.5 x the line's noise there)",
