@@ -775,6 +775,41 @@ TEST(SimplifyGrid, PlainModeAveragesCellsIntoNewPoints)
     }
 }
 
+TEST(SimplifyNewPoints, GridAndHeightCarryEveryLineBreakToThePointAfterIt)
+{
+    ScanCloud cloud = vase(ScanMode::Translating, 0.0);
+    cloud.line_break.assign(cloud.size(), 0);
+    std::set<std::tuple<float, float, float>> after_break;
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [b, e] = cloud.line_range(k);
+        for (std::size_t i = b + 17; i < e; i += 41)
+        {
+            cloud.line_break[i] = 1;
+            after_break.emplace(cloud.positions[i].x(), cloud.positions[i].y(),
+                                cloud.positions[i].z());
+        }
+    }
+    auto check = [&](const ScanCloud& out, const char* what)
+    {
+        EXPECT_NO_THROW(validate(out)) << what;
+        ASSERT_EQ(out.line_break.size(), out.size()) << what;
+        std::size_t breaks = 0;
+        for (std::size_t i = 0; i < out.size(); ++i)
+            if (out.line_break[i])
+            {
+                ++breaks;
+                EXPECT_TRUE(after_break.contains(
+                    {out.positions[i].x(), out.positions[i].y(), out.positions[i].z()}))
+                    << what << ": point " << i << " is the real point after a break";
+            }
+        EXPECT_EQ(breaks, after_break.size()) << what;
+    };
+    check(simplify_grid(cloud, {.color_mode = true}), "grid, color mode");
+    check(simplify_grid(cloud, {.color_mode = false}), "grid, plain");
+    check(simplify_height(cloud).cloud, "height");
+}
+
 TEST(SimplifyGrid, ASteadilyBendingLineIsNotPeeledPointByPoint)
 {
     // The curvature of y = x³ grows along x, so the largest angle of any cell sits next to its

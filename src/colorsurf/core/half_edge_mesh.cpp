@@ -62,12 +62,7 @@ void adjust_outgoing(HalfEdgeMesh& m, std::uint32_t v)
 std::uint32_t copy_vertex(HalfEdgeMesh& m, std::uint32_t v)
 {
     const auto w = static_cast<std::uint32_t>(m.positions.size());
-    m.positions.push_back(m.positions[v]);
-    if (!m.colors.empty())
-        m.colors.push_back(m.colors[v]);
-    if (!m.normals.empty())
-        m.normals.push_back(m.normals[v]);
-    m.flags.push_back(m.flags[v]);
+    append_vertex(m, m, v);
     m.vertex_halfedge.push_back(kNone);
     m.vertex_deleted.push_back(0);
     return w;
@@ -196,10 +191,9 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
     }
 
     HalfEdgeMesh m;
-    m.positions = mesh.positions;
-    m.colors = mesh.colors;
-    m.normals = mesh.normals;
-    m.flags.assign(n, 0);
+    copy_shared_channels(m, mesh);
+    if (m.flags.empty())
+        m.flags.assign(n, 0);
     m.origin = mesh.origin;
     m.vertex_halfedge.assign(n, kNone);
     m.vertex_deleted.assign(n, 0);
@@ -252,12 +246,7 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
             v->reserve(nh + border);
         m.halfedge_deleted.reserve(nh + border);
         const std::size_t room = n + n / 64 + 16;
-        m.positions.reserve(room);
-        if (!m.colors.empty())
-            m.colors.reserve(room);
-        if (!m.normals.empty())
-            m.normals.reserve(room);
-        m.flags.reserve(room);
+        reserve_channels(m, m, room);
         m.vertex_halfedge.reserve(room);
         m.vertex_deleted.reserve(room);
     }
@@ -335,23 +324,24 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
     return m;
 }
 
-TriMesh to_tri_mesh(const HalfEdgeMesh& m)
+TriMesh to_tri_mesh(const HalfEdgeMesh& m, std::vector<std::uint32_t>* birth)
 {
     TriMesh out;
     out.origin = m.origin;
     std::vector<std::uint32_t> index(m.vertex_count(), kNone);
-    std::uint32_t count = 0;
-    for (std::size_t v = 0; v < m.vertex_count(); ++v)
-    {
-        if (m.vertex_deleted[v])
-            continue;
-        index[v] = count++;
-        out.positions.push_back(m.positions[v]);
-        if (!m.colors.empty())
-            out.colors.push_back(m.colors[v]);
-        if (!m.normals.empty())
-            out.normals.push_back(m.normals[v]);
-    }
+    std::vector<std::uint32_t> live;
+    live.reserve(m.vertex_count());
+    for (std::uint32_t v = 0; v < m.vertex_count(); ++v)
+        if (!m.vertex_deleted[v])
+        {
+            index[v] = static_cast<std::uint32_t>(live.size());
+            live.push_back(v);
+        }
+    HalfEdgeMesh vertices; // the live vertices' channels, gathered
+    gather_vertices(vertices, m, live);
+    copy_shared_channels(out, vertices);
+    if (std::all_of(out.flags.begin(), out.flags.end(), [](std::uint8_t f) { return f == 0; }))
+        out.flags.clear(); // no algorithm set any: absent, as built from a TriMesh without
     out.faces.reserve(m.face_count());
     for (std::uint32_t f = 0; f < m.face_count(); ++f)
     {
@@ -360,10 +350,12 @@ TriMesh to_tri_mesh(const HalfEdgeMesh& m)
         const auto t = m.face_vertices(f);
         out.faces.push_back({index[t[0]], index[t[1]], index[t[2]]});
     }
+    if (birth)
+        *birth = std::move(live);
     return out;
 }
 
-void garbage_collection(HalfEdgeMesh& m)
+std::vector<std::uint32_t> garbage_collection(HalfEdgeMesh& m)
 {
     // New index of each kept element (kNone for deleted ones); `count` gets how many are kept.
     auto remap = [](const std::vector<std::uint8_t>& deleted, std::size_t& count)
@@ -401,15 +393,22 @@ void garbage_collection(HalfEdgeMesh& m)
     compact(m.face, hmap, by_f);
     compact(m.face_halfedge, fmap, by_h);
     compact(m.vertex_halfedge, vmap, by_h);
-    compact(m.positions, vmap, same);
-    if (!m.colors.empty())
-        compact(m.colors, vmap, same);
-    if (!m.normals.empty())
-        compact(m.normals, vmap, same);
-    compact(m.flags, vmap, same);
+    visit_channels(
+        [&](const ChannelInfo&, auto& values)
+        {
+            if (!values.empty())
+                compact(values, vmap, same);
+        },
+        m);
+    std::vector<std::uint32_t> birth;
+    birth.reserve(nv);
+    for (std::uint32_t v = 0; v < vmap.size(); ++v)
+        if (vmap[v] != kNone)
+            birth.push_back(v);
     m.vertex_deleted.assign(nv, 0);
     m.halfedge_deleted.assign(nh, 0);
     m.face_deleted.assign(nf, 0);
+    return birth;
 }
 
 std::string check_invariants(const HalfEdgeMesh& m)
@@ -420,9 +419,8 @@ std::string check_invariants(const HalfEdgeMesh& m)
     if (m.next.size() != nh || m.prev.size() != nh || m.opposite.size() != nh ||
         m.face.size() != nh || m.halfedge_deleted.size() != nh)
         return "half-edge arrays differ in size";
-    if (m.vertex_halfedge.size() != nv || m.flags.size() != nv || m.vertex_deleted.size() != nv ||
-        (!m.colors.empty() && m.colors.size() != nv) ||
-        (!m.normals.empty() && m.normals.size() != nv))
+    if (m.vertex_halfedge.size() != nv || m.flags.size() != nv ||
+        m.vertex_deleted.size() != nv || find_bad_channel(m))
         return "vertex arrays differ in size";
     if (m.face_deleted.size() != m.face_count())
         return "face arrays differ in size";
@@ -621,22 +619,7 @@ std::uint32_t split_edge(HalfEdgeMesh& m, std::uint32_t h, float t)
 
     // The new vertex, every channel interpolated.
     const auto w = static_cast<std::uint32_t>(m.positions.size());
-    m.positions.push_back(m.positions[v0] + t * (m.positions[v1] - m.positions[v0]));
-    if (!m.colors.empty())
-    {
-        auto mix = [t](std::uint8_t a, std::uint8_t b)
-        { return static_cast<std::uint8_t>(std::lround(a + t * (float(b) - float(a)))); };
-        const Rgb8 a = m.colors[v0];
-        const Rgb8 b = m.colors[v1];
-        m.colors.push_back({mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b)});
-    }
-    if (!m.normals.empty())
-    {
-        Vec3f n = m.normals[v0] + t * (m.normals[v1] - m.normals[v0]);
-        const float len = n.norm();
-        m.normals.push_back(len > 0.0f ? Vec3f(n / len) : m.normals[v0]);
-    }
-    m.flags.push_back(m.flags[v0] & m.flags[v1]);
+    append_lerp(m, m, v0, v1, t);
     m.vertex_halfedge.push_back(kNone);
     m.vertex_deleted.push_back(0);
 

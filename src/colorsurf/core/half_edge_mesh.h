@@ -6,8 +6,10 @@
 #include "colorsurf/core/tri_mesh.h"
 
 #include <array>
+#include <concepts>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace colorsurf
@@ -34,12 +36,14 @@ struct HalfEdgeMesh
     std::vector<std::uint32_t> face;
     // Faces.
     std::vector<std::uint32_t> face_halfedge;
-    // Vertices and their channels (colors/normals empty or one per vertex).
+    // Vertices and their channels (colors, normals, intensity empty or one per vertex).
     std::vector<std::uint32_t> vertex_halfedge;
     std::vector<Vec3f> positions;
     std::vector<Rgb8> colors;
     std::vector<Vec3f> normals;
-    std::vector<std::uint8_t> flags; ///< free for algorithms (feature, locked, ...); 0 by default
+    std::vector<float> intensity;
+    std::vector<std::uint8_t> flags; ///< one per vertex: the TriMesh's, or 0 (free for
+                                     ///< algorithms: feature, locked, ...)
     Vec3d origin = Vec3d::Zero();
     // Lazy deletion marks, one per element.
     std::vector<std::uint8_t> vertex_deleted;
@@ -108,6 +112,18 @@ struct HalfEdgeMesh
     std::uint32_t find_halfedge(std::uint32_t a, std::uint32_t b) const;
 };
 
+/// The vertex channels of meshes c, more... (core/channels.h), the one list of them.
+template <class F, class C, class... More>
+requires std::same_as<std::remove_const_t<C>, HalfEdgeMesh>
+void visit_channels(F&& f, C& c, More&... more)
+{
+    f(channel::position, c.positions, more.positions...);
+    f(channel::color, c.colors, more.colors...);
+    f(channel::normal, c.normals, more.normals...);
+    f(channel::intensity, c.intensity, more.intensity...);
+    f(channel::flags, c.flags, more.flags...);
+}
+
 /// What building a HalfEdgeMesh had to repair. Every count is also a reason not to trust the
 /// input as a clean manifold; none of them stops the build.
 struct HalfEdgeBuildStats
@@ -135,11 +151,14 @@ struct HalfEdgeBuildStats
                                                 HalfEdgeBuildStats* stats = nullptr);
 
 /// The live faces and vertices as a TriMesh, deleted elements dropped and the rest renumbered
-/// in order (isolated vertices kept).
-[[nodiscard]] TriMesh to_tri_mesh(const HalfEdgeMesh& mesh);
+/// in order (isolated vertices kept). `birth`, if given, gets the mesh vertex of each output
+/// vertex.
+[[nodiscard]] TriMesh to_tri_mesh(const HalfEdgeMesh& mesh,
+                                  std::vector<std::uint32_t>* birth = nullptr);
 
-/// Drops deleted vertices, faces and half-edges, renumbering the rest in order.
-void garbage_collection(HalfEdgeMesh& mesh);
+/// Drops deleted vertices, faces and half-edges, renumbering the rest in order. Returns the
+/// birth index of each vertex kept: its index before.
+std::vector<std::uint32_t> garbage_collection(HalfEdgeMesh& mesh);
 
 /// Checks every link invariant (next/prev inverse, opposite an involution with swapped ends,
 /// triangles of three half-edges with one face, boundary loops closed, vertex half-edges

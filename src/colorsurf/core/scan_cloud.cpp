@@ -41,17 +41,15 @@ ScanMode scan_mode_from_string(std::string_view text)
 void validate(const ScanCloud& cloud)
 {
     const std::size_t n = cloud.size();
-    auto check_channel = [n](std::size_t size, const char* name)
-    {
-        if (size != 0 && size != n)
-            throw InvalidInput(std::string("ScanCloud.") + name + " has " + std::to_string(size) +
-                               " values for " + std::to_string(n) + " points");
-    };
-    check_channel(cloud.colors.size(), "colors");
-    check_channel(cloud.normals.size(), "normals");
-    check_channel(cloud.intensity.size(), "intensity");
-    check_channel(cloud.sample_index.size(), "sample_index");
-    check_channel(cloud.line_break.size(), "line_break");
+    visit_channels(
+        [n](const ChannelInfo& info, const auto& values)
+        {
+            if (!values.empty() && values.size() != n)
+                throw InvalidInput("ScanCloud." + std::string(info.name) + " has " +
+                                   std::to_string(values.size()) + " values for " +
+                                   std::to_string(n) + " points");
+        },
+        cloud);
     const auto& off = cloud.line_offsets;
     if (off.empty() || off.front() != 0)
         throw InvalidInput("ScanCloud.line_offsets must start with 0");
@@ -85,68 +83,48 @@ void validate(const ScanCloud& cloud)
         throw InvalidInput("ScanCloud.origin is not finite");
 }
 
-ScanCloud select_points(const ScanCloud& cloud, const Keep& mask, SelectStats* stats)
+ScanCloud select_points(const ScanCloud& cloud, const Keep& keep, SelectStats* stats)
 {
-    if (mask.size() != cloud.size())
-        throw InvalidInput("mask has " + std::to_string(mask.size()) + " flags for " +
+    if (keep.size() != cloud.size())
+        throw InvalidInput("mask has " + std::to_string(keep.size()) + " flags for " +
                            std::to_string(cloud.size()) + " points");
-    std::size_t kept = 0;
-    for (auto flag : mask)
-        kept += flag != 0;
-
-    ScanCloud out;
-    out.mode = cloud.mode;
-    out.origin = cloud.origin;
-    out.positions.reserve(kept);
-    if (cloud.has_colors())
-        out.colors.reserve(kept);
-    if (cloud.has_normals())
-        out.normals.reserve(kept);
-    if (cloud.has_intensity())
-        out.intensity.reserve(kept);
-    if (cloud.has_sample_index())
-        out.sample_index.reserve(kept);
-    if (cloud.has_line_breaks())
-        out.line_break.reserve(kept);
-    out.line_offsets.reserve(cloud.line_offsets.size());
-
+    std::vector<std::uint32_t> birth;
+    birth.reserve(keep.count());
+    std::vector<std::uint32_t> offsets{0};
+    offsets.reserve(cloud.line_offsets.size());
     std::size_t removed_lines = 0;
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
     {
         const auto [begin, end] = cloud.line_range(k);
-        std::uint8_t pending_break = 0; // of removed points since the last kept one
         for (std::size_t i = begin; i < end; ++i)
-        {
-            if (!mask[i])
-            {
-                if (cloud.has_line_breaks())
-                    pending_break |= cloud.line_break[i];
-                continue;
-            }
-            if (cloud.has_line_breaks())
-            {
-                // A break before the line's first kept point breaks nothing.
-                const bool first = out.line_offsets.back() == out.positions.size();
-                out.line_break.push_back(first ? 0
-                                               : std::uint8_t(pending_break | cloud.line_break[i]));
-                pending_break = 0;
-            }
-            out.positions.push_back(cloud.positions[i]);
-            if (cloud.has_colors())
-                out.colors.push_back(cloud.colors[i]);
-            if (cloud.has_normals())
-                out.normals.push_back(cloud.normals[i]);
-            if (cloud.has_intensity())
-                out.intensity.push_back(cloud.intensity[i]);
-            if (cloud.has_sample_index())
-                out.sample_index.push_back(cloud.sample_index[i]);
-        }
-        if (out.line_offsets.back() == out.positions.size())
+            if (keep[i])
+                birth.push_back(static_cast<std::uint32_t>(i));
+        if (offsets.back() != birth.size())
+            offsets.push_back(static_cast<std::uint32_t>(birth.size()));
+        else
             removed_lines += end > begin;
-        out.end_line();
+    }
+
+    ScanCloud out;
+    out.mode = cloud.mode;
+    out.origin = cloud.origin;
+    gather_vertices(out, cloud, birth);
+    out.line_offsets = std::move(offsets);
+    if (cloud.has_line_breaks())
+    {
+        // A kept point carries the breaks of the points removed just before it on its line;
+        // a break before a line's first kept point breaks nothing.
+        for (std::size_t k = 0; k < out.line_count(); ++k)
+        {
+            const auto [begin, end] = out.line_range(k);
+            out.line_break[begin] = 0;
+            for (std::size_t j = begin + 1; j < end; ++j)
+                for (std::uint32_t i = birth[j - 1] + 1; i < birth[j] && !out.line_break[j]; ++i)
+                    out.line_break[j] = cloud.line_break[i];
+        }
     }
     if (stats)
-        *stats = {cloud.size() - kept, removed_lines};
+        *stats = {cloud.size() - birth.size(), removed_lines, std::move(birth)};
     return out;
 }
 

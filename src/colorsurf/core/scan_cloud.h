@@ -2,11 +2,14 @@
 // ScanCloud: a color laser scan as struct-of-arrays, organized in scan lines (SPEC §0).
 #pragma once
 
+#include "colorsurf/core/channels.h"
 #include "colorsurf/core/types.h"
 
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -134,6 +137,19 @@ struct ScanCloud
     }
 };
 
+/// The per-point channels of clouds c, more... (core/channels.h), the one list of them.
+template <class F, class C, class... More>
+requires std::same_as<std::remove_const_t<C>, ScanCloud>
+void visit_channels(F&& f, C& c, More&... more)
+{
+    f(channel::position, c.positions, more.positions...);
+    f(channel::color, c.colors, more.colors...);
+    f(channel::normal, c.normals, more.normals...);
+    f(channel::intensity, c.intensity, more.intensity...);
+    f(channel::sample_index, c.sample_index, more.sample_index...);
+    f(channel::line_break, c.line_break, more.line_break...);
+}
+
 /// Checks the invariants documented on ScanCloud.
 /// \throws InvalidInput naming the first broken invariant.
 void validate(const ScanCloud& cloud);
@@ -142,7 +158,9 @@ void validate(const ScanCloud& cloud);
 struct SelectStats
 {
     std::size_t removed_points = 0;
-    std::size_t removed_lines = 0; ///< lines left empty, which vanish
+    std::size_t removed_lines = 0;    ///< lines left empty, which vanish
+    std::vector<std::uint32_t> birth; ///< the input index of each output point, so that a
+                                      ///< channel the cloud does not hold can follow
 };
 
 /// Keeps the points whose flag is set, with every channel and the line structure kept in step;

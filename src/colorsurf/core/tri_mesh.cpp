@@ -12,12 +12,15 @@ namespace colorsurf
 void validate(const TriMesh& mesh)
 {
     const std::size_t n = mesh.vertex_count();
-    if (!mesh.colors.empty() && mesh.colors.size() != n)
-        throw InvalidInput("TriMesh.colors has " + std::to_string(mesh.colors.size()) +
-                           " values for " + std::to_string(n) + " vertices");
-    if (!mesh.normals.empty() && mesh.normals.size() != n)
-        throw InvalidInput("TriMesh.normals has " + std::to_string(mesh.normals.size()) +
-                           " values for " + std::to_string(n) + " vertices");
+    visit_channels(
+        [n](const ChannelInfo& info, const auto& values)
+        {
+            if (!values.empty() && values.size() != n)
+                throw InvalidInput("TriMesh." + std::string(info.name) + " has " +
+                                   std::to_string(values.size()) + " values for " +
+                                   std::to_string(n) + " vertices");
+        },
+        mesh);
     for (std::size_t i = 0; i < n; ++i)
         if (!mesh.positions[i].allFinite())
             throw InvalidInput("TriMesh.positions[" + std::to_string(i) + "] is not finite");
@@ -31,9 +34,7 @@ void validate(const TriMesh& mesh)
 TriMesh to_tri_mesh(const ScanCloud& points, std::vector<Face> faces)
 {
     TriMesh mesh;
-    mesh.positions = points.positions;
-    mesh.colors = points.colors;
-    mesh.normals = points.normals;
+    copy_shared_channels(mesh, points);
     mesh.faces = std::move(faces);
     mesh.origin = points.origin;
     return mesh;
@@ -42,9 +43,7 @@ TriMesh to_tri_mesh(const ScanCloud& points, std::vector<Face> faces)
 ScanCloud to_scan_cloud(const TriMesh& mesh)
 {
     ScanCloud cloud;
-    cloud.positions = mesh.positions;
-    cloud.colors = mesh.colors;
-    cloud.normals = mesh.normals;
+    copy_shared_channels(cloud, mesh);
     cloud.origin = mesh.origin;
     cloud.end_line();
     return cloud;

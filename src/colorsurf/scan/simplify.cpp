@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <ranges>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -367,135 +368,15 @@ ScanCloud make_output(const ScanCloud& in, const std::vector<std::size_t>& count
         offsets.push_back(static_cast<std::uint32_t>(total));
     }
     out.line_offsets = std::move(offsets);
-    out.positions.resize(total);
-    if (in.has_colors())
-        out.colors.resize(total);
-    if (in.has_normals())
-        out.normals.resize(total);
-    if (in.has_intensity())
-        out.intensity.resize(total);
-    if (in.has_sample_index())
-        out.sample_index.resize(total);
+    resize_channels(out, in, total);
     return out;
 }
 
-std::uint8_t round_channel(double value)
-{
-    return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
-}
-
-// Writes output points with all channels kept in step (DESIGN.md "nothing lost").
-class PointWriter
-{
-public:
-    PointWriter(const ScanCloud& in, ScanCloud& out)
-        : in_(in)
-        , out_(out)
-    {
-    }
-
-    void copy(std::size_t dst, std::size_t src) const
-    {
-        out_.positions[dst] = in_.positions[src];
-        if (in_.has_colors())
-            out_.colors[dst] = in_.colors[src];
-        if (in_.has_normals())
-            out_.normals[dst] = in_.normals[src];
-        if (in_.has_intensity())
-            out_.intensity[dst] = in_.intensity[src];
-        if (in_.has_sample_index())
-            out_.sample_index[dst] = in_.sample_index[src];
-    }
-
-    // The point at parameter t in [0, 1] on the segment from point a to point r.
-    void lerp(std::size_t dst, std::size_t a, std::size_t r, double t) const
-    {
-        out_.positions[dst] = (at(in_, a) + t * (at(in_, r) - at(in_, a))).cast<float>();
-        if (in_.has_colors())
-        {
-            const Rgb8 ca = in_.colors[a], cr = in_.colors[r];
-            out_.colors[dst] = {round_channel(ca.r + t * (cr.r - ca.r)),
-                                round_channel(ca.g + t * (cr.g - ca.g)),
-                                round_channel(ca.b + t * (cr.b - ca.b))};
-        }
-        const std::size_t nearer = t < 0.5 ? a : r;
-        if (in_.has_normals())
-        {
-            const Vec3d n = in_.normals[a].cast<double>() +
-                            t * (in_.normals[r].cast<double>() - in_.normals[a].cast<double>());
-            const double len = n.norm();
-            out_.normals[dst] = len > 0.0 ? Vec3f((n / len).cast<float>()) : in_.normals[nearer];
-        }
-        if (in_.has_intensity())
-            out_.intensity[dst] = static_cast<float>(
-                in_.intensity[a] + t * (double(in_.intensity[r]) - in_.intensity[a]));
-        if (in_.has_sample_index())
-            out_.sample_index[dst] = in_.sample_index[nearer];
-    }
-
-    // The mean of points [first, last): a new point, every channel averaged; sample_index of
-    // the source point nearest to the mean.
-    void mean(std::size_t dst, std::size_t first, std::size_t last) const
-    {
-        const double count = static_cast<double>(last - first);
-        Vec3d p = Vec3d::Zero();
-        for (std::size_t i = first; i < last; ++i)
-            p += at(in_, i);
-        p /= count;
-        out_.positions[dst] = p.cast<float>();
-        if (in_.has_colors())
-        {
-            std::array<double, 3> sum{};
-            for (std::size_t i = first; i < last; ++i)
-            {
-                sum[0] += in_.colors[i].r;
-                sum[1] += in_.colors[i].g;
-                sum[2] += in_.colors[i].b;
-            }
-            out_.colors[dst] = {round_channel(sum[0] / count), round_channel(sum[1] / count),
-                                round_channel(sum[2] / count)};
-        }
-        std::size_t nearest = first;
-        if (in_.has_normals() || in_.has_sample_index())
-        {
-            double best = std::numeric_limits<double>::infinity();
-            for (std::size_t i = first; i < last; ++i)
-            {
-                const double d = (at(in_, i) - p).squaredNorm();
-                if (d < best)
-                {
-                    best = d;
-                    nearest = i;
-                }
-            }
-        }
-        if (in_.has_normals())
-        {
-            Vec3d n = Vec3d::Zero();
-            for (std::size_t i = first; i < last; ++i)
-                n += in_.normals[i].cast<double>();
-            const double len = n.norm();
-            out_.normals[dst] = len > 0.0 ? Vec3f((n / len).cast<float>()) : in_.normals[nearest];
-        }
-        if (in_.has_intensity())
-        {
-            double sum = 0.0;
-            for (std::size_t i = first; i < last; ++i)
-                sum += in_.intensity[i];
-            out_.intensity[dst] = static_cast<float>(sum / count);
-        }
-        if (in_.has_sample_index())
-            out_.sample_index[dst] = in_.sample_index[nearest];
-    }
-
-private:
-    const ScanCloud& in_;
-    ScanCloud& out_;
-};
-
 // Runs a per-line generator twice: once counting, once writing at the line's output offset.
 // gen(k, emit) calls emit.copy(src), emit.lerp(a, r, t) or emit.mean(first, last) in order;
-// synthetic (if non-null) marks the lerp points.
+// synthetic (if non-null) marks the lerp points. Every channel is kept in step (DESIGN.md
+// "nothing lost", core/channels.h); a point's line break is any break of the input points it
+// passes since the previous output point, so no break is lost with the points skipped.
 template <typename Gen>
 ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* synthetic,
                        ProgressCounter& progress)
@@ -518,26 +399,49 @@ ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* s
     ScanCloud out = make_output(in, counts, what);
     if (synthetic)
         synthetic->assign(out.size(), 0);
-    const PointWriter writer(in, out);
     struct Writer
     {
-        const PointWriter& writer;
+        const ScanCloud& in;
+        ScanCloud& out;
         std::uint8_t* synthetic;
         std::size_t next;
-        void copy(std::size_t src) { writer.copy(next++, src); }
+        std::size_t passed; // the input points of the line before this one are passed
+        std::size_t line;
+        void copy(std::size_t src)
+        {
+            set_vertex(out, next, in, src);
+            carry_break(src + 1);
+        }
         void lerp(std::size_t a, std::size_t r, double t)
         {
             if (synthetic)
                 synthetic[next] = 1;
-            writer.lerp(next++, a, r, t);
+            set_lerp(out, next, in, a, r, t);
+            carry_break(a + 1);
         }
-        void mean(std::size_t first, std::size_t last) { writer.mean(next++, first, last); }
+        void mean(std::size_t first, std::size_t last)
+        {
+            set_mean(out, next, in, std::views::iota(first, last));
+            carry_break(last);
+        }
+        void carry_break(std::size_t end)
+        {
+            if (in.has_line_breaks())
+            {
+                std::uint8_t any = 0;
+                for (std::size_t i = passed; i < end; ++i)
+                    any |= in.line_break[i];
+                out.line_break[next] = next == out.line_offsets[line] ? 0 : any;
+            }
+            passed = std::max(passed, end);
+            ++next;
+        }
     };
     std::uint8_t* marks = synthetic ? synthetic->data() : nullptr;
     for_each_line(in, progress,
                   [&](std::size_t k)
                   {
-                      Writer emit{writer, marks, out.line_offsets[k]};
+                      Writer emit{in, out, marks, out.line_offsets[k], in.line_offsets[k], k};
                       gen(k, emit);
                   });
     return out;
