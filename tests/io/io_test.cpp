@@ -61,6 +61,57 @@ TEST(FormatOf, MeshFormatsStoreFacesAndPointFormatsDoNot)
                 ThrowsMessage<InvalidInput>(HasSubstr(".obj .stl .off .wrl .gltf .glb")));
 }
 
+TEST(FormatTable, EveryFormatIsFoundByEachOfItsExtensionsAndEveryPointFormatReadsBack)
+{
+    ASSERT_EQ(io::formats().size(), std::size_t(io::Format::Glb) + 1);
+    const test::TempDir dir;
+    const ScanCloud cloud = small_cloud();
+    const std::vector<Face> faces{{0, 1, 2}};
+    for (const io::FormatInfo& f : io::formats())
+    {
+        EXPECT_EQ(&io::format_info(f.format), &f);
+        ASSERT_FALSE(f.extensions.empty()) << f.name;
+        for (const std::string_view ext : f.extensions)
+            EXPECT_EQ(io::format_of("a" + std::string(ext)), f.format) << ext;
+        ASSERT_TRUE(f.read && f.write) << f.name;
+        // What the table claims is what a round trip keeps.
+        const auto path = dir.path() / ("t" + std::string(f.extensions.front()));
+        io::write(cloud, faces, path);
+        const io::Geometry back = io::read(path);
+        EXPECT_EQ(back.faces.size(), f.faces ? 1u : 0u) << f.name;
+        EXPECT_EQ(back.points.size(), 3u) << f.name;
+    }
+}
+
+TEST(FormatTable, WhatAFormatCannotHoldIsDroppedWithAWarning)
+{
+    const test::TempDir dir;
+    BSplineCurve line{.degree = 1, .knots = {0, 0, 1, 1}, .control = {{0, 0, 0}, {1, 0, 0}}};
+    const std::vector<BSplineCurve> curves{line};
+    Diagnostics d;
+    io::write(io::GeometryView(small_cloud(), {}, curves), dir.path() / "c.ply", {}, &d);
+    ASSERT_EQ(d.warnings.size(), 1u);
+    EXPECT_THAT(d.warnings[0], HasSubstr("ply stores no curves; 1 curves not written"));
+    line.knots = {0, 1, 0.5, 1};
+    EXPECT_THAT([&] { io::write(io::GeometryView(small_cloud(), {}, {&line, 1}),
+                                dir.path() / "d.ply"); },
+                ThrowsMessage<InvalidInput>(HasSubstr("knot 2 (0.5) is less than")));
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "d.ply"));
+}
+
+TEST(MeshIo, AMeshKeepsItsIntensityThroughPly)
+{
+    const test::TempDir dir;
+    TriMesh m = to_tri_mesh(small_cloud(), {{0, 1, 2}});
+    m.intensity = {0.25f, 0.5f, 0.75f};
+    io::write_mesh(m, dir.path() / "m.ply");
+    const TriMesh back = io::read_mesh(dir.path() / "m.ply");
+    EXPECT_EQ(back.positions, m.positions);
+    EXPECT_EQ(back.colors, m.colors);
+    EXPECT_EQ(back.intensity, m.intensity);
+    EXPECT_EQ(back.faces, m.faces);
+}
+
 // Every file in tests/data/bad that io::read dispatches is a ParseError naming the file; the
 // format tests check each one's line (or element) and message.
 TEST(Read, EveryBadFixtureIsAParseErrorNamingTheFile)

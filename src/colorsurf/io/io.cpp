@@ -19,36 +19,107 @@
 namespace colorsurf::io
 {
 
+namespace
+{
+
+constexpr std::string_view kAsc[] = {".asc"};
+constexpr std::string_view kXyz[] = {".xyz", ".xyzrgb", ".txt", ".pts", ".xyzn"};
+constexpr std::string_view kCsv[] = {".csv"};
+constexpr std::string_view kPly[] = {".ply"};
+constexpr std::string_view kPtx[] = {".ptx"};
+constexpr std::string_view kPcd[] = {".pcd"};
+constexpr std::string_view kObj[] = {".obj"};
+constexpr std::string_view kStl[] = {".stl"};
+constexpr std::string_view kOff[] = {".off"};
+constexpr std::string_view kWrl[] = {".wrl"};
+constexpr std::string_view kGltf[] = {".gltf"};
+constexpr std::string_view kGlb[] = {".glb"};
+
+// Readers of formats that hold points only.
+template <ScanCloud (*Read)(std::string_view, const std::filesystem::path&, const ReadOptions&,
+                            Diagnostics*)>
+Geometry read_points(std::string_view data, const std::filesystem::path& source,
+                     const ReadOptions& options, Diagnostics* diagnostics)
+{
+    Geometry g;
+    g.points = Read(data, source, options, diagnostics);
+    return g;
+}
+
+Geometry read_pcd_file(std::string_view data, const std::filesystem::path& source,
+                       const ReadOptions& options, Diagnostics* diagnostics)
+{
+    Geometry g;
+    g.points = read_pcd(data, source, options, diagnostics, &g.viewpoint);
+    return g;
+}
+
+template <TextLayout Layout>
+void write_text(const GeometryView& g, AtomicWriter& out, const WriteOptions& options)
+{
+    write_asc(g.points, out, Layout, options);
+}
+
+// The table, in the order of the Format enum (checked by format_info()).
+const FormatInfo kFormats[] = {
+    {Format::Asc, "asc", kAsc, false, false, false, true, read_points<read_asc>,
+     write_text<TextLayout::Asc>},
+    {Format::Xyz, "xyz", kXyz, false, false, false, false, read_points<read_asc>,
+     write_text<TextLayout::Xyz>},
+    {Format::Csv, "csv", kCsv, false, false, false, false, read_points<read_asc>,
+     write_text<TextLayout::Csv>},
+    {Format::Ply, "ply", kPly, true, false, false, true, read_ply,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_ply(g.points, g.faces, out, o); }},
+    {Format::Ptx, "ptx", kPtx, false, false, false, true, read_points<read_ptx>,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_ptx(g.points, out, o); }},
+    {Format::Pcd, "pcd", kPcd, false, false, false, true, read_pcd_file,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_pcd(g.points, out, o); }},
+    {Format::Obj, "obj", kObj, true, false, false, false, read_obj,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_obj(g.points, g.faces, out, o); }},
+    {Format::Stl, "stl", kStl, true, false, false, false, read_stl,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_stl(g.points, g.faces, out, o); }},
+    {Format::Off, "off", kOff, true, false, false, false, read_off,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_off(g.points, g.faces, out, o); }},
+    {Format::Vrml, "wrl", kWrl, true, false, false, false, read_vrml,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_vrml(g.points, g.faces, out, o); }},
+    {Format::Gltf, "gltf", kGltf, true, false, false, false, read_gltf,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_gltf(g.points, g.faces, out, o); }},
+    {Format::Glb, "glb", kGlb, true, false, false, false, read_gltf,
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_glb(g.points, g.faces, out, o); }},
+};
+
+std::string count_of(std::size_t n, const char* what)
+{
+    return std::to_string(n) + " " + what;
+}
+
+} // namespace
+
+std::span<const FormatInfo> formats()
+{
+    return kFormats;
+}
+
+const FormatInfo& format_info(Format format)
+{
+    const FormatInfo& info = kFormats[static_cast<std::size_t>(format)];
+    if (info.format != format)
+        throw Error("io: the format table is out of the enum's order");
+    return info;
+}
+
 std::string_view to_string(Format format)
 {
-    switch (format)
-    {
-    case Format::Asc:
-        return "asc";
-    case Format::Xyz:
-        return "xyz";
-    case Format::Csv:
-        return "csv";
-    case Format::Ply:
-        return "ply";
-    case Format::Ptx:
-        return "ptx";
-    case Format::Pcd:
-        return "pcd";
-    case Format::Obj:
-        return "obj";
-    case Format::Stl:
-        return "stl";
-    case Format::Off:
-        return "off";
-    case Format::Vrml:
-        return "wrl";
-    case Format::Gltf:
-        return "gltf";
-    case Format::Glb:
-        return "glb";
-    }
-    return "?";
+    return format_info(format).name;
 }
 
 Format format_of(const std::filesystem::path& path)
@@ -56,98 +127,32 @@ Format format_of(const std::filesystem::path& path)
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".asc")
-        return Format::Asc;
-    if (ext == ".xyz" || ext == ".xyzrgb" || ext == ".txt" || ext == ".pts" || ext == ".xyzn")
-        return Format::Xyz;
-    if (ext == ".csv")
-        return Format::Csv;
-    if (ext == ".ply")
-        return Format::Ply;
-    if (ext == ".ptx")
-        return Format::Ptx;
-    if (ext == ".pcd")
-        return Format::Pcd;
-    if (ext == ".obj")
-        return Format::Obj;
-    if (ext == ".stl")
-        return Format::Stl;
-    if (ext == ".off")
-        return Format::Off;
-    if (ext == ".wrl")
-        return Format::Vrml;
-    if (ext == ".gltf")
-        return Format::Gltf;
-    if (ext == ".glb")
-        return Format::Glb;
+    std::string known;
+    for (const FormatInfo& f : kFormats)
+        for (const std::string_view e : f.extensions)
+        {
+            if (ext == e)
+                return f.format;
+            known += (known.empty() ? "" : " ") + std::string(e);
+        }
     throw InvalidInput(path.string() + ": unsupported file type '" + ext +
-                       "' (supported: .asc .xyz .xyzrgb .txt .pts .csv .ply .ptx .pcd .obj .stl "
-                       ".off .wrl .gltf .glb)");
+                       "' (supported: " + known + ")");
 }
 
 bool has_faces(Format format)
 {
-    switch (format)
-    {
-    case Format::Ply:
-    case Format::Obj:
-    case Format::Stl:
-    case Format::Off:
-    case Format::Vrml:
-    case Format::Gltf:
-    case Format::Glb:
-        return true;
-    case Format::Asc:
-    case Format::Xyz:
-    case Format::Csv:
-    case Format::Ptx:
-    case Format::Pcd:
-        return false;
-    }
-    return false;
+    return format_info(format).faces;
 }
 
 Geometry read(const std::filesystem::path& path, const ReadOptions& options,
               Diagnostics* diagnostics)
 {
-    const Format format = format_of(path);
+    const FormatInfo& format = format_info(format_of(path));
+    if (!format.read)
+        throw InvalidInput(path.string() + ": colorsurf writes " + std::string(format.name) +
+                           " files but does not read them");
     const MappedFile file(path);
-    const std::string_view data = file.data();
-    Geometry g;
-    switch (format)
-    {
-    case Format::Asc:
-    case Format::Xyz:
-    case Format::Csv:
-        g.points = read_asc(data, path, options, diagnostics);
-        break;
-    case Format::Ply:
-        g = read_ply(data, path, options, diagnostics);
-        break;
-    case Format::Ptx:
-        g.points = read_ptx(data, path, options, diagnostics);
-        break;
-    case Format::Pcd:
-        g.points = read_pcd(data, path, options, diagnostics, &g.viewpoint);
-        break;
-    case Format::Obj:
-        g = read_obj(data, path, options, diagnostics);
-        break;
-    case Format::Stl:
-        g = read_stl(data, path, options, diagnostics);
-        break;
-    case Format::Off:
-        g = read_off(data, path, options, diagnostics);
-        break;
-    case Format::Vrml:
-        g = read_vrml(data, path, options, diagnostics);
-        break;
-    case Format::Gltf:
-    case Format::Glb:
-        g = read_gltf(data, path, options, diagnostics);
-        break;
-    }
-    return g;
+    return format.read(file.data(), path, options, diagnostics);
 }
 
 ScanCloud read_scan(const std::filesystem::path& path, const ReadOptions& options,
@@ -160,70 +165,56 @@ ScanCloud read_scan(const std::filesystem::path& path, const ReadOptions& option
     return std::move(g.points);
 }
 
-void write(const ScanCloud& points, std::span<const Face> faces, const std::filesystem::path& path,
-           const WriteOptions& options, Diagnostics* diagnostics)
+TriMesh read_mesh(const std::filesystem::path& path, const ReadOptions& options,
+                  Diagnostics* diagnostics)
 {
-    const Format format = format_of(path);
+    Geometry g = read(path, options, diagnostics);
+    return to_tri_mesh(g.points, std::move(g.faces));
+}
+
+void write(const GeometryView& g, const std::filesystem::path& path, const WriteOptions& options,
+           Diagnostics* diagnostics)
+{
+    const FormatInfo& format = format_info(format_of(path));
+    const ScanCloud& points = g.points;
     validate(points);
-    for (std::size_t f = 0; f < faces.size(); ++f)
-        for (auto v : faces[f])
+    for (std::size_t f = 0; f < g.faces.size(); ++f)
+        for (auto v : g.faces[f])
             if (v >= points.size())
                 throw InvalidInput("face " + std::to_string(f) + " refers to vertex " +
                                    std::to_string(v) + " of " + std::to_string(points.size()));
-    if (!faces.empty() && !has_faces(format))
-        warn(diagnostics, path.string() + ": " + std::string(to_string(format)) +
-                              " stores no faces; " + std::to_string(faces.size()) +
-                              " faces not written");
-    if (format == Format::Stl)
+    for (const BSplineCurve& c : g.curves)
+        validate(c);
+    for (const BSplineSurface& s : g.surfaces)
+        validate(s);
+    auto dropped = [&](bool holds, std::size_t n, const char* what)
+    {
+        if (n > 0 && !holds)
+            warn(diagnostics, path.string() + ": " + std::string(format.name) + " stores no " +
+                                  what + "; " + count_of(n, what) + " not written");
+    };
+    dropped(format.faces, g.faces.size(), "faces");
+    dropped(format.curves, g.curves.size(), "curves");
+    dropped(format.surfaces, g.surfaces.size(), "surfaces");
+    if (format.format == Format::Stl)
     {
         // STL holds triangles only (DESIGN: a writer that cannot store a channel says so).
-        if (faces.empty() && !points.empty())
+        if (g.faces.empty() && !points.empty())
             warn(diagnostics, path.string() + ": stl stores only triangles; " +
                                   std::to_string(points.size()) + " points not written");
         if (points.has_colors() && options.encoding == Encoding::Ascii)
             warn(diagnostics, path.string() + ": ascii stl stores no colors (binary stl does)");
     }
     AtomicWriter out(path);
-    switch (format)
-    {
-    case Format::Asc:
-        write_asc(points, out, TextLayout::Asc, options);
-        break;
-    case Format::Xyz:
-        write_asc(points, out, TextLayout::Xyz, options);
-        break;
-    case Format::Csv:
-        write_asc(points, out, TextLayout::Csv, options);
-        break;
-    case Format::Ply:
-        write_ply(points, faces, out, options);
-        break;
-    case Format::Ptx:
-        write_ptx(points, out, options);
-        break;
-    case Format::Pcd:
-        write_pcd(points, out, options);
-        break;
-    case Format::Obj:
-        write_obj(points, faces, out, options);
-        break;
-    case Format::Stl:
-        write_stl(points, faces, out, options);
-        break;
-    case Format::Off:
-        write_off(points, faces, out, options);
-        break;
-    case Format::Vrml:
-        write_vrml(points, faces, out, options);
-        break;
-    case Format::Gltf:
-        write_gltf(points, faces, out, options);
-        break;
-    case Format::Glb:
-        write_glb(points, faces, out, options);
-        break;
-    }
+    format.write(g, out, options);
     out.commit();
+}
+
+void write_mesh(const TriMesh& mesh, const std::filesystem::path& path, const WriteOptions& options,
+                Diagnostics* diagnostics)
+{
+    validate(mesh);
+    write(GeometryView(to_scan_cloud(mesh), mesh.faces), path, options, diagnostics);
 }
 
 } // namespace colorsurf::io

@@ -28,6 +28,31 @@ enum class Format
     Glb,  ///< .glb: glTF 2.0 binary container
 };
 
+class AtomicWriter;
+
+/// One row of the format table: everything io knows about a format, in one place. A new
+/// format is a reader/writer pair in its own file plus one row (docs/ARCHITECTURE.md).
+struct FormatInfo
+{
+    Format format;
+    std::string_view name;                        ///< as reports print it
+    std::span<const std::string_view> extensions; ///< lower case, with the dot; first = main
+    bool faces = false;                           ///< stores triangles
+    bool curves = false;                          ///< stores B-spline curves
+    bool surfaces = false;                        ///< stores B-spline surfaces
+    bool lines = false;                           ///< keeps the scan-line structure
+    /// Parses a whole file held in memory; nullptr for a format colorsurf only writes.
+    Geometry (*read)(std::string_view data, const std::filesystem::path& source,
+                     const ReadOptions& options, Diagnostics* diagnostics) = nullptr;
+    /// Writes what the format can hold (the callers warn about the rest).
+    void (*write)(const GeometryView& geometry, AtomicWriter& out,
+                  const WriteOptions& options) = nullptr;
+};
+
+/// Every supported format, in the order of the Format enum.
+std::span<const FormatInfo> formats();
+const FormatInfo& format_info(Format format);
+
 std::string_view to_string(Format format);
 /// The format for a path's extension (any case).
 /// \throws InvalidInput naming the extension and the supported ones.
@@ -43,16 +68,29 @@ Geometry read(const std::filesystem::path& path, const ReadOptions& options = {}
 /// read() for a scan: faces, if the file has any, are dropped with a warning.
 ScanCloud read_scan(const std::filesystem::path& path, const ReadOptions& options = {},
                     Diagnostics* diagnostics = nullptr);
+/// read() for a mesh: vertices with the channels a mesh holds (core/channels.h) and the faces;
+/// a point file gives a mesh without faces.
+TriMesh read_mesh(const std::filesystem::path& path, const ReadOptions& options = {},
+                  Diagnostics* diagnostics = nullptr);
 
-/// Writes atomically (temp file + rename). Faces go to formats that store them; writing faces
-/// to a point format drops them with a warning.
+/// Writes atomically (temp file + rename). What the format cannot store (faces in a point
+/// format, curves or surfaces outside a CAD format) is dropped with a warning.
 /// \throws IoError, InvalidInput (extension, invalid geometry).
-void write(const ScanCloud& points, std::span<const Face> faces, const std::filesystem::path& path,
+void write(const GeometryView& geometry, const std::filesystem::path& path,
            const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr);
+inline void write(const ScanCloud& points, std::span<const Face> faces,
+                  const std::filesystem::path& path, const WriteOptions& options = {},
+                  Diagnostics* diagnostics = nullptr)
+{
+    write(GeometryView(points, faces), path, options, diagnostics);
+}
 inline void write_scan(const ScanCloud& cloud, const std::filesystem::path& path,
                        const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr)
 {
-    write(cloud, {}, path, options, diagnostics);
+    write(GeometryView(cloud), path, options, diagnostics);
 }
+/// Writes a mesh with every channel it holds.
+void write_mesh(const TriMesh& mesh, const std::filesystem::path& path,
+                const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr);
 
 } // namespace colorsurf::io

@@ -2,11 +2,13 @@
 // Options and results shared by every reader and writer.
 #pragma once
 
+#include "colorsurf/core/bspline.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/tri_mesh.h"
 
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace colorsurf::io
@@ -47,13 +49,37 @@ struct Viewpoint
 };
 
 /// What a file holds: points (with lines and channels) and, for mesh formats, triangles
-/// indexing those points.
+/// indexing those points; for CAD formats, curves and surfaces.
 struct Geometry
 {
     ScanCloud points;
     std::vector<Face> faces;
+    std::vector<BSplineCurve> curves;
+    std::vector<BSplineSurface> surfaces;
     std::optional<Viewpoint> viewpoint; ///< a sensor pose other than the identity, when the file
                                         ///< has one
+};
+
+/// What a writer is given, borrowed: the points, the faces over them, curves and surfaces.
+struct GeometryView
+{
+    const ScanCloud& points;
+    std::span<const Face> faces = {};
+    std::span<const BSplineCurve> curves = {};
+    std::span<const BSplineSurface> surfaces = {};
+
+    GeometryView(const ScanCloud& p, std::span<const Face> f = {},
+                 std::span<const BSplineCurve> c = {}, std::span<const BSplineSurface> s = {})
+        : points(p)
+        , faces(f)
+        , curves(c)
+        , surfaces(s)
+    {
+    }
+    GeometryView(const Geometry& g) // NOLINT: a Geometry is written as what it holds
+        : GeometryView(g.points, g.faces, g.curves, g.surfaces)
+    {
+    }
 };
 
 } // namespace colorsurf::io
