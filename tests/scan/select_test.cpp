@@ -4,7 +4,7 @@
 // synthetic scanner's truth, or a brute-force union-find.
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/select.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/synth.h"
 
 #include <Eigen/Geometry>

@@ -6,7 +6,7 @@
 #include "colorsurf/core/progress.h"
 #include "colorsurf/scan/color_boundary.h"
 #include "colorsurf/scan/simplify.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/synth.h"
 #include "support/test_util.h"
 

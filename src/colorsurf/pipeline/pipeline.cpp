@@ -2,7 +2,7 @@
 #include "colorsurf/pipeline/pipeline.h"
 
 #include "colorsurf/core/line_breaks.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/spacing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -191,7 +191,7 @@ CloudSummary summarize(const ScanCloud& cloud)
         return s;
 
     s.min_line_points = cloud.size();
-    s.median_spacing = scan::median_spacing(cloud);
+    s.median_spacing = median_spacing(cloud);
     double total_length = 0;
     s.min_line_length = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < cloud.line_count(); ++k)

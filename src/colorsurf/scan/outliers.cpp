@@ -2,9 +2,9 @@
 #include "colorsurf/scan/outliers.h"
 
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/point_grid.h"
-#include "colorsurf/scan/progress_counter.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/point_grid.h"
+#include "colorsurf/core/progress_counter.h"
+#include "colorsurf/core/spacing.h"
 
 #include <algorithm>
 #include <array>

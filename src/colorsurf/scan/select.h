@@ -119,7 +119,7 @@ struct ComponentParams
 /// The radius select_small_components() uses: params.radius, or when 0, 3 × the spacing where
 /// the points are sparsest: in a scanner's frame (sampling_scale) the spacing at the 95th
 /// percentile of the range, so the far half of a frame stays connected; else 3 × the median
-/// spacing (scan::median_spacing).
+/// spacing (median_spacing).
 double component_radius(const ScanCloud& cloud, const ComponentParams& params);
 
 /// \brief Partition deletion by connected component (Fig 6.6c): selects every point outside the

@@ -9,8 +9,8 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
-#include "colorsurf/scan/progress_counter.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/progress_counter.h"
+#include "colorsurf/core/spacing.h"
 
 #include <algorithm>
 #include <array>

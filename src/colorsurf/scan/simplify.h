@@ -13,7 +13,7 @@ namespace colorsurf::scan
 {
 
 // Scale-dependent parameters are in scan units; 0 means "derived from the data's median point
-// spacing s" (scan::median_spacing) with the factor given on the field, so defaults work on
+// spacing s" (median_spacing) with the factor given on the field, so defaults work on
 // scans in any unit (where the spacing is 0 they become 0, which keeps about every point).
 // Every simplifier keeps the first and last point of each line and every color-boundary point
 // (color.enabled and the cloud has colors; color_boundaries() decides). All run in O(n) or

@@ -3,7 +3,7 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
-#include "colorsurf/scan/progress_counter.h"
+#include "colorsurf/core/progress_counter.h"
 
 #include <algorithm>
 #include <array>

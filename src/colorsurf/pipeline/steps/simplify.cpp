@@ -5,7 +5,7 @@
 
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/simplify.h"
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/spacing.h"
 
 namespace colorsurf::pipeline
 {

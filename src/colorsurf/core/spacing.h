@@ -7,7 +7,7 @@
 
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf
 {
 
 /// Median distance between consecutive points of the same scan line; 0 when no line has two
@@ -20,4 +20,4 @@ double median_spacing(const ScanCloud& cloud);
 /// ~20k points.
 double median_nearest_distance(const std::vector<Vec3f>& points);
 
-} // namespace colorsurf::scan
+} // namespace colorsurf

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-#include "colorsurf/scan/point_grid.h"
+#include "colorsurf/core/point_grid.h"
 
 #include "colorsurf/core/error.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace colorsurf::scan
+namespace colorsurf
 {
 
 PointGrid::PointGrid(const std::vector<Vec3f>& points, double cell)
@@ -121,4 +121,4 @@ PointGrid make_knn_grid(const std::vector<Vec3f>& points, double per_cell)
     return PointGrid(points, grid.cell() * std::clamp(factor, 0.1, 10.0));
 }
 
-} // namespace colorsurf::scan
+} // namespace colorsurf

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf
 {
 
 /// Points bucketed into cubic cells of edge `cell`. Cells are stored sorted by key, the points
@@ -69,4 +69,4 @@ private:
 /// cell, never results.
 PointGrid make_knn_grid(const std::vector<Vec3f>& points, double per_cell);
 
-} // namespace colorsurf::scan
+} // namespace colorsurf

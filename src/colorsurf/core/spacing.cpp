@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
-#include "colorsurf/scan/spacing.h"
+#include "colorsurf/core/spacing.h"
 
-#include "colorsurf/scan/point_grid.h"
+#include "colorsurf/core/point_grid.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf
 {
 
 double median_spacing(const ScanCloud& cloud)
@@ -62,4 +62,4 @@ double median_nearest_distance(const std::vector<Vec3f>& points)
     return *mid;
 }
 
-} // namespace colorsurf::scan
+} // namespace colorsurf

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Progress of the scan algorithms' parallel loops (DESIGN.md, Conventions). Internal to scan/.
+// Progress of the scan algorithms' parallel loops (DESIGN.md, Conventions). Shared by the parallel algorithms of every module.
 #pragma once
 
 #include "colorsurf/core/progress.h"
@@ -10,7 +10,7 @@
 #include <mutex>
 #include <string_view>
 
-namespace colorsurf::scan::detail
+namespace colorsurf::detail
 {
 
 /// Counts the items (points, as a rule) that the tasks of a loop have finished and reports them
@@ -66,4 +66,4 @@ private:
     std::size_t reported_ = 0; // under mutex_
 };
 
-} // namespace colorsurf::scan::detail
+} // namespace colorsurf::detail
