@@ -18,9 +18,9 @@ namespace
 {
 
 // "x,y x,y ..." (window pixels, origin top-left).
-std::vector<scan::Vec2d> parse_polygon(const std::string& text)
+std::vector<Vec2d> parse_polygon(const std::string& text)
 {
-    std::vector<scan::Vec2d> out;
+    std::vector<Vec2d> out;
     std::istringstream in(text);
     std::string vertex;
     while (in >> vertex)
@@ -100,7 +100,7 @@ void add_delete(CLI::App& app, Context& ctx)
                                          "--min-line-length, --box, --halfspace, --components");
             const Camera camera = poly->count() ? io::read_camera(o->camera) : Camera{};
             const auto polygon =
-                poly->count() ? parse_polygon(o->polygon) : std::vector<scan::Vec2d>{};
+                poly->count() ? parse_polygon(o->polygon) : std::vector<Vec2d>{};
             run_scan_step(
                 ctx, "delete", o->in, o->out,
                 [&](const ScanCloud& cloud)

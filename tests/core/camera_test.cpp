@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/camera.h"
+#include "colorsurf/core/depth_buffer.h"
 
 #include <gtest/gtest.h>
 #include <random>
@@ -69,6 +70,37 @@ TEST(Camera, PointsBehindTheEyeHaveNoWindowPosition)
     box.add(Vec3d(1, 1, 1));
     const Camera cam = fit_camera(box, 100, 100); // looks along -z from +z
     EXPECT_TRUE(std::isinf(cam.project(Vec3d(0.5, 0.5, 1000)).z()));
+}
+
+TEST(DepthBuffer, ProjectorAgreesWithGluProjectAndTheBufferKeepsTheNearestDepth)
+{
+    BBox box;
+    box.add(Vec3d(100, 100, 100));
+    box.add(Vec3d(101, 101, 101));
+    const Camera cam = fit_camera(box, 64, 48);
+    const Vec3d origin(100, 100, 100);
+    const Projector projector(cam, origin);
+    const Vec3f near_point(0.5f, 0.5f, 0.9f), far_point(0.5f, 0.5f, 0.1f);
+    const Projected a = project(projector, near_point);
+    const Vec3d expected = cam.project(origin + near_point.cast<double>());
+    ASSERT_TRUE(a.front && a.in_depth);
+    EXPECT_NEAR(a.window.x(), expected.x(), 1e-9);
+    EXPECT_NEAR(a.window.y(), expected.y(), 1e-9);
+    const Projected b = project(projector, far_point);
+    EXPECT_GT(b.depth, a.depth) << "eye depth grows away from the camera";
+
+    DepthBuffer buffer(cam, 3);
+    buffer.splat(b.window, float(b.depth));
+    buffer.splat(a.window, float(a.depth));
+    buffer.splat(b.window, float(b.depth)); // drawn again after: the nearer one stays
+    const std::int64_t centre = buffer.pixel(a.window);
+    ASSERT_GE(centre, 0);
+    EXPECT_EQ(buffer.depth(centre), float(a.depth));
+    // A 3 x 3 square: one pixel to the side is covered, two are not.
+    EXPECT_EQ(buffer.depth(buffer.pixel(a.window + Vec2d(1, 0))), float(a.depth));
+    EXPECT_TRUE(std::isnan(buffer.depth(buffer.pixel(a.window + Vec2d(3, 0)))))
+        << "an empty pixel reads as NaN: no depth passes a test against it";
+    EXPECT_EQ(buffer.pixel(Vec2d(-1, 5)), -1);
 }
 
 } // namespace

@@ -25,7 +25,7 @@ struct Camera
     /// Window (x, y, depth) back to world, the gluUnProject formula.
     Vec3d unproject(const Vec3d& window) const;
     /// Mouse pixel (origin top-left of the window) to OpenGL window x, y.
-    Eigen::Vector2d mouse_to_window(double px, double py) const
+    Vec2d mouse_to_window(double px, double py) const
     {
         return {px, static_cast<double>(viewport[1] + viewport[3]) - py};
     }

@@ -3,13 +3,14 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>  // cross products, used throughout
+#include <Eigen/Geometry> // cross products, used throughout
 #include <cstdint>
 #include <limits>
 
 namespace colorsurf
 {
 
+using Vec2d = Eigen::Vector2d; ///< window, polygon and parameter-plane points
 using Vec3f = Eigen::Vector3f; ///< storage type of positions and normals (12 bytes, packed)
 using Vec3d = Eigen::Vector3d; ///< computation type; also the global shift of large coordinates
 using Vec4d = Eigen::Vector4d;

@@ -28,7 +28,6 @@ namespace
 {
 
 using std::numbers::pi;
-using Vec2d = Eigen::Vector2d;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

@@ -5,6 +5,7 @@
 // it needs no OpenGL context and gives the same answer headless and in the viewer.
 #include "colorsurf/scan/select.h"
 
+#include "colorsurf/core/depth_buffer.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/core/progress_counter.h"
@@ -180,83 +181,6 @@ private:
     std::vector<std::pair<Vec2d, Vec2d>> edges_;
 };
 
-// Depth keys: a float's bits reordered so that unsigned order is numeric order (negative depths
-// occur with orthographic cameras), which lets the buffer take an atomic integer minimum.
-std::uint32_t depth_key(float depth)
-{
-    const auto bits = std::bit_cast<std::uint32_t>(depth);
-    return (bits & 0x8000'0000u) ? ~bits : bits | 0x8000'0000u;
-}
-
-float key_depth(std::uint32_t key)
-{
-    return std::bit_cast<float>((key & 0x8000'0000u) ? key & 0x7fff'ffffu : ~key);
-}
-
-constexpr std::uint32_t kEmptyKey = 0xffff'ffffu; // above every finite depth's key
-
-void atomic_min(std::uint32_t& slot, std::uint32_t key)
-{
-    std::atomic_ref<std::uint32_t> ref(slot);
-    std::uint32_t current = ref.load(std::memory_order_relaxed);
-    while (key < current && !ref.compare_exchange_weak(current, key, std::memory_order_relaxed))
-    {
-    }
-}
-
-// World point (relative to the cloud's origin) to window x, y and eye-space depth, in one 4x4
-// product: rows 0 and 1 carry the viewport transform times clip w, row 2 is the clip z (for the
-// near/far test), row 3 clip w; the eye depth is one more dot product.
-struct Projector
-{
-    Mat4d window_h;  // (x_win * w, y_win * w, z_clip, w)
-    Vec4d eye_depth; // -(view * translate(origin)).row(2): distance along the view direction
-    double pixel_per_w = 0.0; // eye-space width of one pixel per unit of clip w
-
-    Projector(const Camera& camera, const Vec3d& origin)
-    {
-        Mat4d shift = Mat4d::Identity();
-        shift.block<3, 1>(0, 3) = origin;
-        const Mat4d view = camera.view * shift;
-        const Mat4d clip = camera.projection * view;
-        const double half_w = 0.5 * camera.viewport[2];
-        const double half_h = 0.5 * camera.viewport[3];
-        window_h = clip;
-        window_h.row(0) = half_w * clip.row(0) + (camera.viewport[0] + half_w) * clip.row(3);
-        window_h.row(1) = half_h * clip.row(1) + (camera.viewport[1] + half_h) * clip.row(3);
-        eye_depth = -view.row(2).transpose();
-        // Window x = half_w * P00 * x_eye / w + ..., so one pixel spans 2 w / (width * P00) in
-        // eye space (w = depth for gluPerspective, 1 for glOrtho); the finer axis counts.
-        const double scale = std::max(camera.viewport[2] * std::abs(camera.projection(0, 0)),
-                                      camera.viewport[3] * std::abs(camera.projection(1, 1)));
-        pixel_per_w = scale > 0.0 ? 2.0 / scale : 0.0;
-    }
-};
-
-struct Projected
-{
-    Vec2d window;
-    double depth = 0.0;    // eye-space distance along the view direction
-    double w = 0.0;        // clip w
-    bool front = false;    // clip w > 0: the point has a window position
-    bool in_depth = false; // within the near and far planes, so a renderer would draw it
-};
-
-Projected project(const Projector& pr, const Vec3f& position)
-{
-    const Vec4d p(position.x(), position.y(), position.z(), 1.0);
-    const Vec4d h = pr.window_h * p;
-    Projected out;
-    out.front = h.w() > 0.0;
-    if (!out.front)
-        return out;
-    out.window = Vec2d(h.x() / h.w(), h.y() / h.w());
-    out.in_depth = h.z() >= -h.w() && h.z() <= h.w();
-    out.depth = pr.eye_depth.dot(p);
-    out.w = h.w();
-    return out;
-}
-
 struct Box2
 {
     Vec2d min;
@@ -265,63 +189,6 @@ struct Box2
     {
         return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
     }
-};
-
-// The depth buffer of the cloud drawn as point_size squares (SPEC §2, thesis 5.2.3), one float
-// per viewport pixel.
-class DepthBuffer
-{
-public:
-    DepthBuffer(const Camera& camera, int point_size)
-        : x0_(camera.viewport[0])
-        , y0_(camera.viewport[1])
-        , width_(camera.viewport[2])
-        , height_(camera.viewport[3])
-        , size_(point_size)
-        , keys_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), kEmptyKey)
-    {
-    }
-
-    // The pixel holding a window position, or -1 outside the viewport.
-    std::int64_t pixel(const Vec2d& w) const
-    {
-        const double fx = std::floor(w.x() - x0_);
-        const double fy = std::floor(w.y() - y0_);
-        if (!(fx >= 0.0 && fx < width_ && fy >= 0.0 && fy < height_))
-            return -1;
-        return static_cast<std::int64_t>(fy) * width_ + static_cast<std::int64_t>(fx);
-    }
-
-    // As OpenGL rasterizes a point of size s: the s x s pixels whose centres lie in the square
-    // of side s around the window position. Concurrent calls are safe (atomic minimum).
-    void splat(const Vec2d& w, float depth)
-    {
-        const double half = 0.5 * size_;
-        const double fx = std::floor(w.x() - x0_ - half + 0.5);
-        const double fy = std::floor(w.y() - y0_ - half + 0.5);
-        // Clamp in double before the int conversion: off-screen positions can be huge.
-        const auto lo_x = static_cast<int>(std::clamp(fx, 0.0, double(width_)));
-        const auto hi_x = static_cast<int>(std::clamp(fx + size_, 0.0, double(width_)));
-        const auto lo_y = static_cast<int>(std::clamp(fy, 0.0, double(height_)));
-        const auto hi_y = static_cast<int>(std::clamp(fy + size_, 0.0, double(height_)));
-        const std::uint32_t key = depth_key(depth);
-        for (int y = lo_y; y < hi_y; ++y)
-            for (int x = lo_x; x < hi_x; ++x)
-                atomic_min(keys_[static_cast<std::size_t>(y) * width_ + x], key);
-    }
-
-    float depth(std::int64_t pixel) const
-    {
-        return key_depth(keys_[static_cast<std::size_t>(pixel)]);
-    }
-
-private:
-    int x0_;
-    int y0_;
-    int width_;
-    int height_;
-    int size_;
-    std::vector<std::uint32_t> keys_;
 };
 
 void validate_polygon_inputs(const Camera& camera, std::span<const Vec2d> polygon,

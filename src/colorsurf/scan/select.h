@@ -16,8 +16,6 @@
 namespace colorsurf::scan
 {
 
-using Vec2d = Eigen::Vector2d;
-
 /// True when every turn of the closed polygon has the same sign (thesis 3.1, SPEC §2; collinear
 /// vertices allowed, repeated vertices ignored) and the outline winds once: the thesis' sign
 /// test alone would also call a pentagram convex. Fewer than 3 distinct vertices, no area, an

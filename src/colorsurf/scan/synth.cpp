@@ -25,7 +25,6 @@ namespace
 {
 
 using std::numbers::pi;
-using Vec2d = Eigen::Vector2d;
 
 // Object dimensions as fractions of SynthParams::size; synth.h documents them for users.
 constexpr double kSphereRadius = 0.5;
