@@ -3,6 +3,7 @@
 // gather, interpolate and merge operations that every container of vertices shares.
 #pragma once
 
+#include "colorsurf/core/error.h"
 #include "colorsurf/core/types.h"
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
@@ -146,6 +148,23 @@ T mean_value(const std::vector<T>& values, const Members& members, std::size_t n
         return values[nearest];
 }
 } // namespace detail
+
+/// Throws InvalidInput naming the first channel whose size is neither 0 nor the vertex count:
+/// "<container>.<channel> has N values for M <vertices>".
+template <class C>
+void check_channel_sizes(const C& c, std::string_view container, std::string_view vertices)
+{
+    const std::size_t n = c.positions.size();
+    visit_channels(
+        [&](const ChannelInfo& info, const auto& values)
+        {
+            if (!values.empty() && values.size() != n)
+                throw InvalidInput(std::string(container) + "." + std::string(info.name) + " has " +
+                                   std::to_string(values.size()) + " values for " +
+                                   std::to_string(n) + " " + std::string(vertices));
+        },
+        c);
+}
 
 /// The first channel whose size is neither 0 nor the vertex count, or nullptr.
 template <class C>

@@ -6,10 +6,8 @@
 #include "colorsurf/core/tri_mesh.h"
 
 #include <array>
-#include <concepts>
 #include <cstdint>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 namespace colorsurf
@@ -36,7 +34,8 @@ struct HalfEdgeMesh
     std::vector<std::uint32_t> face;
     // Faces.
     std::vector<std::uint32_t> face_halfedge;
-    // Vertices and their channels (colors, normals, intensity empty or one per vertex).
+    // Vertices and their channels (visit_channels in tri_mesh.h lists them; colors, normals,
+    // intensity empty or one per vertex).
     std::vector<std::uint32_t> vertex_halfedge;
     std::vector<Vec3f> positions;
     std::vector<Rgb8> colors;
@@ -111,18 +110,6 @@ struct HalfEdgeMesh
     /// The half-edge from a to b, or kNoIndex; O(valence of a).
     std::uint32_t find_halfedge(std::uint32_t a, std::uint32_t b) const;
 };
-
-/// The vertex channels of meshes c, more... (core/channels.h), the one list of them.
-template <class F, class C, class... More>
-requires std::same_as<std::remove_const_t<C>, HalfEdgeMesh>
-void visit_channels(F&& f, C& c, More&... more)
-{
-    f(channel::position, c.positions, more.positions...);
-    f(channel::color, c.colors, more.colors...);
-    f(channel::normal, c.normals, more.normals...);
-    f(channel::intensity, c.intensity, more.intensity...);
-    f(channel::flags, c.flags, more.flags...);
-}
 
 /// What building a HalfEdgeMesh had to repair. Every count is also a reason not to trust the
 /// input as a clean manifold; none of them stops the build.

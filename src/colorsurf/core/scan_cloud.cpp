@@ -41,15 +41,7 @@ ScanMode scan_mode_from_string(std::string_view text)
 void validate(const ScanCloud& cloud)
 {
     const std::size_t n = cloud.size();
-    visit_channels(
-        [n](const ChannelInfo& info, const auto& values)
-        {
-            if (!values.empty() && values.size() != n)
-                throw InvalidInput("ScanCloud." + std::string(info.name) + " has " +
-                                   std::to_string(values.size()) + " values for " +
-                                   std::to_string(n) + " points");
-        },
-        cloud);
+    check_channel_sizes(cloud, "ScanCloud", "points");
     const auto& off = cloud.line_offsets;
     if (off.empty() || off.front() != 0)
         throw InvalidInput("ScanCloud.line_offsets must start with 0");

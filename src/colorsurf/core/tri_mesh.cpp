@@ -12,15 +12,7 @@ namespace colorsurf
 void validate(const TriMesh& mesh)
 {
     const std::size_t n = mesh.vertex_count();
-    visit_channels(
-        [n](const ChannelInfo& info, const auto& values)
-        {
-            if (!values.empty() && values.size() != n)
-                throw InvalidInput("TriMesh." + std::string(info.name) + " has " +
-                                   std::to_string(values.size()) + " values for " +
-                                   std::to_string(n) + " vertices");
-        },
-        mesh);
+    check_channel_sizes(mesh, "TriMesh", "vertices");
     for (std::size_t i = 0; i < n; ++i)
         if (!mesh.positions[i].allFinite())
             throw InvalidInput("TriMesh.positions[" + std::to_string(i) + "] is not finite");

@@ -36,9 +36,13 @@ struct TriMesh
     bool has_flags() const { return !flags.empty(); }
 };
 
-/// The vertex channels of meshes c, more... (core/channels.h), the one list of them.
+struct HalfEdgeMesh;
+
+/// The vertex channels of meshes c, more... (core/channels.h), the one list of them for both
+/// mesh kinds: a TriMesh and a HalfEdgeMesh hold the same channels.
 template <class F, class C, class... More>
-requires std::same_as<std::remove_const_t<C>, TriMesh>
+requires std::same_as<std::remove_const_t<C>, TriMesh> ||
+    std::same_as<std::remove_const_t<C>, HalfEdgeMesh>
 void visit_channels(F&& f, C& c, More&... more)
 {
     f(channel::position, c.positions, more.positions...);
