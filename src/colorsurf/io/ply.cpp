@@ -20,6 +20,25 @@ namespace colorsurf::io
 namespace
 {
 
+// The bytes of an unsigned integer reversed (std::byteswap is C++23).
+template <class U>
+U byte_swap(U u)
+{
+    static_assert(std::is_unsigned_v<U>);
+#if defined(__GNUC__)
+    if constexpr (sizeof(U) == 2)
+        return __builtin_bswap16(u);
+    else if constexpr (sizeof(U) == 4)
+        return __builtin_bswap32(u);
+    else if constexpr (sizeof(U) == 8)
+        return __builtin_bswap64(u);
+#endif
+    U out = 0;
+    for (std::size_t i = 0; i < sizeof(U); ++i)
+        out = static_cast<U>((out << 8) | ((u >> (8 * i)) & 0xff));
+    return out;
+}
+
 enum class Type : std::uint8_t
 {
     Int8,
@@ -226,14 +245,7 @@ T load(const char* p, bool swap)
     U u;
     std::memcpy(&u, p, sizeof(U));
     if (swap)
-    {
-        if constexpr (sizeof(U) == 2)
-            u = __builtin_bswap16(u);
-        else if constexpr (sizeof(U) == 4)
-            u = __builtin_bswap32(u);
-        else if constexpr (sizeof(U) == 8)
-            u = __builtin_bswap64(u);
-    }
+        u = byte_swap(u);
     return std::bit_cast<T>(u);
 }
 
@@ -943,13 +955,7 @@ char* store(char* p, T v, bool swap)
                                std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
         if constexpr (sizeof(T) > 1)
         {
-            U u = std::bit_cast<U>(v);
-            if constexpr (sizeof(T) == 2)
-                u = __builtin_bswap16(u);
-            else if constexpr (sizeof(T) == 4)
-                u = __builtin_bswap32(u);
-            else
-                u = __builtin_bswap64(u);
+            const U u = byte_swap(std::bit_cast<U>(v));
             std::memcpy(p, &u, sizeof(U));
             return p + sizeof(T);
         }

@@ -93,6 +93,8 @@ inline double cross2(V3 a, V3 b) // |a x b|²
     return cx * cx + cy * cy + cz * cz;
 }
 
+#if defined(__GNUC__) // GCC and Clang; other compilers run the scalar loops, same results
+#define COLORSURF_VECTOR_EXTENSIONS 1
 // Two doubles and a lane mask as GCC and Clang vector extensions (SSE2 or NEON registers), for
 // the loops GCC does not vectorize itself (selects, min/max).
 using V2 = double __attribute__((vector_size(16)));
@@ -103,6 +105,7 @@ inline V2 load2(const double* p)
     std::memcpy(&v, p, sizeof v);
     return v;
 }
+#endif
 
 // A point between the anchor and the chord's end: v = P - A and |v|².
 struct ChordPoint
@@ -608,7 +611,9 @@ void measure_line(const float* p, std::size_t n, GridScratch& s)
         arc[j] += arc[j - 1];
     // The curvature keys two at a time (GCC does not vectorize the selects), then the last.
     leaf[0] = angle_key(0.0, 0);
-    for (j = 1; j + 1 < n - 1; j += 2)
+    j = 1;
+#ifdef COLORSURF_VECTOR_EXTENSIONS
+    for (; j + 1 < n - 1; j += 2)
     {
         const V2 x0 = load2(x + j - 1), x1 = load2(x + j), x2 = load2(x + j + 1);
         const V2 y0 = load2(y + j - 1), y1 = load2(y + j), y2 = load2(y + j + 1);
@@ -623,6 +628,7 @@ void measure_line(const float* p, std::size_t n, GridScratch& s)
         leaf[j] = angle_key(key[0], j);
         leaf[j + 1] = angle_key(key[1], j + 1);
     }
+#endif
     for (; j < n - 1; ++j)
     {
         const V3 v1{x[j] - x[j - 1], y[j] - y[j - 1], z[j] - z[j - 1]};
