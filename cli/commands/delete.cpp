@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // colorsurf delete IN OUT: redundant-data deletion through the camera, by line, by partition
 // (SPEC §2).
+#include "colorsurf/pipeline/delete.h"
+
 #include "../common.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/io/camera_json.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/scan/select.h"
 
 #include <fmt/format.h>
 #include <memory>
@@ -52,7 +53,7 @@ void add_delete(CLI::App& app, Context& ctx)
         std::uint32_t min_line_points = 0;
         double min_line_length = 0;
         std::vector<double> box, halfspace;
-        scan::ComponentParams component;
+        pipeline::ComponentSelection component;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input scan")->required();
@@ -98,71 +99,39 @@ void add_delete(CLI::App& app, Context& ctx)
                 !comp->count())
                 throw CLI::RequiredError("one of --polygon, --lines, --min-line-points, "
                                          "--min-line-length, --box, --halfspace, --components");
-            const Camera camera = poly->count() ? io::read_camera(o->camera) : Camera{};
-            const auto polygon =
-                poly->count() ? parse_polygon(o->polygon) : std::vector<Vec2d>{};
-            run_scan_step(
-                ctx, "delete", o->in, o->out,
-                [&](const ScanCloud& cloud)
-                {
-                    StepOutput s;
-                    nlohmann::json params;
-                    const ProgressBar bar(ctx);
-                    auto [selection, ms] = pipeline::timed(
-                        [&]
-                        {
-                            if (poly->count())
-                            {
-                                params = {{"selection", "polygon"},
-                                          {"polygon", o->polygon},
-                                          {"visible_only", o->visible_only}};
-                                return scan::select_in_polygon(cloud, camera, polygon,
-                                                               {.visible_only = o->visible_only},
-                                                               bar.get());
-                            }
-                            if (lines->count())
-                            {
-                                params = {{"selection", "lines"}, {"lines", o->lines}};
-                                return scan::select_lines(cloud, o->lines);
-                            }
-                            if (broken)
-                            {
-                                params = {{"selection", "broken lines"},
-                                          {"min_line_points", o->min_line_points},
-                                          {"min_line_length", o->min_line_length}};
-                                // Only the thresholds given: no share of the typical line.
-                                return scan::select_broken_lines(cloud,
-                                                                 {.min_points = o->min_line_points,
-                                                                  .min_length = o->min_line_length,
-                                                                  .min_share = 0.0});
-                            }
-                            if (box->count())
-                            {
-                                BBox b;
-                                b.add(Vec3d(o->box[0], o->box[1], o->box[2]));
-                                b.add(Vec3d(o->box[3], o->box[4], o->box[5]));
-                                params = {{"selection", "box"}, {"box", o->box}};
-                                return scan::select_in_box(cloud, b);
-                            }
-                            if (half->count())
-                            {
-                                params = {{"selection", "halfspace"}, {"halfspace", o->halfspace}};
-                                return scan::select_halfspace(
-                                    cloud, Vec3d(o->halfspace[0], o->halfspace[1], o->halfspace[2]),
-                                    Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5]));
-                            }
-                            params = {{"selection", "components"},
-                                      {"radius", scan::component_radius(cloud, o->component)},
-                                      {"keep_largest", o->component.keep_largest}};
-                            return scan::select_small_components(cloud, o->component, bar.get());
-                        });
-                    params["keep_inside"] = o->keep_inside;
-                    s.cloud = select_points(cloud, o->keep_inside ? inside(selection)
-                                                                  : outside(selection));
-                    s.ms = ms;
-                    s.params = params;
-                    return s;
-                });
+            pipeline::DeleteParams params{.keep_inside = o->keep_inside};
+            if (poly->count())
+                params.select = pipeline::PolygonSelection{
+                    io::read_camera(o->camera), parse_polygon(o->polygon), o->visible_only};
+            else if (lines->count())
+                params.select = pipeline::LineSelection{o->lines};
+            else if (broken)
+                params.select =
+                    pipeline::BrokenLineSelection{o->min_line_points, o->min_line_length};
+            else if (box->count())
+            {
+                BBox b;
+                b.add(Vec3d(o->box[0], o->box[1], o->box[2]));
+                b.add(Vec3d(o->box[3], o->box[4], o->box[5]));
+                params.select = pipeline::BoxSelection{b};
+            }
+            else if (half->count())
+                params.select = pipeline::HalfspaceSelection{
+                    Vec3d(o->halfspace[0], o->halfspace[1], o->halfspace[2]),
+                    Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5])};
+            else
+                params.select = o->component;
+            run_scan_step(ctx, "delete", o->in, o->out,
+                          [&](const ScanCloud& cloud)
+                          {
+                              const ProgressBar bar(ctx);
+                              pipeline::JobState state{cloud, {}};
+                              auto [outcome, ms] = pipeline::timed(
+                                  [&]
+                                  { return pipeline::delete_points(state, params, bar.get()); });
+                              return StepOutput{std::move(state.cloud), outcome.params,
+                                                nlohmann::json::object(), ms};
+                          });
         });
 }
 

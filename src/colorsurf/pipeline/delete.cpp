@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/pipeline/delete.h"
+
+#include "colorsurf/core/error.h"
+
+#include <string>
+#include <type_traits>
+
+namespace colorsurf::pipeline
+{
+
+StepOutcome delete_points(JobState& state, const DeleteParams& params, const Progress* progress)
+{
+    const ScanCloud& cloud = state.cloud;
+    StepOutcome outcome;
+    outcome.name = "delete";
+    nlohmann::json& p = outcome.params;
+    const Selection selection = std::visit(
+        [&](const auto& s) -> Selection
+        {
+            using S = std::decay_t<decltype(s)>;
+            if constexpr (std::is_same_v<S, PolygonSelection>)
+            {
+                std::string polygon; // as --polygon takes it: "x,y x,y ..."
+                for (const Vec2d& v : s.polygon)
+                    polygon += (polygon.empty() ? "" : " ") + readable_number(v.x()) + "," +
+                               readable_number(v.y());
+                p = {{"selection", "polygon"},
+                     {"polygon", polygon},
+                     {"visible_only", s.visible_only}};
+                return scan::select_in_polygon(cloud, s.camera, s.polygon,
+                                               {.visible_only = s.visible_only}, progress);
+            }
+            else if constexpr (std::is_same_v<S, LineSelection>)
+            {
+                p = {{"selection", "lines"}, {"lines", s.lines}};
+                return scan::select_lines(cloud, s.lines);
+            }
+            else if constexpr (std::is_same_v<S, BrokenLineSelection>)
+            {
+                p = {{"selection", "broken lines"},
+                     {"min_line_points", s.min_points},
+                     {"min_line_length", s.min_length}};
+                // Only the thresholds given: no share of the typical line.
+                return scan::select_broken_lines(
+                    cloud,
+                    {.min_points = s.min_points, .min_length = s.min_length, .min_share = 0.0});
+            }
+            else if constexpr (std::is_same_v<S, BoxSelection>)
+            {
+                p = {{"selection", "box"},
+                     {"box",
+                      {s.box.min.x(), s.box.min.y(), s.box.min.z(), s.box.max.x(), s.box.max.y(),
+                       s.box.max.z()}}};
+                return scan::select_in_box(cloud, s.box);
+            }
+            else if constexpr (std::is_same_v<S, HalfspaceSelection>)
+            {
+                p = {{"selection", "halfspace"},
+                     {"halfspace",
+                      {s.point.x(), s.point.y(), s.point.z(), s.normal.x(), s.normal.y(),
+                       s.normal.z()}}};
+                return scan::select_halfspace(cloud, s.point, s.normal);
+            }
+            else
+            {
+                p = {{"selection", "components"},
+                     {"radius", scan::component_radius(cloud, s)},
+                     {"keep_largest", s.keep_largest}};
+                return scan::select_small_components(cloud, s, progress);
+            }
+        },
+        params.select);
+    p["keep_inside"] = params.keep_inside;
+    state.cloud = select_points(cloud, params.keep_inside ? inside(selection) : outside(selection));
+    state.mesh.reset(); // its vertices were the points before
+    return outcome;
+}
+
+} // namespace colorsurf::pipeline

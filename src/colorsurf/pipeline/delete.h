@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// Redundant-data deletion as the fronts run it (SPEC §2): one of the selections of scan/select.h,
+// then the selection (or the rest) deleted, with the parameters used for the report.
+#pragma once
+
+#include "colorsurf/core/camera.h"
+#include "colorsurf/core/progress.h"
+#include "colorsurf/pipeline/step.h"
+#include "colorsurf/scan/select.h"
+
+#include <cstdint>
+#include <variant>
+#include <vector>
+
+namespace colorsurf::pipeline
+{
+
+/// Points inside a screen polygon (window pixels, origin top-left) seen through a camera.
+struct PolygonSelection
+{
+    Camera camera;
+    std::vector<Vec2d> polygon;
+    bool visible_only = false; ///< only points not occluded in the view
+};
+/// Whole scan lines by index.
+struct LineSelection
+{
+    std::vector<std::uint32_t> lines;
+};
+/// Lines with fewer points or shorter than the thresholds given (0 = that test off).
+struct BrokenLineSelection
+{
+    std::uint32_t min_points = 0;
+    double min_length = 0.0;
+};
+/// Points inside a world box.
+struct BoxSelection
+{
+    BBox box;
+};
+/// Points on the positive side of a plane.
+struct HalfspaceSelection
+{
+    Vec3d point = Vec3d::Zero();
+    Vec3d normal = Vec3d::UnitZ();
+};
+/// Points outside the largest connected component(s).
+using ComponentSelection = scan::ComponentParams;
+
+using Selector = std::variant<PolygonSelection, LineSelection, BrokenLineSelection, BoxSelection,
+                              HalfspaceSelection, ComponentSelection>;
+
+struct DeleteParams
+{
+    Selector select;
+    bool keep_inside = false; ///< keep the selection, delete the rest
+};
+
+/// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
+/// the line structure kept in step; outcome.params names the selection and the values used
+/// (the component radius resolved).
+StepOutcome delete_points(JobState& state, const DeleteParams& params,
+                          const Progress* progress = nullptr);
+
+} // namespace colorsurf::pipeline
