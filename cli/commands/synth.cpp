@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 // colorsurf synth OUT: a synthetic color scan, or a depth-camera frame, with known ground truth.
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/pipeline/synth.h"
 
 #include "../common.h"
 #include "colorsurf/io/file.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/scan/depth_frame.h"
 
 #include <array>
 #include <fmt/format.h>
@@ -29,8 +28,8 @@ void add_synth(CLI::App& app, Context& ctx)
     struct Options
     {
         std::string out, truth, mode = "rotating", object = "vase";
-        scan::SynthParams p;
-        scan::DepthFrameParams depth;
+        pipeline::SynthParams p;
+        pipeline::DepthFrameParams depth;
         bool no_shadow = false;
     };
     auto o = std::make_shared<Options>();
@@ -74,6 +73,14 @@ void add_synth(CLI::App& app, Context& ctx)
         {
             const std::string& out = o->out;
             const std::string& truth = o->truth;
+            auto write_truth = [&truth](const pipeline::Synthesized& result)
+            {
+                if (truth.empty())
+                    return;
+                io::AtomicWriter w(truth);
+                w.write(result.truth.dump(1) + "\n");
+                w.commit();
+            };
             const std::string& mode = o->mode;
             const std::string& object = o->object;
             io::format_of(out);
@@ -92,50 +99,38 @@ void add_synth(CLI::App& app, Context& ctx)
                                     : "is for --mode depth only");
             if (depth)
             {
-                scan::DepthFrameParams& d = o->depth;
+                pipeline::DepthFrameParams& d = o->depth;
                 if (cmd->count("--noise") > 0)
                     d.noise = o->p.noise;
                 d.spike_rate = o->p.spike_rate;
                 d.shadow = !o->no_shadow;
                 d.seed = o->p.seed;
-                auto [result, ms] =
-                    pipeline::timed([&] { return scan::synthesize_depth_frame(d); });
+                const pipeline::Synthesized result = pipeline::synthesize(d);
                 write_output(result.cloud, {}, out, {}, ctx);
-                const nlohmann::json truth_json = pipeline::to_json(d, result.truth);
-                if (!truth.empty())
-                {
-                    io::AtomicWriter w(truth);
-                    w.write(truth_json.dump(1) + "\n");
-                    w.commit();
-                }
-                nlohmann::json j = counts(0, result.cloud.size(), 0, 0, ms);
-                j["params"] = truth_json["params"];
+                write_truth(result);
+                nlohmann::json j = counts(0, result.cloud.size(), 0, 0, result.ms);
+                j["params"] = result.truth["params"];
                 j["lines"] = result.cloud.line_count();
                 finish(ctx, j,
                        fmt::format("{}: synthetic {}x{} depth frame of an office corner, {} "
                                    "points in {} rows ({:.0f} ms)\n",
                                    out, d.width, d.height, result.cloud.size(),
-                                   result.cloud.line_count(), ms));
+                                   result.cloud.line_count(), result.ms));
                 return;
             }
-            scan::SynthParams& p = o->p;
+            pipeline::SynthParams& p = o->p;
             p.mode = scan_mode_from_string(mode);
-            p.object = scan::synth_object_from_string(object);
-            auto [result, ms] = pipeline::timed([&] { return scan::synthesize(p); });
+            p.object = pipeline::synth_object_from_string(object);
+            const pipeline::Synthesized result = pipeline::synthesize(p);
             write_output(result.cloud, {}, out, {}, ctx);
-            if (!truth.empty())
-            {
-                io::AtomicWriter w(truth);
-                w.write(pipeline::to_json(p, result.truth).dump(1) + "\n");
-                w.commit();
-            }
-            nlohmann::json j = counts(0, result.cloud.size(), 0, 0, ms);
-            j["params"] = pipeline::to_json(p, result.truth)["params"];
+            write_truth(result);
+            nlohmann::json j = counts(0, result.cloud.size(), 0, 0, result.ms);
+            j["params"] = result.truth["params"];
             j["lines"] = result.cloud.line_count();
             finish(ctx, j,
                    fmt::format("{}: {} {} scan of a {}, {} points in {} lines ({:.0f} ms)\n", out,
                                mode, "synthetic", object, result.cloud.size(),
-                               result.cloud.line_count(), ms));
+                               result.cloud.line_count(), result.ms));
         });
 }
 

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MIT
+// Synthetic scans with known ground truth as the fronts make them (`colorsurf synth`, tests of
+// whole jobs): the scan, its truth as the report prints it, and the time taken.
+#pragma once
+
+#include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/scan/depth_frame.h"
+#include "colorsurf/scan/synth.h"
+
+#include <nlohmann/json.hpp>
+
+namespace colorsurf::pipeline
+{
+
+using scan::DepthFrameParams;
+using scan::synth_object_from_string;
+using scan::SynthObject;
+using scan::SynthParams;
+
+struct Synthesized
+{
+    ScanCloud cloud;
+    nlohmann::json truth; ///< {"params": the parameters used, ...the ground truth}
+    double ms = 0.0;
+};
+
+/// A laser scan of one of the synthetic objects (scan/synth.h).
+Synthesized synthesize(const SynthParams& params);
+/// One depth-camera frame of an office corner (scan/depth_frame.h).
+Synthesized synthesize(const DepthFrameParams& params);
+
+} // namespace colorsurf::pipeline
