@@ -5,6 +5,7 @@
 // it needs no OpenGL context and gives the same answer headless and in the viewer.
 #include "colorsurf/scan/select.h"
 
+#include "colorsurf/core/cell_index.h"
 #include "colorsurf/core/depth_buffer.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
@@ -257,73 +258,6 @@ public:
 
 private:
     std::vector<std::uint32_t> parent_;
-};
-
-using Cell = std::array<std::int64_t, 3>;
-
-std::uint64_t cell_hash(const Cell& c)
-{
-    // Teschner et al. 2003 primes, mixed once more so that the low bits (the table index) see
-    // every coordinate.
-    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 73'856'093u ^
-                      static_cast<std::uint64_t>(c[1]) * 19'349'663u ^
-                      static_cast<std::uint64_t>(c[2]) * 83'492'791u;
-    h ^= h >> 29;
-    h *= 0xbf58'476d'1ce4'e5b9ull;
-    return h ^ (h >> 32);
-}
-
-// Distinct cells in first-seen order: a hash table with the cell inline (one cache miss per
-// probe), grown at half load. Scan lines visit a cell several times in a row, so the last cell
-// is remembered and most points need no probe at all.
-class CellIndex
-{
-public:
-    std::uint32_t insert(const Cell& c)
-    {
-        if (!cells.empty() && c == cells[last_])
-            return last_;
-        if (2 * (cells.size() + 1) > slots_.size())
-            grow();
-        std::size_t slot = cell_hash(c) & (slots_.size() - 1);
-        while (slots_[slot].id != kEmpty)
-        {
-            if (slots_[slot].cell == c)
-                return last_ = slots_[slot].id;
-            slot = (slot + 1) & (slots_.size() - 1);
-        }
-        slots_[slot] = {c, static_cast<std::uint32_t>(cells.size())};
-        cells.push_back(c);
-        return last_ = slots_[slot].id;
-    }
-
-    std::vector<Cell> cells;
-
-private:
-    static constexpr std::uint32_t kEmpty = 0xffff'ffffu;
-    struct Slot
-    {
-        Cell cell{};
-        std::uint32_t id = kEmpty;
-    };
-
-    void grow()
-    {
-        std::vector<Slot> old(std::max<std::size_t>(1024, 2 * slots_.size()));
-        old.swap(slots_);
-        for (const Slot& s : old)
-        {
-            if (s.id == kEmpty)
-                continue;
-            std::size_t slot = cell_hash(s.cell) & (slots_.size() - 1);
-            while (slots_[slot].id != kEmpty)
-                slot = (slot + 1) & (slots_.size() - 1);
-            slots_[slot] = s;
-        }
-    }
-
-    std::vector<Slot> slots_;
-    std::uint32_t last_ = 0;
 };
 
 // A uniform grid of cubic cells of side `radius`, each split into 8 octants of side radius / 2.

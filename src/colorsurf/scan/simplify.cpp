@@ -7,6 +7,7 @@
 // out the output, then a writing pass that repeats the same decisions.
 #include "colorsurf/scan/simplify.h"
 
+#include "colorsurf/core/cell_index.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/core/progress_counter.h"
@@ -776,24 +777,6 @@ void grid_emit(const ScanCloud& cloud, const std::uint8_t* codes, std::size_t k,
 
 // ---- voxel downsample ----------------------------------------------------------------------
 
-struct VoxelKey
-{
-    std::int32_t x, y, z;
-    bool operator==(const VoxelKey&) const = default;
-};
-
-std::uint64_t hash_key(const VoxelKey& key)
-{
-    std::uint64_t h = static_cast<std::uint32_t>(key.x);
-    h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(key.y);
-    h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(key.z);
-    h ^= h >> 31; // splitmix64 finaliser: spreads the bits the table index takes
-    h *= 0xBF58476D1CE4E5B9ull;
-    h ^= h >> 27;
-    h *= 0x94D049BB133111EBull;
-    return h ^ (h >> 31);
-}
-
 } // namespace
 
 namespace
@@ -1006,33 +989,20 @@ Keep downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const P
         throw InvalidInput("VoxelParams.voxel = " + readable_number(voxel) +
                            " is too small for the cloud's extent (more than 2^31 voxels a side)");
 
-    // Open addressing, at most half full, so a lookup takes a probe or two.
-    const std::size_t capacity = std::bit_ceil(2 * n);
-    const std::size_t slot_mask = capacity - 1;
-    constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> slots(capacity, kEmpty); // voxel id per slot
-    std::vector<VoxelKey> keys;                         // key per voxel id
+    CellIndex index;
+    index.reserve(n / 4 + 16);
     std::vector<std::uint32_t> voxel_of(n);
-    keys.reserve(n / 4 + 16);
     for (std::size_t i = 0; i < n; ++i)
     {
         const Vec3d c = (at(cloud, i) - origin) / voxel;
-        const VoxelKey key{static_cast<std::int32_t>(c.x()), static_cast<std::int32_t>(c.y()),
-                           static_cast<std::int32_t>(c.z())}; // c >= 0: truncation is floor
-        std::size_t slot = hash_key(key) & slot_mask;
-        while (slots[slot] != kEmpty && !(keys[slots[slot]] == key))
-            slot = (slot + 1) & slot_mask;
-        if (slots[slot] == kEmpty)
-        {
-            slots[slot] = static_cast<std::uint32_t>(keys.size());
-            keys.push_back(key);
-        }
-        voxel_of[i] = slots[slot];
+        voxel_of[i] =
+            index.insert({static_cast<std::int64_t>(c.x()), static_cast<std::int64_t>(c.y()),
+                          static_cast<std::int64_t>(c.z())}); // c >= 0: truncation is floor
         step(i);
     }
-    slots = {};
 
-    const std::size_t voxels = keys.size();
+    const std::size_t voxels = index.size();
+    index = {};
     std::vector<Vec3d> centroid(voxels, Vec3d::Zero());
     std::vector<std::uint32_t> count(voxels, 0);
     for (std::size_t i = 0; i < n; ++i)
@@ -1043,7 +1013,7 @@ Keep downsample_voxel(const ScanCloud& cloud, const VoxelParams& params, const P
     }
     for (std::size_t v = 0; v < voxels; ++v)
         centroid[v] /= static_cast<double>(count[v]);
-    std::vector<std::uint32_t> best(voxels, kEmpty);
+    std::vector<std::uint32_t> best(voxels, 0); // every voxel holds a point: all are set
     std::vector<double> best_d2(voxels, std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < n; ++i)
     {

@@ -3,9 +3,9 @@
 // (SPEC §5); chord simplification by default.
 #include "colorsurf/pipeline/steps/simplify.h"
 
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/simplify.h"
-#include "colorsurf/core/spacing.h"
 
 namespace colorsurf::pipeline
 {
@@ -22,6 +22,8 @@ Step simplify_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
+            // Data-derived scales are resolved here, once, and passed on: the report prints what
+            // the algorithm used, and the spacing is not measured twice.
             SimplifyStepParams p = params.as<SimplifyStepParams>();
             const ScanCloud& in = state.cloud;
             const Progress* progress = ctx.progress;
@@ -32,25 +34,25 @@ Step simplify_step()
                 out = select_points(in, scan::simplify_factor(in, {p.n, p.color}, progress));
                 break;
             case SimplifyMethod::Spatial:
+                p.distance = scan::resolve_scale(p.distance, scan::kSpatialSpacingFactor, in);
                 out =
                     select_points(in, scan::simplify_spatial(in, {p.distance, p.color}, progress));
-                p.distance = scan::resolve_scale(p.distance, scan::kSpatialSpacingFactor, in);
                 break;
             case SimplifyMethod::Height:
-                out = scan::simplify_height(in, {p.step, p.color}, progress).cloud;
                 p.step = scan::resolve_scale(p.step, scan::kHeightSpacingFactor, in);
+                out = scan::simplify_height(in, {p.step, p.color}, progress).cloud;
                 break;
             case SimplifyMethod::Chord:
                 // The tolerance stays 0 when it is derived per point (local_chord_tolerance).
                 out = select_points(in, scan::simplify_chord(in, {p.tolerance, p.color}, progress));
                 break;
             case SimplifyMethod::Grid:
-                out = scan::simplify_grid(in, {p.cell, p.color_mode, p.color}, progress);
                 p.cell = scan::resolve_scale(p.cell, scan::kGridSpacingFactor, in);
+                out = scan::simplify_grid(in, {p.cell, p.color_mode, p.color}, progress);
                 break;
             case SimplifyMethod::Voxel:
-                out = select_points(in, scan::downsample_voxel(in, {p.voxel}, progress));
                 p.voxel = scan::resolve_scale(p.voxel, scan::kVoxelSpacingFactor, in);
+                out = select_points(in, scan::downsample_voxel(in, {p.voxel}, progress));
                 break;
             }
             if (p.color.threshold == 0.0)
