@@ -73,14 +73,6 @@ void add_synth(CLI::App& app, Context& ctx)
         {
             const std::string& out = o->out;
             const std::string& truth = o->truth;
-            auto write_truth = [&truth](const pipeline::Synthesized& result)
-            {
-                if (truth.empty())
-                    return;
-                io::AtomicWriter w(truth);
-                w.write(result.truth.dump(1) + "\n");
-                w.commit();
-            };
             const std::string& mode = o->mode;
             const std::string& object = o->object;
             io::format_of(out);
@@ -97,6 +89,8 @@ void add_synth(CLI::App& app, Context& ctx)
                     throw CLI::ValidationError(
                         flag, depth ? "is for --mode rotating or translating, not depth"
                                     : "is for --mode depth only");
+            pipeline::Synthesized result;
+            std::string what;
             if (depth)
             {
                 pipeline::DepthFrameParams& d = o->depth;
@@ -105,32 +99,32 @@ void add_synth(CLI::App& app, Context& ctx)
                 d.spike_rate = o->p.spike_rate;
                 d.shadow = !o->no_shadow;
                 d.seed = o->p.seed;
-                const pipeline::Synthesized result = pipeline::synthesize(d);
-                write_output(result.cloud, {}, out, {}, ctx);
-                write_truth(result);
-                nlohmann::json j = counts(0, result.cloud.size(), 0, 0, result.ms);
-                j["params"] = result.truth["params"];
-                j["lines"] = result.cloud.line_count();
-                finish(ctx, j,
-                       fmt::format("{}: synthetic {}x{} depth frame of an office corner, {} "
-                                   "points in {} rows ({:.0f} ms)\n",
-                                   out, d.width, d.height, result.cloud.size(),
-                                   result.cloud.line_count(), result.ms));
-                return;
+                result = pipeline::synthesize(d);
+                what = fmt::format("synthetic {}x{} depth frame of an office corner", d.width,
+                                   d.height);
             }
-            pipeline::SynthParams& p = o->p;
-            p.mode = scan_mode_from_string(mode);
-            p.object = pipeline::synth_object_from_string(object);
-            const pipeline::Synthesized result = pipeline::synthesize(p);
+            else
+            {
+                pipeline::SynthParams& p = o->p;
+                p.mode = scan_mode_from_string(mode);
+                p.object = pipeline::synth_object_from_string(object);
+                result = pipeline::synthesize(p);
+                what = fmt::format("{} synthetic scan of a {}", mode, object);
+            }
             write_output(result.cloud, {}, out, {}, ctx);
-            write_truth(result);
+            if (!truth.empty())
+            {
+                io::AtomicWriter w(truth);
+                w.write(json_text(result.truth, 1) + "\n");
+                w.commit();
+            }
             nlohmann::json j = counts(0, result.cloud.size(), 0, 0, result.ms);
             j["params"] = result.truth["params"];
             j["lines"] = result.cloud.line_count();
             finish(ctx, j,
-                   fmt::format("{}: {} {} scan of a {}, {} points in {} lines ({:.0f} ms)\n", out,
-                               mode, "synthetic", object, result.cloud.size(),
-                               result.cloud.line_count(), result.ms));
+                   fmt::format("{}: {}, {} points in {} {} ({:.0f} ms)\n", out, what,
+                               result.cloud.size(), result.cloud.line_count(),
+                               depth ? "rows" : "lines", result.ms));
         });
 }
 
