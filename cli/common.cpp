@@ -5,6 +5,7 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/file.h"
 
+#include <cctype>
 #include <cstdio>
 #include <fmt/format.h>
 #include <iostream>
@@ -18,7 +19,7 @@ void add_common_flags(CLI::App& command, Context& ctx, bool writes)
     command.add_flag("--json", ctx.json, "Print one JSON object with the results to stdout");
     command.add_flag("-q,--quiet", ctx.quiet, "Print nothing but errors");
     command.add_option("--threads", ctx.threads, "Worker threads (0 = all cores)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0, kMaxThreads));
     command.add_flag("--lenient", ctx.lenient,
                      "Skip malformed records (counted and reported) instead of failing");
     command.add_flag("--apply-viewpoint", ctx.apply_viewpoint,
@@ -88,6 +89,36 @@ void write_output(const ScanCloud& points, std::span<const Face> faces,
     io::write(points, faces, path, o, &ctx.diagnostics);
 }
 
+void check_option_values(CLI::App& app)
+{
+    static const CLI::Validator values(
+        [](std::string& value) -> std::string
+        {
+            if (value.empty())
+                return "an empty value";
+            // Only whole tokens that read as a number: "nan.ply" is a file name.
+            std::string word;
+            for (const char c : value)
+                word += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+            if (!word.empty() && (word[0] == '+' || word[0] == '-'))
+                word.erase(0, 1);
+            if (word == "nan" || word == "inf" || word == "infinity" || word.starts_with("nan("))
+                return "'" + value + "' is not a finite number";
+            return "";
+        },
+        "");
+    for (CLI::Option* option : app.get_options())
+        if (option->nonpositional() && option->get_type_size() > 0)
+            option->check(values);
+    for (CLI::App* sub : app.get_subcommands({}))
+        check_option_values(*sub);
+}
+
+std::string json_text(const nlohmann::json& j, int indent)
+{
+    return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 void finish(const Context& ctx, const nlohmann::json& result, const std::string& human)
 {
     if (!ctx.quiet)
@@ -104,7 +135,7 @@ void finish(const Context& ctx, const nlohmann::json& result, const std::string&
         nlohmann::json j = result;
         j["warnings"] = ctx.diagnostics.warning_count;
         j["skipped"] = ctx.diagnostics.skipped;
-        std::cout << j.dump(2) << "\n";
+        std::cout << json_text(j) << "\n";
     }
     else if (!ctx.quiet)
         std::cout << human;

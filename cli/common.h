@@ -26,9 +26,12 @@ struct Context
     bool lenient = false;
     bool apply_viewpoint = false; ///< PCD: move points by the file's VIEWPOINT
     bool in_place = false;
-    int threads = 0; ///< 0 = all cores
+    int threads = 0; ///< 0 = all cores; at most kMaxThreads
     Diagnostics diagnostics;
 };
+
+/// More worker threads than any machine has cores only costs memory (each TBB worker a stack).
+inline constexpr int kMaxThreads = 1024;
 
 /// Adds --json, -q, --threads, --lenient, --apply-viewpoint (and --in-place when `writes`) to a
 /// command.
@@ -65,6 +68,15 @@ void write_output(const ScanCloud& points, std::span<const Face> faces,
 /// Prints the command's result: JSON on stdout with --json, else `human` unless quiet.
 /// Warnings collected in ctx.diagnostics go to stderr unless quiet.
 void finish(const Context& ctx, const nlohmann::json& result, const std::string& human);
+
+/// Adds to every option of `app` and its subcommands that takes a value (not the positional
+/// files) the checks no flag may skip: a value is not empty ("--lines ''" is no line 0) and no
+/// number is NaN or infinite ("--viewpoint nan,0,0"), each element of a list on its own.
+void check_option_values(CLI::App& app);
+
+/// JSON as text for stdout and report files. A string that is not valid UTF-8 (a file name in
+/// another encoding) has its bad bytes replaced by U+FFFD instead of failing the command.
+std::string json_text(const nlohmann::json& j, int indent = 2);
 
 /// Standard JSON fields of a transforming command (DESIGN.md, CLI contract).
 nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,

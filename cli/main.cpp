@@ -83,6 +83,7 @@ int main(int argc, char** argv)
                                 { return c->get_name() == cli::command_name(step); })
                 .empty())
             cli::add_step_command(app, ctx, step);
+    cli::check_option_values(app);
 
     std::unique_ptr<tbb::global_control> threads;
     app.parse_complete_callback(

@@ -89,7 +89,7 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(
                     step("write asc", sample.cloud.size(), sample.cloud.size(), wms));
                 io::AtomicWriter truth(dir / "sample_truth.json");
-                truth.write(pipeline::to_json(params, sample.truth).dump(1) + "\n");
+                truth.write(json_text(pipeline::to_json(params, sample.truth), 1) + "\n");
                 truth.commit();
                 read();
             }
@@ -126,7 +126,7 @@ void add_process(CLI::App& app, Context& ctx)
             j["pipeline"] = pipeline::to_json(job_params);
             {
                 io::AtomicWriter w(dir / "report.json");
-                w.write(j.dump(2) + "\n");
+                w.write(json_text(j) + "\n");
                 w.commit();
             }
             std::string text =
