@@ -85,6 +85,46 @@ TEST(Cli, ValuesOutOfRangeAreUsageErrorsNamedByTheirFlag)
     EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
 }
 
+TEST(Cli, EmptyAndNonFiniteValuesAreUsageErrorsNamedByTheirFlag)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.ply") + " --lines 10 --points-per-line 20 -q", dir).exit_code, 0);
+    for (const char* bad :
+         {"mesh --viewpoint nan,0,0", "delete --box 0,0,0,1,1,inf", "delete --lines ''",
+          "delete --halfspace 0,0,0,0,0,-INF", "despike --max-angle NaN",
+          "info --threads 2147483647", "info --threads -1"})
+    {
+        const std::string c(bad);
+        const auto space = c.find(' ');
+        const std::string cmd = c.substr(0, space);
+        const std::string flag = c.substr(c.rfind("--"), c.rfind(' ') - c.rfind("--"));
+        const std::string files =
+            cmd == "info" ? q(dir / "s.ply") : q(dir / "s.ply") + " " + q(dir / "o.ply");
+        const RunResult b = run(cmd + " " + files + c.substr(space), dir);
+        EXPECT_EQ(b.exit_code, 1) << c << ": " << b.err;
+        EXPECT_THAT(b.err, HasSubstr(flag)) << c;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
+    // A file name that merely starts like a number is a file name.
+    ASSERT_EQ(
+        run("synth " + q(dir / "nan.ply") + " --lines 10 --points-per-line 20 -q", dir).exit_code,
+        0);
+}
+
+TEST(Cli, AFileNameThatIsNotUtf8StillGivesJson)
+{
+    test::TempDir dir;
+    const std::string name = "s\xff\xfe.ply"; // Latin-1 bytes, not UTF-8
+    ASSERT_EQ(run("synth " + q(dir / name) + " --lines 10 --points-per-line 20 -q", dir).exit_code,
+              0);
+    const RunResult r = run("info " + q(dir / name) + " --json", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["points"], 200);
+    EXPECT_THAT(j["file"].get<std::string>(), HasSubstr("\xef\xbf\xbd")) << "U+FFFD";
+}
+
 // A step registered once in the pipeline (flip_normals) is a command with its flags from the
 // step's fields, the standard --json keys and its parameters.
 TEST(Cli, ARegisteredStepIsACommand)
