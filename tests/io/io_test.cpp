@@ -7,6 +7,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace colorsurf
 {
@@ -93,9 +95,11 @@ TEST(FormatTable, WhatAFormatCannotHoldIsDroppedWithAWarning)
     ASSERT_EQ(d.warnings.size(), 1u);
     EXPECT_THAT(d.warnings[0], HasSubstr("ply stores no curves; 1 curves not written"));
     line.knots = {0, 1, 0.5, 1};
-    EXPECT_THAT([&] { io::write(io::GeometryView(small_cloud(), {}, {&line, 1}),
-                                dir.path() / "d.ply"); },
-                ThrowsMessage<InvalidInput>(HasSubstr("knot 2 (0.5) is less than")));
+    EXPECT_THAT(
+        [&] {
+            io::write(io::GeometryView(small_cloud(), {}, {&line, 1}), dir.path() / "d.ply");
+        },
+        ThrowsMessage<InvalidInput>(HasSubstr("knot 2 (0.5) is less than")));
     EXPECT_FALSE(std::filesystem::exists(dir.path() / "d.ply"));
 }
 
@@ -161,6 +165,51 @@ TEST(Read, MissingFileAndDirectoryAreIoErrors)
     std::filesystem::create_directory(dir / "d.ply");
     EXPECT_THAT([&] { (void)io::read(dir / "d.ply"); },
                 ThrowsMessage<IoError>(HasSubstr("is a directory")));
+}
+
+TEST(Read, FifosAndDevicesAreIoErrorsNotHangs)
+{
+    const test::TempDir dir;
+    const auto fifo = dir.path() / "pipe.asc";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // No writer: a blocking open would wait forever.
+    EXPECT_THAT([&] { (void)io::read(fifo); },
+                ThrowsMessage<IoError>(HasSubstr("a FIFO (named pipe), not a regular file")));
+    EXPECT_THAT([] { (void)io::MappedFile("/dev/zero"); },
+                ThrowsMessage<IoError>(HasSubstr("a character device")));
+}
+
+TEST(Read, AFileTheSystemSaysIsEmptyButIsNotIsReadWhole)
+{
+    // /proc files report size 0.
+    const io::MappedFile file("/proc/self/status");
+    EXPECT_THAT(std::string(file.data()), HasSubstr("Name:"));
+}
+
+TEST(Read, AFileThatShrinksUnderTheMappingIsAnErrorNotASignal)
+{
+    const test::TempDir dir;
+    const auto path = dir.path() / "t.asc";
+    {
+        std::string text;
+        for (int i = 0; i < 20000; ++i)
+            text += std::to_string(i) + " 1 2\n";
+        io::AtomicWriter w(path);
+        w.write(text);
+        w.commit();
+    }
+    const io::MappedFile file(path);
+    ASSERT_GT(file.data().size(), 3u * 4096);
+    EXPECT_FALSE(file.changed());
+    ASSERT_EQ(::truncate(path.c_str(), 100), 0);
+    // Touching the vanished pages would raise SIGBUS: they read as zeros instead.
+    std::size_t zeros = 0;
+    for (const char c : file.data().substr(8192))
+        zeros += c == 0;
+    EXPECT_EQ(zeros, file.data().size() - 8192);
+    EXPECT_TRUE(file.changed());
+    EXPECT_THAT([&] { file.check_unchanged(); },
+                ThrowsMessage<IoError>(HasSubstr("shrank while it was being read")));
 }
 
 TEST(Write, IsAtomicAndLeavesNothingBehindOnFailure)

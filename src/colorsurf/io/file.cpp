@@ -3,10 +3,14 @@
 
 #include "colorsurf/core/error.h"
 
+#include <array>
 #include <atomic>
 #include <cerrno>
+#include <csignal>
+#include <cstdint>
 #include <cstring>
 #include <fcntl.h>
+#include <mutex>
 #include <string>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -23,9 +27,135 @@ std::string os_error(const std::string& what, const std::filesystem::path& path)
 }
 } // namespace
 
-MappedFile::MappedFile(const std::filesystem::path& path)
+namespace
 {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+
+// The SIGBUS guard: the live mappings, lock-free so the handler can read them. A slot is free
+// when its begin is 0.
+struct GuardSlot
+{
+    std::atomic<std::uintptr_t> begin{0};
+    std::atomic<std::uintptr_t> end{0};
+    std::atomic<bool> changed{false};
+};
+constexpr std::size_t kGuardSlots = 64;
+std::array<GuardSlot, kGuardSlots> g_guard;
+struct sigaction g_previous_sigbus
+{
+};
+
+void on_sigbus(int sig, siginfo_t* info, void* context)
+{
+    const auto address = reinterpret_cast<std::uintptr_t>(info->si_addr);
+    for (GuardSlot& slot : g_guard)
+    {
+        const std::uintptr_t begin = slot.begin.load(std::memory_order_acquire);
+        if (begin == 0 || address < begin || address >= slot.end.load(std::memory_order_acquire))
+            continue;
+        // The page's file data is gone (the file shrank): put a page of zeros in its place and
+        // let the faulting read go on; the reader is told through changed().
+        const auto page_size = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+        void* page = reinterpret_cast<void*>(address & ~(page_size - 1));
+        if (::mmap(page, page_size, PROT_READ, MAP_FIXED | MAP_PRIVATE | MAP_ANONYMOUS, -1, 0) !=
+            MAP_FAILED)
+        {
+            slot.changed.store(true, std::memory_order_release);
+            return;
+        }
+        break;
+    }
+    // Not ours: what would have happened without the guard.
+    if (g_previous_sigbus.sa_flags & SA_SIGINFO)
+    {
+        if (g_previous_sigbus.sa_sigaction)
+            return g_previous_sigbus.sa_sigaction(sig, info, context);
+    }
+    else if (g_previous_sigbus.sa_handler != SIG_DFL && g_previous_sigbus.sa_handler != SIG_IGN)
+        return g_previous_sigbus.sa_handler(sig);
+    ::signal(SIGBUS, SIG_DFL);
+    ::raise(SIGBUS);
+}
+
+void install_guard()
+{
+    static std::once_flag once;
+    std::call_once(once,
+                   []
+                   {
+                       struct sigaction action
+                       {
+                       };
+                       action.sa_sigaction = on_sigbus;
+                       action.sa_flags = SA_SIGINFO | SA_NODEFER;
+                       sigemptyset(&action.sa_mask);
+                       ::sigaction(SIGBUS, &action, &g_previous_sigbus);
+                   });
+}
+
+int guard_mapping(const void* data, std::size_t size)
+{
+    install_guard();
+    static std::mutex mutex; // registrations; the handler only reads
+    const std::lock_guard lock(mutex);
+    const auto begin = reinterpret_cast<std::uintptr_t>(data);
+    for (std::size_t i = 0; i < kGuardSlots; ++i)
+    {
+        GuardSlot& slot = g_guard[i];
+        if (slot.begin.load(std::memory_order_acquire) != 0)
+            continue;
+        slot.end.store(begin + size, std::memory_order_release);
+        slot.changed.store(false, std::memory_order_release);
+        slot.begin.store(begin, std::memory_order_release); // live from here on
+        return static_cast<int>(i);
+    }
+    return -1; // more than kGuardSlots files open at once: that one goes unguarded
+}
+
+const char* file_kind(mode_t mode)
+{
+    if (S_ISDIR(mode))
+        return "a directory";
+    if (S_ISFIFO(mode))
+        return "a FIFO (named pipe)";
+    if (S_ISCHR(mode))
+        return "a character device";
+    if (S_ISBLK(mode))
+        return "a block device";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    return "not a regular file";
+}
+
+// Reads what a file that reports size 0 holds (/proc, /sys), up to `limit` bytes.
+std::string read_unsized(int fd, const std::filesystem::path& path)
+{
+    constexpr std::size_t kLimit = std::size_t{1} << 30;
+    std::string out;
+    char buffer[1 << 16];
+    for (;;)
+    {
+        const ssize_t n = ::read(fd, buffer, sizeof buffer);
+        if (n < 0)
+        {
+            if (errno == EINTR)
+                continue;
+            throw IoError(os_error("read", path));
+        }
+        if (n == 0)
+            return out;
+        out.append(buffer, static_cast<std::size_t>(n));
+        if (out.size() > kLimit)
+            throw IoError("cannot read " + path.string() + ": it grows past 1 GiB while read");
+    }
+}
+
+} // namespace
+
+MappedFile::MappedFile(const std::filesystem::path& path)
+    : path_(path)
+{
+    // O_NONBLOCK: opening a FIFO without a writer must not hang; it is refused below.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0)
         throw IoError(os_error("open", path));
     struct stat st
@@ -37,13 +167,28 @@ MappedFile::MappedFile(const std::filesystem::path& path)
         ::close(fd);
         throw IoError(message);
     }
-    if (S_ISDIR(st.st_mode))
+    if (!S_ISREG(st.st_mode))
     {
         ::close(fd);
-        throw IoError("cannot read " + path.string() + ": it is a directory");
+        throw IoError("cannot read " + path.string() + ": it is " + file_kind(st.st_mode) +
+                      ", not a regular file");
     }
     size_ = static_cast<std::size_t>(st.st_size);
-    if (size_ > 0)
+    if (size_ == 0)
+    {
+        try
+        {
+            copy_ = read_unsized(fd, path);
+        }
+        catch (...)
+        {
+            ::close(fd);
+            throw;
+        }
+        data_ = copy_.data();
+        size_ = copy_.size();
+    }
+    else
     {
         void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
         if (p == MAP_FAILED)
@@ -54,14 +199,31 @@ MappedFile::MappedFile(const std::filesystem::path& path)
         }
         ::madvise(p, size_, MADV_SEQUENTIAL);
         data_ = static_cast<const char*>(p);
+        guard_ = guard_mapping(p, size_);
     }
     ::close(fd);
 }
 
 MappedFile::~MappedFile()
 {
-    if (data_)
+    if (guard_ >= 0)
+        g_guard[static_cast<std::size_t>(guard_)].begin.store(0, std::memory_order_release);
+    if (data_ && copy_.empty())
         ::munmap(const_cast<char*>(data_), size_);
+}
+
+bool MappedFile::changed() const
+{
+    return guard_ >= 0 &&
+           g_guard[static_cast<std::size_t>(guard_)].changed.load(std::memory_order_acquire);
+}
+
+void MappedFile::check_unchanged() const
+{
+    if (changed())
+        throw IoError("cannot read " + path_.string() +
+                      ": the file shrank while it was being read (another program is writing "
+                      "it?); read it again once it is complete");
 }
 
 AtomicWriter::AtomicWriter(const std::filesystem::path& target)

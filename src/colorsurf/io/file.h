@@ -11,7 +11,13 @@ namespace colorsurf::io
 {
 
 /// A read-only view of a whole file (memory-mapped; an empty file is an empty view).
-/// \throws IoError when the file cannot be opened or mapped.
+///
+/// Only regular files are read: a FIFO, device or socket is an IoError (never a hang or an
+/// endless read). A file whose size the system reports as 0 but that has content (/proc) is
+/// read into memory. A file that shrinks while it is mapped would kill the process with
+/// SIGBUS: a guard maps zeros over the vanished pages instead and marks the view changed(), so
+/// the caller reports "the file changed while being read" (io::read does).
+/// \throws IoError when the file cannot be opened or mapped, or is not a regular file.
 class MappedFile
 {
 public:
@@ -21,10 +27,17 @@ public:
     MappedFile& operator=(const MappedFile&) = delete;
 
     std::string_view data() const { return {data_, size_}; }
+    /// True once a page of the file vanished under the mapping (it reads as zeros).
+    bool changed() const;
+    /// Throws IoError naming the file when changed().
+    void check_unchanged() const;
 
 private:
+    std::filesystem::path path_;
     const char* data_ = nullptr;
     std::size_t size_ = 0;
+    std::string copy_; // the content of a file read, not mapped
+    int guard_ = -1;   // slot in the SIGBUS guard's table, -1 = none
 };
 
 /// Writes a file under a temporary name beside the target and renames it over the target in

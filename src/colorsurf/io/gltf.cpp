@@ -429,6 +429,12 @@ private:
                 relative.has_root_name())
                 fail(where + ": only data URIs and relative file names are read, got " +
                      excerpt(text));
+            for (const auto& part : relative)
+                if (part == "..")
+                    fail(where +
+                         ": a buffer file must lie in the glTF file's folder or below "
+                         "it, got " +
+                         excerpt(text));
             const std::filesystem::path file = source_.parent_path() / relative;
             std::error_code ec;
             if (!std::filesystem::is_regular_file(file, ec))
@@ -791,6 +797,14 @@ private:
     std::vector<std::unique_ptr<std::string>> owned_;
     std::vector<std::unique_ptr<MappedFile>> files_;
     MeshChannels channels_;
+
+public:
+    /// Throws when a buffer file shrank while it was read (MappedFile::changed()).
+    void check_buffer_files() const
+    {
+        for (const auto& file : files_)
+            file->check_unchanged();
+    }
 };
 
 // The JSON and the binary buffer of one file; the JSON's buffer 0 has no uri yet.
@@ -924,6 +938,7 @@ Geometry read_gltf(std::string_view data, const std::filesystem::path& source,
 {
     Reader reader(source, options, diagnostics);
     Geometry g = reader.run(data);
+    reader.check_buffer_files();
     report(options.progress, "read", data.size(), data.size());
     return g;
 }

@@ -152,7 +152,18 @@ Geometry read(const std::filesystem::path& path, const ReadOptions& options,
         throw InvalidInput(path.string() + ": colorsurf writes " + std::string(format.name) +
                            " files but does not read them");
     const MappedFile file(path);
-    return format.read(file.data(), path, options, diagnostics);
+    Geometry g;
+    try
+    {
+        g = format.read(file.data(), path, options, diagnostics);
+    }
+    catch (const Error&)
+    {
+        file.check_unchanged(); // the real cause of a parse error on vanished pages
+        throw;
+    }
+    file.check_unchanged();
+    return g;
 }
 
 ScanCloud read_scan(const std::filesystem::path& path, const ReadOptions& options,
