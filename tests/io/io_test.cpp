@@ -212,6 +212,46 @@ TEST(Read, AFileThatShrinksUnderTheMappingIsAnErrorNotASignal)
                 ThrowsMessage<IoError>(HasSubstr("shrank while it was being read")));
 }
 
+TEST(Read, AUtf8ByteOrderMarkIsSkippedByEveryTextFormat)
+{
+    const test::TempDir dir;
+    const ScanCloud cloud = small_cloud();
+    const std::vector<Face> faces{{0, 1, 2}};
+    for (const io::FormatInfo& f : io::formats())
+    {
+        if (f.format == io::Format::Glb)
+            continue;
+        const auto plain = dir.path() / ("p" + std::string(f.extensions.front()));
+        io::write(cloud, faces, plain, {.encoding = io::Encoding::Ascii});
+        const auto bom = dir.path() / ("b" + std::string(f.extensions.front()));
+        {
+            const io::MappedFile in(plain);
+            io::AtomicWriter w(bom);
+            w.write("\xEF\xBB\xBF");
+            w.write(in.data());
+            w.commit();
+        }
+        const io::Geometry a = io::read(plain);
+        io::Geometry b;
+        ASSERT_NO_THROW(b = io::read(bom)) << f.name;
+        EXPECT_EQ(b.points.positions, a.points.positions) << f.name << ": first point kept";
+        EXPECT_EQ(b.faces, a.faces) << f.name;
+    }
+}
+
+TEST(Read, BinaryDataUnderATextExtensionIsAParseErrorAtItsLine)
+{
+    const test::TempDir dir;
+    const auto path = dir.path() / "garbage.asc";
+    {
+        io::AtomicWriter w(path);
+        w.write(std::string_view("1 2 3\n4 5 6\n\x7f\x00\x13\xff", 16));
+        w.commit();
+    }
+    EXPECT_THAT([&] { (void)io::read(path); },
+                ThrowsMessage<ParseError>(HasSubstr("garbage.asc:3: binary data")));
+}
+
 TEST(Write, IsAtomicAndLeavesNothingBehindOnFailure)
 {
     test::TempDir dir;

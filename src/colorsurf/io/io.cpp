@@ -14,6 +14,7 @@
 #include "colorsurf/io/vrml.h"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 namespace colorsurf::io
@@ -62,40 +63,65 @@ void write_text(const GeometryView& g, AtomicWriter& out, const WriteOptions& op
 
 // The table, in the order of the Format enum (checked by format_info()).
 const FormatInfo kFormats[] = {
-    {Format::Asc, "asc", kAsc, false, false, false, true, read_points<read_asc>,
+    {Format::Asc, "asc", kAsc, false, false, false, true, true, read_points<read_asc>,
      write_text<TextLayout::Asc>},
-    {Format::Xyz, "xyz", kXyz, false, false, false, false, read_points<read_asc>,
+    {Format::Xyz, "xyz", kXyz, false, false, false, false, true, read_points<read_asc>,
      write_text<TextLayout::Xyz>},
-    {Format::Csv, "csv", kCsv, false, false, false, false, read_points<read_asc>,
+    {Format::Csv, "csv", kCsv, false, false, false, false, true, read_points<read_asc>,
      write_text<TextLayout::Csv>},
-    {Format::Ply, "ply", kPly, true, false, false, true, read_ply,
+    {Format::Ply, "ply", kPly, true, false, false, true, false, read_ply,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_ply(g.points, g.faces, out, o); }},
-    {Format::Ptx, "ptx", kPtx, false, false, false, true, read_points<read_ptx>,
+    {Format::Ptx, "ptx", kPtx, false, false, false, true, true, read_points<read_ptx>,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_ptx(g.points, out, o); }},
-    {Format::Pcd, "pcd", kPcd, false, false, false, true, read_pcd_file,
+    {Format::Pcd, "pcd", kPcd, false, false, false, true, false, read_pcd_file,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_pcd(g.points, out, o); }},
-    {Format::Obj, "obj", kObj, true, false, false, false, read_obj,
+    {Format::Obj, "obj", kObj, true, false, false, false, true, read_obj,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_obj(g.points, g.faces, out, o); }},
-    {Format::Stl, "stl", kStl, true, false, false, false, read_stl,
+    {Format::Stl, "stl", kStl, true, false, false, false, false, read_stl,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_stl(g.points, g.faces, out, o); }},
-    {Format::Off, "off", kOff, true, false, false, false, read_off,
+    {Format::Off, "off", kOff, true, false, false, false, true, read_off,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_off(g.points, g.faces, out, o); }},
-    {Format::Vrml, "wrl", kWrl, true, false, false, false, read_vrml,
+    {Format::Vrml, "wrl", kWrl, true, false, false, false, true, read_vrml,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_vrml(g.points, g.faces, out, o); }},
-    {Format::Gltf, "gltf", kGltf, true, false, false, false, read_gltf,
+    {Format::Gltf, "gltf", kGltf, true, false, false, false, true, read_gltf,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_gltf(g.points, g.faces, out, o); }},
-    {Format::Glb, "glb", kGlb, true, false, false, false, read_gltf,
+    {Format::Glb, "glb", kGlb, true, false, false, false, false, read_gltf,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_glb(g.points, g.faces, out, o); }},
 };
+
+// One policy for every text reader (docs/FORMATS.md): a UTF-8 byte-order mark at the start is
+// skipped (an STL only when "solid" follows, so a binary header that happens to start with those
+// bytes is left alone), and a NUL byte in a format that is always text is a ParseError at its
+// line: binary data under a text extension.
+std::string_view text_of(std::string_view data, const FormatInfo& format,
+                         const std::filesystem::path& path)
+{
+    constexpr std::string_view kBom = "\xEF\xBB\xBF";
+    if (format.format != Format::Glb && data.starts_with(kBom) &&
+        (format.format != Format::Stl || data.substr(kBom.size()).starts_with("solid")))
+        data.remove_prefix(kBom.size());
+    if (format.text)
+        if (const void* nul = std::memchr(data.data(), 0, data.size()))
+        {
+            const auto at = static_cast<std::size_t>(static_cast<const char*>(nul) - data.data());
+            const auto line =
+                1 + static_cast<std::size_t>(std::count(data.begin(), data.begin() + at, '\n'));
+            throw ParseError(path, line,
+                             "binary data (a NUL byte at offset " + std::to_string(at) + ") in a " +
+                                 std::string(format.name) +
+                                 " file, which is text: is this the right file or extension?");
+        }
+    return data;
+}
 
 std::string count_of(std::size_t n, const char* what)
 {
@@ -152,10 +178,11 @@ Geometry read(const std::filesystem::path& path, const ReadOptions& options,
         throw InvalidInput(path.string() + ": colorsurf writes " + std::string(format.name) +
                            " files but does not read them");
     const MappedFile file(path);
+    const std::string_view data = text_of(file.data(), format, path);
     Geometry g;
     try
     {
-        g = format.read(file.data(), path, options, diagnostics);
+        g = format.read(data, path, options, diagnostics);
     }
     catch (const Error&)
     {

@@ -41,6 +41,7 @@ struct FormatInfo
     bool curves = false;                          ///< stores B-spline curves
     bool surfaces = false;                        ///< stores B-spline surfaces
     bool lines = false;                           ///< keeps the scan-line structure
+    bool text = false; ///< always text (never binary): a NUL byte means a wrong file
     /// Parses a whole file held in memory; nullptr for a format colorsurf only writes.
     Geometry (*read)(std::string_view data, const std::filesystem::path& source,
                      const ReadOptions& options, Diagnostics* diagnostics) = nullptr;
