@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/outliers.h"
 #include "colorsurf/scan/synth.h"
 
 #include <algorithm>
+#include <chrono>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <numeric>
@@ -40,6 +42,29 @@ Noisy scattered(std::size_t outliers)
     }
     n.cloud.line_offsets = {0, static_cast<std::uint32_t>(n.cloud.size())}; // unorganized
     return n;
+}
+
+// Hostile input (issue 11): a cloud that is mostly copies of one point. Each copy's neighbours
+// are the other copies, so a scan of the whole cell per point is quadratic (100k copies took
+// 41 s in remove_statistical_outliers, 1M copies over 90 s in median_nearest_distance).
+TEST(Duplicates, ManyCopiesOfOnePointTakeLinearTime)
+{
+    ScanCloud cloud;
+    cloud.positions.assign(300'000, Vec3f(1, 2, 3));
+    for (int i = 0; i < 1000; ++i) // and a little real surface
+        cloud.positions.emplace_back(float(i % 40) * 0.01f, float(i / 40) * 0.01f, 0.0f);
+    cloud.end_line();
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(median_nearest_distance(cloud.positions), 0.0) << "most points have a copy";
+    const OutlierResult r = remove_statistical_outliers(cloud, {.k = 8});
+    EXPECT_EQ(r.keep.size(), cloud.size());
+    for (std::size_t i = 0; i < 300'000; i += 997)
+        EXPECT_TRUE(r.keep[i]) << "a copy is no outlier";
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Linear work is ~0.1 s here; quadratic would be minutes. 5 s leaves room for slow CI and
+    // sanitizers.
+    EXPECT_LT(seconds, 5.0);
 }
 
 TEST(StatisticalOutliers, RemovesScatteredPointsAndKeepsTheSurface)

@@ -44,10 +44,12 @@ double median_nearest_distance(const std::vector<Vec3f>& points)
     for (std::size_t i = 0; i < points.size(); i += step)
     {
         float best = std::numeric_limits<float>::infinity();
+        // A copy of the point (distance 0) ends the search: nothing is nearer, and a cell of a
+        // million copies would otherwise be scanned once per sample.
         grid.for_block(grid.cell_of()[i],
                        [&](std::uint32_t a, std::uint32_t b)
                        {
-                           for (std::uint32_t j = a; j < b; ++j)
+                           for (std::uint32_t j = a; j < b && best > 0.0f; ++j)
                                if (order[j] != i)
                                    best =
                                        std::min(best, (points[order[j]] - points[i]).squaredNorm());

@@ -110,12 +110,19 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
                     const Vec3f p = cloud.positions[i];
                     // Only candidates within one cell can be among the k nearest when the answer
                     // is exact, so the selection runs on a few dozen values, not the whole block.
+                    // k copies of the point (distance 0) are its k nearest: a cell of a million
+                    // copies is then not scanned once per copy.
                     d2.clear();
+                    std::size_t copies = 0;
                     for (std::size_t j = 0; j < candidates.size(); ++j)
                     {
                         const float dd = (candidates[j] - p).squaredNorm();
                         if (dd <= cell2 && ids[j] != i)
+                        {
                             d2.push_back(dd);
+                            if (dd == 0.0f && ++copies == k)
+                                break;
+                        }
                     }
                     if (d2.size() < k)
                         fallback[i] = 1;
