@@ -240,6 +240,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadGltfFile{"gltf_bad_base64.gltf", "gltf_bad_base64.gltf: buffer 0: ", "malformed base64"},
         BadGltfFile{"gltf_absolute_uri.gltf",
                     "gltf_absolute_uri.gltf: buffer 0: ", "only data URIs and relative file names"},
+        BadGltfFile{"gltf_parent_uri.gltf", "gltf_parent_uri.gltf: buffer 0: ",
+                    "must lie in the glTF file's folder or below it"},
         BadGltfFile{"gltf_bad_component_type.gltf",
                     "gltf_bad_component_type.gltf: accessor 0: ", "unknown componentType 5130"},
         BadGltfFile{"gltf_node_cycle.gltf", "gltf_node_cycle.gltf: node 0: ", "appears twice"},

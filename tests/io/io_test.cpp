@@ -239,6 +239,14 @@ TEST(Read, AUtf8ByteOrderMarkIsSkippedByEveryTextFormat)
     }
 }
 
+TEST(Read, AGlbUnderTheGltfExtensionIsStillRead)
+{
+    const test::TempDir dir;
+    io::write(small_cloud(), std::vector<Face>{{0, 1, 2}}, dir.path() / "m.glb");
+    std::filesystem::copy_file(dir.path() / "m.glb", dir.path() / "m.gltf");
+    EXPECT_EQ(io::read(dir.path() / "m.gltf").faces.size(), 1u);
+}
+
 TEST(Read, BinaryDataUnderATextExtensionIsAParseErrorAtItsLine)
 {
     const test::TempDir dir;

@@ -109,7 +109,9 @@ std::string_view text_of(std::string_view data, const FormatInfo& format,
     if (format.format != Format::Glb && data.starts_with(kBom) &&
         (format.format != Format::Stl || data.substr(kBom.size()).starts_with("solid")))
         data.remove_prefix(kBom.size());
-    if (format.text)
+    // A .gltf may hold GLB (the reader goes by the magic, whatever the extension).
+    const bool glb = format.format == Format::Gltf && data.starts_with("glTF");
+    if (format.text && !glb)
         if (const void* nul = std::memchr(data.data(), 0, data.size()))
         {
             const auto at = static_cast<std::size_t>(static_cast<const char*>(nul) - data.data());
