@@ -3,6 +3,7 @@
 #include "support/mesh_fixtures.h"
 
 #include <algorithm>
+#include <chrono>
 #include <gtest/gtest.h>
 #include <random>
 #include <set>
@@ -109,6 +110,23 @@ TEST(HalfEdgeMesh, ReportsInconsistentOrientation)
     const HalfEdgeMesh m = build_half_edge_mesh(t, &st);
     EXPECT_EQ(st.inconsistent_faces, 1u);
     EXPECT_EQ(check_invariants(m), "");
+}
+
+TEST(HalfEdgeMesh, AFaceRepeatedManyTimesIsRejectedInConstantTimeEach)
+{
+    // Issue 11: 200,000 copies of one OBJ face took 44 s (each check walked every copy).
+    TriMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    m.faces.assign(200'000, Face{0, 1, 2});
+    const auto t0 = std::chrono::steady_clock::now();
+    HalfEdgeBuildStats st;
+    const HalfEdgeMesh h = build_half_edge_mesh(m, &st);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(h.face_count(), 1u);
+    EXPECT_EQ(st.skipped_faces(), 199'999u);
+    EXPECT_EQ(check_invariants(h), "");
+    EXPECT_LT(seconds, 5.0) << "linear: a few ms; quadratic: tens of seconds";
 }
 
 TEST(HalfEdgeMesh, SplitsBowTieVertexAndSkipsDegenerateFaces)

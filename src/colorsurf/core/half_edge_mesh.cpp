@@ -124,8 +124,10 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
     const auto n = static_cast<std::uint32_t>(mesh.vertex_count());
     const std::size_t nf = mesh.face_count();
 
-    // Candidate half-edges (3f + k runs face[k] -> face[k+1]) bucketed by their start vertex
-    // (counting sort), so every "is there an edge a -> b" question costs O(valence of a).
+    // The accepted half-edges (3f + k runs face[k] -> face[k+1]) bucketed by their start vertex:
+    // vertex a's are accepted[begin[a] .. begin[a] + count[a]), in face order. Only accepted
+    // ones are listed, so "is there an edge a -> b" costs O(accepted valence of a): a face
+    // repeated 200,000 times is rejected in O(1) each time, not by walking every copy.
     std::vector<std::uint32_t> begin(std::size_t(n) + 1, 0);
     std::vector<std::uint8_t> degenerate(nf, 0);
     for (std::size_t f = 0; f < nf; ++f)
@@ -141,26 +143,17 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
     }
     for (std::uint32_t v = 0; v < n; ++v)
         begin[v + 1] += begin[v];
-    std::vector<std::uint32_t> bucket(begin[n]);
-    {
-        std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-        for (std::size_t f = 0; f < nf; ++f)
-            if (!degenerate[f])
-                for (std::uint32_t k = 0; k < 3; ++k)
-                    bucket[fill[mesh.faces[f][k]]++] = static_cast<std::uint32_t>(3 * f + k);
-    }
+    std::vector<std::uint32_t> accepted(begin[n]);
+    std::vector<std::uint32_t> count(n, 0);
     auto target = [&](std::uint32_t c) { return mesh.faces[c / 3][(c % 3 + 1) % 3]; };
 
     // Accept faces in order; new_index[f] = its index in the result or kNone.
     std::vector<std::uint32_t> new_index(nf, kNone);
     auto accepted_edge = [&](std::uint32_t a, std::uint32_t b)
     {
-        for (std::uint32_t i = begin[a]; i < begin[a + 1]; ++i)
-        {
-            const std::uint32_t c = bucket[i];
-            if (new_index[c / 3] != kNone && target(c) == b)
-                return c;
-        }
+        for (std::uint32_t i = begin[a], e = begin[a] + count[a]; i < e; ++i)
+            if (target(accepted[i]) == b)
+                return accepted[i];
         return kNone;
     };
     std::uint32_t faces = 0;
@@ -187,7 +180,11 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
             }
         }
         if (ok)
+        {
             new_index[f] = faces++;
+            for (std::uint32_t k = 0; k < 3; ++k)
+                accepted[begin[t[k]] + count[t[k]]++] = static_cast<std::uint32_t>(3 * f + k);
+        }
     }
 
     HalfEdgeMesh m;
@@ -258,11 +255,9 @@ HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh, HalfEdgeBuildStats* stats
     for (std::uint32_t v = 0; v < n; ++v)
     {
         std::size_t fans = 0;
-        for (std::uint32_t i = begin[v]; i < begin[v + 1]; ++i)
+        for (std::uint32_t i = begin[v], e = begin[v] + count[v]; i < e; ++i)
         {
-            const std::uint32_t c = bucket[i];
-            if (new_index[c / 3] == kNone)
-                continue;
+            const std::uint32_t c = accepted[i];
             const std::uint32_t start = 3 * new_index[c / 3] + c % 3;
             if (seen[start])
                 continue;
@@ -419,8 +414,8 @@ std::string check_invariants(const HalfEdgeMesh& m)
     if (m.next.size() != nh || m.prev.size() != nh || m.opposite.size() != nh ||
         m.face.size() != nh || m.halfedge_deleted.size() != nh)
         return "half-edge arrays differ in size";
-    if (m.vertex_halfedge.size() != nv || m.flags.size() != nv ||
-        m.vertex_deleted.size() != nv || find_bad_channel(m))
+    if (m.vertex_halfedge.size() != nv || m.flags.size() != nv || m.vertex_deleted.size() != nv ||
+        find_bad_channel(m))
         return "vertex arrays differ in size";
     if (m.face_deleted.size() != m.face_count())
         return "face arrays differ in size";
