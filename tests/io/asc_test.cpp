@@ -183,7 +183,7 @@ INSTANTIATE_TEST_SUITE_P(
     FailureModes, ReadAscBadFile,
     testing::Values(BadAscFile{"asc_not_a_number.asc", 3, "expected a number, got 'oops'"},
                     BadAscFile{"asc_too_few_numbers.asc", 2, "got 2 numbers"},
-                    BadAscFile{"asc_too_many_numbers.asc", 1, "got 8 numbers"},
+                    BadAscFile{"asc_too_many_numbers.asc", 1, "got more than 7 numbers"},
                     BadAscFile{"asc_column_count_changes.asc", 2,
                                "expected 6 numbers as on line 1"},
                     BadAscFile{"asc_color_out_of_range.asc", 3, "expected colors in 0..255"},

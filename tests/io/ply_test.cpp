@@ -89,6 +89,33 @@ INSTANTIATE_TEST_SUITE_P(All, PlyEncoding,
                          testing::Values(io::Encoding::Ascii, io::Encoding::BinaryLittleEndian,
                                          io::Encoding::BinaryBigEndian));
 
+TEST(PlyHostile, AnUnknownScanModeCommentIsAWarningAtItsLine)
+{
+    const std::string text = "ply\nformat ascii 1.0\ncomment colorsurf scan_mode sideways\n"
+                             "element vertex 1\nproperty float x\nproperty float y\n"
+                             "property float z\nend_header\n1 2 3\n";
+    Diagnostics d;
+    const io::Geometry g = io::read_ply(text, "m.ply", {}, &d);
+    EXPECT_EQ(g.points.size(), 1u);
+    EXPECT_EQ(g.points.mode, ScanMode::Unknown);
+    ASSERT_EQ(d.warnings.size(), 1u);
+    EXPECT_THAT(d.warnings[0], HasSubstr("m.ply:3: scan mode must be"));
+}
+
+TEST(PlyHostile, ANegativeListLengthIsNamedAsSuch)
+{
+    std::string data = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                       "property float x\nproperty float y\nproperty float z\n"
+                       "element face 1\nproperty list char int vertex_indices\nend_header\n";
+    const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    data.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    data.push_back(static_cast<char>(-3));
+    data.append(12, '\0');
+    EXPECT_THAT([&] { (void)io::read_ply(data, "n.ply", {}, nullptr); },
+                ThrowsMessage<ParseError>(
+                    HasSubstr("face 0: the list 'vertex_indices' has a negative length (-3)")));
+}
+
 TEST(ReadPly, LineBreakOfAnyTypeIsNonZeroMeansBreak)
 {
     for (const char* type : {"int", "float", "char"})

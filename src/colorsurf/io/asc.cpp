@@ -35,9 +35,15 @@ bool has_digit(std::string_view line)
     return false;
 }
 
+constexpr int kMaxColumns = 7; // x y z i r g b
+
 std::string count_text(int count)
 {
-    return count < 0 ? std::string("a non-number") : std::to_string(count) + " numbers";
+    if (count < 0)
+        return "a non-number";
+    if (count > kMaxColumns) // split_numbers stops reading at one more than it was asked for
+        return "more than " + std::to_string(kMaxColumns) + " numbers";
+    return std::to_string(count) + " numbers";
 }
 
 } // namespace
@@ -119,7 +125,7 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
         }
 
         double v[8];
-        const NumberSplit split = split_numbers(line, v, 7);
+        const NumberSplit split = split_numbers(line, v, kMaxColumns);
         if (columns == 0 && !header_seen && !has_digit(line))
         {
             header_seen = true; // a CSV header row such as "x,y,z,r,g,b"
@@ -147,7 +153,7 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
         else if (split.count != columns)
         {
             reject("expected " + std::to_string(columns) + " numbers as on line " +
-                   std::to_string(first_line) + ", got " + std::to_string(split.count) + ": " +
+                   std::to_string(first_line) + ", got " + count_text(split.count) + ": " +
                    excerpt(line));
             continue;
         }

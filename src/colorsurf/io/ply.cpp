@@ -131,6 +131,7 @@ struct Header
     // Stanford range scans: `obj_info num_cols C` / `obj_info num_rows R` give the size of the
     // range_grid element (0 = not given).
     std::size_t grid_cols = 0, grid_rows = 0;
+    std::vector<std::string> warnings; // "path:line: ..." for Diagnostics
 };
 
 Header parse_header(std::string_view data, const std::filesystem::path& source)
@@ -155,7 +156,18 @@ Header parse_header(std::string_view data, const std::filesystem::path& source)
         if (w[0] == "comment" || w[0] == "obj_info")
         {
             if (w.size() >= 4 && w[1] == "colorsurf" && w[2] == "scan_mode")
-                h.mode = scan_mode_from_string(w[3]);
+            {
+                // A comment: a word we do not know is a warning, as in ASC, never fatal.
+                try
+                {
+                    h.mode = scan_mode_from_string(w[3]);
+                }
+                catch (const InvalidInput& e)
+                {
+                    h.warnings.push_back(ParseError(source, n, e.what()).what() +
+                                         std::string(" (read as unknown)"));
+                }
+            }
             if (w[0] == "obj_info" && w.size() >= 2 && (w[1] == "num_cols" || w[1] == "num_rows"))
             {
                 std::size_t v = 0;
@@ -770,8 +782,11 @@ void read_binary(std::string_view body, const Header& h, Builder& builder,
                 const double c = load_value(prop.count_type, p, swap);
                 p += cs;
                 const std::size_t s = size_of(prop.type);
-                if (!(c >= 0) ||
-                    static_cast<std::size_t>(c) > static_cast<std::size_t>(end - p) / s)
+                if (!(c >= 0))
+                    throw ParseError(source, 0,
+                                     e.name + " " + std::to_string(r) + ": the list '" + prop.name +
+                                         "' has a negative length (" + readable_number(c) + ")");
+                if (static_cast<std::size_t>(c) > static_cast<std::size_t>(end - p) / s)
                     throw truncated(e, r);
                 const auto count = static_cast<std::size_t>(c);
                 if (static_cast<int>(k) == face_prop)
@@ -862,6 +877,8 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
                   const ReadOptions& options, Diagnostics* diagnostics)
 {
     const Header h = parse_header(data, source);
+    for (const std::string& w : h.warnings)
+        warn(diagnostics, w);
     const Element* vertex = nullptr;
     bool has_faces = false;
     const Element* face = nullptr;
