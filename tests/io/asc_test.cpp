@@ -39,6 +39,21 @@ ScanCloud make_lines_cloud(std::uint32_t seed)
     return cloud;
 }
 
+TEST(AscDelimiters, ASemicolonLineHasDecimalCommas)
+{
+    // A European CSV: semicolons separate fields, commas are decimal commas (issue 11: this was
+    // read as the point (1, 5, 2) with color (5, 3, 5)).
+    Diagnostics d;
+    const ScanCloud c = io::read_asc("x;y;z\n1,5;2,5;3,5\n-0,25; 4 ;1e1\n", "e.csv", {}, &d);
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_FALSE(c.has_colors());
+    EXPECT_EQ(c.world(0), Vec3d(1.5, 2.5, 3.5));
+    EXPECT_EQ(c.world(1), Vec3d(-0.25, 4, 10));
+    // Without semicolons a comma separates, as in any CSV.
+    const ScanCloud plain = io::read_asc("1.5,2.5,3.5\n", "p.csv", {}, nullptr);
+    EXPECT_EQ(plain.world(0), Vec3d(1.5, 2.5, 3.5));
+}
+
 TEST(ReadAsc, RoundTripKeepsPointsLinesAndColorsExactly)
 {
     test::TempDir dir;

@@ -6,6 +6,7 @@
 #include "colorsurf/io/text.h"
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace colorsurf::io
@@ -56,8 +57,9 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
     ColorCollector colors;
     cloud.positions.reserve(text.size() / 24);
 
-    int columns = 0;            // fixed by the first point: 3, 4, 6 or 7
-    std::size_t first_line = 0; // where the first point stood, for messages
+    int columns = 0;                   // fixed by the first point: 3, 4, 6 or 7
+    std::optional<bool> decimal_comma; // "1,5;2,5;3,5": decided by the first data line
+    std::size_t first_line = 0;        // where the first point stood, for messages
     bool header_seen = false;
     LineCursor cursor(text);
     std::string_view line;
@@ -125,7 +127,10 @@ ScanCloud read_asc(std::string_view text, const std::filesystem::path& source,
         }
 
         double v[8];
-        const NumberSplit split = split_numbers(line, v, kMaxColumns);
+        if (!decimal_comma && has_digit(line))
+            decimal_comma = line.find(';') != std::string_view::npos;
+        const NumberSplit split =
+            split_numbers(line, v, kMaxColumns, decimal_comma.value_or(false));
         if (columns == 0 && !header_seen && !has_digit(line))
         {
             header_seen = true; // a CSV header row such as "x,y,z,r,g,b"

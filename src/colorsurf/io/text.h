@@ -2,6 +2,7 @@
 // Locale-independent, allocation-free text scanning and number formatting for the text formats.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstddef>
@@ -119,14 +120,29 @@ struct NumberSplit
 /// Reads up to `max` numbers separated by spaces, tabs, commas or semicolons.
 /// Accepts what std::from_chars accepts plus a leading '+' (so "nan" and "inf" parse;
 /// callers check finiteness). Never allocates.
-inline NumberSplit split_numbers(std::string_view line, double* out, int max)
+///
+/// `decimal_comma`: the European CSV convention ("1,5;2,5;3,5"), which the CSV-family reader
+/// (ASC, XYZ, CSV) takes when the file's first data line holds a semicolon: a comma between two
+/// digits is a decimal comma; any other comma (" 7 , 8 ; 9") still separates.
+template <bool decimal_comma>
+NumberSplit split_numbers_as(std::string_view line, double* out, int max)
 {
     const char* p = line.data();
     const char* end = p + line.size();
+    auto digit = [](char c) { return c >= '0' && c <= '9'; };
+    auto separator_at = [&](const char* q)
+    {
+        if (!is_separator(*q))
+            return false;
+        if constexpr (decimal_comma)
+            return !(*q == ',' && q > line.data() && q + 1 < end && digit(q[-1]) && digit(q[1]));
+        else
+            return true;
+    };
     NumberSplit r;
     while (true)
     {
-        while (p < end && is_separator(*p))
+        while (p < end && separator_at(p))
             ++p;
         if (p == end)
             return r;
@@ -134,24 +150,52 @@ inline NumberSplit split_numbers(std::string_view line, double* out, int max)
         if (*p == '+')
             ++p;
         double v = 0;
-        auto [q, ec] = std::from_chars(p, end, v);
-        if (ec != std::errc() || (q < end && !is_separator(*q)))
+        bool ok = false;
+        const char* tok_end = p;
+        if constexpr (!decimal_comma)
         {
-            const char* tok_end = start;
-            while (tok_end < end && !is_separator(*tok_end))
+            const auto [q, ec] = std::from_chars(p, end, v);
+            tok_end = q;
+            ok = ec == std::errc() && (q == end || separator_at(q));
+        }
+        else
+        {
+            while (tok_end < end && !separator_at(tok_end))
+                ++tok_end;
+            char buffer[64]; // a longer field is no number anyway
+            const auto n = static_cast<std::size_t>(tok_end - p);
+            if (n < sizeof buffer)
+            {
+                std::memcpy(buffer, p, n);
+                std::replace(buffer, buffer + n, ',', '.');
+                const auto [q, ec] = std::from_chars(buffer, buffer + n, v);
+                ok = ec == std::errc() && q == buffer + n;
+            }
+        }
+        if (!ok)
+        {
+            tok_end = start;
+            while (tok_end < end && !separator_at(tok_end))
                 ++tok_end;
             r.count = -1;
             r.bad_token = std::string_view(start, static_cast<std::size_t>(tok_end - start));
             return r;
         }
+        p = tok_end;
         if (r.count == max)
         {
             r.count = max + 1;
             return r;
         }
         out[r.count++] = v;
-        p = q;
     }
+}
+
+inline NumberSplit split_numbers(std::string_view line, double* out, int max,
+                                 bool decimal_comma = false)
+{
+    return decimal_comma ? split_numbers_as<true>(line, out, max)
+                         : split_numbers_as<false>(line, out, max);
 }
 
 /// Shortest text that reads back as exactly `v` (std::to_chars). `p` needs 32 bytes of room.
