@@ -9,7 +9,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <ranges>
 #include <set>
 
 namespace colorsurf
@@ -57,7 +56,7 @@ TEST(Channels, AMeanAveragesAndStandsForTheMemberNearestIt)
     c.end_line();
     ScanCloud out;
     resize_channels(out, c, 1);
-    const std::size_t nearest = set_mean(out, 0, c, std::views::iota(0u, 3u));
+    const std::size_t nearest = set_mean(out, 0, c, IndexRange{0, 3});
     EXPECT_EQ(nearest, 1u) << "x = 1 is nearest the mean x = 2";
     EXPECT_EQ(out.positions[0], Vec3f(2, 0, 0));
     EXPECT_EQ(out.colors[0], (Rgb8{40, 0, 0}));

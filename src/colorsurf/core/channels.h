@@ -149,6 +149,28 @@ T mean_value(const std::vector<T>& values, const Members& members, std::size_t n
 }
 } // namespace detail
 
+/// The indices [first, last): the members of a run of consecutive vertices, for set_mean()
+/// (std::views::iota without <ranges>, which Clang 14 cannot compile with libstdc++ 12).
+struct IndexRange
+{
+    std::size_t first = 0;
+    std::size_t last = 0;
+
+    struct iterator
+    {
+        std::size_t i;
+        std::size_t operator*() const { return i; }
+        iterator& operator++()
+        {
+            ++i;
+            return *this;
+        }
+        bool operator!=(const iterator& other) const { return i != other.i; }
+    };
+    iterator begin() const { return {first}; }
+    iterator end() const { return {last}; }
+};
+
 /// Throws InvalidInput naming the first channel whose size is neither 0 nor the vertex count:
 /// "<container>.<channel> has N values for M <vertices>".
 template <class C>
@@ -283,7 +305,7 @@ std::size_t set_mean(C& out, std::size_t dst, const C& in, const Members& member
         count += 1.0;
     }
     p /= count;
-    std::size_t nearest = *std::begin(members);
+    std::size_t nearest = *members.begin();
     double best = std::numeric_limits<double>::infinity();
     for (const auto i : members)
     {

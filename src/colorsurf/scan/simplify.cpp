@@ -22,7 +22,6 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <ranges>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -425,7 +424,7 @@ ScanCloud build_output(const ScanCloud& in, const char* what, Gen&& gen, Mask* s
         }
         void mean(std::size_t first, std::size_t last)
         {
-            set_mean(out, next, in, std::views::iota(first, last));
+            set_mean(out, next, in, IndexRange{first, last});
             carry_break(last);
         }
         void carry_break(std::size_t end)
