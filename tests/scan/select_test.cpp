@@ -3,8 +3,8 @@
 // with Camera::project and an even-odd test in mouse pixels, analytic sphere normals, the
 // synthetic scanner's truth, or a brute-force union-find.
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/select.h"
 #include "colorsurf/core/spacing.h"
+#include "colorsurf/scan/select.h"
 #include "colorsurf/scan/synth.h"
 
 #include <Eigen/Geometry>

@@ -4,9 +4,9 @@
 // color boundary gives a smaller color error at a similar point count.
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/progress.h"
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/color_boundary.h"
 #include "colorsurf/scan/simplify.h"
-#include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/synth.h"
 #include "support/test_util.h"
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Progress of the scan algorithms' parallel loops (DESIGN.md, Conventions). Shared by the parallel algorithms of every module.
+// Progress of the scan algorithms' parallel loops (DESIGN.md, Conventions). Shared by the parallel
+// algorithms of every module.
 #pragma once
 
 #include "colorsurf/core/progress.h"
