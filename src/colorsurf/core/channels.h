@@ -326,9 +326,10 @@ std::size_t set_mean(C& out, std::size_t dst, const C& in, const Members& member
     return nearest;
 }
 
-/// out = the in vertices `order` in that order (in's birth indices), every channel in has.
-template <class C, class Order>
-void gather_vertices(C& out, const C& in, const Order& order)
+/// out = the in vertices `order` in that order (in's birth indices), every channel in has. Out
+/// may be another kind of container with the same channel list (a TriMesh from a HalfEdgeMesh).
+template <class Out, class In, class Order>
+void gather_vertices(Out& out, const In& in, const Order& order)
 {
     const std::size_t n = std::size(order);
     visit_channels(

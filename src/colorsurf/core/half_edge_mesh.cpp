@@ -332,9 +332,7 @@ TriMesh to_tri_mesh(const HalfEdgeMesh& m, std::vector<std::uint32_t>* birth)
             index[v] = static_cast<std::uint32_t>(live.size());
             live.push_back(v);
         }
-    HalfEdgeMesh vertices; // the live vertices' channels, gathered
-    gather_vertices(vertices, m, live);
-    copy_shared_channels(out, vertices);
+    gather_vertices(out, m, live); // both mesh kinds hold the same channels
     if (std::all_of(out.flags.begin(), out.flags.end(), [](std::uint8_t f) { return f == 0; }))
         out.flags.clear(); // no algorithm set any: absent, as built from a TriMesh without
     out.faces.reserve(m.face_count());
