@@ -109,6 +109,9 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(std::move(s));
             }
 
+            // The mesh and its report are committed together: a failed write leaves the
+            // previous pair (or nothing), never a new mesh beside an old report.
+            io::CommitGroup outputs;
             const ScanCloud& cloud = job.cloud;
             const auto ply = dir / (input.stem().string() + "_processed.ply");
             auto [ok, pms] = pipeline::timed(
@@ -129,6 +132,7 @@ void add_process(CLI::App& app, Context& ctx)
                 w.write(json_text(j) + "\n");
                 w.commit();
             }
+            outputs.commit();
             std::string text =
                 fmt::format("colorsurf process: {} -> {}/\n", input.string(), outdir);
             text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10}\n", "step", "in", "out",

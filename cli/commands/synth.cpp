@@ -111,6 +111,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 result = pipeline::synthesize(p);
                 what = fmt::format("{} synthetic scan of a {}", mode, object);
             }
+            io::CommitGroup outputs; // the scan and its truth together, or neither
             write_output(result.cloud, {}, out, {}, ctx);
             if (!truth.empty())
             {
@@ -118,6 +119,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 w.write(json_text(result.truth, 1) + "\n");
                 w.commit();
             }
+            outputs.commit();
             nlohmann::json j = counts(0, result.cloud.size(), 0, 0, result.ms);
             j["params"] = result.truth["params"];
             j["lines"] = result.cloud.line_count();

@@ -5,9 +5,11 @@
 #include "colorsurf/io/io.h"
 #include "support/test_util.h"
 
+#include <csignal>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace colorsurf
@@ -276,6 +278,126 @@ TEST(Write, IsAtomicAndLeavesNothingBehindOnFailure)
     EXPECT_THROW(io::write_scan(broken, dir / "a.ply"), InvalidInput);
     EXPECT_EQ(test::read_file(dir / "a.ply"), before);
     EXPECT_EQ(files_in(dir.path()), 1u);
+}
+
+TEST(Write, ThroughASymbolicLinkReplacesTheFileItNamesAndKeepsItsPermissions)
+{
+    test::TempDir dir;
+    io::write_scan(small_cloud(), dir / "real.ply");
+    ::chmod((dir / "real.ply").c_str(), 0600);
+    std::filesystem::create_symlink("real.ply", dir / "link.ply");
+    ScanCloud two;
+    two.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0)};
+    two.end_line();
+    io::write_scan(two, dir / "link.ply");
+    EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.ply"));
+    EXPECT_EQ(io::read(dir / "real.ply").points.size(), 2u);
+    struct stat st
+    {
+    };
+    ASSERT_EQ(::stat((dir / "real.ply").c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 07777, 0600u);
+    // A dangling link: the file it names is created.
+    std::filesystem::create_symlink("new.ply", dir / "dangling.ply");
+    io::write_scan(small_cloud(), dir / "dangling.ply");
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / "new.ply"));
+    EXPECT_TRUE(std::filesystem::is_symlink(dir / "dangling.ply"));
+}
+
+TEST(Write, ALongFileNameStillGetsATemporaryName)
+{
+    test::TempDir dir;
+    const std::string name = std::string(250, 'a') + ".ply"; // 254 bytes: NAME_MAX is 255
+    io::write_scan(small_cloud(), dir / name);
+    EXPECT_EQ(io::read(dir / name).points.size(), 3u);
+    EXPECT_EQ(files_in(dir.path()), 1u);
+}
+
+TEST(Write, ASignalRemovesTheTemporaryFile)
+{
+    test::TempDir dir;
+    const auto target = dir / "out.ply";
+    for (const int sig : {SIGINT, SIGTERM})
+    {
+        EXPECT_EXIT(
+            {
+                io::AtomicWriter w(target);
+                w.write("partial");
+                ::raise(sig);
+            },
+            testing::KilledBySignal(sig), "");
+        EXPECT_EQ(files_in(dir.path()), 0u) << "signal " << sig;
+    }
+}
+
+TEST(Write, ATemporaryFileOfAKilledProcessIsRemovedByTheNextWrite)
+{
+    test::TempDir dir;
+    const pid_t child = ::fork();
+    if (child == 0)
+        ::_exit(0);
+    ASSERT_GT(child, 0);
+    ::waitpid(child, nullptr, 0); // gone: its pid runs nothing now
+    const auto stale = dir / (".out.ply.tmp" + std::to_string(child) + "_0");
+    test::write_file(stale, "what a SIGKILL left");
+    const auto ours = dir / (".out.ply.tmp" + std::to_string(::getpid()) + "_999");
+    test::write_file(ours, "a live write of this process");
+    const auto other = dir / ".other.ply.tmp1_0"; // another target's: not ours to judge
+    test::write_file(other, "x");
+    io::write_scan(small_cloud(), dir / "out.ply");
+    EXPECT_FALSE(std::filesystem::exists(stale));
+    EXPECT_TRUE(std::filesystem::exists(ours));
+    EXPECT_TRUE(std::filesystem::exists(other));
+}
+
+TEST(CommitGroup, CommitsEveryFileTogetherOrNone)
+{
+    test::TempDir dir;
+    test::write_file(dir / "b.txt", "old b");
+    {
+        io::CommitGroup group;
+        io::write_scan(small_cloud(), dir / "a.ply");
+        io::AtomicWriter w(dir / "b.txt");
+        w.write("new b");
+        w.commit();
+        EXPECT_FALSE(std::filesystem::exists(dir / "a.ply")); // not before the group commits
+        EXPECT_EQ(test::read_file(dir / "b.txt"), "old b");
+        group.commit();
+    }
+    EXPECT_TRUE(std::filesystem::exists(dir / "a.ply"));
+    EXPECT_EQ(test::read_file(dir / "b.txt"), "new b");
+    EXPECT_EQ(files_in(dir.path()), 2u);
+
+    // A group that ends without commit (an exception) leaves the old files and no temporary.
+    try
+    {
+        io::CommitGroup group;
+        io::AtomicWriter w(dir / "b.txt");
+        w.write("newer b");
+        w.commit();
+        throw IoError("the second output failed");
+    }
+    catch (const IoError&)
+    {
+    }
+    EXPECT_EQ(test::read_file(dir / "b.txt"), "new b");
+    EXPECT_EQ(files_in(dir.path()), 2u);
+
+    // A target that cannot be replaced stops the group before anything is renamed.
+    std::filesystem::create_directory(dir / "c.json");
+    {
+        io::CommitGroup group;
+        io::AtomicWriter b(dir / "b.txt");
+        b.write("newest b");
+        b.commit();
+        io::AtomicWriter c(dir / "c.json");
+        c.write("{}");
+        c.commit();
+        EXPECT_THAT([&] { group.commit(); },
+                    ThrowsMessage<IoError>(HasSubstr("c.json: a directory is in its place")));
+    }
+    EXPECT_EQ(test::read_file(dir / "b.txt"), "new b");
+    EXPECT_EQ(files_in(dir.path()), 3u);
 }
 
 TEST(Write, IntoAMissingDirectoryIsAnIoErrorNamingIt)

@@ -6,11 +6,13 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <climits>
 #include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <fcntl.h>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -226,16 +228,157 @@ void MappedFile::check_unchanged() const
                       "it?); read it again once it is complete");
 }
 
+namespace
+{
+
+// The signal cleanup: the live temporary files, in a table the handler can read without locks
+// or allocation. A slot's state is 0 (free), 1 (being filled) or 2 (live).
+struct TempSlot
+{
+    std::atomic<int> state{0};
+    char path[PATH_MAX];
+};
+constexpr std::size_t kTempSlots = 64;
+std::array<TempSlot, kTempSlots> g_temps;
+constexpr std::array<int, 4> kCleanupSignals{SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+std::array<struct sigaction, kCleanupSignals.size()> g_previous_actions{};
+
+void on_fatal_signal(int sig)
+{
+    for (TempSlot& slot : g_temps)
+        if (slot.state.load(std::memory_order_acquire) == 2)
+            ::unlink(slot.path);
+    for (std::size_t i = 0; i < kCleanupSignals.size(); ++i)
+        if (kCleanupSignals[i] == sig)
+            ::sigaction(sig, &g_previous_actions[i], nullptr);
+    ::raise(sig); // what the signal would have done (delivered once this handler returns)
+}
+
+void install_cleanup()
+{
+    static std::once_flag once;
+    std::call_once(once,
+                   []
+                   {
+                       for (std::size_t i = 0; i < kCleanupSignals.size(); ++i)
+                       {
+                           struct sigaction previous
+                           {
+                           };
+                           ::sigaction(kCleanupSignals[i], nullptr, &previous);
+                           g_previous_actions[i] = previous;
+                           if (previous.sa_handler == SIG_IGN) // nohup: stay ignored
+                               continue;
+                           struct sigaction action
+                           {
+                           };
+                           action.sa_handler = on_fatal_signal;
+                           sigemptyset(&action.sa_mask);
+                           ::sigaction(kCleanupSignals[i], &action, nullptr);
+                       }
+                   });
+}
+
+int register_temp(const std::filesystem::path& path)
+{
+    install_cleanup();
+    const std::string& name = path.native();
+    if (name.size() >= PATH_MAX)
+        return -1;
+    for (std::size_t i = 0; i < kTempSlots; ++i)
+    {
+        int expected = 0;
+        if (!g_temps[i].state.compare_exchange_strong(expected, 1, std::memory_order_acq_rel))
+            continue;
+        std::memcpy(g_temps[i].path, name.c_str(), name.size() + 1);
+        g_temps[i].state.store(2, std::memory_order_release);
+        return static_cast<int>(i);
+    }
+    return -1; // more than kTempSlots files written at once: that one goes unguarded
+}
+
+void unregister_temp(int slot)
+{
+    if (slot >= 0)
+        g_temps[static_cast<std::size_t>(slot)].state.store(0, std::memory_order_release);
+}
+
+// The target a write replaces: symbolic links followed (a dangling one to the file it names).
+std::filesystem::path resolve_links(std::filesystem::path target)
+{
+    for (int hops = 0; hops < 40; ++hops)
+    {
+        std::error_code ec;
+        if (!std::filesystem::is_symlink(std::filesystem::symlink_status(target, ec)))
+            return target;
+        auto next = std::filesystem::read_symlink(target, ec);
+        if (ec)
+            return target;
+        target = next.is_absolute() ? next : target.parent_path() / next;
+    }
+    return target; // a loop: the rename will say so
+}
+
+// ".NAME.tmp": the start of every temporary name of `target`, NAME cut so that a whole
+// temporary name fits in NAME_MAX.
+std::string temp_prefix(const std::filesystem::path& target)
+{
+    constexpr std::size_t kRoom = 255 - 1 - 4 - 24; // '.', ".tmp", "PID_N"
+    std::string name = target.filename().string();
+    if (name.size() > kRoom)
+        name.resize(kRoom);
+    return "." + name + ".tmp";
+}
+
+// Removes the temporary files of `target` left by processes that are gone (killed by SIGKILL,
+// or a crash): ".NAME.tmpPID_N" whose PID does not run.
+void remove_stale_temps(const std::filesystem::path& dir, const std::string& prefix)
+{
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    {
+        const std::string name = it->path().filename().string();
+        if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0)
+            continue;
+        const std::size_t underscore = name.find('_', prefix.size());
+        if (underscore == std::string::npos || underscore == prefix.size())
+            continue;
+        long pid = 0;
+        bool digits = true;
+        for (std::size_t i = prefix.size(); i < underscore && digits; ++i)
+        {
+            digits = name[i] >= '0' && name[i] <= '9';
+            pid = pid * 10 + (name[i] - '0');
+            digits = digits && pid < (1L << 30);
+        }
+        if (!digits || pid == ::getpid())
+            continue;
+        if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+            std::filesystem::remove(it->path(), ec);
+    }
+}
+
+thread_local CommitGroup* t_group = nullptr;
+
+} // namespace
+
 AtomicWriter::AtomicWriter(const std::filesystem::path& target)
-    : target_(target)
+    : target_(resolve_links(target))
 {
     static std::atomic<unsigned> counter{0};
-    const auto dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-    temp_ = dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                   std::to_string(counter++));
-    fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
+    const std::string prefix = temp_prefix(target_);
+    remove_stale_temps(dir, prefix);
+    temp_ = dir / (prefix + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd_ < 0)
         throw IoError(os_error("create a file in", dir) + " (writing " + target.string() + ")");
+    slot_ = register_temp(temp_);
+    struct stat st
+    {
+    };
+    if (::stat(target_.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+        ::fchmod(fd_, st.st_mode & 07777); // an existing file keeps its permissions
     buffer_.resize(1 << 20);
 }
 
@@ -244,7 +387,10 @@ AtomicWriter::~AtomicWriter()
     if (fd_ >= 0)
         ::close(fd_);
     if (!committed_)
+    {
         ::unlink(temp_.c_str());
+        unregister_temp(slot_);
+    }
 }
 
 void AtomicWriter::flush()
@@ -309,9 +455,64 @@ void AtomicWriter::commit()
         throw IoError(os_error("close", target_));
     }
     fd_ = -1;
-    if (::rename(temp_.c_str(), target_.c_str()) != 0)
+    committed_ = true; // from here on the file is the group's or the target's
+    if (t_group)
+    {
+        t_group->finished_.push_back({temp_, target_, slot_});
+        return;
+    }
+    const int rc = ::rename(temp_.c_str(), target_.c_str());
+    const int error = errno;
+    unregister_temp(slot_);
+    if (rc != 0)
+    {
+        ::unlink(temp_.c_str());
+        errno = error;
         throw IoError(os_error("rename the finished file to", target_));
+    }
+}
+
+CommitGroup::CommitGroup()
+{
+    if (t_group)
+        throw std::logic_error("CommitGroup: groups do not nest");
+    t_group = this;
+}
+
+CommitGroup::~CommitGroup()
+{
+    t_group = nullptr;
+    if (committed_)
+        return;
+    for (const Finished& f : finished_)
+    {
+        ::unlink(f.temp.c_str());
+        unregister_temp(f.slot);
+    }
+}
+
+void CommitGroup::commit()
+{
+    t_group = nullptr;
+    for (const Finished& f : finished_)
+    {
+        std::error_code ec;
+        if (std::filesystem::is_directory(f.target, ec))
+            throw IoError("cannot write " + f.target.string() +
+                          ": a directory is in its place (nothing was written)");
+    }
     committed_ = true;
+    std::string failed;
+    for (const Finished& f : finished_)
+    {
+        if (failed.empty() && ::rename(f.temp.c_str(), f.target.c_str()) != 0)
+            failed = os_error("rename the finished file to", f.target);
+        if (!failed.empty())
+            ::unlink(f.temp.c_str()); // not renamed: this one and the ones after it
+        unregister_temp(f.slot);
+    }
+    if (!failed.empty())
+        throw IoError(failed);
 }
 
 void check_not_same_file(const std::filesystem::path& input, const std::filesystem::path& output)

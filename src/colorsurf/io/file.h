@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace colorsurf::io
 {
@@ -43,6 +44,15 @@ private:
 /// Writes a file under a temporary name beside the target and renames it over the target in
 /// commit(), so a reader never sees a partial file and a failed write leaves nothing behind.
 /// Output is buffered; every failure (disk full included) throws IoError naming the target.
+///
+/// - A target that is a symbolic link is written through it: the link stays, the file it
+///   points to is replaced. An existing target keeps its permission bits; a new one gets
+///   0666 less the umask, as any tool's output.
+/// - The temporary file is removed on SIGINT, SIGTERM, SIGHUP and SIGQUIT (the signal then
+///   does what it would have done). One left by a killed process (SIGKILL) is removed by the
+///   next write of the same target once that process is gone.
+/// - While a CommitGroup is open on this thread, commit() only finishes the file; the group
+///   renames all of its files together.
 class AtomicWriter
 {
 public:
@@ -59,17 +69,49 @@ public:
     /// Room for at least `count` bytes at the end of the buffer; finish with commit_bytes().
     char* reserve(std::size_t count);
     void commit_bytes(std::size_t count) { used_ += count; }
-    /// Flushes, syncs and renames the temporary file over the target.
+    /// Flushes, syncs and renames the temporary file over the target (or hands it to the
+    /// open CommitGroup).
     void commit();
+
+    /// The temporary file's name (tests; nothing else should need it).
+    const std::filesystem::path& temporary_path() const { return temp_; }
 
 private:
     void flush();
 
-    std::filesystem::path target_;
+    std::filesystem::path target_; // symbolic links resolved
     std::filesystem::path temp_;
     int fd_ = -1;
+    int slot_ = -1; // in the signal cleanup's table, -1 = none
     std::string buffer_;
     std::size_t used_ = 0;
+    bool committed_ = false;
+};
+
+/// All the outputs of one command committed together or none: while a group is open on this
+/// thread, AtomicWriter::commit() writes and syncs its file but leaves it under its temporary
+/// name; commit() renames every file over its target (after checking that each can be), and a
+/// group destroyed without commit() removes them all. Groups do not nest.
+class CommitGroup
+{
+public:
+    CommitGroup();
+    ~CommitGroup();
+    CommitGroup(const CommitGroup&) = delete;
+    CommitGroup& operator=(const CommitGroup&) = delete;
+
+    /// Renames every finished file over its target. \throws IoError when a target cannot be
+    /// replaced (a directory in its place), before anything is renamed.
+    void commit();
+
+private:
+    friend class AtomicWriter;
+    struct Finished
+    {
+        std::filesystem::path temp, target;
+        int slot;
+    };
+    std::vector<Finished> finished_;
     bool committed_ = false;
 };
 
