@@ -24,6 +24,12 @@ void add_common_flags(CLI::App& command, Context& ctx, bool writes)
                      "Skip malformed records (counted and reported) instead of failing");
     command.add_flag("--apply-viewpoint", ctx.apply_viewpoint,
                      "Move PCD points by the file's VIEWPOINT sensor pose (default: as stored)");
+    command
+        .add_option("--max-expansion", ctx.max_expansion,
+                    "Compressed or instanced data may decode to this many times the file's size "
+                    "(or 256 MiB, whichever is more)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     if (writes)
         command.add_flag("--in-place", ctx.in_place, "Allow the output to overwrite the input");
 }
@@ -65,10 +71,12 @@ void ProgressBar::draw(std::string_view stage, std::size_t done, std::size_t tot
 io::Geometry read_input(const std::filesystem::path& path, Context& ctx)
 {
     ProgressBar bar(ctx);
-    return io::read(
-        path,
-        {.lenient = ctx.lenient, .progress = bar.get(), .apply_viewpoint = ctx.apply_viewpoint},
-        &ctx.diagnostics);
+    return io::read(path,
+                    {.lenient = ctx.lenient,
+                     .progress = bar.get(),
+                     .apply_viewpoint = ctx.apply_viewpoint,
+                     .max_expansion = ctx.max_expansion},
+                    &ctx.diagnostics);
 }
 
 void require_points(const io::Geometry& geometry, const std::filesystem::path& path)

@@ -25,6 +25,7 @@ struct Context
     bool quiet = false;
     bool lenient = false;
     bool apply_viewpoint = false; ///< PCD: move points by the file's VIEWPOINT
+    double max_expansion = io::ReadOptions{}.max_expansion;
     bool in_place = false;
     int threads = 0; ///< 0 = all cores; at most kMaxThreads
     Diagnostics diagnostics;

@@ -258,6 +258,55 @@ INSTANTIATE_TEST_SUITE_P(
         return n.substr(0, n.find('.'));
     });
 
+// One triangle in a data URI, drawn by `nodes` (the scene's roots, all naming mesh 0).
+nlohmann::json instanced_triangle(const nlohmann::json& nodes)
+{
+    const std::string bin_base64 = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"; // 3 x VEC3
+    nlohmann::json roots = nlohmann::json::array();
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+        roots.push_back(i);
+    return {{"asset", {{"version", "2.0"}}},
+            {"scene", 0},
+            {"scenes", {{{"nodes", roots}}}},
+            {"nodes", nodes},
+            {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
+            {"buffers",
+             {{{"byteLength", 36}, {"uri", "data:application/octet-stream;base64," + bin_base64}}}},
+            {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+            {"accessors",
+             {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}}}};
+}
+
+TEST(ReadGltf, ASingularNodeTransformIsAnErrorNotACollapsedMesh)
+{
+    test::TempDir dir;
+    const auto path = dir / "flat.gltf";
+    test::write_file(path, instanced_triangle({{{"mesh", 0}, {"scale", {1, 0, 1}}}}).dump());
+    EXPECT_THAT([&] { (void)io::read(path); },
+                ThrowsMessage<ParseError>(HasSubstr("node 0: its transform")));
+    test::write_file(
+        path, instanced_triangle({{{"mesh", 0}, {"matrix", std::vector<double>(16, 0.0)}}}).dump());
+    EXPECT_THAT([&] { (void)io::read(path); }, ThrowsMessage<ParseError>(HasSubstr("is singular")));
+    test::write_file(path, instanced_triangle({{{"mesh", 0}, {"scale", {2, 2, 2}}}}).dump());
+    EXPECT_EQ(io::read(path).points.size(), 3u);
+}
+
+TEST(ReadGltf, InstancingBeyondTheExpansionLimitIsRefusedBeforeDecoding)
+{
+    test::TempDir dir;
+    const auto path = dir / "many.gltf";
+    nlohmann::json nodes = nlohmann::json::array();
+    for (int i = 0; i < 200; ++i)
+        nodes.push_back({{"mesh", 0}, {"translation", {i, 0, 0}}});
+    test::write_file(path, instanced_triangle(nodes).dump());
+    // 200 x 3 vertices x 12 bytes = 7200 decoded bytes from a file of some 6 KB.
+    EXPECT_EQ(io::read(path, {.max_expansion = 4, .decoded_bytes_floor = 0}).points.size(), 600u);
+    EXPECT_THAT([&] { (void)io::read(path, {.max_expansion = 0.5, .decoded_bytes_floor = 0}); },
+                ThrowsMessage<ParseError>(AllOf(HasSubstr("200 mesh instances decode to 600 "
+                                                          "vertices"),
+                                                HasSubstr("--max-expansion"))));
+}
+
 TEST(ReadGltf, LenientSkipsTrianglesWithBadIndices)
 {
     Diagnostics d;

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -443,6 +444,30 @@ TEST(CameraJson, RoundTripsAndRejectsMalformedFiles)
         ThrowsMessage<ParseError>(HasSubstr("camera_number_overflow.json: camera: ")));
     EXPECT_THAT([] { (void)io::parse_camera("{\n\"view\": [1,2,\n", "c.json"); },
                 ThrowsMessage<ParseError>(HasSubstr("c.json:3: camera: malformed JSON")));
+}
+
+TEST(CameraJson, RejectsCamerasThatSeeNothing)
+{
+    const Camera cam = fit_camera(bounding_box(small_cloud()), 640, 480);
+    auto with = [&](const std::string& key, const nlohmann::json& value)
+    {
+        nlohmann::json j = nlohmann::json::parse(io::camera_to_json(cam));
+        j[key] = value;
+        return j.dump();
+    };
+    EXPECT_NO_THROW((void)io::parse_camera(with("viewport", {0, 0, 640, 480}), "c.json"));
+    EXPECT_THAT([&]
+                { (void)io::parse_camera(with("view", std::vector<double>(16, 0.0)), "c.json"); },
+                ThrowsMessage<ParseError>(HasSubstr("camera: \"view\" is singular")));
+    EXPECT_THAT(
+        [&] { (void)io::parse_camera(with("projection", std::vector<double>(16, 0.0)), "c.json"); },
+        ThrowsMessage<ParseError>(HasSubstr("camera: \"projection\" is singular")));
+    // 4294967297 must not wrap to 1.
+    EXPECT_THAT(
+        [&] {
+            (void)io::parse_camera(with("viewport", {0, 0, 4294967297LL, 480}), "c.json");
+        },
+        ThrowsMessage<ParseError>(HasSubstr("whole numbers of pixels")));
 }
 
 } // namespace

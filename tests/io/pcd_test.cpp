@@ -270,6 +270,25 @@ TEST(ReadPcd, BinaryCompressedDecodesLikeBinary)
     expect_same(read_pcd_text(compressed), cloud);
 }
 
+TEST(ReadPcd, CompressedDataThatWouldDecodeFarBeyondTheFileIsRefusedBeforeAllocating)
+{
+    ScanCloud flat; // all-equal points: LZF packs them tightly
+    for (int i = 0; i < 3000; ++i)
+        flat.positions.emplace_back(1.f, 2.f, 3.f);
+    flat.end_line();
+    const std::string compressed = to_compressed(write_bytes(flat));
+    const double ratio = 36000.0 / static_cast<double>(compressed.size());
+    ASSERT_GT(ratio, 4.0);
+    // Under the ratio: read. Over it (and without the 256 MiB allowance): refused, naming the
+    // flag that raises the limit.
+    const ReadOptions loose{.max_expansion = ratio * 2, .decoded_bytes_floor = 0};
+    EXPECT_EQ(read_pcd_text(compressed, loose).size(), 3000u);
+    const ReadOptions tight{.max_expansion = 2, .decoded_bytes_floor = 0};
+    EXPECT_THAT([&] { (void)read_pcd_text(compressed, tight); },
+                ThrowsMessage<ParseError>(HasSubstr("raise the limit with --max-expansion")));
+    EXPECT_EQ(read_pcd_text(compressed).size(), 3000u); // the defaults allow 256 MiB anyway
+}
+
 TEST(ReadPcd, LiteralOnlyLzfStream)
 {
     std::string soa;
@@ -582,10 +601,18 @@ TEST_P(ReadPcdBadFile, NamesFileLineOrPointAndWhatWasExpected)
     EXPECT_THAT([&] { (void)read_pcd(text, path); },
                 ThrowsMessage<ParseError>(HasSubstr(bad.gist)));
     // Header and binary layout errors are structural: lenient reading fails the same way (bad
-    // points are what lenient skips).
+    // points are what lenient skips, and a file cut short keeps its complete points, as every
+    // reader does: docs/FORMATS.md).
     const std::string_view name = bad.name;
-    if (name.find("ascii") == std::string_view::npos &&
-        name.find("infinite") == std::string_view::npos)
+    if (name == "pcd_binary_truncated.pcd" || name == "pcd_binary_huge_claim.pcd")
+    {
+        Diagnostics d;
+        const ScanCloud kept = read_pcd(text, path, {.lenient = true}, &d);
+        EXPECT_EQ(kept.size(), name == "pcd_binary_truncated.pcd" ? 2u : 1u);
+        EXPECT_EQ(d.skipped, 1u);
+    }
+    else if (name.find("ascii") == std::string_view::npos &&
+             name.find("infinite") == std::string_view::npos)
     {
         EXPECT_THROW((void)read_pcd(text, path, {.lenient = true}), ParseError);
     }

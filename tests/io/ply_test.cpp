@@ -298,12 +298,21 @@ INSTANTIATE_TEST_SUITE_P(
         BadPlyFile{"ply_face_index_out_of_range.ply",
                    "ply_face_index_out_of_range.ply:12: ", "vertex index 7 is out of range"},
         // Found by fuzz_ply: an index beyond any integer type must be reported, not converted.
-        BadPlyFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is out of range"},
+        BadPlyFile{"ply_face_index_huge.ply", "ply_face_index_huge.ply:16: ", "is not an int"},
         // Found by fuzz_ply: two vertex elements with different layouts overflowed the reader.
         BadPlyFile{"ply_vertex_declared_twice.ply", "ply_vertex_declared_twice.ply:7: ",
                    "element vertex is declared twice (first on line 3)"},
+        // Issue 11: values the header's types cannot hold, and counts that do not match.
+        BadPlyFile{"ply_color_out_of_range.ply", "ply_color_out_of_range.ply:11: ",
+                   "vertex 0: property red: 300 is not a uchar (a whole number in 0..255)"},
+        BadPlyFile{"ply_face_index_fraction.ply", "ply_face_index_fraction.ply:13: ",
+                   "face 0: list vertex_indices entry 1: 1.5 is not an int"},
+        BadPlyFile{"ply_count_not_whole.ply", "ply_count_not_whole.ply:3: ",
+                   "expected 'element <name> <count>', got 'element vertex 3.0'"},
+        BadPlyFile{"ply_more_records_than_declared.ply", "ply_more_records_than_declared.ply:11: ",
+                   "data after the last of the records the header declares (3 vertex)"},
         BadPlyFile{"ply_ascii_not_a_number.ply",
-                   "ply_ascii_not_a_number.ply:8: ", "expected a number in vertex 0, got 'zero'"},
+                   "ply_ascii_not_a_number.ply:8: ", "vertex 0: expected a number, got 'zero'"},
         BadPlyFile{"ply_binary_truncated.ply",
                    "ply_binary_truncated.ply: ", "binary data ends inside vertex"},
         BadPlyFile{"ply_huge_count.ply", "ply_huge_count.ply:3: ", "claims 99999999999 records"},
@@ -340,6 +349,66 @@ TEST(ReadPly, LenientSkipsBadFacesButNeverVerticesOfAMesh)
     EXPECT_EQ(g.faces.size(), 0u);
     EXPECT_EQ(d.skipped, 1u);
     EXPECT_EQ(g.points.size(), 2u);
+}
+
+// The --lenient contract of docs/FORMATS.md, as OBJ and OFF keep it: a bad vertex record is
+// skipped, a face that uses it is dropped, and every other face still names its own vertices.
+TEST(ReadPly, LenientSkipsABadVertexOfAMeshAndOnlyTheFacesThatUseIt)
+{
+    test::TempDir dir;
+    const std::string header = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\n"
+                               "property float y\nproperty float z\nelement face 2\n"
+                               "property list uchar int vertex_indices\nend_header\n";
+    for (const std::string bad : {"nan 0 0", "zero 0 0", "1 0", "1 0 0 7"})
+    {
+        const auto path = dir / "m.ply";
+        test::write_file(path, header + "0 0 0\n" + bad + "\n1 0 0\n0 1 0\n1 1 0\n" +
+                                   "3 0 1 2\n3 2 3 4\n");
+        EXPECT_THROW((void)io::read(path), ParseError) << bad;
+        Diagnostics d;
+        const auto g = io::read(path, {.lenient = true}, &d);
+        ASSERT_EQ(g.points.size(), 4u) << bad;
+        ASSERT_EQ(g.faces.size(), 1u) << bad; // the face using vertex 1 is gone
+        // File vertices 2, 3, 4 are stored as 1, 2, 3: the kept face still joins (1,0,0),
+        // (0,1,0) and (1,1,0).
+        EXPECT_EQ(g.points.positions[g.faces[0][0]], Vec3f(1, 0, 0)) << bad;
+        EXPECT_EQ(g.points.positions[g.faces[0][1]], Vec3f(0, 1, 0)) << bad;
+        EXPECT_EQ(g.points.positions[g.faces[0][2]], Vec3f(1, 1, 0)) << bad;
+        EXPECT_EQ(d.skipped, 2u) << bad; // the vertex and the face
+    }
+}
+
+TEST(ReadPly, LenientKeepsTheCompleteRecordsOfATruncatedFile)
+{
+    test::TempDir dir;
+    ScanCloud c;
+    for (int i = 0; i < 10; ++i)
+        c.positions.emplace_back(static_cast<float>(i), 0.f, 0.f);
+    c.end_line();
+    const std::vector<Face> faces{{0, 1, 2}, {2, 3, 4}, {7, 8, 9}};
+    for (const io::Encoding encoding : {io::Encoding::BinaryLittleEndian, io::Encoding::Ascii})
+    {
+        const auto path = dir / "t.ply";
+        io::write(c, faces, path, {.encoding = encoding});
+        const std::string full = test::read_file(path);
+        // Cut inside the vertex records: 6 whole vertices survive (binary: 12 bytes each).
+        const std::size_t header = full.find("end_header\n") + 11;
+        std::size_t cut = header + 6 * 12 + 5;
+        if (encoding == io::Encoding::Ascii)
+        {
+            cut = header;
+            for (int line = 0; line < 6; ++line)
+                cut = full.find('\n', cut) + 1;
+            cut += 2;
+        }
+        test::write_file(path, full.substr(0, cut));
+        EXPECT_THROW((void)io::read(path), ParseError);
+        Diagnostics d;
+        const auto g = io::read(path, {.lenient = true}, &d);
+        EXPECT_EQ(g.points.size(), 6u); // ascii: the cut 7th line is a short record, skipped
+        EXPECT_TRUE(g.faces.empty());   // the face records were never reached
+        EXPECT_GE(d.skipped, 1u);
+    }
 }
 
 } // namespace

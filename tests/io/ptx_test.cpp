@@ -189,6 +189,24 @@ TEST(ReadPtx, HugeClaimedScanFailsAsTruncatedWithoutAllocating)
                                             "expected 16000000000000 points")));
 }
 
+TEST(ReadPtx, LenientKeepsThePointsOfATruncatedScan)
+{
+    const std::string text = header(3, 2) + "1 2 3 0.5\n1 2 4 0.5\n1 3 3 0.5\n";
+    Diagnostics d;
+    const ScanCloud c = read_ptx_text(text, {.lenient = true}, &d);
+    EXPECT_EQ(c.size(), 3u);
+    EXPECT_EQ(c.line_count(), 2u); // the whole column and the start of the next
+    EXPECT_EQ(d.skipped, 1u);
+}
+
+TEST(ReadPtx, ASingularTransformIsAnErrorNotACollapsedScan)
+{
+    for (const char* transform :
+         {"0 0 0 0\n0 0 0 0\n0 0 0 0\n0 0 0 1\n", "1 0 0 0\n2 0 0 0\n0 0 1 0\n5 5 5 1\n"})
+        EXPECT_THAT([&] { (void)read_ptx_text(header(1, 1, transform) + "1 2 3 0.5\n"); },
+                    ThrowsMessage<ParseError>(HasSubstr("the transform of scan 1 is singular")));
+}
+
 TEST(ReadPtx, ScanWithZeroRowsHasNoPointsHoweverManyColumns)
 {
     const std::string text = header(4000000000, 0) + header(1, 1) + "1 2 3 0.5\n";

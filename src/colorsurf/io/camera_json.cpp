@@ -3,6 +3,8 @@
 
 #include "colorsurf/core/error.h"
 
+#include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
 namespace colorsurf::io
@@ -27,6 +29,12 @@ Mat4d matrix(const nlohmann::json& j, const char* key, const std::filesystem::pa
                                  "] is not a finite number");
         m(i % 4, i / 4) = v.get<double>();
     }
+    // A camera sees through both matrices and back (picking unprojects): each must invert.
+    const double det = m.determinant();
+    if (!(std::isfinite(det) && std::abs(det) > 1e-300))
+        throw ParseError(source, 0,
+                         std::string("camera: \"") + key + "\" is singular (determinant " +
+                             readable_number(det) + "): no point can be seen through it");
     return m;
 }
 
@@ -58,9 +66,16 @@ Camera parse_camera(std::string_view json, const std::filesystem::path& source)
     for (int i = 0; i < 4; ++i)
     {
         const auto& v = j["viewport"][i];
-        if (!v.is_number_integer())
-            throw ParseError(source, 0, "camera: \"viewport\" values must be integers");
-        cam.viewport[static_cast<std::size_t>(i)] = v.get<int>();
+        // Pixels: a window's origin and size, far below int's range (4294967297 must not wrap
+        // to 1).
+        constexpr std::int64_t kMaxPixels = 1 << 20;
+        if (!v.is_number_integer() || v.get<double>() < -static_cast<double>(kMaxPixels) ||
+            v.get<double>() > static_cast<double>(kMaxPixels))
+            throw ParseError(source, 0,
+                             "camera: \"viewport\" values must be whole numbers of pixels "
+                             "within +-1048576, got " +
+                                 excerpt(v.dump()));
+        cam.viewport[static_cast<std::size_t>(i)] = static_cast<int>(v.get<std::int64_t>());
     }
     if (cam.viewport[2] <= 0 || cam.viewport[3] <= 0)
         throw ParseError(source, 0, "camera: viewport width and height must be positive");

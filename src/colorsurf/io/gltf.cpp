@@ -5,6 +5,7 @@
 #include "colorsurf/io/cloud_builder.h"
 #include "colorsurf/io/face_builder.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -243,6 +244,7 @@ public:
         parse_json(json_text);
         check_header();
         const auto instances = mesh_instances();
+        check_instanced_size(instances, data.size());
         for (std::size_t k = 0; k < instances.size(); ++k)
         {
             report(options_.progress, "read", k, instances.size());
@@ -515,6 +517,58 @@ private:
         return acc;
     }
 
+    // Meshes instanced by many nodes decode to many copies: refuse, before decoding, a file
+    // that would grow past ReadOptions::max_expansion (counts read from the JSON alone; a
+    // malformed entry counts 0 here and fails when it is decoded).
+    void check_instanced_size(const std::vector<std::pair<std::uint64_t, Mat4d>>& instances,
+                              std::size_t file_bytes) const
+    {
+        const Json* meshes = find(doc_, "meshes");
+        const Json* accessors = find(doc_, "accessors");
+        if (!meshes || !meshes->is_array() || !accessors || !accessors->is_array())
+            return;
+        auto vertices = [&](std::uint64_t m) -> std::uint64_t
+        {
+            std::uint64_t n = 0;
+            if (m >= meshes->size())
+                return 0;
+            const Json* prims = find((*meshes)[m], "primitives");
+            if (!prims || !prims->is_array())
+                return 0;
+            for (const Json& p : *prims)
+            {
+                const Json* attributes = find(p, "attributes");
+                const Json* position = attributes ? find(*attributes, "POSITION") : nullptr;
+                if (!position || !position->is_number_unsigned() ||
+                    position->get<std::uint64_t>() >= accessors->size())
+                    continue;
+                const Json* count = find((*accessors)[position->get<std::size_t>()], "count");
+                if (count && count->is_number_unsigned())
+                    n += std::min<std::uint64_t>(count->get<std::uint64_t>(), 1ull << 40);
+            }
+            return n;
+        };
+        std::uint64_t total = 0;
+        for (const auto& instance : instances)
+            total += vertices(instance.first);
+        // Buffers in files of their own count as part of the file.
+        std::uint64_t bytes = file_bytes;
+        if (const Json* buffers = find(doc_, "buffers"); buffers && buffers->is_array())
+            for (const Json& b : *buffers)
+                if (const Json* uri = find(b, "uri");
+                    uri && uri->is_string() &&
+                    uri->get_ref<const std::string&>().rfind("data:", 0) != 0)
+                    if (const Json* length = find(b, "byteLength");
+                        length && length->is_number_unsigned())
+                        bytes += std::min<std::uint64_t>(length->get<std::uint64_t>(), 1ull << 40);
+        constexpr std::uint64_t kBytesPerVertex = 12; // a float position, the least a vertex takes
+        if (total * kBytesPerVertex > decoded_size_limit(bytes, options_))
+            fail(std::to_string(instances.size()) + " mesh instances decode to " +
+                 std::to_string(total) + " vertices, more than " +
+                 readable_number(options_.max_expansion) + "x the " + std::to_string(bytes) +
+                 " bytes of the file (raise the limit with --max-expansion)");
+    }
+
     // The node hierarchy of the default scene flattened into (mesh, world matrix) pairs.
     std::vector<std::pair<std::uint64_t, Mat4d>> mesh_instances()
     {
@@ -566,7 +620,13 @@ private:
             visited[static_cast<std::size_t>(n)] = true;
             const Mat4d world = parent * local_matrix(node, name);
             if (find(node, "mesh"))
+            {
+                if (!(std::abs(world.topLeftCorner<3, 3>().determinant()) > 1e-30))
+                    fail(name +
+                         ": its transform (with its parents') is singular, a zero scale or "
+                         "matrix: every point of its mesh would collapse onto a plane or a point");
                 out.emplace_back(uint_field(node, "mesh", name), world);
+            }
             if (const Json* c = find(node, "children"); c && c->is_array())
                 for (auto k = c->rbegin(); k != c->rend(); ++k)
                     stack.emplace_back(

@@ -7,6 +7,8 @@
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/tri_mesh.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -23,7 +25,22 @@ struct ReadOptions
     /// before. By default points stay as stored, as PCL and CloudCompare keep them, and the
     /// VIEWPOINT is only reported (Geometry::viewpoint).
     bool apply_viewpoint = false;
+    /// Data that a file stores in fewer bytes than it decodes to (PCD binary_compressed, glTF
+    /// meshes instanced by several nodes) may decode to this many times the file's bytes, or
+    /// to decoded_bytes_floor, whichever is more; beyond that the read fails before allocating
+    /// (a decompression bomb). CLI: --max-expansion.
+    double max_expansion = 32;
+    std::uint64_t decoded_bytes_floor = std::uint64_t{256} << 20; ///< any file may decode to this
 };
+
+/// The decoded bytes a file of `file_bytes` may produce under `options`.
+inline std::uint64_t decoded_size_limit(std::uint64_t file_bytes, const ReadOptions& options)
+{
+    const double limit = options.max_expansion * static_cast<double>(file_bytes);
+    return limit >= 1.8e19
+               ? UINT64_MAX
+               : std::max(options.decoded_bytes_floor, static_cast<std::uint64_t>(limit));
+}
 
 enum class Encoding
 {

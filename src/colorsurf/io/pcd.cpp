@@ -796,13 +796,18 @@ private:
     void read_binary()
     {
         const std::string_view bytes = body();
-        const std::uint64_t needed = h_.points * h_.stride;
+        std::uint64_t needed = h_.points * h_.stride;
+        std::uint64_t points = h_.points;
         if (bytes.size() < needed)
-            fail(0, "point " + std::to_string(bytes.size() / h_.stride) +
-                        ": binary data ends after " + std::to_string(bytes.size()) +
-                        " bytes, expected " + std::to_string(needed) + " (" +
-                        std::to_string(h_.points) + " points x " + std::to_string(h_.stride) +
-                        " bytes)");
+        {
+            // Fatal, or with --lenient the complete points are kept.
+            points = bytes.size() / h_.stride;
+            bad(0, "point " + std::to_string(points) + ": binary data ends after " +
+                       std::to_string(bytes.size()) + " bytes, expected " + std::to_string(needed) +
+                       " (" + std::to_string(h_.points) + " points x " + std::to_string(h_.stride) +
+                       " bytes); the complete points before it are kept");
+            needed = points * h_.stride;
+        }
         // Older PCL versions stretch the file to a page beyond the data (lseek + a zero byte),
         // so zero bytes after the points are padding; anything else may be a wrong header.
         const std::string_view rest = bytes.substr(needed);
@@ -813,7 +818,7 @@ private:
         std::vector<std::uint64_t> step(h_.fields.size(), h_.stride);
         for (std::size_t f = 0; f < base.size(); ++f)
             base[f] = bytes.data() + h_.fields[f].offset;
-        decode(base.data(), step.data(), h_.points);
+        decode(base.data(), step.data(), points);
     }
 
     void read_compressed()
@@ -839,6 +844,11 @@ private:
         if (uncompressed > compressed * kMaxLzfRatio)
             fail(0, "binary_compressed data: " + std::to_string(compressed) +
                         " compressed bytes cannot hold " + std::to_string(uncompressed) + " bytes");
+        if (uncompressed > decoded_size_limit(data_.size(), options_))
+            fail(0, "binary_compressed data: " + std::to_string(compressed) +
+                        " compressed bytes decode to " + std::to_string(uncompressed) +
+                        " bytes, more than " + readable_number(options_.max_expansion) +
+                        "x the file (raise the limit with --max-expansion)");
         // Bytes after the compressed block are normal: older PCL versions stretch the file to a
         // page beyond the data, and the block's own sizes, checked by decompressing it, say
         // where the data ends.

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -55,6 +56,36 @@ constexpr std::size_t size_of(Type t)
 {
     constexpr std::size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
     return sizes[static_cast<int>(t)];
+}
+
+constexpr std::string_view type_name(Type t)
+{
+    constexpr std::string_view names[] = {"char", "uchar", "short", "ushort",
+                                          "int",  "uint",  "float", "double"};
+    return names[static_cast<int>(t)];
+}
+
+// Whether a number read from ascii text is a value of type t: integer types take only whole
+// numbers within their range (a uchar color of 300 or -5, or a face index of 1.5, is a broken
+// file, not something to clamp or truncate).
+bool fits_type(double v, Type t)
+{
+    constexpr double lo[] = {-128, 0, -32768, 0, -2147483648.0, 0};
+    constexpr double hi[] = {127, 255, 32767, 65535, 2147483647.0, 4294967295.0};
+    if (t == Type::Float32 || t == Type::Float64)
+        return true; // finiteness is the vertex's business (lenient skips it)
+    const auto i = static_cast<int>(t);
+    return v >= lo[i] && v <= hi[i] && v == std::floor(v);
+}
+
+std::string misfit(double v, Type t)
+{
+    constexpr std::string_view ranges[] = {
+        "-128..127",    "0..255", "-32768..32767", "0..65535", "-2147483648..2147483647",
+        "0..4294967295"};
+    const bool vowel = type_name(t)[0] == 'i';
+    return readable_number(v) + (vowel ? " is not an " : " is not a ") + std::string(type_name(t)) +
+           " (a whole number in " + std::string(ranges[static_cast<int>(t)]) + ")";
 }
 
 bool parse_type(std::string_view s, Type& t)
@@ -203,8 +234,10 @@ Header parse_header(std::string_view data, const std::filesystem::path& source)
         if (w[0] == "element")
         {
             std::size_t count = 0;
-            if (w.size() != 3 ||
-                std::from_chars(w[2].data(), w[2].data() + w[2].size(), count).ec != std::errc())
+            const auto parsed = w.size() == 3
+                                    ? std::from_chars(w[2].data(), w[2].data() + w[2].size(), count)
+                                    : std::from_chars_result{nullptr, std::errc::invalid_argument};
+            if (parsed.ec != std::errc() || parsed.ptr != w[2].data() + w[2].size())
                 throw ParseError(source, n,
                                  "expected 'element <name> <count>', got " + excerpt(line));
             h.elements.push_back({std::string(w[1]), count, {}, n});
@@ -365,16 +398,13 @@ struct VertexSlots
 class Builder
 {
 public:
-    /// `numbered`: faces or a range grid refer to vertices by number, so a bad vertex cannot be
-    /// skipped.
     Builder(const Element& vertex, const std::filesystem::path& source, const ReadOptions& options,
-            Diagnostics* diagnostics, bool numbered)
+            Diagnostics* diagnostics)
         : vertex_(vertex)
         , slots_(vertex)
         , source_(source)
         , options_(options)
         , diagnostics_(diagnostics)
-        , numbered_(numbered)
         , frame_(geometry.points, options.shift_large_coordinates)
     {
         for (const char* name : {"x", "y", "z"})
@@ -401,15 +431,12 @@ public:
         auto& pts = geometry.points;
         const double x = values[slots_.x], y = values[slots_.y], z = values[slots_.z];
         if (!frame_.fits(x, y, z))
-        {
-            const std::string message = "vertex " + std::to_string(index) +
-                                        ": expected finite coordinates (within the float range)";
-            if (!options_.lenient || numbered_)
-                throw ParseError(source_, line_no, message);
-            if (diagnostics_)
-                diagnostics_->skip(ParseError(source_, line_no, message).what());
-            return;
-        }
+            return skip_vertex(line_no, "vertex " + std::to_string(index) +
+                                            ": expected finite coordinates (within the float "
+                                            "range)");
+        if (!remap_.empty())
+            remap_.push_back(static_cast<std::uint32_t>(pts.size()));
+        ++file_vertices_;
         if (slots_.line >= 0)
         {
             const double line = values[slots_.line];
@@ -437,6 +464,67 @@ public:
         }
         if (slots_.line_break >= 0)
             pts.line_break.push_back(values[slots_.line_break] != 0 ? 1 : 0);
+    }
+
+    /// A vertex record that is not read: throws ParseError or, lenient, counts it as skipped.
+    /// Faces and grid cells that use it are dropped by finish(), never shifted to a neighbour.
+    void skip_vertex(std::size_t line_no, const std::string& message)
+    {
+        skip_record(line_no, message);
+        if (remap_.empty())
+        {
+            remap_.resize(file_vertices_);
+            std::iota(remap_.begin(), remap_.end(), 0u);
+        }
+        remap_.push_back(kSkipped);
+        ++file_vertices_;
+    }
+
+    /// A record that is not read: throws ParseError or, lenient, counts it as skipped.
+    void skip_record(std::size_t line_no, const std::string& message) const
+    {
+        if (!options_.lenient)
+            throw ParseError(source_, line_no, message);
+        if (diagnostics_)
+            diagnostics_->skip(ParseError(source_, line_no, message).what());
+    }
+
+    /// The data ends early and the read is lenient: what was complete is kept.
+    void truncated(const std::string& message) const
+    {
+        if (diagnostics_)
+            diagnostics_->skip(message + " (the complete records before it are kept)");
+    }
+
+    /// Maps faces and grid cells from the file's vertex numbers to the stored points, dropping
+    /// those that use a skipped vertex or one the file does not hold (lenient reads only).
+    void finish()
+    {
+        const bool identical = remap_.empty() && file_vertices_ == vertex_.count;
+        if (identical)
+            return;
+        auto stored = [&](std::uint32_t v) {
+            return v >= file_vertices_ ? kSkipped : remap_.empty() ? v : remap_[v];
+        };
+        std::size_t dropped = 0;
+        std::erase_if(geometry.faces,
+                      [&](Face& f)
+                      {
+                          for (std::uint32_t& v : f)
+                              if ((v = stored(v)) == kSkipped)
+                              {
+                                  ++dropped;
+                                  return true;
+                              }
+                          return false;
+                      });
+        if (dropped > 0 && diagnostics_)
+            diagnostics_->skip(source_.string() + ": " + std::to_string(dropped) +
+                               " triangles use vertices that were skipped or are missing; "
+                               "dropped");
+        for (std::uint32_t& cell : grid)
+            if (cell != kNoCell)
+                cell = stored(cell) == kSkipped ? kNoCell : stored(cell);
     }
 
     /// Cell `index` of a range grid of `cols` columns: `count` vertex indices, 0 (no point) or 1.
@@ -490,9 +578,13 @@ public:
         if (count < 3)
             return bad("expected at least 3 vertex indices, got " + std::to_string(count));
         for (std::size_t k = 0; k < count; ++k)
+        {
             if (!(indices[k] >= 0 && indices[k] < static_cast<double>(vertex_.count)))
                 return bad("vertex index " + shown_index(indices[k]) + " is out of range (" +
                            std::to_string(vertex_.count) + " vertices)");
+            if (indices[k] != std::floor(indices[k]))
+                return bad("vertex index " + shown_index(indices[k]) + " is not a whole number");
+        }
         const auto v0 = static_cast<std::uint32_t>(indices[0]);
         for (std::size_t k = 1; k + 1 < count; ++k)
             geometry.faces.push_back({v0, static_cast<std::uint32_t>(indices[k]),
@@ -529,6 +621,7 @@ public:
                 pts.positions.clear();
                 return false;
             }
+        file_vertices_ = n;
         if (slots_.colors())
         {
             pts.colors.resize(n);
@@ -599,6 +692,7 @@ public:
     std::vector<std::uint32_t> grid; ///< range grid cells, row-major: vertex or kNoCell
 
     static constexpr std::uint32_t kNoCell = std::numeric_limits<std::uint32_t>::max();
+    static constexpr std::uint32_t kSkipped = std::numeric_limits<std::uint32_t>::max();
 
 private:
     // The index as written: an integer when it is one, else the number itself (a huge or
@@ -614,8 +708,9 @@ private:
     const std::filesystem::path& source_;
     const ReadOptions& options_;
     Diagnostics* diagnostics_;
-    bool numbered_;
     std::vector<std::uint32_t> vertex_cell_; ///< the grid cell holding each vertex, or kNoCell
+    std::vector<std::uint32_t> remap_;       ///< file vertex -> stored point; empty while identical
+    std::size_t file_vertices_ = 0;          ///< vertex records read or skipped so far
     LocalFrame frame_;
     bool have_line_ = false;
     double current_line_ = 0;
@@ -640,62 +735,97 @@ void read_ascii(std::string_view body, const Header& h, Builder& builder,
         const int face_prop = e.name == "face" || is_grid ? face_list(e) : -1;
         for (std::size_t r = 0; r < e.count; ++r)
         {
+            bool ended = false;
             do
             {
-                if (!cursor.next(line))
-                    throw ParseError(source, h.lines + cursor.line_no(),
-                                     "expected " + std::to_string(e.count) + " " + e.name +
-                                         " records, the file ends after " + std::to_string(r));
-            } while (trim(line).empty());
+                ended = !cursor.next(line);
+            } while (!ended && trim(line).empty());
+            if (ended)
+            {
+                const std::string message = "expected " + std::to_string(e.count) + " " + e.name +
+                                            " records, the file ends after " + std::to_string(r);
+                if (!options.lenient)
+                    throw ParseError(source, h.lines + cursor.line_no(), message);
+                builder.truncated(ParseError(source, h.lines + cursor.line_no(), message).what());
+                return;
+            }
             const std::size_t line_no = h.lines + cursor.line_no();
             if (r % 65536 == 0)
                 report(options.progress, "read", cursor.offset(), body.size());
+            // A broken record: fatal, or with --lenient skipped (a vertex through the builder,
+            // so faces that use it are dropped rather than shifted).
+            auto reject = [&](const std::string& what)
+            {
+                const std::string message = e.name + " " + std::to_string(r) + ": " + what;
+                if (is_vertex)
+                    builder.skip_vertex(line_no, message);
+                else
+                    builder.skip_record(line_no, message);
+            };
             const NumberSplit split =
                 split_numbers(line, values.data(), static_cast<int>(values.size()));
             if (split.count < 0)
-                throw ParseError(source, line_no,
-                                 "expected a number in " + e.name + " " + std::to_string(r) +
-                                     ", got " + excerpt(split.bad_token));
+            {
+                reject("expected a number, got " + excerpt(split.bad_token));
+                continue;
+            }
             if (split.count > static_cast<int>(values.size()))
-                throw ParseError(source, line_no,
-                                 "more than " + std::to_string(values.size()) + " numbers in " +
-                                     e.name + " " + std::to_string(r));
+            {
+                reject("more than " + std::to_string(values.size()) + " numbers");
+                continue;
+            }
             // Walk the properties over the numbers; lists carry their own count.
             std::size_t at = 0;
             const auto n = static_cast<std::size_t>(split.count);
             std::array<double, 64> props{};
             const double* face_indices = nullptr;
             std::size_t face_count = 0;
-            for (std::size_t k = 0; k < e.properties.size(); ++k)
+            std::string problem;
+            for (std::size_t k = 0; k < e.properties.size() && problem.empty(); ++k)
             {
                 const Property& p = e.properties[k];
                 if (at >= n)
-                    throw ParseError(source, line_no,
-                                     "expected property " + p.name + " of " + e.name + " " +
-                                         std::to_string(r) + ", the line ends");
+                {
+                    problem = "expected property " + p.name + ", the line ends";
+                    break;
+                }
                 if (!p.is_list)
                 {
-                    if (k < props.size())
+                    if (!fits_type(values[at], p.type))
+                        problem = "property " + p.name + ": " + misfit(values[at], p.type);
+                    else if (k < props.size())
                         props[k] = values[at];
                     ++at;
                     continue;
                 }
                 const double c = values[at++];
-                if (!(c >= 0 && c <= static_cast<double>(n - at)) || c != std::floor(c))
-                    throw ParseError(source, line_no,
-                                     "list " + p.name + " claims " + excerpt(std::to_string(c)) +
-                                         " entries, the line has " + std::to_string(n - at));
-                if (static_cast<int>(k) == face_prop)
+                if (!fits_type(c, p.count_type))
+                    problem = "the length of list " + p.name + ": " + misfit(c, p.count_type);
+                else if (!(c >= 0 && c <= static_cast<double>(n - at)))
+                    problem = "list " + p.name + " claims " + readable_number(c) +
+                              " entries, the line has " + std::to_string(n - at);
+                else
                 {
-                    face_indices = values.data() + at;
-                    face_count = static_cast<std::size_t>(c);
+                    const auto count = static_cast<std::size_t>(c);
+                    for (std::size_t j = 0; j < count && problem.empty(); ++j)
+                        if (!fits_type(values[at + j], p.type))
+                            problem = "list " + p.name + " entry " + std::to_string(j) + ": " +
+                                      misfit(values[at + j], p.type);
+                    if (static_cast<int>(k) == face_prop)
+                    {
+                        face_indices = values.data() + at;
+                        face_count = count;
+                    }
+                    at += count;
                 }
-                at += static_cast<std::size_t>(c);
             }
-            if (at != n)
-                throw ParseError(source, line_no,
-                                 "expected " + std::to_string(at) + " numbers for " + e.name + " " +
-                                     std::to_string(r) + ", got " + std::to_string(n));
+            if (problem.empty() && at != n)
+                problem = "expected " + std::to_string(at) + " numbers, got " + std::to_string(n);
+            if (!problem.empty())
+            {
+                reject(problem);
+                continue;
+            }
             if (is_vertex)
                 builder.add_vertex(props.data(), line_no, r);
             else if (is_grid)
@@ -703,6 +833,25 @@ void read_ascii(std::string_view body, const Header& h, Builder& builder,
             else if (face_indices)
                 builder.add_polygon(face_indices, face_count, line_no, r);
         }
+    }
+    // Records beyond the header's counts are data the header does not describe: a count left
+    // too small by an edit would otherwise drop them without a word.
+    while (cursor.next(line))
+    {
+        if (trim(line).empty())
+            continue;
+        const std::string message = "data after the last of the records the header declares (" +
+                                    [&]
+        {
+            std::string counts;
+            for (const Element& e : h.elements)
+                counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+            return counts;
+        }() + "): is a count in the header too small?";
+        if (!options.lenient)
+            throw ParseError(source, h.lines + cursor.line_no(), message);
+        builder.skip_record(h.lines + cursor.line_no(), message + " (ignored)");
+        return;
     }
 }
 
@@ -712,102 +861,122 @@ void read_binary(std::string_view body, const Header& h, Builder& builder,
     const bool swap = (h.format == Format::BigEndian) != (std::endian::native == std::endian::big);
     const char* p = body.data();
     const char* const end = body.data() + body.size();
+    // The data ends inside a record: fatal, or with --lenient the records before it are kept.
+    struct Truncated : ParseError
+    {
+        using ParseError::ParseError;
+    };
     auto truncated = [&](const Element& e, std::size_t r)
     {
-        return ParseError(source, 0,
-                          "binary data ends inside " + e.name + " " + std::to_string(r) + " of " +
-                              std::to_string(e.count));
+        return Truncated(source, 0,
+                         "binary data ends inside " + e.name + " " + std::to_string(r) + " of " +
+                             std::to_string(e.count));
     };
     std::vector<double> list_values;
     std::array<double, 64> props{};
-    for (const Element& e : h.elements)
+    try
     {
-        const bool is_vertex = e.name == "vertex";
-        const bool is_grid = e.name == "range_grid";
-        const int face_prop = e.name == "face" || is_grid ? face_list(e) : -1;
-        if (e.fixed_size())
+        for (const Element& e : h.elements)
         {
-            // Fixed-size records: check the whole extent once, then read without bounds checks.
-            const std::size_t stride = e.stride();
-            if (stride > 0 && e.count > static_cast<std::size_t>(end - p) / stride)
-                throw truncated(e, static_cast<std::size_t>(end - p) / stride);
-            if (!is_vertex)
+            const bool is_vertex = e.name == "vertex";
+            const bool is_grid = e.name == "range_grid";
+            const int face_prop = e.name == "face" || is_grid ? face_list(e) : -1;
+            if (e.fixed_size())
             {
-                p += stride * e.count;
-                continue;
-            }
-            std::array<std::size_t, 64> offsets{};
-            std::size_t off = 0;
-            const std::size_t np = std::min(e.properties.size(), props.size());
-            for (std::size_t k = 0; k < np; ++k)
-            {
-                offsets[k] = off;
-                off += size_of(e.properties[k].type);
-            }
-            if (builder.add_fixed_records(p, e.count, stride, offsets.data(), swap))
-            {
-                p += stride * e.count;
-                continue;
-            }
-            for (std::size_t r = 0; r < e.count; ++r, p += stride)
-            {
+                // Fixed-size records: check the whole extent once, then read without bounds checks.
+                const std::size_t stride = e.stride();
+                std::size_t count = e.count;
+                if (stride > 0 && e.count > static_cast<std::size_t>(end - p) / stride)
+                {
+                    if (!options.lenient || !is_vertex)
+                        throw truncated(e, static_cast<std::size_t>(end - p) / stride);
+                    count = static_cast<std::size_t>(end - p) / stride; // read those, then stop
+                }
+                if (!is_vertex)
+                {
+                    p += stride * e.count;
+                    continue;
+                }
+                std::array<std::size_t, 64> offsets{};
+                std::size_t off = 0;
+                const std::size_t np = std::min(e.properties.size(), props.size());
                 for (std::size_t k = 0; k < np; ++k)
-                    props[k] = load_value(e.properties[k].type, p + offsets[k], swap);
-                builder.add_vertex(props.data(), 0, r);
+                {
+                    offsets[k] = off;
+                    off += size_of(e.properties[k].type);
+                }
+                if (builder.add_fixed_records(p, count, stride, offsets.data(), swap))
+                    p += stride * count;
+                else
+                    for (std::size_t r = 0; r < count; ++r, p += stride)
+                    {
+                        for (std::size_t k = 0; k < np; ++k)
+                            props[k] = load_value(e.properties[k].type, p + offsets[k], swap);
+                        builder.add_vertex(props.data(), 0, r);
+                        if (r % 65536 == 0)
+                            report(options.progress, "read",
+                                   static_cast<std::size_t>(p - body.data()), body.size());
+                    }
+                if (count < e.count)
+                    throw truncated(e, count);
+                continue;
+            }
+            for (std::size_t r = 0; r < e.count; ++r)
+            {
+                std::size_t face_count = 0;
+                for (std::size_t k = 0; k < e.properties.size(); ++k)
+                {
+                    const Property& prop = e.properties[k];
+                    if (!prop.is_list)
+                    {
+                        const std::size_t s = size_of(prop.type);
+                        if (static_cast<std::size_t>(end - p) < s)
+                            throw truncated(e, r);
+                        if (k < props.size())
+                            props[k] = load_value(prop.type, p, swap);
+                        p += s;
+                        continue;
+                    }
+                    const std::size_t cs = size_of(prop.count_type);
+                    if (static_cast<std::size_t>(end - p) < cs)
+                        throw truncated(e, r);
+                    const double c = load_value(prop.count_type, p, swap);
+                    p += cs;
+                    const std::size_t s = size_of(prop.type);
+                    if (!(c >= 0))
+                        throw ParseError(source, 0,
+                                         e.name + " " + std::to_string(r) + ": the list '" +
+                                             prop.name + "' has a negative length (" +
+                                             readable_number(c) + ")");
+                    if (static_cast<std::size_t>(c) > static_cast<std::size_t>(end - p) / s)
+                        throw truncated(e, r);
+                    const auto count = static_cast<std::size_t>(c);
+                    if (static_cast<int>(k) == face_prop)
+                    {
+                        list_values.resize(count);
+                        for (std::size_t j = 0; j < count; ++j)
+                            list_values[j] = load_value(prop.type, p + j * s, swap);
+                        face_count = count;
+                    }
+                    p += count * s;
+                }
+                if (is_vertex)
+                    builder.add_vertex(props.data(), 0, r);
+                else if (is_grid)
+                    builder.add_grid_cell(list_values.data(), face_count, 0, r, h.grid_cols);
+                else if (face_prop >= 0)
+                    builder.add_polygon(list_values.data(), face_count, 0, r);
                 if (r % 65536 == 0)
                     report(options.progress, "read", static_cast<std::size_t>(p - body.data()),
                            body.size());
             }
-            continue;
         }
-        for (std::size_t r = 0; r < e.count; ++r)
-        {
-            std::size_t face_count = 0;
-            for (std::size_t k = 0; k < e.properties.size(); ++k)
-            {
-                const Property& prop = e.properties[k];
-                if (!prop.is_list)
-                {
-                    const std::size_t s = size_of(prop.type);
-                    if (static_cast<std::size_t>(end - p) < s)
-                        throw truncated(e, r);
-                    if (k < props.size())
-                        props[k] = load_value(prop.type, p, swap);
-                    p += s;
-                    continue;
-                }
-                const std::size_t cs = size_of(prop.count_type);
-                if (static_cast<std::size_t>(end - p) < cs)
-                    throw truncated(e, r);
-                const double c = load_value(prop.count_type, p, swap);
-                p += cs;
-                const std::size_t s = size_of(prop.type);
-                if (!(c >= 0))
-                    throw ParseError(source, 0,
-                                     e.name + " " + std::to_string(r) + ": the list '" + prop.name +
-                                         "' has a negative length (" + readable_number(c) + ")");
-                if (static_cast<std::size_t>(c) > static_cast<std::size_t>(end - p) / s)
-                    throw truncated(e, r);
-                const auto count = static_cast<std::size_t>(c);
-                if (static_cast<int>(k) == face_prop)
-                {
-                    list_values.resize(count);
-                    for (std::size_t j = 0; j < count; ++j)
-                        list_values[j] = load_value(prop.type, p + j * s, swap);
-                    face_count = count;
-                }
-                p += count * s;
-            }
-            if (is_vertex)
-                builder.add_vertex(props.data(), 0, r);
-            else if (is_grid)
-                builder.add_grid_cell(list_values.data(), face_count, 0, r, h.grid_cols);
-            else if (face_prop >= 0)
-                builder.add_polygon(list_values.data(), face_count, 0, r);
-            if (r % 65536 == 0)
-                report(options.progress, "read", static_cast<std::size_t>(p - body.data()),
-                       body.size());
-        }
+    }
+    catch (const Truncated& error)
+    {
+        if (!options.lenient)
+            throw;
+        builder.truncated(error.what());
     }
 }
 
@@ -943,11 +1112,12 @@ Geometry read_ply(std::string_view data, const std::filesystem::path& source,
                              "element " + e.name + " claims " + std::to_string(e.count) +
                                  " records, more than the file's " + std::to_string(body.size()) +
                                  " data bytes can hold");
-    Builder builder(*vertex, source, options, diagnostics, has_faces || grid);
+    Builder builder(*vertex, source, options, diagnostics);
     if (h.format == Format::Ascii)
         read_ascii(body, h, builder, source, options);
     else
         read_binary(body, h, builder, source, options);
+    builder.finish();
     Geometry g = std::move(builder.geometry);
     g.points.end_line();
     g.points.mode = h.mode;

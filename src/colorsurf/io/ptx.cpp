@@ -152,6 +152,14 @@ private:
                                             "row 4), got " +
                                             excerpt(row_line));
         }
+        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        if (!(std::fabs(det) > 1e-30))
+            fail(cursor_.line_no(), "the transform of " + scan +
+                                        " is singular (its 3x3 part has determinant " +
+                                        readable_number(det) +
+                                        "): every point would collapse onto a plane or a point");
         bool identity = true;
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c)
@@ -174,11 +182,22 @@ private:
             for (std::uint32_t r = 0; r < rows; ++r, ++done)
             {
                 if (!cursor_.next(line))
-                    fail(cursor_.line_no() + 1,
-                         scan + " (header at line " + std::to_string(header_line) +
-                             ") is truncated: expected " + std::to_string(expected_points) +
-                             " points (" + std::to_string(columns) + " columns x " +
-                             std::to_string(rows) + " rows), got " + std::to_string(done));
+                {
+                    const std::string message =
+                        scan + " (header at line " + std::to_string(header_line) +
+                        ") is truncated: expected " + std::to_string(expected_points) +
+                        " points (" + std::to_string(columns) + " columns x " +
+                        std::to_string(rows) + " rows), got " + std::to_string(done);
+                    if (!options_.lenient)
+                        fail(cursor_.line_no() + 1, message);
+                    // Lenient: the complete columns and the part of this one are kept.
+                    if (diagnostics_)
+                        diagnostics_->skip(ParseError(source_, cursor_.line_no() + 1,
+                                                      message + "; the points before it are kept")
+                                               .what());
+                    cloud_.end_line();
+                    return;
+                }
                 if (cursor_.offset() >= next_report_)
                 {
                     report(options_.progress, "read ptx", cursor_.offset(), text_.size());

@@ -25,4 +25,4 @@ ScanCloud read_ptx(std::string_view text, const std::filesystem::path& source,
 /// missing samples as "0 0 0 0" points, identity transform, coordinates in world frame.
 void write_ptx(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& options = {});
 
-}  // namespace colorsurf::io
+} // namespace colorsurf::io
