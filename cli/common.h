@@ -4,6 +4,7 @@
 #pragma once
 
 #include "colorsurf/core/diagnostics.h"
+#include "colorsurf/core/error.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/pipeline.h"

@@ -94,6 +94,17 @@ int main(int argc, char** argv)
                     tbb::global_control::max_allowed_parallelism,
                     static_cast<std::size_t>(ctx.threads));
         });
+    // CLI11 would say "A subcommand is required" for a misspelt one: name it and the commands.
+    if (argc > 1 && argv[1][0] != '-' &&
+        app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[1]; }).empty())
+    {
+        std::string names;
+        for (const CLI::App* c : app.get_subcommands({}))
+            names += (names.empty() ? "" : ", ") + c->get_name();
+        std::cerr << "colorsurf: error: unknown command '" << argv[1] << "' (commands: " << names
+                  << "; colorsurf --help says what each does)\n";
+        return 1;
+    }
     try
     {
         app.parse(argc, argv);

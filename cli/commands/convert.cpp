@@ -15,24 +15,36 @@ void add_convert(CLI::App& app, Context& ctx)
     struct Options
     {
         std::string in, out, encoding = "binary";
+        CLI::Option* encoding_option = nullptr;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input file")->required();
     cmd->add_option("OUT", o->out, "Output file")->required();
-    cmd->add_option("--encoding", o->encoding, "PLY/PCD encoding: binary, ascii, big-endian")
-        ->check(CLI::IsMember({"binary", "ascii", "big-endian"}));
+    o->encoding_option =
+        cmd->add_option("--encoding", o->encoding,
+                        "PLY, PCD and STL encoding: binary, ascii, big-endian (PLY only)")
+            ->check(CLI::IsMember({"binary", "ascii", "big-endian"}));
     add_common_flags(*cmd, ctx, true);
     cmd->callback(
         [&ctx, o]
         {
             const std::string &in = o->in, &out = o->out, &encoding = o->encoding;
-            io::format_of(out); // an unsupported output type fails before the input is read
+            // An unsupported output type or encoding fails before the input is read.
+            const io::FormatInfo& format = io::format_info(io::format_of(out));
+            if (encoding == "big-endian" &&
+                format.encodings != io::FormatInfo::Encodings::AsciiOrEndians)
+                throw CLI::ValidationError("--encoding", "big-endian is for PLY only, not " +
+                                                             std::string(format.name));
             const io::Geometry g = read_input(in, ctx);
             require_points(g, in);
-            const io::WriteOptions options{.encoding = encoding == "ascii" ? io::Encoding::Ascii
+            // Only an --encoding given is asked of the writer (a format with one encoding
+            // warns that it ignores it).
+            const bool given = o->encoding_option->count() > 0;
+            const io::WriteOptions options{.encoding = !given                ? io::Encoding::Default
+                                                       : encoding == "ascii" ? io::Encoding::Ascii
                                                        : encoding == "big-endian"
                                                            ? io::Encoding::BinaryBigEndian
-                                                           : io::Encoding::Default};
+                                                           : io::Encoding::BinaryLittleEndian};
             auto [ok, ms] = pipeline::timed(
                 [&]
                 {
@@ -45,8 +57,10 @@ void add_convert(CLI::App& app, Context& ctx)
             j["params"] = {{"encoding", encoding}};
             j["lines"] = g.points.line_count();
             finish(ctx, j,
-                   fmt::format("{} -> {}: {} points, {} lines, {} faces ({:.0f} ms)\n", in, out,
-                               g.points.size(), g.points.line_count(), faces_out, ms));
+                   fmt::format("{} -> {}: {}, {}, {} ({:.0f} ms)\n", in, out,
+                               counted(g.points.size(), "point"),
+                               counted(g.points.line_count(), "line"), counted(faces_out, "face"),
+                               ms));
         });
 }
 

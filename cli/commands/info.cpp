@@ -36,8 +36,9 @@ void add_info(CLI::App& app, Context& ctx)
                                   {"applied", vp->applied}};
             }
 
-            std::string text = fmt::format("{}: {} points in {} scan lines, {} faces\n", file,
-                                           s.points, s.lines, geometry.faces.size());
+            std::string text =
+                fmt::format("{}: {} in {}, {}\n", file, counted(s.points, "point"),
+                            counted(s.lines, "scan line"), counted(geometry.faces.size(), "face"));
             if (s.points > 0)
             {
                 text += fmt::format("  points per line  min {}  mean {:.1f}  max {}\n",

@@ -71,10 +71,9 @@ void add_process(CLI::App& app, Context& ctx)
                 read();
                 pipeline::check_job(geometry.points, job_params);
             }
-            std::filesystem::create_directories(outdir);
-
             if (input.empty())
             {
+                std::filesystem::create_directories(outdir);
                 const auto params = pipeline::sample_scan_params();
                 auto [sample, ms] = pipeline::timed([] { return pipeline::sample_scan(); });
                 report.steps.push_back(step("synthesize", 0, sample.cloud.size(), ms));
@@ -111,6 +110,7 @@ void add_process(CLI::App& app, Context& ctx)
 
             // The mesh and its report are committed together: a failed write leaves the
             // previous pair (or nothing), never a new mesh beside an old report.
+            std::filesystem::create_directories(outdir); // only once the job has succeeded
             io::CommitGroup outputs;
             const ScanCloud& cloud = job.cloud;
             const auto ply = dir / (input.stem().string() + "_processed.ply");
@@ -140,8 +140,9 @@ void add_process(CLI::App& app, Context& ctx)
             for (const auto& s : report.steps)
                 text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
                                     s.input_points, s.output_points, s.output_faces, s.ms);
-            text += fmt::format("  {} scan lines, {} triangles; outputs: {}, {}/report.json\n",
-                                cloud.line_count(), job.faces.size(), ply.string(), outdir);
+            text += fmt::format("  {}, {}; outputs: {}, {}/report.json\n",
+                                counted(cloud.line_count(), "scan line"),
+                                counted(job.faces.size(), "triangle"), ply.string(), outdir);
             finish(ctx, j, text);
         });
 }

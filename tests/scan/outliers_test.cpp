@@ -67,6 +67,38 @@ TEST(Duplicates, ManyCopiesOfOnePointTakeLinearTime)
     EXPECT_LT(seconds, 5.0);
 }
 
+// Against brute force: points along a line and a handful of points are sparser than the
+// surface the grid is sized for (two points 1 apart were reported 0.0001265 apart).
+TEST(Spacing, MedianNearestDistanceMatchesBruteForceOnLinesAndTinyClouds)
+{
+    auto brute = [](const std::vector<Vec3f>& p)
+    {
+        std::vector<float> nn;
+        for (std::size_t i = 0; i < p.size(); ++i)
+        {
+            float best = std::numeric_limits<float>::infinity();
+            for (std::size_t j = 0; j < p.size(); ++j)
+                if (j != i)
+                    best = std::min(best, (p[j] - p[i]).norm());
+            nn.push_back(best);
+        }
+        std::nth_element(nn.begin(), nn.begin() + nn.size() / 2, nn.end());
+        return nn[nn.size() / 2];
+    };
+    std::vector<std::vector<Vec3f>> cases{{{0, 0, 0}, {1, 0, 0}},
+                                          {{0, 0, 0}, {0, 0, 5}, {0, 0, 7}}};
+    std::vector<Vec3f> line, diagonal;
+    for (int i = 0; i < 500; ++i)
+    {
+        line.emplace_back(float(i) * 0.3f, 0.f, 0.f);
+        diagonal.emplace_back(float(i), float(i), float(i) * 0.5f);
+    }
+    cases.push_back(line);
+    cases.push_back(diagonal);
+    for (const auto& c : cases)
+        EXPECT_NEAR(median_nearest_distance(c), brute(c), 1e-5 * brute(c)) << c.size();
+}
+
 TEST(StatisticalOutliers, RemovesScatteredPointsAndKeepsTheSurface)
 {
     const Noisy n = scattered(300);

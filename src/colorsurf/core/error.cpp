@@ -51,6 +51,11 @@ std::string excerpt(std::string_view text, std::size_t max_chars)
     return out + "'";
 }
 
+std::string counted(std::size_t n, std::string_view noun)
+{
+    return std::to_string(n) + " " + std::string(noun) + (n == 1 ? "" : "s");
+}
+
 std::string readable_number(double value)
 {
     if (std::isnan(value))

@@ -67,4 +67,7 @@ std::size_t line_of_offset(std::string_view text, std::size_t offset);
 /// "infinity" or "nan"; std::to_string's six fixed decimals would print 1e-9 as 0.000000.
 std::string readable_number(double value);
 
+/// "1 scan line", "2 scan lines": a count and a noun that takes a plain "s".
+std::string counted(std::size_t n, std::string_view noun);
+
 } // namespace colorsurf

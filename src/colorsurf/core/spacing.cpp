@@ -36,26 +36,37 @@ double median_nearest_distance(const std::vector<Vec3f>& points)
 {
     if (points.size() < 2)
         return 0.0;
-    const PointGrid grid = make_knn_grid(points, 4.0);
-    const float cell2 = static_cast<float>(grid.cell() * grid.cell());
     const std::size_t step = std::max<std::size_t>(1, points.size() / 20000);
+    const std::size_t samples = (points.size() + step - 1) / step;
+    // The grid's cell is sized for points spread over a surface. Points along a line (or a
+    // handful of them) are sparser than that, and most samples find no neighbour within the
+    // 3x3x3 block: then a grid of 4x coarser cells is tried, until half of them do.
+    PointGrid grid = make_knn_grid(points, 4.0);
     std::vector<float> nn;
-    const auto& order = grid.order();
-    for (std::size_t i = 0; i < points.size(); i += step)
+    for (int attempt = 0;; ++attempt)
     {
-        float best = std::numeric_limits<float>::infinity();
-        // A copy of the point (distance 0) ends the search: nothing is nearer, and a cell of a
-        // million copies would otherwise be scanned once per sample.
-        grid.for_block(grid.cell_of()[i],
-                       [&](std::uint32_t a, std::uint32_t b)
-                       {
-                           for (std::uint32_t j = a; j < b && best > 0.0f; ++j)
-                               if (order[j] != i)
-                                   best =
-                                       std::min(best, (points[order[j]] - points[i]).squaredNorm());
-                       });
-        if (best <= cell2)
-            nn.push_back(std::sqrt(best));
+        const float cell2 = static_cast<float>(grid.cell() * grid.cell());
+        const auto& order = grid.order();
+        nn.clear();
+        for (std::size_t i = 0; i < points.size(); i += step)
+        {
+            float best = std::numeric_limits<float>::infinity();
+            // A copy of the point (distance 0) ends the search: nothing is nearer, and a cell
+            // of a million copies would otherwise be scanned once per sample.
+            grid.for_block(grid.cell_of()[i],
+                           [&](std::uint32_t a, std::uint32_t b)
+                           {
+                               for (std::uint32_t j = a; j < b && best > 0.0f; ++j)
+                                   if (order[j] != i)
+                                       best = std::min(
+                                           best, (points[order[j]] - points[i]).squaredNorm());
+                           });
+            if (best <= cell2)
+                nn.push_back(std::sqrt(best));
+        }
+        if (2 * nn.size() >= samples || attempt == 12 || grid.cell_count() == 1)
+            break;
+        grid = PointGrid(points, grid.cell() * 4.0);
     }
     if (nn.empty())
         return grid.cell();

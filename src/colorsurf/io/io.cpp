@@ -71,19 +71,22 @@ const FormatInfo kFormats[] = {
      write_text<TextLayout::Csv>},
     {Format::Ply, "ply", kPly, true, false, false, true, false, read_ply,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
-     { write_ply(g.points, g.faces, out, o); }},
+     { write_ply(g.points, g.faces, out, o); },
+     FormatInfo::Encodings::AsciiOrEndians},
     {Format::Ptx, "ptx", kPtx, false, false, false, true, true, read_points<read_ptx>,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_ptx(g.points, out, o); }},
     {Format::Pcd, "pcd", kPcd, false, false, false, true, false, read_pcd_file,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
-     { write_pcd(g.points, out, o); }},
+     { write_pcd(g.points, out, o); },
+     FormatInfo::Encodings::AsciiOrBinary},
     {Format::Obj, "obj", kObj, true, false, false, false, true, read_obj,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_obj(g.points, g.faces, out, o); }},
     {Format::Stl, "stl", kStl, true, false, false, false, false, read_stl,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
-     { write_stl(g.points, g.faces, out, o); }},
+     { write_stl(g.points, g.faces, out, o); },
+     FormatInfo::Encodings::AsciiOrBinary},
     {Format::Off, "off", kOff, true, false, false, false, true, read_off,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_off(g.points, g.faces, out, o); }},
@@ -245,6 +248,14 @@ void write(const GeometryView& g, const std::filesystem::path& path, const Write
         if (points.has_colors() && options.encoding == Encoding::Ascii)
             warn(diagnostics, path.string() + ": ascii stl stores no colors (binary stl does)");
     }
+    using Encodings = FormatInfo::Encodings;
+    if (options.encoding == Encoding::BinaryBigEndian &&
+        format.encodings != Encodings::AsciiOrEndians)
+        throw InvalidInput(path.string() + ": " + std::string(format.name) +
+                           " has no big-endian encoding");
+    if (options.encoding != Encoding::Default && format.encodings == Encodings::One)
+        warn(diagnostics, path.string() + ": " + std::string(format.name) +
+                              " has one encoding; the encoding asked for is ignored");
     AtomicWriter out(path);
     format.write(g, out, options);
     out.commit();

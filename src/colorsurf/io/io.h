@@ -5,6 +5,7 @@
 #include "colorsurf/core/diagnostics.h"
 #include "colorsurf/io/options.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string_view>
@@ -48,6 +49,13 @@ struct FormatInfo
     /// Writes what the format can hold (the callers warn about the rest).
     void (*write)(const GeometryView& geometry, AtomicWriter& out,
                   const WriteOptions& options) = nullptr;
+    /// The WriteOptions::encoding values the writer honours besides Default.
+    enum class Encodings : std::uint8_t
+    {
+        One,            ///< the format has one encoding
+        AsciiOrBinary,  ///< Ascii, BinaryLittleEndian
+        AsciiOrEndians, ///< Ascii, BinaryLittleEndian, BinaryBigEndian
+    } encodings = Encodings::One;
 };
 
 /// Every supported format, in the order of the Format enum.

@@ -143,12 +143,27 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     JobResult job;
     std::size_t done = 0;
     const StepContext ctx{progress, pipeline_name};
+    const Step* previous = nullptr;
     for (const StepConfig& c : params.steps)
     {
         if (!c.enabled)
             continue;
         report(progress, c.step->title, done++, stages);
+        // check_job saw enough lines in the input; an earlier step may have removed them (200
+        // one-point lines are all broken lines). Name that step, not "an unorganized cloud".
+        if (c.step->needs_lines && state.cloud.line_count() < 2 && previous)
+        {
+            throw InvalidInput("step \"" + std::string(c.step->key) +
+                               "\" needs at least 2 scan lines, and after step \"" +
+                               std::string(previous->key) + "\" " +
+                               std::to_string(state.cloud.line_count()) + " of the input's " +
+                               std::to_string(input.line_count()) + " are left (" +
+                               std::to_string(state.cloud.size()) +
+                               " points): loosen that step's parameters or switch it off in the "
+                               "pipeline file");
+        }
         job.report.steps.push_back(run_step(*c.step, state, c.params, ctx));
+        previous = c.step;
     }
     report(progress, "done", stages, stages);
     job.cloud = std::move(state.cloud);
