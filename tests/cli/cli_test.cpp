@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The CLI contract of DESIGN.md: exit codes, --json keys, no partial or overwritten files.
+#include "run_cli.h"
 #include "support/test_util.h"
 
 #include <cstdio>
@@ -15,35 +16,16 @@ namespace
 
 using testing::HasSubstr;
 
-struct RunResult
-{
-    int exit_code = -1;
-    std::string out;
-    std::string err;
-};
+using RunResult = test::CliRun;
 
 RunResult run(const std::string& args, const test::TempDir& dir)
 {
-    const auto err_file = dir / "stderr.txt";
-    const std::string command =
-        std::string(COLORSURF_CLI) + " " + args + " 2>" + err_file.string() + " </dev/null";
-    RunResult r;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe)
-        return r;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0)
-        r.out.append(buf, n);
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.err = test::read_file(err_file);
-    return r;
+    return test::run_cli(args, dir);
 }
 
 std::string q(const std::filesystem::path& p)
 {
-    return "'" + p.string() + "'";
+    return test::quoted(p);
 }
 
 TEST(Cli, ProcessRefusesAJobItCannotFinishBeforeWritingAnything)
