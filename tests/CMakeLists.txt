@@ -18,6 +18,7 @@ add_executable(colorsurf_tests
   mesh/triangulate_test.cpp
   mesh/normals_test.cpp
   mesh/checks_test.cpp
+  mesh/smooth_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp

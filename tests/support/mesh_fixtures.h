@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace colorsurf::test
 {
@@ -64,6 +66,50 @@ inline TriMesh uv_sphere(std::uint32_t rings, std::uint32_t segments, float radi
         }
     for (std::uint32_t j = 0; j < segments; ++j)
         m.faces.push_back({at(rings - 1, j), south, at(rings - 1, j + 1)});
+    return m;
+}
+
+/// A closed icosphere of radius 1: an icosahedron whose faces are split in four `levels`
+/// times, new vertices pushed onto the sphere (near-equilateral triangles everywhere, unlike a
+/// UV sphere's thin polar ones); outward counter-clockwise faces. 20 * 4^levels faces.
+inline TriMesh icosphere(std::uint32_t levels)
+{
+    const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+    TriMesh m;
+    for (const auto& p : {Vec3f(-1, t, 0), Vec3f(1, t, 0), Vec3f(-1, -t, 0), Vec3f(1, -t, 0),
+                          Vec3f(0, -1, t), Vec3f(0, 1, t), Vec3f(0, -1, -t), Vec3f(0, 1, -t),
+                          Vec3f(t, 0, -1), Vec3f(t, 0, 1), Vec3f(-t, 0, -1), Vec3f(-t, 0, 1)})
+        m.positions.push_back(p.normalized());
+    m.faces = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+               {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+               {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+    for (std::uint32_t level = 0; level < levels; ++level)
+    {
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> midpoints; // edge key -> vertex
+        auto midpoint = [&](std::uint32_t a, std::uint32_t b)
+        {
+            const std::uint64_t key =
+                (std::uint64_t(std::min(a, b)) << 32) | std::uint64_t(std::max(a, b));
+            for (const auto& [k, v] : midpoints)
+                if (k == key)
+                    return v;
+            m.positions.push_back((m.positions[a] + m.positions[b]).normalized());
+            const auto v = std::uint32_t(m.positions.size() - 1);
+            midpoints.emplace_back(key, v);
+            return v;
+        };
+        std::vector<Face> faces;
+        for (const Face& f : m.faces)
+        {
+            const std::uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
+                                ca = midpoint(f[2], f[0]);
+            faces.push_back({f[0], ab, ca});
+            faces.push_back({f[1], bc, ab});
+            faces.push_back({f[2], ca, bc});
+            faces.push_back({ab, bc, ca});
+        }
+        m.faces = std::move(faces);
+    }
     return m;
 }
 
