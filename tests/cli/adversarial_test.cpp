@@ -172,6 +172,35 @@ std::vector<Case> corpus()
              return "simplify " + normal_scan(d, 100000, "n.xyz") + " " + quoted(d / "o.ply") +
                     " --voxel 0.5";
          }},
+        {"million_copies_info",
+         [](D d) { return "info " + file(d, "c.xyz", repeat("1 2 3\n", 1000000)); }, 0, "",
+         [](D d) { return "info " + normal_scan(d, 1000000, "n.xyz"); }},
+        {"copies_smooth",
+         [](D d) {
+             return "smooth " + file(d, "c.xyz", repeat("1 2 3\n", 100000)) + " " +
+                    quoted(d / "o.ply");
+         },
+         0, "",
+         [](D d)
+         { return "smooth " + normal_scan(d, 100000, "n.xyz") + " " + quoted(d / "o.ply"); }},
+        {"five_million_numbers_on_a_line",
+         [](D d) { return "info " + file(d, "n.asc", repeat("1 ", 5000000) + "\n"); }, 2,
+         "got more than 7 numbers"},
+        {"proc_file",
+         [](D d)
+         {
+             std::filesystem::create_symlink("/proc/self/status", d / "s.asc");
+             return "info " + quoted(d / "s.asc");
+         },
+         2, "expected a number"},
+        {"box_nan",
+         [](D d)
+         {
+             normal_scan(d, 2000, "s.ply");
+             return "delete " + quoted(d / "s.ply") + " " + quoted(d / "o.ply") +
+                    " --box nan,0,0,1,1,1";
+         },
+         1, "not a finite number"},
         {"frame_plus_zero_rows",
          [](D d)
          {
