@@ -19,6 +19,7 @@ add_executable(colorsurf_tests
   mesh/normals_test.cpp
   mesh/checks_test.cpp
   mesh/smooth_test.cpp
+  mesh/subdivide_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp

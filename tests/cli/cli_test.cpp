@@ -370,6 +370,42 @@ TEST(Cli, ProcessFollowsAPipelineFile)
     EXPECT_THAT(broken.err, HasSubstr("broken.json:3"));
 }
 
+TEST(Cli, SmoothMeshSmoothsAMeshKeepsItsColorsAndReportsWhatItDid)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --object sphere --lines 40 --points-per-line 60 --noise 0.3 -q",
+                  dir)
+                  .exit_code,
+              0);
+    ASSERT_EQ(run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " -q", dir).exit_code, 0);
+    for (const std::string flags :
+         {"", "--method laplace --weights cotan --lambda 0.3 --iterations 3",
+          "--method desbrun --implicit --step 2", "--method taubin --lambda 0.6 --mu -0.7"})
+    {
+        const RunResult r = run("smooth-mesh " + q(dir / "m.ply") + " " + q(dir / "o.ply") + " " +
+                                    flags + " --json",
+                                dir);
+        ASSERT_EQ(r.exit_code, 0) << flags << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        for (const char* key : {"input_points", "output_points", "input_faces", "output_faces",
+                                "ms", "params", "volume_change", "rms_displacement"})
+            EXPECT_TRUE(j.contains(key)) << flags << " " << key;
+        EXPECT_EQ(j["input_faces"], j["output_faces"]);
+        EXPECT_GT(j["rms_displacement"].get<double>(), 0.0) << flags;
+        const auto in = nlohmann::json::parse(run("info " + q(dir / "m.ply") + " --json", dir).out);
+        const auto out =
+            nlohmann::json::parse(run("info " + q(dir / "o.ply") + " --json", dir).out);
+        EXPECT_EQ(in["color_stats"], out["color_stats"]) << "colors stay with their vertices";
+    }
+    EXPECT_EQ(run("smooth-mesh " + q(dir / "m.ply") + " " + q(dir / "o.ply") + " --lambda 2", dir)
+                  .exit_code,
+              1);
+    const RunResult points = run("smooth-mesh " + q(dir / "s.ply") + " " + q(dir / "o.ply"), dir);
+    EXPECT_EQ(points.exit_code, 2);
+    EXPECT_THAT(points.err, HasSubstr("works on a mesh"));
+}
+
 TEST(Cli, MeshTriangulatesAScanAndReportsItsDefects)
 {
     test::TempDir dir;

@@ -147,7 +147,7 @@ TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
     const JobResult job = run_job(sample.cloud);
     ASSERT_FALSE(job.faces.empty());
     EXPECT_EQ(job.cloud.normals.size(), job.cloud.size());
-    EXPECT_EQ(job.report.steps.back().name, "mesh");
+    EXPECT_EQ(job.report.steps.back().name, "smooth mesh"); // the mesh, then its smoothing
     EXPECT_EQ(job.report.steps.back().output_faces, job.faces.size());
     const mesh::MeshStats st = mesh::mesh_stats(to_tri_mesh(job.cloud, job.faces));
     EXPECT_TRUE(st.is_clean_manifold());

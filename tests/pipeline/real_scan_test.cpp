@@ -141,7 +141,10 @@ TEST(LaserScans, DefaultProcessIsWholeAndLightWithDropouts)
         // Seen from in front (the translating scanner looks along +y), from outside (rotating).
         const Vec3d eye = mode == ScanMode::Translating ? Vec3d(0, -300, 50) : Vec3d(300, 0, 50);
         const Outcome o = process_against_raw(scan, eye);
-        EXPECT_GE(o.coverage, 0.98) << to_string(mode);
+        // 0.98 before the default job smoothed its mesh (issue 12): Taubin rounds the box's
+        // sharp edges, which costs the rotating view a point of solid angle (0.985 -> 0.975),
+        // not holes (the loops below).
+        EXPECT_GE(o.coverage, 0.97) << to_string(mode);
         EXPECT_LE(o.loops, 1.5) << to_string(mode);
         EXPECT_LE(o.points_kept, 1.0 / 3.0) << to_string(mode);
     }

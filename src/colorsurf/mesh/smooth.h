@@ -61,8 +61,8 @@ struct MeshSmoothParams
 template <class V>
 void visit_params(MeshSmoothParams& p, V&& v)
 {
-    v(p.method, {.key = "method", .help = "laplace, taubin or desbrun (mean-curvature flow)"});
-    v(p.weights, {.key = "weights", .help = "Laplace/Taubin weights: uniform, fujiwara, cotan"});
+    v(p.method, {.key = "method", .help = "Smoothing method (desbrun: mean-curvature flow)"});
+    v(p.weights, {.key = "weights", .help = "Laplace/Taubin weights"});
     v(p.lambda, {.key = "lambda",
                  .help = "Laplace/Taubin step lambda",
                  .min = 0.0,

@@ -135,6 +135,7 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
             throw ParseError(source, 0,
                              "pipeline: step \"" + key +
                                  "\" must be true, false or an object of parameters");
+        c->chosen = true;
     }
     return p;
 }

@@ -106,13 +106,38 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     return r;
 }
 
-void check_job(const ScanCloud& input, const JobParams& params)
+namespace
 {
+
+// The steps the job runs, in order: the enabled ones, less the unchosen default mesh steps
+// that have no mesh to work on (StepConfig::chosen).
+std::vector<const StepConfig*> steps_to_run(const JobParams& params)
+{
+    std::vector<const StepConfig*> out;
     bool mesh = false;
     for (const StepConfig& c : params.steps)
     {
         if (!c.enabled)
             continue;
+        if (c.step->needs_mesh && !mesh && !c.chosen && c.step->on_by_default)
+            continue;
+        out.push_back(&c);
+        if (c.step->makes_mesh)
+            mesh = true;
+        else if (!c.step->needs_mesh)
+            mesh = false; // the points change under the mesh
+    }
+    return out;
+}
+
+} // namespace
+
+void check_job(const ScanCloud& input, const JobParams& params)
+{
+    bool mesh = false;
+    for (const StepConfig* config : steps_to_run(params))
+    {
+        const StepConfig& c = *config;
         if (c.step->needs_lines && input.line_count() < 2)
             throw InvalidInput(
                 "the job's steps work along scan lines, and this cloud has " +
@@ -137,17 +162,15 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     state.cloud = input;
     // Breaks are found on the scan as read: what the steps remove later is no gap.
     ensure_line_breaks(state.cloud);
-    std::size_t stages = 0;
-    for (const StepConfig& c : params.steps)
-        stages += c.enabled;
+    const std::vector<const StepConfig*> run = steps_to_run(params);
+    const std::size_t stages = run.size();
     JobResult job;
     std::size_t done = 0;
     const StepContext ctx{progress, pipeline_name};
     const Step* previous = nullptr;
-    for (const StepConfig& c : params.steps)
+    for (const StepConfig* config : run)
     {
-        if (!c.enabled)
-            continue;
+        const StepConfig& c = *config;
         report(progress, c.step->title, done++, stages);
         // check_job saw enough lines in the input; an earlier step may have removed them (200
         // one-point lines are all broken lines). Name that step, not "an unorganized cloud".

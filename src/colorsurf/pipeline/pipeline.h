@@ -69,6 +69,10 @@ struct StepConfig
     const Step* step = nullptr;
     bool enabled = true;
     StepParams params;
+    /// Named by the pipeline file (or the caller). A mesh step that is on by default and not
+    /// chosen follows the mesh: it is skipped when no mesh is made before it (a job with the
+    /// mesh switched off), where a chosen one is an error.
+    bool chosen = false;
 };
 
 /// The chapter-6 job (SPEC §12): every registered step in order, each with its switch (the

@@ -44,6 +44,8 @@ const std::vector<Step>& steps()
         smooth_step(),
         simplify_step(),
         mesh_step(),
+        smooth_mesh_step(),
+        subdivide_step(),
         flip_normals_step(),
     };
     // clang-format on

@@ -1,0 +1,285 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/mesh/subdivide.h"
+
+#include "colorsurf/core/channels.h"
+#include "colorsurf/core/error.h"
+#include "colorsurf/mesh/adjacency.h"
+#include "colorsurf/mesh/normals.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <type_traits>
+
+namespace colorsurf::mesh
+{
+
+SubdivideParams resolve(const SubdivideParams& params)
+{
+    SubdivideParams p = params;
+    visit_params(p,
+                 [](auto& field, const ParamInfo& info)
+                 {
+                     using T = std::decay_t<decltype(field)>;
+                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+                         check_limits(info, static_cast<double>(field),
+                                      "SubdivideParams." + std::string(info.key));
+                 });
+    if (p.method == SubdivideMethod::Loop && p.min_edge != 0.0)
+        throw InvalidInput("SubdivideParams.min_edge must be 0 for loop (Loop's weights assume "
+                           "every edge is split), not " +
+                           readable_number(p.min_edge));
+    return p;
+}
+
+namespace
+{
+
+constexpr std::uint32_t kNone = VertexAdjacency::kNone;
+
+// The point of SPEC §9 on the curve through p1 and p2 that the unit normals n1, n2 describe
+// (Volino/Phong); the midpoint where the normals say nothing (parallel, opposite, or edge-on).
+Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3f& n2)
+{
+    const Vec3d a = p1.cast<double>(), b = p2.cast<double>();
+    const Vec3d mid = 0.5 * (a + b);
+    const Vec3d na = n1.cast<double>(), nb = n2.cast<double>();
+    const Vec3d sum = na + nb;
+    if (!(sum.norm() > 1e-6) || !(na.norm() > 0.5) || !(nb.norm() > 0.5))
+        return mid.cast<float>();
+    const Vec3d nq = sum.normalized();
+    const Vec3d base = mid + (a - mid).dot(nq) * nq; // p'
+    const double chord = (a - b).norm();
+    auto lift = [&](const Vec3d& end, const Vec3d& n)
+    {
+        const Vec3d d = end - base;
+        const double along = d.dot(n);
+        if (!(std::abs(along) > 1e-12 * std::max(1.0, d.squaredNorm())))
+            return base; // the normal is edge-on: no curvature to follow
+        const double r = d.squaredNorm() / along;
+        const double h = std::clamp(r * (1.0 - n.dot(nq)), -chord, chord);
+        return Vec3d(base + h * nq);
+    };
+    const Vec3d q = 0.5 * (lift(a, na) + lift(b, nb));
+    return q.allFinite() ? q.cast<float>() : mid.cast<float>();
+}
+
+// The slot of neighbour `b` in `a`'s sorted list.
+std::size_t slot_of(const VertexAdjacency& adj, std::uint32_t a, std::uint32_t b)
+{
+    const auto first = adj.neighbors.begin() + adj.offsets[a];
+    const auto last = adj.neighbors.begin() + adj.offsets[a + 1];
+    return static_cast<std::size_t>(std::lower_bound(first, last, b) - adj.neighbors.begin());
+}
+
+void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, bool count_input)
+{
+    const std::size_t n = mesh.vertex_count();
+    const VertexAdjacency adj = build_adjacency(mesh.faces, n);
+    // Edges: the slots (a, b) with a < b, numbered in slot order (deterministic).
+    std::vector<std::uint32_t> edge_of_slot(adj.neighbors.size(), kNone);
+    std::vector<std::uint32_t> edge_a, edge_slot;
+    for (std::uint32_t a = 0; a < n; ++a)
+        for (std::size_t s = adj.offsets[a]; s < adj.offsets[a + 1]; ++s)
+            if (adj.neighbors[s] > a)
+            {
+                edge_of_slot[s] = static_cast<std::uint32_t>(edge_a.size());
+                edge_a.push_back(a);
+                edge_slot.push_back(static_cast<std::uint32_t>(s));
+            }
+    const std::size_t edges = edge_a.size();
+    if (count_input)
+        for (std::size_t e = 0; e < edges; ++e)
+        {
+            st.border_edges += adj.faces_on_edge[edge_slot[e]] == 1;
+            st.non_manifold_edges += adj.faces_on_edge[edge_slot[e]] > 2;
+        }
+
+    // Which edges split, and the index of each new vertex.
+    const double min2 = p.min_edge * p.min_edge;
+    std::vector<std::uint32_t> new_vertex(edges, kNone);
+    std::uint32_t next = static_cast<std::uint32_t>(n);
+    for (std::size_t e = 0; e < edges; ++e)
+    {
+        const std::uint32_t a = edge_a[e], b = adj.neighbors[edge_slot[e]];
+        if (p.min_edge == 0.0 ||
+            double((mesh.positions[a] - mesh.positions[b]).squaredNorm()) > min2)
+            new_vertex[e] = next++;
+    }
+    const std::size_t added = next - n;
+    st.split_edges += added;
+    if (added == 0)
+        return;
+
+    std::vector<Vec3f> normals;
+    if (p.method == SubdivideMethod::Curved)
+        normals = mesh.has_normals() ? mesh.normals : vertex_normals(mesh);
+
+    TriMesh out;
+    resize_channels(out, mesh, n + added);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          for (std::size_t v = r.begin(); v != r.end(); ++v)
+                              set_vertex(out, v, mesh, v);
+                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, edges, 4096),
+        [&](const tbb::blocked_range<std::size_t>& r)
+        {
+            for (std::size_t e = r.begin(); e != r.end(); ++e)
+            {
+                const std::uint32_t v = new_vertex[e];
+                if (v == kNone)
+                    continue;
+                const std::uint32_t a = edge_a[e], b = adj.neighbors[edge_slot[e]];
+                set_lerp(out, v, mesh, a, b, 0.5); // every channel: the ends' blend
+                const Vec3f& pa = mesh.positions[a];
+                const Vec3f& pb = mesh.positions[b];
+                if (p.method == SubdivideMethod::Curved)
+                    out.positions[v] = curved_point(pa, pb, normals[a], normals[b]);
+                else if (p.method == SubdivideMethod::Loop && adj.faces_on_edge[edge_slot[e]] == 2)
+                {
+                    // Loop's edge rule: 3/8 of each end, 1/8 of each opposite corner.
+                    const std::uint32_t c = adj.opposite[2 * edge_slot[e]];
+                    const std::uint32_t d = adj.opposite[2 * edge_slot[e] + 1];
+                    out.positions[v] =
+                        0.375f * (pa + pb) + 0.125f * (mesh.positions[c] + mesh.positions[d]);
+                    if (mesh.has_colors())
+                    {
+                        const Rgb8 &ca = mesh.colors[a], &cb = mesh.colors[b], &cc = mesh.colors[c],
+                                   &cd = mesh.colors[d];
+                        auto mix = [](int x, int y, int z, int w)
+                        { return detail::round_color(0.375 * (x + y) + 0.125 * (z + w)); };
+                        out.colors[v] = {mix(ca.r, cb.r, cc.r, cd.r), mix(ca.g, cb.g, cc.g, cd.g),
+                                         mix(ca.b, cb.b, cc.b, cd.b)};
+                    }
+                }
+            }
+        });
+    if (p.method == SubdivideMethod::Loop)
+    {
+        // Loop's vertex rule on the old vertices (positions only: a color sample stays).
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, n, 4096),
+            [&](const tbb::blocked_range<std::size_t>& r)
+            {
+                for (std::size_t v = r.begin(); v != r.end(); ++v)
+                {
+                    const Vec3f& x = mesh.positions[v];
+                    if (adj.kind[v] == VertexKind::Interior)
+                    {
+                        const auto nb = adj.neighbors_of(v);
+                        const double k = double(nb.size());
+                        const double c = 0.375 + 0.25 * std::cos(2.0 * std::numbers::pi / k);
+                        const auto beta = static_cast<float>((0.625 - c * c) / k);
+                        Vec3f sum = Vec3f::Zero();
+                        for (const std::uint32_t u : nb)
+                            sum += mesh.positions[u];
+                        out.positions[v] = (1.0f - float(k) * beta) * x + beta * sum;
+                    }
+                    else if (adj.kind[v] == VertexKind::Boundary)
+                    {
+                        Vec3f sum = Vec3f::Zero();
+                        int ends = 0;
+                        for (std::size_t s = adj.offsets[v]; s < adj.offsets[v + 1]; ++s)
+                            if (adj.faces_on_edge[s] == 1)
+                            {
+                                sum += mesh.positions[adj.neighbors[s]];
+                                ++ends;
+                            }
+                        if (ends == 2)
+                            out.positions[v] = 0.75f * x + 0.125f * sum;
+                    }
+                }
+            });
+    }
+
+    // Faces: 1 -> 1, 2, 3 or 4 by how many of their edges split; orientation kept.
+    auto mid = [&](std::uint32_t a, std::uint32_t b)
+    {
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        return new_vertex[edge_of_slot[slot_of(adj, lo, hi)]];
+    };
+    out.faces.reserve(mesh.faces.size() * 4);
+    for (const Face& f : mesh.faces)
+    {
+        if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2])
+        {
+            out.faces.push_back(f); // degenerate: not in the table, kept as it was
+            continue;
+        }
+        const std::uint32_t m[3] = {mid(f[0], f[1]), mid(f[1], f[2]), mid(f[2], f[0])};
+        const int split = (m[0] != kNone) + (m[1] != kNone) + (m[2] != kNone);
+        if (split == 0)
+        {
+            out.faces.push_back(f);
+            continue;
+        }
+        if (split == 3)
+        {
+            out.faces.push_back({f[0], m[0], m[2]});
+            out.faces.push_back({f[1], m[1], m[0]});
+            out.faces.push_back({f[2], m[2], m[1]});
+            out.faces.push_back({m[0], m[1], m[2]});
+            ++st.faces_1to4;
+            continue;
+        }
+        // Rotate the corners so that edge 0 (a, b) splits and, with two splits, edge 1 (b, c)
+        // too.
+        int k = 0;
+        if (split == 1)
+            k = m[0] != kNone ? 0 : m[1] != kNone ? 1 : 2;
+        else
+            k = m[2] == kNone ? 0 : m[0] == kNone ? 1 : 2;
+        const std::uint32_t a = f[k], b = f[(k + 1) % 3], c = f[(k + 2) % 3];
+        const std::uint32_t mab = m[k], mbc = m[(k + 1) % 3];
+        if (split == 1)
+        {
+            out.faces.push_back({a, mab, c});
+            out.faces.push_back({mab, b, c});
+            ++st.faces_1to2;
+            continue;
+        }
+        out.faces.push_back({mab, b, mbc});
+        // The quad (a, mab, mbc, c) by its shorter diagonal.
+        const auto& x = out.positions;
+        if ((x[a] - x[mbc]).squaredNorm() <= (x[mab] - x[c]).squaredNorm())
+        {
+            out.faces.push_back({a, mab, mbc});
+            out.faces.push_back({a, mbc, c});
+        }
+        else
+        {
+            out.faces.push_back({a, mab, c});
+            out.faces.push_back({mab, mbc, c});
+        }
+        ++st.faces_1to3;
+    }
+    out.origin = mesh.origin;
+    mesh = std::move(out);
+}
+
+} // namespace
+
+SubdivideResult subdivide(TriMesh& mesh, const SubdivideParams& params, const Progress* progress)
+{
+    validate(mesh);
+    SubdivideResult result;
+    result.params = resolve(params);
+    const bool had_normals = mesh.has_normals();
+    for (std::uint32_t s = 0; s < result.params.steps; ++s)
+    {
+        report(progress, "subdivide", s, result.params.steps);
+        one_step(mesh, result.params, result.stats, s == 0);
+    }
+    report(progress, "subdivide", result.params.steps, result.params.steps);
+    if (had_normals)
+        compute_normals(mesh);
+    return result;
+}
+
+} // namespace colorsurf::mesh

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// Step "subdivide": curved (Volino/Phong), Loop or midpoint subdivision of the job's mesh
+// (SPEC §9). Off by default: it multiplies the faces.
+#include "colorsurf/mesh/subdivide.h"
+
+#include "colorsurf/pipeline/steps/steps.h"
+
+namespace colorsurf::pipeline
+{
+
+Step subdivide_step()
+{
+    return {
+        .key = "subdivide",
+        .title = "subdivide",
+        .summary = "Subdivide a mesh: curved (on the surface the normals describe), loop or "
+                   "midpoint",
+        .details = "Every edge longer than --min-edge is split (0: every edge, x4 faces a step); "
+                   "faces split 1->2, 1->3 or 1->4, so no T-junction is made. A new vertex "
+                   "takes the mean color of its edge's ends (loop: Loop's weights) and lies on "
+                   "no scan line; normals are recomputed.",
+        .on_by_default = false,
+        .needs_lines = false,
+        .needs_mesh = true,
+        .defaults = [] { return StepParams(mesh::SubdivideParams{}); },
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
+        {
+            TriMesh& m = *state.mesh;
+            const mesh::SubdivideResult r =
+                mesh::subdivide(m, params.as<mesh::SubdivideParams>(), ctx.progress);
+            // New vertices are on no scan line: the cloud becomes the mesh's vertices, one
+            // line, without scan-line attributes (sample indices, line breaks).
+            ScanCloud cloud;
+            cloud.origin = m.origin;
+            cloud.mode = state.cloud.mode;
+            copy_shared_channels(cloud, m);
+            cloud.end_line();
+            state.cloud = std::move(cloud);
+            const mesh::SubdivideStats& s = r.stats;
+            StepOutcome out;
+            out.params = params_to_json(StepParams(r.params));
+            out.extra = {
+                {"split_edges", s.split_edges},   {"faces_1to2", s.faces_1to2},
+                {"faces_1to3", s.faces_1to3},     {"faces_1to4", s.faces_1to4},
+                {"border_edges", s.border_edges}, {"non_manifold_edges", s.non_manifold_edges}};
+            return out;
+        },
+    };
+}
+
+} // namespace colorsurf::pipeline
