@@ -10,3 +10,8 @@ endforeach()
 add_executable(fuzz_pipeline pipeline_fuzz.cpp)
 target_link_libraries(fuzz_pipeline PRIVATE colorsurf::pipeline colorsurf_options)
 target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
+
+# Random small meshes through the mesh algorithms (smoothing, subdivision).
+add_executable(fuzz_mesh mesh_fuzz.cpp)
+target_link_libraries(fuzz_mesh PRIVATE colorsurf::mesh colorsurf_options)
+target_link_options(fuzz_mesh PRIVATE -fsanitize=fuzzer)

@@ -8,12 +8,13 @@ seconds=${1:-20}
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$(nproc)"
 work=build/fuzz/corpus
-for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline; do
+for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh; do
   corpus="$work/$target"
   mkdir -p "$corpus"
   # Seed with every fixture of this format (good and bad).
   case $target in
     camera | pipeline) extensions=(json) ;;
+    mesh) extensions=(none) ;; # random bytes are meshes already
     gltf) extensions=(gltf glb) ;;
     *) extensions=("$target") ;;
   esac
