@@ -359,6 +359,13 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
         }
     }
     report(progress, "smooth mesh", p.iterations, p.iterations);
+    // An explicit step past its stability limit grows without bound; say so rather than
+    // hand on infinite coordinates (the mesh is left as it was).
+    for (const Vec3f& x : a)
+        if (!x.allFinite())
+            throw InvalidInput("MeshSmoothParams.step " + readable_number(p.step) +
+                               " diverged (positions became infinite): take a smaller step or "
+                               "the implicit one");
     mesh.positions = std::move(a);
     st.clamped_cotangents = sm.clamped.load();
 
