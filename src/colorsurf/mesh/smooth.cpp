@@ -104,29 +104,66 @@ struct Smoother
     // One umbrella pass: out = in + f * (weighted mean of the neighbours - in).
     void pass(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, SmoothWeights w, float f)
     {
+        switch (w)
+        {
+        case SmoothWeights::Uniform:
+            return pass_with<SmoothWeights::Uniform>(in, out, f);
+        case SmoothWeights::Fujiwara:
+            return pass_with<SmoothWeights::Fujiwara>(in, out, f);
+        case SmoothWeights::Cotan:
+            return pass_with<SmoothWeights::Cotan>(in, out, f);
+        }
+    }
+
+    // The pass for one kind of weights, so the uniform one (the default) is a plain sum of the
+    // neighbours: a third of the instructions of the general loop.
+    template <SmoothWeights W>
+    void pass_with(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, float f)
+    {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 2048),
                           [&](const tbb::blocked_range<std::size_t>& r)
                           {
+                              const std::uint32_t* nbr = adj.neighbors.data();
                               for (std::size_t i = r.begin(); i != r.end(); ++i)
                               {
-                                  out[i] = in[i];
+                                  const Vec3f x = in[i];
+                                  out[i] = x;
                                   if (moves[i] == 0)
                                       continue;
-                                  const auto v = static_cast<std::uint32_t>(i);
                                   Vec3f sum = Vec3f::Zero();
                                   float total = 0.0f;
-                                  for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
+                                  const std::size_t first = adj.offsets[i],
+                                                    last = adj.offsets[i + 1];
+                                  if (moves[i] == 2)
                                   {
                                       // A border vertex follows its two border neighbours only
                                       // (uniformly): it slides along the border, never off it.
-                                      if (moves[i] == 2 && adj.faces_on_edge[s] != 1)
-                                          continue;
-                                      const float wij = moves[i] == 2 ? 1.0f : weight(in, w, v, s);
-                                      sum += wij * (in[adj.neighbors[s]] - in[i]);
-                                      total += wij;
+                                      for (std::size_t s = first; s < last; ++s)
+                                          if (adj.faces_on_edge[s] == 1)
+                                          {
+                                              sum += in[nbr[s]] - x;
+                                              total += 1.0f;
+                                          }
+                                  }
+                                  else if constexpr (W == SmoothWeights::Uniform)
+                                  {
+                                      for (std::size_t s = first; s < last; ++s)
+                                          sum += in[nbr[s]];
+                                      total = float(last - first);
+                                      sum -= total * x;
+                                  }
+                                  else
+                                  {
+                                      const auto v = static_cast<std::uint32_t>(i);
+                                      for (std::size_t s = first; s < last; ++s)
+                                      {
+                                          const float wij = weight(in, W, v, s);
+                                          sum += wij * (in[nbr[s]] - x);
+                                          total += wij;
+                                      }
                                   }
                                   if (std::abs(total) > 1e-20f)
-                                      out[i] = in[i] + (f / total) * sum;
+                                      out[i] = x + (f / total) * sum;
                               }
                           });
     }
