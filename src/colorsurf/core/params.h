@@ -75,6 +75,21 @@ bool within_limits(const ParamInfo& info, double value);
 /// `name` is what the user typed (`--max-run`, `despike.max_run`).
 void check_limits(const ParamInfo& info, double value, std::string_view name);
 
+/// Checks every number of a parameter struct against its limits (visit_params), naming a
+/// field out of range as "STRUCT.key" ("MeshSmoothParams.lambda must be in (0, 1], not 2").
+template <class P>
+void check_param_limits(P& params, std::string_view struct_name)
+{
+    visit_params(params,
+                 [&](auto& field, const ParamInfo& info)
+                 {
+                     using T = std::decay_t<decltype(field)>;
+                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+                         check_limits(info, static_cast<double>(field),
+                                      std::string(struct_name) + "." + std::string(info.key));
+                 });
+}
+
 /// The words of E as one static array of string views.
 template <Worded E>
 inline constexpr auto kWordsOf = []

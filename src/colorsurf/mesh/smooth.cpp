@@ -22,14 +22,7 @@ namespace colorsurf::mesh
 MeshSmoothParams resolve(const MeshSmoothParams& params)
 {
     MeshSmoothParams p = params;
-    visit_params(p,
-                 [](auto& field, const ParamInfo& info)
-                 {
-                     using T = std::decay_t<decltype(field)>;
-                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-                         check_limits(info, static_cast<double>(field),
-                                      "MeshSmoothParams." + std::string(info.key));
-                 });
+    check_param_limits(p, "MeshSmoothParams");
     if (p.method == SmoothMethod::Taubin)
     {
         if (p.mu == 0.0)

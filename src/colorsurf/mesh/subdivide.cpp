@@ -20,14 +20,7 @@ namespace colorsurf::mesh
 SubdivideParams resolve(const SubdivideParams& params)
 {
     SubdivideParams p = params;
-    visit_params(p,
-                 [](auto& field, const ParamInfo& info)
-                 {
-                     using T = std::decay_t<decltype(field)>;
-                     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-                         check_limits(info, static_cast<double>(field),
-                                      "SubdivideParams." + std::string(info.key));
-                 });
+    check_param_limits(p, "SubdivideParams");
     if (p.method == SubdivideMethod::Loop && p.min_edge != 0.0)
         throw InvalidInput("SubdivideParams.min_edge must be 0 for loop (Loop's weights assume "
                            "every edge is split), not " +
