@@ -2,11 +2,15 @@
 // colorsurf vs Open3D reading the same files in one process: the ASC/XYZRGB text reader and
 // the binary PLY reader (issue 2: text >= 3x, binary PLY >= 2x Open3D's).
 #include "bench_data.h"
+#include "colorsurf/mesh/smooth.h"
+#include "colorsurf/mesh/triangulate.h"
 #include "filters.h"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
+#include <map>
 #include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/io/PointCloudIO.h>
 #include <tbb/global_control.h>
 
@@ -118,6 +122,81 @@ BENCHMARK(BM_StatisticalOutliers_Open3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StatisticalOutliers_colorsurf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelDownsample_Open3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelDownsample_colorsurf)->Unit(benchmark::kMillisecond);
+
+// Mesh smoothing on the same colored scan mesh (triangulated once), 10 iterations, the same
+// λ and μ, uniform weights: Open3D's FilterSmoothLaplacian and FilterSmoothTaubin (OpenMP) against
+// mesh::smooth_mesh (TBB). Each iteration starts from a fresh copy, outside the timing.
+const TriMesh& scan_mesh(std::uint32_t points)
+{
+    static std::map<std::uint32_t, TriMesh> cache;
+    auto it = cache.find(points);
+    if (it == cache.end())
+        it = cache.emplace(points, mesh::triangulate_scan(scan_of(points)).mesh).first;
+    return it->second;
+}
+
+open3d::geometry::TriangleMesh to_open3d(const TriMesh& m)
+{
+    open3d::geometry::TriangleMesh out;
+    out.vertices_.reserve(m.vertex_count());
+    for (const Vec3f& p : m.positions)
+        out.vertices_.push_back(p.cast<double>());
+    for (const Rgb8 c : m.colors)
+        out.vertex_colors_.emplace_back(c.r / 255.0, c.g / 255.0, c.b / 255.0);
+    for (const Face& f : m.faces)
+        out.triangles_.emplace_back(int(f[0]), int(f[1]), int(f[2]));
+    return out;
+}
+
+constexpr int kSmoothIterations = 10;
+constexpr double kLambda = 0.5, kMu = -0.53;
+
+void BM_MeshLaplace_Open3D(benchmark::State& state)
+{
+    const auto o3d = to_open3d(scan_mesh(std::uint32_t(state.range(0))));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(o3d.FilterSmoothLaplacian(
+            kSmoothIterations, kLambda, open3d::geometry::MeshBase::FilterScope::Vertex));
+    state.counters["vertices"] = double(o3d.vertices_.size());
+}
+
+void BM_MeshTaubin_Open3D(benchmark::State& state)
+{
+    const auto o3d = to_open3d(scan_mesh(std::uint32_t(state.range(0))));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(o3d.FilterSmoothTaubin(
+            kSmoothIterations, kLambda, kMu, open3d::geometry::MeshBase::FilterScope::Vertex));
+    state.counters["vertices"] = double(o3d.vertices_.size());
+}
+
+void colorsurf_smooth(benchmark::State& state, mesh::SmoothMethod method)
+{
+    const TriMesh& m = scan_mesh(std::uint32_t(state.range(0)));
+    const mesh::MeshSmoothParams p{
+        .method = method, .lambda = kLambda, .mu = kMu, .iterations = kSmoothIterations};
+    for (auto _ : state)
+    {
+        state.PauseTiming();
+        TriMesh copy = m;
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(mesh::smooth_mesh(copy, p));
+    }
+    state.counters["vertices"] = double(m.vertex_count());
+}
+
+void BM_MeshLaplace_colorsurf(benchmark::State& s)
+{
+    colorsurf_smooth(s, mesh::SmoothMethod::Laplace);
+}
+void BM_MeshTaubin_colorsurf(benchmark::State& s)
+{
+    colorsurf_smooth(s, mesh::SmoothMethod::Taubin);
+}
+
+BENCHMARK(BM_MeshLaplace_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshLaplace_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshTaubin_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshTaubin_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace colorsurf::bench
