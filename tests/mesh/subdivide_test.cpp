@@ -9,6 +9,7 @@
 #include <cmath>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <vector>
 
 namespace colorsurf
 {
@@ -56,6 +57,31 @@ TEST(Subdivide, CurvedPointsLieOnTheSphereFarCloserThanMidpoints)
     EXPECT_LT(curved_error, 1e-5);
     EXPECT_GT(midpoint_error, 0.02);
     EXPECT_LT(curved_error, 0.01 * midpoint_error);
+}
+
+// Scan normals are noisy: a curved point must stay near its edge whatever they say (the first
+// sample processed mesh showed spikes where normals disagreed with their edge).
+TEST(Subdivide, CurvedPointsStayNearTheirEdgeWhenNormalsDisagree)
+{
+    TriMesh m;
+    m.positions = {Vec3f(0, 0, 0), Vec3f(2, 0, 0), Vec3f(1, 1, 0)};
+    m.faces = {{0, 1, 2}};
+    const float c = std::cos(1.2f), s = std::sin(1.2f); // normals ~137 degrees apart
+    for (const auto& normals :
+         {std::vector<Vec3f>{{-s, 0, c}, {s, 0, c}, {0, 0, 1}},              // a crease: midpoint
+          std::vector<Vec3f>{{-0.6f, 0, 0.8f}, {0.6f, 0, 0.8f}, {0, 0, 1}},  // 74 degrees
+          std::vector<Vec3f>{{0, 0.8f, 0.6f}, {0, -0.8f, 0.6f}, {0, 0, 1}}}) // twisted
+    {
+        TriMesh t = m;
+        t.normals = normals;
+        (void)mesh::subdivide(t, {.method = SubdivideMethod::Curved});
+        for (std::size_t i = 3; i < t.vertex_count(); ++i)
+        {
+            // Within a quarter of the longest edge (2.83) of the face's plane.
+            EXPECT_LE(std::abs(t.positions[i].z()), 0.25f * 2.83f) << i;
+            ASSERT_TRUE(t.positions[i].allFinite());
+        }
+    }
 }
 
 TEST(Subdivide, EveryEdgeStepMultipliesFacesByFourWithOneVertexPerEdgeClosedStaysClosed)

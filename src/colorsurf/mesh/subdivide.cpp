@@ -41,7 +41,9 @@ Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3
     const Vec3d mid = 0.5 * (a + b);
     const Vec3d na = n1.cast<double>(), nb = n2.cast<double>();
     const Vec3d sum = na + nb;
-    if (!(sum.norm() > 1e-6) || !(na.norm() > 0.5) || !(nb.norm() > 0.5))
+    // Normals more than 90 degrees apart describe a crease (or a flipped normal), not a curve
+    // through both ends: the midpoint.
+    if (!(sum.norm() > 1e-6) || !(na.norm() > 0.5) || !(nb.norm() > 0.5) || !(na.dot(nb) > 0.0))
         return mid.cast<float>();
     const Vec3d nq = sum.normalized();
     const Vec3d base = mid + (a - mid).dot(nq) * nq; // p'
@@ -53,7 +55,9 @@ Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3
         if (!(std::abs(along) > 1e-12 * std::max(1.0, d.squaredNorm())))
             return base; // the normal is edge-on: no curvature to follow
         const double r = d.squaredNorm() / along;
-        const double h = std::clamp(r * (1.0 - n.dot(nq)), -chord, chord);
+        // A circular arc between normals up to 90 degrees apart rises at most tan(22.5°)/2
+        // ≈ 0.21 of its chord: beyond a quarter, the normals disagree with the edge.
+        const double h = std::clamp(r * (1.0 - n.dot(nq)), -0.25 * chord, 0.25 * chord);
         return Vec3d(base + h * nq);
     };
     const Vec3d q = 0.5 * (lift(a, na) + lift(b, nb));
