@@ -76,6 +76,16 @@ std::string normal_mesh(const test::TempDir& dir, std::size_t faces)
     return quoted(dir / "m.obj");
 }
 
+// A case that runs `command SCAN OUT FLAGS` on a small normal scan.
+std::function<std::string(const test::TempDir&)> on_scan(std::string command, std::string flags)
+{
+    return [=](const test::TempDir& d)
+    {
+        normal_scan(d, 2000, "s.ply");
+        return command + " " + quoted(d / "s.ply") + " " + quoted(d / "o.ply") + " " + flags;
+    };
+}
+
 std::string one_face_obj(std::size_t copies)
 {
     return "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + repeat("f 1 2 3\n", copies);
@@ -193,14 +203,7 @@ std::vector<Case> corpus()
              return "info " + quoted(d / "s.asc");
          },
          2, "expected a number"},
-        {"box_nan",
-         [](D d)
-         {
-             normal_scan(d, 2000, "s.ply");
-             return "delete " + quoted(d / "s.ply") + " " + quoted(d / "o.ply") +
-                    " --box nan,0,0,1,1,1";
-         },
-         1, "not a finite number"},
+        {"box_nan", on_scan("delete", "--box nan,0,0,1,1,1"), 1, "not a finite number"},
         {"frame_plus_zero_rows",
          [](D d)
          {
@@ -318,21 +321,8 @@ std::vector<Case> corpus()
          2, "after step \"delete_broken_lines\" 0 of the input's 200 are left"},
         {"unknown_command", [](D) { return std::string("frobnicate"); }, 1,
          "unknown command 'frobnicate'"},
-        {"empty_lines_value",
-         [](D d)
-         {
-             normal_scan(d, 2000, "s.ply");
-             return "delete " + quoted(d / "s.ply") + " " + quoted(d / "o.ply") + " --lines ''";
-         },
-         1, "an empty value"},
-        {"viewpoint_nan",
-         [](D d)
-         {
-             normal_scan(d, 2000, "s.ply");
-             return "mesh " + quoted(d / "s.ply") + " " + quoted(d / "o.ply") +
-                    " --viewpoint nan,0,0";
-         },
-         1, "not a finite number"},
+        {"empty_lines_value", on_scan("delete", "--lines ''"), 1, "an empty value"},
+        {"viewpoint_nan", on_scan("mesh", "--viewpoint nan,0,0"), 1, "not a finite number"},
         {"gltf_encoded_parent_uri",
          [](D d)
          {
