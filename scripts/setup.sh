@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages colorsurf needs. Idempotent: installs only what is missing.
 # Works as root or through sudo. Usage: scripts/setup.sh [--peers]
-#   --peers  also the peer libraries the side-by-side benchmarks compare with (Open3D, PCL: large)
+#   --peers  also the peer libraries the side-by-side benchmarks compare with (Open3D, PCL,
+#            OpenMesh: large)
 set -euo pipefail
 
 packages=(
@@ -12,7 +13,7 @@ packages=(
   libassimp-dev                       # tests: our meshes must load in assimp
 )
 if [[ "${1:-}" == "--peers" ]]; then
-  packages+=(libopen3d-dev libpcl-dev)
+  packages+=(libopen3d-dev libpcl-dev libopenmesh-dev)
 fi
 
 missing=()

@@ -5,6 +5,7 @@
 #include "colorsurf/mesh/smooth.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "filters.h"
+#include "mesh_smoothing.h"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
@@ -126,15 +127,6 @@ BENCHMARK(BM_VoxelDownsample_colorsurf)->Unit(benchmark::kMillisecond);
 // Mesh smoothing on the same colored scan mesh (triangulated once), 10 iterations, the same
 // λ and μ, uniform weights: Open3D's FilterSmoothLaplacian and FilterSmoothTaubin (OpenMP) against
 // mesh::smooth_mesh (TBB). Each iteration starts from a fresh copy, outside the timing.
-const TriMesh& scan_mesh(std::uint32_t points)
-{
-    static std::map<std::uint32_t, TriMesh> cache;
-    auto it = cache.find(points);
-    if (it == cache.end())
-        it = cache.emplace(points, mesh::triangulate_scan(scan_of(points)).mesh).first;
-    return it->second;
-}
-
 open3d::geometry::TriangleMesh to_open3d(const TriMesh& m)
 {
     open3d::geometry::TriangleMesh out;
@@ -147,9 +139,6 @@ open3d::geometry::TriangleMesh to_open3d(const TriMesh& m)
         out.triangles_.emplace_back(int(f[0]), int(f[1]), int(f[2]));
     return out;
 }
-
-constexpr int kSmoothIterations = 10;
-constexpr double kLambda = 0.5, kMu = -0.53;
 
 void BM_MeshLaplace_Open3D(benchmark::State& state)
 {
@@ -167,21 +156,6 @@ void BM_MeshTaubin_Open3D(benchmark::State& state)
         benchmark::DoNotOptimize(o3d.FilterSmoothTaubin(
             kSmoothIterations, kLambda, kMu, open3d::geometry::MeshBase::FilterScope::Vertex));
     state.counters["vertices"] = double(o3d.vertices_.size());
-}
-
-void colorsurf_smooth(benchmark::State& state, mesh::SmoothMethod method)
-{
-    const TriMesh& m = scan_mesh(std::uint32_t(state.range(0)));
-    const mesh::MeshSmoothParams p{
-        .method = method, .lambda = kLambda, .mu = kMu, .iterations = kSmoothIterations};
-    for (auto _ : state)
-    {
-        state.PauseTiming();
-        TriMesh copy = m;
-        state.ResumeTiming();
-        benchmark::DoNotOptimize(mesh::smooth_mesh(copy, p));
-    }
-    state.counters["vertices"] = double(m.vertex_count());
 }
 
 void BM_MeshLaplace_colorsurf(benchmark::State& s)
