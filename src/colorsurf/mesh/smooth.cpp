@@ -94,6 +94,18 @@ struct Smoother
         }
     }
 
+    // The share of slot s (edge i-j) in the area of i's one ring: each face around i shows on
+    // two of its slots, so half of each face on the edge (a quarter of its cross product).
+    float ring_area(const std::vector<Vec3f>& x, std::uint32_t i, std::size_t slot) const
+    {
+        const std::uint32_t j = adj.neighbors[slot];
+        float area = 0.0f;
+        for (int k = 0; k < 2; ++k)
+            if (const std::uint32_t o = adj.opposite[2 * slot + k]; o != VertexAdjacency::kNone)
+                area += 0.25f * (x[j] - x[i]).cross(x[o] - x[i]).norm();
+        return area;
+    }
+
     // One umbrella pass: out = in + f * (weighted mean of the neighbours - in).
     void pass(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, SmoothWeights w, float f)
     {
@@ -164,32 +176,28 @@ struct Smoother
     // Desbrun's explicit step (4.28-4.29): x += dt / (4A) * sum (cot a + cot b)(x_j - x_i).
     void flow(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, float dt)
     {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, in.size(), 2048),
-            [&](const tbb::blocked_range<std::size_t>& r)
-            {
-                for (std::size_t i = r.begin(); i != r.end(); ++i)
-                {
-                    out[i] = in[i];
-                    if (moves[i] != 1)
-                        continue;
-                    const auto v = static_cast<std::uint32_t>(i);
-                    Vec3f sum = Vec3f::Zero();
-                    float area = 0.0f;
-                    for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
-                    {
-                        const std::uint32_t j = adj.neighbors[s];
-                        sum += weight(in, SmoothWeights::Cotan, v, s) * (in[j] - in[i]);
-                        // Each face around i shows on two of its slots: half each.
-                        for (int k = 0; k < 2; ++k)
-                            if (const std::uint32_t o = adj.opposite[2 * s + k];
-                                o != VertexAdjacency::kNone)
-                                area += 0.25f * (in[j] - in[i]).cross(in[o] - in[i]).norm();
-                    }
-                    if (area > 1e-30f)
-                        out[i] = in[i] + (dt / (4.0f * area)) * sum;
-                }
-            });
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 2048),
+                          [&](const tbb::blocked_range<std::size_t>& r)
+                          {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              {
+                                  out[i] = in[i];
+                                  if (moves[i] != 1)
+                                      continue;
+                                  const auto v = static_cast<std::uint32_t>(i);
+                                  Vec3f sum = Vec3f::Zero();
+                                  float area = 0.0f;
+                                  for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
+                                  {
+                                      const std::uint32_t j = adj.neighbors[s];
+                                      sum +=
+                                          weight(in, SmoothWeights::Cotan, v, s) * (in[j] - in[i]);
+                                      area += ring_area(in, v, s);
+                                  }
+                                  if (area > 1e-30f)
+                                      out[i] = in[i] + (dt / (4.0f * area)) * sum;
+                              }
+                          });
     }
 };
 
@@ -222,9 +230,7 @@ std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
         {
             const std::uint32_t j = adj.neighbors[s];
             const double w = std::max(0.0, double(sm.weight(x, SmoothWeights::Cotan, v, s)));
-            for (int k = 0; k < 2; ++k)
-                if (const std::uint32_t o = adj.opposite[2 * s + k]; o != VertexAdjacency::kNone)
-                    area += 0.25 * double((x[j] - x[i]).cross(x[o] - x[i]).norm());
+            area += double(sm.ring_area(x, v, s));
             diagonal += dt * w;
             if (index[j] >= 0)
                 triplets.emplace_back(index[i], index[j], -dt * w);

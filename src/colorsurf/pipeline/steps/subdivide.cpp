@@ -31,12 +31,9 @@ Step subdivide_step()
                 mesh::subdivide(m, params.as<mesh::SubdivideParams>(), ctx.progress);
             // New vertices are on no scan line: the cloud becomes the mesh's vertices, one
             // line, without scan-line attributes (sample indices, line breaks).
-            ScanCloud cloud;
-            cloud.origin = m.origin;
-            cloud.mode = state.cloud.mode;
-            copy_shared_channels(cloud, m);
-            cloud.end_line();
-            state.cloud = std::move(cloud);
+            const ScanMode mode = state.cloud.mode;
+            state.cloud = to_scan_cloud(m);
+            state.cloud.mode = mode;
             const mesh::SubdivideStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));
