@@ -468,31 +468,31 @@ TEST_P(Adversarial, ExitsAsATrustedToolWouldWithinItsBudget)
 INSTANTIATE_TEST_SUITE_P(Corpus, Adversarial, testing::ValuesIn(corpus()),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
+// `colorsurf info --json` of a file written with `content`: the JSON, or a discarded value
+// (with a failure) when the command fails.
+nlohmann::json info_of(const test::TempDir& dir, const std::string& name, std::string_view content)
+{
+    test::write_file(dir / name, content);
+    const auto r = test::run_cli("info " + quoted(dir / name) + " --json", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out, nullptr, false);
+}
+
 // What the corpus cannot say through exit codes alone.
 TEST(AdversarialOutputs, ByteOrderMarkKeepsTheFirstObjVertexAndNonUtf8NamesReachTheJson)
 {
     test::TempDir dir;
-    test::write_file(dir / "b.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    const auto r = test::run_cli("info " + quoted(dir / "b.obj") + " --json", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto j = nlohmann::json::parse(r.out);
+    const auto j = info_of(dir, "b.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     EXPECT_EQ(j["points"], 3);
     EXPECT_EQ(j["faces"], 1);
-    test::write_file(dir / "n\xff.xyz", "1 2 3\n0 0 0\n");
-    const auto n = test::run_cli("info " + quoted(dir / "n\xff.xyz") + " --json", dir);
-    ASSERT_EQ(n.exit_code, 0) << n.err;
     // Valid UTF-8 (the bad bytes become replacement characters), with the name in it.
-    const auto parsed = nlohmann::json::parse(n.out, nullptr, false);
-    EXPECT_FALSE(parsed.is_discarded()) << n.out;
+    EXPECT_FALSE(info_of(dir, "n\xff.xyz", "1 2 3\n0 0 0\n").is_discarded());
 }
 
 TEST(AdversarialOutputs, AEuropeanCsvReadsDecimalCommas)
 {
     test::TempDir dir;
-    test::write_file(dir / "e.csv", "x;y;z\n1,5;2,5;3,5\n4;5;6\n");
-    const auto r = test::run_cli("info " + quoted(dir / "e.csv") + " --json", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto j = nlohmann::json::parse(r.out);
+    const auto j = info_of(dir, "e.csv", "x;y;z\n1,5;2,5;3,5\n4;5;6\n");
     EXPECT_EQ(j["points"], 2);
     EXPECT_DOUBLE_EQ(j["bbox"]["min"][0].get<double>(), 1.5);
     EXPECT_DOUBLE_EQ(j["bbox"]["min"][2].get<double>(), 3.5);
