@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan+UBSan) and runs each for a bounded time, seeded with
+# Builds the libFuzzer targets (they are part of the clang ASan+UBSan build, so after the
+# sanitizer tests this build has nothing left to do) and runs each for a bounded time, seeded with
 # the checked-in fixtures. Fails on the first crash, leak, UB report or timeout.
 # Usage: scripts/fuzz.sh [seconds per target, default 20]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$(nproc)"
-work=build/fuzz/corpus
+cmake --preset asan-ubsan >/dev/null
+cmake --build --preset asan-ubsan -j "$(nproc)"
+build=build/asan-ubsan
+work=$build/corpus
 for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh; do
   corpus="$work/$target"
   mkdir -p "$corpus"
@@ -23,7 +25,7 @@ for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh; do
   done
   echo "-- fuzz_$target for ${seconds}s"
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    "build/fuzz/fuzz/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 \
-    -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=build/fuzz/ 2>&1 | tail -n 12
+    "$build/fuzz/fuzz_$target" "$corpus" -max_total_time="$seconds" -timeout=10 \
+    -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ 2>&1 | tail -n 12
   echo "fuzz_$target: no crash in ${seconds}s"
 done

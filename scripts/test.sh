@@ -15,12 +15,12 @@ cmake --build --preset release -j "$jobs"
 ctest --preset release -j "$jobs"
 [[ "${1:-}" == "--quick" ]] && exit 0
 
-echo "== ASan + UBSan build and tests"
+echo "== ASan + UBSan build (clang) and tests"
 cmake --preset asan-ubsan >/dev/null
 cmake --build --preset asan-ubsan -j "$jobs"
 ctest --preset asan-ubsan -j "$jobs"
 
-# The fuzz build is clang's: it compiles the whole library (core, io, scan, mesh, pipeline) as
-# well as the fuzzers, beside the GCC builds above.
-echo "== fuzzing each reader (clang build of the library)"
+# The sanitizer build is clang's and holds the fuzzers too: one more compile of the library
+# instead of two (a third of the test command's time went to a separate fuzz build).
+echo "== fuzzing each reader (the clang ASan+UBSan build)"
 scripts/fuzz.sh "${COLORSURF_FUZZ_SECONDS:-20}"

@@ -47,3 +47,15 @@ if(OpenMesh_FOUND OR TARGET OpenMeshTools)
 else()
   message(STATUS "colorsurf: OpenMesh not found, skipping its side-by-side benchmark")
 endif()
+
+# CGAL is header-only on Debian 12 (libcgal-dev); smooth_shape needs Eigen, found above.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(colorsurf_peers_cgal ../main.cpp cgal_bench.cpp)
+  target_include_directories(colorsurf_peers_cgal PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_cgal PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        CGAL::CGAL Eigen3::Eigen)
+  message(STATUS "colorsurf: CGAL ${CGAL_VERSION} found, building bench/peers/cgal_bench")
+else()
+  message(STATUS "colorsurf: CGAL not found, skipping its side-by-side benchmark")
+endif()

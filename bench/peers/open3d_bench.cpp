@@ -167,10 +167,26 @@ void BM_MeshTaubin_colorsurf(benchmark::State& s)
     colorsurf_smooth(s, mesh::SmoothMethod::Taubin);
 }
 
+// One Loop subdivision step: Open3D's SubdivideLoop against mesh::subdivide (both blend colors).
+void BM_MeshLoop_Open3D(benchmark::State& state)
+{
+    const auto o3d = to_open3d(scan_mesh(std::uint32_t(state.range(0))));
+    std::size_t faces = 0;
+    for (auto _ : state)
+        faces = o3d.SubdivideLoop(1)->triangles_.size();
+    state.counters["faces"] = double(faces);
+}
+void BM_MeshLoop_colorsurf(benchmark::State& s)
+{
+    colorsurf_loop(s);
+}
+
 BENCHMARK(BM_MeshLaplace_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeshLaplace_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeshTaubin_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeshTaubin_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshLoop_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshLoop_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace colorsurf::bench

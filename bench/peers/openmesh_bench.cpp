@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 // colorsurf vs OpenMesh on the same scan mesh in one process (issue 12): 10 iterations of
 // uniform Laplace smoothing, OpenMesh's JacobiLaplaceSmootherT (C0, tangential and normal:
-// uniform weights, step 0.5) against mesh::smooth_mesh with λ 0.5.
+// uniform weights, step 0.5) against mesh::smooth_mesh with λ 0.5; one step of Loop subdivision,
+// OpenMesh's LoopT (positions only: its new vertices have no color) against mesh::subdivide.
 #include "mesh_smoothing.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 namespace colorsurf::bench
 {
@@ -56,8 +58,33 @@ void BM_MeshLaplace_colorsurf(benchmark::State& s)
     colorsurf_smooth(s, mesh::SmoothMethod::Laplace);
 }
 
+void BM_MeshLoop_OpenMesh(benchmark::State& state)
+{
+    const OMesh original = to_openmesh(scan_mesh(std::uint32_t(state.range(0))));
+    std::size_t faces = 0;
+    for (auto _ : state)
+    {
+        state.PauseTiming();
+        OMesh m = original;
+        state.ResumeTiming();
+        OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
+        loop.attach(m);
+        loop(1);
+        loop.detach();
+        faces = m.n_faces();
+    }
+    state.counters["faces"] = double(faces);
+}
+
+void BM_MeshLoop_colorsurf(benchmark::State& s)
+{
+    colorsurf_loop(s);
+}
+
 BENCHMARK(BM_MeshLaplace_OpenMesh)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeshLaplace_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshLoop_OpenMesh)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeshLoop_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace colorsurf::bench

@@ -79,10 +79,11 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(step("synthesize", 0, sample.cloud.size(), ms));
                 report.steps.back().params = pipeline::to_json(params, sample.truth)["params"];
                 input = dir / "sample.asc";
+                const ScanCloud& cloud = sample.cloud; // clang 14 cannot capture a binding
                 auto [ok, wms] = pipeline::timed(
                     [&]
                     {
-                        write_output(sample.cloud, {}, input, {}, ctx);
+                        write_output(cloud, {}, input, {}, ctx);
                         return true;
                     });
                 report.steps.push_back(

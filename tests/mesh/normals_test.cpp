@@ -3,6 +3,7 @@
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
+#include <random>
 #include <gtest/gtest.h>
 
 namespace colorsurf::mesh
@@ -51,6 +52,36 @@ INSTANTIATE_TEST_SUITE_P(Normals, SphereNormals,
                              }
                              return "Angle";
                          });
+
+// The angle weights come from a polynomial arctangent: against std::atan2 in double on a mesh
+// with every kind of corner (sharp, right, obtuse: a jittered icosphere, edges ~0.15 long),
+// the normals agree.
+TEST(Normals, AngleWeightsMatchTheExactAnglesOnAnIrregularMesh)
+{
+    TriMesh mesh = test::icosphere(3);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> jitter(-0.04f, 0.04f);
+    for (Vec3f& p : mesh.positions)
+        p += Vec3f(jitter(rng), jitter(rng), jitter(rng));
+    std::vector<Vec3d> exact(mesh.vertex_count(), Vec3d::Zero());
+    for (const Face& t : mesh.faces)
+        for (int k = 0; k < 3; ++k)
+        {
+            const Vec3d a = mesh.positions[t[k]].cast<double>();
+            const Vec3d u = mesh.positions[t[(k + 1) % 3]].cast<double>() - a;
+            const Vec3d v = mesh.positions[t[(k + 2) % 3]].cast<double>() - a;
+            const Vec3d n = u.cross(v);
+            exact[t[k]] += std::atan2(n.norm(), u.dot(v)) * n.normalized();
+        }
+    const std::vector<Vec3f> n = vertex_normals(mesh, NormalWeighting::Angle);
+    double worst = 0.0; // radians, from atan2 in double (acos of a float dot cannot see 0.02 deg)
+    for (std::size_t v = 0; v < n.size(); ++v)
+    {
+        const Vec3d a = n[v].cast<double>(), b = exact[v];
+        worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)));
+    }
+    EXPECT_LT(worst, 1e-4);
+}
 
 TEST(Normals, FaceNormalsOfASphereAreOutwardUnitVectors)
 {

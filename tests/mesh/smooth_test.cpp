@@ -7,6 +7,7 @@
 #include "colorsurf/mesh/smooth.h"
 #include "support/mesh_fixtures.h"
 
+#include <Eigen/SparseLU>
 #include <cmath>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -120,6 +121,82 @@ TEST(MeshSmooth, ImplicitDesbrunStaysFiniteWhereTheExplicitStepDiverges)
     EXPECT_GT(r.stats.solver_iterations, 0u);
 }
 
+// One implicit step against a direct solve of the same backward-Euler system, assembled here
+// from its definition: (4A_i + dt sum_j w_ij) x'_i - dt sum_j w_ij x'_j = 4A_i x_i, w_ij = cot
+// a + cot b, A_i the area of the faces around i, border vertices known (an open bumpy grid,
+// no cotangent clamped).
+TEST(MeshSmooth, ImplicitStepSolvesTheBackwardEulerSystem)
+{
+    TriMesh m = test::grid_mesh(14, 17);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> bump(-0.3f, 0.3f);
+    for (Vec3f& p : m.positions)
+        p += Vec3f(0.2f * bump(rng), 0.2f * bump(rng), bump(rng));
+    const auto adj = mesh::build_adjacency(m.faces, m.vertex_count());
+    const auto& x = m.positions;
+    const auto corner_cot = [&](std::uint32_t i, std::uint32_t j, std::uint32_t o)
+    {
+        const Vec3d a = (x[i] - x[o]).cast<double>(), b = (x[j] - x[o]).cast<double>();
+        return a.dot(b) / a.cross(b).norm();
+    };
+    double edge = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+        for (const std::uint32_t j : adj.neighbors_of(i))
+            edge += double((x[j] - x[i]).norm()) / double(adj.neighbors.size());
+    const double dt = edge * edge; // step 1
+    const auto n = static_cast<int>(x.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::MatrixXd rhs(n, 3);
+    for (int i = 0; i < n; ++i)
+    {
+        if (adj.kind[std::size_t(i)] != mesh::VertexKind::Interior)
+        {
+            entries.emplace_back(i, i, 1.0);
+            rhs.row(i) = x[std::size_t(i)].cast<double>().transpose();
+            continue;
+        }
+        double area = 0.0, sum = 0.0;
+        for (std::size_t s = adj.offsets[std::size_t(i)]; s < adj.offsets[std::size_t(i) + 1]; ++s)
+        {
+            const std::uint32_t j = adj.neighbors[s];
+            double w = 0.0;
+            for (int k = 0; k < 2; ++k)
+            {
+                const std::uint32_t o = adj.opposite[2 * s + k];
+                w += corner_cot(std::uint32_t(i), j, o);
+                area += 0.25 * (x[j] - x[std::size_t(i)])
+                                   .cast<double>()
+                                   .cross((x[o] - x[std::size_t(i)]).cast<double>())
+                                   .norm();
+            }
+            w = std::max(w, 0.0);
+            sum += dt * w;
+            entries.emplace_back(i, int(j), -dt * w);
+        }
+        entries.emplace_back(i, i, 4.0 * area + sum);
+        rhs.row(i) = 4.0 * area * x[std::size_t(i)].cast<double>().transpose();
+    }
+    Eigen::SparseMatrix<double> a(n, n);
+    a.setFromTriplets(entries.begin(), entries.end());
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(a);
+    ASSERT_EQ(lu.info(), Eigen::Success);
+    const Eigen::MatrixXd expected = lu.solve(rhs);
+
+    TriMesh s = m;
+    const auto r = mesh::smooth_mesh(
+        s, {.method = SmoothMethod::Desbrun, .iterations = 1, .implicit = true, .step = 1.0});
+    EXPECT_EQ(r.stats.clamped_cotangents, 0u);
+    double worst = 0.0, moved = 0.0;
+    for (int i = 0; i < n; ++i)
+    {
+        const Vec3d got = s.positions[std::size_t(i)].cast<double>();
+        worst = std::max(worst, (got - expected.row(i).transpose()).norm());
+        moved = std::max(moved, (got - x[std::size_t(i)].cast<double>()).norm());
+    }
+    EXPECT_LT(worst, 1e-4 * edge);
+    EXPECT_GT(moved, 0.05 * edge) << "the step should move the bumps";
+}
+
 TEST(MeshSmooth, CotangentWeightsKeepAnIrregularPlaneFlatAndBordersStay)
 {
     TriMesh m = test::grid_mesh(12, 15);
@@ -197,6 +274,52 @@ TEST(MeshSmooth, DegenerateNonManifoldIsolatedAndColorlessInputsNeverGiveNaN)
             }
     TriMesh empty;
     EXPECT_NO_THROW((void)mesh::smooth_mesh(empty, {}));
+}
+
+// Two closed octahedra touching at one vertex: every edge has two faces, so only the walk round
+// the shared vertex tells it has two fans. It stays; an open fan glued to a closed one, too.
+TEST(MeshSmooth, AVertexWithTwoFansIsNonManifoldAndStays)
+{
+    TriMesh m;
+    auto octahedron = [&](const Vec3f& c, bool share)
+    {
+        const Vec3f d[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        std::uint32_t id[6];
+        for (int k = 0; k < 6; ++k)
+        {
+            if (share && k == 1)
+            {
+                id[k] = 0; // the first octahedron's +x tip is this one's -x tip
+                continue;
+            }
+            id[k] = static_cast<std::uint32_t>(m.positions.size());
+            m.positions.push_back(c + d[k]);
+        }
+        for (const int x : {0, 1})
+            for (const int y : {2, 3})
+                for (const int z : {4, 5})
+                {
+                    Face f{id[x], id[y], id[z]};
+                    if (((x == 0) != (y == 2)) != (z == 4))
+                        std::swap(f[1], f[2]);
+                    m.faces.push_back(f);
+                }
+    };
+    octahedron(Vec3f(-1, 0, 0), false); // vertex 0 is its +x tip, at the origin
+    octahedron(Vec3f(1, 0, 0), true);
+    const auto adj = mesh::build_adjacency(m.faces, m.vertex_count());
+    EXPECT_EQ(adj.kind[0], mesh::VertexKind::NonManifold);
+    for (std::size_t i = 1; i < m.vertex_count(); ++i)
+        EXPECT_EQ(adj.kind[i], mesh::VertexKind::Interior) << i;
+    TriMesh s = m;
+    const auto r = mesh::smooth_mesh(s, {.method = SmoothMethod::Laplace});
+    EXPECT_EQ(r.stats.fixed_non_manifold, 1u);
+    EXPECT_EQ(s.positions[0], m.positions[0]);
+
+    // Drop one face of the second octahedron: an open fan at vertex 0 beside a closed one.
+    m.faces.pop_back();
+    const auto open = mesh::build_adjacency(m.faces, m.vertex_count());
+    EXPECT_EQ(open.kind[0], mesh::VertexKind::NonManifold);
 }
 
 TEST(MeshSmooth, SameResultForAnyThreadCountAndBadParametersAreNamed)

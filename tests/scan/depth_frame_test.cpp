@@ -159,7 +159,8 @@ TEST(SynthesizeDepthFrame, DoorwayAndProjectorShadowHaveNoReturn)
     // The projector sits right of the camera, so the background just left of the ball lies in
     // its shadow: walking out of the ball along its centre's row, a gap of a few pixels opens
     // on the left side, none on the right, and none without the shadow.
-    const auto [ball_col, ball_row] = to_pixel(-0.25, 0.23, 1.2);
+    const auto ball = to_pixel(-0.25, 0.23, 1.2); // not a binding: clang 14 cannot capture one
+    const auto ball_col = ball.first, ball_row = ball.second;
     const auto gap_beside_ball = [&](const ScanCloud& frame, int direction)
     {
         auto col = static_cast<int>(ball_col);

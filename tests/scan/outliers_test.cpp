@@ -62,9 +62,9 @@ TEST(Duplicates, ManyCopiesOfOnePointTakeLinearTime)
         EXPECT_TRUE(r.keep[i]) << "a copy is no outlier";
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // Linear work is ~0.1 s here; quadratic would be minutes. 5 s leaves room for slow CI and
-    // sanitizers.
-    EXPECT_LT(seconds, 5.0);
+    // Linear work is ~0.1 s here (7.6 s under clang's ASan on 2 cores); quadratic would be
+    // minutes. 20 s leaves room for slow CI and sanitizers.
+    EXPECT_LT(seconds, 20.0);
 }
 
 // Against brute force: points along a line and a handful of points are sparser than the

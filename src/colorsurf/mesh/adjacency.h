@@ -18,7 +18,8 @@ enum class VertexKind : std::uint8_t
 {
     Interior,    ///< every edge has two faces
     Boundary,    ///< two edges with one face (an ordinary open border)
-    NonManifold, ///< an edge with more than two faces, or more than two border edges
+    NonManifold, ///< an edge with more than two faces, more than two border edges, or faces in
+                 ///< more than one fan around it (two cones touching at their tips)
     Isolated,    ///< in no (non-degenerate) face
 };
 

@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <tbb/blocked_range.h>
@@ -15,11 +16,32 @@ namespace colorsurf::mesh
 namespace
 {
 
-// Angle between unit-free vectors u and v, robust near 0 and pi (atan2 of |u×v| and u·v).
+// The angle between two vectors, in [0, pi], from y = |u x v| >= 0 and x = u . v, within 1e-5
+// rad: atan on [0, 1] by the polynomial of Abramowitz & Stegun 4.4.49, folded by octant.
+// Branch-free, so the face loop vectorizes; std::atan2 took half of the vertex normals' time.
+float angle_from(float y, float x)
+{
+    const float ax = std::abs(x);
+    const float lo = std::min(ax, y), hi = std::max(ax, y);
+    const float t = hi > 0.0f ? lo / hi : 0.0f;
+    const float t2 = t * t;
+    float a = t * (0.9998660f +
+                   t2 * (-0.3302995f + t2 * (0.1801410f + t2 * (-0.0851330f + t2 * 0.0208351f))));
+    a = y > ax ? 1.57079633f - a : a;
+    return x < 0.0f ? 3.14159265f - a : a;
+}
+
 float angle_between(const Vec3f& u, const Vec3f& v)
 {
-    return std::atan2(u.cross(v).norm(), u.dot(v));
+    return angle_from(u.cross(v).norm(), u.dot(v));
 }
+
+// A face's unit normal and the weight of each of its corners (0 for a face without area).
+struct WeightedFace
+{
+    Vec3f unit;
+    std::array<float, 3> weight;
+};
 
 } // namespace
 
@@ -47,38 +69,44 @@ std::vector<Vec3f> vertex_normals(const TriMesh& mesh, NormalWeighting weighting
 {
     validate(mesh);
     const std::size_t nv = mesh.vertex_count();
-    // Scatter the weighted face normals onto their corners. One pass over the faces; a
-    // vertex-parallel gather would need the vertex-face incidence first, which costs more
-    // than this pass.
+    // The weights in parallel over the faces (the costly part: a square root and three angles
+    // a face), then one ordered pass that adds them up, so the sums do not depend on threads.
+    std::vector<WeightedFace> weighted(mesh.face_count());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, mesh.face_count(), 8192),
+        [&](const tbb::blocked_range<std::size_t>& r)
+        {
+            for (std::size_t f = r.begin(); f != r.end(); ++f)
+            {
+                const Face& t = mesh.faces[f];
+                const Vec3f& a = mesh.positions[t[0]];
+                const Vec3f& b = mesh.positions[t[1]];
+                const Vec3f& c = mesh.positions[t[2]];
+                const Vec3f n = (b - a).cross(c - a); // |n| = 2 x area
+                const float len = n.norm();
+                WeightedFace& w = weighted[f];
+                w.unit = len > 0.0f ? Vec3f(n / len) : Vec3f::Zero();
+                switch (weighting)
+                {
+                case NormalWeighting::Unweighted:
+                    w.weight = {1.0f, 1.0f, 1.0f};
+                    break;
+                case NormalWeighting::Area:
+                    w.weight = {len, len, len};
+                    break;
+                case NormalWeighting::Angle:
+                    w.weight = {angle_between(b - a, c - a), angle_between(c - b, a - b),
+                                angle_between(a - c, b - c)};
+                    break;
+                }
+            }
+        });
     std::vector<Vec3f> sum(nv, Vec3f::Zero());
-    for (const Face& t : mesh.faces)
+    for (std::size_t f = 0; f < mesh.face_count(); ++f)
     {
-        const Vec3f& a = mesh.positions[t[0]];
-        const Vec3f& b = mesh.positions[t[1]];
-        const Vec3f& c = mesh.positions[t[2]];
-        const Vec3f n = (b - a).cross(c - a); // |n| = 2 × area
-        const float len = n.norm();
-        if (!(len > 0.0f))
-            continue;
-        switch (weighting)
-        {
-        case NormalWeighting::Unweighted:
-            for (auto v : t)
-                sum[v] += n / len;
-            break;
-        case NormalWeighting::Area:
-            for (auto v : t)
-                sum[v] += n;
-            break;
-        case NormalWeighting::Angle:
-        {
-            const Vec3f unit = n / len;
-            sum[t[0]] += angle_between(b - a, c - a) * unit;
-            sum[t[1]] += angle_between(c - b, a - b) * unit;
-            sum[t[2]] += angle_between(a - c, b - c) * unit;
-            break;
-        }
-        }
+        const WeightedFace& w = weighted[f];
+        for (int k = 0; k < 3; ++k)
+            sum[mesh.faces[f][k]] += w.weight[k] * w.unit;
     }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 8192),
                       [&](const tbb::blocked_range<std::size_t>& r)

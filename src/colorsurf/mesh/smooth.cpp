@@ -5,10 +5,9 @@
 #include "colorsurf/mesh/adjacency.h"
 #include "colorsurf/mesh/normals.h"
 
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCore>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -49,6 +48,8 @@ MeshSmoothParams resolve(const MeshSmoothParams& params)
 
 namespace
 {
+
+using Vec4f = Eigen::Vector4f; // a position padded to 16 bytes (the uniform passes)
 
 constexpr float kMaxCot = 1e3f; // a corner of ~0.06 degrees; beyond, a cotangent is noise
 
@@ -106,56 +107,56 @@ struct Smoother
         return area;
     }
 
-    // One umbrella pass: out = in + f * (weighted mean of the neighbours - in).
-    void pass(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, SmoothWeights w, float f)
-    {
-        switch (w)
-        {
-        case SmoothWeights::Uniform:
-            return pass_with<SmoothWeights::Uniform>(in, out, f);
-        case SmoothWeights::Fujiwara:
-            return pass_with<SmoothWeights::Fujiwara>(in, out, f);
-        case SmoothWeights::Cotan:
-            return pass_with<SmoothWeights::Cotan>(in, out, f);
-        }
-    }
-
-    // The pass for one kind of weights, so the uniform one (the default) is a plain sum of the
-    // neighbours: a third of the instructions of the general loop.
-    template <SmoothWeights W>
-    void pass_with(const std::vector<Vec3f>& in, std::vector<Vec3f>& out, float f)
+    // One umbrella pass for one kind of weights: out = in + f * (weighted mean of the
+    // neighbours - in). P is Vec3f, or Vec4f for uniform weights (padded: one aligned load a
+    // neighbour, and the plain sum of the neighbours is a third of the general loop's work).
+    template <SmoothWeights W, class P>
+    void pass(const std::vector<P>& in, std::vector<P>& out, float f)
     {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 2048),
                           [&](const tbb::blocked_range<std::size_t>& r)
                           {
+                              // Raw pointers: the writes through `out` could alias the
+                                  // vectors' own pointers, which would be reloaded each time.
                               const std::uint32_t* nbr = adj.neighbors.data();
+                              const std::uint32_t* offsets = adj.offsets.data();
+                              const std::uint8_t* move = moves.data();
+                              const P* from = in.data();
+                              P* to = out.data();
                               for (std::size_t i = r.begin(); i != r.end(); ++i)
                               {
-                                  const Vec3f x = in[i];
-                                  out[i] = x;
-                                  if (moves[i] == 0)
+                                  const P x = from[i];
+                                  to[i] = x;
+                                  if (move[i] == 0)
                                       continue;
-                                  Vec3f sum = Vec3f::Zero();
+                                  P sum = P::Zero();
                                   float total = 0.0f;
-                                  const std::size_t first = adj.offsets[i],
-                                                    last = adj.offsets[i + 1];
-                                  if (moves[i] == 2)
+                                  const std::size_t first = offsets[i], last = offsets[i + 1];
+                                  if (move[i] == 2)
                                   {
                                       // A border vertex follows its two border neighbours only
                                       // (uniformly): it slides along the border, never off it.
                                       for (std::size_t s = first; s < last; ++s)
                                           if (adj.faces_on_edge[s] == 1)
                                           {
-                                              sum += in[nbr[s]] - x;
+                                              sum += from[nbr[s]] - x;
                                               total += 1.0f;
                                           }
                                   }
                                   else if constexpr (W == SmoothWeights::Uniform)
                                   {
-                                      for (std::size_t s = first; s < last; ++s)
-                                          sum += in[nbr[s]];
+                                      // Two sums, so the additions do not wait on each other.
+                                      P odd = P::Zero();
+                                      std::size_t s = first;
+                                      for (; s + 1 < last; s += 2)
+                                      {
+                                          sum += from[nbr[s]];
+                                          odd += from[nbr[s + 1]];
+                                      }
+                                      if (s < last)
+                                          sum += from[nbr[s]];
                                       total = float(last - first);
-                                      sum -= total * x;
+                                      sum += odd - total * x;
                                   }
                                   else
                                   {
@@ -163,12 +164,12 @@ struct Smoother
                                       for (std::size_t s = first; s < last; ++s)
                                       {
                                           const float wij = weight(in, W, v, s);
-                                          sum += wij * (in[nbr[s]] - x);
+                                          sum += wij * (from[nbr[s]] - x);
                                           total += wij;
                                       }
                                   }
                                   if (std::abs(total) > 1e-20f)
-                                      out[i] = x + (f / total) * sum;
+                                      to[i] = x + (f / total) * sum;
                               }
                           });
     }
@@ -201,63 +202,136 @@ struct Smoother
     }
 };
 
+// The sum of term(i) over [0, n) in parallel, split the same way for any thread count (a
+// deterministic reduce), so the result does not depend on threads either.
+template <class Term, class T = std::invoke_result_t<Term, std::size_t>>
+T parallel_sum(std::size_t n, Term term, T zero = T(0))
+{
+    return tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<std::size_t>(0, n, 16384), zero,
+        [&](const tbb::blocked_range<std::size_t>& r, T acc)
+        {
+            for (std::size_t i = r.begin(); i != r.end(); ++i)
+                acc += term(i);
+            return acc;
+        },
+        std::plus<>());
+}
+
 // Desbrun's implicit step: (D + dt L) x' = D x with D = diag(4 A_i) and L the cotangent
 // Laplacian (negative cotangent sums clamped to 0, so the matrix is symmetric positive definite).
 // Fixed vertices are known values moved to the right-hand side. Conjugate gradients with a
-// diagonal preconditioner, warm started from the current positions.
+// diagonal preconditioner, warm started from the current positions, the three coordinates
+// together: one parallel pass over the CSR table serves all three (Eigen's ConjugateGradient,
+// one column at a time on one core, took 5.2 s for 10 steps on 100k vertices).
+// Returns the iterations.
 std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
 {
+    using Col = Eigen::Array3d; // one value per coordinate
     const VertexAdjacency& adj = sm.adj;
+    const std::uint32_t* nbr = adj.neighbors.data();
     const std::size_t n = x.size();
-    std::vector<std::int64_t> index(n, -1);
-    std::int64_t unknowns = 0;
-    for (std::size_t i = 0; i < n; ++i)
-        if (sm.moves[i] == 1)
-            index[i] = unknowns++;
-    if (unknowns == 0)
-        return 0;
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(adj.neighbors.size() + static_cast<std::size_t>(unknowns));
-    Eigen::MatrixXd rhs(unknowns, 3), guess(unknowns, 3);
-    for (std::size_t i = 0; i < n; ++i)
+    std::vector<double> off(adj.neighbors.size(), 0.0); // dt w_ij between two free vertices
+    std::vector<double> diag(n, 1.0), inverse(n, 1.0); // the preconditioner: 1 / diag
+    std::vector<Vec3d> u(n), b(n, Vec3d::Zero()), r(n, Vec3d::Zero()), z(n), p(n), q(n);
+    const auto free = [&](std::size_t i) { return sm.moves[i] == 1; };
+    const auto each = [&](auto&& f)
     {
-        if (index[i] < 0)
-            continue;
-        const auto v = static_cast<std::uint32_t>(i);
-        double area = 0.0, diagonal = 0.0;
-        Eigen::RowVector3d known = Eigen::RowVector3d::Zero();
-        for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                          [&](const tbb::blocked_range<std::size_t>& range)
+                          {
+                              for (std::size_t i = range.begin(); i != range.end(); ++i)
+                                  f(i);
+                          });
+    };
+    each(
+        [&](std::size_t i)
         {
-            const std::uint32_t j = adj.neighbors[s];
-            const double w = std::max(0.0, double(sm.weight(x, SmoothWeights::Cotan, v, s)));
-            area += double(sm.ring_area(x, v, s));
-            diagonal += dt * w;
-            if (index[j] >= 0)
-                triplets.emplace_back(index[i], index[j], -dt * w);
-            else
-                known += dt * w * x[j].cast<double>().transpose();
-        }
-        const double d = 4.0 * std::max(area, 1e-30);
-        triplets.emplace_back(index[i], index[i], d + diagonal);
-        rhs.row(index[i]) = d * x[i].cast<double>().transpose() + known;
-        guess.row(index[i]) = x[i].cast<double>().transpose();
-    }
-    Eigen::SparseMatrix<double> m(unknowns, unknowns);
-    m.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(1e-10);
-    cg.setMaxIterations(2000);
-    cg.compute(m);
-    std::size_t iterations = 0;
-    Eigen::MatrixXd solved(unknowns, 3);
-    for (int c = 0; c < 3; ++c)
+            u[i] = x[i].cast<double>();
+            if (!free(i))
+                return;
+            const auto v = static_cast<std::uint32_t>(i);
+            double area = 0.0, diagonal = 0.0;
+            Vec3d known = Vec3d::Zero();
+            for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
+            {
+                const double w = dt * std::max(0.0, double(sm.weight(x, SmoothWeights::Cotan, v, s)));
+                area += double(sm.ring_area(x, v, s));
+                diagonal += w;
+                if (free(nbr[s]))
+                    off[s] = w;
+                else
+                    known += w * x[nbr[s]].cast<double>();
+            }
+            const double d = 4.0 * std::max(area, 1e-30);
+            diag[i] = d + diagonal;
+            inverse[i] = 1.0 / diag[i];
+            b[i] = d * x[i].cast<double>() + known;
+        });
+    // (A y)_i for a free vertex; 0 for a fixed one (its row is out of the system).
+    const auto times = [&](const std::vector<Vec3d>& y, std::size_t i)
     {
-        solved.col(c) = cg.solveWithGuess(rhs.col(c), guess.col(c));
-        iterations += static_cast<std::size_t>(cg.iterations());
+        if (!free(i))
+            return Vec3d(Vec3d::Zero());
+        Vec3d sum = diag[i] * y[i];
+        for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
+            sum -= off[s] * y[nbr[s]];
+        return sum;
+    };
+    const Col zero = Col::Zero();
+    const Col b_norm = parallel_sum(
+        n, [&](std::size_t i) { return Col(b[i].array().square()); }, zero);
+    Col rz = parallel_sum(
+        n,
+        [&](std::size_t i)
+        {
+            r[i] = b[i] - times(u, i);
+            z[i] = inverse[i] * r[i];
+            p[i] = z[i];
+            return Col(r[i].array() * z[i].array());
+        },
+        zero);
+    constexpr double kTolerance = 1e-6; // relative residual: below float precision of positions
+    constexpr std::size_t kMaxIterations = 2000;
+    std::size_t iterations = 0;
+    while (iterations < kMaxIterations)
+    {
+        const Col pq = parallel_sum(
+            n,
+            [&](std::size_t i)
+            {
+                q[i] = times(p, i);
+                return Col(p[i].array() * q[i].array());
+            },
+            zero);
+        const Col alpha = (pq > 0.0).select(rz / pq, 0.0);
+        const Eigen::Array<double, 6, 1> sums = parallel_sum(
+            n,
+            [&](std::size_t i)
+            {
+                u[i].array() += alpha * p[i].array();
+                r[i].array() -= alpha * q[i].array();
+                z[i] = inverse[i] * r[i];
+                Eigen::Array<double, 6, 1> out;
+                out.head<3>() = r[i].array().square();
+                out.tail<3>() = r[i].array() * z[i].array();
+                return out;
+            },
+            Eigen::Array<double, 6, 1>::Zero().eval());
+        const Col rr = sums.head<3>(), rz_next = sums.tail<3>();
+        ++iterations;
+        if ((rr <= kTolerance * kTolerance * b_norm).all())
+            break;
+        const Col beta = (rz > 0.0).select(rz_next / rz, 0.0);
+        each([&](std::size_t i) { p[i] = (z[i].array() + beta * p[i].array()).matrix(); });
+        rz = rz_next;
     }
-    for (std::size_t i = 0; i < n; ++i)
-        if (index[i] >= 0 && solved.row(index[i]).allFinite())
-            x[i] = solved.row(index[i]).transpose().cast<float>();
+    each(
+        [&](std::size_t i)
+        {
+            if (free(i) && u[i].allFinite())
+                x[i] = u[i].cast<float>();
+        });
     return iterations;
 }
 
@@ -277,10 +351,14 @@ bool border_corner(const VertexAdjacency& adj, const std::vector<Vec3f>& x, std:
 
 double volume_of(const std::vector<Vec3f>& x, const std::vector<Face>& faces)
 {
-    double v = 0.0;
-    for (const Face& f : faces)
-        v += x[f[0]].cast<double>().dot(x[f[1]].cast<double>().cross(x[f[2]].cast<double>()));
-    return v / 6.0;
+    return parallel_sum(faces.size(),
+                        [&](std::size_t i)
+                        {
+                            const Face& f = faces[i];
+                            return x[f[0]].cast<double>().dot(
+                                x[f[1]].cast<double>().cross(x[f[2]].cast<double>()));
+                        }) /
+           6.0;
 }
 
 // Scales x about its centroid so that the enclosed volume is `volume` again.
@@ -300,15 +378,32 @@ void rescale_volume(std::vector<Vec3f>& x, const std::vector<Face>& faces, doubl
 
 double mean_edge_length(const VertexAdjacency& adj, const std::vector<Vec3f>& x)
 {
-    double sum = 0.0;
-    std::size_t count = 0;
-    for (std::size_t i = 0; i < x.size(); ++i)
-        for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
-        {
-            sum += double((x[adj.neighbors[s]] - x[i]).norm());
-            ++count;
-        }
-    return count ? sum / double(count) : 0.0;
+    const double sum = parallel_sum(x.size(),
+                                    [&](std::size_t i)
+                                    {
+                                        double s = 0.0;
+                                        for (const std::uint32_t j : adj.neighbors_of(i))
+                                            s += double((x[j] - x[i]).norm());
+                                        return s;
+                                    });
+    return adj.neighbors.empty() ? 0.0 : sum / double(adj.neighbors.size());
+}
+
+// Laplace (a λ pass an iteration) or Taubin (a λ pass, then a μ pass) on positions x.
+template <SmoothWeights W, class P>
+void umbrella(Smoother& sm, std::vector<P>& x, const MeshSmoothParams& p,
+              const Progress* progress)
+{
+    std::vector<P> y(x.size());
+    for (std::uint32_t it = 0; it < p.iterations; ++it)
+    {
+        report(progress, "smooth mesh", it, p.iterations);
+        sm.pass<W>(x, y, static_cast<float>(p.lambda));
+        if (p.method == SmoothMethod::Taubin)
+            sm.pass<W>(y, x, static_cast<float>(p.mu));
+        else
+            x.swap(y);
+    }
 }
 
 } // namespace
@@ -363,36 +458,49 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
                         adj.degenerate_faces == 0;
     const std::vector<Vec3f> original = mesh.positions;
     const double volume_before = enclosed_volume(mesh);
-    std::vector<Vec3f> a = mesh.positions, b(a.size());
-    const double edge = mean_edge_length(adj, a);
-    const auto dt = static_cast<float>(p.step * edge * edge);
-    for (std::uint32_t it = 0; it < p.iterations; ++it)
+    std::vector<Vec3f> a = mesh.positions;
+    switch (p.method == SmoothMethod::Desbrun ? SmoothWeights::Cotan : p.weights)
     {
-        report(progress, "smooth mesh", it, p.iterations);
-        switch (p.method)
+    case SmoothWeights::Uniform:
+    {
+        std::vector<Vec4f> padded(a.size());
+        for (std::size_t i = 0; i < a.size(); ++i)
+            padded[i] << a[i], 0.0f;
+        umbrella<SmoothWeights::Uniform>(sm, padded, p, progress);
+        for (std::size_t i = 0; i < a.size(); ++i)
+            a[i] = padded[i].head<3>();
+        break;
+    }
+    case SmoothWeights::Fujiwara:
+        umbrella<SmoothWeights::Fujiwara>(sm, a, p, progress);
+        break;
+    case SmoothWeights::Cotan:
+    {
+        if (p.method != SmoothMethod::Desbrun)
         {
-        case SmoothMethod::Laplace:
-            sm.pass(a, b, p.weights, static_cast<float>(p.lambda));
-            a.swap(b);
+            umbrella<SmoothWeights::Cotan>(sm, a, p, progress);
             break;
-        case SmoothMethod::Taubin:
-            sm.pass(a, b, p.weights, static_cast<float>(p.lambda));
-            sm.pass(b, a, p.weights, static_cast<float>(p.mu));
-            break;
-        case SmoothMethod::Desbrun:
+        }
+        // Desbrun's step is in squared mean edge lengths.
+        const double edge = mean_edge_length(adj, a);
+        std::vector<Vec3f> b(a.size());
+        for (std::uint32_t it = 0; it < p.iterations; ++it)
+        {
+            report(progress, "smooth mesh", it, p.iterations);
             if (p.implicit)
-                st.solver_iterations += implicit_step(sm, a, double(p.step) * edge * edge);
+                st.solver_iterations += implicit_step(sm, a, p.step * edge * edge);
             else
             {
-                sm.flow(a, b, dt);
+                sm.flow(a, b, static_cast<float>(p.step * edge * edge));
                 a.swap(b);
             }
             // Desbrun et al. 1999: a closed mesh is scaled back to its volume after each step,
             // so the flow removes noise without the shrink of mean-curvature flow.
             if (closed && volume_before != 0.0)
                 rescale_volume(a, mesh.faces, volume_before);
-            break;
         }
+        break;
+    }
     }
     report(progress, "smooth mesh", p.iterations, p.iterations);
     // An explicit step past its stability limit grows without bound; say so rather than
@@ -405,9 +513,8 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
     mesh.positions = std::move(a);
     st.clamped_cotangents = sm.clamped.load();
 
-    double sq = 0.0;
-    for (std::size_t i = 0; i < original.size(); ++i)
-        sq += double((mesh.positions[i] - original[i]).squaredNorm());
+    const double sq = parallel_sum(original.size(), [&](std::size_t i)
+                                   { return double((mesh.positions[i] - original[i]).squaredNorm()); });
     st.rms_displacement = original.empty() ? 0.0 : std::sqrt(sq / double(original.size()));
     const double volume_after = enclosed_volume(mesh);
     st.volume_change =
