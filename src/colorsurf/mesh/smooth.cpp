@@ -279,19 +279,24 @@ std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
         return sum;
     };
     const Col zero = Col::Zero();
-    const Col b_norm = parallel_sum(
-        n, [&](std::size_t i) { return Col(b[i].array().square()); }, zero);
-    Col rz = parallel_sum(
+    Eigen::Array<double, 6, 1> start = parallel_sum(
         n,
         [&](std::size_t i)
         {
             r[i] = b[i] - times(u, i);
             z[i] = inverse[i] * r[i];
             p[i] = z[i];
-            return Col(r[i].array() * z[i].array());
+            Eigen::Array<double, 6, 1> out;
+            out.head<3>() = r[i].array().square();
+            out.tail<3>() = r[i].array() * z[i].array();
+            return out;
         },
-        zero);
-    constexpr double kTolerance = 1e-6; // relative residual: below float precision of positions
+        Eigen::Array<double, 6, 1>::Zero().eval());
+    // The residual relative to the first one, which is the size of the step (dt L x): relative
+    // to |b| (about |D x|) it would stop early on scans far from the origin, whose |x| is large.
+    const Col r0 = start.head<3>();
+    Col rz = start.tail<3>();
+    constexpr double kTolerance = 1e-5;
     constexpr std::size_t kMaxIterations = 2000;
     std::size_t iterations = 0;
     while (iterations < kMaxIterations)
@@ -320,7 +325,7 @@ std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
             Eigen::Array<double, 6, 1>::Zero().eval());
         const Col rr = sums.head<3>(), rz_next = sums.tail<3>();
         ++iterations;
-        if ((rr <= kTolerance * kTolerance * b_norm).all())
+        if ((rr <= kTolerance * kTolerance * r0).all())
             break;
         const Col beta = (rz > 0.0).select(rz_next / rz, 0.0);
         each([&](std::size_t i) { p[i] = (z[i].array() + beta * p[i].array()).matrix(); });

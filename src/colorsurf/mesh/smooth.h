@@ -95,7 +95,7 @@ struct MeshSmoothStats
     std::size_t isolated = 0;
     std::size_t degenerate_faces = 0;   ///< faces repeating a vertex (ignored)
     std::size_t clamped_cotangents = 0; ///< near-degenerate corners whose cotangent was clamped
-    std::size_t solver_iterations = 0;  ///< implicit: conjugate-gradient iterations in all
+    std::size_t solver_iterations = 0;  ///< implicit: conjugate-gradient iterations in all steps
     double volume_change = 0.0;         ///< (V' - V) / |V| of the enclosed volume (closed meshes)
     double rms_displacement = 0.0;      ///< root mean square of |v' - v|
 };
