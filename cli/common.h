@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -101,6 +102,11 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
 /// The CLI flag of a parameter: ParamInfo::flag, or "--" + its key with '-' for '_'.
 std::string flag_of(const ParamInfo& info);
 
+/// One flag per field (flag_of, help and limits from ParamInfo), bound to the fields; `choices`
+/// holds the words typed for enum fields (it must outlive the command).
+void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
+                     std::deque<std::string>& choices);
+
 /// The command of a registered step: its key with '-' for '_' ("flip-normals").
 std::string command_name(const pipeline::Step& step);
 
@@ -130,5 +136,6 @@ void add_delete(CLI::App& app, Context& ctx);
 void add_simplify(CLI::App& app, Context& ctx);
 void add_mesh(CLI::App& app, Context& ctx);
 void add_camera(CLI::App& app, Context& ctx);
+void add_compare(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

@@ -77,6 +77,7 @@ int main(int argc, char** argv)
     cli::add_simplify(app, ctx);
     cli::add_mesh(app, ctx);
     cli::add_camera(app, ctx);
+    cli::add_compare(app, ctx);
     // Every other registered step is a command as it is (despike, smooth, flip-normals, ...).
     for (const auto& step : pipeline::steps())
         if (app.get_subcommands([&](CLI::App* c)

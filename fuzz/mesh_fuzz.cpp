@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target: random small meshes through every mesh algorithm (smoothing with each
-// method and weight, subdivision with each method). Any mesh that validates must come out
-// with finite positions and valid faces; only colorsurf::Error may be thrown.
+// method and weight, subdivision with each method, decimation, the surface metrics). Any mesh
+// that validates must come out with finite positions and valid faces, and metrics finite; only
+// colorsurf::Error may be thrown.
 #include "colorsurf/core/error.h"
+#include "colorsurf/mesh/decimate.h"
+#include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/smooth.h"
 #include "colorsurf/mesh/subdivide.h"
 
@@ -42,6 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     using namespace colorsurf;
     Reader r{data, size};
     const std::uint8_t choice = r.next();
+    const std::uint8_t family = r.next() % 4; // smoothing, subdivision, decimation, metrics
     TriMesh m;
     const std::size_t vertices = 3 + r.next() % 62;
     for (std::size_t i = 0; i < vertices; ++i)
@@ -58,7 +62,29 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         m.normals.assign(vertices, Vec3f(0, 0, 1));
     try
     {
-        if (choice & 0x20)
+        if (family == 2)
+        {
+            mesh::DecimateParams p;
+            p.faces = r.next() % 64;
+            p.ratio = double(r.next() % 5) * 0.25;
+            p.max_error = double(r.next() % 4) * 0.5;
+            p.color = static_cast<mesh::DecimateColor>(choice & 1);
+            p.color_weight = double(r.next() % 3);
+            (void)mesh::decimate(m, p);
+        }
+        else if (family == 3)
+        {
+            TriMesh other = m;
+            for (auto& q : other.positions)
+                q.z() += float(r.next() % 3) * 0.5f;
+            if (r.next() & 1)
+                other.faces.clear(); // a cloud
+            const auto c = mesh::compare_surfaces(m, other, {.samples = r.next() % 200u});
+            if (!std::isfinite(c.hausdorff) || !std::isfinite(c.mean_distance) || c.hausdorff < 0 ||
+                (c.color_error && !std::isfinite(c.color_error->p95)))
+                __builtin_trap();
+        }
+        else if (family == 1)
         {
             mesh::SubdivideParams p;
             p.method = static_cast<mesh::SubdivideMethod>(choice % 3);

@@ -20,6 +20,8 @@ add_executable(colorsurf_tests
   mesh/checks_test.cpp
   mesh/smooth_test.cpp
   mesh/subdivide_test.cpp
+  mesh/metrics_test.cpp
+  mesh/decimate_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp

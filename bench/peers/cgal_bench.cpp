@@ -77,7 +77,8 @@ void BM_MeshLoop_CGAL(benchmark::State& state)
         state.PauseTiming();
         SMesh copy = original;
         state.ResumeTiming();
-        CGAL::Subdivision_method_3::Loop_subdivision(copy, CGAL::parameters::number_of_iterations(1));
+        CGAL::Subdivision_method_3::Loop_subdivision(copy,
+                                                     CGAL::parameters::number_of_iterations(1));
         faces = copy.number_of_faces();
     }
     state.counters["faces"] = double(faces);

@@ -59,10 +59,8 @@ inline void colorsurf_smooth(benchmark::State& state, const mesh::MeshSmoothPara
 
 inline void colorsurf_smooth(benchmark::State& state, mesh::SmoothMethod method)
 {
-    colorsurf_smooth(state, {.method = method,
-                             .lambda = kLambda,
-                             .mu = kMu,
-                             .iterations = kSmoothIterations});
+    colorsurf_smooth(
+        state, {.method = method, .lambda = kLambda, .mu = kMu, .iterations = kSmoothIterations});
 }
 
 /// Ours: 10 implicit Desbrun steps (cotangent weights, volume kept), on a fresh copy.

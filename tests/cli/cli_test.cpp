@@ -406,6 +406,50 @@ TEST(Cli, SmoothMeshSmoothsAMeshKeepsItsColorsAndReportsWhatItDid)
     EXPECT_THAT(points.err, HasSubstr("works on a mesh"));
 }
 
+TEST(Cli, DecimateHalvesAMeshAndCompareMeasuresWhatItMoved)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --object sphere --lines 40 --points-per-line 60 --noise 0.3 -q",
+                  dir)
+                  .exit_code,
+              0);
+    ASSERT_EQ(run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " -q", dir).exit_code, 0);
+    const RunResult r =
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --ratio 0.5 --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"input_points", "output_points", "input_faces", "output_faces", "ms",
+                            "params", "hausdorff", "mean_distance", "color_error"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    const auto faces = j["input_faces"].get<std::size_t>();
+    EXPECT_LE(j["output_faces"].get<std::size_t>(), (faces + 1) / 2 + 1);
+    EXPECT_GT(j["output_faces"].get<std::size_t>(), faces / 2 - 2);
+    EXPECT_GT(j["hausdorff"].get<double>(), 0.0);
+
+    const RunResult c =
+        run("compare " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --json", dir);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto k = nlohmann::json::parse(c.out);
+    for (const char* key : {"hausdorff", "mean_distance", "color_error", "a_to_b", "b_to_a"})
+        EXPECT_TRUE(k.contains(key)) << key;
+    EXPECT_TRUE(k["color_error"].contains("mean") && k["color_error"].contains("p95"));
+    EXPECT_NEAR(k["hausdorff"].get<double>(), j["hausdorff"].get<double>(),
+                0.5 * j["hausdorff"].get<double>());
+    const RunResult self =
+        run("compare " + q(dir / "m.ply") + " " + q(dir / "m.ply") + " --json", dir);
+    EXPECT_LT(nlohmann::json::parse(self.out)["hausdorff"].get<double>(), 1e-4);
+
+    const RunResult none =
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --ratio 0", dir);
+    EXPECT_NE(none.exit_code, 0) << "no limit given";
+    EXPECT_THAT(none.err, HasSubstr("faces, ratio or max_error"));
+    EXPECT_EQ(run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --ratio 1.5", dir)
+                  .exit_code,
+              1);
+    EXPECT_EQ(run("compare " + q(dir / "m.ply") + " " + q(dir / "missing.ply"), dir).exit_code, 2);
+}
+
 TEST(Cli, MeshTriangulatesAScanAndReportsItsDefects)
 {
     test::TempDir dir;

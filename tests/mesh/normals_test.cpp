@@ -3,8 +3,8 @@
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
-#include <random>
 #include <gtest/gtest.h>
+#include <random>
 
 namespace colorsurf::mesh
 {

@@ -1,3 +1,4 @@
 colorsurf_add_library(mesh
   SOURCES triangulate.cpp normals.cpp checks.cpp adjacency.cpp smooth.cpp subdivide.cpp
-  DEPS colorsurf::core TBB::tbb)
+  metrics.cpp decimate.cpp
+  DEPS colorsurf::core TBB::tbb nanoflann::nanoflann)

@@ -72,35 +72,35 @@ std::vector<Vec3f> vertex_normals(const TriMesh& mesh, NormalWeighting weighting
     // The weights in parallel over the faces (the costly part: a square root and three angles
     // a face), then one ordered pass that adds them up, so the sums do not depend on threads.
     std::vector<WeightedFace> weighted(mesh.face_count());
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, mesh.face_count(), 8192),
-        [&](const tbb::blocked_range<std::size_t>& r)
-        {
-            for (std::size_t f = r.begin(); f != r.end(); ++f)
-            {
-                const Face& t = mesh.faces[f];
-                const Vec3f& a = mesh.positions[t[0]];
-                const Vec3f& b = mesh.positions[t[1]];
-                const Vec3f& c = mesh.positions[t[2]];
-                const Vec3f n = (b - a).cross(c - a); // |n| = 2 x area
-                const float len = n.norm();
-                WeightedFace& w = weighted[f];
-                w.unit = len > 0.0f ? Vec3f(n / len) : Vec3f::Zero();
-                switch (weighting)
-                {
-                case NormalWeighting::Unweighted:
-                    w.weight = {1.0f, 1.0f, 1.0f};
-                    break;
-                case NormalWeighting::Area:
-                    w.weight = {len, len, len};
-                    break;
-                case NormalWeighting::Angle:
-                    w.weight = {angle_between(b - a, c - a), angle_between(c - b, a - b),
-                                angle_between(a - c, b - c)};
-                    break;
-                }
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count(), 8192),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          for (std::size_t f = r.begin(); f != r.end(); ++f)
+                          {
+                              const Face& t = mesh.faces[f];
+                              const Vec3f& a = mesh.positions[t[0]];
+                              const Vec3f& b = mesh.positions[t[1]];
+                              const Vec3f& c = mesh.positions[t[2]];
+                              const Vec3f n = (b - a).cross(c - a); // |n| = 2 x area
+                              const float len = n.norm();
+                              WeightedFace& w = weighted[f];
+                              w.unit = len > 0.0f ? Vec3f(n / len) : Vec3f::Zero();
+                              switch (weighting)
+                              {
+                              case NormalWeighting::Unweighted:
+                                  w.weight = {1.0f, 1.0f, 1.0f};
+                                  break;
+                              case NormalWeighting::Area:
+                                  w.weight = {len, len, len};
+                                  break;
+                              case NormalWeighting::Angle:
+                                  w.weight = {angle_between(b - a, c - a),
+                                              angle_between(c - b, a - b),
+                                              angle_between(a - c, b - c)};
+                                  break;
+                              }
+                          }
+                      });
     std::vector<Vec3f> sum(nv, Vec3f::Zero());
     for (std::size_t f = 0; f < mesh.face_count(); ++f)
     {

@@ -117,7 +117,7 @@ struct Smoother
                           [&](const tbb::blocked_range<std::size_t>& r)
                           {
                               // Raw pointers: the writes through `out` could alias the
-                                  // vectors' own pointers, which would be reloaded each time.
+                              // vectors' own pointers, which would be reloaded each time.
                               const std::uint32_t* nbr = adj.neighbors.data();
                               const std::uint32_t* offsets = adj.offsets.data();
                               const std::uint8_t* move = moves.data();
@@ -232,7 +232,7 @@ std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
     const std::uint32_t* nbr = adj.neighbors.data();
     const std::size_t n = x.size();
     std::vector<double> off(adj.neighbors.size(), 0.0); // dt w_ij between two free vertices
-    std::vector<double> diag(n, 1.0), inverse(n, 1.0); // the preconditioner: 1 / diag
+    std::vector<double> diag(n, 1.0), inverse(n, 1.0);  // the preconditioner: 1 / diag
     std::vector<Vec3d> u(n), b(n, Vec3d::Zero()), r(n, Vec3d::Zero()), z(n), p(n), q(n);
     const auto free = [&](std::size_t i) { return sm.moves[i] == 1; };
     const auto each = [&](auto&& f)
@@ -255,7 +255,8 @@ std::size_t implicit_step(Smoother& sm, std::vector<Vec3f>& x, double dt)
             Vec3d known = Vec3d::Zero();
             for (std::size_t s = adj.offsets[i]; s < adj.offsets[i + 1]; ++s)
             {
-                const double w = dt * std::max(0.0, double(sm.weight(x, SmoothWeights::Cotan, v, s)));
+                const double w =
+                    dt * std::max(0.0, double(sm.weight(x, SmoothWeights::Cotan, v, s)));
                 area += double(sm.ring_area(x, v, s));
                 diagonal += w;
                 if (free(nbr[s]))
@@ -396,8 +397,7 @@ double mean_edge_length(const VertexAdjacency& adj, const std::vector<Vec3f>& x)
 
 // Laplace (a λ pass an iteration) or Taubin (a λ pass, then a μ pass) on positions x.
 template <SmoothWeights W, class P>
-void umbrella(Smoother& sm, std::vector<P>& x, const MeshSmoothParams& p,
-              const Progress* progress)
+void umbrella(Smoother& sm, std::vector<P>& x, const MeshSmoothParams& p, const Progress* progress)
 {
     std::vector<P> y(x.size());
     for (std::uint32_t it = 0; it < p.iterations; ++it)
@@ -518,8 +518,9 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
     mesh.positions = std::move(a);
     st.clamped_cotangents = sm.clamped.load();
 
-    const double sq = parallel_sum(original.size(), [&](std::size_t i)
-                                   { return double((mesh.positions[i] - original[i]).squaredNorm()); });
+    const double sq =
+        parallel_sum(original.size(), [&](std::size_t i)
+                     { return double((mesh.positions[i] - original[i]).squaredNorm()); });
     st.rms_displacement = original.empty() ? 0.0 : std::sqrt(sq / double(original.size()));
     const double volume_after = enclosed_volume(mesh);
     st.volume_change =

@@ -322,6 +322,22 @@ nlohmann::json to_json(const mesh::MeshStats& s)
             {"clean_manifold", s.is_clean_manifold()}};
 }
 
+nlohmann::json to_json(const mesh::CompareResult& r)
+{
+    auto side = [](const mesh::DistanceStats& s) {
+        return nlohmann::json{{"max", s.max}, {"mean", s.mean}, {"samples", s.samples}};
+    };
+    auto color = [](const std::optional<mesh::ColorErrorStats>& c) {
+        return c ? nlohmann::json{{"mean", c->mean}, {"p95", c->p95}} : nlohmann::json(nullptr);
+    };
+    return {{"hausdorff", r.hausdorff},
+            {"mean_distance", r.mean_distance},
+            {"a_to_b", side(r.a_to_b)},
+            {"b_to_a", side(r.b_to_a)},
+            {"color_error", color(r.color_error)},
+            {"color_error_delta_e", color(r.color_error_delta_e)}};
+}
+
 nlohmann::json to_json(const mesh::TriangulateParams& p)
 {
     return {{"max_edge", p.max_edge},

@@ -5,6 +5,7 @@
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/mesh/checks.h"
+#include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/step.h"
 #include "colorsurf/scan/depth_frame.h"
@@ -149,6 +150,9 @@ CloudSummary summarize(const ScanCloud& cloud);
 nlohmann::json to_json(const CloudSummary& summary);
 
 nlohmann::json to_json(const mesh::MeshStats& stats);
+/// hausdorff, mean_distance, a_to_b and b_to_a ({max, mean, samples}), color_error and
+/// color_error_delta_e ({mean, p95}, null without colors): the quality keys of every report.
+nlohmann::json to_json(const mesh::CompareResult& result);
 nlohmann::json to_json(const mesh::TriangulateStats& stats);
 /// max_edge, closure and organized, as the job report and `colorsurf mesh --json` print them.
 nlohmann::json to_json(const mesh::TriangulateParams& params);

@@ -46,6 +46,7 @@ const std::vector<Step>& steps()
         mesh_step(),
         smooth_mesh_step(),
         subdivide_step(),
+        decimate_step(),
         flip_normals_step(),
     };
     // clang-format on

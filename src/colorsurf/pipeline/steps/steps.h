@@ -16,6 +16,7 @@ Step simplify_step();            ///< steps/simplify.cpp
 Step mesh_step();                ///< steps/mesh.cpp
 Step smooth_mesh_step();         ///< steps/smooth_mesh.cpp
 Step subdivide_step();           ///< steps/subdivide.cpp
+Step decimate_step();            ///< steps/decimate.cpp
 Step flip_normals_step();        ///< steps/flip_normals.cpp
 Step outliers_step();            ///< steps/outliers.cpp
 

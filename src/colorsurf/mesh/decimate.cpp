@@ -1,0 +1,540 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/mesh/decimate.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/core/half_edge_mesh.h"
+#include "colorsurf/mesh/adjacency.h"
+#include "colorsurf/mesh/normals.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <unordered_set>
+#include <vector>
+
+namespace colorsurf::mesh
+{
+
+DecimateParams resolve(const DecimateParams& params)
+{
+    DecimateParams p = params;
+    check_param_limits(p, "DecimateParams");
+    if (p.faces == 0 && p.ratio == 0.0 && p.max_error == 0.0)
+        throw InvalidInput("DecimateParams: set faces, ratio or max_error (all are 0: nothing "
+                           "says where to stop)");
+    return p;
+}
+
+namespace
+{
+
+constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200 of its faces
+// A collapse may turn a face by at most acos(kMinCos) = 60 degrees: a stricter test than "no
+// flip", since turns add up over collapses (at 90 degrees, a sphere cut to 100 faces showed a
+// face standing on its edge).
+constexpr double kMinCos = 0.5;
+
+// Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c.
+template <int N>
+struct Quadric
+{
+    using Mat = Eigen::Matrix<double, N, N>;
+    using Vec = Eigen::Matrix<double, N, 1>;
+    Mat a = Mat::Zero();
+    Vec b = Vec::Zero();
+    double c = 0.0;
+
+    Quadric& operator+=(const Quadric& o)
+    {
+        a += o.a;
+        b += o.b;
+        c += o.c;
+        return *this;
+    }
+    double error(const Vec& x) const { return std::max(0.0, x.dot(a * x) + 2.0 * b.dot(x) + c); }
+};
+
+// The squared distance to the plane of triangle (p, q, r) in N dimensions (Garland & Heckbert
+// 1998: A = I - e1 e1' - e2 e2' for an orthonormal basis e1, e2 of the triangle), times weight.
+template <int N>
+Quadric<N> face_quadric(const typename Quadric<N>::Vec& p, const typename Quadric<N>::Vec& q,
+                        const typename Quadric<N>::Vec& r, double weight)
+{
+    using Vec = typename Quadric<N>::Vec;
+    Quadric<N> out;
+    Vec e1 = q - p;
+    const double l1 = e1.norm();
+    if (!(l1 > 0.0))
+        return out;
+    e1 /= l1;
+    Vec e2 = r - p;
+    e2 -= e2.dot(e1) * e1;
+    const double l2 = e2.norm();
+    if (!(l2 > 0.0))
+        return out;
+    e2 /= l2;
+    const double p1 = p.dot(e1), p2 = p.dot(e2);
+    out.a = weight * (Quadric<N>::Mat::Identity() - e1 * e1.transpose() - e2 * e2.transpose());
+    out.b = weight * (p1 * e1 + p2 * e2 - p);
+    out.c = weight * (p.dot(p) - p1 * p1 - p2 * p2);
+    return out;
+}
+
+// The squared distance to the plane through p with unit normal n (geometry only), times weight.
+template <int N>
+Quadric<N> plane_quadric(const Vec3d& p, const Vec3d& n, double weight)
+{
+    Quadric<N> out;
+    const double d = -n.dot(p);
+    out.a.template topLeftCorner<3, 3>() = weight * n * n.transpose();
+    out.b.template head<3>() = weight * d * n;
+    out.c = weight * d * d;
+    return out;
+}
+
+// The decimation of one half-edge mesh with N-dimensional quadrics (3: geometry, 6: with color).
+template <int N>
+class Decimator
+{
+public:
+    using Q = Quadric<N>;
+    using Vec = typename Q::Vec;
+
+    Decimator(HalfEdgeMesh& m, const std::vector<std::uint8_t>& locked, const DecimateParams& p,
+              DecimateStats& stats)
+        : m_(m)
+        , locked_(locked)
+        , p_(p)
+        , stats_(stats)
+    {
+        // Coordinates about the centre, colors in units of the mean edge length.
+        Vec3d lo = Vec3d::Constant(1e300), hi = -lo;
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            if (!m.vertex_deleted[v])
+            {
+                lo = lo.cwiseMin(m.positions[v].cast<double>());
+                hi = hi.cwiseMax(m.positions[v].cast<double>());
+            }
+        centre_ = m.positions.empty() ? Vec3d::Zero() : Vec3d(0.5 * (lo + hi));
+        double edges = 0.0, length = 0.0, area = 0.0;
+        std::size_t faces = 0;
+        for (std::size_t h = 0; h < m.to.size(); ++h)
+            if (!m.halfedge_deleted[h])
+            {
+                length += double((m.positions[m.to[h]] - m.positions[m.from(h)]).norm());
+                edges += 1.0;
+            }
+        for (std::size_t f = 0; f < m.face_halfedge.size(); ++f)
+            if (!m.face_deleted[f])
+            {
+                area += face_area(std::uint32_t(f));
+                ++faces;
+            }
+        const double edge = edges > 0 ? length / edges : 1.0;
+        mean_area_ = faces > 0 && area > 0 ? area / double(faces) : 1.0;
+        color_scale_ = p.color_weight * edge / 255.0;
+        build_quadrics();
+    }
+
+    // Collapses until the face count reaches `target` or the cheapest collapse costs more
+    // than max_error (as a distance). `live_faces` counts every face of the result.
+    void run(std::size_t live_faces, std::size_t target, const Progress* progress)
+    {
+        // Every edge's first plan, in parallel (each reads the mesh only), then one heap.
+        std::vector<Entry> first(m_.to.size(), Entry{-1.0, 0, 0});
+        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(m_.to.size()), 4096),
+                          [&](const tbb::blocked_range<std::uint32_t>& r)
+                          {
+                              for (std::uint32_t h = r.begin(); h != r.end(); ++h)
+                              {
+                                  Plan plan;
+                                  if (h < m_.opposite[h] && !m_.halfedge_deleted[h] &&
+                                      planned(h, plan))
+                                      first[h] = {plan.cost, h, 0};
+                              }
+                          });
+        std::erase_if(first, [](const Entry& e) { return e.cost < 0.0; });
+        heap_ = std::priority_queue<Entry>(std::less<Entry>(), std::move(first));
+        const std::size_t start = live_faces;
+        const double max_cost = p_.max_error > 0 ? p_.max_error * p_.max_error
+                                                 : std::numeric_limits<double>::infinity();
+        while (live_faces > target && !heap_.empty())
+        {
+            const Entry e = heap_.top();
+            heap_.pop();
+            if (e.version != version_[e.edge] || m_.halfedge_deleted[e.edge])
+                continue;
+            if (e.cost > max_cost)
+                break;
+            Plan plan;
+            if (!planned(e.edge, plan))
+                continue;
+            if (plan.cost > e.cost * (1.0 + 1e-12) + 1e-300)
+            {
+                push(e.edge); // its cost went up since it was queued: queue it again
+                continue;
+            }
+            if (!is_collapse_ok(m_, plan.h))
+            {
+                ++stats_.rejected_topology;
+                continue;
+            }
+            if (collapse_flips(m_, plan.h, plan.position, kMinCos))
+            {
+                ++stats_.rejected_flip;
+                continue;
+            }
+            const std::uint32_t keep = m_.to[plan.h], gone = m_.from(plan.h);
+            const std::size_t removed = std::size_t(!m_.is_boundary(plan.h)) +
+                                        std::size_t(!m_.is_boundary(m_.opposite[plan.h]));
+            collapse_edge(m_, plan.h);
+            m_.positions[keep] = plan.position;
+            if (!m_.colors.empty())
+                m_.colors[keep] = plan.color;
+            quadric_[keep] += quadric_[gone];
+            live_faces -= removed;
+            ++stats_.collapses;
+            stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
+            m_.for_each_outgoing(keep, [&](std::uint32_t g) { push(g); });
+            if ((stats_.collapses & 4095) == 0)
+                report(progress, "decimate", start - live_faces, start - target);
+        }
+        stats_.reached_target = live_faces <= target;
+    }
+
+private:
+    struct Entry
+    {
+        double cost;
+        std::uint32_t edge, version;
+        bool operator<(const Entry& o) const // std::priority_queue is a max-heap
+        {
+            return cost != o.cost ? cost > o.cost : edge > o.edge;
+        }
+    };
+    struct Plan
+    {
+        std::uint32_t h = 0; // collapse from(h) into to[h]
+        Vec3f position;
+        Rgb8 color{};
+        double cost = 0.0;
+    };
+
+    double face_area(std::uint32_t f) const
+    {
+        const auto t = m_.face_vertices(f);
+        return 0.5 * double((m_.positions[t[1]] - m_.positions[t[0]])
+                                .cross(m_.positions[t[2]] - m_.positions[t[0]])
+                                .norm());
+    }
+
+    Vec point(std::uint32_t v) const
+    {
+        Vec x;
+        x.template head<3>() = m_.positions[v].cast<double>() - centre_;
+        if constexpr (N == 6)
+        {
+            const Rgb8 c = m_.colors[v];
+            x.template tail<3>() = color_scale_ * Vec3d(c.r, c.g, c.b);
+        }
+        return x;
+    }
+
+    void build_quadrics()
+    {
+        quadric_.assign(m_.positions.size(), Q{});
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, m_.positions.size(), 1024),
+            [&](const tbb::blocked_range<std::size_t>& r)
+            {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                {
+                    const auto v = static_cast<std::uint32_t>(i);
+                    if (m_.vertex_deleted[v] || m_.is_isolated(v))
+                        continue;
+                    Q q;
+                    m_.for_each_outgoing(
+                        v,
+                        [&](std::uint32_t h)
+                        {
+                            if (!m_.is_boundary(h))
+                            {
+                                const std::uint32_t f = m_.face[h];
+                                const auto t = m_.face_vertices(f);
+                                q += face_quadric<N>(point(t[0]), point(t[1]), point(t[2]),
+                                                     face_area(f) / mean_area_);
+                            }
+                            // Border planes at both ends of each border edge: the border
+                            // stays where it is.
+                            for (const std::uint32_t b : {h, m_.opposite[h]})
+                                if (m_.is_boundary(b))
+                                {
+                                    const std::uint32_t inside = m_.opposite[b];
+                                    const auto t = m_.face_vertices(m_.face[inside]);
+                                    const Vec3d a = m_.positions[t[0]].cast<double>();
+                                    const Vec3d n =
+                                        (m_.positions[t[1]].cast<double>() - a)
+                                            .cross(m_.positions[t[2]].cast<double>() - a);
+                                    const Vec3d p0 = m_.positions[m_.from(b)].cast<double>();
+                                    const Vec3d e = m_.positions[m_.to[b]].cast<double>() - p0;
+                                    const Vec3d side = e.cross(n);
+                                    if (side.norm() > 0.0)
+                                        q += plane_quadric<N>(p0 - centre_, side.normalized(),
+                                                              kBoundaryWeight * e.squaredNorm() /
+                                                                  mean_area_);
+                                }
+                        });
+                    quadric_[v] = q;
+                }
+            });
+        version_.assign(m_.to.size(), 0);
+    }
+
+    // The best target of edge h's collapse and its cost; false when the edge may not collapse.
+    // The border never moves: a border vertex merged with an inner one stays where it is, and
+    // two border vertices merge at a point of their border edge.
+    bool planned(std::uint32_t edge, Plan& plan) const
+    {
+        std::uint32_t h = edge;
+        std::uint32_t u = m_.from(h), v = m_.to[h];
+        if (locked_[u] || locked_[v] || u == v)
+            return false;
+        if (m_.is_boundary_vertex(u) && !m_.is_boundary_vertex(v))
+        {
+            h = m_.opposite[h]; // keep the border vertex
+            std::swap(u, v);
+        }
+        const bool border_u = m_.is_boundary_vertex(u), border_v = m_.is_boundary_vertex(v);
+        Q q = quadric_[u];
+        q += quadric_[v];
+        const Vec xu = point(u), xv = point(v), mid = 0.5 * (xu + xv);
+        Vec best = mid;
+        double cost = std::numeric_limits<double>::infinity();
+        const auto consider = [&](Vec x)
+        {
+            if constexpr (N == 6)
+                x.template tail<3>() =
+                    on_segment(x.template tail<3>(), xu.template tail<3>(), xv.template tail<3>());
+            if (border_v && !border_u)
+                x.template head<3>() = xv.template head<3>();
+            else if (border_u && border_v)
+                x.template head<3>() =
+                    on_segment(x.template head<3>(), xu.template head<3>(), xv.template head<3>());
+            if (const double c = q.error(x); x.allFinite() && c < cost)
+            {
+                best = x;
+                cost = c;
+            }
+        };
+        // A is symmetric positive semi-definite: a Cholesky factorization of A + a hair of the
+        // identity, pulling towards the midpoint, so that where A is singular (a flat patch of
+        // one color) the optimum is the minimizer nearest the midpoint; much cheaper than a
+        // pivoting factorization.
+        const double hair = 1e-9 * (q.a.trace() / N) + 1e-300;
+        const Eigen::LLT<typename Q::Mat> llt(q.a + hair * Q::Mat::Identity());
+        if (llt.info() == Eigen::Success)
+        {
+            const Vec x = llt.solve(hair * mid - q.b);
+            // Far from the edge the optimum is an artefact of a near-singular quadric.
+            const double reach = 2.0 * (xu - xv).template head<3>().norm();
+            if ((x.template head<3>() - mid.template head<3>()).norm() <= reach)
+                consider(x);
+        }
+        for (const Vec& x : {xu, xv, mid}) // the thesis' fallback: the best of v1, v2, midpoint
+            consider(x);
+        if (!std::isfinite(cost))
+            return false;
+        plan.h = h;
+        plan.cost = cost;
+        plan.position = (best.template head<3>() + centre_).template cast<float>();
+        if (!m_.colors.empty())
+            plan.color = color_of(best, u, v);
+        return true;
+    }
+
+    // The closest point to x on segment [a, b] (colors between the two merged ones only).
+    static Vec3d on_segment(const Vec3d& x, const Vec3d& a, const Vec3d& b)
+    {
+        const Vec3d ab = b - a;
+        const double len = ab.squaredNorm();
+        const double t = len > 0.0 ? std::clamp((x - a).dot(ab) / len, 0.0, 1.0) : 0.0;
+        return a + t * ab;
+    }
+
+    Rgb8 color_of(const Vec& x, std::uint32_t u, std::uint32_t v) const
+    {
+        const Rgb8 a = m_.colors[u], b = m_.colors[v];
+        if constexpr (N == 6)
+        {
+            if (color_scale_ > 0.0)
+            {
+                const Vec3d c = x.template tail<3>() / color_scale_;
+                auto channel = [](double value)
+                { return static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0))); };
+                return {channel(c[0]), channel(c[1]), channel(c[2])};
+            }
+        }
+        (void)x;
+        auto mean = [](std::uint8_t p, std::uint8_t q)
+        { return static_cast<std::uint8_t>((unsigned(p) + unsigned(q) + 1) / 2); };
+        return {mean(a.r, b.r), mean(a.g, b.g), mean(a.b, b.b)};
+    }
+
+    void push(std::uint32_t h)
+    {
+        const std::uint32_t key = std::min(h, m_.opposite[h]);
+        ++version_[key];
+        Plan plan;
+        if (planned(key, plan))
+            heap_.push({plan.cost, key, version_[key]});
+    }
+
+    HalfEdgeMesh& m_;
+    const std::vector<std::uint8_t>& locked_;
+    const DecimateParams& p_;
+    DecimateStats& stats_;
+    Vec3d centre_ = Vec3d::Zero();
+    double mean_area_ = 1.0, color_scale_ = 0.0;
+    std::vector<Q> quadric_;
+    std::vector<std::uint32_t> version_;
+    std::priority_queue<Entry> heap_;
+};
+
+// Faces the collapses must leave alone: those on an edge with more than two faces, and those
+// whose orientation disagrees with an earlier neighbour's (the half-edge structure cannot hold
+// either), and degenerate ones. keep[f] is set for each.
+std::vector<std::uint8_t> faces_to_keep(const TriMesh& mesh, const VertexAdjacency& adj)
+{
+    std::vector<std::uint8_t> keep(mesh.face_count(), 0);
+    // Non-manifold edges, from the adjacency table.
+    auto edge_faces = [&](std::uint32_t a, std::uint32_t b)
+    {
+        const auto n = adj.neighbors_of(a);
+        const auto it = std::lower_bound(n.begin(), n.end(), b);
+        return it != n.end() && *it == b
+                   ? adj.faces_on_edge[adj.offsets[a] + std::size_t(it - n.begin())]
+                   : std::uint8_t(0);
+    };
+    // Directed edges used twice: the later face disagrees on orientation.
+    std::vector<std::uint64_t> directed;
+    directed.reserve(3 * mesh.face_count());
+    for (std::size_t f = 0; f < mesh.face_count(); ++f)
+    {
+        const Face& t = mesh.faces[f];
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        {
+            keep[f] = 1; // a degenerate face stays as it came (the input's, not ours)
+            continue;
+        }
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+            if (edge_faces(a, b) > 2)
+                keep[f] = 1;
+        }
+        if (!keep[f])
+            for (int k = 0; k < 3; ++k)
+                directed.push_back(std::uint64_t(t[k]) << 32 | t[(k + 1) % 3]);
+    }
+    std::vector<std::uint64_t> sorted = directed;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end())
+        return keep; // every directed edge once: nothing else to keep
+    // Rare: replay the faces in order and keep those reusing a directed edge.
+    std::unordered_set<std::uint64_t> used;
+    used.reserve(directed.size());
+    for (std::size_t f = 0; f < mesh.face_count(); ++f)
+    {
+        if (keep[f])
+            continue;
+        const Face& t = mesh.faces[f];
+        std::uint64_t e[3];
+        bool clash = false;
+        for (int k = 0; k < 3; ++k)
+        {
+            e[k] = std::uint64_t(t[k]) << 32 | t[(k + 1) % 3];
+            clash = clash || used.count(e[k]) > 0;
+        }
+        if (clash)
+            keep[f] = 1;
+        else
+            used.insert(e, e + 3);
+    }
+    return keep;
+}
+
+} // namespace
+
+DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progress* progress)
+{
+    validate(mesh);
+    DecimateResult result;
+    result.params = resolve(params);
+    const DecimateParams& p = result.params;
+    DecimateStats& st = result.stats;
+    const std::size_t input_faces = mesh.face_count();
+    std::size_t target = 0;
+    if (p.faces > 0)
+        target = p.faces;
+    if (p.ratio > 0.0)
+        target =
+            std::max(target, static_cast<std::size_t>(std::ceil(p.ratio * double(input_faces))));
+
+    // Non-manifold parts are kept as they are, their vertices locked.
+    const VertexAdjacency adj = build_adjacency(mesh.faces, mesh.vertex_count());
+    const std::vector<std::uint8_t> keep = faces_to_keep(mesh, adj);
+    std::vector<std::uint8_t> locked(mesh.vertex_count(), 0);
+    TriMesh work;
+    work.positions = mesh.positions;
+    work.colors = mesh.colors;
+    work.normals = mesh.normals;
+    work.intensity = mesh.intensity;
+    work.flags = mesh.flags;
+    std::vector<Face> kept;
+    for (std::size_t f = 0; f < mesh.face_count(); ++f)
+        if (keep[f])
+        {
+            kept.push_back(mesh.faces[f]);
+            for (const std::uint32_t v : mesh.faces[f])
+                locked[v] = 1;
+        }
+        else
+            work.faces.push_back(mesh.faces[f]);
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
+        if (adj.kind[v] == VertexKind::NonManifold)
+            locked[v] = 1; // a bowtie: the half-edge build splits it into one vertex per fan
+    HalfEdgeBuildStats build;
+    HalfEdgeMesh he = build_half_edge_mesh(work, &build);
+    locked.resize(he.positions.size(), 1); // the fans' copies of a bowtie vertex stay too
+    st.kept_faces = kept.size();
+    for (const std::uint8_t l : locked)
+        st.locked_vertices += l;
+
+    const std::size_t live = he.face_halfedge.size() + kept.size();
+    if (p.color == DecimateColor::Quadric && mesh.has_colors())
+        Decimator<6>(he, locked, p, st).run(live, target, progress);
+    else
+        Decimator<3>(he, locked, p, st).run(live, target, progress);
+    report(progress, "decimate", 1, 1);
+
+    std::vector<std::uint32_t> birth;
+    TriMesh out = to_tri_mesh(he, &birth);
+    if (!kept.empty())
+    {
+        std::vector<std::uint32_t> index(he.positions.size(), kNoIndex);
+        for (std::size_t i = 0; i < birth.size(); ++i)
+            index[birth[i]] = static_cast<std::uint32_t>(i);
+        for (const Face& f : kept)
+            out.faces.push_back({index[f[0]], index[f[1]], index[f[2]]});
+    }
+    out.origin = mesh.origin;
+    if (out.has_normals())
+        compute_normals(out);
+    mesh = std::move(out);
+    return result;
+}
+
+} // namespace colorsurf::mesh

@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: MIT
+// Mesh decimation (SPEC §10, thesis 4.4): Garland–Heckbert edge collapses ordered by quadric
+// error, with colors in the quadrics (Garland & Heckbert 1998) or the thesis' mean color, and
+// never a flipped face, a non-manifold result, a moved border or a degenerate face.
+#pragma once
+
+#include "colorsurf/core/params.h"
+#include "colorsurf/core/progress.h"
+#include "colorsurf/core/tri_mesh.h"
+
+#include <cstdint>
+
+namespace colorsurf::mesh
+{
+
+enum class DecimateColor
+{
+    Quadric, ///< position and color in one 6-D quadric: collapses keep color edges where they are
+    Mean,    ///< the thesis' rule: geometry alone decides, the target takes the mean color
+};
+
+constexpr std::array<EnumWord<DecimateColor>, 2> enum_words(DecimateColor)
+{
+    return {{{DecimateColor::Quadric, "quadric"}, {DecimateColor::Mean, "mean"}}};
+}
+
+struct DecimateParams
+{
+    std::uint32_t faces = 0; ///< stop at this many faces (0: not a limit)
+    double ratio = 0.0;      ///< stop at this fraction of the input's faces (0: not a limit)
+    /// Stop before a collapse that would move the surface farther than this, as the root of
+    /// its quadric error (a distance; 0: not a limit). With `faces`/`ratio` the first reached.
+    double max_error = 0.0;
+    DecimateColor color = DecimateColor::Quadric;
+    /// How much a color difference counts against a distance: a full RGB swing (0..1 a
+    /// channel) weighs as this many mean edge lengths.
+    double color_weight = 1.0;
+};
+
+/// The fields of DecimateParams (core/params.h).
+template <class V>
+void visit_params(DecimateParams& p, V&& v)
+{
+    v(p.faces, {.key = "faces", .help = "Target face count (0: none)", .max = 4e9});
+    v(p.ratio,
+      {.key = "ratio", .help = "Target fraction of the faces (0: none)", .min = 0.0, .max = 1.0});
+    v(p.max_error, {.key = "max_error",
+                    .help = "Largest error a collapse may make, a distance (0: none)",
+                    .min = 0.0});
+    v(p.color, {.key = "color", .help = "Colors in the quadrics, or the mean of the two"});
+    v(p.color_weight, {.key = "color_weight",
+                       .help = "Weight of color against geometry, in mean edge lengths",
+                       .min = 0.0,
+                       .max = 1000.0});
+}
+
+struct DecimateStats
+{
+    std::size_t collapses = 0;
+    std::size_t rejected_topology = 0; ///< collapses refused by the link condition
+    std::size_t rejected_flip = 0;     ///< collapses refused because a face would flip
+    std::size_t locked_vertices = 0;   ///< vertices of non-manifold parts, never moved
+    std::size_t kept_faces = 0;        ///< faces of non-manifold parts, kept as they are
+    double max_error = 0.0;            ///< the largest error of a collapse made (a distance)
+    bool reached_target = false;       ///< the face target was met (or no target was set)
+};
+
+struct DecimateResult
+{
+    DecimateParams params;
+    DecimateStats stats;
+};
+
+/// \throws InvalidInput naming the field when no limit is set (faces, ratio and max_error all 0).
+DecimateParams resolve(const DecimateParams& params);
+
+/// \brief Decimates `mesh` in place by edge collapses, cheapest first. Faces on a non-manifold
+/// edge (and faces the half-edge structure cannot hold) are kept unchanged and their vertices
+/// locked. New colors always lie between the colors of the two merged vertices. Vertex
+/// channels other than position and color (normals, intensity, flags) are taken from the
+/// surviving vertex; normals are recomputed when present. Deterministic.
+/// \throws InvalidInput when the mesh does not validate() or a parameter is out of range.
+DecimateResult decimate(TriMesh& mesh, const DecimateParams& params,
+                        const Progress* progress = nullptr);
+
+} // namespace colorsurf::mesh

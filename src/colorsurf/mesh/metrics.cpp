@@ -1,0 +1,452 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/mesh/metrics.h"
+
+#include "colorsurf/core/error.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <nanoflann.hpp>
+#include <string_view>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <vector>
+
+namespace colorsurf::mesh
+{
+namespace
+{
+
+// A point on a surface: where, and the blend of the corners that gives its color.
+struct SurfacePoint
+{
+    Vec3f position;
+    std::array<std::uint32_t, 3> corner{}; // vertex indices (a point: three times the same)
+    Vec3f weight = Vec3f(1, 0, 0);         // barycentric weights of the corners
+};
+
+Vec3f color_at(const TriMesh& m, const SurfacePoint& p)
+{
+    Vec3f c = Vec3f::Zero();
+    for (int k = 0; k < 3; ++k)
+    {
+        const Rgb8 v = m.colors[p.corner[k]];
+        c += p.weight[k] * Vec3f(v.r, v.g, v.b);
+    }
+    return c;
+}
+
+// A counter-based generator (splitmix64): sample k's numbers depend on (seed, k) alone, so the
+// samples are the same whatever thread draws them.
+double uniform(std::uint64_t seed, std::uint64_t k, std::uint64_t stream)
+{
+    std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + k * 0xBF58476D1CE4E5B9ull + stream;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return double(z >> 11) * 0x1.0p-53;
+}
+
+// Every vertex, then `count` points spread over the faces by area (stratified: sample k falls
+// in the k-th slice of the cumulative area), each at a uniform point of its face.
+std::vector<SurfacePoint> sample_surface(const TriMesh& m, std::uint32_t count, std::uint64_t seed)
+{
+    std::vector<SurfacePoint> out(m.vertex_count());
+    for (std::size_t i = 0; i < m.vertex_count(); ++i)
+    {
+        const auto v = static_cast<std::uint32_t>(i);
+        out[i] = {m.positions[i], {v, v, v}};
+    }
+    if (m.faces.empty() || count == 0)
+        return out;
+    std::vector<double> cumulative(m.face_count() + 1, 0.0);
+    for (std::size_t f = 0; f < m.face_count(); ++f)
+    {
+        const Face& t = m.faces[f];
+        const Vec3d a = m.positions[t[0]].cast<double>();
+        const double area = (m.positions[t[1]].cast<double>() - a)
+                                .cross(m.positions[t[2]].cast<double>() - a)
+                                .norm();
+        cumulative[f + 1] = cumulative[f] + area;
+    }
+    const double total = cumulative.back();
+    if (!(total > 0.0))
+        return out;
+    const std::size_t first = out.size();
+    out.resize(first + count);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, count, 4096),
+        [&](const tbb::blocked_range<std::size_t>& r)
+        {
+            for (std::size_t k = r.begin(); k != r.end(); ++k)
+            {
+                const double at = (double(k) + uniform(seed, k, 0)) / count * total;
+                const auto it = std::upper_bound(cumulative.begin() + 1, cumulative.end(), at);
+                const auto f = std::min<std::size_t>(std::size_t(it - cumulative.begin()) - 1,
+                                                     m.face_count() - 1);
+                double u = uniform(seed, k, 1), v = uniform(seed, k, 2);
+                if (u + v > 1.0)
+                {
+                    u = 1.0 - u;
+                    v = 1.0 - v;
+                }
+                const Face& t = m.faces[f];
+                const Vec3f w(float(1.0 - u - v), float(u), float(v));
+                out[first + k] = {w[0] * m.positions[t[0]] + w[1] * m.positions[t[1]] +
+                                      w[2] * m.positions[t[2]],
+                                  t, w};
+            }
+        });
+    return out;
+}
+
+// The closest point to p on triangle (a, b, c) and its barycentric weights, by the Voronoi
+// regions of the corners, edges and face (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c,
+                          Vec3d& weight)
+{
+    const Vec3d ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0.0 && d2 <= 0.0)
+        return weight = {1, 0, 0}, a;
+    const Vec3d bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0.0 && d4 <= d3)
+        return weight = {0, 1, 0}, b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+    {
+        const double t = d1 / (d1 - d3);
+        return weight = {1 - t, t, 0}, a + t * ab;
+    }
+    const Vec3d cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0.0 && d5 <= d6)
+        return weight = {0, 0, 1}, c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+    {
+        const double t = d2 / (d2 - d6);
+        return weight = {1 - t, 0, t}, a + t * ac;
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    {
+        const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return weight = {0, 1 - t, t}, b + t * (c - b);
+    }
+    const double sum = va + vb + vc;
+    if (!(sum > 0.0)) // a degenerate triangle that none of the tests above caught
+        return weight = {1, 0, 0}, a;
+    const double v = vb / sum, w = vc / sum;
+    weight = {1 - v - w, v, w};
+    return a + v * ab + w * ac;
+}
+
+// A bounding-volume tree over the faces of a mesh, for exact closest-point queries.
+class FaceTree
+{
+public:
+    explicit FaceTree(const TriMesh& m)
+        : mesh_(m)
+        , items_(m.face_count())
+    {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, m.face_count(), 8192),
+            [&](const tbb::blocked_range<std::size_t>& r)
+            {
+                for (std::size_t f = r.begin(); f != r.end(); ++f)
+                {
+                    const Face& t = m.faces[f];
+                    Item& it = items_[f];
+                    it.lo =
+                        m.positions[t[0]].cwiseMin(m.positions[t[1]]).cwiseMin(m.positions[t[2]]);
+                    it.hi =
+                        m.positions[t[0]].cwiseMax(m.positions[t[1]]).cwiseMax(m.positions[t[2]]);
+                    it.face = static_cast<std::uint32_t>(f);
+                }
+            });
+        nodes_.reserve(4 * items_.size() / kLeaf + 2);
+        nodes_.emplace_back();
+        build(0, 0, static_cast<std::uint32_t>(items_.size()));
+    }
+
+    // The closest point of the surface to p.
+    SurfacePoint closest(const Vec3f& p) const
+    {
+        const Vec3d q = p.cast<double>();
+        double best = std::numeric_limits<double>::infinity();
+        SurfacePoint out;
+        std::uint32_t stack[128];
+        int top = 0;
+        stack[top++] = 0;
+        while (top > 0)
+        {
+            const Node& n = nodes_[stack[--top]];
+            if (box_distance(n.lo, n.hi, p) >= best)
+                continue;
+            if (n.count > 0)
+            {
+                for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+                {
+                    const Face& t = mesh_.faces[items_[i].face];
+                    Vec3d w;
+                    const Vec3d c = closest_on_triangle(q, mesh_.positions[t[0]].cast<double>(),
+                                                        mesh_.positions[t[1]].cast<double>(),
+                                                        mesh_.positions[t[2]].cast<double>(), w);
+                    const double d = (c - q).squaredNorm();
+                    if (d < best)
+                    {
+                        best = d;
+                        out = {c.cast<float>(), t, w.cast<float>()};
+                    }
+                }
+                continue;
+            }
+            // The nearer child last, so it is searched first.
+            const std::uint32_t l = n.first, r = n.first + 1;
+            const bool left_nearer = box_distance(nodes_[l].lo, nodes_[l].hi, p) <=
+                                     box_distance(nodes_[r].lo, nodes_[r].hi, p);
+            if (top + 2 > 128)
+                continue; // cannot happen: the tree is balanced, depth ~log2(faces / 4)
+            stack[top++] = left_nearer ? r : l;
+            stack[top++] = left_nearer ? l : r;
+        }
+        return out;
+    }
+
+private:
+    static constexpr std::uint32_t kLeaf = 4;
+    struct Item // a face's box: the tree sorts these, not indices into the mesh
+    {
+        Vec3f lo, hi;
+        std::uint32_t face;
+    };
+    struct Node
+    {
+        Vec3f lo, hi;
+        std::uint32_t first = 0; // leaf: first index into items_; inner: the left child
+        std::uint32_t count = 0; // leaf: faces; inner: 0
+    };
+
+    static double box_distance(const Vec3f& lo, const Vec3f& hi, const Vec3f& p)
+    {
+        const Vec3f d = (lo - p).cwiseMax(p - hi).cwiseMax(Vec3f::Zero());
+        return double(d.squaredNorm());
+    }
+
+    // Fills node `index` with items_[begin, end): their box, then either a leaf or a split at
+    // the median box centre along the longest side of the centres (children side by side).
+    void build(std::uint32_t index, std::uint32_t begin, std::uint32_t end)
+    {
+        Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+        Vec3f clo = lo, chi = hi;
+        for (std::uint32_t i = begin; i < end; ++i)
+        {
+            lo = lo.cwiseMin(items_[i].lo);
+            hi = hi.cwiseMax(items_[i].hi);
+            const Vec3f c = items_[i].lo + items_[i].hi; // twice the centre: only compared
+            clo = clo.cwiseMin(c);
+            chi = chi.cwiseMax(c);
+        }
+        nodes_[index].lo = lo;
+        nodes_[index].hi = hi;
+        if (end - begin <= kLeaf)
+        {
+            nodes_[index].first = begin;
+            nodes_[index].count = end - begin;
+            return;
+        }
+        int axis = 0;
+        (chi - clo).maxCoeff(&axis);
+        const std::uint32_t mid = begin + (end - begin) / 2;
+        std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
+                         [axis](const Item& x, const Item& y)
+                         { return x.lo[axis] + x.hi[axis] < y.lo[axis] + y.hi[axis]; });
+        const auto left = static_cast<std::uint32_t>(nodes_.size());
+        nodes_.emplace_back();
+        nodes_.emplace_back();
+        nodes_[index].first = left;
+        build(left, begin, mid);
+        build(left + 1, mid, end);
+    }
+
+    const TriMesh& mesh_;
+    std::vector<Item> items_;
+    std::vector<Node> nodes_;
+};
+
+// nanoflann's view of a mesh's vertices (a cloud: closest points are points).
+struct PointsAdaptor
+{
+    const std::vector<Vec3f>& points;
+    std::size_t kdtree_get_point_count() const { return points.size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const
+    {
+        return false;
+    }
+};
+using PointTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
+                                        PointsAdaptor, 3, std::uint32_t>;
+
+// The closest-point query on a surface: the face tree, or the point tree of a cloud.
+class Surface
+{
+public:
+    explicit Surface(const TriMesh& m)
+        : mesh_(m)
+        , adaptor_{m.positions}
+    {
+        if (!m.faces.empty())
+            faces_ = std::make_unique<FaceTree>(m);
+        else
+        {
+            points_ = std::make_unique<PointTree>(3, adaptor_,
+                                                  nanoflann::KDTreeSingleIndexAdaptorParams(16));
+            points_->buildIndex();
+        }
+    }
+
+    SurfacePoint closest(const Vec3f& p) const
+    {
+        if (faces_)
+            return faces_->closest(p);
+        std::uint32_t index = 0;
+        float d2 = 0.0f;
+        nanoflann::KNNResultSet<float, std::uint32_t> result(1);
+        result.init(&index, &d2);
+        points_->findNeighbors(result, p.data(), nanoflann::SearchParams());
+        return {mesh_.positions[index], {index, index, index}};
+    }
+
+private:
+    const TriMesh& mesh_;
+    PointsAdaptor adaptor_;
+    std::unique_ptr<FaceTree> faces_;
+    std::unique_ptr<PointTree> points_;
+};
+
+// sRGB 0..255 to CIE L*a*b* (D65).
+Vec3d to_lab(const Vec3d& rgb)
+{
+    auto linear = [](double c)
+    {
+        c /= 255.0;
+        return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    };
+    const Vec3d l(linear(rgb[0]), linear(rgb[1]), linear(rgb[2]));
+    const Vec3d xyz(0.4124564 * l[0] + 0.3575761 * l[1] + 0.1804375 * l[2],
+                    0.2126729 * l[0] + 0.7151522 * l[1] + 0.0721750 * l[2],
+                    0.0193339 * l[0] + 0.1191920 * l[1] + 0.9503041 * l[2]);
+    const Vec3d white(0.95047, 1.0, 1.08883);
+    auto f = [](double t)
+    {
+        constexpr double e = 216.0 / 24389.0, k = 24389.0 / 27.0;
+        return t > e ? std::cbrt(t) : (k * t + 16.0) / 116.0;
+    };
+    const double fx = f(xyz[0] / white[0]), fy = f(xyz[1] / white[1]), fz = f(xyz[2] / white[2]);
+    return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
+}
+
+ColorErrorStats stats_of(std::vector<double> values)
+{
+    ColorErrorStats s;
+    if (values.empty())
+        return s;
+    double sum = 0.0;
+    for (const double v : values)
+        sum += v;
+    s.mean = sum / double(values.size());
+    const auto at = static_cast<std::size_t>(std::ceil(0.95 * double(values.size()))) - 1;
+    std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(at), values.end());
+    s.p95 = values[at];
+    return s;
+}
+
+// Distances from the samples of `from` to `to` (and, when wanted, the color errors).
+DistanceStats distances(const std::vector<SurfacePoint>& samples, const TriMesh& from,
+                        const Surface& to, const TriMesh& to_mesh, std::vector<double>* rgb,
+                        std::vector<double>* lab, const Progress* progress, std::string_view stage)
+{
+    std::vector<double> d(samples.size());
+    if (rgb)
+    {
+        rgb->resize(samples.size());
+        lab->resize(samples.size());
+    }
+    std::atomic<std::size_t> done{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                          {
+                              const SurfacePoint c = to.closest(samples[i].position);
+                              d[i] = double((c.position - samples[i].position).norm());
+                              if (rgb)
+                              {
+                                  const Vec3d a = color_at(from, samples[i]).cast<double>();
+                                  const Vec3d b = color_at(to_mesh, c).cast<double>();
+                                  (*rgb)[i] = (a - b).norm();
+                                  (*lab)[i] = (to_lab(a) - to_lab(b)).norm();
+                              }
+                          }
+                          const std::size_t now = done.fetch_add(r.size()) + r.size();
+                          report(progress, stage, now, samples.size());
+                      });
+    DistanceStats s;
+    s.samples = d.size();
+    double sum = 0.0;
+    for (const double v : d)
+    {
+        s.max = std::max(s.max, v);
+        sum += v;
+    }
+    s.mean = d.empty() ? 0.0 : sum / double(d.size());
+    return s;
+}
+
+} // namespace
+
+double delta_e76(Rgb8 a, Rgb8 b)
+{
+    return (to_lab(Vec3d(a.r, a.g, a.b)) - to_lab(Vec3d(b.r, b.g, b.b))).norm();
+}
+
+CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
+                               const CompareParams& params, const Progress* progress)
+{
+    validate(reference);
+    validate(other);
+    if (reference.vertex_count() == 0 || other.vertex_count() == 0)
+        throw InvalidInput("compare: a mesh without vertices has no surface to compare");
+    const Surface ref_surface(reference), other_surface(other);
+    const auto a = sample_surface(reference, params.samples, params.seed);
+    const auto b = sample_surface(other, params.samples, params.seed + 1);
+    const bool colors = reference.has_colors() && other.has_colors();
+    std::vector<double> rgb, lab;
+    CompareResult r;
+    r.a_to_b = distances(a, reference, other_surface, other, colors ? &rgb : nullptr, &lab,
+                         progress, "compare: reference to other");
+    r.b_to_a = distances(b, other, ref_surface, reference, nullptr, nullptr, progress,
+                         "compare: other to reference");
+    r.hausdorff = std::max(r.a_to_b.max, r.b_to_a.max);
+    r.mean_distance =
+        (r.a_to_b.mean * double(r.a_to_b.samples) + r.b_to_a.mean * double(r.b_to_a.samples)) /
+        double(r.a_to_b.samples + r.b_to_a.samples);
+    if (colors)
+    {
+        r.color_error = stats_of(std::move(rgb));
+        r.color_error_delta_e = stats_of(std::move(lab));
+    }
+    return r;
+}
+
+} // namespace colorsurf::mesh

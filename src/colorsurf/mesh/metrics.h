@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+// How far apart two surfaces are, in shape and in color: the symmetric Hausdorff and mean
+// distances by dense surface sampling with exact closest points, and the color error at the
+// closest point (RGB and CIE ΔE76). Every quality figure of decimation, smoothing and the
+// report uses these.
+#pragma once
+
+#include "colorsurf/core/params.h"
+#include "colorsurf/core/progress.h"
+#include "colorsurf/core/tri_mesh.h"
+
+#include <cstdint>
+#include <optional>
+
+namespace colorsurf::mesh
+{
+
+struct CompareParams
+{
+    /// Random surface samples per mesh, spread by area, besides every vertex; a mesh without
+    /// faces (a cloud) is sampled at its points only.
+    std::uint32_t samples = 200'000;
+    std::uint32_t seed = 1; ///< the same seed, the same samples and the same figures
+};
+
+/// The fields of CompareParams (core/params.h).
+template <class V>
+void visit_params(CompareParams& p, V&& v)
+{
+    v(p.samples, {.key = "samples",
+                  .help = "Random surface samples per mesh, besides its vertices",
+                  .max = 100'000'000.0});
+    v(p.seed, {.key = "seed", .help = "Seed of the surface samples"});
+}
+
+/// The distances from the samples of one surface to the other surface.
+struct DistanceStats
+{
+    double max = 0.0;
+    double mean = 0.0;
+    std::size_t samples = 0;
+};
+
+/// A color difference over the samples of the reference: mean and 95th percentile.
+struct ColorErrorStats
+{
+    double mean = 0.0;
+    double p95 = 0.0;
+};
+
+struct CompareResult
+{
+    double hausdorff = 0.0;     ///< max(a_to_b.max, b_to_a.max)
+    double mean_distance = 0.0; ///< the mean over the samples of both sides
+    DistanceStats a_to_b, b_to_a;
+    /// For each sample of the reference, |its color - the color interpolated on the other
+    /// surface at its closest point|: RGB L2 on 0..255, and CIE76 ΔE (sRGB, D65). Only when
+    /// both have colors.
+    std::optional<ColorErrorStats> color_error, color_error_delta_e;
+};
+
+/// \brief Compares `other` with `reference`. Faces make a surface (samples by area, closest
+/// points on triangles); without faces a mesh is its points (closest points are points).
+/// Deterministic for a seed, whatever the thread count.
+/// \throws InvalidInput when a mesh does not validate() or has no vertices.
+CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
+                               const CompareParams& params = {},
+                               const Progress* progress = nullptr);
+
+/// CIE76 ΔE between two sRGB colors (through CIE L*a*b*, D65 white).
+double delta_e76(Rgb8 a, Rgb8 b);
+
+} // namespace colorsurf::mesh

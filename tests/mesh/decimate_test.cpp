@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: MIT
+// Tests of mesh/decimate.h against what QEM decimation promises (SPEC §10): no flipped face,
+// manifold output, the border kept, the face count met, error growing as faces fall, colors
+// only between input colors and color edges kept sharp by the color quadrics.
+#include "colorsurf/core/error.h"
+#include "colorsurf/core/half_edge_mesh.h"
+#include "colorsurf/mesh/decimate.h"
+#include "colorsurf/mesh/metrics.h"
+#include "support/mesh_fixtures.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <random>
+#include <tbb/global_control.h>
+
+namespace colorsurf
+{
+namespace
+{
+
+using mesh::DecimateColor;
+using mesh::DecimateParams;
+
+TriMesh noisy_colored_sphere(std::uint32_t levels)
+{
+    TriMesh m = test::icosphere(levels);
+    std::mt19937 rng(17);
+    std::normal_distribution<float> n(0.0f, 0.003f);
+    m.colors.resize(m.vertex_count());
+    for (std::size_t i = 0; i < m.vertex_count(); ++i)
+    {
+        m.colors[i] = m.positions[i].z() > 0.3f ? Rgb8{230, 40, 40} : Rgb8{40, 40, 230};
+        m.positions[i] *= 1.0f + n(rng);
+    }
+    return m;
+}
+
+// A grid with a bumpy middle (z) and a straight border in z = 0.
+TriMesh bumpy_grid(std::uint32_t n)
+{
+    TriMesh m = test::grid_mesh(n, n);
+    for (Vec3f& p : m.positions)
+    {
+        const float x = p.x() / float(n - 1), y = p.y() / float(n - 1);
+        p.z() = 2.0f * std::sin(3.1416f * x) * std::sin(3.1416f * y);
+    }
+    return m;
+}
+
+// Every face of a closed mesh about the origin faces outward, and the half-edge build takes
+// every face with no bowtie: manifold, oriented, closed.
+void expect_clean_closed(const TriMesh& m)
+{
+    for (const Face& f : m.faces)
+    {
+        const Vec3f a = m.positions[f[0]], b = m.positions[f[1]], c = m.positions[f[2]];
+        const Vec3f n = (b - a).cross(c - a);
+        ASSERT_GT(n.norm(), 0.0f) << "a degenerate face";
+        EXPECT_GT(n.normalized().dot(((a + b + c) / 3.0f).normalized()), 0.2f) << "a flip";
+    }
+    HalfEdgeBuildStats st;
+    const HalfEdgeMesh he = build_half_edge_mesh(m, &st);
+    EXPECT_EQ(st.skipped_faces(), 0u);
+    EXPECT_EQ(st.non_manifold_vertices, 0u);
+    EXPECT_EQ(check_invariants(he), "");
+    EXPECT_EQ(count_boundary_loops(he), 0u);
+}
+
+TEST(Decimate, ASphereMeetsTheFaceCountExactlyWithNoFlipAndStaysClosedAndManifold)
+{
+    const TriMesh input = noisy_colored_sphere(4); // 5,120 faces
+    for (const std::uint32_t faces : {2000u, 500u, 100u})
+        for (const DecimateColor color : {DecimateColor::Quadric, DecimateColor::Mean})
+        {
+            TriMesh m = input;
+            const auto r = mesh::decimate(m, {.faces = faces, .color = color});
+            EXPECT_EQ(m.face_count(), faces) << to_word(color);
+            EXPECT_TRUE(r.stats.reached_target);
+            EXPECT_EQ(m.vertex_count(), faces / 2 + 2) << "Euler: a closed genus-0 mesh";
+            expect_clean_closed(m);
+        }
+}
+
+TEST(Decimate, ErrorGrowsAsTheRatioFallsAndMaxErrorIsRespected)
+{
+    const TriMesh input = noisy_colored_sphere(4);
+    double previous = 0.0;
+    for (const double ratio : {0.5, 0.25, 0.1, 0.03})
+    {
+        TriMesh m = input;
+        (void)mesh::decimate(m, {.ratio = ratio});
+        // Each collapse on a closed mesh takes two faces; every target here is even.
+        EXPECT_EQ(m.face_count(), std::size_t(std::ceil(ratio * double(input.face_count()))));
+        const double h = mesh::compare_surfaces(input, m, {.samples = 20'000}).hausdorff;
+        EXPECT_GT(h, previous) << ratio;
+        previous = h;
+    }
+    for (const double max_error : {0.002, 0.01})
+    {
+        TriMesh m = input;
+        const auto r = mesh::decimate(m, {.max_error = max_error});
+        EXPECT_LE(r.stats.max_error, max_error);
+        EXPECT_LT(m.face_count(), input.face_count());
+        // The error is the root of the quadric: the distances to the planes merged; the surface
+        // moves by about that much, never by many times it.
+        EXPECT_LT(mesh::compare_surfaces(input, m, {.samples = 20'000}).hausdorff,
+                  3.0 * max_error + 0.003);
+    }
+}
+
+TEST(Decimate, AnOpenBorderStaysWhereItIs)
+{
+    const TriMesh input = bumpy_grid(31); // a 30 x 30 square
+    TriMesh m = input;
+    (void)mesh::decimate(m, {.ratio = 0.1});
+    EXPECT_LE(m.face_count(), input.face_count() / 10 + 1);
+    const HalfEdgeMesh he = build_half_edge_mesh(m);
+    EXPECT_EQ(count_boundary_loops(he), 1u);
+    std::size_t border = 0;
+    for (std::uint32_t v = 0; v < he.positions.size(); ++v)
+        if (he.is_boundary_vertex(v))
+        {
+            ++border;
+            const Vec3f p = he.positions[v];
+            const bool on_side = std::min({std::abs(p.x()), std::abs(p.x() - 30.0f),
+                                           std::abs(p.y()), std::abs(p.y() - 30.0f)}) < 1e-3f;
+            EXPECT_TRUE(on_side) << p.transpose();
+            EXPECT_NEAR(p.z(), 0.0f, 1e-3f);
+        }
+    EXPECT_GE(border, 4u);
+    for (const Vec3f& corner : {Vec3f(0, 0, 0), Vec3f(30, 0, 0), Vec3f(0, 30, 0), Vec3f(30, 30, 0)})
+    {
+        double nearest = 1e9;
+        for (const Vec3f& p : m.positions)
+            nearest = std::min(nearest, double((p - corner).norm()));
+        EXPECT_LT(nearest, 1e-3) << "corner " << corner.transpose() << " kept";
+    }
+    for (const Face& f : m.faces) // seen from +z as the input was: no flip
+    {
+        const Vec3f n =
+            (m.positions[f[1]] - m.positions[f[0]]).cross(m.positions[f[2]] - m.positions[f[0]]);
+        EXPECT_GT(n.z(), 0.0f);
+    }
+}
+
+// A flat plane of two colors meeting at x = 15.3: the color quadrics keep the edge where it
+// is, the mean rule smears it; colors stay between the two.
+TEST(Decimate, ColorQuadricsKeepAStripeEdgeSharpAndInventNoColor)
+{
+    TriMesh input = test::grid_mesh(41, 41);
+    for (std::size_t i = 0; i < input.vertex_count(); ++i)
+        input.colors[i] = input.positions[i].x() < 15.3f ? Rgb8{255, 0, 0} : Rgb8{0, 0, 255};
+    double error[2] = {0, 0};
+    for (const DecimateColor color : {DecimateColor::Quadric, DecimateColor::Mean})
+    {
+        TriMesh m = input;
+        (void)mesh::decimate(m, {.faces = 400, .color = color});
+        EXPECT_LE(m.face_count(), 401u);
+        for (const Rgb8 c : m.colors)
+        {
+            EXPECT_EQ(c.g, 0);
+            EXPECT_NEAR(int(c.r) + int(c.b), 255, 2) << "between red and blue";
+        }
+        const auto r = mesh::compare_surfaces(input, m, {.samples = 50'000});
+        EXPECT_LT(r.hausdorff, 1e-3) << "a plane stays a plane";
+        error[color == DecimateColor::Mean] = r.color_error->mean;
+    }
+    EXPECT_LT(error[0], 0.5 * error[1]) << "quadric " << error[0] << " vs mean " << error[1];
+
+    TriMesh one = input;
+    one.colors.assign(one.vertex_count(), Rgb8{10, 200, 30});
+    (void)mesh::decimate(one, {.ratio = 0.05});
+    for (const Rgb8 c : one.colors)
+        EXPECT_EQ(c, (Rgb8{10, 200, 30}));
+}
+
+TEST(Decimate, TinyDegenerateNonManifoldAndColorlessInputsAreHandled)
+{
+    TriMesh one;
+    one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    one.faces = {{0, 1, 2}};
+    TriMesh m = one;
+    EXPECT_NO_THROW((void)mesh::decimate(m, {.faces = 1}));
+    EXPECT_EQ(m.face_count(), 1u);
+    m = one;
+    (void)mesh::decimate(m, {.ratio = 0.01});
+    EXPECT_EQ(m.face_count(), 1u) << "one face is the least a ratio leaves";
+
+    // A grid with a third face on the inner edge 13-26 (non-manifold), a degenerate face and no
+    // colors: the odd faces are kept as they came, their vertices locked.
+    TriMesh odd = bumpy_grid(12);
+    odd.colors.clear();
+    odd.positions.emplace_back(0.5f, -1.0f, 1.0f);
+    const auto apex = static_cast<std::uint32_t>(odd.positions.size() - 1);
+    odd.faces.push_back({13, 26, apex});
+    odd.faces.push_back({5, 5, 6});
+    const TriMesh before = odd;
+    const auto r = mesh::decimate(odd, {.ratio = 0.2});
+    EXPECT_EQ(r.stats.kept_faces, 4u); // the three faces on edge 13-26, and 5-5-6
+    EXPECT_GE(r.stats.locked_vertices, 7u);
+    bool apex_face = false;
+    for (const Face& f : odd.faces)
+        for (const std::uint32_t v : f)
+            apex_face = apex_face || odd.positions[v] == before.positions[apex];
+    EXPECT_TRUE(apex_face) << "the non-manifold face is still there";
+    for (const Vec3f& p : odd.positions)
+        ASSERT_TRUE(p.allFinite());
+
+    TriMesh none = one;
+    EXPECT_THROW((void)mesh::decimate(none, {}), InvalidInput) << "no limit set";
+    EXPECT_THROW((void)mesh::decimate(none, {.ratio = 2.0}), InvalidInput);
+}
+
+TEST(Decimate, SameResultForAnyThreadCount)
+{
+    const TriMesh input = noisy_colored_sphere(4);
+    TriMesh a = input, b = input;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        (void)mesh::decimate(a, {.ratio = 0.2});
+    }
+    (void)mesh::decimate(b, {.ratio = 0.2});
+    EXPECT_EQ(a.faces, b.faces);
+    EXPECT_EQ(a.positions, b.positions);
+    EXPECT_EQ(a.colors, b.colors);
+}
+
+} // namespace
+} // namespace colorsurf
