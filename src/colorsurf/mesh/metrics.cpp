@@ -428,8 +428,15 @@ CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
     if (reference.vertex_count() == 0 || other.vertex_count() == 0)
         throw InvalidInput("compare: a mesh without vertices has no surface to compare");
     const Surface ref_surface(reference), other_surface(other);
-    const auto a = sample_surface(reference, params.samples, params.seed);
-    const auto b = sample_surface(other, params.samples, params.seed + 1);
+    const auto count = [&](const TriMesh& m)
+    {
+        if (params.samples > 0)
+            return params.samples;
+        return static_cast<std::uint32_t>(
+            std::clamp<std::size_t>(4 * m.face_count(), 20'000, 500'000));
+    };
+    const auto a = sample_surface(reference, count(reference), params.seed);
+    const auto b = sample_surface(other, count(other), params.seed + 1);
     const bool colors = reference.has_colors() && other.has_colors();
     std::vector<double> rgb, lab;
     CompareResult r;

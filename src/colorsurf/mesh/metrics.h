@@ -17,9 +17,10 @@ namespace colorsurf::mesh
 
 struct CompareParams
 {
-    /// Random surface samples per mesh, spread by area, besides every vertex; a mesh without
-    /// faces (a cloud) is sampled at its points only.
-    std::uint32_t samples = 200'000;
+    /// Random surface samples per mesh, spread by area, besides every vertex; 0 = four a
+    /// face, at least 20,000 and at most 500,000. A mesh without faces (a cloud) is sampled at
+    /// its points only.
+    std::uint32_t samples = 0;
     std::uint32_t seed = 1; ///< the same seed, the same samples and the same figures
 };
 
@@ -28,8 +29,10 @@ template <class V>
 void visit_params(CompareParams& p, V&& v)
 {
     v(p.samples, {.key = "samples",
-                  .help = "Random surface samples per mesh, besides its vertices",
-                  .max = 100'000'000.0});
+                  .help = "Random surface samples per mesh, besides its vertices (0: 4 a face, "
+                          "20,000..500,000)",
+                  .max = 100'000'000.0,
+                  .zero_derived = true});
     v(p.seed, {.key = "seed", .help = "Seed of the surface samples"});
 }
 
