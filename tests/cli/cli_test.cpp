@@ -370,15 +370,21 @@ TEST(Cli, ProcessFollowsAPipelineFile)
     EXPECT_THAT(broken.err, HasSubstr("broken.json:3"));
 }
 
-TEST(Cli, SmoothMeshSmoothsAMeshKeepsItsColorsAndReportsWhatItDid)
+// A noisy sphere scan (s.ply) and its scan-line mesh (m.ply) in dir, for the mesh commands.
+void noisy_sphere_mesh(const test::TempDir& dir)
 {
-    test::TempDir dir;
     ASSERT_EQ(run("synth " + q(dir / "s.ply") +
                       " --object sphere --lines 40 --points-per-line 60 --noise 0.3 -q",
                   dir)
                   .exit_code,
               0);
     ASSERT_EQ(run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " -q", dir).exit_code, 0);
+}
+
+TEST(Cli, SmoothMeshSmoothsAMeshKeepsItsColorsAndReportsWhatItDid)
+{
+    test::TempDir dir;
+    ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
     for (const std::string flags :
          {"", "--method laplace --weights cotan --lambda 0.3 --iterations 3",
           "--method desbrun --implicit --step 2", "--method taubin --lambda 0.6 --mu -0.7"})
@@ -409,12 +415,7 @@ TEST(Cli, SmoothMeshSmoothsAMeshKeepsItsColorsAndReportsWhatItDid)
 TEST(Cli, DecimateHalvesAMeshAndCompareMeasuresWhatItMoved)
 {
     test::TempDir dir;
-    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
-                      " --object sphere --lines 40 --points-per-line 60 --noise 0.3 -q",
-                  dir)
-                  .exit_code,
-              0);
-    ASSERT_EQ(run("mesh " + q(dir / "s.ply") + " " + q(dir / "m.ply") + " -q", dir).exit_code, 0);
+    ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
     const RunResult r =
         run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --ratio 0.5 --json", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;

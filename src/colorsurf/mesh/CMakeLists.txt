@@ -1,4 +1,4 @@
 colorsurf_add_library(mesh
   SOURCES triangulate.cpp normals.cpp checks.cpp adjacency.cpp smooth.cpp subdivide.cpp
   metrics.cpp decimate.cpp
-  DEPS colorsurf::core TBB::tbb nanoflann::nanoflann)
+  DEPS colorsurf::core TBB::tbb)

@@ -2,6 +2,7 @@
 #include "colorsurf/mesh/metrics.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/kd_tree.h"
 
 #include <algorithm>
 #include <array>
@@ -10,7 +11,6 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <nanoflann.hpp>
 #include <string_view>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -281,22 +281,6 @@ private:
     std::vector<Node> nodes_;
 };
 
-// nanoflann's view of a mesh's vertices (a cloud: closest points are points).
-struct PointsAdaptor
-{
-    const std::vector<Vec3f>& points;
-    std::size_t kdtree_get_point_count() const { return points.size(); }
-    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const
-    {
-        return false;
-    }
-};
-using PointTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
-                                        PointsAdaptor, 3, std::uint32_t>;
-
 // The closest-point query on a surface: the face tree, or the point tree of a cloud.
 class Surface
 {
@@ -309,9 +293,7 @@ public:
             faces_ = std::make_unique<FaceTree>(m);
         else
         {
-            points_ = std::make_unique<PointTree>(3, adaptor_,
-                                                  nanoflann::KDTreeSingleIndexAdaptorParams(16));
-            points_->buildIndex();
+            points_ = build_kd_tree(adaptor_);
         }
     }
 
@@ -331,7 +313,7 @@ private:
     const TriMesh& mesh_;
     PointsAdaptor adaptor_;
     std::unique_ptr<FaceTree> faces_;
-    std::unique_ptr<PointTree> points_;
+    std::unique_ptr<KdTree> points_; // a cloud: closest points are points
 };
 
 // sRGB 0..255 to CIE L*a*b* (D65).

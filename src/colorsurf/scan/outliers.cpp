@@ -2,6 +2,7 @@
 #include "colorsurf/scan/outliers.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/kd_tree.h"
 #include "colorsurf/core/point_grid.h"
 #include "colorsurf/core/progress_counter.h"
 #include "colorsurf/core/spacing.h"
@@ -10,7 +11,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <nanoflann.hpp>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -19,35 +19,6 @@
 
 namespace colorsurf::scan
 {
-
-namespace
-{
-
-// nanoflann's view of the cloud's positions.
-struct PointsAdaptor
-{
-    const std::vector<Vec3f>& points;
-    std::size_t kdtree_get_point_count() const { return points.size(); }
-    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const
-    {
-        return false;
-    }
-};
-
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
-                                        PointsAdaptor, 3, std::uint32_t>;
-
-std::unique_ptr<KdTree> build_tree(const PointsAdaptor& adaptor)
-{
-    auto tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-    tree->buildIndex();
-    return tree;
-}
-
-} // namespace
 
 OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
                                           const StatisticalOutlierParams& params,
@@ -139,7 +110,7 @@ OutlierResult remove_statistical_outliers(const ScanCloud& cloud,
     if (!rest.empty())
     {
         const PointsAdaptor adaptor{cloud.positions};
-        const auto tree = build_tree(adaptor);
+        const auto tree = build_kd_tree(adaptor);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rest.size(), 256),
                           [&](const tbb::blocked_range<std::size_t>& range)
                           {

@@ -18,6 +18,13 @@ std::string param_names(const StepContext& ctx, std::string_view step, StepParam
     return out;
 }
 
+void cloud_from_mesh(JobState& state)
+{
+    const ScanMode mode = state.cloud.mode;
+    state.cloud = to_scan_cloud(*state.mesh);
+    state.cloud.mode = mode;
+}
+
 std::string removal_warning(std::string_view step, std::size_t input_points,
                             std::size_t output_points, std::string_view check)
 {

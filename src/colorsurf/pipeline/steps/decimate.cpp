@@ -36,11 +36,7 @@ Step decimate_step()
             const TriMesh input = m;
             const mesh::DecimateResult r =
                 mesh::decimate(m, params.as<mesh::DecimateParams>(), ctx.progress);
-            // Vertices went: the cloud becomes the mesh's vertices, one line, without
-            // scan-line attributes.
-            const ScanMode mode = state.cloud.mode;
-            state.cloud = to_scan_cloud(m);
-            state.cloud.mode = mode;
+            cloud_from_mesh(state);
             const mesh::DecimateStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));

@@ -25,4 +25,9 @@ Step outliers_step();            ///< steps/outliers.cpp
 std::string param_names(const StepContext& ctx, std::string_view step, StepParams params,
                         std::initializer_list<std::string_view> keys);
 
+/// After a step that adds or removes mesh vertices (subdivide, decimate): the cloud becomes the
+/// mesh's vertices, one line, without scan-line attributes (sample indices, line breaks), as
+/// those vertices are on no scan line; the scan mode stays.
+void cloud_from_mesh(JobState& state);
+
 } // namespace colorsurf::pipeline

@@ -29,11 +29,7 @@ Step subdivide_step()
             TriMesh& m = *state.mesh;
             const mesh::SubdivideResult r =
                 mesh::subdivide(m, params.as<mesh::SubdivideParams>(), ctx.progress);
-            // New vertices are on no scan line: the cloud becomes the mesh's vertices, one
-            // line, without scan-line attributes (sample indices, line breaks).
-            const ScanMode mode = state.cloud.mode;
-            state.cloud = to_scan_cloud(m);
-            state.cloud.mode = mode;
+            cloud_from_mesh(state);
             const mesh::SubdivideStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));
