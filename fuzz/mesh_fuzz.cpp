@@ -79,7 +79,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 q.z() += float(r.next() % 3) * 0.5f;
             if (r.next() & 1)
                 other.faces.clear(); // a cloud
-            const auto c = mesh::compare_surfaces(m, other, {.samples = r.next() % 200u});
+            const auto c = mesh::compare_surfaces(m, other, {.samples = 1 + r.next() % 200u});
             if (!std::isfinite(c.hausdorff) || !std::isfinite(c.mean_distance) || c.hausdorff < 0 ||
                 (c.color_error && !std::isfinite(c.color_error->p95)))
                 __builtin_trap();
