@@ -10,6 +10,7 @@
 // (its mass matrix, its half cotangent weights), so t = dt / 12 takes the very same step.
 #define CGAL_EIGEN3_ENABLED 1
 
+#include "colorsurf/mesh/checks.h"
 #include "mesh_smoothing.h"
 
 #include <CGAL/IO/Color.h>
@@ -49,7 +50,7 @@ void BM_MeshImplicitMCF_CGAL(benchmark::State& state)
 {
     const TriMesh& m = scan_mesh(std::uint32_t(state.range(0)));
     const SMesh original = to_cgal(m);
-    const double edge = mean_edge(m);
+    const double edge = mesh::mesh_stats(m).edge_mean;
     const double time = kImplicitStep * edge * edge / 12.0;
     for (auto _ : state)
     {

@@ -30,16 +30,6 @@ inline constexpr double kLambda = 0.5, kMu = -0.53;
 /// The implicit mean-curvature flow steps: ours in squared mean edge lengths (our default).
 inline constexpr double kImplicitStep = 1.0;
 
-/// The mean edge length of a mesh (each interior edge counted twice: a mean all the same).
-inline double mean_edge(const TriMesh& m)
-{
-    double sum = 0.0;
-    for (const Face& f : m.faces)
-        for (int k = 0; k < 3; ++k)
-            sum += double((m.positions[f[k]] - m.positions[f[(k + 1) % 3]]).norm());
-    return sum / double(3 * m.faces.size());
-}
-
 /// Ours: smooth_mesh on a fresh copy (the copy outside the timing), normals recomputed.
 inline void colorsurf_smooth(benchmark::State& state, const mesh::MeshSmoothParams& p)
 {

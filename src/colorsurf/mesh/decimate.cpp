@@ -202,7 +202,7 @@ public:
             if ((stats_.collapses & 4095) == 0)
                 report(progress, "decimate", start - live_faces, start - target);
         }
-        stats_.reached_target = live_faces <= target;
+        stats_.reached_target = target == 0 || live_faces <= target; // 0: max_error alone
     }
 
 private:
@@ -439,9 +439,8 @@ std::vector<std::uint8_t> faces_to_keep(const TriMesh& mesh, const VertexAdjacen
             for (int k = 0; k < 3; ++k)
                 directed.push_back(std::uint64_t(t[k]) << 32 | t[(k + 1) % 3]);
     }
-    std::vector<std::uint64_t> sorted = directed;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end())
+    std::sort(directed.begin(), directed.end());
+    if (std::adjacent_find(directed.begin(), directed.end()) == directed.end())
         return keep; // every directed edge once: nothing else to keep
     // Rare: replay the faces in order and keep those reusing a directed edge.
     std::unordered_set<std::uint64_t> used;
@@ -487,12 +486,8 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
     const VertexAdjacency adj = build_adjacency(mesh.faces, mesh.vertex_count());
     const std::vector<std::uint8_t> keep = faces_to_keep(mesh, adj);
     std::vector<std::uint8_t> locked(mesh.vertex_count(), 0);
-    TriMesh work;
-    work.positions = mesh.positions;
-    work.colors = mesh.colors;
-    work.normals = mesh.normals;
-    work.intensity = mesh.intensity;
-    work.flags = mesh.flags;
+    TriMesh work = mesh; // every channel; the faces are sorted into work's and kept ones
+    work.faces.clear();
     std::vector<Face> kept;
     for (std::size_t f = 0; f < mesh.face_count(); ++f)
         if (keep[f])
@@ -506,8 +501,7 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
     for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
         if (adj.kind[v] == VertexKind::NonManifold)
             locked[v] = 1; // a bowtie: the half-edge build splits it into one vertex per fan
-    HalfEdgeBuildStats build;
-    HalfEdgeMesh he = build_half_edge_mesh(work, &build);
+    HalfEdgeMesh he = build_half_edge_mesh(work);
     locked.resize(he.positions.size(), 1); // the fans' copies of a bowtie vertex stay too
     st.kept_faces = kept.size();
     for (const std::uint8_t l : locked)
