@@ -154,7 +154,7 @@ TEST(Decimate, ColorQuadricsKeepAStripeEdgeSharpAndInventNoColor)
     for (const DecimateColor color : {DecimateColor::Quadric, DecimateColor::Mean})
     {
         TriMesh m = input;
-        (void)mesh::decimate(m, {.faces = 400, .color = color});
+        (void)mesh::decimate(m, {.faces = 400, .color = color, .color_boundary = false});
         EXPECT_LE(m.face_count(), 401u);
         for (const Rgb8 c : m.colors)
         {
@@ -172,6 +172,62 @@ TEST(Decimate, ColorQuadricsKeepAStripeEdgeSharpAndInventNoColor)
     (void)mesh::decimate(one, {.ratio = 0.05});
     for (const Rgb8 c : one.colors)
         EXPECT_EQ(c, (Rgb8{10, 200, 30}));
+}
+
+// The red/blue plane with the thesis' mean color: the color-boundary cost alone keeps the edge.
+TEST(Decimate, TheColorBoundaryCostKeepsAColorEdgeWithTheMeanColorRule)
+{
+    TriMesh input = test::grid_mesh(41, 41);
+    for (std::size_t i = 0; i < input.vertex_count(); ++i)
+        input.colors[i] = input.positions[i].x() < 15.3f ? Rgb8{255, 0, 0} : Rgb8{0, 0, 255};
+    double error[2] = {0, 0};
+    for (const bool boundary : {true, false})
+    {
+        TriMesh m = input;
+        const auto r = mesh::decimate(
+            m, {.faces = 400, .color = DecimateColor::Mean, .color_boundary = boundary});
+        EXPECT_NEAR(double(m.face_count()), 400.0, 1.0);
+        if (boundary)
+        {
+            EXPECT_EQ(r.stats.boundary_collapses, 0u) << "400 faces need no collapse across";
+            for (const Rgb8 c : m.colors) // only red with red and blue with blue merged
+                EXPECT_TRUE(c == (Rgb8{255, 0, 0}) || c == (Rgb8{0, 0, 255}));
+        }
+        error[boundary] = mesh::compare_surfaces(input, m, {.samples = 50'000}).color_error->mean;
+    }
+    EXPECT_LT(error[1], 0.25 * error[0]) << "with " << error[1] << " without " << error[0];
+}
+
+// A boundary known only from the scan (the flags): one color, the flagged column x = 20 stays
+// where it is, its vertices merge along it but not with their neighbours.
+TEST(Decimate, FlaggedScanBoundaryPointsStayOnTheirLine)
+{
+    TriMesh input = test::grid_mesh(41, 41);
+    input.colors.assign(input.vertex_count(), Rgb8{90, 90, 90});
+    input.flags.assign(input.vertex_count(), 0);
+    for (std::size_t i = 0; i < input.vertex_count(); ++i)
+        if (input.positions[i].x() == 20.0f)
+            input.flags[i] = vertex_flag::color_boundary;
+    std::size_t flagged[2] = {0, 0};
+    for (const bool boundary : {true, false})
+    {
+        TriMesh m = input;
+        (void)mesh::decimate(m, {.faces = 200, .color_boundary = boundary});
+        ASSERT_EQ(m.flags.size(), m.vertex_count());
+        std::size_t off_line = 0;
+        for (std::size_t i = 0; i < m.vertex_count(); ++i)
+            if (m.flags[i] & vertex_flag::color_boundary)
+            {
+                ++flagged[boundary];
+                off_line += std::abs(m.positions[i].x() - 20.0f) > 1e-4f;
+            }
+        if (boundary)
+        {
+            EXPECT_EQ(off_line, 0u) << flagged[1] << " flagged";
+        }
+    }
+    EXPECT_GE(flagged[1], 4u) << "the column's two border ends and points between";
+    EXPECT_GT(flagged[1], flagged[0]) << "without the cost the column is not special";
 }
 
 TEST(Decimate, TinyDegenerateNonManifoldAndColorlessInputsAreHandled)

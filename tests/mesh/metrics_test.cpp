@@ -2,6 +2,7 @@
 // Tests of mesh/metrics.h: a surface is at distance 0 from itself, a shifted sphere at the
 // shift, distances agree with a brute-force search over every face, colors compare as they
 // should (RGB and ΔE76 against known values).
+#include "colorsurf/core/color.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/mesh/metrics.h"
 #include "support/mesh_fixtures.h"
@@ -113,9 +114,9 @@ TEST(Metrics, DistancesAgreeWithABruteForceSearchOverEveryFace)
 
 TEST(Metrics, ColorErrorsAgainstKnownValues)
 {
-    EXPECT_NEAR(mesh::delta_e76({0, 0, 0}, {255, 255, 255}), 100.0, 1e-3);
-    EXPECT_NEAR(mesh::delta_e76({255, 0, 0}, {0, 0, 255}), 176.3, 0.1);
-    EXPECT_EQ(mesh::delta_e76({12, 200, 7}, {12, 200, 7}), 0.0);
+    EXPECT_NEAR(color_distance({0, 0, 0}, {255, 255, 255}, ColorMetric::DeltaE76), 100.0, 1e-3);
+    EXPECT_NEAR(color_distance({255, 0, 0}, {0, 0, 255}, ColorMetric::DeltaE76), 176.3, 0.1);
+    EXPECT_EQ(color_distance({12, 200, 7}, {12, 200, 7}, ColorMetric::DeltaE76), 0.0);
     TriMesh red = test::icosphere(2), blue = red;
     red.colors.assign(red.vertex_count(), Rgb8{255, 0, 0});
     blue.colors.assign(blue.vertex_count(), Rgb8{0, 0, 255});

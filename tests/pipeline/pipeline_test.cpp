@@ -84,7 +84,7 @@ TEST(JobFile, RoundTripsEveryParameter)
     auto& simplify = p.params<pipeline::SimplifyStepParams>("simplify");
     simplify.method = pipeline::SimplifyMethod::Grid;
     simplify.tolerance = 0.25;
-    simplify.color.metric = scan::ColorMetric::DeltaE76;
+    simplify.color.metric = ColorMetric::DeltaE76;
     auto& meshing = p.params<pipeline::MeshStepParams>("mesh");
     meshing.triangulation.closure = mesh::Closure::Closed;
     meshing.triangulation.max_edge = 3.5;

@@ -16,6 +16,14 @@ namespace colorsurf
 
 using Face = std::array<std::uint32_t, 3>; ///< counter-clockwise seen from outside
 
+/// The bits of TriMesh::flags.
+namespace vertex_flag
+{
+/// On a color boundary of the scan it came from (SPEC §5): the mesh step sets it, decimation
+/// avoids moving it off the boundary.
+inline constexpr std::uint8_t color_boundary = 1;
+} // namespace vertex_flag
+
 /// An indexed triangle mesh. Vertex channels are empty or hold one value per vertex;
 /// world position = origin + positions[i] (see ScanCloud::origin).
 struct TriMesh
@@ -24,7 +32,7 @@ struct TriMesh
     std::vector<Rgb8> colors;        ///< empty = no color
     std::vector<Vec3f> normals;      ///< optional, per vertex
     std::vector<float> intensity;    ///< optional, as the scanner reported it
-    std::vector<std::uint8_t> flags; ///< optional bits per vertex (a color-boundary lock, ...)
+    std::vector<std::uint8_t> flags; ///< optional bits per vertex (vertex_flag)
     std::vector<Face> faces;
     Vec3d origin = Vec3d::Zero();
 

@@ -370,10 +370,17 @@ AtomicWriter::AtomicWriter(const std::filesystem::path& target)
     const std::string prefix = temp_prefix(target_);
     remove_stale_temps(dir, prefix);
     temp_ = dir / (prefix + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    // Registered before it exists: a signal right after the open still finds it (the name is
+    // this process's own, so the handler can only remove what this process made).
+    slot_ = register_temp(temp_);
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd_ < 0)
+    {
+        const int error = errno;
+        unregister_temp(slot_);
+        errno = error;
         throw IoError(os_error("create a file in", dir) + " (writing " + target.string() + ")");
-    slot_ = register_temp(temp_);
+    }
     struct stat st
     {
     };

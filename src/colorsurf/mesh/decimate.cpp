@@ -6,7 +6,7 @@
 #include "colorsurf/mesh/adjacency.h"
 #include "colorsurf/mesh/normals.h"
 
-#include <Eigen/Cholesky>
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <queue>
@@ -25,6 +25,8 @@ DecimateParams resolve(const DecimateParams& params)
     if (p.faces == 0 && p.ratio == 0.0 && p.max_error == 0.0)
         throw InvalidInput("DecimateParams: set faces, ratio or max_error (all are 0: nothing "
                            "says where to stop)");
+    if (p.tau == 0.0)
+        p.tau = default_threshold(p.color_metric);
     return p;
 }
 
@@ -37,24 +39,83 @@ constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200
 // face standing on its edge).
 constexpr double kMinCos = 0.5;
 
-// Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c.
+// Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c, A symmetric and
+// kept as its upper triangle (N = 6: 28 doubles, not 43).
 template <int N>
 struct Quadric
 {
-    using Mat = Eigen::Matrix<double, N, N>;
     using Vec = Eigen::Matrix<double, N, 1>;
-    Mat a = Mat::Zero();
+    static constexpr int kPacked = N * (N + 1) / 2;
+    std::array<double, kPacked> a{}; // row by row: (0,0) (0,1) .. (0,N-1) (1,1) ..
     Vec b = Vec::Zero();
     double c = 0.0;
 
+    static constexpr int at(int i, int j) { return i * N - i * (i - 1) / 2 + (j - i); } // i <= j
+
     Quadric& operator+=(const Quadric& o)
     {
-        a += o.a;
+        for (int k = 0; k < kPacked; ++k)
+            a[k] += o.a[k];
         b += o.b;
         c += o.c;
         return *this;
     }
-    double error(const Vec& x) const { return std::max(0.0, x.dot(a * x) + 2.0 * b.dot(x) + c); }
+    double trace() const
+    {
+        double t = 0.0;
+        for (int i = 0; i < N; ++i)
+            t += a[at(i, i)];
+        return t;
+    }
+    double error(const Vec& x) const
+    {
+        double e = c;
+        for (int i = 0; i < N; ++i)
+        {
+            double row = 0.5 * a[at(i, i)] * x[i];
+            for (int j = i + 1; j < N; ++j)
+                row += a[at(i, j)] * x[j];
+            e += 2.0 * x[i] * (row + b[i]);
+        }
+        return std::max(0.0, e);
+    }
+    // The minimizer of error(x) + hair |x - pull|^2 by a Cholesky factorization of A + hair I
+    // (positive definite for hair > 0 unless rounding says otherwise: then false).
+    bool minimize(double hair, const Vec& pull, Vec& x) const
+    {
+        double l[N][N];
+        for (int j = 0; j < N; ++j)
+        {
+            double d = a[at(j, j)] + hair;
+            for (int k = 0; k < j; ++k)
+                d -= l[j][k] * l[j][k];
+            if (!(d > 0.0))
+                return false;
+            l[j][j] = std::sqrt(d);
+            for (int i = j + 1; i < N; ++i)
+            {
+                double v = a[at(j, i)];
+                for (int k = 0; k < j; ++k)
+                    v -= l[i][k] * l[j][k];
+                l[i][j] = v / l[j][j];
+            }
+        }
+        Vec y = hair * pull - b; // L y = rhs, then L' x = y
+        for (int i = 0; i < N; ++i)
+        {
+            for (int k = 0; k < i; ++k)
+                y[i] -= l[i][k] * y[k];
+            y[i] /= l[i][i];
+        }
+        for (int i = N - 1; i >= 0; --i)
+        {
+            for (int k = i + 1; k < N; ++k)
+                y[i] -= l[k][i] * y[k];
+            y[i] /= l[i][i];
+        }
+        x = y;
+        return true;
+    }
 };
 
 // The squared distance to the plane of triangle (p, q, r) in N dimensions (Garland & Heckbert
@@ -77,7 +138,10 @@ Quadric<N> face_quadric(const typename Quadric<N>::Vec& p, const typename Quadri
         return out;
     e2 /= l2;
     const double p1 = p.dot(e1), p2 = p.dot(e2);
-    out.a = weight * (Quadric<N>::Mat::Identity() - e1 * e1.transpose() - e2 * e2.transpose());
+    for (int i = 0; i < N; ++i)
+        for (int j = i; j < N; ++j)
+            out.a[Quadric<N>::at(i, j)] =
+                weight * (double(i == j) - e1[i] * e1[j] - e2[i] * e2[j]);
     out.b = weight * (p1 * e1 + p2 * e2 - p);
     out.c = weight * (p.dot(p) - p1 * p1 - p2 * p2);
     return out;
@@ -89,7 +153,9 @@ Quadric<N> plane_quadric(const Vec3d& p, const Vec3d& n, double weight)
 {
     Quadric<N> out;
     const double d = -n.dot(p);
-    out.a.template topLeftCorner<3, 3>() = weight * n * n.transpose();
+    for (int i = 0; i < 3; ++i)
+        for (int j = i; j < 3; ++j)
+            out.a[Quadric<N>::at(i, j)] = weight * n[i] * n[j];
     out.b.template head<3>() = weight * d * n;
     out.c = weight * d * d;
     return out;
@@ -134,6 +200,9 @@ public:
                 ++faces;
             }
         const double edge = edges > 0 ? length / edges : 1.0;
+        penalty_ = edge * edge;
+        boundary_ = p.color_boundary && !m.colors.empty();
+        find_color_boundary();
         mean_area_ = faces > 0 && area > 0 ? area / double(faces) : 1.0;
         color_scale_ = p.color_weight * edge / 255.0;
         build_quadrics();
@@ -141,10 +210,16 @@ public:
 
     // Collapses until the face count reaches `target` or the cheapest collapse costs more
     // than max_error (as a distance). `live_faces` counts every face of the result.
+    //
+    // The heap is lazy: a collapse does not re-plan the edges round the merged vertex, it marks
+    // them stale. Their queued costs are lower bounds (a merged quadric is the sum of two, each
+    // >= 0), so a stale edge popped is planned again and either is still the cheapest (collapsed)
+    // or goes back with its new cost: the same order as re-planning every edge at once, for a
+    // fraction of the plans.
     void run(std::size_t live_faces, std::size_t target, const Progress* progress)
     {
         // Every edge's first plan, in parallel (each reads the mesh only), then one heap.
-        std::vector<Entry> first(m_.to.size(), Entry{-1.0, 0, 0});
+        std::vector<Entry> first(m_.to.size(), Entry{-1.0, 0});
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(m_.to.size()), 4096),
                           [&](const tbb::blocked_range<std::uint32_t>& r)
                           {
@@ -153,10 +228,13 @@ public:
                                   Plan plan;
                                   if (h < m_.opposite[h] && !m_.halfedge_deleted[h] &&
                                       planned(h, plan))
-                                      first[h] = {plan.cost, h, 0};
+                                      first[h] = {plan.cost, h};
                               }
                           });
         std::erase_if(first, [](const Entry& e) { return e.cost < 0.0; });
+        state_.assign(m_.to.size(), 0);
+        for (const Entry& e : first)
+            state_[e.edge] = kQueued;
         heap_ = std::priority_queue<Entry>(std::less<Entry>(), std::move(first));
         const std::size_t start = live_faces;
         const double max_cost = p_.max_error > 0 ? p_.max_error * p_.max_error
@@ -165,18 +243,22 @@ public:
         {
             const Entry e = heap_.top();
             heap_.pop();
-            if (e.version != version_[e.edge] || m_.halfedge_deleted[e.edge])
-                continue;
             if (e.cost > max_cost)
-                break;
+                break; // every other cost is at least this
+            const std::uint32_t h = e.edge;
+            state_[h] = 0;
+            if (m_.halfedge_deleted[h] || m_.opposite[h] < h)
+                continue; // gone, or no longer the edge's key (its key was queued instead)
             Plan plan;
-            if (!planned(e.edge, plan))
+            if (!planned(h, plan))
                 continue;
-            if (plan.cost > e.cost * (1.0 + 1e-12) + 1e-300)
+            if (plan.cost > e.cost && !heap_.empty() && plan.cost > heap_.top().cost)
             {
-                push(e.edge); // its cost went up since it was queued: queue it again
+                queue(h, plan.cost); // dearer than it was: back in line
                 continue;
             }
+            if (plan.cost > max_cost)
+                continue;
             if (!is_collapse_ok(m_, plan.h))
             {
                 ++stats_.rejected_topology;
@@ -195,10 +277,13 @@ public:
             if (!m_.colors.empty())
                 m_.colors[keep] = plan.color;
             quadric_[keep] += quadric_[gone];
+            color_boundary_[keep] |= color_boundary_[gone];
             live_faces -= removed;
             ++stats_.collapses;
-            stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
-            m_.for_each_outgoing(keep, [&](std::uint32_t g) { push(g); });
+            stats_.boundary_collapses += plan.across;
+            stats_.max_error =
+                std::max(stats_.max_error, std::sqrt(plan.cost - (plan.across ? penalty_ : 0.0)));
+            m_.for_each_outgoing(keep, [&](std::uint32_t g) { touch(g); });
             if ((stats_.collapses & 4095) == 0)
                 report(progress, "decimate", start - live_faces, start - target);
         }
@@ -209,7 +294,7 @@ private:
     struct Entry
     {
         double cost;
-        std::uint32_t edge, version;
+        std::uint32_t edge;
         bool operator<(const Entry& o) const // std::priority_queue is a max-heap
         {
             return cost != o.cost ? cost > o.cost : edge > o.edge;
@@ -221,7 +306,39 @@ private:
         Vec3f position;
         Rgb8 color{};
         double cost = 0.0;
+        bool across = false; // a color boundary: the cost has the penalty
     };
+
+    // The two colors are more than tau apart.
+    bool crosses_boundary(std::uint32_t u, std::uint32_t v) const
+    {
+        return boundary_ && color_distance(m_.colors[u], m_.colors[v], p_.color_metric) > p_.tau;
+    }
+
+    bool on_color_boundary(std::uint32_t v) const { return boundary_ && color_boundary_[v]; }
+
+    // A vertex is on a color boundary when the scan said so (its flag) or a neighbour's color
+    // is more than tau away.
+    void find_color_boundary()
+    {
+        color_boundary_.assign(m_.positions.size(), 0);
+        if (!boundary_)
+            return;
+        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
+                              0, static_cast<std::uint32_t>(m_.positions.size()), 4096),
+                          [&](const tbb::blocked_range<std::uint32_t>& r)
+                          {
+                              for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+                              {
+                                  if (m_.vertex_deleted[v] || m_.is_isolated(v))
+                                      continue;
+                                  bool on = m_.flags[v] & vertex_flag::color_boundary;
+                                  m_.for_each_outgoing(v, [&](std::uint32_t g)
+                                                       { on = on || crosses_boundary(v, m_.to[g]); });
+                                  color_boundary_[v] = on;
+                              }
+                          });
+    }
 
     double face_area(std::uint32_t f) const
     {
@@ -290,7 +407,6 @@ private:
                     quadric_[v] = q;
                 }
             });
-        version_.assign(m_.to.size(), 0);
     }
 
     // The best target of edge h's collapse and its cost; false when the edge may not collapse.
@@ -307,7 +423,17 @@ private:
             h = m_.opposite[h]; // keep the border vertex
             std::swap(u, v);
         }
-        const bool border_u = m_.is_boundary_vertex(u), border_v = m_.is_boundary_vertex(v);
+        bool border_u = m_.is_boundary_vertex(u), border_v = m_.is_boundary_vertex(v);
+        // A color-boundary vertex merged with one off the boundary stays as it is (position and
+        // color), as a border vertex does; the collapse costs the penalty.
+        bool color_u = on_color_boundary(u), color_v = on_color_boundary(v);
+        if (!border_u && !border_v && color_u && !color_v)
+        {
+            h = m_.opposite[h];
+            std::swap(u, v);
+            std::swap(color_u, color_v);
+        }
+        const bool snap = !border_u && !border_v && color_v && !color_u;
         Q q = quadric_[u];
         q += quadric_[v];
         const Vec xu = point(u), xv = point(v), mid = 0.5 * (xu + xv);
@@ -333,25 +459,30 @@ private:
         // identity, pulling towards the midpoint, so that where A is singular (a flat patch of
         // one color) the optimum is the minimizer nearest the midpoint; much cheaper than a
         // pivoting factorization.
-        const double hair = 1e-9 * (q.a.trace() / N) + 1e-300;
-        const Eigen::LLT<typename Q::Mat> llt(q.a + hair * Q::Mat::Identity());
-        if (llt.info() == Eigen::Success)
+        const double hair = 1e-9 * (q.trace() / N) + 1e-300;
+        if (snap)
         {
-            const Vec x = llt.solve(hair * mid - q.b);
+            best = xv;
+            cost = q.error(xv);
+        }
+        else if (Vec x; q.minimize(hair, mid, x))
+        {
             // Far from the edge the optimum is an artefact of a near-singular quadric.
             const double reach = 2.0 * (xu - xv).template head<3>().norm();
             if ((x.template head<3>() - mid.template head<3>()).norm() <= reach)
                 consider(x);
         }
-        for (const Vec& x : {xu, xv, mid}) // the thesis' fallback: the best of v1, v2, midpoint
-            consider(x);
+        if (!snap)
+            for (const Vec& x : {xu, xv, mid}) // the thesis' fallback: best of v1, v2, midpoint
+                consider(x);
         if (!std::isfinite(cost))
             return false;
         plan.h = h;
-        plan.cost = cost;
+        plan.across = color_u != color_v || crosses_boundary(u, v);
+        plan.cost = cost + (plan.across ? penalty_ : 0.0);
         plan.position = (best.template head<3>() + centre_).template cast<float>();
         if (!m_.colors.empty())
-            plan.color = color_of(best, u, v);
+            plan.color = snap ? m_.colors[v] : color_of(best, u, v);
         return true;
     }
 
@@ -383,13 +514,25 @@ private:
         return {mean(a.r, b.r), mean(a.g, b.g), mean(a.b, b.b)};
     }
 
-    void push(std::uint32_t h)
+    // Edge h's neighbourhood changed: a queued edge is marked stale (planned again when it
+    // comes up), one not queued (refused before, or a new key) is planned and queued.
+    void touch(std::uint32_t h)
     {
         const std::uint32_t key = std::min(h, m_.opposite[h]);
-        ++version_[key];
+        if (state_[key] & kQueued)
+        {
+            state_[key] |= kStale;
+            return;
+        }
         Plan plan;
         if (planned(key, plan))
-            heap_.push({plan.cost, key, version_[key]});
+            queue(key, plan.cost);
+    }
+
+    void queue(std::uint32_t key, double cost)
+    {
+        heap_.push({cost, key});
+        state_[key] = kQueued;
     }
 
     HalfEdgeMesh& m_;
@@ -397,9 +540,12 @@ private:
     const DecimateParams& p_;
     DecimateStats& stats_;
     Vec3d centre_ = Vec3d::Zero();
-    double mean_area_ = 1.0, color_scale_ = 0.0;
+    double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
+    bool boundary_ = false;
+    std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
     std::vector<Q> quadric_;
-    std::vector<std::uint32_t> version_;
+    static constexpr std::uint8_t kQueued = 1, kStale = 2;
+    std::vector<std::uint8_t> state_; // per edge key: in the heap, and planned on an old state
     std::priority_queue<Entry> heap_;
 };
 

@@ -4,6 +4,7 @@
 // never a flipped face, a non-manifold result, a moved border or a degenerate face.
 #pragma once
 
+#include "colorsurf/core/color.h"
 #include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/tri_mesh.h"
@@ -35,6 +36,14 @@ struct DecimateParams
     /// How much a color difference counts against a distance: a full RGB swing (0..1 a
     /// channel) weighs as this many mean edge lengths.
     double color_weight = 1.0;
+    /// A collapse across a color boundary costs one mean edge length more (as a distance,
+    /// added in squares, and counted against `max_error`): it comes after every collapse
+    /// that does not. Across = the two colors differ by more than tau in color_metric (SPEC §5), or only
+    /// one of the two vertices has vertex_flag::color_boundary (a scan's boundary point would
+    /// move off it).
+    bool color_boundary = true;
+    ColorMetric color_metric = ColorMetric::L1;
+    double tau = 0.0; ///< 0: default_threshold(color_metric)
 };
 
 /// The fields of DecimateParams (core/params.h).
@@ -52,6 +61,7 @@ void visit_params(DecimateParams& p, V&& v)
                        .help = "Weight of color against geometry, in mean edge lengths",
                        .min = 0.0,
                        .max = 1000.0});
+    visit_color_boundary(p.color_boundary, p.color_metric, p.tau, v);
 }
 
 struct DecimateStats
@@ -59,6 +69,7 @@ struct DecimateStats
     std::size_t collapses = 0;
     std::size_t rejected_topology = 0; ///< collapses refused by the link condition
     std::size_t rejected_flip = 0;     ///< collapses refused because a face would flip
+    std::size_t boundary_collapses = 0; ///< collapses made across a color boundary
     std::size_t locked_vertices = 0;   ///< vertices of non-manifold parts, never moved
     std::size_t kept_faces = 0;        ///< faces of non-manifold parts, kept as they are
     double max_error = 0.0;            ///< the largest error of a collapse made (a distance)
@@ -71,6 +82,7 @@ struct DecimateResult
     DecimateStats stats;
 };
 
+/// The parameters with tau resolved (0: the metric's default).
 /// \throws InvalidInput naming the field when no limit is set (faces, ratio and max_error all 0).
 DecimateParams resolve(const DecimateParams& params);
 

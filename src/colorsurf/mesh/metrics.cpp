@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/mesh/metrics.h"
 
+#include "colorsurf/core/color.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/kd_tree.h"
 
@@ -316,28 +317,6 @@ private:
     std::unique_ptr<KdTree> points_; // a cloud: closest points are points
 };
 
-// sRGB 0..255 to CIE L*a*b* (D65).
-Vec3d to_lab(const Vec3d& rgb)
-{
-    auto linear = [](double c)
-    {
-        c /= 255.0;
-        return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-    };
-    const Vec3d l(linear(rgb[0]), linear(rgb[1]), linear(rgb[2]));
-    const Vec3d xyz(0.4124564 * l[0] + 0.3575761 * l[1] + 0.1804375 * l[2],
-                    0.2126729 * l[0] + 0.7151522 * l[1] + 0.0721750 * l[2],
-                    0.0193339 * l[0] + 0.1191920 * l[1] + 0.9503041 * l[2]);
-    const Vec3d white(0.95047, 1.0, 1.08883);
-    auto f = [](double t)
-    {
-        constexpr double e = 216.0 / 24389.0, k = 24389.0 / 27.0;
-        return t > e ? std::cbrt(t) : (k * t + 16.0) / 116.0;
-    };
-    const double fx = f(xyz[0] / white[0]), fy = f(xyz[1] / white[1]), fz = f(xyz[2] / white[2]);
-    return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
-}
-
 ColorErrorStats stats_of(std::vector<double> values)
 {
     ColorErrorStats s;
@@ -396,11 +375,6 @@ DistanceStats distances(const std::vector<SurfacePoint>& samples, const TriMesh&
 }
 
 } // namespace
-
-double delta_e76(Rgb8 a, Rgb8 b)
-{
-    return (to_lab(Vec3d(a.r, a.g, a.b)) - to_lab(Vec3d(b.r, b.g, b.b))).norm();
-}
 
 CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
                                const CompareParams& params, const Progress* progress)

@@ -70,7 +70,4 @@ CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
                                const CompareParams& params = {},
                                const Progress* progress = nullptr);
 
-/// CIE76 ΔE between two sRGB colors (through CIE L*a*b*, D65 white).
-double delta_e76(Rgb8 a, Rgb8 b);
-
 } // namespace colorsurf::mesh

@@ -2,6 +2,7 @@
 // Color boundaries along scan lines: the points every simplifier must keep (SPEC §5, thesis 3.4).
 #pragma once
 
+#include "colorsurf/core/color.h"
 #include "colorsurf/core/params.h"
 #include "colorsurf/core/scan_cloud.h"
 
@@ -9,19 +10,6 @@
 
 namespace colorsurf::scan
 {
-
-enum class ColorMetric
-{
-    L1,       ///< |dR| + |dG| + |dB|, 0..765 (thesis eq. 3.8)
-    L2,       ///< Euclidean RGB distance, 0..441 (thesis eq. 3.7)
-    DeltaE76, ///< CIE76 ΔE in CIE L*a*b* (D65): perceptual, ~2.3 = just noticeable
-};
-
-constexpr std::array<EnumWord<ColorMetric>, 3> enum_words(ColorMetric)
-{
-    return {
-        {{ColorMetric::L1, "l1"}, {ColorMetric::L2, "l2"}, {ColorMetric::DeltaE76, "deltae76"}}};
-}
 
 struct ColorBoundaryParams
 {
@@ -36,28 +24,9 @@ struct ColorBoundaryParams
 template <class V>
 void visit_params(ColorBoundaryParams& p, V&& v)
 {
-    v(p.enabled, {.key = "color_boundary",
-                  .help = "Do not keep color boundaries",
-                  .flag = "--no-color-boundary"});
-    v(p.metric, {.key = "color_metric", .help = "Color distance"});
-    v(p.threshold, {.key = "tau",
-                    .help = "Color-boundary threshold tau (0: per metric; L1: 75)",
-                    .min = 0.0,
-                    .flag = "--color-boundary",
-                    .zero_derived = true});
+    visit_color_boundary(p.enabled, p.metric, p.threshold, v);
     v(p.across_lines, {.key = "across_lines", .help = "Also find boundaries between lines"});
 }
-
-/// tau used when ColorBoundaryParams.threshold is 0: L1 75 (the thesis finds 50..100 good),
-/// L2 45, ΔE76 20.
-double default_threshold(ColorMetric metric);
-
-/// CIE L*a*b* of an 8-bit sRGB color: sRGB companding (a 256-entry table), the sRGB matrix to
-/// XYZ, D65 white taken as the matrix's row sums so that white is exactly L* 100, a* = b* = 0.
-std::array<float, 3> to_lab(Rgb8 color);
-
-/// Color distance of two colors in `metric` (L1 eq. 3.8, L2 eq. 3.7, or CIE76 ΔE in Lab).
-double color_distance(Rgb8 a, Rgb8 b, ColorMetric metric);
 
 /// \brief Marks color-boundary points (SPEC §5, thesis 3.4.1).
 /// \details Adjacent points on a line whose color distance exceeds tau (strictly) are both

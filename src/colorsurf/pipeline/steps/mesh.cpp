@@ -4,6 +4,9 @@
 
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
+#include "colorsurf/scan/color_boundary.h"
+
+#include <algorithm>
 
 namespace colorsurf::pipeline
 {
@@ -33,6 +36,16 @@ Step mesh_step()
                                                                mesh::NormalWeighting::Unweighted};
                 mesh::compute_normals(t.mesh, weighting[static_cast<int>(p.normals)]);
                 state.cloud.normals = t.mesh.normals;
+            }
+            // The scan's color-boundary points (SPEC §5, the thesis' rule along the lines)
+            // stay marked on the mesh, for decimation.
+            const Mask boundary = scan::color_boundaries(state.cloud);
+            if (std::find(boundary.begin(), boundary.end(), 1) != boundary.end())
+            {
+                t.mesh.flags.assign(t.mesh.vertex_count(), 0);
+                for (std::size_t i = 0; i < boundary.size(); ++i)
+                    if (boundary[i])
+                        t.mesh.flags[i] |= vertex_flag::color_boundary;
             }
             StepOutcome out;
             out.params = params_to_json(params);

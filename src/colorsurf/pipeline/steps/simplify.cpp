@@ -56,7 +56,7 @@ Step simplify_step()
                 break;
             }
             if (p.color.threshold == 0.0)
-                p.color.threshold = scan::default_threshold(p.color.metric);
+                p.color.threshold = default_threshold(p.color.metric);
             StepOutcome outcome;
             outcome.name = "simplify " + std::string(to_word(p.method));
             outcome.params = params_to_json(StepParams(p));
