@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages colorsurf needs. Idempotent: installs only what is missing.
 # Works as root or through sudo. Usage: scripts/setup.sh [--peers]
 #   --peers  also the peer libraries the side-by-side benchmarks compare with (Open3D, PCL,
-#            OpenMesh, CGAL: large)
+#            OpenMesh, CGAL: large; meshoptimizer)
 set -euo pipefail
 
 packages=(
@@ -13,7 +13,7 @@ packages=(
   libassimp-dev                       # tests: our meshes must load in assimp
 )
 if [[ "${1:-}" == "--peers" ]]; then
-  packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev)
+  packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev)
 fi
 
 missing=()

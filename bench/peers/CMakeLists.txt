@@ -59,3 +59,15 @@ if(CGAL_FOUND)
 else()
   message(STATUS "colorsurf: CGAL not found, skipping its side-by-side benchmark")
 endif()
+
+# meshoptimizer 0.18 (libmeshoptimizer-dev): its simplifier against our decimation.
+find_package(meshoptimizer QUIET)
+if(meshoptimizer_FOUND)
+  add_executable(colorsurf_peers_meshopt ../main.cpp meshopt_bench.cpp)
+  target_include_directories(colorsurf_peers_meshopt PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_meshopt PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        meshoptimizer::meshoptimizer)
+  message(STATUS "colorsurf: meshoptimizer found, building bench/peers/meshopt_bench")
+else()
+  message(STATUS "colorsurf: meshoptimizer not found, skipping its side-by-side benchmark")
+endif()
