@@ -5,10 +5,13 @@
 #include "colorsurf/mesh/smooth.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "filters.h"
+#include "mesh_decimation.h"
 #include "mesh_smoothing.h"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/geometry/TriangleMesh.h>
@@ -180,6 +183,53 @@ void BM_MeshLoop_colorsurf(benchmark::State& s)
 {
     colorsurf_loop(s);
 }
+
+// Decimation (issue 13): SimplifyQuadricDecimation (plane quadrics, optimal placement, the two
+// colors averaged at each collapse) with no error limit and boundary weight 1, down to the face
+// count our ratio stops at, against mesh::decimate. The whole call, which builds its result
+// mesh, is timed.
+TriMesh from_open3d(const TriMesh& input, const open3d::geometry::TriangleMesh& m)
+{
+    std::vector<Vec3f> positions;
+    std::vector<Rgb8> colors;
+    positions.reserve(m.vertices_.size());
+    for (const Eigen::Vector3d& p : m.vertices_)
+        positions.push_back(p.cast<float>());
+    if (m.HasVertexColors())
+        for (const Eigen::Vector3d& c : m.vertex_colors_)
+        {
+            const auto channel = [](double x)
+            { return std::uint8_t(std::lround(std::clamp(x, 0.0, 1.0) * 255.0)); };
+            colors.push_back({channel(c.x()), channel(c.y()), channel(c.z())});
+        }
+    std::vector<Face> faces;
+    faces.reserve(m.triangles_.size());
+    for (const Eigen::Vector3i& t : m.triangles_)
+        faces.push_back({std::uint32_t(t.x()), std::uint32_t(t.y()), std::uint32_t(t.z())});
+    return peer_result(input, std::move(positions), std::move(colors), std::move(faces));
+}
+
+void BM_Decimate_Open3D(benchmark::State& state)
+{
+    const TriMesh& input = scan_mesh(std::uint32_t(state.range(0)));
+    const auto o3d = to_open3d(input);
+    const int target = int(target_faces(input, decimate_ratio(state)));
+    std::shared_ptr<open3d::geometry::TriangleMesh> result;
+    for (auto _ : state)
+    {
+        state.PauseTiming();
+        result.reset();
+        state.ResumeTiming();
+        result =
+            o3d.SimplifyQuadricDecimation(target, std::numeric_limits<double>::infinity(), 1.0);
+    }
+    quality_counters(state, input, from_open3d(input, *result));
+}
+
+BENCHMARK(BM_Decimate_Open3D)->Apply(decimate_small);
+BENCHMARK(BM_Decimate_colorsurf)->Apply(decimate_small);
+BENCHMARK(BM_Decimate_Open3D)->Apply(decimate_large);
+BENCHMARK(BM_Decimate_colorsurf)->Apply(decimate_large);
 
 BENCHMARK(BM_MeshLaplace_Open3D)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeshLaplace_colorsurf)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
