@@ -118,6 +118,11 @@ struct StepCommandHooks
     std::function<void(const pipeline::StepReport&, const pipeline::JobState&, nlohmann::json&,
                        std::string&)>
         report; ///< adds to the JSON and the text printed
+    /// Writes the output instead of the plain write of OUT: the state after the step, its
+    /// parameters, the state before it, IN, OUT, and the JSON and text so far.
+    std::function<void(pipeline::JobState&, const pipeline::StepParams&, const pipeline::JobState&,
+                       const std::string&, const std::string&, nlohmann::json&, std::string&)>
+        write;
 };
 
 /// Adds the registered `step` as a command named by its key ('-' for '_'): IN OUT, one flag
@@ -137,5 +142,6 @@ void add_simplify(CLI::App& app, Context& ctx);
 void add_mesh(CLI::App& app, Context& ctx);
 void add_camera(CLI::App& app, Context& ctx);
 void add_compare(CLI::App& app, Context& ctx);
+void add_decimate(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

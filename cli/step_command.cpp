@@ -9,6 +9,7 @@
 #include <deque>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 
 namespace colorsurf::cli
 {
@@ -141,6 +142,9 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             const std::size_t input_lines = state.cloud.line_count();
             if (hooks.adjust)
                 hooks.adjust(o->params);
+            std::optional<pipeline::JobState> before; // for a write hook only: a copy
+            if (hooks.write)
+                before = state;
             pipeline::StepContext sctx;
             sctx.name = [](std::string_view, const ParamInfo& info) { return flag_of(info); };
             pipeline::StepReport r = [&]
@@ -151,9 +155,6 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             }();
             for (const auto& w : r.warnings)
                 ctx.diagnostics.warn(o->in + ": " + w);
-            const std::span<const Face> faces =
-                state.mesh ? std::span<const Face>(state.mesh->faces) : std::span<const Face>();
-            write_output(state.cloud, faces, o->out, o->in, ctx);
             nlohmann::json j =
                 counts(r.input_points, r.output_points, g.faces.size(), r.output_faces, r.ms);
             j["params"] = r.params;
@@ -168,6 +169,14 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                                   command_name(step), r.input_points, r.output_points,
                                   r.input_points - std::min(r.input_points, r.output_points),
                                   input_lines, state.cloud.line_count(), r.ms, o->out);
+            if (hooks.write)
+                hooks.write(state, o->params, *before, o->in, o->out, j, text);
+            else
+            {
+                const std::span<const Face> faces =
+                    state.mesh ? std::span<const Face>(state.mesh->faces) : std::span<const Face>();
+                write_output(state.cloud, faces, o->out, o->in, ctx);
+            }
             if (hooks.report)
                 hooks.report(r, state, j, text);
             finish(ctx, j, text);

@@ -4,6 +4,8 @@
 #include "support/test_util.h"
 
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -449,6 +451,64 @@ TEST(Cli, DecimateHalvesAMeshAndCompareMeasuresWhatItMoved)
                   .exit_code,
               1);
     EXPECT_EQ(run("compare " + q(dir / "m.ply") + " " + q(dir / "missing.ply"), dir).exit_code, 2);
+}
+
+// --lod: one file per level, each coarser, each compared with the input; a .glb holds them all.
+TEST(Cli, DecimateLodWritesAChainOfLevelsAndOneGlbWithThemAsNodes)
+{
+    test::TempDir dir;
+    ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
+    const RunResult r =
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.glb") + " --lod 0.5,0.25,0.1 --json",
+            dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.contains("lod"));
+    ASSERT_EQ(j["lod"].size(), 3u);
+    const auto input_faces = j["input_faces"].get<std::size_t>();
+    std::size_t previous = input_faces;
+    double previous_error = 0.0;
+    const double ratios[] = {0.5, 0.25, 0.1};
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        const auto& level = j["lod"][k];
+        const auto faces = level["output_faces"].get<std::size_t>();
+        EXPECT_LT(faces, previous) << "level " << k + 1;
+        EXPECT_NEAR(double(faces), ratios[k] * double(input_faces), 2.0) << "level " << k + 1;
+        EXPECT_GE(level["hausdorff"].get<double>(), previous_error) << "level " << k + 1;
+        previous = faces;
+        previous_error = level["hausdorff"].get<double>();
+        const auto file = dir / ("d_lod" + std::to_string(k + 1) + ".glb");
+        ASSERT_TRUE(std::filesystem::exists(file)) << file;
+        const RunResult info = run("info " + q(file) + " --json", dir);
+        ASSERT_EQ(info.exit_code, 0) << info.err;
+        EXPECT_EQ(nlohmann::json::parse(info.out)["faces"].get<std::size_t>(), faces);
+    }
+    // The one file: three meshes, one node each, the first listing the others (MSFT_lod);
+    // read back, it is the finest level.
+    const std::string glb = test::read_file(dir / "d.glb");
+    ASSERT_GT(glb.size(), 20u);
+    std::uint32_t json_length = 0;
+    std::memcpy(&json_length, glb.data() + 12, 4);
+    const auto doc = nlohmann::json::parse(glb.substr(20, json_length));
+    EXPECT_EQ(doc["meshes"].size(), 3u);
+    EXPECT_EQ(doc["nodes"].size(), 3u);
+    EXPECT_EQ(doc["nodes"][0]["extensions"]["MSFT_lod"]["ids"], nlohmann::json({1, 2}));
+    EXPECT_EQ(doc["scenes"][0]["nodes"], nlohmann::json({0}));
+    const RunResult back = run("info " + q(dir / "d.glb") + " --json", dir);
+    ASSERT_EQ(back.exit_code, 0) << back.err;
+    EXPECT_EQ(nlohmann::json::parse(back.out)["faces"].get<std::size_t>(),
+              j["lod"][0]["output_faces"].get<std::size_t>());
+
+    // Levels must fall, and be fractions.
+    for (const char* bad : {"0.5,0.6", "0.5,0", "1.5"})
+    {
+        const RunResult e =
+            run("decimate " + q(dir / "m.ply") + " " + q(dir / "e.ply") + " --lod " + bad, dir);
+        EXPECT_EQ(e.exit_code, 1) << bad;
+        EXPECT_THAT(e.err, HasSubstr("--lod")) << bad;
+        EXPECT_FALSE(std::filesystem::exists(dir / "e_lod1.ply")) << bad;
+    }
 }
 
 TEST(Cli, MeshTriangulatesAScanAndReportsItsDefects)

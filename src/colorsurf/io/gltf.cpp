@@ -880,19 +880,17 @@ void append(std::string& bin, const T& value)
     bin.append(reinterpret_cast<const char*>(&value), sizeof(T));
 }
 
-Document build(const ScanCloud& points, std::span<const Face> faces, const WriteOptions& options)
+// One mesh's accessors and views appended to d (its BIN data at the end of d.bin); returns the
+// primitive.
+nlohmann::ordered_json add_mesh(Document& d, nlohmann::ordered_json& views,
+                                nlohmann::ordered_json& accessors, const ScanCloud& points,
+                                std::span<const Face> faces, const WriteOptions& options)
 {
     using OJson = nlohmann::ordered_json;
-    Document d;
-    d.json["asset"] = {{"version", "2.0"}, {"generator", "colorsurf"}};
     const std::size_t n = points.size();
-    if (n == 0)
-        return d;
     const std::size_t total = n * 12 + (points.has_colors() ? n * 8 : 0) +
                               (points.has_normals() ? n * 12 : 0) + faces.size() * 12;
-    d.bin.reserve(total);
-    OJson views = OJson::array();
-    OJson accessors = OJson::array();
+    d.bin.reserve(d.bin.size() + total);
     OJson attributes = OJson::object();
     auto add_view = [&](std::size_t offset, std::uint32_t target)
     {
@@ -972,13 +970,45 @@ Document build(const ScanCloud& points, std::span<const Face> faces, const Write
                              {"type", "SCALAR"}});
         primitive["indices"] = accessors.size() - 1;
     }
-    OJson node = {{"mesh", 0}};
-    if (!points.origin.isZero())
-        node["translation"] = {points.origin.x(), points.origin.y(), points.origin.z()};
+    return primitive;
+}
+
+Document build(std::span<const GltfMesh> meshes, const WriteOptions& options)
+{
+    using OJson = nlohmann::ordered_json;
+    Document d;
+    d.json["asset"] = {{"version", "2.0"}, {"generator", "colorsurf"}};
+    OJson views = OJson::array(), accessors = OJson::array(), nodes = OJson::array(),
+          mesh_list = OJson::array();
+    for (const GltfMesh& m : meshes)
+    {
+        if (m.points.size() == 0)
+            continue;
+        mesh_list.push_back({{"primitives", OJson::array({add_mesh(d, views, accessors, m.points,
+                                                                   m.faces, options)})}});
+        OJson node = {{"mesh", mesh_list.size() - 1}};
+        if (!m.name.empty())
+            node["name"] = m.name;
+        if (!m.points.origin.isZero())
+            node["translation"] = {m.points.origin.x(), m.points.origin.y(), m.points.origin.z()};
+        nodes.push_back(std::move(node));
+    }
+    if (nodes.empty())
+        return d;
+    if (nodes.size() > 1)
+    {
+        // Levels of detail (MSFT_lod): the scene shows the first node, which lists the coarser
+        // ones; a viewer without the extension shows the first.
+        OJson ids = OJson::array();
+        for (std::size_t i = 1; i < nodes.size(); ++i)
+            ids.push_back(i);
+        nodes[0]["extensions"] = {{"MSFT_lod", {{"ids", ids}}}};
+        d.json["extensionsUsed"] = OJson::array({"MSFT_lod"});
+    }
     d.json["scene"] = 0;
     d.json["scenes"] = OJson::array({{{"nodes", {0}}}});
-    d.json["nodes"] = OJson::array({node});
-    d.json["meshes"] = OJson::array({{{"primitives", OJson::array({primitive})}}});
+    d.json["nodes"] = std::move(nodes);
+    d.json["meshes"] = std::move(mesh_list);
     d.json["materials"] = OJson::array({{{"name", "colorsurf matte"},
                                          {"pbrMetallicRoughness",
                                           {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
@@ -1003,22 +1033,33 @@ Geometry read_gltf(std::string_view data, const std::filesystem::path& source,
     return g;
 }
 
-void write_gltf(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
-                const WriteOptions& options)
+namespace
 {
-    Document d = build(points, faces, options);
+
+std::size_t point_count(std::span<const GltfMesh> meshes)
+{
+    std::size_t n = 0;
+    for (const GltfMesh& m : meshes)
+        n += m.points.size();
+    return n;
+}
+
+} // namespace
+
+void write_gltf(std::span<const GltfMesh> meshes, AtomicWriter& out, const WriteOptions& options)
+{
+    Document d = build(meshes, options);
     if (!d.bin.empty())
         d.json["buffers"][0]["uri"] =
             "data:application/octet-stream;base64," + base64_encode(d.bin);
     out.write(d.json.dump(1));
     out.write("\n");
-    report(options.progress, "write", points.size(), points.size());
+    report(options.progress, "write", point_count(meshes), point_count(meshes));
 }
 
-void write_glb(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
-               const WriteOptions& options)
+void write_glb(std::span<const GltfMesh> meshes, AtomicWriter& out, const WriteOptions& options)
 {
-    const Document d = build(points, faces, options);
+    const Document d = build(meshes, options);
     std::string json = d.json.dump();
     json.resize((json.size() + 3) / 4 * 4, ' ');
     const std::size_t bin_size = (d.bin.size() + 3) / 4 * 4;
@@ -1038,7 +1079,21 @@ void write_glb(const ScanCloud& points, std::span<const Face> faces, AtomicWrite
         out.write(d.bin);
         out.write(std::string(bin_size - d.bin.size(), '\0'));
     }
-    report(options.progress, "write", points.size(), points.size());
+    report(options.progress, "write", point_count(meshes), point_count(meshes));
+}
+
+void write_gltf(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
+                const WriteOptions& options)
+{
+    const GltfMesh mesh{points, faces, {}};
+    write_gltf(std::span<const GltfMesh>(&mesh, 1), out, options);
+}
+
+void write_glb(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
+               const WriteOptions& options)
+{
+    const GltfMesh mesh{points, faces, {}};
+    write_glb(std::span<const GltfMesh>(&mesh, 1), out, options);
 }
 
 } // namespace colorsurf::io

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <span>
+#include <string>
 #include <string_view>
 
 namespace colorsurf::io
@@ -43,6 +44,23 @@ void write_gltf(const ScanCloud& points, std::span<const Face> faces, AtomicWrit
 
 /// write_gltf() as GLB: 12-byte header, the JSON chunk padded with spaces, the BIN chunk.
 void write_glb(const ScanCloud& points, std::span<const Face> faces, AtomicWriter& out,
+               const WriteOptions& options = {});
+
+/// One mesh of a file holding several, and its node's name.
+struct GltfMesh
+{
+    const ScanCloud& points;
+    std::span<const Face> faces;
+    std::string name;
+};
+
+/// Several meshes in one file (glTF / GLB), one node each, sharing one buffer and material: the
+/// levels of detail of one model, finest first. With more than one, the scene shows the first
+/// node, whose MSFT_lod extension lists the others (a viewer without it shows the first; our
+/// reader reads the first). Empty meshes are left out.
+void write_gltf(std::span<const GltfMesh> meshes, AtomicWriter& out,
+                const WriteOptions& options = {});
+void write_glb(std::span<const GltfMesh> meshes, AtomicWriter& out,
                const WriteOptions& options = {});
 
 } // namespace colorsurf::io

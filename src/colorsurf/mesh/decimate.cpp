@@ -6,8 +6,8 @@
 #include "colorsurf/mesh/adjacency.h"
 #include "colorsurf/mesh/normals.h"
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <queue>
 #include <tbb/blocked_range.h>
@@ -140,8 +140,7 @@ Quadric<N> face_quadric(const typename Quadric<N>::Vec& p, const typename Quadri
     const double p1 = p.dot(e1), p2 = p.dot(e2);
     for (int i = 0; i < N; ++i)
         for (int j = i; j < N; ++j)
-            out.a[Quadric<N>::at(i, j)] =
-                weight * (double(i == j) - e1[i] * e1[j] - e2[i] * e2[j]);
+            out.a[Quadric<N>::at(i, j)] = weight * (double(i == j) - e1[i] * e1[j] - e2[i] * e2[j]);
     out.b = weight * (p1 * e1 + p2 * e2 - p);
     out.c = weight * (p.dot(p) - p1 * p1 - p2 * p2);
     return out;
@@ -324,20 +323,21 @@ private:
         color_boundary_.assign(m_.positions.size(), 0);
         if (!boundary_)
             return;
-        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
-                              0, static_cast<std::uint32_t>(m_.positions.size()), 4096),
-                          [&](const tbb::blocked_range<std::uint32_t>& r)
-                          {
-                              for (std::uint32_t v = r.begin(); v != r.end(); ++v)
-                              {
-                                  if (m_.vertex_deleted[v] || m_.is_isolated(v))
-                                      continue;
-                                  bool on = m_.flags[v] & vertex_flag::color_boundary;
-                                  m_.for_each_outgoing(v, [&](std::uint32_t g)
-                                                       { on = on || crosses_boundary(v, m_.to[g]); });
-                                  color_boundary_[v] = on;
-                              }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<std::uint32_t>(0, static_cast<std::uint32_t>(m_.positions.size()),
+                                              4096),
+            [&](const tbb::blocked_range<std::uint32_t>& r)
+            {
+                for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+                {
+                    if (m_.vertex_deleted[v] || m_.is_isolated(v))
+                        continue;
+                    bool on = m_.flags[v] & vertex_flag::color_boundary;
+                    m_.for_each_outgoing(v, [&](std::uint32_t g)
+                                         { on = on || crosses_boundary(v, m_.to[g]); });
+                    color_boundary_[v] = on;
+                }
+            });
     }
 
     double face_area(std::uint32_t f) const

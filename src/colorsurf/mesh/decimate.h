@@ -38,8 +38,8 @@ struct DecimateParams
     double color_weight = 1.0;
     /// A collapse across a color boundary costs one mean edge length more (as a distance,
     /// added in squares, and counted against `max_error`): it comes after every collapse
-    /// that does not. Across = the two colors differ by more than tau in color_metric (SPEC §5), or only
-    /// one of the two vertices has vertex_flag::color_boundary (a scan's boundary point would
+    /// that does not. Across = the two colors differ by more than tau in color_metric (SPEC §5), or
+    /// only one of the two vertices has vertex_flag::color_boundary (a scan's boundary point would
     /// move off it).
     bool color_boundary = true;
     ColorMetric color_metric = ColorMetric::L1;
@@ -67,13 +67,13 @@ void visit_params(DecimateParams& p, V&& v)
 struct DecimateStats
 {
     std::size_t collapses = 0;
-    std::size_t rejected_topology = 0; ///< collapses refused by the link condition
-    std::size_t rejected_flip = 0;     ///< collapses refused because a face would flip
+    std::size_t rejected_topology = 0;  ///< collapses refused by the link condition
+    std::size_t rejected_flip = 0;      ///< collapses refused because a face would flip
     std::size_t boundary_collapses = 0; ///< collapses made across a color boundary
-    std::size_t locked_vertices = 0;   ///< vertices of non-manifold parts, never moved
-    std::size_t kept_faces = 0;        ///< faces of non-manifold parts, kept as they are
-    double max_error = 0.0;            ///< the largest error of a collapse made (a distance)
-    bool reached_target = false;       ///< the face target was met (or no target was set)
+    std::size_t locked_vertices = 0;    ///< vertices of non-manifold parts, never moved
+    std::size_t kept_faces = 0;         ///< faces of non-manifold parts, kept as they are
+    double max_error = 0.0;             ///< the largest error of a collapse made (a distance)
+    bool reached_target = false;        ///< the face target was met (or no target was set)
 };
 
 struct DecimateResult

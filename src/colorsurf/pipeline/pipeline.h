@@ -5,6 +5,7 @@
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/mesh/checks.h"
+#include "colorsurf/mesh/decimate.h"
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/step.h"

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+// colorsurf decimate: the registered step as a command, and --lod, a chain of levels of detail
+// in one run (thesis Fig 4.12), each decimated from the one before.
+#include "../common.h"
+#include "colorsurf/io/file.h"
+#include "colorsurf/io/gltf.h"
+#include "colorsurf/pipeline/pipeline.h"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+
+namespace colorsurf::cli
+{
+namespace
+{
+
+// OUT's NAME_lodK.EXT.
+std::filesystem::path level_path(const std::filesystem::path& out, std::size_t k)
+{
+    std::filesystem::path p = out;
+    p.replace_filename(out.stem().string() + "_lod" + std::to_string(k) + out.extension().string());
+    return p;
+}
+
+void check_levels(const std::vector<double>& ratios)
+{
+    for (std::size_t i = 0; i < ratios.size(); ++i)
+    {
+        if (!(ratios[i] > 0.0 && ratios[i] <= 1.0))
+            throw CLI::ValidationError(
+                "--lod", fmt::format("level {} is {}; each level is a fraction of the input's "
+                                     "faces, in (0, 1]",
+                                     i + 1, ratios[i]));
+        if (i > 0 && !(ratios[i] < ratios[i - 1]))
+            throw CLI::ValidationError(
+                "--lod", fmt::format("level {} ({}) is not below level {} ({}); the levels go "
+                                     "from fine to coarse",
+                                     i + 1, ratios[i], i, ratios[i - 1]));
+    }
+}
+
+} // namespace
+
+void add_decimate(CLI::App& app, Context& ctx)
+{
+    auto ratios = std::make_shared<std::vector<double>>();
+    StepCommandHooks hooks;
+    hooks.flags = [ratios](CLI::App& cmd)
+    {
+        cmd.add_option_function<std::vector<double>>(
+               "--lod",
+               [ratios](const std::vector<double>& levels)
+               {
+                   check_levels(levels); // a usage error, before any input is read
+                   *ratios = levels;
+               },
+               "Levels of detail, fractions of the input's faces from fine to coarse "
+               "(0.5,0.25,0.1): OUT's NAME_lod1.EXT, NAME_lod2.EXT, ..., each from the "
+               "one before. OUT itself is written only as a .glb or .gltf: all the levels as "
+               "nodes (MSFT_lod)")
+            ->delimiter(',');
+    };
+    hooks.adjust = [ratios](pipeline::StepParams& params)
+    {
+        if (ratios->empty())
+            return;
+        auto& p = params.as<mesh::DecimateParams>();
+        p.ratio = ratios->front();
+        p.faces = 0;
+    };
+    hooks.write = [ratios, &ctx](pipeline::JobState& state, const pipeline::StepParams& params,
+                                 const pipeline::JobState& before, const std::string& in,
+                                 const std::string& out, nlohmann::json& j, std::string& text)
+    {
+        if (ratios->empty())
+        {
+            write_output(state.cloud, state.mesh->faces, out, in, ctx);
+            return;
+        }
+        if (!ctx.in_place)
+            io::check_not_same_file(in, out);
+        const pipeline::Step& step = *pipeline::find_step("decimate");
+        const TriMesh& original = *before.mesh;
+        const std::filesystem::path out_path(out);
+        const io::Format format = io::format_of(out_path);
+        const bool gltf = format == io::Format::Glb || format == io::Format::Gltf;
+        io::CommitGroup group;                                       // every level written, or none
+        std::vector<std::pair<ScanCloud, std::vector<Face>>> levels; // for the glTF
+        nlohmann::json lod = nlohmann::json::array();
+        text.clear();
+        for (std::size_t k = 0; k < ratios->size(); ++k)
+        {
+            if (k > 0)
+            {
+                pipeline::StepParams next = params;
+                auto& p = next.as<mesh::DecimateParams>();
+                p.ratio = 0.0;
+                p.faces = static_cast<std::uint32_t>(
+                    std::ceil((*ratios)[k] * double(original.face_count())));
+                const ProgressBar bar(ctx);
+                pipeline::StepContext sctx;
+                sctx.progress = bar.get();
+                const pipeline::StepReport r = pipeline::run_step(step, state, next, sctx);
+                for (const auto& w : r.warnings)
+                    ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
+            }
+            const TriMesh& m = *state.mesh;
+            const auto path = level_path(out_path, k + 1);
+            write_output(state.cloud, m.faces, path, in, ctx);
+            const mesh::CompareResult c = mesh::compare_surfaces(original, m);
+            nlohmann::json level = pipeline::to_json(c);
+            level["file"] = path.string();
+            level["ratio"] = (*ratios)[k];
+            level["output_points"] = m.vertex_count();
+            level["output_faces"] = m.face_count();
+            lod.push_back(std::move(level));
+            text +=
+                fmt::format("decimate: level {}: {} -> {} faces, Hausdorff {:.6g} -> {}\n", k + 1,
+                            original.face_count(), m.face_count(), c.hausdorff, path.string());
+            if (gltf)
+                levels.emplace_back(state.cloud, m.faces);
+        }
+        if (gltf)
+        {
+            std::vector<io::GltfMesh> meshes;
+            for (std::size_t k = 0; k < levels.size(); ++k)
+                meshes.push_back({levels[k].first, levels[k].second, fmt::format("lod{}", k + 1)});
+            const ProgressBar bar(ctx);
+            io::WriteOptions options;
+            options.progress = bar.get();
+            io::AtomicWriter writer(out_path);
+            if (format == io::Format::Glb)
+                io::write_glb(meshes, writer, options);
+            else
+                io::write_gltf(meshes, writer, options);
+            writer.commit();
+            text += fmt::format("decimate: {} levels as nodes -> {}\n", levels.size(), out);
+        }
+        group.commit();
+        j["lod"] = std::move(lod);
+    };
+    add_step_command(app, ctx, *pipeline::find_step("decimate"), std::move(hooks));
+}
+
+} // namespace colorsurf::cli
