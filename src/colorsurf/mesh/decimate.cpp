@@ -201,6 +201,14 @@ public:
         const double edge = edges > 0 ? length / edges : 1.0;
         penalty_ = edge * edge;
         boundary_ = p.color_boundary && !m.colors.empty();
+        border_.assign(m.positions.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
+                              0, static_cast<std::uint32_t>(m.positions.size()), 4096),
+                          [&](const tbb::blocked_range<std::uint32_t>& r)
+                          {
+                              for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+                                  border_[v] = !m.vertex_deleted[v] && m.is_boundary_vertex(v);
+                          });
         find_color_boundary();
         mean_area_ = faces > 0 && area > 0 ? area / double(faces) : 1.0;
         color_scale_ = p.color_weight * edge / 255.0;
@@ -218,7 +226,7 @@ public:
     void run(std::size_t live_faces, std::size_t target, const Progress* progress)
     {
         // Every edge's first plan, in parallel (each reads the mesh only), then one heap.
-        std::vector<Entry> first(m_.to.size(), Entry{-1.0, 0});
+        std::vector<Entry> first(m_.to.size(), Entry{-1.0f, 0});
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(m_.to.size()), 4096),
                           [&](const tbb::blocked_range<std::uint32_t>& r)
                           {
@@ -227,10 +235,10 @@ public:
                                   Plan plan;
                                   if (h < m_.opposite[h] && !m_.halfedge_deleted[h] &&
                                       planned(h, plan))
-                                      first[h] = {plan.cost, h};
+                                      first[h] = {float(plan.cost), h};
                               }
                           });
-        std::erase_if(first, [](const Entry& e) { return e.cost < 0.0; });
+        std::erase_if(first, [](const Entry& e) { return e.cost < 0.0f; });
         state_.assign(m_.to.size(), 0);
         for (const Entry& e : first)
             state_[e.edge] = kQueued;
@@ -251,7 +259,8 @@ public:
             Plan plan;
             if (!planned(h, plan))
                 continue;
-            if (plan.cost > e.cost && !heap_.empty() && plan.cost > heap_.top().cost)
+            if (const float cost = float(plan.cost);
+                cost > e.cost && !heap_.empty() && cost > heap_.top().cost)
             {
                 queue(h, plan.cost); // dearer than it was: back in line
                 continue;
@@ -277,6 +286,7 @@ public:
                 m_.colors[keep] = plan.color;
             quadric_[keep] += quadric_[gone];
             color_boundary_[keep] |= color_boundary_[gone];
+            border_[keep] |= border_[gone]; // a collapse makes no new border vertex
             live_faces -= removed;
             ++stats_.collapses;
             stats_.boundary_collapses += plan.across;
@@ -290,9 +300,9 @@ public:
     }
 
 private:
-    struct Entry
+    struct Entry // 8 bytes: the heap of a 1M-vertex mesh is 3M of these
     {
-        double cost;
+        float cost;
         std::uint32_t edge;
         bool operator<(const Entry& o) const // std::priority_queue is a max-heap
         {
@@ -418,12 +428,12 @@ private:
         std::uint32_t u = m_.from(h), v = m_.to[h];
         if (locked_[u] || locked_[v] || u == v)
             return false;
-        if (m_.is_boundary_vertex(u) && !m_.is_boundary_vertex(v))
+        if (border_[u] && !border_[v])
         {
             h = m_.opposite[h]; // keep the border vertex
             std::swap(u, v);
         }
-        bool border_u = m_.is_boundary_vertex(u), border_v = m_.is_boundary_vertex(v);
+        const bool border_u = border_[u], border_v = border_[v];
         // A color-boundary vertex merged with one off the boundary stays as it is (position and
         // color), as a border vertex does; the collapse costs the penalty.
         bool color_u = on_color_boundary(u), color_v = on_color_boundary(v);
@@ -531,7 +541,7 @@ private:
 
     void queue(std::uint32_t key, double cost)
     {
-        heap_.push({cost, key});
+        heap_.push({float(cost), key});
         state_[key] = kQueued;
     }
 
@@ -543,6 +553,7 @@ private:
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
     bool boundary_ = false;
     std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
+    std::vector<std::uint8_t> border_;         // per vertex: on an open border
     std::vector<Q> quadric_;
     static constexpr std::uint8_t kQueued = 1, kStale = 2;
     std::vector<std::uint8_t> state_; // per edge key: in the heap, and planned on an old state

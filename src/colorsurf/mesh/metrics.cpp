@@ -15,6 +15,7 @@
 #include <string_view>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 #include <vector>
 
@@ -172,9 +173,9 @@ public:
                     it.face = static_cast<std::uint32_t>(f);
                 }
             });
-        nodes_.reserve(4 * items_.size() / kLeaf + 2);
-        nodes_.emplace_back();
-        build(0, 0, static_cast<std::uint32_t>(items_.size()));
+        const auto n = static_cast<std::uint32_t>(items_.size());
+        nodes_.resize(1 + descendants(n));
+        build(0, 0, n, 1);
     }
 
     // The closest point of the surface to p.
@@ -243,7 +244,7 @@ private:
 
     // Fills node `index` with items_[begin, end): their box, then either a leaf or a split at
     // the median box centre along the longest side of the centres (children side by side).
-    void build(std::uint32_t index, std::uint32_t begin, std::uint32_t end)
+    void build(std::uint32_t index, std::uint32_t begin, std::uint32_t end, std::uint32_t next)
     {
         Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
         Vec3f clo = lo, chi = hi;
@@ -269,12 +270,35 @@ private:
         std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
                          [axis](const Item& x, const Item& y)
                          { return x.lo[axis] + x.hi[axis] < y.lo[axis] + y.hi[axis]; });
-        const auto left = static_cast<std::uint32_t>(nodes_.size());
-        nodes_.emplace_back();
-        nodes_.emplace_back();
-        nodes_[index].first = left;
-        build(left, begin, mid);
-        build(left + 1, mid, end);
+        // The children side by side at `next`, then the left one's descendants, then the
+        // right one's: a layout fixed by the counts, so the halves build in parallel and the
+        // tree is the same for any thread count.
+        nodes_[index].first = next;
+        const std::uint32_t right_next = next + 2 + descendants(mid - begin);
+        auto left = [&] { build(next, begin, mid, next + 2); };
+        auto right = [&] { build(next + 1, mid, end, right_next); };
+        if (end - begin > 65536)
+            tbb::parallel_invoke(left, right);
+        else
+        {
+            left();
+            right();
+        }
+    }
+
+    // The nodes below the node of n faces: D(n) = 0 for a leaf, else 2 + D(n / 2) +
+    // D(n - n / 2). Children of n and n + 1 faces have sizes in {n / 2, n / 2 + 1}, so the pair
+    // (D(n), D(n + 1)) follows from the pair at n / 2: O(log n).
+    static std::uint32_t descendants(std::uint32_t n) { return descendant_pair(n)[0]; }
+    static std::array<std::uint32_t, 2> descendant_pair(std::uint32_t n)
+    {
+        if (n + 1 <= kLeaf)
+            return {0, 0};
+        if (n <= kLeaf)
+            return {0, 2}; // n + 1 splits into two leaves
+        const auto [a, b] = descendant_pair(n / 2); // D(m), D(m + 1) for m = n / 2
+        return n % 2 == 0 ? std::array<std::uint32_t, 2>{2 + 2 * a, 2 + a + b}
+                          : std::array<std::uint32_t, 2>{2 + a + b, 2 + 2 * b};
     }
 
     const TriMesh& mesh_;
