@@ -199,7 +199,8 @@ TEST(Decimate, TheColorBoundaryCostKeepsAColorEdgeWithTheMeanColorRule)
 }
 
 // A boundary known only from the scan (the flags): one color, the flagged column x = 20 stays
-// where it is, its vertices merge along it but not with their neighbours.
+// where it is, its vertices merge along it but not with their neighbours (the mean color rule,
+// which the cost is for).
 TEST(Decimate, FlaggedScanBoundaryPointsStayOnTheirLine)
 {
     TriMesh input = test::grid_mesh(41, 41);
@@ -212,7 +213,8 @@ TEST(Decimate, FlaggedScanBoundaryPointsStayOnTheirLine)
     for (const bool boundary : {true, false})
     {
         TriMesh m = input;
-        (void)mesh::decimate(m, {.faces = 200, .color_boundary = boundary});
+        (void)mesh::decimate(
+            m, {.faces = 200, .color = DecimateColor::Mean, .color_boundary = boundary});
         ASSERT_EQ(m.flags.size(), m.vertex_count());
         std::size_t off_line = 0;
         for (std::size_t i = 0; i < m.vertex_count(); ++i)

@@ -200,7 +200,9 @@ public:
             }
         const double edge = edges > 0 ? length / edges : 1.0;
         penalty_ = edge * edge;
-        boundary_ = p.color_boundary && !m.colors.empty();
+        // With colors in the quadrics the collapses keep color edges already; the cost made
+        // them worse there (the sample at 10 %: Hausdorff 1.00 -> 1.67, color error equal).
+        boundary_ = p.color_boundary && p.color == DecimateColor::Mean && !m.colors.empty();
         border_.assign(m.positions.size(), 0);
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
                               0, static_cast<std::uint32_t>(m.positions.size()), 4096),

@@ -36,11 +36,13 @@ struct DecimateParams
     /// How much a color difference counts against a distance: a full RGB swing (0..1 a
     /// channel) weighs as this many mean edge lengths.
     double color_weight = 1.0;
-    /// A collapse across a color boundary costs one mean edge length more (as a distance,
-    /// added in squares, and counted against `max_error`): it comes after every collapse
-    /// that does not. Across = the two colors differ by more than tau in color_metric (SPEC §5), or
-    /// only one of the two vertices has vertex_flag::color_boundary (a scan's boundary point would
-    /// move off it).
+    /// With the mean color (`color` Mean), a collapse across a color boundary costs one mean
+    /// edge length more (as a distance, added in squares, and counted against `max_error`): it
+    /// comes after every collapse that does not, and a boundary vertex merged with one off the
+    /// boundary stays as it is. Across = the two colors differ by more than tau in
+    /// color_metric (SPEC §5), or only one of the two is on a boundary (a neighbour more than
+    /// tau away, or vertex_flag::color_boundary from the scan). The color quadrics keep color
+    /// edges without it (with it, they lost geometry for no color), so Quadric ignores it.
     bool color_boundary = true;
     ColorMetric color_metric = ColorMetric::L1;
     double tau = 0.0; ///< 0: default_threshold(color_metric)

@@ -295,7 +295,7 @@ private:
         if (n + 1 <= kLeaf)
             return {0, 0};
         if (n <= kLeaf)
-            return {0, 2}; // n + 1 splits into two leaves
+            return {0, 2};                          // n + 1 splits into two leaves
         const auto [a, b] = descendant_pair(n / 2); // D(m), D(m + 1) for m = n / 2
         return n % 2 == 0 ? std::array<std::uint32_t, 2>{2 + 2 * a, 2 + a + b}
                           : std::array<std::uint32_t, 2>{2 + a + b, 2 + 2 * b};

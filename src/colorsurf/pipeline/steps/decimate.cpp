@@ -22,7 +22,7 @@ Step decimate_step()
                    "never makes a non-manifold edge or vertex, keeps open borders in place; "
                    "faces on non-manifold edges are kept as they are. --color quadric (default) "
                    "puts colors in the quadrics so color edges stay sharp; mean gives the "
-                   "merged vertex the mean color (the thesis). A collapse across a color "
+                   "merged vertex the mean color (the thesis); then a collapse across a color "
                    "boundary (colors more than tau apart, or off a scan's boundary point) "
                    "costs a mean edge length more. Vertices left are on no scan "
                    "line. The JSON has hausdorff, mean_distance and color_error of the result "
@@ -42,12 +42,14 @@ Step decimate_step()
             const mesh::DecimateStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));
-            out.extra = {
-                {"collapses", s.collapses},          {"rejected_topology", s.rejected_topology},
-                {"rejected_flip", s.rejected_flip},
-                {"boundary_collapses", s.boundary_collapses},  {"locked_vertices", s.locked_vertices},
-                {"kept_faces", s.kept_faces},        {"max_collapse_error", s.max_error},
-                {"reached_target", s.reached_target}};
+            out.extra = {{"collapses", s.collapses},
+                         {"rejected_topology", s.rejected_topology},
+                         {"rejected_flip", s.rejected_flip},
+                         {"boundary_collapses", s.boundary_collapses},
+                         {"locked_vertices", s.locked_vertices},
+                         {"kept_faces", s.kept_faces},
+                         {"max_collapse_error", s.max_error},
+                         {"reached_target", s.reached_target}};
             if (m.vertex_count() > 0 && input.vertex_count() > 0)
                 out.extra.update(to_json(mesh::compare_surfaces(input, m, {}, ctx.progress)));
             if (s.kept_faces > 0)
