@@ -119,10 +119,12 @@ struct StepCommandHooks
                        std::string&)>
         report; ///< adds to the JSON and the text printed
     /// Writes the output instead of the plain write of OUT: the state after the step, its
-    /// parameters, the state before it, IN, OUT, and the JSON and text so far.
+    /// parameters, the state before it (empty unless keep_input() said so: a copy), IN, OUT,
+    /// and the JSON and text so far.
     std::function<void(pipeline::JobState&, const pipeline::StepParams&, const pipeline::JobState&,
                        const std::string&, const std::string&, nlohmann::json&, std::string&)>
         write;
+    std::function<bool()> keep_input; ///< write needs the state before the step
 };
 
 /// Adds the registered `step` as a command named by its key ('-' for '_'): IN OUT, one flag

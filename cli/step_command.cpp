@@ -9,7 +9,6 @@
 #include <deque>
 #include <fmt/format.h>
 #include <memory>
-#include <optional>
 
 namespace colorsurf::cli
 {
@@ -142,8 +141,8 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             const std::size_t input_lines = state.cloud.line_count();
             if (hooks.adjust)
                 hooks.adjust(o->params);
-            std::optional<pipeline::JobState> before; // for a write hook only: a copy
-            if (hooks.write)
+            pipeline::JobState before; // a copy, for a write hook that asks for it
+            if (hooks.keep_input && hooks.keep_input())
                 before = state;
             pipeline::StepContext sctx;
             sctx.name = [](std::string_view, const ParamInfo& info) { return flag_of(info); };
@@ -170,7 +169,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                                   r.input_points - std::min(r.input_points, r.output_points),
                                   input_lines, state.cloud.line_count(), r.ms, o->out);
             if (hooks.write)
-                hooks.write(state, o->params, *before, o->in, o->out, j, text);
+                hooks.write(state, o->params, before, o->in, o->out, j, text);
             else
             {
                 const std::span<const Face> faces =

@@ -70,6 +70,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             p.max_error = double(r.next() % 4) * 0.5;
             p.color = static_cast<mesh::DecimateColor>(choice & 1);
             p.color_weight = double(r.next() % 3);
+            const std::uint8_t boundary = r.next();
+            p.color_boundary = boundary & 1;
+            p.color_metric = static_cast<ColorMetric>((boundary >> 1) % 3);
+            p.tau = double(boundary >> 3) * 8.0; // 0 (the metric's default) .. 248
+            if (boundary & 4) // the scan's color-boundary flags, as the mesh step sets them
+                for (std::size_t i = 0; i < vertices; ++i)
+                    m.flags.push_back(r.next() & 1);
             (void)mesh::decimate(m, p);
         }
         else if (family == 3)

@@ -69,6 +69,7 @@ void add_decimate(CLI::App& app, Context& ctx)
         p.ratio = ratios->front();
         p.faces = 0;
     };
+    hooks.keep_input = [ratios] { return !ratios->empty(); };
     hooks.write = [ratios, &ctx](pipeline::JobState& state, const pipeline::StepParams& params,
                                  const pipeline::JobState& before, const std::string& in,
                                  const std::string& out, nlohmann::json& j, std::string& text)
@@ -108,16 +109,25 @@ void add_decimate(CLI::App& app, Context& ctx)
             const TriMesh& m = *state.mesh;
             const auto path = level_path(out_path, k + 1);
             write_output(state.cloud, m.faces, path, in, ctx);
-            const mesh::CompareResult c = mesh::compare_surfaces(original, m);
-            nlohmann::json level = pipeline::to_json(c);
+            // Level 1 came from the input: the step compared it already.
+            nlohmann::json level;
+            if (k == 0)
+            {
+                for (const char* key : {"hausdorff", "mean_distance", "a_to_b", "b_to_a",
+                                        "color_error", "color_error_delta_e"})
+                    if (j.contains(key))
+                        level[key] = j[key];
+            }
+            else
+                level = pipeline::to_json(mesh::compare_surfaces(original, m));
             level["file"] = path.string();
             level["ratio"] = (*ratios)[k];
             level["output_points"] = m.vertex_count();
             level["output_faces"] = m.face_count();
+            text += fmt::format("decimate: level {}: {} -> {} faces, Hausdorff {:.6g} -> {}\n",
+                                k + 1, original.face_count(), m.face_count(),
+                                level.value("hausdorff", 0.0), path.string());
             lod.push_back(std::move(level));
-            text +=
-                fmt::format("decimate: level {}: {} -> {} faces, Hausdorff {:.6g} -> {}\n", k + 1,
-                            original.face_count(), m.face_count(), c.hausdorff, path.string());
             if (gltf)
                 levels.emplace_back(state.cloud, m.faces);
         }

@@ -493,8 +493,8 @@ TEST(Cli, DecimateLodWritesAChainOfLevelsAndOneGlbWithThemAsNodes)
     const auto doc = nlohmann::json::parse(glb.substr(20, json_length));
     EXPECT_EQ(doc["meshes"].size(), 3u);
     EXPECT_EQ(doc["nodes"].size(), 3u);
-    EXPECT_EQ(doc["nodes"][0]["extensions"]["MSFT_lod"]["ids"], nlohmann::json({1, 2}));
-    EXPECT_EQ(doc["scenes"][0]["nodes"], nlohmann::json({0}));
+    EXPECT_EQ(doc["nodes"][0]["extensions"]["MSFT_lod"]["ids"], nlohmann::json::array({1, 2}));
+    EXPECT_EQ(doc["scenes"][0]["nodes"], nlohmann::json::array({0}));
     const RunResult back = run("info " + q(dir / "d.glb") + " --json", dir);
     ASSERT_EQ(back.exit_code, 0) << back.err;
     EXPECT_EQ(nlohmann::json::parse(back.out)["faces"].get<std::size_t>(),

@@ -341,14 +341,29 @@ TEST(Write, ATemporaryFileOfAKilledProcessIsRemovedByTheNextWrite)
     ::waitpid(child, nullptr, 0); // gone: its pid runs nothing now
     const auto stale = dir / (".out.ply.tmp" + std::to_string(child) + "_0");
     test::write_file(stale, "what a SIGKILL left");
-    const auto ours = dir / (".out.ply.tmp" + std::to_string(::getpid()) + "_999");
-    test::write_file(ours, "a live write of this process");
+    // Our PID but no writer of ours has it: a killed run's (a container's command is PID 1 on
+    // every run).
+    const auto same_pid = dir / (".out.ply.tmp" + std::to_string(::getpid()) + "_999");
+    test::write_file(same_pid, "what a SIGKILL of an earlier PID 1 left");
     const auto other = dir / ".other.ply.tmp1_0"; // another target's: not ours to judge
     test::write_file(other, "x");
-    io::write_scan(small_cloud(), dir / "out.ply");
-    EXPECT_FALSE(std::filesystem::exists(stale));
-    EXPECT_TRUE(std::filesystem::exists(ours));
-    EXPECT_TRUE(std::filesystem::exists(other));
+    auto temporaries = [&]
+    {
+        std::size_t n = 0;
+        for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+            n += e.path().filename().string().starts_with(".out.ply.tmp");
+        return n;
+    };
+    {
+        io::AtomicWriter live(dir / "out.ply"); // a live write of this process, to the same file
+        live.write("unfinished");
+        io::write_scan(small_cloud(), dir / "out.ply");
+        EXPECT_FALSE(std::filesystem::exists(stale));
+        EXPECT_FALSE(std::filesystem::exists(same_pid));
+        EXPECT_TRUE(std::filesystem::exists(other));
+        EXPECT_EQ(temporaries(), 1u) << "the live writer's temporary stays";
+    }
+    EXPECT_EQ(temporaries(), 0u);
 }
 
 TEST(CommitGroup, CommitsEveryFileTogetherOrNone)

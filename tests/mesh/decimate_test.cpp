@@ -209,27 +209,24 @@ TEST(Decimate, FlaggedScanBoundaryPointsStayOnTheirLine)
     for (std::size_t i = 0; i < input.vertex_count(); ++i)
         if (input.positions[i].x() == 20.0f)
             input.flags[i] = vertex_flag::color_boundary;
-    std::size_t flagged[2] = {0, 0};
+    std::size_t flagged[2] = {0, 0}, off_line[2] = {0, 0};
     for (const bool boundary : {true, false})
     {
         TriMesh m = input;
         (void)mesh::decimate(
             m, {.faces = 200, .color = DecimateColor::Mean, .color_boundary = boundary});
         ASSERT_EQ(m.flags.size(), m.vertex_count());
-        std::size_t off_line = 0;
         for (std::size_t i = 0; i < m.vertex_count(); ++i)
             if (m.flags[i] & vertex_flag::color_boundary)
             {
                 ++flagged[boundary];
-                off_line += std::abs(m.positions[i].x() - 20.0f) > 1e-4f;
+                off_line[boundary] += std::abs(m.positions[i].x() - 20.0f) > 1e-4f;
             }
-        if (boundary)
-        {
-            EXPECT_EQ(off_line, 0u) << flagged[1] << " flagged";
-        }
     }
     EXPECT_GE(flagged[1], 4u) << "the column's two border ends and points between";
-    EXPECT_GT(flagged[1], flagged[0]) << "without the cost the column is not special";
+    EXPECT_EQ(off_line[1], 0u) << flagged[1] << " flagged";
+    EXPECT_GT(off_line[0], 0u) << "without the cost the column's points move off it ("
+                               << flagged[0] << " flagged)";
 }
 
 TEST(Decimate, TinyDegenerateNonManifoldAndColorlessInputsAreHandled)

@@ -330,6 +330,15 @@ std::string temp_prefix(const std::filesystem::path& target)
     return "." + name + ".tmp";
 }
 
+// A temporary file of this process's live writers.
+bool is_registered(const std::string& path)
+{
+    for (const TempSlot& slot : g_temps)
+        if (slot.state.load(std::memory_order_acquire) == 2 && path == slot.path)
+            return true;
+    return false;
+}
+
 // Removes the temporary files of `target` left by processes that are gone (killed by SIGKILL,
 // or a crash): ".NAME.tmpPID_N" whose PID does not run.
 void remove_stale_temps(const std::filesystem::path& dir, const std::string& prefix)
@@ -351,9 +360,14 @@ void remove_stale_temps(const std::filesystem::path& dir, const std::string& pre
             pid = pid * 10 + (name[i] - '0');
             digits = digits && pid < (1L << 30);
         }
-        if (!digits || pid == ::getpid())
+        if (!digits)
             continue;
-        if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+        // This PID's own: stale unless a writer of this process has it (a container's command
+        // runs as PID 1 every time, so a killed run's temporary carries our PID).
+        const bool stale = pid == ::getpid()
+                               ? !is_registered(it->path().native())
+                               : ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+        if (stale)
             std::filesystem::remove(it->path(), ec);
     }
 }
@@ -369,24 +383,28 @@ AtomicWriter::AtomicWriter(const std::filesystem::path& target)
     const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
     const std::string prefix = temp_prefix(target_);
     remove_stale_temps(dir, prefix);
-    temp_ = dir / (prefix + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    // Registered before it exists: a signal right after the open still finds it (the name is
-    // this process's own, so the handler can only remove what this process made).
-    slot_ = register_temp(temp_);
-    fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd_ < 0)
+    buffer_.resize(1 << 20); // before the file exists: nothing to clean if this throws
+    // Registered before it exists: a signal right after the open still finds it. A name taken
+    // (a writer of another PID namespace with our PID) moves on to the next.
+    for (int attempt = 0;; ++attempt)
     {
+        temp_ = dir / (prefix + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+        slot_ = register_temp(temp_);
+        fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd_ >= 0)
+            break;
         const int error = errno;
         unregister_temp(slot_);
+        slot_ = -1;
         errno = error;
-        throw IoError(os_error("create a file in", dir) + " (writing " + target.string() + ")");
+        if (error != EEXIST || attempt == 100)
+            throw IoError(os_error("create a file in", dir) + " (writing " + target.string() + ")");
     }
     struct stat st
     {
     };
     if (::stat(target_.c_str(), &st) == 0 && S_ISREG(st.st_mode))
         ::fchmod(fd_, st.st_mode & 07777); // an existing file keeps its permissions
-    buffer_.resize(1 << 20);
 }
 
 AtomicWriter::~AtomicWriter()

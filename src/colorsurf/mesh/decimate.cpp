@@ -224,11 +224,15 @@ public:
     // them stale. Their queued costs are lower bounds (a merged quadric is the sum of two, each
     // >= 0), so a stale edge popped is planned again and either is still the cheapest (collapsed)
     // or goes back with its new cost: the same order as re-planning every edge at once, for a
-    // fraction of the plans.
+    // fraction of the plans. Where a cost can fall (a merge takes an edge off a color boundary)
+    // the edges are re-planned at once instead, and before stopping at max_error every stale edge
+    // is, so that none cheaper than the limit is left.
     void run(std::size_t live_faces, std::size_t target, const Progress* progress)
     {
+        if (m_.to.size() >= (std::size_t(1) << 31))
+            throw InvalidInput("decimate: more than 2^31 half-edges");
         // Every edge's first plan, in parallel (each reads the mesh only), then one heap.
-        std::vector<Entry> first(m_.to.size(), Entry{-1.0f, 0});
+        std::vector<Entry> first(m_.to.size(), Entry{-1.0f, 0, 0});
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(m_.to.size()), 4096),
                           [&](const tbb::blocked_range<std::uint32_t>& r)
                           {
@@ -237,13 +241,17 @@ public:
                                   Plan plan;
                                   if (h < m_.opposite[h] && !m_.halfedge_deleted[h] &&
                                       planned(h, plan))
-                                      first[h] = {float(plan.cost), h};
+                                      first[h] = entry(h, plan);
                               }
                           });
         std::erase_if(first, [](const Entry& e) { return e.cost < 0.0f; });
         state_.assign(m_.to.size(), 0);
+        cost_.assign(m_.to.size(), 0.0f);
         for (const Entry& e : first)
-            state_[e.edge] = kQueued;
+        {
+            state_[e.edge] = kQueued | (e.across ? kAcross : 0);
+            cost_[e.edge] = e.cost;
+        }
         heap_ = std::priority_queue<Entry>(std::less<Entry>(), std::move(first));
         const std::size_t start = live_faces;
         const double max_cost = p_.max_error > 0 ? p_.max_error * p_.max_error
@@ -251,23 +259,33 @@ public:
         while (live_faces > target && !heap_.empty())
         {
             const Entry e = heap_.top();
-            heap_.pop();
-            if (e.cost > max_cost)
-                break; // every other cost is at least this
             const std::uint32_t h = e.edge;
+            if (!(state_[h] & kQueued) || e.cost != cost_[h] ||
+                e.across != bool(state_[h] & kAcross))
+            {
+                heap_.pop(); // replaced by a later entry of the same edge
+                continue;
+            }
+            if (total_cost(e) > max_cost)
+            {
+                if (stale_.empty())
+                    break; // every other cost is at least this
+                refresh(); // stale costs are lower bounds only: know them before stopping
+                continue;
+            }
+            heap_.pop();
             state_[h] = 0;
             if (m_.halfedge_deleted[h] || m_.opposite[h] < h)
                 continue; // gone, or no longer the edge's key (its key was queued instead)
             Plan plan;
             if (!planned(h, plan))
                 continue;
-            if (const float cost = float(plan.cost);
-                cost > e.cost && !heap_.empty() && cost > heap_.top().cost)
+            if (const Entry now = entry(h, plan); now < e && !heap_.empty() && now < heap_.top())
             {
-                queue(h, plan.cost); // dearer than it was: back in line
+                queue(h, plan); // dearer than it was: back in line
                 continue;
             }
-            if (plan.cost > max_cost)
+            if (plan_cost(plan) > max_cost)
                 continue;
             if (!is_collapse_ok(m_, plan.h))
             {
@@ -288,12 +306,12 @@ public:
                 m_.colors[keep] = plan.color;
             quadric_[keep] += quadric_[gone];
             color_boundary_[keep] |= color_boundary_[gone];
+            m_.flags[keep] |= m_.flags[gone] & vertex_flag::color_boundary;
             border_[keep] |= border_[gone]; // a collapse makes no new border vertex
             live_faces -= removed;
             ++stats_.collapses;
             stats_.boundary_collapses += plan.across;
-            stats_.max_error =
-                std::max(stats_.max_error, std::sqrt(plan.cost - (plan.across ? penalty_ : 0.0)));
+            stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
             m_.for_each_outgoing(keep, [&](std::uint32_t g) { touch(g); });
             if ((stats_.collapses & 4095) == 0)
                 report(progress, "decimate", start - live_faces, start - target);
@@ -302,12 +320,17 @@ public:
     }
 
 private:
-    struct Entry // 8 bytes: the heap of a 1M-vertex mesh is 3M of these
+    // A queued collapse, 8 bytes (the heap of a 1M-vertex mesh holds 3M): collapses across a
+    // color boundary come after all others, then the cheapest first.
+    struct Entry
     {
         float cost;
-        std::uint32_t edge;
-        bool operator<(const Entry& o) const // std::priority_queue is a max-heap
+        std::uint32_t edge : 31;
+        std::uint32_t across : 1;
+        bool operator<(const Entry& o) const // std::priority_queue is a max-heap: "pops later"
         {
+            if (across != o.across)
+                return across > o.across;
             return cost != o.cost ? cost > o.cost : edge > o.edge;
         }
     };
@@ -316,9 +339,16 @@ private:
         std::uint32_t h = 0; // collapse from(h) into to[h]
         Vec3f position;
         Rgb8 color{};
-        double cost = 0.0;
-        bool across = false; // a color boundary: the cost has the penalty
+        double cost = 0.0;   // the quadric error
+        bool across = false; // across a color boundary: costs penalty_ more
     };
+
+    static Entry entry(std::uint32_t key, const Plan& plan)
+    {
+        return {float(plan.cost), key, plan.across ? 1u : 0u};
+    }
+    double plan_cost(const Plan& plan) const { return plan.cost + (plan.across ? penalty_ : 0.0); }
+    double total_cost(const Entry& e) const { return double(e.cost) + (e.across ? penalty_ : 0.0); }
 
     // The two colors are more than tau apart.
     bool crosses_boundary(std::uint32_t u, std::uint32_t v) const
@@ -491,7 +521,7 @@ private:
             return false;
         plan.h = h;
         plan.across = color_u != color_v || crosses_boundary(u, v);
-        plan.cost = cost + (plan.across ? penalty_ : 0.0);
+        plan.cost = cost;
         plan.position = (best.template head<3>() + centre_).template cast<float>();
         if (!m_.colors.empty())
             plan.color = snap ? m_.colors[v] : color_of(best, u, v);
@@ -527,24 +557,50 @@ private:
     }
 
     // Edge h's neighbourhood changed: a queued edge is marked stale (planned again when it
-    // comes up), one not queued (refused before, or a new key) is planned and queued.
+    // comes up), one not queued (refused before, or a new key) is planned and queued. With the
+    // color-boundary cost an edge's cost can fall (a merged color off the boundary): planned now.
     void touch(std::uint32_t h)
     {
         const std::uint32_t key = std::min(h, m_.opposite[h]);
-        if (state_[key] & kQueued)
+        if ((state_[key] & kQueued) && !boundary_)
         {
-            state_[key] |= kStale;
+            if (!(state_[key] & kStale))
+            {
+                state_[key] |= kStale;
+                stale_.push_back(key);
+            }
             return;
         }
         Plan plan;
         if (planned(key, plan))
-            queue(key, plan.cost);
+            queue(key, plan);
+        else
+            state_[key] = 0; // an entry left in the heap is skipped
     }
 
-    void queue(std::uint32_t key, double cost)
+    // A fresh entry for the key; an older one in the heap no longer matches cost_ and is skipped.
+    void queue(std::uint32_t key, const Plan& plan)
     {
-        heap_.push({float(cost), key});
-        state_[key] = kQueued;
+        const Entry e = entry(key, plan);
+        heap_.push(e);
+        cost_[key] = e.cost;
+        state_[key] = kQueued | (plan.across ? kAcross : 0);
+    }
+
+    // Every stale edge planned again and queued with its cost now.
+    void refresh()
+    {
+        for (const std::uint32_t key : stale_)
+        {
+            if (!(state_[key] & kStale))
+                continue; // popped since
+            Plan plan;
+            if (!m_.halfedge_deleted[key] && m_.opposite[key] > key && planned(key, plan))
+                queue(key, plan);
+            else
+                state_[key] = 0;
+        }
+        stale_.clear();
     }
 
     HalfEdgeMesh& m_;
@@ -557,8 +613,10 @@ private:
     std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
     std::vector<std::uint8_t> border_;         // per vertex: on an open border
     std::vector<Q> quadric_;
-    static constexpr std::uint8_t kQueued = 1, kStale = 2;
-    std::vector<std::uint8_t> state_; // per edge key: in the heap, and planned on an old state
+    static constexpr std::uint8_t kQueued = 1, kStale = 2, kAcross = 4;
+    std::vector<std::uint8_t> state_;  // per edge key: in the heap, planned on an old state, across
+    std::vector<float> cost_;          // per edge key: the cost of its live heap entry
+    std::vector<std::uint32_t> stale_; // keys marked stale since the last refresh()
     std::priority_queue<Entry> heap_;
 };
 

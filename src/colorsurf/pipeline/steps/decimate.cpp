@@ -52,6 +52,10 @@ Step decimate_step()
                          {"reached_target", s.reached_target}};
             if (m.vertex_count() > 0 && input.vertex_count() > 0)
                 out.extra.update(to_json(mesh::compare_surfaces(input, m, {}, ctx.progress)));
+            if (const auto& asked = params.as<mesh::DecimateParams>();
+                asked.color == mesh::DecimateColor::Quadric && asked.tau != 0.0)
+                out.warnings.push_back("the color-boundary threshold applies with the mean color "
+                                       "only: the color quadrics keep color edges themselves");
             if (s.kept_faces > 0)
                 out.warnings.push_back(std::to_string(s.kept_faces) +
                                        " faces on non-manifold edges kept as they are");
