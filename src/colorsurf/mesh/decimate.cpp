@@ -203,6 +203,8 @@ public:
         // With colors in the quadrics the collapses keep color edges already; the cost made
         // them worse there (the sample at 10 %: Hausdorff 1.00 -> 1.67, color error equal).
         boundary_ = p.color_boundary && p.color == DecimateColor::Mean && !m.colors.empty();
+        flagged_ = std::any_of(m.flags.begin(), m.flags.end(),
+                               [](std::uint8_t f) { return f & vertex_flag::color_boundary; });
         border_.assign(m.positions.size(), 0);
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
                               0, static_cast<std::uint32_t>(m.positions.size()), 4096),
@@ -246,11 +248,16 @@ public:
                           });
         std::erase_if(first, [](const Entry& e) { return e.cost < 0.0f; });
         state_.assign(m_.to.size(), 0);
-        cost_.assign(m_.to.size(), 0.0f);
+        // An edge has more than one heap entry only where costs can fall (the boundary cost) or
+        // stale edges are refreshed (max_error): then the live entry is told by its cost.
+        track_ = boundary_ || p_.max_error > 0;
+        if (track_)
+            cost_.assign(m_.to.size(), 0.0f);
         for (const Entry& e : first)
         {
             state_[e.edge] = kQueued | (e.across ? kAcross : 0);
-            cost_[e.edge] = e.cost;
+            if (track_)
+                cost_[e.edge] = e.cost;
         }
         heap_ = std::priority_queue<Entry>(std::less<Entry>(), std::move(first));
         const std::size_t start = live_faces;
@@ -260,8 +267,8 @@ public:
         {
             const Entry e = heap_.top();
             const std::uint32_t h = e.edge;
-            if (!(state_[h] & kQueued) || e.cost != cost_[h] ||
-                e.across != bool(state_[h] & kAcross))
+            if (!(state_[h] & kQueued) ||
+                (track_ && (e.cost != cost_[h] || e.across != bool(state_[h] & kAcross))))
             {
                 heap_.pop(); // replaced by a later entry of the same edge
                 continue;
@@ -306,7 +313,8 @@ public:
                 m_.colors[keep] = plan.color;
             quadric_[keep] += quadric_[gone];
             color_boundary_[keep] |= color_boundary_[gone];
-            m_.flags[keep] |= m_.flags[gone] & vertex_flag::color_boundary;
+            if (flagged_)
+                m_.flags[keep] |= m_.flags[gone] & vertex_flag::color_boundary;
             border_[keep] |= border_[gone]; // a collapse makes no new border vertex
             live_faces -= removed;
             ++stats_.collapses;
@@ -583,7 +591,8 @@ private:
     {
         const Entry e = entry(key, plan);
         heap_.push(e);
-        cost_[key] = e.cost;
+        if (track_)
+            cost_[key] = e.cost;
         state_[key] = kQueued | (plan.across ? kAcross : 0);
     }
 
@@ -614,8 +623,10 @@ private:
     std::vector<std::uint8_t> border_;         // per vertex: on an open border
     std::vector<Q> quadric_;
     static constexpr std::uint8_t kQueued = 1, kStale = 2, kAcross = 4;
-    std::vector<std::uint8_t> state_;  // per edge key: in the heap, planned on an old state, across
-    std::vector<float> cost_;          // per edge key: the cost of its live heap entry
+    std::vector<std::uint8_t> state_; // per edge key: in the heap, planned on an old state, across
+    std::vector<float> cost_;         // per edge key: the cost of its live heap entry (when track_)
+    bool track_ = false;              // an edge may have more than one entry (see run())
+    bool flagged_ = false;            // some vertex has the scan's color-boundary flag
     std::vector<std::uint32_t> stale_; // keys marked stale since the last refresh()
     std::priority_queue<Entry> heap_;
 };
