@@ -50,9 +50,14 @@ void add_decimate(CLI::App& app, Context& ctx)
     {
         cmd.add_option_function<std::vector<double>>(
                "--lod",
-               [ratios](const std::vector<double>& levels)
+               [ratios, &cmd](const std::vector<double>& levels)
                {
-                   check_levels(levels); // a usage error, before any input is read
+                   // Usage errors, before any input is read.
+                   if (cmd.count("--faces") > 0 || cmd.count("--ratio") > 0)
+                       throw CLI::ValidationError(
+                           "--lod",
+                           "the levels replace --faces and --ratio: give one or the other");
+                   check_levels(levels);
                    *ratios = levels;
                },
                "Levels of detail, fractions of the input's faces from fine to coarse "

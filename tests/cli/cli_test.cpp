@@ -501,7 +501,7 @@ TEST(Cli, DecimateLodWritesAChainOfLevelsAndOneGlbWithThemAsNodes)
               j["lod"][0]["output_faces"].get<std::size_t>());
 
     // Levels must fall, and be fractions.
-    for (const char* bad : {"0.5,0.6", "0.5,0", "1.5"})
+    for (const char* bad : {"0.5,0.6", "0.5,0", "1.5", "0.5 --ratio 0.3", "0.5 --faces 10"})
     {
         const RunResult e =
             run("decimate " + q(dir / "m.ply") + " " + q(dir / "e.ply") + " --lod " + bad, dir);
