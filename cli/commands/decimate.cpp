@@ -86,7 +86,6 @@ void add_decimate(CLI::App& app, Context& ctx)
         }
         if (!ctx.in_place)
             io::check_not_same_file(in, out);
-        const pipeline::Step& step = *pipeline::find_step("decimate");
         const TriMesh& original = *before.mesh;
         const std::filesystem::path out_path(out);
         const io::Format format = io::format_of(out_path);
@@ -97,24 +96,8 @@ void add_decimate(CLI::App& app, Context& ctx)
         text.clear();
         for (std::size_t k = 0; k < ratios->size(); ++k)
         {
-            if (k > 0)
-            {
-                pipeline::StepParams next = params;
-                auto& p = next.as<mesh::DecimateParams>();
-                p.ratio = 0.0;
-                p.faces = static_cast<std::uint32_t>(
-                    std::ceil((*ratios)[k] * double(original.face_count())));
-                const ProgressBar bar(ctx);
-                pipeline::StepContext sctx;
-                sctx.progress = bar.get();
-                const pipeline::StepReport r = pipeline::run_step(step, state, next, sctx);
-                for (const auto& w : r.warnings)
-                    ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
-            }
-            const TriMesh& m = *state.mesh;
-            const auto path = level_path(out_path, k + 1);
-            write_output(state.cloud, m.faces, path, in, ctx);
-            // Level 1 came from the input: the step compared it already.
+            // Level 1 is the step's result, compared with the input already; each further one
+            // is decimated from the one before and compared with the input too.
             nlohmann::json level;
             if (k == 0)
             {
@@ -124,7 +107,23 @@ void add_decimate(CLI::App& app, Context& ctx)
                         level[key] = j[key];
             }
             else
-                level = pipeline::to_json(mesh::compare_surfaces(original, m));
+            {
+                mesh::DecimateParams p = params.as<mesh::DecimateParams>();
+                p.ratio = 0.0;
+                p.faces = static_cast<std::uint32_t>(
+                    std::ceil((*ratios)[k] * double(original.face_count())));
+                const ProgressBar bar(ctx);
+                pipeline::DecimateReport d =
+                    pipeline::decimate_against(*state.mesh, original, p, bar.get());
+                state.cloud = to_scan_cloud(*state.mesh);
+                for (const auto& w : d.warnings)
+                    ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
+                if (d.compare)
+                    level = pipeline::to_json(*d.compare);
+            }
+            const TriMesh& m = *state.mesh;
+            const auto path = level_path(out_path, k + 1);
+            write_output(state.cloud, m.faces, path, in, ctx);
             level["file"] = path.string();
             level["ratio"] = (*ratios)[k];
             level["output_points"] = m.vertex_count();

@@ -225,8 +225,8 @@ TEST(Decimate, FlaggedScanBoundaryPointsStayOnTheirLine)
     }
     EXPECT_GE(flagged[1], 4u) << "the column's two border ends and points between";
     EXPECT_EQ(off_line[1], 0u) << flagged[1] << " flagged";
-    EXPECT_GT(off_line[0], 0u) << "without the cost the column's points move off it ("
-                               << flagged[0] << " flagged)";
+    EXPECT_GT(off_line[0], 0u) << "without the cost the column's points move off it (" << flagged[0]
+                               << " flagged)";
 }
 
 TEST(Decimate, TinyDegenerateNonManifoldAndColorlessInputsAreHandled)

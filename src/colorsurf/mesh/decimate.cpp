@@ -273,7 +273,7 @@ public:
                 heap_.pop(); // replaced by a later entry of the same edge
                 continue;
             }
-            if (total_cost(e) > max_cost)
+            if (total_cost(e.cost, e.across) > max_cost)
             {
                 if (stale_.empty())
                     break; // every other cost is at least this
@@ -292,7 +292,7 @@ public:
                 queue(h, plan); // dearer than it was: back in line
                 continue;
             }
-            if (plan_cost(plan) > max_cost)
+            if (total_cost(plan.cost, plan.across) > max_cost)
                 continue;
             if (!is_collapse_ok(m_, plan.h))
             {
@@ -355,16 +355,14 @@ private:
     {
         return {float(plan.cost), key, plan.across ? 1u : 0u};
     }
-    double plan_cost(const Plan& plan) const { return plan.cost + (plan.across ? penalty_ : 0.0); }
-    double total_cost(const Entry& e) const { return double(e.cost) + (e.across ? penalty_ : 0.0); }
+    // The cost counted against max_error: the quadric error, and the penalty when across.
+    double total_cost(double cost, bool across) const { return cost + (across ? penalty_ : 0.0); }
 
     // The two colors are more than tau apart.
     bool crosses_boundary(std::uint32_t u, std::uint32_t v) const
     {
         return boundary_ && color_distance(m_.colors[u], m_.colors[v], p_.color_metric) > p_.tau;
     }
-
-    bool on_color_boundary(std::uint32_t v) const { return boundary_ && color_boundary_[v]; }
 
     // A vertex is on a color boundary when the scan said so (its flag) or a neighbour's color
     // is more than tau away.
@@ -476,7 +474,7 @@ private:
         const bool border_u = border_[u], border_v = border_[v];
         // A color-boundary vertex merged with one off the boundary stays as it is (position and
         // color), as a border vertex does; the collapse costs the penalty.
-        bool color_u = on_color_boundary(u), color_v = on_color_boundary(v);
+        bool color_u = color_boundary_[u], color_v = color_boundary_[v]; // all 0 without boundary_
         if (!border_u && !border_v && color_u && !color_v)
         {
             h = m_.opposite[h];

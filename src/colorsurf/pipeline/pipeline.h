@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -155,6 +156,21 @@ nlohmann::json to_json(const mesh::MeshStats& stats);
 /// color_error_delta_e ({mean, p95}, null without colors): the quality keys of every report.
 nlohmann::json to_json(const mesh::CompareResult& result);
 nlohmann::json to_json(const mesh::TriangulateStats& stats);
+
+/// What the decimate step reports of one decimation.
+struct DecimateReport
+{
+    mesh::DecimateResult result;
+    std::optional<mesh::CompareResult> compare; ///< against the reference; none when one is empty
+    std::vector<std::string> warnings;
+};
+
+/// Decimates `mesh` in place (mesh::decimate) and compares it with `reference`: the step's
+/// input, or for the further levels of an LOD chain the chain's input.
+DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
+                                const mesh::DecimateParams& params,
+                                const Progress* progress = nullptr);
+
 /// max_edge, closure and organized, as the job report and `colorsurf mesh --json` print them.
 nlohmann::json to_json(const mesh::TriangulateParams& params);
 

@@ -11,6 +11,26 @@
 namespace colorsurf::pipeline
 {
 
+DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
+                                const mesh::DecimateParams& params, const Progress* progress)
+{
+    DecimateReport d;
+    d.result = mesh::decimate(mesh, params, progress);
+    if (mesh.vertex_count() > 0 && reference.vertex_count() > 0)
+        d.compare = mesh::compare_surfaces(reference, mesh, {}, progress);
+    const mesh::DecimateStats& s = d.result.stats;
+    if (params.color == mesh::DecimateColor::Quadric && params.tau != 0.0)
+        d.warnings.push_back("the color-boundary threshold applies with the mean color only: "
+                             "the color quadrics keep color edges themselves");
+    if (s.kept_faces > 0)
+        d.warnings.push_back(std::to_string(s.kept_faces) +
+                             " faces on non-manifold edges kept as they are");
+    if (!s.reached_target)
+        d.warnings.push_back("the face target was not reached: no collapse left that keeps the "
+                             "mesh manifold, unflipped and within --max-error");
+    return d;
+}
+
 Step decimate_step()
 {
     return {
@@ -34,14 +54,13 @@ Step decimate_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
-            TriMesh& m = *state.mesh;
-            const TriMesh input = m;
-            const mesh::DecimateResult r =
-                mesh::decimate(m, params.as<mesh::DecimateParams>(), ctx.progress);
+            const TriMesh input = *state.mesh;
+            DecimateReport d = decimate_against(*state.mesh, input,
+                                                params.as<mesh::DecimateParams>(), ctx.progress);
             cloud_from_mesh(state);
-            const mesh::DecimateStats& s = r.stats;
+            const mesh::DecimateStats& s = d.result.stats;
             StepOutcome out;
-            out.params = params_to_json(StepParams(r.params));
+            out.params = params_to_json(StepParams(d.result.params));
             out.extra = {{"collapses", s.collapses},
                          {"rejected_topology", s.rejected_topology},
                          {"rejected_flip", s.rejected_flip},
@@ -50,19 +69,9 @@ Step decimate_step()
                          {"kept_faces", s.kept_faces},
                          {"max_collapse_error", s.max_error},
                          {"reached_target", s.reached_target}};
-            if (m.vertex_count() > 0 && input.vertex_count() > 0)
-                out.extra.update(to_json(mesh::compare_surfaces(input, m, {}, ctx.progress)));
-            if (const auto& asked = params.as<mesh::DecimateParams>();
-                asked.color == mesh::DecimateColor::Quadric && asked.tau != 0.0)
-                out.warnings.push_back("the color-boundary threshold applies with the mean color "
-                                       "only: the color quadrics keep color edges themselves");
-            if (s.kept_faces > 0)
-                out.warnings.push_back(std::to_string(s.kept_faces) +
-                                       " faces on non-manifold edges kept as they are");
-            if (!s.reached_target)
-                out.warnings.push_back("the face target was not reached: no collapse left "
-                                       "that keeps the mesh manifold, unflipped and within "
-                                       "--max-error");
+            if (d.compare)
+                out.extra.update(to_json(*d.compare));
+            out.warnings = std::move(d.warnings);
             return out;
         },
     };
