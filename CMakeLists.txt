@@ -62,13 +62,14 @@ endfunction()
 
 add_subdirectory(src/colorsurf/core)
 add_subdirectory(src/colorsurf/io)
+add_subdirectory(src/colorsurf/fit)
 add_subdirectory(src/colorsurf/scan)
 add_subdirectory(src/colorsurf/mesh)
 add_subdirectory(src/colorsurf/pipeline)
 
 add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
-target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::scan
+target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::fit colorsurf::scan
                       colorsurf::mesh colorsurf::pipeline)
 
 if(COLORSURF_BUILD_CLI)
