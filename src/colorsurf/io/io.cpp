@@ -3,8 +3,10 @@
 
 #include "colorsurf/core/error.h"
 #include "colorsurf/io/asc.h"
+#include "colorsurf/io/dxf.h"
 #include "colorsurf/io/file.h"
 #include "colorsurf/io/gltf.h"
+#include "colorsurf/io/iges.h"
 #include "colorsurf/io/obj.h"
 #include "colorsurf/io/off.h"
 #include "colorsurf/io/pcd.h"
@@ -35,6 +37,8 @@ constexpr std::string_view kOff[] = {".off"};
 constexpr std::string_view kWrl[] = {".wrl"};
 constexpr std::string_view kGltf[] = {".gltf"};
 constexpr std::string_view kGlb[] = {".glb"};
+constexpr std::string_view kIges[] = {".igs", ".iges"};
+constexpr std::string_view kDxf[] = {".dxf"};
 
 // Readers of formats that hold points only.
 template <ScanCloud (*Read)(std::string_view, const std::filesystem::path&, const ReadOptions&,
@@ -99,6 +103,9 @@ const FormatInfo kFormats[] = {
     {Format::Glb, "glb", kGlb, true, false, false, false, false, read_gltf,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_glb(g.points, g.faces, out, o); }},
+    // Write-only CAD formats: points, faces, curves and surfaces (docs/FORMATS.md).
+    {Format::Iges, "iges", kIges, true, true, true, false, true, nullptr, write_iges},
+    {Format::Dxf, "dxf", kDxf, true, true, true, false, true, nullptr, write_dxf},
 };
 
 // One policy for every text reader (docs/FORMATS.md): a UTF-8 byte-order mark at the start is
