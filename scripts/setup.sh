@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages colorsurf needs. Idempotent: installs only what is missing.
 # Works as root or through sudo. Usage: scripts/setup.sh [--peers]
 #   --peers  also the peer libraries the side-by-side benchmarks compare with (Open3D, PCL,
-#            OpenMesh, CGAL: large; meshoptimizer)
+#            OpenMesh, CGAL: large; meshoptimizer; OpenCASCADE's modeling algorithms)
 set -euo pipefail
 
 packages=(
@@ -11,9 +11,12 @@ packages=(
   libeigen3-dev libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libassimp-dev                       # tests: our meshes must load in assimp
+  libocct-data-exchange-dev           # tests: our IGES files must load in OpenCASCADE
+  python3-ezdxf                       # tests: our DXF files must pass ezdxf's audit
 )
 if [[ "${1:-}" == "--peers" ]]; then
-  packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev)
+  packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev
+             libocct-modeling-algorithms-dev)  # B-spline fitting: GeomAPI_PointsToBSpline*
 fi
 
 missing=()

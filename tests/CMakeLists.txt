@@ -35,6 +35,8 @@ add_executable(colorsurf_tests
   io/off_test.cpp
   io/vrml_test.cpp
   io/gltf_test.cpp
+  io/iges_test.cpp
+  io/dxf_test.cpp
   scan/synth_test.cpp
   scan/depth_frame_test.cpp
   scan/color_boundary_test.cpp
@@ -69,4 +71,19 @@ if(assimp_FOUND)
   target_link_libraries(colorsurf_assimp_tests PRIVATE colorsurf_test_support GTest::gmock_main
                         assimp::assimp colorsurf_options)
   gtest_discover_tests(colorsurf_assimp_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# Our IGES files must load in OpenCASCADE's reader, with the geometry we wrote (issue 14; the
+# DXF files' ezdxf audit is in io/dxf_test.cpp). Not in the sanitizer build: OCCT is not
+# instrumented.
+if(NOT COLORSURF_SANITIZE)
+  find_package(OpenCASCADE QUIET)
+endif()
+if(OpenCASCADE_FOUND AND NOT COLORSURF_SANITIZE)
+  add_executable(colorsurf_occt_tests io/occt_iges_test.cpp)
+  target_include_directories(colorsurf_occt_tests SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(colorsurf_occt_tests PRIVATE colorsurf_test_support GTest::gmock_main
+                        colorsurf::fit TKIGES TKXSBase TKBRep TKGeomBase TKG3d TKG2d TKMath
+                        TKernel colorsurf_options)
+  gtest_discover_tests(colorsurf_occt_tests DISCOVERY_TIMEOUT 60)
 endif()
