@@ -89,12 +89,18 @@ void write_output(const ScanCloud& points, std::span<const Face> faces,
                   const std::filesystem::path& path, const std::filesystem::path& input,
                   Context& ctx, const io::WriteOptions& options)
 {
+    write_output(io::GeometryView(points, faces), path, input, ctx, options);
+}
+
+void write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
+                  const std::filesystem::path& input, Context& ctx, const io::WriteOptions& options)
+{
     if (!ctx.in_place && !input.empty())
         io::check_not_same_file(input, path);
     ProgressBar bar(ctx);
     io::WriteOptions o = options;
     o.progress = bar.get();
-    io::write(points, faces, path, o, &ctx.diagnostics);
+    io::write(geometry, path, o, &ctx.diagnostics);
 }
 
 void check_option_values(CLI::App& app)

@@ -67,6 +67,10 @@ void require_points(const io::Geometry& geometry, const std::filesystem::path& p
 void write_output(const ScanCloud& points, std::span<const Face> faces,
                   const std::filesystem::path& path, const std::filesystem::path& input,
                   Context& ctx, const io::WriteOptions& options = {});
+/// The same for any geometry (B-spline curves and surfaces too).
+void write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
+                  const std::filesystem::path& input, Context& ctx,
+                  const io::WriteOptions& options = {});
 
 /// Prints the command's result: JSON on stdout with --json, else `human` unless quiet.
 /// Warnings collected in ctx.diagnostics go to stderr unless quiet.
@@ -145,5 +149,6 @@ void add_mesh(CLI::App& app, Context& ctx);
 void add_camera(CLI::App& app, Context& ctx);
 void add_compare(CLI::App& app, Context& ctx);
 void add_decimate(CLI::App& app, Context& ctx);
+void add_fit(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

@@ -2,6 +2,7 @@
 // A registered step as a command: IN OUT, one flag per parameter field, run through
 // pipeline::run_step (the same path as the step in `colorsurf process`).
 #include "colorsurf/core/line_breaks.h"
+#include "colorsurf/io/file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "common.h"
 
@@ -105,7 +106,8 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
     cmd->add_option("OUT", o->out,
                     step.makes_mesh || step.needs_mesh
                         ? "Output mesh (.ply .obj .stl .off .wrl .gltf .glb)"
-                        : "Output scan")
+                    : step.keeps_points ? "Output (.igs .dxf: the B-splines; else evaluated)"
+                                        : "Output scan")
         ->required();
     if (!step.details.empty())
         cmd->footer(std::string(step.details));

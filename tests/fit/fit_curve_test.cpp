@@ -151,6 +151,31 @@ TEST(FitCurve, MoreControlPointsFitCloserAsTable41Says)
     EXPECT_GT(previous, 0.5 * 0.002 * 0.5);
 }
 
+TEST(FitCurve, NearInterpolationStaysOnTheData)
+{
+    // Over ~60 % control points the end-constrained normal equations turn ill-conditioned (the
+    // data sits at the supports' edges; at 90 % the plain solution swung 1e4-1e6 off the data
+    // between the points): the fit must come out close to the data and without swinging.
+    for (const std::size_t m : {50u, 400u, 2000u})
+        for (const double cpn : {80.0, 90.0, 95.0, 99.0})
+        {
+            const std::vector<Vec3d> points = profile(m, 0.01, unsigned(m));
+            const CurveFit fit = fit_curve(points, {.control_points = cpn});
+            EXPECT_LT(fit.error.max, 0.1) << m << " " << cpn;
+            double swing = 0.0;
+            for (std::size_t k = 0; k + 1 < m; ++k)
+                for (int s = 1; s < 4; ++s)
+                {
+                    const double u = fit.params[k] + (fit.params[k + 1] - fit.params[k]) * s / 4;
+                    const Vec3d a = points[k], ab = points[k + 1] - points[k];
+                    const Vec3d p = evaluate(fit.curve, u);
+                    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+                    swing = std::max(swing, (p - (a + t * ab)).norm());
+                }
+            EXPECT_LT(swing, 0.2) << m << " " << cpn;
+        }
+}
+
 TEST(FitCurve, CentripetalFollowsSharpTurnsBetterThanUniform)
 {
     // A zigzag of long legs and short steps (Lee 1989): interpolated with uniform or chord
@@ -228,13 +253,19 @@ TEST(FitCurve, BadDataAndParametersAreClearErrorsNeverNaN)
                 ThrowsMessage<InvalidInput>(HasSubstr("--control-count must be in [4, 20]")));
     EXPECT_THAT([&] { fit_curve(ok, {.control_count = 3}); },
                 ThrowsMessage<InvalidInput>(HasSubstr("--control-count")));
-    // Uniform knots over data clustered at one end leave spans empty: refused, not NaN.
+    // Uniform knots over data clustered at one end leave spans empty: the penalty bridges
+    // them (no NaN, the data still fitted), and the fit says it was needed.
     std::vector<Vec3d> clustered;
     for (int k = 0; k < 30; ++k)
-        clustered.emplace_back(k < 28 ? 0.001 * k : 100.0 * (k - 27), 0, 0);
-    EXPECT_THAT([&]
-                { fit_curve(clustered, {.control_count = 12, .knots = KnotPlacement::Uniform}); },
-                ThrowsMessage<InvalidInput>(HasSubstr("knot span holds no data")));
+        clustered.emplace_back(k < 28 ? 0.001 * k : 100.0 * (k - 27), 0.01 * (k % 3), 0);
+    const CurveFit bridged =
+        fit_curve(clustered, {.control_count = 12, .knots = KnotPlacement::Uniform});
+    EXPECT_GT(bridged.penalty, 0.0);
+    for (const Vec3d& p : bridged.curve.control)
+        EXPECT_TRUE(p.allFinite());
+    EXPECT_LT(bridged.error.max, 1.0); // 0.5 % of the curve's 200 length
+    // Where the system is well posed there is no penalty (the exact recoveries above).
+    EXPECT_EQ(fit_curve(profile(400, 0.01), {.control_points = 30.0}).penalty, 0.0);
     // The smallest fits work: two points of degree 1, degree + 1 points.
     const CurveFit line = fit_curve(std::vector<Vec3d>{{0, 0, 0}, {3, 4, 0}}, {.degree = 1});
     EXPECT_LT((evaluate(line.curve, 0.5) - Vec3d(1.5, 2, 0)).norm(), 1e-15);

@@ -162,6 +162,16 @@ TEST(ResampleLines, LinesOfDifferentCountsAndDirectionsMakeOneGrid)
                       1e-6);
     // The median point count is the default column count.
     EXPECT_EQ(resample_lines(lines_cloud(lines)).grid.cols, 7u + 6u * 3u);
+    // A stray line (a quarter of the median's points or less) is left out; a closed scan
+    // repeats its first line as the last row.
+    lines.insert(lines.begin() + 5, {{9, 9, 9}, {9, 10, 9}, {9, 11, 9}, {9, 12, 9}, {9, 13, 9}});
+    const Resampling closed = resample_lines(lines_cloud(lines), 21, true);
+    EXPECT_EQ(closed.skipped, 2u);
+    ASSERT_EQ(closed.grid.rows, 13u);
+    EXPECT_TRUE(closed.closed);
+    EXPECT_EQ(closed.lines.front(), closed.lines.back());
+    for (std::size_t c = 0; c < 21; ++c)
+        EXPECT_EQ(closed.grid.at(12, c), closed.grid.at(0, c));
 }
 
 TEST(ResampleLines, CurvedLinesReportWhatResamplingChangedAndFitASurface)

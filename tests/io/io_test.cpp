@@ -68,7 +68,7 @@ TEST(FormatOf, MeshFormatsStoreFacesAndPointFormatsDoNot)
 
 TEST(FormatTable, EveryFormatIsFoundByEachOfItsExtensionsAndEveryPointFormatReadsBack)
 {
-    ASSERT_EQ(io::formats().size(), std::size_t(io::Format::Glb) + 1);
+    ASSERT_EQ(io::formats().size(), std::size_t(io::Format::Dxf) + 1);
     const test::TempDir dir;
     const ScanCloud cloud = small_cloud();
     const std::vector<Face> faces{{0, 1, 2}};
@@ -78,7 +78,9 @@ TEST(FormatTable, EveryFormatIsFoundByEachOfItsExtensionsAndEveryPointFormatRead
         ASSERT_FALSE(f.extensions.empty()) << f.name;
         for (const std::string_view ext : f.extensions)
             EXPECT_EQ(io::format_of("a" + std::string(ext)), f.format) << ext;
-        ASSERT_TRUE(f.read && f.write) << f.name;
+        ASSERT_TRUE(f.write) << f.name;
+        if (!f.read) // the CAD formats are written only (and checked by OCCT and ezdxf)
+            continue;
         // What the table claims is what a round trip keeps.
         const auto path = dir.path() / ("t" + std::string(f.extensions.front()));
         io::write(cloud, faces, path);
@@ -222,7 +224,7 @@ TEST(Read, AUtf8ByteOrderMarkIsSkippedByEveryTextFormat)
     const std::vector<Face> faces{{0, 1, 2}};
     for (const io::FormatInfo& f : io::formats())
     {
-        if (f.format == io::Format::Glb)
+        if (f.format == io::Format::Glb || !f.read)
             continue;
         const auto plain = dir.path() / ("p" + std::string(f.extensions.front()));
         io::write(cloud, faces, plain, {.encoding = io::Encoding::Ascii});

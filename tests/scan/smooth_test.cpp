@@ -59,7 +59,61 @@ TEST_P(SmoothLines, ReducesNoiseAgainstTheSurfaceKeepsEndsAndColors)
 
 INSTANTIATE_TEST_SUITE_P(Filters, SmoothLines,
                          testing::Values(SmoothFilter::Median, SmoothFilter::Mean,
-                                         SmoothFilter::Gaussian));
+                                         SmoothFilter::Gaussian, SmoothFilter::BSpline));
+
+// B-spline smoothing (thesis 4.1.3): fewer control points, smoother lines; 100 % changes
+// nothing; a point repeated keeps its twin's place; a piece too short is left alone.
+TEST(SmoothLinesBSpline, FewerControlPointsSmoothMoreAndAllOfThemChangeNothing)
+{
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    ScanCloud c;
+    for (int i = 0; i < 500; ++i)
+    {
+        const double x = i * 0.02;
+        c.positions.emplace_back(float(x), float(std::sin(x) + noise(rng)), 0.0f);
+        if (i == 200)
+            c.positions.push_back(c.positions.back()); // a duplicate
+    }
+    c.end_line();
+    for (int i = 0; i < 4; ++i) // a short line: too few points for a smaller fit
+        c.positions.emplace_back(float(i), float(i % 2), 1.0f);
+    c.end_line();
+    auto roughness = [](const ScanCloud& s)
+    {
+        double sum = 0;
+        for (std::size_t i = 1; i + 1 < 501; ++i)
+            sum += (s.positions[i - 1] - 2 * s.positions[i] + s.positions[i + 1]).norm();
+        return sum;
+    };
+    auto truth_error = [](const ScanCloud& s)
+    {
+        double sum = 0;
+        for (std::size_t i = 0; i < 501; ++i)
+            sum += std::abs(s.positions[i].y() - std::sin(double(s.positions[i].x())));
+        return sum / 501.0;
+    };
+    double previous = roughness(c);
+    for (const double cpn : {60.0, 30.0, 10.0, 3.0})
+    {
+        ScanCloud s = c;
+        smooth_lines(s, {.filter = SmoothFilter::BSpline, .control_points = cpn, .max_gap = 1.0});
+        EXPECT_LT(roughness(s), previous) << cpn;
+        previous = roughness(s);
+        // Closer to the true line; at 30 % and less, by a third at least.
+        EXPECT_LT(truth_error(s), (cpn > 30.0 ? 1.0 : 0.67) * truth_error(c)) << cpn;
+        EXPECT_EQ(s.positions[201], s.positions[200]);
+        EXPECT_EQ(s.positions.front(), c.positions.front());
+        EXPECT_EQ(s.positions[500], c.positions[500]);
+        for (std::size_t i = 501; i < c.size(); ++i)
+            EXPECT_EQ(s.positions[i], c.positions[i]);
+    }
+    ScanCloud all = c;
+    smooth_lines(all, {.filter = SmoothFilter::BSpline, .control_points = 100.0, .max_gap = 1.0});
+    EXPECT_EQ(all.positions, c.positions);
+    EXPECT_THROW(smooth_lines(all, {.filter = SmoothFilter::BSpline, .control_points = 0.0}),
+                 InvalidInput);
+}
 
 TEST(SmoothLinesTaubin, AntiShrinkKeepsACircleRoundWhereGaussianShrinksIt)
 {

@@ -19,6 +19,36 @@ std::string str(std::size_t n)
     return std::to_string(n);
 }
 
+// Cholesky factorization in place of the lower band of a symmetric matrix (half-bandwidth p,
+// L(i, i - d) at i * (p + 1) + d); false when a pivot falls below `floor` times the largest
+// diagonal entry (ill-conditioned: the solution would swing wildly between the data).
+bool factor_band(std::vector<double>& band, std::size_t n, std::size_t p, double floor)
+{
+    const std::size_t w = p + 1;
+    auto at = [&](std::size_t i, std::size_t j) -> double& { return band[i * w + (i - j)]; };
+    double largest = 0.0;
+    for (std::size_t j = 0; j < n; ++j)
+        largest = std::max(largest, at(j, j));
+    for (std::size_t j = 0; j < n; ++j)
+    {
+        double s = at(j, j);
+        for (std::size_t k = j > p ? j - p : 0; k < j; ++k)
+            s -= at(j, k) * at(j, k);
+        if (!(s > floor * largest))
+            return false;
+        const double d = std::sqrt(s);
+        at(j, j) = d;
+        for (std::size_t i = j + 1; i < std::min(n, j + p + 1); ++i)
+        {
+            double t = at(i, j);
+            for (std::size_t k = i > p ? i - p : 0; k < j; ++k)
+                t -= at(i, k) * at(j, k);
+            at(i, j) = t / d;
+        }
+    }
+    return true;
+}
+
 [[noreturn]] void singular()
 {
     throw InvalidInput("B-spline fit: the data does not determine the control points (a knot "
@@ -191,23 +221,30 @@ FitSystem::FitSystem(std::span<const double> params, std::span<const double> kno
                 at(i - 1, j - 1) += basis_[k * w + a] * basis_[k * w + b];
             }
         }
-    const double scale = unknowns > 0 ? std::abs(at(0, 0)) : 1.0;
+    // With control points near the data's count (over ~60 %, thesis Table 4.1) NᵀN turns
+    // ill-conditioned even where every span holds data — the data sits at the supports' edges —
+    // and the curve swings far off between the points (by 1e4 and more at 90 %). Then a small
+    // first-difference penalty on the control points (λ Σ |P_i+1 − P_i|², the fixed ends
+    // included: translation-invariant) steadies it: the least λ, from 1e-8 of NᵀN's largest
+    // diagonal up by tens, that keeps every pivot above kFloor of it.
+    constexpr double kFloor = 1e-2;
+    const std::vector<double> normal = band_;
+    double largest = 0.0;
     for (std::size_t j = 0; j < unknowns; ++j)
+        largest = std::max(largest, at(j, j));
+    for (double lambda = 0.0; !factor_band(band_, unknowns, p, kFloor);)
     {
-        double s = at(j, j);
-        for (std::size_t k = j > p ? j - p : 0; k < j; ++k)
-            s -= at(j, k) * at(j, k);
-        if (!(s > 1e-13 * std::max(scale, 1e-300)))
+        lambda = lambda == 0.0 ? 1e-8 * largest : lambda * 10.0;
+        if (!(lambda <= 1e-1 * largest))
             singular();
-        const double d = std::sqrt(s);
-        at(j, j) = d;
-        for (std::size_t i = j + 1; i < std::min(unknowns, j + p + 1); ++i)
+        band_ = normal;
+        for (std::size_t j = 0; j < unknowns; ++j)
         {
-            double t = at(i, j);
-            for (std::size_t k = i > p ? i - p : 0; k < j; ++k)
-                t -= at(i, k) * at(j, k);
-            at(i, j) = t / d;
+            at(j, j) += 2.0 * lambda;
+            if (j > 0)
+                at(j, j - 1) -= lambda;
         }
+        penalty_ = lambda;
     }
 }
 
@@ -242,6 +279,11 @@ void FitSystem::solve(std::span<const Vec3d> points, std::span<Vec3d> control) c
     control[0] = points[0];
     control[n] = points[m];
     std::vector<Vec3d> rhs(unknowns, Vec3d::Zero());
+    if (unknowns > 0) // the penalty's links to the fixed ends
+    {
+        rhs.front() += penalty_ * points[0];
+        rhs.back() += penalty_ * points[m];
+    }
     for (std::size_t k = 1; k < m; ++k)
     {
         // R_k = Q_k - N_0(ū_k) Q_0 - N_n(ū_k) Q_m, spread over the interior basis functions.
@@ -318,6 +360,7 @@ CurveFit fit_curve(std::span<const Vec3d> points, const CurveFitParams& params)
     const FitSystem system(out.params, out.curve.knots, p);
     out.curve.control.resize(count);
     system.solve(points, out.curve.control);
+    out.penalty = system.penalty();
     for (std::size_t i = 0; i < count; ++i)
         if (!out.curve.control[i].allFinite())
             singular();

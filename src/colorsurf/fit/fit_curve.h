@@ -57,16 +57,24 @@ struct CurveFitParams
     KnotPlacement knots = KnotPlacement::DeBoor; ///< interpolation takes Average for DeBoor
 };
 
+/// The size of a B-spline fit as every user of one spells it (`fit`, `smooth --filter
+/// bspline`): its degree and its control points as a % of the data.
+template <class V>
+void visit_bspline_size(std::uint32_t& degree, double& control_points, V&& v)
+{
+    v(degree, {.key = "degree", .help = "Degree of the B-spline", .min = 1.0, .max = 15.0});
+    v(control_points, {.key = "control_points",
+                       .help = "Control points, % of the data points (100: interpolate)",
+                       .min = 0.0,
+                       .max = 100.0,
+                       .min_open = true});
+}
+
 /// The fields of CurveFitParams (core/params.h).
 template <class V>
 void visit_params(CurveFitParams& p, V&& v)
 {
-    v(p.degree, {.key = "degree", .help = "Degree of the B-spline", .min = 1.0, .max = 15.0});
-    v(p.control_points, {.key = "control_points",
-                         .help = "Control points, % of the data points (100: interpolate)",
-                         .min = 0.0,
-                         .max = 100.0,
-                         .min_open = true});
+    visit_bspline_size(p.degree, p.control_points, v);
     v(p.control_count, {.key = "control_count",
                         .help = "Control points as a number (0: from --control-points)",
                         .max = 1e9,
@@ -90,6 +98,7 @@ struct CurveFit
     std::vector<double> params; ///< ū_k of each data point
     FitError error;
     CurveFitParams resolved; ///< control_count made concrete
+    double penalty = 0.0;    ///< FitSystem::penalty(): > 0 when the system needed steadying
 };
 
 /// The parameters ū_0 = 0 < ... < ū_m = 1 of `points`.
@@ -126,6 +135,9 @@ public:
     FitSystem(std::span<const double> params, std::span<const double> knots, int degree);
 
     std::size_t count() const { return count_; } ///< control points
+    /// λ of the small first-difference penalty that steadied a near-singular least-squares
+    /// system (control points nearly as many as the data); 0 when none was needed.
+    double penalty() const { return penalty_; }
     /// The control points for `points` (one a parameter) into `control` (count()). Thread-safe.
     void solve(std::span<const Vec3d> points, std::span<Vec3d> control) const;
 
@@ -137,6 +149,7 @@ private:
     std::vector<double> basis_;         ///< per data point: its p + 1 basis functions
     std::size_t lower_ = 0, upper_ = 0; ///< band widths (interpolation)
     std::vector<double> band_;          ///< the factored band
+    double penalty_ = 0.0;              ///< λ of the first-difference penalty (0: none was needed)
 };
 
 /// The error of `curve` at the data parameters.

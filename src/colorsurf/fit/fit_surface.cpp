@@ -7,6 +7,7 @@
 #include "colorsurf/fit/evaluate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <tbb/blocked_range.h>
@@ -72,6 +73,33 @@ std::vector<double> knots_for(std::span<const double> params, const CurveFitPara
                                         ? KnotPlacement::Average
                                         : p.knots;
     return knot_vector(params, int(p.degree), count, placement);
+}
+
+// The arc length of each point along its line, measured on the line with spikes filtered out
+// (a median of 5 per coordinate, which keeps a monotone run's points where they are): a spike
+// of height h adds 2h to the plain length and shifts every sample after it along the line, so
+// the columns of neighbouring lines would no longer meet.
+void robust_lengths(const std::vector<Vec3d>& line, std::vector<Vec3d>& median,
+                    std::vector<double>& length)
+{
+    const std::size_t n = line.size();
+    median.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const std::size_t h = std::min<std::size_t>({2, i, n - 1 - i});
+        for (int a = 0; a < 3; ++a)
+        {
+            std::array<double, 5> w{};
+            for (std::size_t j = 0; j <= 2 * h; ++j)
+                w[j] = line[i - h + j][a];
+            std::nth_element(w.begin(), w.begin() + std::ptrdiff_t(h),
+                             w.begin() + std::ptrdiff_t(2 * h + 1));
+            median[i][a] = w[h];
+        }
+    }
+    length.assign(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i)
+        length[i] = length[i - 1] + (median[i] - median[i - 1]).norm();
 }
 
 } // namespace
@@ -193,7 +221,7 @@ SurfaceFit fit_surface(const SurfaceGrid& grid, const CurveFitParams& params,
     return out;
 }
 
-Resampling resample_lines(const ScanCloud& cloud, std::size_t columns)
+Resampling resample_lines(const ScanCloud& cloud, std::size_t columns, bool closed)
 {
     Resampling out;
     // The lines that have a length, and the median point count among them.
@@ -219,16 +247,30 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns)
         else
             ++out.skipped;
     }
+    std::size_t median = 0;
+    if (!sizes.empty())
+    {
+        std::vector<std::size_t> sorted = sizes;
+        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2),
+                         sorted.end());
+        median = sorted[sorted.size() / 2];
+    }
+    // Stray lines would pull the surface to wherever they lie.
+    std::vector<std::uint32_t> kept;
+    for (std::size_t k = 0; k < usable.size(); ++k)
+        if (4 * sizes[k] > median)
+            kept.push_back(usable[k]);
+    out.skipped += usable.size() - kept.size();
+    usable = std::move(kept);
     if (usable.size() < 2)
         throw InvalidInput("resampling scan lines to a grid: needs at least 2 lines with 2 "
                            "distinct points, the scan has " +
                            std::to_string(usable.size()));
     if (columns == 0)
-    {
-        std::nth_element(sizes.begin(), sizes.begin() + std::ptrdiff_t(sizes.size() / 2),
-                         sizes.end());
-        columns = std::max<std::size_t>(sizes[sizes.size() / 2], 2);
-    }
+        columns = std::max<std::size_t>(median, 2);
+    if (closed)
+        usable.push_back(usable.front());
+    out.closed = closed;
     if (columns < 2)
         throw InvalidInput("resampling scan lines to a grid: needs at least 2 columns");
     SurfaceGrid& grid = out.grid;
@@ -237,8 +279,13 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns)
     grid.points.resize(grid.rows * columns);
     out.lines = usable;
 
+    const bool colored = cloud.has_colors();
+    if (colored)
+        out.colors.resize(grid.points.size());
     std::vector<Vec3d> line;
+    std::vector<Rgb8> line_colors;
     std::vector<double> length;
+    std::vector<Vec3d> smoothed;
     double sum = 0.0;
     std::size_t counted = 0;
     Vec3d previous_direction = Vec3d::Zero();
@@ -246,19 +293,23 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns)
     {
         const auto [begin, end] = cloud.line_range(usable[row]);
         line.clear();
+        line_colors.clear();
         for (std::size_t i = begin; i < end; ++i)
             if (cloud.positions[i].allFinite())
+            {
                 line.push_back(cloud.world(i));
+                if (colored)
+                    line_colors.push_back(cloud.colors[i]);
+            }
         const Vec3d direction = line.back() - line.front();
         if (direction.dot(previous_direction) < 0.0)
         {
             std::reverse(line.begin(), line.end());
+            std::reverse(line_colors.begin(), line_colors.end());
             ++out.reversed;
         }
         previous_direction = line.back() - line.front();
-        length.assign(line.size(), 0.0);
-        for (std::size_t i = 1; i < line.size(); ++i)
-            length[i] = length[i - 1] + (line[i] - line[i - 1]).norm();
+        robust_lengths(line, smoothed, length);
         const double total = length.back();
         Vec3d* samples = &grid.points[row * columns];
         std::size_t segment = 0;
@@ -270,6 +321,13 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns)
             const double span = length[segment + 1] - length[segment];
             const double a = span > 0.0 ? std::clamp((t - length[segment]) / span, 0.0, 1.0) : 0.0;
             samples[c] = (1.0 - a) * line[segment] + a * line[segment + 1];
+            if (colored)
+            {
+                const Rgb8 x = line_colors[segment], y = line_colors[segment + 1];
+                auto mix = [a](std::uint8_t u, std::uint8_t w)
+                { return std::uint8_t(std::lround((1.0 - a) * u + a * w)); };
+                out.colors[row * columns + c] = {mix(x.r, y.r), mix(x.g, y.g), mix(x.b, y.b)};
+            }
         }
         samples[columns - 1] = line.back();
         // Each original point against the resampled segment at its arc length.

@@ -53,19 +53,26 @@ FitError fit_error(const BSplineSurface& surface, const SurfaceGrid& grid,
 struct Resampling
 {
     SurfaceGrid grid;
+    std::vector<Rgb8> colors; ///< per grid point, along the line from its two neighbours (empty
+                              ///< for a cloud without colors)
     /// How far the original points are from their line's resampled polyline at the same arc
     /// length: what resampling changed before any fit.
     FitError error;
     std::vector<std::uint32_t> lines; ///< the cloud's line of each grid row
     std::size_t reversed = 0;         ///< lines turned round to run like the one before
-    std::size_t skipped = 0;          ///< lines with fewer than 2 distinct points
+    std::size_t skipped = 0; ///< lines left out: fewer than 2 distinct points, or stray (fewer
+                             ///< than a quarter of the median line's points)
+    bool closed = false;     ///< the first line repeated as the last row
 };
 
 /// \brief Resamples each scan line to `columns` points evenly spaced by arc length (SPEC §6),
 /// so lines of different lengths and point counts (and gaps, bridged straight) make a grid;
-/// a line running against the one before is turned round. `columns` 0 = the median point count
-/// of the lines. World coordinates (the cloud's origin added).
-/// \throws InvalidInput when fewer than 2 lines have 2 distinct points.
-Resampling resample_lines(const ScanCloud& cloud, std::size_t columns = 0);
+/// a line running against the one before is turned round, and stray lines (a quarter of the
+/// median point count or less: broken lines, platform bits) are left out. `columns` 0 = the
+/// median point count of the lines. `closed` (a rotating scan: the last line neighbours the
+/// first) repeats the first line as the last row, so a surface through the grid closes (C0 at
+/// the seam). World coordinates (the cloud's origin added).
+/// \throws InvalidInput when fewer than 2 lines are left.
+Resampling resample_lines(const ScanCloud& cloud, std::size_t columns = 0, bool closed = false);
 
 } // namespace colorsurf::fit

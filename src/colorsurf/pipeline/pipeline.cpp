@@ -92,7 +92,7 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.input_faces = state.mesh ? state.mesh->face_count() : 0;
     const std::size_t input_lines = state.cloud.line_count();
     auto [outcome, ms] = timed([&] { return step.run(state, params, ctx); });
-    if (!step.needs_mesh && !step.makes_mesh)
+    if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
         state.mesh.reset(); // the points changed under it
     r.ms = ms;
     r.output_points = state.cloud.size();
@@ -124,7 +124,7 @@ std::vector<const StepConfig*> steps_to_run(const JobParams& params)
         out.push_back(&c);
         if (c.step->makes_mesh)
             mesh = true;
-        else if (!c.step->needs_mesh)
+        else if (!c.step->needs_mesh && !c.step->keeps_points)
             mesh = false; // the points change under the mesh
     }
     return out;
@@ -150,7 +150,7 @@ void check_job(const ScanCloud& input, const JobParams& params)
                                "\" works on a mesh: switch the mesh step on before it");
         if (c.step->makes_mesh)
             mesh = true;
-        else if (!c.step->needs_mesh)
+        else if (!c.step->needs_mesh && !c.step->keeps_points)
             mesh = false; // the points change under the mesh
     }
 }

@@ -42,6 +42,7 @@ const std::vector<Step>& steps()
         delete_broken_lines_step(),
         despike_step(),
         smooth_step(),
+        fit_step(),
         simplify_step(),
         mesh_step(),
         smooth_mesh_step(),

@@ -4,6 +4,7 @@
 // registration is at the same time a pipeline-file step, a CLI command and a report entry.
 #pragma once
 
+#include "colorsurf/core/bspline.h"
 #include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
@@ -25,10 +26,21 @@ namespace colorsurf::pipeline
 /// What a job has made so far: the points, and the mesh over them once a mesh step ran. The
 /// mesh's vertices are the cloud's points, channel for channel (a step that changes the mesh's
 /// vertex channels updates the cloud's too; a step that changes the points drops the mesh).
+/// What the fit step made: B-spline curves and surfaces, and the same evaluated (curves at
+/// their points' parameters, surfaces on their grid as triangles, with the scan's colors) for
+/// the formats that hold no B-splines.
+struct Fitted
+{
+    std::vector<BSplineCurve> curves;
+    std::vector<BSplineSurface> surfaces;
+    TriMesh sampled;
+};
+
 struct JobState
 {
     ScanCloud cloud;
     std::optional<TriMesh> mesh;
+    std::optional<Fitted> fitted;
 };
 
 /// The parameters of one step without their type: owned, copied deeply, and seen field by field.
@@ -151,6 +163,8 @@ struct Step
     bool needs_mesh = false;   ///< works on JobState::mesh (refuses a job without one)
     bool makes_mesh = false;   ///< sets JobState::mesh; any other step that is not a mesh step
                                ///< changes the points, and the mesh is dropped after it
+    bool keeps_points = false; ///< adds to the job (JobState::fitted) and leaves the points
+                               ///< and the mesh as they are
     std::function<StepParams()> defaults;
     std::function<StepOutcome(JobState&, const StepParams&, const StepContext&)> run;
 };

@@ -4,6 +4,8 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/core/progress_counter.h"
+#include "colorsurf/fit/basis.h"
+#include "colorsurf/fit/evaluate.h"
 
 #include <algorithm>
 #include <array>
@@ -35,6 +37,11 @@ SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud)
     if (p.filter == SmoothFilter::Gaussian && p.anti_shrink && !(p.mu < -p.lambda))
         throw InvalidInput("SmoothParams.mu must be < -lambda for anti-shrink, got " +
                            std::to_string(p.mu));
+    if (p.degree < 1 || p.degree > std::uint32_t(fit::kMaxDegree))
+        throw InvalidInput("SmoothParams.degree must be in 1..15, got " + std::to_string(p.degree));
+    if (!(p.control_points > 0.0 && p.control_points <= 100.0))
+        throw InvalidInput("SmoothParams.control_points must be in (0, 100], got " +
+                           std::to_string(p.control_points));
     if (!(p.max_gap >= 0.0) || !std::isfinite(p.max_gap))
         throw InvalidInput("SmoothParams.max_gap must be >= 0, got " + std::to_string(p.max_gap));
     if (p.sigma == 0.0)
@@ -120,6 +127,41 @@ void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams
     }
 }
 
+// B-spline smoothing of the piece [0, n) (thesis 4.1.3): a least-squares fit with fewer
+// control points, ends interpolated, evaluated at each point's parameter. A point repeating the
+// one before shares its parameter and so its new place. A piece with too few distinct points
+// for a fit smaller than an interpolation is left as it is.
+void bspline_piece(Vec3f* pts, std::size_t n, const SmoothParams& p, std::vector<Vec3d>& distinct,
+                   std::vector<std::uint32_t>& of)
+{
+    distinct.clear();
+    of.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        if (i == 0 || pts[i] != pts[i - 1])
+            distinct.push_back(pts[i].cast<double>());
+        of[i] = std::uint32_t(distinct.size() - 1);
+    }
+    const fit::CurveFitParams params{.degree = p.degree, .control_points = p.control_points};
+    if (distinct.size() < std::size_t(p.degree) + 2 ||
+        fit::control_count(params, distinct.size()) >= distinct.size())
+        return;
+    fit::CurveFit f;
+    try
+    {
+        f = fit::fit_curve(distinct, params);
+    }
+    catch (const InvalidInput&)
+    {
+        return; // a degenerate piece (the system is singular): nothing to smooth it with
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        pts[i] = fit::evaluate(f.curve, f.params[of[i]]).cast<float>();
+    // The ends exactly as they were (the fit interpolates them up to rounding).
+    pts[0] = distinct.front().cast<float>();
+    pts[n - 1] = distinct.back().cast<float>();
+}
+
 } // namespace
 
 SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Progress* progress)
@@ -142,6 +184,8 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Pr
     const bool taubin = p.filter == SmoothFilter::Gaussian && p.anti_shrink;
 
     tbb::enumerable_thread_specific<std::vector<Vec3f>> buffers;
+    tbb::enumerable_thread_specific<std::pair<std::vector<Vec3d>, std::vector<std::uint32_t>>>
+        fit_buffers;
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
         [&](const tbb::blocked_range<std::size_t>& lines)
@@ -159,7 +203,13 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Pr
                            (cloud.positions[b] - cloud.positions[b - 1]).squaredNorm() <= gap2)
                         ++b;
                     const std::size_t n = b - a;
-                    if (n >= 3)
+                    if (n >= 3 && p.filter == SmoothFilter::BSpline)
+                    {
+                        auto& [distinct, of] = fit_buffers.local();
+                        for (std::uint32_t it = 0; it < p.iterations; ++it)
+                            bspline_piece(cloud.positions.data() + a, n, p, distinct, of);
+                    }
+                    else if (n >= 3)
                     {
                         Vec3f* pts = cloud.positions.data() + a;
                         tmp.resize(n);

@@ -5,6 +5,7 @@
 #include "colorsurf/core/params.h"
 #include "colorsurf/core/progress.h"
 #include "colorsurf/core/scan_cloud.h"
+#include "colorsurf/fit/fit_curve.h"
 
 #include <cstdint>
 
@@ -16,13 +17,16 @@ enum class SmoothFilter
     Median,   ///< per-coordinate median of the window: removes spikes, keeps steps
     Mean,     ///< box average of the window (thesis 3.5)
     Gaussian, ///< Gaussian weights along the line, optionally with Taubin λ|μ anti-shrink
+    BSpline,  ///< a least-squares B-spline with fewer control points, evaluated at each point's
+              ///< parameter (thesis 4.1.3): control_points sets how much
 };
 
-constexpr std::array<EnumWord<SmoothFilter>, 3> enum_words(SmoothFilter)
+constexpr std::array<EnumWord<SmoothFilter>, 4> enum_words(SmoothFilter)
 {
     return {{{SmoothFilter::Median, "median"},
              {SmoothFilter::Mean, "mean"},
-             {SmoothFilter::Gaussian, "gaussian"}}};
+             {SmoothFilter::Gaussian, "gaussian"},
+             {SmoothFilter::BSpline, "bspline"}}};
 }
 
 struct SmoothParams
@@ -34,6 +38,9 @@ struct SmoothParams
     bool anti_shrink = true;      ///< Gaussian only: a λ step then a μ step (Taubin, 4.3.2)
     double lambda = 0.5;          ///< 0 < λ <= 1
     double mu = -0.53;            ///< μ < -λ (k_PB = 1/λ + 1/μ ≈ 0.11)
+    std::uint32_t degree = 3;     ///< BSpline: degree of the fitted curves
+    double control_points = 30.0; ///< BSpline: control points, % of a piece's points (fewer =
+                                  ///< smoother; 100 leaves the points as they are)
     double max_gap = 0.0; ///< a jump longer than this splits a line into pieces smoothed apart
                           ///< (each piece keeps its ends); 0 = none: only line breaks split
                           ///< (ScanCloud::line_break, found by find_line_breaks when absent)
@@ -57,6 +64,7 @@ void visit_params(SmoothParams& p, V&& v)
     v(p.lambda,
       {.key = "lambda", .help = "Taubin lambda", .min = 0.0, .max = 1.0, .min_open = true});
     v(p.mu, {.key = "mu", .help = "Taubin mu (< -lambda)", .max = 0.0});
+    fit::visit_bspline_size(p.degree, p.control_points, v);
     v(p.max_gap, {.key = "max_gap",
                   .help = "Also split lines at jumps longer than this (0: only at line breaks: "
                           "missing samples, jumps over the local spacing)",
@@ -68,12 +76,11 @@ void visit_params(SmoothParams& p, V&& v)
 /// \throws InvalidInput naming the SmoothParams field that is out of range.
 SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud);
 
-/// \brief Smooths every scan line in place (SPEC §4). Near the ends of a piece the window
-/// shrinks symmetrically, so the ends stay fixed and nothing is dragged towards them. Pieces
-/// are split at line breaks (missing samples, jumps relative to the local spacing) and at jumps
-/// longer than max_gap when it is set. Parallel over lines;
-/// results do not depend on the thread count. Reports to `progress` per block of lines.
-/// \returns the resolved parameters used.
+/// \brief Smooths every scan line in place (SPEC §4; BSpline: §6, thesis 4.1.3). Near the ends of a
+/// piece the window shrinks symmetrically, so the ends stay fixed and nothing is dragged towards
+/// them. Pieces are split at line breaks (missing samples, jumps relative to the local spacing) and
+/// at jumps longer than max_gap when it is set. Parallel over lines; results do not depend on the
+/// thread count. Reports to `progress` per block of lines. \returns the resolved parameters used.
 /// \throws Cancelled once `progress` is cancelled (the cloud is then partly smoothed).
 SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params = {},
                           const Progress* progress = nullptr);

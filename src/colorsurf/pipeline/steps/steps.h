@@ -12,6 +12,7 @@ namespace colorsurf::pipeline
 Step delete_broken_lines_step(); ///< steps/delete_broken_lines.cpp
 Step despike_step();             ///< steps/despike.cpp
 Step smooth_step();              ///< steps/smooth.cpp
+Step fit_step();                 ///< steps/fit.cpp
 Step simplify_step();            ///< steps/simplify.cpp
 Step mesh_step();                ///< steps/mesh.cpp
 Step smooth_mesh_step();         ///< steps/smooth_mesh.cpp

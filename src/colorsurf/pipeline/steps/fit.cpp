@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: MIT
+// Step "fit": B-spline curves through scan lines or a B-spline surface over the scan (SPEC §6).
+// Adds JobState::fitted and leaves the points and the mesh as they are. Off by default.
+#include "colorsurf/pipeline/steps/fit.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/fit/evaluate.h"
+#include "colorsurf/fit/fit_surface.h"
+#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/steps.h"
+
+#include <algorithm>
+#include <optional>
+#include <string>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace colorsurf::pipeline
+{
+namespace
+{
+
+// The fits of one run and how they went.
+struct FitRun
+{
+    Fitted fitted;
+    std::size_t control_points = 0;
+    fit::FitError error;
+    std::size_t skipped_lines = 0;     ///< too few points for the degree, or degenerate
+    std::size_t merged_duplicates = 0; ///< consecutive points at one place, fitted once
+    std::optional<fit::Resampling> resampling;
+    fit::CurveFitParams resolved;
+};
+
+// A line's finite points without consecutive repeats (cloud indices).
+std::vector<std::uint32_t> distinct_points(const ScanCloud& cloud, std::size_t line,
+                                           std::size_t& merged)
+{
+    std::vector<std::uint32_t> out;
+    const auto [begin, end] = cloud.line_range(line);
+    for (std::size_t i = begin; i < end; ++i)
+    {
+        if (!cloud.positions[i].allFinite())
+            continue;
+        if (!out.empty() && cloud.positions[i] == cloud.positions[out.back()])
+        {
+            ++merged;
+            continue;
+        }
+        out.push_back(std::uint32_t(i));
+    }
+    return out;
+}
+
+std::optional<Rgb8> mean_color(const ScanCloud& cloud, std::span<const std::uint32_t> points)
+{
+    if (!cloud.has_colors() || points.empty())
+        return std::nullopt;
+    double r = 0, g = 0, b = 0;
+    for (const std::uint32_t i : points)
+    {
+        r += cloud.colors[i].r;
+        g += cloud.colors[i].g;
+        b += cloud.colors[i].b;
+    }
+    const double n = double(points.size());
+    return Rgb8{std::uint8_t(std::lround(r / n)), std::uint8_t(std::lround(g / n)),
+                std::uint8_t(std::lround(b / n))};
+}
+
+void fit_lines(const ScanCloud& cloud, const FitStepParams& p, FitRun& run)
+{
+    std::vector<std::size_t> lines;
+    if (p.target == FitTarget::Curve)
+    {
+        if (p.line >= cloud.line_count())
+            throw InvalidInput("fit --curve " + std::to_string(p.line) + ": the scan has " +
+                               std::to_string(cloud.line_count()) + " lines (0 to " +
+                               std::to_string(cloud.line_count() - 1) + ")");
+        lines.push_back(p.line);
+    }
+    else
+        for (std::size_t l = 0; l < cloud.line_count(); ++l)
+            lines.push_back(l);
+    std::vector<std::vector<std::uint32_t>> points(lines.size());
+    std::vector<std::optional<fit::CurveFit>> fits(lines.size());
+    std::vector<std::size_t> merged(lines.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lines.size()),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          std::vector<Vec3d> world;
+                          for (std::size_t k = range.begin(); k != range.end(); ++k)
+                          {
+                              points[k] = distinct_points(cloud, lines[k], merged[k]);
+                              world.clear();
+                              for (const std::uint32_t i : points[k])
+                                  world.push_back(cloud.world(i));
+                              if (p.target == FitTarget::Curve) // its errors are the user's
+                              {
+                                  fits[k] = fit::fit_curve(world, p.fit);
+                                  continue;
+                              }
+                              if (world.size() < std::size_t(p.fit.degree) + 1)
+                                  continue;
+                              try
+                              {
+                                  fits[k] = fit::fit_curve(world, p.fit);
+                              }
+                              catch (const InvalidInput&)
+                              {
+                                  // degenerate or too short for the asked control count
+                              }
+                          }
+                      });
+    double sum = 0.0;
+    std::size_t counted = 0;
+    TriMesh& sampled = run.fitted.sampled;
+    sampled.origin = cloud.origin;
+    for (std::size_t k = 0; k < lines.size(); ++k)
+    {
+        run.merged_duplicates += merged[k];
+        if (!fits[k])
+        {
+            ++run.skipped_lines;
+            continue;
+        }
+        fit::CurveFit& f = *fits[k];
+        f.curve.color = mean_color(cloud, points[k]);
+        run.control_points += f.curve.control.size();
+        const std::size_t interior = points[k].size() > 2 ? points[k].size() - 2 : 0;
+        sum += f.error.mean * double(interior);
+        counted += interior;
+        run.error.max = std::max(run.error.max, f.error.max);
+        run.resolved = f.resolved;
+        for (std::size_t j = 0; j < points[k].size(); ++j)
+        {
+            sampled.positions.push_back(
+                (fit::evaluate(f.curve, f.params[j]) - cloud.origin).cast<float>());
+            if (cloud.has_colors())
+                sampled.colors.push_back(cloud.colors[points[k][j]]);
+        }
+        run.fitted.curves.push_back(std::move(f.curve));
+    }
+    run.error.mean = counted ? sum / double(counted) : 0.0;
+    if (run.fitted.curves.empty())
+        throw InvalidInput("fit --all-lines: no scan line has enough distinct points for a "
+                           "B-spline of degree " +
+                           std::to_string(p.fit.degree));
+}
+
+void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& run,
+                      const Progress* progress)
+{
+    fit::Resampling r = fit::resample_lines(cloud, p.columns, cloud.mode == ScanMode::Rotating);
+    fit::SurfaceFit f = fit::fit_surface(r.grid, p.fit, progress);
+    std::vector<std::uint32_t> all(cloud.size());
+    for (std::size_t i = 0; i < all.size(); ++i)
+        all[i] = std::uint32_t(i);
+    f.surface.color = mean_color(cloud, all);
+    run.control_points = f.surface.control.size();
+    run.error = f.error;
+    run.resolved = f.resolved_u;
+    // The surface on its grid, two triangles a cell.
+    TriMesh& m = run.fitted.sampled;
+    m.origin = cloud.origin;
+    const std::size_t rows = r.grid.rows, cols = r.grid.cols;
+    m.positions.resize(rows * cols);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t a = range.begin(); a != range.end(); ++a)
+                              for (std::size_t c = 0; c < cols; ++c)
+                                  m.positions[a * cols + c] =
+                                      (fit::evaluate(f.surface, f.params_u[a], f.params_v[c]) -
+                                       cloud.origin)
+                                          .cast<float>();
+                      });
+    m.colors = r.colors;
+    for (std::size_t a = 0; a + 1 < rows; ++a)
+        for (std::size_t c = 0; c + 1 < cols; ++c)
+        {
+            const auto v = [cols](std::size_t row, std::size_t col)
+            { return std::uint32_t(row * cols + col); };
+            m.faces.push_back({v(a, c), v(a + 1, c), v(a + 1, c + 1)});
+            m.faces.push_back({v(a, c), v(a + 1, c + 1), v(a, c + 1)});
+        }
+    run.fitted.surfaces.push_back(std::move(f.surface));
+    run.skipped_lines = r.skipped;
+    run.resampling = std::move(r);
+}
+
+FitRun run_fit(const ScanCloud& cloud, const FitStepParams& p, const Progress* progress)
+{
+    FitRun run;
+    if (p.target == FitTarget::Surface)
+        fit_scan_surface(cloud, p, run, progress);
+    else
+        fit_lines(cloud, p, run);
+    return run;
+}
+
+} // namespace
+
+std::vector<CpnRow> cpn_table(const ScanCloud& cloud, const FitStepParams& params,
+                              const std::vector<double>& percents)
+{
+    std::vector<CpnRow> rows;
+    for (const double percent : percents)
+    {
+        FitStepParams p = params;
+        p.fit.control_points = percent;
+        p.fit.control_count = 0;
+        auto [run, ms] = timed([&] { return run_fit(cloud, p, nullptr); });
+        rows.push_back({percent, run.control_points, run.error.mean, run.error.max, ms});
+    }
+    return rows;
+}
+
+Step fit_step()
+{
+    return {
+        .key = "fit",
+        .title = "fit",
+        .summary = "Fit B-spline curves to scan lines, or a B-spline surface to the scan",
+        .details =
+            "--curve LINE fits one line, --all-lines each line, --surface (default) one "
+            "surface over every line, resampled by arc length to a grid (--columns). "
+            "--control-points is a % of the data points (30-60 % fits well, thesis Table "
+            "4.1; 100 interpolates); ends are interpolated, the rest by least squares. An IGES "
+            "or DXF OUT holds the B-splines; any other format the fits evaluated (curves at "
+            "their points, the surface as a mesh with the scan's colors). The JSON has "
+            "mean_error (thesis 4.16), max_error and control_points.",
+        .on_by_default = false,
+        .needs_lines = false,
+        .keeps_points = true,
+        .defaults = [] { return StepParams(FitStepParams{}); },
+        .run =
+            [](JobState& state, const StepParams& params, const StepContext& ctx)
+        {
+            const FitStepParams& p = params.as<FitStepParams>();
+            FitRun run = run_fit(state.cloud, p, ctx.progress);
+            FitStepParams resolved = p;
+            resolved.fit = run.resolved;
+            StepOutcome out;
+            out.params = params_to_json(StepParams(resolved));
+            out.extra = {{"curves", run.fitted.curves.size()},
+                         {"surfaces", run.fitted.surfaces.size()},
+                         {"control_points", run.control_points},
+                         {"mean_error", run.error.mean},
+                         {"max_error", run.error.max},
+                         {"skipped_lines", run.skipped_lines},
+                         {"merged_duplicates", run.merged_duplicates}};
+            if (run.resampling)
+            {
+                const fit::Resampling& r = *run.resampling;
+                out.extra["grid"] = {r.grid.rows, r.grid.cols};
+                out.extra["closed"] = r.closed;
+                out.extra["resample_mean_error"] = r.error.mean;
+                out.extra["resample_max_error"] = r.error.max;
+                out.extra["reversed_lines"] = r.reversed;
+            }
+            if (run.skipped_lines > 0)
+                out.warnings.push_back(std::to_string(run.skipped_lines) +
+                                       " scan lines too short or degenerate to fit, left out");
+            state.fitted = std::move(run.fitted);
+            return out;
+        },
+    };
+}
+
+} // namespace colorsurf::pipeline
