@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The CLI contract of DESIGN.md: exit codes, --json keys, no partial or overwritten files.
+#include "colorsurf/io/io.h"
 #include "run_cli.h"
 #include "support/test_util.h"
 
@@ -509,6 +510,95 @@ TEST(Cli, DecimateLodWritesAChainOfLevelsAndOneGlbWithThemAsNodes)
         EXPECT_THAT(e.err, HasSubstr("--lod")) << bad;
         EXPECT_FALSE(std::filesystem::exists(dir / "e_lod1.ply")) << bad;
     }
+}
+
+// fit: a surface over a scan to IGES (the B-spline) and to PLY (evaluated on its grid), curves
+// of every line to DXF, one line's curve, the CPN table, and the errors users make.
+TEST(Cli, FitWritesSurfacesAndCurvesAndTheirErrors)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --object sphere --lines 40 --points-per-line 120 --noise 0.05 -q",
+                  dir)
+                  .exit_code,
+              0);
+    const RunResult r = run("fit " + q(dir / "s.ply") + " " + q(dir / "f.igs") + " --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"input_points", "output_points", "ms", "params", "mean_error",
+                            "max_error", "control_points", "surfaces", "curves", "grid"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["surfaces"], 1);
+    EXPECT_EQ(j["params"]["target"], "surface");
+    EXPECT_TRUE(j["closed"].get<bool>()); // a rotating scan closes round
+    EXPECT_LT(j["mean_error"].get<double>(), 0.1); // noise 0.05 on a radius of 50
+    const std::string igs = test::read_file(dir / "f.igs");
+    EXPECT_NE(igs.find("     128"), std::string::npos) << "no rational B-spline surface entity";
+
+    // The same surface evaluated: a mesh on the grid, near the scan everywhere.
+    ASSERT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "f.ply") + " -q", dir).exit_code, 0);
+    const TriMesh evaluated = io::read_mesh(dir / "f.ply");
+    const auto grid = j["grid"].get<std::vector<std::size_t>>();
+    EXPECT_EQ(evaluated.face_count(), 2 * (grid[0] - 1) * (grid[1] - 1));
+    EXPECT_TRUE(evaluated.has_colors());
+    // Every scan point near the surface (from the points to the mesh: the other way measures
+    // the gaps between the scan's lines).
+    const RunResult c =
+        run("compare " + q(dir / "s.ply") + " " + q(dir / "f.ply") + " --json", dir);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto to_surface = nlohmann::json::parse(c.out)["a_to_b"];
+    EXPECT_LT(to_surface["mean"].get<double>(), 0.06);
+    EXPECT_LT(to_surface["max"].get<double>(), 0.3);
+
+    // Curves of every line to DXF; one line's curve with a control count.
+    const RunResult all = run(
+        "fit " + q(dir / "s.ply") + " " + q(dir / "l.dxf") + " --all-lines --json", dir);
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_EQ(nlohmann::json::parse(all.out)["curves"], 40);
+    EXPECT_NE(test::read_file(dir / "l.dxf").find("SPLINE"), std::string::npos);
+    const RunResult one = run("fit " + q(dir / "s.ply") + " " + q(dir / "c.igs") +
+                                  " --curve 3 --control-count 10 --param centripetal --json",
+                              dir);
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    const auto k = nlohmann::json::parse(one.out);
+    EXPECT_EQ(k["control_points"], 10);
+    EXPECT_EQ(k["curves"], 1);
+    EXPECT_EQ(k["params"]["param"], "centripetal");
+
+    // Thesis Table 4.1: the error at 10..90 % control points, falling overall.
+    const RunResult table = run("fit " + q(dir / "s.ply") + " " + q(dir / "t.igs") +
+                                    " --all-lines --report --json",
+                                dir);
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    const auto rows = nlohmann::json::parse(table.out)["cpn_table"];
+    ASSERT_EQ(rows.size(), 9u);
+    EXPECT_LT(rows[8]["mean_error"].get<double>(), rows[0]["mean_error"].get<double>());
+    EXPECT_LT(rows[0]["control_points"].get<int>(), rows[8]["control_points"].get<int>());
+
+    // Mistakes: a line that is not there (bad input, 2), two targets or a CPN out of range
+    // (usage, 1); nothing written.
+    const RunResult missing = run(
+        "fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 400", dir);
+    EXPECT_EQ(missing.exit_code, 2);
+    EXPECT_THAT(missing.err, HasSubstr("the scan has 40 lines"));
+    EXPECT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 1 --all-lines",
+                  dir)
+                  .exit_code,
+              1);
+    EXPECT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --control-points 0",
+                  dir)
+                  .exit_code,
+              1);
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.igs"));
+
+    // B-spline smoothing of the scan's lines: a filter of smooth.
+    const RunResult sm = run("smooth " + q(dir / "s.ply") + " " + q(dir / "sm.ply") +
+                                 " --filter bspline --control-points 20 --json",
+                             dir);
+    ASSERT_EQ(sm.exit_code, 0) << sm.err;
+    const auto m = nlohmann::json::parse(sm.out);
+    EXPECT_EQ(m["params"]["filter"], "bspline");
+    EXPECT_EQ(m["output_points"], m["input_points"]);
 }
 
 TEST(Cli, MeshTriangulatesAScanAndReportsItsDefects)
