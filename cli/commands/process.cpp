@@ -124,6 +124,26 @@ void add_process(CLI::App& app, Context& ctx)
             report.steps.push_back(step("write ply", cloud.size(), cloud.size(), pms));
             report.steps.back().input_faces = report.steps.back().output_faces = job.faces.size();
             report.steps.back().extra = {{"file", ply.string()}};
+            std::string fitted_file;
+            if (job.fitted)
+            {
+                // The fit step's B-splines, as CAD takes them.
+                const auto igs = dir / (input.stem().string() + "_fit.igs");
+                const ScanCloud none;
+                auto [done, fms] = pipeline::timed(
+                    [&]
+                    {
+                        write_output(
+                            io::GeometryView(none, {}, job.fitted->curves, job.fitted->surfaces),
+                            igs, input, ctx);
+                        return true;
+                    });
+                report.steps.push_back(step("write igs", cloud.size(), cloud.size(), fms));
+                report.steps.back().extra = {{"file", igs.string()},
+                                             {"curves", job.fitted->curves.size()},
+                                             {"surfaces", job.fitted->surfaces.size()}};
+                fitted_file = ", " + igs.string();
+            }
 
             nlohmann::json j = pipeline::to_json(report);
             j["input_points"] = geometry.points.size(); // of the job, not of its first step
@@ -141,9 +161,10 @@ void add_process(CLI::App& app, Context& ctx)
             for (const auto& s : report.steps)
                 text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
                                     s.input_points, s.output_points, s.output_faces, s.ms);
-            text += fmt::format("  {}, {}; outputs: {}, {}/report.json\n",
+            text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json\n",
                                 counted(cloud.line_count(), "scan line"),
-                                counted(job.faces.size(), "triangle"), ply.string(), outdir);
+                                counted(job.faces.size(), "triangle"), ply.string(), fitted_file,
+                                outdir);
             finish(ctx, j, text);
         });
 }

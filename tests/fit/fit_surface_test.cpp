@@ -174,6 +174,42 @@ TEST(ResampleLines, LinesOfDifferentCountsAndDirectionsMakeOneGrid)
         EXPECT_EQ(closed.grid.at(12, c), closed.grid.at(0, c));
 }
 
+TEST(ResampleLines, AnOrganizedScanLinesUpBySampleIndexAcrossGapsAndJumps)
+{
+    // Rows of pixels 0..20 at x = pixel; row 3 misses pixels 5..9, row 5 starts at pixel 4 and
+    // has a depth jump at pixel 12 (arc length would shift every column after it).
+    ScanCloud c;
+    for (std::uint32_t row = 0; row < 8; ++row)
+    {
+        for (std::uint32_t px = 0; px <= 20; ++px)
+        {
+            if ((row == 3 && px >= 5 && px <= 9) || (row == 5 && px < 4))
+                continue;
+            const float z = row == 5 && px >= 12 ? 30.0f : 10.0f;
+            c.positions.emplace_back(float(px), float(row), z);
+            c.sample_index.push_back(px);
+        }
+        c.end_line();
+    }
+    const Resampling r = resample_lines(c);
+    ASSERT_EQ(r.grid.cols, 21u); // the pixel range
+    ASSERT_EQ(r.grid.rows, 8u);
+    for (std::size_t row = 0; row < 8; ++row)
+        for (std::size_t col = 0; col < 21; ++col)
+        {
+            const Vec3d p = r.grid.at(row, col);
+            // Before its first sample a row is held there; the jump's bridged column aside,
+            // every column is its pixel.
+            const double x = row == 5 && col < 4 ? 4.0 : double(col);
+            if (!(row == 5 && col == 11))
+            {
+                EXPECT_DOUBLE_EQ(p.x(), x) << row << " " << col;
+            }
+            EXPECT_DOUBLE_EQ(p.y(), double(row));
+        }
+    EXPECT_EQ(r.reversed, 0u);
+}
+
 TEST(ResampleLines, CurvedLinesReportWhatResamplingChangedAndFitASurface)
 {
     // Arcs of a cylinder scanned line by line; the fit of the resampled grid stays on it.

@@ -189,5 +189,40 @@ TEST(RunJob, ARegisteredStepRunsFromThePipelineFileAndIsReported)
         InvalidInput);
 }
 
+// The fit step (SPEC §6) in a job: a surface over the cleaned, smoothed sample, reported with
+// its errors, the points and the mesh after it as without it; all lines as curves too.
+TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 60;
+    sp.points_per_line = 150;
+    const auto sample = scan::synthesize(sp);
+    const JobResult plain = run_job(sample.cloud);
+    const JobResult fitted =
+        run_job(sample.cloud, parse_job_params(R"({"fit": {"control_points": 40}})", "p.json"));
+    ASSERT_TRUE(fitted.fitted);
+    ASSERT_EQ(fitted.fitted->surfaces.size(), 1u);
+    EXPECT_NO_THROW(validate(fitted.fitted->surfaces[0]));
+    EXPECT_EQ(fitted.faces, plain.faces);
+    EXPECT_EQ(fitted.cloud.positions, plain.cloud.positions);
+    const auto fit_report =
+        std::find_if(fitted.report.steps.begin(), fitted.report.steps.end(),
+                     [](const pipeline::StepReport& r) { return r.name == "fit"; });
+    ASSERT_NE(fit_report, fitted.report.steps.end());
+    // Despiked and smoothed first: the surface stays within a few noise sigmas (0.02) of the
+    // grid on average.
+    EXPECT_LT(fit_report->extra["mean_error"].get<double>(), 0.1);
+    EXPECT_EQ(fit_report->params["control_points"], 40.0);
+    EXPECT_TRUE(fit_report->extra["closed"].get<bool>());
+    EXPECT_FALSE(plain.fitted);
+
+    const JobResult lines =
+        run_job(sample.cloud, parse_job_params(R"({"fit": {"target": "all_lines"}})", "p.json"));
+    ASSERT_TRUE(lines.fitted);
+    EXPECT_GE(lines.fitted->curves.size(), 60u - 2u); // less broken lines left out
+    for (const BSplineCurve& c : lines.fitted->curves)
+        EXPECT_TRUE(c.color.has_value());
+}
+
 } // namespace
 } // namespace colorsurf

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -266,8 +267,25 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns, bool clos
         throw InvalidInput("resampling scan lines to a grid: needs at least 2 lines with 2 "
                            "distinct points, the scan has " +
                            std::to_string(usable.size()));
+    // An organized scan (PTX, PCD, depth frames: sample indices) lines up by sample: column c
+    // of every row is the same scanner column, with missing samples bridged; arc length would
+    // shift every column after a gap or a depth jump. Others line up by arc length.
+    const bool by_index = cloud.has_sample_index();
+    double first_sample = std::numeric_limits<double>::infinity();
+    double last_sample = -std::numeric_limits<double>::infinity();
+    if (by_index)
+        for (const std::uint32_t l : usable)
+        {
+            const auto [begin, end] = cloud.line_range(l);
+            for (std::size_t i = begin; i < end; ++i)
+            {
+                first_sample = std::min(first_sample, double(cloud.sample_index[i]));
+                last_sample = std::max(last_sample, double(cloud.sample_index[i]));
+            }
+        }
     if (columns == 0)
-        columns = std::max<std::size_t>(median, 2);
+        columns = std::max<std::size_t>(
+            by_index ? std::size_t(last_sample - first_sample) + 1 : median, 2);
     if (closed)
         usable.push_back(usable.front());
     out.closed = closed;
@@ -284,7 +302,7 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns, bool clos
         out.colors.resize(grid.points.size());
     std::vector<Vec3d> line;
     std::vector<Rgb8> line_colors;
-    std::vector<double> length;
+    std::vector<double> length; // each point's parameter: robust arc length, or sample index
     std::vector<Vec3d> smoothed;
     double sum = 0.0;
     std::size_t counted = 0;
@@ -294,28 +312,37 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns, bool clos
         const auto [begin, end] = cloud.line_range(usable[row]);
         line.clear();
         line_colors.clear();
+        length.clear();
         for (std::size_t i = begin; i < end; ++i)
             if (cloud.positions[i].allFinite())
             {
                 line.push_back(cloud.world(i));
                 if (colored)
                     line_colors.push_back(cloud.colors[i]);
+                if (by_index)
+                    length.push_back(double(cloud.sample_index[i]));
             }
-        const Vec3d direction = line.back() - line.front();
-        if (direction.dot(previous_direction) < 0.0)
+        double t0 = first_sample;
+        double t1 = last_sample;
+        if (!by_index)
         {
-            std::reverse(line.begin(), line.end());
-            std::reverse(line_colors.begin(), line_colors.end());
-            ++out.reversed;
+            const Vec3d direction = line.back() - line.front();
+            if (direction.dot(previous_direction) < 0.0)
+            {
+                std::reverse(line.begin(), line.end());
+                std::reverse(line_colors.begin(), line_colors.end());
+                ++out.reversed;
+            }
+            previous_direction = line.back() - line.front();
+            robust_lengths(line, smoothed, length);
+            t0 = 0.0;
+            t1 = length.back();
         }
-        previous_direction = line.back() - line.front();
-        robust_lengths(line, smoothed, length);
-        const double total = length.back();
         Vec3d* samples = &grid.points[row * columns];
         std::size_t segment = 0;
         for (std::size_t c = 0; c < columns; ++c)
         {
-            const double t = total * double(c) / double(columns - 1);
+            const double t = t0 + (t1 - t0) * double(c) / double(columns - 1);
             while (segment + 2 < line.size() && length[segment + 1] < t)
                 ++segment;
             const double span = length[segment + 1] - length[segment];
@@ -329,12 +356,14 @@ Resampling resample_lines(const ScanCloud& cloud, std::size_t columns, bool clos
                 out.colors[row * columns + c] = {mix(x.r, y.r), mix(x.g, y.g), mix(x.b, y.b)};
             }
         }
-        samples[columns - 1] = line.back();
-        // Each original point against the resampled segment at its arc length.
-        const double step = total / double(columns - 1);
+        if (!by_index)
+            samples[columns - 1] = line.back();
+        // Each original point against the resampled segment at its parameter.
+        const double step = (t1 - t0) / double(columns - 1);
         for (std::size_t i = 0; i < line.size(); ++i)
         {
-            const std::size_t c = std::min(std::size_t(length[i] / step), columns - 2);
+            const std::size_t c =
+                step > 0.0 ? std::min(std::size_t((length[i] - t0) / step), columns - 2) : 0;
             const Vec3d a = samples[c];
             const Vec3d ab = samples[c + 1] - a;
             const double ab2 = ab.squaredNorm();

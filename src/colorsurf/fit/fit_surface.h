@@ -68,11 +68,13 @@ struct Resampling
 /// \brief Resamples each scan line to `columns` points evenly spaced by arc length (SPEC §6),
 /// so lines of different lengths and point counts (and gaps, bridged straight) make a grid;
 /// a line running against the one before is turned round, and stray lines (a quarter of the
-/// median point count or less: broken lines, platform bits) are left out. `columns` 0 = the
-/// median point count of the lines. `closed` (a rotating scan: the last line neighbours the
-/// first) repeats the first line as the last row, so a surface through the grid closes (C0 at
-/// the seam). World coordinates (the cloud's origin added).
-/// \throws InvalidInput when fewer than 2 lines are left.
+/// median point count or less: broken lines, platform bits) are left out. An organized scan
+/// (with sample indices: PTX, PCD, depth frames) is resampled by sample index instead, so each
+/// column is one scanner column in every row. `columns` 0 = the median point count of the
+/// lines (the sample-index range for an organized scan). `closed` (a rotating scan: the last line
+/// neighbours the first) repeats the first line as the last row, so a surface through the grid
+/// closes (C0 at the seam). World coordinates (the cloud's origin added). \throws InvalidInput when
+/// fewer than 2 lines are left.
 Resampling resample_lines(const ScanCloud& cloud, std::size_t columns = 0, bool closed = false);
 
 } // namespace colorsurf::fit

@@ -192,6 +192,7 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     job.cloud = std::move(state.cloud);
     if (state.mesh)
         job.faces = std::move(state.mesh->faces);
+    job.fitted = std::move(state.fitted);
     return job;
 }
 

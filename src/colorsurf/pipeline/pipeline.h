@@ -105,9 +105,10 @@ struct JobParams
 
 struct JobResult
 {
-    ScanCloud cloud;         ///< the processed points; with vertex normals when meshed
-    std::vector<Face> faces; ///< the mesh over `cloud` (empty without a mesh step)
-    Report report;           ///< one step per stage that ran
+    ScanCloud cloud;              ///< the processed points; with vertex normals when meshed
+    std::vector<Face> faces;      ///< the mesh over `cloud` (empty without a mesh step)
+    std::optional<Fitted> fitted; ///< what the fit step made, when it ran
+    Report report;                ///< one step per stage that ran
 };
 
 /// Checks `params` against the limits of its fields (ParamInfo), naming a field by ctx.name,
