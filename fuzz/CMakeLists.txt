@@ -15,3 +15,8 @@ target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
 add_executable(fuzz_mesh mesh_fuzz.cpp)
 target_link_libraries(fuzz_mesh PRIVATE colorsurf::mesh colorsurf_options)
 target_link_options(fuzz_mesh PRIVATE -fsanitize=fuzzer)
+
+# Random small point sets through the B-spline fits (curves, surfaces, resampled scan lines).
+add_executable(fuzz_fit fit_fuzz.cpp)
+target_link_libraries(fuzz_fit PRIVATE colorsurf::fit colorsurf_options)
+target_link_options(fuzz_fit PRIVATE -fsanitize=fuzzer)

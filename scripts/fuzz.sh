@@ -10,13 +10,13 @@ cmake --preset asan-ubsan >/dev/null
 cmake --build --preset asan-ubsan -j "$(nproc)"
 build=build/asan-ubsan
 work=$build/corpus
-for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh; do
+for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh fit; do
   corpus="$work/$target"
   mkdir -p "$corpus"
   # Seed with every fixture of this format (good and bad).
   case $target in
     camera | pipeline) extensions=(json) ;;
-    mesh) extensions=(none) ;; # random bytes are meshes already
+    mesh | fit) extensions=(none) ;; # random bytes are meshes and points already
     gltf) extensions=(gltf glb) ;;
     *) extensions=("$target") ;;
   esac
