@@ -71,3 +71,18 @@ if(meshoptimizer_FOUND)
 else()
   message(STATUS "colorsurf: meshoptimizer not found, skipping its side-by-side benchmark")
 endif()
+
+# OpenCASCADE 7.6 (libocct-modeling-algorithms-dev): GeomAPI_PointsToBSpline(Surface) and its
+# engine AppDef_BSplineCompute against our B-spline fits (issue 14).
+find_package(OpenCASCADE QUIET)
+if(OpenCASCADE_FOUND)
+  add_executable(colorsurf_peers_occt ../main.cpp occt_bench.cpp)
+  target_include_directories(colorsurf_peers_occt SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_include_directories(colorsurf_peers_occt PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_occt PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        TKGeomAlgo TKGeomBase TKG3d TKG2d TKMath TKernel colorsurf_options)
+  message(STATUS "colorsurf: OpenCASCADE ${OpenCASCADE_VERSION} found, building "
+                 "bench/peers/occt_bench")
+else()
+  message(STATUS "colorsurf: OpenCASCADE not found, skipping its side-by-side benchmark")
+endif()
