@@ -99,7 +99,27 @@ void derivatives(const BSplineCurve& c, double u, std::span<Vec3d> out)
 
 Vec3d evaluate(const BSplineSurface& s, double u, double v)
 {
-    return evaluate_with_derivatives(s, u, v).point;
+    u = clamp_to(u, domain_u(s));
+    v = clamp_to(v, domain_v(s));
+    const std::size_t p = std::size_t(s.degree_u);
+    const std::size_t q = std::size_t(s.degree_v);
+    const std::size_t su = find_span(s.knots_u, s.degree_u, s.count_u, u);
+    const std::size_t sv = find_span(s.knots_v, s.degree_v, s.count_v, v);
+    std::array<double, kW> nu{};
+    std::array<double, kW> nv{};
+    basis_functions(s.knots_u, s.degree_u, su, u, std::span(nu.data(), p + 1));
+    basis_functions(s.knots_v, s.degree_v, sv, v, std::span(nv.data(), q + 1));
+    Vec3d a = Vec3d::Zero();
+    double w = 0.0;
+    for (std::size_t k = 0; k <= p; ++k)
+        for (std::size_t l = 0; l <= q; ++l)
+        {
+            const std::size_t index = (su - p + k) * s.count_v + (sv - q + l);
+            const double n = nu[k] * nv[l] * weight_of(s.weights, index);
+            a += n * s.control[index];
+            w += n;
+        }
+    return a / w;
 }
 
 Vec3d SurfacePoint::normal() const

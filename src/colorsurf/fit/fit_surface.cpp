@@ -108,20 +108,56 @@ void robust_lengths(const std::vector<Vec3d>& line, std::vector<Vec3d>& median,
 FitError fit_error(const BSplineSurface& surface, const SurfaceGrid& grid,
                    std::span<const double> params_u, std::span<const double> params_v)
 {
+    // The grid's parameters are a tensor product too: each column's v basis once, then per
+    // row its u basis folded into one homogeneous row of control points, which every column
+    // reads with q + 1 terms (an evaluate() per point spent as long as the fit itself).
+    const BSplineSurface& s = surface;
+    const std::size_t p = std::size_t(s.degree_u);
+    const std::size_t q = std::size_t(s.degree_v);
+    std::vector<std::size_t> first_v(grid.cols);
+    std::vector<double> basis_v(grid.cols * (q + 1));
+    for (std::size_t c = 0; c < grid.cols; ++c)
+    {
+        const double v = std::clamp(params_v[c], domain_v(s).first, domain_v(s).second);
+        const std::size_t span = find_span(s.knots_v, s.degree_v, s.count_v, v);
+        first_v[c] = span - q;
+        basis_functions(s.knots_v, s.degree_v, span, v, std::span(&basis_v[c * (q + 1)], q + 1));
+    }
     std::vector<double> sums(grid.rows, 0.0);
     std::vector<double> maxima(grid.rows, 0.0);
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, grid.rows),
         [&](const tbb::blocked_range<std::size_t>& range)
         {
+            std::vector<Vec4d> row(s.count_v);
+            std::array<double, kMaxDegree + 1> nu{};
             for (std::size_t r = range.begin(); r != range.end(); ++r)
+            {
+                const double u = std::clamp(params_u[r], domain_u(s).first, domain_u(s).second);
+                const std::size_t span = find_span(s.knots_u, s.degree_u, s.count_u, u);
+                basis_functions(s.knots_u, s.degree_u, span, u, std::span(nu.data(), p + 1));
+                for (std::size_t j = 0; j < s.count_v; ++j)
+                {
+                    Vec4d sum = Vec4d::Zero();
+                    for (std::size_t k = 0; k <= p; ++k)
+                    {
+                        const std::size_t index = (span - p + k) * s.count_v + j;
+                        const double w = s.weights.empty() ? 1.0 : s.weights[index];
+                        sum.head<3>() += nu[k] * w * s.control[index];
+                        sum[3] += nu[k] * w;
+                    }
+                    row[j] = sum;
+                }
                 for (std::size_t c = 0; c < grid.cols; ++c)
                 {
-                    const double d =
-                        (evaluate(surface, params_u[r], params_v[c]) - grid.at(r, c)).norm();
+                    Vec4d point = Vec4d::Zero();
+                    for (std::size_t l = 0; l <= q; ++l)
+                        point += basis_v[c * (q + 1) + l] * row[first_v[c] + l];
+                    const double d = (Vec3d(point.head<3>() / point[3]) - grid.at(r, c)).norm();
                     sums[r] += d;
                     maxima[r] = std::max(maxima[r], d);
                 }
+            }
         });
     FitError e;
     double sum = 0.0;
