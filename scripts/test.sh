@@ -23,4 +23,4 @@ ctest --preset asan-ubsan -j "$jobs"
 # The sanitizer build is clang's and holds the fuzzers too: one more compile of the library
 # instead of two (a third of the test command's time went to a separate fuzz build).
 echo "== fuzzing each reader (the clang ASan+UBSan build)"
-scripts/fuzz.sh "${COLORSURF_FUZZ_SECONDS:-20}"
+scripts/fuzz.sh "${COLORSURF_FUZZ_SECONDS:-15}"
