@@ -233,6 +233,32 @@ TEST(OcctIges, ACubicCurveLoadsAsOneEdgeOnTheSameCurve)
     EXPECT_EQ(*c, *curves[0].color);
 }
 
+TEST(OcctIges, AStraightSegmentLoadsAsOneLineEdgeBetweenItsEnds)
+{
+    const test::TempDir dir;
+    const std::vector<BSplineCurve> curves{
+        {.degree = 1, .knots = {0, 0, 1, 1}, .control = {{1, 2, 3}, {4, -2, 3.5}}}};
+    const auto path = dir / "segment.igs";
+    io::write(io::GeometryView(ScanCloud{}, {}, curves), path);
+    EXPECT_NE(test::read_file(path).find("     110"), std::string::npos) << "a 110 line entity";
+    Loaded l;
+    load(path, l);
+    EXPECT_EQ(l.roots, 1);
+    EXPECT_TRUE(l.warnings.empty()) << l.warnings.front();
+    ASSERT_EQ(count(l.shapes, TopAbs_EDGE), 1u);
+    for (const TopoDS_Shape& s : l.shapes)
+        for (TopExp_Explorer e(s, TopAbs_EDGE); e.More(); e.Next())
+        {
+            double first = 0, last = 0;
+            const auto curve = BRep_Tool::Curve(TopoDS::Edge(e.Current()), first, last);
+            const gp_Pnt a = curve->Value(first), b = curve->Value(last);
+            EXPECT_NEAR(a.Distance(gp_Pnt(1, 2, 3)), 0.0, 1e-12);
+            EXPECT_NEAR(b.Distance(gp_Pnt(4, -2, 3.5)), 0.0, 1e-12);
+            const gp_Pnt mid = curve->Value(0.5 * (first + last));
+            EXPECT_NEAR(mid.Distance(gp_Pnt(2.5, 0, 3.25)), 0.0, 1e-12);
+        }
+}
+
 TEST(OcctIges, ARationalCircleEvaluatesOnTheCircle)
 {
     const test::TempDir dir;

@@ -602,11 +602,23 @@ void write_iges(const GeometryView& g, AtomicWriter& out, const WriteOptions& op
         if (f % kProgressEvery == 0)
             report(options.progress, "write", n_points + f, total);
     }
+    std::uint32_t lines = 0;
+    std::uint32_t splines = 0;
     for (std::size_t k = 0; k < g.curves.size(); ++k)
     {
         const BSplineCurve& c = g.curves[k];
+        // A straight segment (degree 1, two control points, equal weights) is a 110 line.
+        if (c.degree == 1 && c.control.size() == 2 &&
+            (!c.rational() || c.weights[0] == c.weights[1]))
+        {
+            start(110, ++lines, c.color ? color_field(*c.color) : 0);
+            point3(c.control[0]);
+            point3(c.control[1]);
+            finish();
+            continue;
+        }
         const CurveFacts facts = facts_of(c);
-        start(126, std::uint32_t(k + 1), c.color ? color_field(*c.color) : 0);
+        start(126, ++splines, c.color ? color_field(*c.color) : 0);
         const std::size_t n = c.control.size();
         p.integer(static_cast<std::int64_t>(n) - 1);
         p.integer(c.degree);

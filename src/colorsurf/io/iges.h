@@ -20,7 +20,8 @@ inline constexpr std::size_t kIgesMaxColors = 4096;
 /// - without faces, each point as a 116 point;
 /// - with faces, each triangle as a 128 bilinear B-spline patch (degree 1 x 1, its third corner
 ///   doubled), which OpenCASCADE reads as one face each;
-/// - each curve as a 126 and each surface as a 128 rational B-spline entity;
+/// - each curve as a 126 rational B-spline entity, a straight segment (degree 1, two control
+///   points) as a 110 line; each surface as a 128 rational B-spline entity;
 /// - each distinct color (point colors, face colors as the mean of their corners, curve and
 ///   surface colors) as one 314 color definition, pointed at from the D-entry color field.
 /// Units are millimetres. The date is the current time, or SOURCE_DATE_EPOCH when that is set
