@@ -2,6 +2,7 @@
 #include "colorsurf/io/dxf.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/io/face_builder.h"
 #include "colorsurf/io/iges.h"
 #include "colorsurf/io/text.h"
 
@@ -318,18 +319,6 @@ private:
     std::uint64_t next_ = kFirstEntity;
 };
 
-Rgb8 mean_of(std::span<const Rgb8> colors, const Face& f)
-{
-    unsigned r = 0, g = 0, b = 0;
-    for (const std::uint32_t v : f)
-    {
-        r += colors[v].r;
-        g += colors[v].g;
-        b += colors[v].b;
-    }
-    return {std::uint8_t((r + 1) / 3), std::uint8_t((g + 1) / 3), std::uint8_t((b + 1) / 3)};
-}
-
 // All points within `tolerance` of one plane: its unit normal, else zero.
 Vec3d plane_normal(const std::vector<Vec3d>& points)
 {
@@ -490,7 +479,7 @@ void write_dxf(const GeometryView& geometry, AtomicWriter& out, const WriteOptio
     for (std::size_t f = 0; f < geometry.faces.size(); ++f)
     {
         const Face& face = geometry.faces[f];
-        const Rgb8 color = colored ? mean_of(cloud.colors, face) : Rgb8{};
+        const Rgb8 color = colored ? face_color(cloud.colors, face) : Rgb8{};
         const Vec3d c = cloud.world(face[2]);
         e.face("MESH", colored ? &color : nullptr, cloud.world(face[0]), cloud.world(face[1]), c,
                c);

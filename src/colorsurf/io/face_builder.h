@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Shared pieces of the mesh readers: checked, fanned polygons and the count of degenerate faces;
-// the vertex channels of files made of several meshes.
+// Shared pieces of the mesh readers and writers: checked, fanned polygons and the count of
+// degenerate faces; the vertex channels of files made of several meshes; a face's color for the
+// formats that color faces (STL, IGES, DXF).
 #pragma once
 
 #include "colorsurf/core/diagnostics.h"
@@ -19,6 +20,20 @@
 
 namespace colorsurf::io
 {
+
+/// The color of face `f` in formats that color faces: the rounded mean of its corners' colors.
+inline Rgb8 face_color(std::span<const Rgb8> colors, const Face& f)
+{
+    unsigned sum[3] = {0, 0, 0};
+    for (const std::uint32_t v : f)
+    {
+        sum[0] += colors[v].r;
+        sum[1] += colors[v].g;
+        sum[2] += colors[v].b;
+    }
+    return {std::uint8_t((sum[0] + 1) / 3), std::uint8_t((sum[1] + 1) / 3),
+            std::uint8_t((sum[2] + 1) / 3)};
+}
 
 /// Turns the polygons of a mesh file into triangles (SPEC §1): indices are checked against the
 /// vertex records read so far, polygons are fanned from their first corner, and faces that repeat

@@ -2,6 +2,7 @@
 #include "colorsurf/io/iges.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/io/face_builder.h"
 #include "colorsurf/io/text.h"
 
 #include <Eigen/Eigenvalues>
@@ -368,18 +369,6 @@ private:
     std::uint32_t levels_ = 255;
 };
 
-Rgb8 mean_color(std::span<const Rgb8> colors, const Face& f)
-{
-    unsigned r = 0, g = 0, b = 0;
-    for (const std::uint32_t v : f)
-    {
-        r += colors[v].r;
-        g += colors[v].g;
-        b += colors[v].b;
-    }
-    return {std::uint8_t((r + 1) / 3), std::uint8_t((g + 1) / 3), std::uint8_t((b + 1) / 3)};
-}
-
 // ---- entities -------------------------------------------------------------------------------
 
 struct Entity
@@ -522,7 +511,7 @@ void write_iges(const GeometryView& g, AtomicWriter& out, const WriteOptions& op
             keys.push_back(key_of(c));
     if (colored && mesh)
         for (const Face& f : g.faces)
-            keys.push_back(key_of(mean_color(cloud.colors, f)));
+            keys.push_back(key_of(face_color(cloud.colors, f)));
     for (const BSplineCurve& c : g.curves)
         if (c.color)
             keys.push_back(key_of(*c.color));
@@ -585,7 +574,7 @@ void write_iges(const GeometryView& g, AtomicWriter& out, const WriteOptions& op
     {
         // A triangle as a bilinear patch over [0,1]^2: P00 = a, P10 = b, P01 = P11 = c.
         const Face& face = g.faces[f];
-        start(128, std::uint32_t(f + 1), colored ? color_field(mean_color(cloud.colors, face)) : 0);
+        start(128, std::uint32_t(f + 1), colored ? color_field(face_color(cloud.colors, face)) : 0);
         for (const int v : {1, 1, 1, 1, 0, 0, 1, 0, 0}) // K1 K2 M1 M2 PROP1..5
             p.integer(v);
         for (int k = 0; k < 8; ++k) // knots 0 0 1 1, twice

@@ -515,17 +515,10 @@ void write_binary(const ScanCloud& points, std::span<const Face> faces, AtomicWr
         std::uint16_t attribute = 0;
         if (points.has_colors())
         {
-            int sum[3] = {0, 0, 0};
-            for (auto v : face)
-            {
-                sum[0] += points.colors[v].r;
-                sum[1] += points.colors[v].g;
-                sum[2] += points.colors[v].b;
-            }
-            auto mean = [&](int c) { return static_cast<std::uint8_t>((sum[c] + 1) / 3); };
-            attribute = static_cast<std::uint16_t>(0x8000u | (unsigned{level[mean(0)]} << 10) |
-                                                   (unsigned{level[mean(1)]} << 5) |
-                                                   unsigned{level[mean(2)]});
+            const Rgb8 c = face_color(points.colors, face);
+            attribute =
+                static_cast<std::uint16_t>(0x8000u | (unsigned{level[c.r]} << 10) |
+                                           (unsigned{level[c.g]} << 5) | unsigned{level[c.b]});
         }
         char* const p = out.reserve(kRecordSize);
         std::memcpy(p, values, sizeof values);
