@@ -224,7 +224,9 @@ Step fit_step()
         .summary = "Fit B-spline curves to scan lines, or a B-spline surface to the scan",
         .details =
             "--curve LINE fits one line, --all-lines each line, --surface (default) one "
-            "surface over every line, resampled by arc length to a grid (--columns). "
+            "surface over every line, resampled to a grid (--columns) by arc length, or by "
+            "sample index for an organized scan (PTX, PCD, depth frames); rotating scans close "
+            "round. "
             "--control-points is a % of the data points (30-60 % fits well, thesis Table "
             "4.1; 100 interpolates); ends are interpolated, the rest by least squares. An IGES "
             "or DXF OUT holds the B-splines; any other format the fits evaluated (curves at "
