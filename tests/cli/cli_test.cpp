@@ -530,7 +530,7 @@ TEST(Cli, FitWritesSurfacesAndCurvesAndTheirErrors)
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["surfaces"], 1);
     EXPECT_EQ(j["params"]["target"], "surface");
-    EXPECT_TRUE(j["closed"].get<bool>()); // a rotating scan closes round
+    EXPECT_TRUE(j["closed"].get<bool>());          // a rotating scan closes round
     EXPECT_LT(j["mean_error"].get<double>(), 0.1); // noise 0.05 on a radius of 50
     const std::string igs = test::read_file(dir / "f.igs");
     EXPECT_NE(igs.find("     128"), std::string::npos) << "no rational B-spline surface entity";
@@ -551,8 +551,8 @@ TEST(Cli, FitWritesSurfacesAndCurvesAndTheirErrors)
     EXPECT_LT(to_surface["max"].get<double>(), 0.3);
 
     // Curves of every line to DXF; one line's curve with a control count.
-    const RunResult all = run(
-        "fit " + q(dir / "s.ply") + " " + q(dir / "l.dxf") + " --all-lines --json", dir);
+    const RunResult all =
+        run("fit " + q(dir / "s.ply") + " " + q(dir / "l.dxf") + " --all-lines --json", dir);
     ASSERT_EQ(all.exit_code, 0) << all.err;
     EXPECT_EQ(nlohmann::json::parse(all.out)["curves"], 40);
     EXPECT_NE(test::read_file(dir / "l.dxf").find("SPLINE"), std::string::npos);
@@ -566,9 +566,8 @@ TEST(Cli, FitWritesSurfacesAndCurvesAndTheirErrors)
     EXPECT_EQ(k["params"]["param"], "centripetal");
 
     // Thesis Table 4.1: the error at 10..90 % control points, falling overall.
-    const RunResult table = run("fit " + q(dir / "s.ply") + " " + q(dir / "t.igs") +
-                                    " --all-lines --report --json",
-                                dir);
+    const RunResult table = run(
+        "fit " + q(dir / "s.ply") + " " + q(dir / "t.igs") + " --all-lines --report --json", dir);
     ASSERT_EQ(table.exit_code, 0) << table.err;
     const auto rows = nlohmann::json::parse(table.out)["cpn_table"];
     ASSERT_EQ(rows.size(), 9u);
@@ -577,16 +576,15 @@ TEST(Cli, FitWritesSurfacesAndCurvesAndTheirErrors)
 
     // Mistakes: a line that is not there (bad input, 2), two targets or a CPN out of range
     // (usage, 1); nothing written.
-    const RunResult missing = run(
-        "fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 400", dir);
+    const RunResult missing =
+        run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 400", dir);
     EXPECT_EQ(missing.exit_code, 2);
     EXPECT_THAT(missing.err, HasSubstr("the scan has 40 lines"));
-    EXPECT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 1 --all-lines",
-                  dir)
-                  .exit_code,
-              1);
-    EXPECT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --control-points 0",
-                  dir)
+    EXPECT_EQ(
+        run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --curve 1 --all-lines", dir)
+            .exit_code,
+        1);
+    EXPECT_EQ(run("fit " + q(dir / "s.ply") + " " + q(dir / "x.igs") + " --control-points 0", dir)
                   .exit_code,
               1);
     EXPECT_FALSE(std::filesystem::exists(dir / "x.igs"));
