@@ -350,10 +350,7 @@ CurveFit fit_curve(std::span<const Vec3d> points, const CurveFitParams& params)
     out.resolved.control_count = std::uint32_t(count);
     out.params = parameterize(points, params.param);
     const int p = int(params.degree);
-    // Interpolation takes averaged knots (the system is then well posed, P&T 9.8).
-    const KnotPlacement placement = count == points.size() && params.knots == KnotPlacement::DeBoor
-                                        ? KnotPlacement::Average
-                                        : params.knots;
+    const KnotPlacement placement = knot_placement(params.knots, count, points.size());
     out.resolved.knots = placement;
     out.curve.degree = p;
     out.curve.knots = knot_vector(out.params, p, count, placement);

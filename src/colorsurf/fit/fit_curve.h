@@ -111,6 +111,14 @@ std::vector<double> parameterize(std::span<const Vec3d> points, Parameterization
 std::vector<double> knot_vector(std::span<const double> params, int degree, std::size_t count,
                                 KnotPlacement placement);
 
+/// The knot placement a fit of `count` control points to `points` data points uses: as asked,
+/// except that an interpolation (count == points) asked for DeBoor takes Average, the rule that
+/// keeps its system well posed (P&T 9.8).
+inline KnotPlacement knot_placement(KnotPlacement asked, std::size_t count, std::size_t points)
+{
+    return count == points && asked == KnotPlacement::DeBoor ? KnotPlacement::Average : asked;
+}
+
 /// The number of control points `params` asks for on `points` data points.
 /// \throws InvalidInput when the data has fewer than degree + 1 points, or control_count is
 /// outside [degree + 1, points].

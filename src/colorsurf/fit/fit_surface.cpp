@@ -67,15 +67,6 @@ std::vector<double> average_params(std::size_t lines, std::size_t count, PointOf
     return sum;
 }
 
-std::vector<double> knots_for(std::span<const double> params, const CurveFitParams& p,
-                              std::size_t count)
-{
-    const KnotPlacement placement = count == params.size() && p.knots == KnotPlacement::DeBoor
-                                        ? KnotPlacement::Average
-                                        : p.knots;
-    return knot_vector(params, int(p.degree), count, placement);
-}
-
 // The arc length of each point along its line, measured on the line with spikes filtered out
 // (a median of 5 per coordinate, which keeps a monotone run's points where they are): a spike
 // of height h adds 2h to the plain length and shifts every sample after it along the line, so
@@ -216,8 +207,10 @@ SurfaceFit fit_surface(const SurfaceGrid& grid, const CurveFitParams& params,
     s.degree_v = int(params.degree);
     s.count_u = count_u;
     s.count_v = count_v;
-    s.knots_u = knots_for(out.params_u, params, count_u);
-    s.knots_v = knots_for(out.params_v, params, count_v);
+    out.resolved_u.knots = knot_placement(params.knots, count_u, rows);
+    out.resolved_v.knots = knot_placement(params.knots, count_v, cols);
+    s.knots_u = knot_vector(out.params_u, s.degree_u, count_u, out.resolved_u.knots);
+    s.knots_v = knot_vector(out.params_v, s.degree_v, count_v, out.resolved_v.knots);
 
     // Pass 1: each row fitted in v, one system for all rows.
     const FitSystem along_v(out.params_v, s.knots_v, s.degree_v);
