@@ -41,9 +41,18 @@ colorsurf::fit::CurveFitParams params(Bytes& b)
     return p;
 }
 
+// A fit that returned must be valid (validate() throwing here is a bug: a trap) and evaluate
+// to finite points.
 void check(const colorsurf::BSplineCurve& c)
 {
-    colorsurf::validate(c); // throws InvalidInput (not caught below: a trap) when broken
+    try
+    {
+        colorsurf::validate(c);
+    }
+    catch (const colorsurf::Error&)
+    {
+        __builtin_trap();
+    }
     const auto [lo, hi] = colorsurf::fit::domain(c);
     for (int s = 0; s <= 8; ++s)
         if (!colorsurf::fit::evaluate(c, lo + (hi - lo) * s / 8.0).allFinite())
@@ -52,7 +61,14 @@ void check(const colorsurf::BSplineCurve& c)
 
 void check(const colorsurf::BSplineSurface& s)
 {
-    colorsurf::validate(s);
+    try
+    {
+        colorsurf::validate(s);
+    }
+    catch (const colorsurf::Error&)
+    {
+        __builtin_trap();
+    }
     for (int i = 0; i <= 4; ++i)
         for (int j = 0; j <= 4; ++j)
             if (!colorsurf::fit::evaluate(s, i / 4.0, j / 4.0).allFinite())
@@ -75,14 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         try
         {
             const fit::CurveFit f = fit::fit_curve(points, p);
-            try
-            {
-                check(f.curve);
-            }
-            catch (const Error&)
-            {
-                __builtin_trap(); // a fit that returned must be a valid curve
-            }
+            check(f.curve);
         }
         catch (const Error&)
         {
@@ -99,14 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         try
         {
             const fit::SurfaceFit f = fit::fit_surface(g, p);
-            try
-            {
-                check(f.surface);
-            }
-            catch (const Error&)
-            {
-                __builtin_trap();
-            }
+            check(f.surface);
         }
         catch (const Error&)
         {
@@ -136,14 +138,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (!q.allFinite())
                 __builtin_trap();
         const fit::SurfaceFit f = fit::fit_surface(r.grid, p);
-        try
-        {
-            check(f.surface);
-        }
-        catch (const Error&)
-        {
-            __builtin_trap();
-        }
+        check(f.surface);
     }
     catch (const Error&)
     {

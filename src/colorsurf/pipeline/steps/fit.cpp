@@ -52,20 +52,23 @@ std::vector<std::uint32_t> distinct_points(const ScanCloud& cloud, std::size_t l
     return out;
 }
 
-std::optional<Rgb8> mean_color(const ScanCloud& cloud, std::span<const std::uint32_t> points)
+// The mean color of the n points index(0) .. index(n - 1), when the cloud has colors.
+template <class Index>
+std::optional<Rgb8> mean_color(const ScanCloud& cloud, std::size_t n, Index index)
 {
-    if (!cloud.has_colors() || points.empty())
+    if (!cloud.has_colors() || n == 0)
         return std::nullopt;
     double r = 0, g = 0, b = 0;
-    for (const std::uint32_t i : points)
+    for (std::size_t k = 0; k < n; ++k)
     {
-        r += cloud.colors[i].r;
-        g += cloud.colors[i].g;
-        b += cloud.colors[i].b;
+        const Rgb8 c = cloud.colors[index(k)];
+        r += c.r;
+        g += c.g;
+        b += c.b;
     }
-    const double n = double(points.size());
-    return Rgb8{std::uint8_t(std::lround(r / n)), std::uint8_t(std::lround(g / n)),
-                std::uint8_t(std::lround(b / n))};
+    const double count = double(n);
+    return Rgb8{std::uint8_t(std::lround(r / count)), std::uint8_t(std::lround(g / count)),
+                std::uint8_t(std::lround(b / count))};
 }
 
 void fit_lines(const ScanCloud& cloud, const FitStepParams& p, FitRun& run)
@@ -125,7 +128,8 @@ void fit_lines(const ScanCloud& cloud, const FitStepParams& p, FitRun& run)
             continue;
         }
         fit::CurveFit& f = *fits[k];
-        f.curve.color = mean_color(cloud, points[k]);
+        const std::vector<std::uint32_t>& line = points[k];
+        f.curve.color = mean_color(cloud, line.size(), [&line](std::size_t j) { return line[j]; });
         run.control_points += f.curve.control.size();
         const std::size_t interior = points[k].size() > 2 ? points[k].size() - 2 : 0;
         sum += f.error.mean * double(interior);
@@ -153,10 +157,7 @@ void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& ru
 {
     fit::Resampling r = fit::resample_lines(cloud, p.columns, cloud.mode == ScanMode::Rotating);
     fit::SurfaceFit f = fit::fit_surface(r.grid, p.fit, progress);
-    std::vector<std::uint32_t> all(cloud.size());
-    for (std::size_t i = 0; i < all.size(); ++i)
-        all[i] = std::uint32_t(i);
-    f.surface.color = mean_color(cloud, all);
+    f.surface.color = mean_color(cloud, cloud.size(), [](std::size_t i) { return i; });
     run.control_points = f.surface.control.size();
     run.error = f.error;
     run.resolved = f.resolved_u;
