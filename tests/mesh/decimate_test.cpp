@@ -72,6 +72,7 @@ TEST(Decimate, ASphereMeetsTheFaceCountExactlyWithNoFlipAndStaysClosedAndManifol
     for (const std::uint32_t faces : {2000u, 500u, 100u})
         for (const DecimateColor color : {DecimateColor::Quadric, DecimateColor::Mean})
         {
+            SCOPED_TRACE(std::to_string(faces) + " faces, " + std::string(to_word(color)));
             TriMesh m = input;
             const auto r = mesh::decimate(m, {.faces = faces, .color = color});
             EXPECT_EQ(m.face_count(), faces) << to_word(color);
@@ -264,6 +265,53 @@ TEST(Decimate, TinyDegenerateNonManifoldAndColorlessInputsAreHandled)
     TriMesh none = one;
     EXPECT_THROW((void)mesh::decimate(none, {}), InvalidInput) << "no limit set";
     EXPECT_THROW((void)mesh::decimate(none, {.ratio = 2.0}), InvalidInput);
+}
+
+TEST(Decimate, ABowtieVertexAndAFlippedFaceAreLockedAndTheRestDecimated)
+{
+    // Two bumpy grids touching at one corner vertex (two fans there), and a third grid with one
+    // face turned against its neighbours.
+    TriMesh a = bumpy_grid(10), b = bumpy_grid(10), c = bumpy_grid(10);
+    TriMesh m = a;
+    const auto n = static_cast<std::uint32_t>(a.vertex_count());
+    const std::uint32_t corner = n - 1; // a's last corner is b's first
+    for (const Vec3f& p : b.positions)
+        m.positions.push_back(p + a.positions[corner] - b.positions[0]);
+    for (const Face& f : b.faces)
+    {
+        Face g = f;
+        for (std::uint32_t& v : g)
+            v = v == 0 ? corner : v + n;
+        m.faces.push_back(g);
+    }
+    const auto base = static_cast<std::uint32_t>(m.vertex_count());
+    for (const Vec3f& p : c.positions)
+        m.positions.push_back(p + Vec3f(0, 30, 0)); // c, away from a and b
+    for (const Face& f : c.faces)
+        m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+    const std::size_t flipped = m.face_count() - c.face_count() / 2;
+    std::swap(m.faces[flipped][1], m.faces[flipped][2]);
+    const Face odd = m.faces[flipped];
+    const Vec3f bowtie = m.positions[corner];
+    m.colors.assign(m.vertex_count(), Rgb8{90, 160, 40});
+
+    const std::size_t before = m.face_count();
+    const auto r = mesh::decimate(m, {.ratio = 0.3});
+    EXPECT_EQ(r.stats.kept_faces, 4u) << "the flipped face and the three whose edges it repeats";
+    EXPECT_EQ(r.stats.locked_vertices, 7u) << "their six corners and the bowtie";
+    EXPECT_LT(m.face_count(), before / 2);
+    const Vec3f shift(0, 30, 0);
+    const std::array<Vec3f, 3> odd_at{c.positions[odd[0] - base] + shift,
+                                      c.positions[odd[1] - base] + shift,
+                                      c.positions[odd[2] - base] + shift};
+    bool corner_kept = false, odd_kept = false;
+    for (const Vec3f& p : m.positions)
+        corner_kept = corner_kept || p == bowtie;
+    for (const Face& f : m.faces)
+        odd_kept = odd_kept || std::array<Vec3f, 3>{m.positions[f[0]], m.positions[f[1]],
+                                                    m.positions[f[2]]} == odd_at;
+    EXPECT_TRUE(corner_kept) << "the bowtie vertex does not move";
+    EXPECT_TRUE(odd_kept) << "the flipped face is still there, as it came";
 }
 
 TEST(Decimate, SameResultForAnyThreadCount)

@@ -1,18 +1,19 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/mesh/decimate.h"
 
+#include "colorsurf/core/channels.h"
 #include "colorsurf/core/error.h"
-#include "colorsurf/core/half_edge_mesh.h"
-#include "colorsurf/mesh/adjacency.h"
 #include "colorsurf/mesh/normals.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <queue>
+#include <span>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <unordered_set>
+#include <tbb/parallel_sort.h>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace colorsurf::mesh
@@ -40,7 +41,7 @@ constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200
 constexpr double kMinCos = 0.5;
 
 // Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c, A symmetric and
-// kept as its upper triangle (N = 6: 28 doubles, not 43).
+// kept as its upper triangle. The geometry quadric (N = 3); with colors, ColorQuadric.
 template <int N>
 struct Quadric
 {
@@ -118,291 +119,581 @@ struct Quadric
     }
 };
 
-// The squared distance to the plane of triangle (p, q, r) in N dimensions (Garland & Heckbert
-// 1998: A = I - e1 e1' - e2 e2' for an orthonormal basis e1, e2 of the triangle), times weight.
-template <int N>
-Quadric<N> face_quadric(const typename Quadric<N>::Vec& p, const typename Quadric<N>::Vec& q,
-                        const typename Quadric<N>::Vec& r, double weight)
+// The squared distance to the plane through p with unit normal n (geometry only), times weight,
+// added to q (either quadric kind).
+template <class Q>
+void add_plane(Q& q, const Vec3d& p, const Vec3d& n, double weight)
 {
-    using Vec = typename Quadric<N>::Vec;
-    Quadric<N> out;
-    Vec e1 = q - p;
-    const double l1 = e1.norm();
-    if (!(l1 > 0.0))
-        return out;
-    e1 /= l1;
-    Vec e2 = r - p;
-    e2 -= e2.dot(e1) * e1;
-    const double l2 = e2.norm();
-    if (!(l2 > 0.0))
-        return out;
-    e2 /= l2;
-    const double p1 = p.dot(e1), p2 = p.dot(e2);
-    for (int i = 0; i < N; ++i)
-        for (int j = i; j < N; ++j)
-            out.a[Quadric<N>::at(i, j)] = weight * (double(i == j) - e1[i] * e1[j] - e2[i] * e2[j]);
-    out.b = weight * (p1 * e1 + p2 * e2 - p);
-    out.c = weight * (p.dot(p) - p1 * p1 - p2 * p2);
-    return out;
-}
-
-// The squared distance to the plane through p with unit normal n (geometry only), times weight.
-template <int N>
-Quadric<N> plane_quadric(const Vec3d& p, const Vec3d& n, double weight)
-{
-    Quadric<N> out;
     const double d = -n.dot(p);
     for (int i = 0; i < 3; ++i)
         for (int j = i; j < 3; ++j)
-            out.a[Quadric<N>::at(i, j)] = weight * n[i] * n[j];
-    out.b.template head<3>() = weight * d * n;
-    out.c = weight * d * d;
+            q.a[Q::at(i, j)] += weight * n[i] * n[j];
+    q.b.template head<3>() += weight * d * n;
+    q.c += weight * d * d;
+}
+
+// The squared distance to the plane of triangle (p, q, r), times weight.
+Quadric<3> face_quadric(const Vec3d& p, const Vec3d& q, const Vec3d& r, double weight)
+{
+    Quadric<3> out;
+    const Vec3d n = (q - p).cross(r - p);
+    if (n.norm() > 0.0)
+        add_plane(out, p, n.normalized(), weight);
     return out;
 }
 
-// The decimation of one half-edge mesh with N-dimensional quadrics (3: geometry, 6: with color).
+// Hoppe's (1999) quadric of position x and color s (3 + 3): the squared distance of x to a
+// face's plane plus, for each color channel j, (s_j - g_j.x - d_j)^2, the channel's linear
+// interpolation over the face (gradient g_j in the face's plane). Its color block is a multiple
+// of the identity, so it is kept as 23 numbers and minimized by a 3x3 solve (the color at the
+// best position follows), where Garland-Heckbert's 6-D quadric takes 28 numbers and a 6x6 solve.
+//   error(x, s) = x'Px + 2x'Gs + a s's + 2bx'x + 2bs's + c
+struct ColorQuadric
+{
+    using Vec = Eigen::Matrix<double, 6, 1>;
+    static constexpr int at(int i, int j) { return Quadric<3>::at(i, j); }
+    std::array<double, 6> a{};                   // P, packed as Quadric<3>'s
+    Eigen::Matrix3d g = Eigen::Matrix3d::Zero(); // G: column j for color channel j
+    double area = 0.0;                           // the color block's scale
+    Vec b = Vec::Zero();                         // (bx, bs)
+    double c = 0.0;
+
+    ColorQuadric& operator+=(const ColorQuadric& o)
+    {
+        for (int k = 0; k < 6; ++k)
+            a[k] += o.a[k];
+        g += o.g;
+        area += o.area;
+        b += o.b;
+        c += o.c;
+        return *this;
+    }
+    double trace() const { return a[at(0, 0)] + a[at(1, 1)] + a[at(2, 2)] + 3.0 * area; }
+    double error(const Vec& z) const
+    {
+        const double x0 = z[0], x1 = z[1], x2 = z[2];
+        const Vec3d s = z.tail<3>();
+        const double px = a[0] * x0 * x0 + a[3] * x1 * x1 + a[5] * x2 * x2 +
+                          2.0 * (a[1] * x0 * x1 + a[2] * x0 * x2 + a[4] * x1 * x2);
+        const Vec3d gs = g * s;
+        const double e = px + 2.0 * (x0 * gs[0] + x1 * gs[1] + x2 * gs[2]) +
+                         area * s.squaredNorm() + 2.0 * b.dot(z) + c;
+        return std::max(0.0, e);
+    }
+    // The minimizer of error(z) + hair |z - pull|^2: the color eliminated (its block is
+    // (area + hair) I), then the 3x3 Schur complement by a Cholesky factorization (false when
+    // it is not positive definite).
+    bool minimize(double hair, const Vec& pull, Vec& z) const
+    {
+        const double w = area + hair;
+        if (!(w > 0.0))
+            return false;
+        const Vec3d bs = b.tail<3>() - hair * pull.tail<3>();
+        const Eigen::Matrix3d ggt = g * g.transpose() / w;
+        const Vec3d rhs = -(b.head<3>() - hair * pull.head<3>() - g * bs / w);
+        const double m00 = a[0] + hair - ggt(0, 0), m01 = a[1] - ggt(0, 1), m02 = a[2] - ggt(0, 2),
+                     m11 = a[3] + hair - ggt(1, 1), m12 = a[4] - ggt(1, 2),
+                     m22 = a[5] + hair - ggt(2, 2);
+        if (!(m00 > 0.0))
+            return false;
+        const double l00 = std::sqrt(m00), l10 = m01 / l00, l20 = m02 / l00;
+        const double d1 = m11 - l10 * l10;
+        if (!(d1 > 0.0))
+            return false;
+        const double l11 = std::sqrt(d1), l21 = (m12 - l20 * l10) / l11;
+        const double d2 = m22 - l20 * l20 - l21 * l21;
+        if (!(d2 > 0.0))
+            return false;
+        const double l22 = std::sqrt(d2);
+        const double y0 = rhs[0] / l00, y1 = (rhs[1] - l10 * y0) / l11,
+                     y2 = (rhs[2] - l20 * y0 - l21 * y1) / l22;
+        const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11,
+                     x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+        const Vec3d x(x0, x1, x2);
+        if (!x.allFinite())
+            return false;
+        z.head<3>() = x;
+        z.tail<3>() = -(g.transpose() * x + bs) / w;
+        return true;
+    }
+};
+
+// Hoppe's quadric of triangle (p, q, r), positions and colors (head and tail), times weight.
+ColorQuadric face_quadric(const ColorQuadric::Vec& p, const ColorQuadric::Vec& q,
+                          const ColorQuadric::Vec& r, double weight)
+{
+    ColorQuadric out;
+    const Vec3d x0 = p.head<3>(), e1 = q.head<3>() - x0, e2 = r.head<3>() - x0;
+    const Vec3d n = e1.cross(e2);
+    const double nn = n.squaredNorm();
+    if (!(nn > 0.0))
+        return out;
+    add_plane(out, x0, n / std::sqrt(nn), weight);
+    const Vec3d along1 = e2.cross(n) / nn, along2 = n.cross(e1) / nn; // g = ds1 along1 + ds2 along2
+    for (int j = 0; j < 3; ++j)
+    {
+        const double s0 = p[3 + j];
+        const Vec3d grad = (q[3 + j] - s0) * along1 + (r[3 + j] - s0) * along2;
+        const double d = s0 - grad.dot(x0);
+        for (int i = 0; i < 3; ++i)
+            for (int k = i; k < 3; ++k)
+                out.a[ColorQuadric::at(i, k)] += weight * grad[i] * grad[k];
+        out.g.col(j) = -weight * grad;
+        out.b.head<3>() += weight * d * grad;
+        out.b[3 + j] = -weight * d;
+        out.c += weight * d * d;
+    }
+    out.area = weight;
+    return out;
+}
+
+// The faces of a decimation and, for each vertex, the list of its live faces (in `pool`, from
+// first[v], count[v] long). A merged vertex's new list goes to the end of the pool; the pool is
+// compacted between passes when the dead lists outweigh the live ones.
+struct Fans
+{
+    std::vector<Face> faces; // a collapsed face has faces[f][0] == kDead
+    std::vector<std::uint32_t> first, count, pool;
+    std::size_t live_entries = 0; // sum of count
+
+    static constexpr std::uint32_t kDead = ~std::uint32_t(0);
+
+    std::span<const std::uint32_t> of(std::uint32_t v) const
+    {
+        return {pool.data() + first[v], count[v]};
+    }
+    static bool has(const Face& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+    // The two vertices after v in face t, counter-clockwise: t = (v, next, prev).
+    static std::array<std::uint32_t, 2> after(const Face& t, std::uint32_t v)
+    {
+        const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+        return {t[(k + 1) % 3], t[(k + 2) % 3]};
+    }
+    // How many of a's faces hold b (two on an inner edge, one on a border edge).
+    std::uint32_t edge_faces(std::uint32_t a, std::uint32_t b) const
+    {
+        std::uint32_t n = 0;
+        for (const std::uint32_t f : of(a))
+            n += has(faces[f], b);
+        return n;
+    }
+    void remove(std::uint32_t v, std::uint32_t f)
+    {
+        std::uint32_t* list = pool.data() + first[v];
+        for (std::uint32_t i = 0; i < count[v]; ++i)
+            if (list[i] == f)
+            {
+                list[i] = list[--count[v]];
+                --live_entries;
+                return;
+            }
+    }
+    void compact()
+    {
+        std::vector<std::uint32_t> fresh;
+        fresh.reserve(live_entries + live_entries / 2);
+        for (std::size_t v = 0; v < first.size(); ++v)
+        {
+            const auto list = of(std::uint32_t(v));
+            first[v] = static_cast<std::uint32_t>(fresh.size());
+            fresh.insert(fresh.end(), list.begin(), list.end());
+        }
+        pool = std::move(fresh);
+    }
+};
+
+// Each vertex's faces (degenerate faces in none: they are kept as they came).
+Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
+{
+    Fans fans;
+    fans.faces = faces;
+    fans.first.assign(vertices + 1, 0);
+    fans.count.assign(vertices, 0);
+    auto proper = [](const Face& t) { return t[0] != t[1] && t[1] != t[2] && t[0] != t[2]; };
+    for (const Face& t : faces)
+        if (proper(t))
+            for (const std::uint32_t v : t)
+                ++fans.first[v + 1];
+    for (std::size_t v = 0; v < vertices; ++v)
+        fans.first[v + 1] += fans.first[v];
+    fans.pool.resize(fans.first[vertices]);
+    fans.live_entries = fans.pool.size();
+    for (std::size_t f = 0; f < faces.size(); ++f)
+        if (proper(faces[f]))
+            for (const std::uint32_t v : faces[f])
+                fans.pool[fans.first[v] + fans.count[v]++] = static_cast<std::uint32_t>(f);
+    fans.first.pop_back();
+    return fans;
+}
+
+// Faces the collapses leave alone: degenerate ones, and those on an edge with more than two
+// faces or whose direction another face of the edge repeats (orientations that disagree).
+std::vector<std::uint8_t> faces_to_keep(const Fans& fans)
+{
+    std::vector<std::uint8_t> keep(fans.faces.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fans.faces.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          for (std::size_t f = r.begin(); f != r.end(); ++f)
+                          {
+                              const Face& t = fans.faces[f];
+                              if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+                              {
+                                  keep[f] = 1;
+                                  continue;
+                              }
+                              for (int k = 0; k < 3 && !keep[f]; ++k)
+                              {
+                                  const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+                                  std::uint32_t on_edge = 0, same_way = 0;
+                                  for (const std::uint32_t g : fans.of(a))
+                                  {
+                                      const Face& s = fans.faces[g];
+                                      if (Fans::has(s, b))
+                                      {
+                                          ++on_edge;
+                                          same_way += Fans::after(s, a)[0] == b;
+                                      }
+                                  }
+                                  keep[f] = on_edge > 2 || same_way > 1;
+                              }
+                          }
+                      });
+    return keep;
+}
+
+// v's faces form one fan (a disk, or a half-disk at a border), and whether it is on a border.
+// v's edges are known to be manifold (faces_to_keep). `by_next` and `by_prev` are scratch.
+struct FanShape
+{
+    bool single = true;
+    bool border = false;
+};
+using FaceAt = std::pair<std::uint32_t, std::uint32_t>; // (a vertex, a face's place in v's list)
+FanShape fan_shape(const Fans& fans, std::uint32_t v, std::vector<FaceAt>& by_next,
+                   std::vector<FaceAt>& by_prev)
+{
+    const auto list = fans.of(v);
+    FanShape shape;
+    if (list.empty())
+        return shape;
+    by_next.clear();
+    by_prev.clear();
+    for (std::uint32_t i = 0; i < list.size(); ++i)
+    {
+        const auto [next, prev] = Fans::after(fans.faces[list[i]], v);
+        by_next.emplace_back(next, i);
+        by_prev.emplace_back(prev, i);
+    }
+    std::sort(by_next.begin(), by_next.end());
+    std::sort(by_prev.begin(), by_prev.end());
+    auto find = [](const std::vector<FaceAt>& in, std::uint32_t w)
+    {
+        const auto it = std::lower_bound(in.begin(), in.end(), FaceAt(w, 0));
+        return it != in.end() && it->first == w ? it->second : Fans::kDead;
+    };
+    // The face across face i's edge (v, prev): the one whose next vertex that is.
+    auto across = [&](std::uint32_t i)
+    { return find(by_next, Fans::after(fans.faces[list[i]], v)[1]); };
+    std::uint32_t ends = 0, start = 0;
+    for (std::uint32_t i = 0; i < list.size(); ++i)
+        ends += across(i) == Fans::kDead;
+    shape.border = ends > 0;
+    if (ends > 1)
+    {
+        shape.single = false; // two border runs meet at v
+        return shape;
+    }
+    if (ends == 1) // start where the run begins: the face whose next edge is on the border
+        for (std::uint32_t i = 0; i < list.size(); ++i)
+            if (find(by_prev, Fans::after(fans.faces[list[i]], v)[0]) == Fans::kDead)
+                start = i;
+    std::uint32_t at = start, steps = 0;
+    do
+    {
+        ++steps;
+        at = across(at);
+    } while (at != Fans::kDead && at != start && steps <= list.size());
+    shape.single = steps == list.size();
+    return shape;
+}
+
+// The decimation with N-dimensional quadrics (3: geometry, 6: with color), in passes: every
+// pass takes the cheapest collapses in order, at most one per vertex (a collapse changes the
+// cost of its merged vertex's edges only), each checked against the mesh as it is then; the
+// edges round the merged vertices are planned again for the next pass. A pass stops at half the
+// faces still to go or at 1.5 times the cost of the collapse that would reach them (Garland–
+// Heckbert's order, a pass at a time, as meshoptimizer does).
 template <int N>
 class Decimator
 {
 public:
-    using Q = Quadric<N>;
+    using Q = std::conditional_t<N == 6, ColorQuadric, Quadric<3>>;
     using Vec = typename Q::Vec;
 
-    Decimator(HalfEdgeMesh& m, const std::vector<std::uint8_t>& locked, const DecimateParams& p,
+    Decimator(TriMesh& mesh, Fans& fans, const std::vector<std::uint8_t>& locked,
+              const std::vector<std::uint8_t>& border, const DecimateParams& p,
               DecimateStats& stats)
-        : m_(m)
+        : mesh_(mesh)
+        , fans_(fans)
         , locked_(locked)
+        , border_(border)
         , p_(p)
         , stats_(stats)
     {
+        const std::size_t n = mesh.vertex_count();
         // Coordinates about the centre, colors in units of the mean edge length.
         Vec3d lo = Vec3d::Constant(1e300), hi = -lo;
-        for (std::size_t v = 0; v < m.positions.size(); ++v)
-            if (!m.vertex_deleted[v])
-            {
-                lo = lo.cwiseMin(m.positions[v].cast<double>());
-                hi = hi.cwiseMax(m.positions[v].cast<double>());
-            }
-        centre_ = m.positions.empty() ? Vec3d::Zero() : Vec3d(0.5 * (lo + hi));
-        double edges = 0.0, length = 0.0, area = 0.0;
+        for (const Vec3f& q : mesh.positions)
+        {
+            lo = lo.cwiseMin(q.cast<double>());
+            hi = hi.cwiseMax(q.cast<double>());
+        }
+        centre_ = n == 0 ? Vec3d::Zero() : Vec3d(0.5 * (lo + hi));
+        double length = 0.0, area = 0.0;
         std::size_t faces = 0;
-        for (std::size_t h = 0; h < m.to.size(); ++h)
-            if (!m.halfedge_deleted[h])
+        for (const Face& t : fans.faces)
+            if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
             {
-                length += double((m.positions[m.to[h]] - m.positions[m.from(h)]).norm());
-                edges += 1.0;
-            }
-        for (std::size_t f = 0; f < m.face_halfedge.size(); ++f)
-            if (!m.face_deleted[f])
-            {
-                area += face_area(std::uint32_t(f));
+                for (int k = 0; k < 3; ++k)
+                    length +=
+                        double((mesh.positions[t[(k + 1) % 3]] - mesh.positions[t[k]]).norm());
+                area += face_area(t);
                 ++faces;
             }
-        const double edge = edges > 0 ? length / edges : 1.0;
+        const double edge = faces > 0 ? length / double(3 * faces) : 1.0;
         penalty_ = edge * edge;
         // With colors in the quadrics the collapses keep color edges already; the cost made
         // them worse there (the sample at 10 %: Hausdorff 1.00 -> 1.67, color error equal).
-        boundary_ = p.color_boundary && p.color == DecimateColor::Mean && !m.colors.empty();
-        flagged_ = std::any_of(m.flags.begin(), m.flags.end(),
+        boundary_ = p.color_boundary && p.color == DecimateColor::Mean && mesh.has_colors();
+        flagged_ = std::any_of(mesh.flags.begin(), mesh.flags.end(),
                                [](std::uint8_t f) { return f & vertex_flag::color_boundary; });
-        border_.assign(m.positions.size(), 0);
-        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(
-                              0, static_cast<std::uint32_t>(m.positions.size()), 4096),
-                          [&](const tbb::blocked_range<std::uint32_t>& r)
-                          {
-                              for (std::uint32_t v = r.begin(); v != r.end(); ++v)
-                                  border_[v] = !m.vertex_deleted[v] && m.is_boundary_vertex(v);
-                          });
-        find_color_boundary();
         mean_area_ = faces > 0 && area > 0 ? area / double(faces) : 1.0;
         color_scale_ = p.color_weight * edge / 255.0;
+        touched_.assign(n, 0);
+        mark_.assign(n, 0);
+        find_color_boundary();
         build_quadrics();
     }
 
-    // Collapses until the face count reaches `target` or the cheapest collapse costs more
+    // Collapses until the face count reaches `target` or the cheapest collapse left costs more
     // than max_error (as a distance). `live_faces` counts every face of the result.
-    //
-    // The heap is lazy: a collapse does not re-plan the edges round the merged vertex, it marks
-    // them stale. Their queued costs are lower bounds (a merged quadric is the sum of two, each
-    // >= 0), so a stale edge popped is planned again and either is still the cheapest (collapsed)
-    // or goes back with its new cost: the same order as re-planning every edge at once, for a
-    // fraction of the plans. Where a cost can fall (a merge takes an edge off a color boundary)
-    // the edges are re-planned at once instead, and before stopping at max_error every stale edge
-    // is, so that none cheaper than the limit is left.
     void run(std::size_t live_faces, std::size_t target, const Progress* progress)
     {
-        if (m_.to.size() >= (std::size_t(1) << 31))
-            throw InvalidInput("decimate: more than 2^31 half-edges");
-        // Every edge's first plan, in parallel (each reads the mesh only), then one heap.
-        std::vector<Entry> first(m_.to.size(), Entry{-1.0f, 0, 0});
-        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(m_.to.size()), 4096),
-                          [&](const tbb::blocked_range<std::uint32_t>& r)
-                          {
-                              for (std::uint32_t h = r.begin(); h != r.end(); ++h)
-                              {
-                                  Plan plan;
-                                  if (h < m_.opposite[h] && !m_.halfedge_deleted[h] &&
-                                      planned(h, plan))
-                                      first[h] = entry(h, plan);
-                              }
-                          });
-        std::erase_if(first, [](const Entry& e) { return e.cost < 0.0f; });
-        state_.assign(m_.to.size(), 0);
-        // An edge has more than one heap entry only where costs can fall (the boundary cost) or
-        // stale edges are refreshed (max_error): then the live entry is told by its cost.
-        track_ = boundary_ || p_.max_error > 0;
-        if (track_)
-            cost_.assign(m_.to.size(), 0.0f);
-        for (const Entry& e : first)
-        {
-            state_[e.edge] = kQueued | (e.across ? kAcross : 0);
-            if (track_)
-                cost_[e.edge] = e.cost;
-        }
-        heap_ = std::priority_queue<Entry>(std::less<Entry>(), std::move(first));
         const std::size_t start = live_faces;
         const double max_cost = p_.max_error > 0 ? p_.max_error * p_.max_error
                                                  : std::numeric_limits<double>::infinity();
-        while (live_faces > target && !heap_.empty())
+        std::vector<std::uint32_t> all;
+        all.reserve(mesh_.vertex_count());
+        for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
+            if (!locked_[v] && fans_.count[v] > 0)
+                all.push_back(v);
+        std::vector<Candidate> list = candidates(all, /*pass=*/0);
+        std::vector<std::uint32_t> merged; // the vertices merged into in this pass
+        std::uint32_t pass = 0;
+        while (live_faces > target && !list.empty())
         {
-            const Entry e = heap_.top();
-            const std::uint32_t h = e.edge;
-            if (!(state_[h] & kQueued) ||
-                (track_ && (e.cost != cost_[h] || e.across != bool(state_[h] & kAcross))))
-            {
-                heap_.pop(); // replaced by a later entry of the same edge
-                continue;
-            }
-            if (total_cost(e.cost, e.across) > max_cost)
-            {
-                if (stale_.empty())
-                    break; // every other cost is at least this
-                refresh(); // stale costs are lower bounds only: know them before stopping
-                continue;
-            }
-            heap_.pop();
-            state_[h] = 0;
-            if (m_.halfedge_deleted[h] || m_.opposite[h] < h)
-                continue; // gone, or no longer the edge's key (its key was queued instead)
-            Plan plan;
-            if (!planned(h, plan))
-                continue;
-            if (const Entry now = entry(h, plan); now < e && !heap_.empty() && now < heap_.top())
-            {
-                queue(h, plan); // dearer than it was: back in line
-                continue;
-            }
-            if (total_cost(plan.cost, plan.across) > max_cost)
-                continue;
-            if (!is_collapse_ok(m_, plan.h))
-            {
-                ++stats_.rejected_topology;
-                continue;
-            }
-            if (collapse_flips(m_, plan.h, plan.position, kMinCos))
-            {
-                ++stats_.rejected_flip;
-                continue;
-            }
-            const std::uint32_t keep = m_.to[plan.h], gone = m_.from(plan.h);
-            const std::size_t removed = std::size_t(!m_.is_boundary(plan.h)) +
-                                        std::size_t(!m_.is_boundary(m_.opposite[plan.h]));
-            collapse_edge(m_, plan.h);
-            m_.positions[keep] = plan.position;
-            if (!m_.colors.empty())
-                m_.colors[keep] = plan.color;
-            quadric_[keep] += quadric_[gone];
-            color_boundary_[keep] |= color_boundary_[gone];
-            if (flagged_)
-                m_.flags[keep] |= m_.flags[gone] & vertex_flag::color_boundary;
-            border_[keep] |= border_[gone]; // a collapse makes no new border vertex
-            live_faces -= removed;
-            ++stats_.collapses;
-            stats_.boundary_collapses += plan.across;
-            stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
-            m_.for_each_outgoing(keep, [&](std::uint32_t g) { touch(g); });
-            if ((stats_.collapses & 4095) == 0)
-                report(progress, "decimate", start - live_faces, start - target);
+            ++pass;
+            merged.clear();
+            const std::size_t goal = std::max<std::size_t>(1, (live_faces - target + 1) / 2);
+            const Candidate limit = list[std::min(goal, list.size() - 1)];
+            bool bounded = goal < list.size();
+            for (int attempt = 0; attempt < 2 && merged.empty(); ++attempt, bounded = false)
+                for (std::size_t i = 0; i < list.size(); ++i)
+                {
+                    const Candidate& c = list[i];
+                    if (i + kAhead < list.size())
+                        prefetch(list[i + kAhead]);
+                    if (live_faces <= target || merged.size() >= goal)
+                        break;
+                    if (total_cost(c.cost, c.across) > max_cost)
+                        break;
+                    if (bounded && (c.across > limit.across ||
+                                    (c.across == limit.across && c.cost > 1.5f * limit.cost)))
+                        break;
+                    if (touched_[c.gone] == pass || touched_[c.keep] == pass)
+                        continue;
+                    const Plan plan = c.plan();
+                    if (!collapse_ok(plan.gone, plan.keep))
+                    {
+                        ++stats_.rejected_topology;
+                        continue;
+                    }
+                    if (flips(plan.gone, plan.keep, plan.position))
+                    {
+                        ++stats_.rejected_flip;
+                        continue;
+                    }
+                    live_faces -= collapse(plan);
+                    touched_[plan.gone] = touched_[plan.keep] = pass;
+                    merged.push_back(plan.keep);
+                }
+            if (merged.empty())
+                break; // nothing within the limits can collapse
+            // Next pass: the edges of the merged vertices planned again, the others as they were.
+            std::erase_if(list, [&](const Candidate& c)
+                          { return touched_[c.gone] == pass || touched_[c.keep] == pass; });
+            std::sort(merged.begin(), merged.end()); // planned in memory order
+            std::vector<Candidate> fresh = candidates(merged, pass);
+            std::vector<Candidate> next(list.size() + fresh.size());
+            std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(), next.begin());
+            list = std::move(next);
+            if (fans_.pool.size() > 3 * fans_.live_entries + 1024)
+                fans_.compact();
+            report(progress, "decimate", start - live_faces, start - target);
         }
         stats_.reached_target = target == 0 || live_faces <= target; // 0: max_error alone
     }
 
 private:
-    // A queued collapse, 8 bytes (the heap of a 1M-vertex mesh holds 3M): collapses across a
-    // color boundary come after all others, then the cheapest first.
-    struct Entry
-    {
-        float cost;
-        std::uint32_t edge : 31;
-        std::uint32_t across : 1;
-        bool operator<(const Entry& o) const // std::priority_queue is a max-heap: "pops later"
-        {
-            if (across != o.across)
-                return across > o.across;
-            return cost != o.cost ? cost > o.cost : edge > o.edge;
-        }
-    };
     struct Plan
     {
-        std::uint32_t h = 0; // collapse from(h) into to[h]
+        std::uint32_t gone = 0, keep = 0;
         Vec3f position;
         Rgb8 color{};
         double cost = 0.0;   // the quadric error
         bool across = false; // across a color boundary: costs penalty_ more
     };
-
-    static Entry entry(std::uint32_t key, const Plan& plan)
+    // A planned collapse of `gone` into `keep`: collapses across a color boundary come after all
+    // others, then the cheapest first, then by vertices (a total order: the same list for any
+    // thread count).
+    struct Candidate
     {
-        return {float(plan.cost), key, plan.across ? 1u : 0u};
+        float cost;
+        std::uint32_t gone, keep;
+        Vec3f position;
+        Rgb8 color;
+        bool across;
+        Candidate() = default;
+        explicit Candidate(const Plan& p)
+            : cost(float(p.cost))
+            , gone(p.gone)
+            , keep(p.keep)
+            , position(p.position)
+            , color(p.color)
+            , across(p.across)
+        {
+        }
+        Plan plan() const { return {gone, keep, position, color, double(cost), across}; }
+        bool operator<(const Candidate& o) const
+        {
+            if (across != o.across)
+                return across < o.across;
+            if (cost != o.cost)
+                return cost < o.cost;
+            const auto a = std::minmax(gone, keep), b = std::minmax(o.gone, o.keep);
+            return a < b;
+        }
+    };
+
+    // The walk through a pass is in cost order, all over memory: what a collapse reads first is
+    // fetched kAhead candidates before.
+    static constexpr std::size_t kAhead = 6;
+    void prefetch(const Candidate& c) const
+    {
+        for (const std::uint32_t v : {c.gone, c.keep})
+        {
+            const char* q = reinterpret_cast<const char*>(&quadric_[v]);
+            for (std::size_t at = 0; at < sizeof(Q); at += 64)
+                __builtin_prefetch(q + at);
+            __builtin_prefetch(&mesh_.positions[v]);
+            __builtin_prefetch(&fans_.first[v]);
+            __builtin_prefetch(&fans_.count[v]);
+            __builtin_prefetch(&touched_[v]);
+            __builtin_prefetch(fans_.pool.data() + fans_.first[v]);
+        }
     }
+
     // The cost counted against max_error: the quadric error, and the penalty when across.
     double total_cost(double cost, bool across) const { return cost + (across ? penalty_ : 0.0); }
+
+    // The collapses of the edges of `from` (vertex v to each neighbour w; once an edge, the
+    // smaller vertex's, when both are in `from` — told by touched_ == pass, or all at pass 0),
+    // planned in parallel and sorted.
+    std::vector<Candidate> candidates(const std::vector<std::uint32_t>& from, std::uint32_t pass)
+    {
+        constexpr std::size_t kChunk = 2048;
+        const std::size_t chunks = (from.size() + kChunk - 1) / kChunk;
+        std::vector<std::vector<Candidate>> parts(chunks);
+        tbb::parallel_for(
+            std::size_t(0), chunks,
+            [&](std::size_t c)
+            {
+                std::vector<std::uint32_t> near;
+                auto& out = parts[c];
+                for (std::size_t i = c * kChunk; i < std::min(from.size(), (c + 1) * kChunk); ++i)
+                {
+                    const std::uint32_t v = from[i];
+                    near.clear();
+                    for (const std::uint32_t f : fans_.of(v))
+                        for (const std::uint32_t w : Fans::after(fans_.faces[f], v))
+                            near.push_back(w);
+                    std::sort(near.begin(), near.end());
+                    near.erase(std::unique(near.begin(), near.end()), near.end());
+                    for (const std::uint32_t w : near)
+                    {
+                        const bool both = pass == 0 ? !locked_[w] : touched_[w] == pass;
+                        if (both && w < v)
+                            continue;
+                        Plan plan;
+                        if (planned(v, w, plan))
+                            out.emplace_back(plan);
+                    }
+                }
+            });
+        std::size_t total = 0;
+        for (const auto& part : parts)
+            total += part.size();
+        std::vector<Candidate> out;
+        out.reserve(total);
+        for (const auto& part : parts)
+            out.insert(out.end(), part.begin(), part.end());
+        tbb::parallel_sort(out.begin(), out.end());
+        return out;
+    }
 
     // The two colors are more than tau apart.
     bool crosses_boundary(std::uint32_t u, std::uint32_t v) const
     {
-        return boundary_ && color_distance(m_.colors[u], m_.colors[v], p_.color_metric) > p_.tau;
+        return boundary_ &&
+               color_distance(mesh_.colors[u], mesh_.colors[v], p_.color_metric) > p_.tau;
     }
 
     // A vertex is on a color boundary when the scan said so (its flag) or a neighbour's color
     // is more than tau away.
     void find_color_boundary()
     {
-        color_boundary_.assign(m_.positions.size(), 0);
+        color_boundary_.assign(mesh_.vertex_count(), 0);
         if (!boundary_)
             return;
         tbb::parallel_for(
-            tbb::blocked_range<std::uint32_t>(0, static_cast<std::uint32_t>(m_.positions.size()),
-                                              4096),
+            tbb::blocked_range<std::uint32_t>(0, std::uint32_t(mesh_.vertex_count()), 4096),
             [&](const tbb::blocked_range<std::uint32_t>& r)
             {
                 for (std::uint32_t v = r.begin(); v != r.end(); ++v)
                 {
-                    if (m_.vertex_deleted[v] || m_.is_isolated(v))
-                        continue;
-                    bool on = m_.flags[v] & vertex_flag::color_boundary;
-                    m_.for_each_outgoing(v, [&](std::uint32_t g)
-                                         { on = on || crosses_boundary(v, m_.to[g]); });
+                    bool on = flagged_ && (mesh_.flags[v] & vertex_flag::color_boundary);
+                    for (const std::uint32_t f : fans_.of(v))
+                        for (const std::uint32_t w : Fans::after(fans_.faces[f], v))
+                            on = on || crosses_boundary(v, w);
                     color_boundary_[v] = on;
                 }
             });
     }
 
-    double face_area(std::uint32_t f) const
+    double face_area(const Face& t) const
     {
-        const auto t = m_.face_vertices(f);
-        return 0.5 * double((m_.positions[t[1]] - m_.positions[t[0]])
-                                .cross(m_.positions[t[2]] - m_.positions[t[0]])
-                                .norm());
+        const auto& x = mesh_.positions;
+        return 0.5 * double((x[t[1]] - x[t[0]]).cross(x[t[2]] - x[t[0]]).norm());
     }
 
     Vec point(std::uint32_t v) const
     {
         Vec x;
-        x.template head<3>() = m_.positions[v].cast<double>() - centre_;
+        x.template head<3>() = mesh_.positions[v].cast<double>() - centre_;
         if constexpr (N == 6)
         {
-            const Rgb8 c = m_.colors[v];
+            const Rgb8 c = mesh_.colors[v];
             x.template tail<3>() = color_scale_ * Vec3d(c.r, c.g, c.b);
         }
         return x;
@@ -410,74 +701,84 @@ private:
 
     void build_quadrics()
     {
-        quadric_.assign(m_.positions.size(), Q{});
+        quadric_.assign(mesh_.vertex_count(), Q{});
+        region_.assign(mesh_.vertex_count(), Vec3d::Zero());
         tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, m_.positions.size(), 1024),
-            [&](const tbb::blocked_range<std::size_t>& r)
+            tbb::blocked_range<std::uint32_t>(0, std::uint32_t(mesh_.vertex_count()), 1024),
+            [&](const tbb::blocked_range<std::uint32_t>& r)
             {
-                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                std::vector<std::uint32_t> nexts, prevs; // round v, face by face
+                for (std::uint32_t v = r.begin(); v != r.end(); ++v)
                 {
-                    const auto v = static_cast<std::uint32_t>(i);
-                    if (m_.vertex_deleted[v] || m_.is_isolated(v))
-                        continue;
                     Q q;
-                    m_.for_each_outgoing(
-                        v,
-                        [&](std::uint32_t h)
+                    const auto list = fans_.of(v);
+                    nexts.clear();
+                    prevs.clear();
+                    for (const std::uint32_t f : list)
+                    {
+                        const auto [next, prev] = Fans::after(fans_.faces[f], v);
+                        nexts.push_back(next);
+                        prevs.push_back(prev);
+                    }
+                    for (const std::uint32_t f : list)
+                    {
+                        const Face& t = fans_.faces[f];
+                        q += face_quadric(point(t[0]), point(t[1]), point(t[2]),
+                                          face_area(t) / mean_area_);
+                        // Border planes at both ends of each border edge (an edge of this face
+                        // no other face of v holds the other way): the border stays.
+                        const auto [next, prev] = Fans::after(t, v);
+                        const std::uint32_t edges[2][2] = {{v, next}, {prev, v}};
+                        for (const auto& edge : edges)
                         {
-                            if (!m_.is_boundary(h))
-                            {
-                                const std::uint32_t f = m_.face[h];
-                                const auto t = m_.face_vertices(f);
-                                q += face_quadric<N>(point(t[0]), point(t[1]), point(t[2]),
-                                                     face_area(f) / mean_area_);
-                            }
-                            // Border planes at both ends of each border edge: the border
-                            // stays where it is.
-                            for (const std::uint32_t b : {h, m_.opposite[h]})
-                                if (m_.is_boundary(b))
-                                {
-                                    const std::uint32_t inside = m_.opposite[b];
-                                    const auto t = m_.face_vertices(m_.face[inside]);
-                                    const Vec3d a = m_.positions[t[0]].cast<double>();
-                                    const Vec3d n =
-                                        (m_.positions[t[1]].cast<double>() - a)
-                                            .cross(m_.positions[t[2]].cast<double>() - a);
-                                    const Vec3d p0 = m_.positions[m_.from(b)].cast<double>();
-                                    const Vec3d e = m_.positions[m_.to[b]].cast<double>() - p0;
-                                    const Vec3d side = e.cross(n);
-                                    if (side.norm() > 0.0)
-                                        q += plane_quadric<N>(p0 - centre_, side.normalized(),
-                                                              kBoundaryWeight * e.squaredNorm() /
-                                                                  mean_area_);
-                                }
-                        });
+                            const std::uint32_t a = edge[0], b = edge[1];
+                            // (v, next) is inner when a face of v has next as its prev, and
+                            // (prev, v) when one has prev as its next.
+                            const auto& others = a == v ? prevs : nexts;
+                            if (std::find(others.begin(), others.end(), a == v ? b : a) !=
+                                others.end())
+                                continue;
+                            const Vec3d p0 = mesh_.positions[a].cast<double>();
+                            const Vec3d e = mesh_.positions[b].cast<double>() - p0;
+                            const Vec3d x0 = mesh_.positions[t[0]].cast<double>();
+                            const Vec3d n = (mesh_.positions[t[1]].cast<double>() - x0)
+                                                .cross(mesh_.positions[t[2]].cast<double>() - x0);
+                            const Vec3d side = e.cross(n);
+                            if (side.norm() > 0.0)
+                                add_plane(q, p0 - centre_, side.normalized(),
+                                          kBoundaryWeight * e.squaredNorm() / mean_area_);
+                        }
+                    }
                     quadric_[v] = q;
+                    Vec3d normal = Vec3d::Zero();
+                    for (const std::uint32_t f : list)
+                    {
+                        const Face& t = fans_.faces[f];
+                        normal += face_normal(mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                              mesh_.positions[t[2]]);
+                    }
+                    region_[v] = normal;
                 }
             });
     }
 
-    // The best target of edge h's collapse and its cost; false when the edge may not collapse.
-    // The border never moves: a border vertex merged with an inner one stays where it is, and
-    // two border vertices merge at a point of their border edge.
-    bool planned(std::uint32_t edge, Plan& plan) const
+    // The best target of the collapse of edge (a, b) and its cost, with the direction it takes
+    // (plan.gone into plan.keep); false when the edge may not collapse. The border never moves:
+    // a border vertex merged with an inner one stays where it is, and two border vertices merge
+    // at a point of their edge.
+    bool planned(std::uint32_t a, std::uint32_t b, Plan& plan) const
     {
-        std::uint32_t h = edge;
-        std::uint32_t u = m_.from(h), v = m_.to[h];
+        std::uint32_t u = a, v = b;
         if (locked_[u] || locked_[v] || u == v)
             return false;
         if (border_[u] && !border_[v])
-        {
-            h = m_.opposite[h]; // keep the border vertex
-            std::swap(u, v);
-        }
+            std::swap(u, v); // keep the border vertex
         const bool border_u = border_[u], border_v = border_[v];
         // A color-boundary vertex merged with one off the boundary stays as it is (position and
         // color), as a border vertex does; the collapse costs the penalty.
         bool color_u = color_boundary_[u], color_v = color_boundary_[v]; // all 0 without boundary_
         if (!border_u && !border_v && color_u && !color_v)
         {
-            h = m_.opposite[h];
             std::swap(u, v);
             std::swap(color_u, color_v);
         }
@@ -487,8 +788,10 @@ private:
         const Vec xu = point(u), xv = point(v), mid = 0.5 * (xu + xv);
         Vec best = mid;
         double cost = std::numeric_limits<double>::infinity();
+        bool moved = false; // a constraint moved the optimum: the fallbacks may be better
         const auto consider = [&](Vec x)
         {
+            const Vec free = x;
             if constexpr (N == 6)
                 x.template tail<3>() =
                     on_segment(x.template tail<3>(), xu.template tail<3>(), xv.template tail<3>());
@@ -497,6 +800,7 @@ private:
             else if (border_u && border_v)
                 x.template head<3>() =
                     on_segment(x.template head<3>(), xu.template head<3>(), xv.template head<3>());
+            moved = moved || x != free;
             if (const double c = q.error(x); x.allFinite() && c < cost)
             {
                 best = x;
@@ -519,18 +823,23 @@ private:
             const double reach = 2.0 * (xu - xv).template head<3>().norm();
             if ((x.template head<3>() - mid.template head<3>()).norm() <= reach)
                 consider(x);
+            else
+                moved = true;
         }
-        if (!snap)
+        else
+            moved = true;
+        if (!snap && (moved || !std::isfinite(cost)))
             for (const Vec& x : {xu, xv, mid}) // the thesis' fallback: best of v1, v2, midpoint
                 consider(x);
         if (!std::isfinite(cost))
             return false;
-        plan.h = h;
+        plan.gone = u;
+        plan.keep = v;
         plan.across = color_u != color_v || crosses_boundary(u, v);
         plan.cost = cost;
         plan.position = (best.template head<3>() + centre_).template cast<float>();
-        if (!m_.colors.empty())
-            plan.color = snap ? m_.colors[v] : color_of(best, u, v);
+        if (mesh_.has_colors())
+            plan.color = snap ? mesh_.colors[v] : color_of(best, u, v);
         return true;
     }
 
@@ -545,7 +854,7 @@ private:
 
     Rgb8 color_of(const Vec& x, std::uint32_t u, std::uint32_t v) const
     {
-        const Rgb8 a = m_.colors[u], b = m_.colors[v];
+        const Rgb8 a = mesh_.colors[u], b = mesh_.colors[v];
         if constexpr (N == 6)
         {
             if (color_scale_ > 0.0)
@@ -562,134 +871,155 @@ private:
         return {mean(a.r, b.r), mean(a.g, b.g), mean(a.b, b.b)};
     }
 
-    // Edge h's neighbourhood changed: a queued edge is marked stale (planned again when it
-    // comes up), one not queued (refused before, or a new key) is planned and queued. With the
-    // color-boundary cost an edge's cost can fall (a merged color off the boundary): planned now.
-    void touch(std::uint32_t h)
+    // The collapse of u into v keeps the mesh a manifold: the edge has one or two faces with
+    // different apexes, an inner edge does not join two borders, no face is left hanging by
+    // one vertex, each apex keeps a valence (3 inside, 2 on a border), and the link condition:
+    // u's and v's only common neighbours are the apexes.
+    bool collapse_ok(std::uint32_t u, std::uint32_t v)
     {
-        const std::uint32_t key = std::min(h, m_.opposite[h]);
-        if ((state_[key] & kQueued) && !boundary_)
+        std::uint32_t n = 0, apex[2] = {0, 0};
+        for (const std::uint32_t f : fans_.of(u))
         {
-            if (!(state_[key] & kStale))
+            const Face& t = fans_.faces[f];
+            if (!Fans::has(t, v))
+                continue;
+            if (n == 2)
+                return false;
+            apex[n++] = t[0] != u && t[0] != v ? t[0] : t[1] != u && t[1] != v ? t[1] : t[2];
+        }
+        if (n == 0 || (n == 2 && apex[0] == apex[1]))
+            return false;
+        if (n == 2 && border_[u] && border_[v])
+            return false;
+        for (std::uint32_t i = 0; i < n; ++i)
+        {
+            const std::uint32_t w = apex[i];
+            if (fans_.edge_faces(w, u) == 1 && fans_.edge_faces(w, v) == 1)
+                return false; // the face's other two edges are on the border
+            const std::uint32_t valence = fans_.count[w] + std::uint32_t(border_[w]);
+            if (valence <= (border_[w] ? 2u : 3u))
+                return false;
+        }
+        const std::uint32_t around_u = ++stamp_, common = ++stamp_;
+        for (const std::uint32_t f : fans_.of(u))
+            for (const std::uint32_t w : Fans::after(fans_.faces[f], u))
+                mark_[w] = around_u;
+        std::uint32_t shared = 0;
+        for (const std::uint32_t f : fans_.of(v))
+            for (const std::uint32_t w : Fans::after(fans_.faces[f], v))
+                if (w != u && mark_[w] == around_u)
+                {
+                    mark_[w] = common;
+                    ++shared;
+                }
+        return shared == n;
+    }
+
+    // A face round u or v (other than the edge's) would turn by more than acos(kMinCos) or
+    // lose its area with the merged vertex at `position`.
+    bool flips(std::uint32_t u, std::uint32_t v, const Vec3f& position) const
+    {
+        const auto& x = mesh_.positions;
+        for (const std::uint32_t moved : {u, v})
+            for (const std::uint32_t f : fans_.of(moved))
             {
-                state_[key] |= kStale;
-                stale_.push_back(key);
+                const Face& t = fans_.faces[f];
+                if (Fans::has(t, u) && Fans::has(t, v))
+                    continue;
+                const Vec3d before = face_normal(x[t[0]], x[t[1]], x[t[2]]);
+                Vec3f q[3];
+                for (int k = 0; k < 3; ++k)
+                    q[k] = t[k] == moved ? position : x[t[k]];
+                const Vec3d after = face_normal(q[0], q[1], q[2]);
+                const double len = before.norm() * after.norm();
+                if (!(len > 0.0) || before.dot(after) < kMinCos * len)
+                    return true;
+                // Turns add up over collapses: the face must also face the way of the input
+                // surface its corners stand for.
+                Vec3d region = Vec3d::Zero();
+                for (const std::uint32_t w : t)
+                    region += w == u || w == v ? (region_[u] + region_[v]).eval() : region_[w];
+                if (after.dot(region) < kMinCos * after.norm() * region.norm())
+                    return true;
             }
-            return;
-        }
-        Plan plan;
-        if (planned(key, plan))
-            queue(key, plan);
-        else
-            state_[key] = 0; // an entry left in the heap is skipped
+        return false;
+    }
+    static Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
+    {
+        const Vec3d p = a.cast<double>();
+        return (b.cast<double>() - p).cross(c.cast<double>() - p);
     }
 
-    // A fresh entry for the key; an older one in the heap no longer matches cost_ and is skipped.
-    void queue(std::uint32_t key, const Plan& plan)
+    // Merges plan.gone into plan.keep; returns the faces removed.
+    std::size_t collapse(const Plan& plan)
     {
-        const Entry e = entry(key, plan);
-        heap_.push(e);
-        if (track_)
-            cost_[key] = e.cost;
-        state_[key] = kQueued | (plan.across ? kAcross : 0);
-    }
-
-    // Every stale edge planned again and queued with its cost now.
-    void refresh()
-    {
-        for (const std::uint32_t key : stale_)
+        const std::uint32_t u = plan.gone, v = plan.keep;
+        scratch_.clear();
+        for (const std::uint32_t f : fans_.of(v))
+            if (!Fans::has(fans_.faces[f], u))
+                scratch_.push_back(f);
+        std::size_t removed = 0;
+        for (const std::uint32_t f : fans_.of(u))
         {
-            if (!(state_[key] & kStale))
-                continue; // popped since
-            Plan plan;
-            if (!m_.halfedge_deleted[key] && m_.opposite[key] > key && planned(key, plan))
-                queue(key, plan);
-            else
-                state_[key] = 0;
+            Face& t = fans_.faces[f];
+            if (Fans::has(t, v))
+            {
+                for (const std::uint32_t w : t)
+                    if (w != u && w != v)
+                        fans_.remove(w, f);
+                t[0] = Fans::kDead;
+                ++removed;
+                continue;
+            }
+            for (std::uint32_t& w : t)
+                w = w == u ? v : w;
+            scratch_.push_back(f);
         }
-        stale_.clear();
+        fans_.live_entries -= fans_.count[u] + fans_.count[v];
+        fans_.live_entries += scratch_.size();
+        fans_.count[u] = 0;
+        fans_.first[v] = static_cast<std::uint32_t>(fans_.pool.size());
+        fans_.count[v] = static_cast<std::uint32_t>(scratch_.size());
+        fans_.pool.insert(fans_.pool.end(), scratch_.begin(), scratch_.end());
+        mesh_.positions[v] = plan.position;
+        if (mesh_.has_colors())
+            mesh_.colors[v] = plan.color;
+        quadric_[v] += quadric_[u];
+        region_[v] += region_[u];
+        color_boundary_[v] |= color_boundary_[u];
+        if (flagged_)
+            mesh_.flags[v] |= mesh_.flags[u] & vertex_flag::color_boundary;
+        border_[v] |= border_[u]; // a collapse makes no new border vertex
+        gone_.push_back(u);
+        ++stats_.collapses;
+        stats_.boundary_collapses += plan.across;
+        stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
+        return removed;
     }
 
-    HalfEdgeMesh& m_;
+public:
+    std::vector<std::uint32_t> gone_; // the vertices merged away, in order
+
+private:
+    TriMesh& mesh_;
+    Fans& fans_;
     const std::vector<std::uint8_t>& locked_;
+    std::vector<std::uint8_t> border_; // per vertex: on an open border
     const DecimateParams& p_;
     DecimateStats& stats_;
     Vec3d centre_ = Vec3d::Zero();
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
     bool boundary_ = false;
+    bool flagged_ = false;                     // some vertex has the scan's color-boundary flag
     std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
-    std::vector<std::uint8_t> border_;         // per vertex: on an open border
     std::vector<Q> quadric_;
-    static constexpr std::uint8_t kQueued = 1, kStale = 2, kAcross = 4;
-    std::vector<std::uint8_t> state_; // per edge key: in the heap, planned on an old state, across
-    std::vector<float> cost_;         // per edge key: the cost of its live heap entry (when track_)
-    bool track_ = false;              // an edge may have more than one entry (see run())
-    bool flagged_ = false;            // some vertex has the scan's color-boundary flag
-    std::vector<std::uint32_t> stale_; // keys marked stale since the last refresh()
-    std::priority_queue<Entry> heap_;
+    std::vector<Vec3d> region_; // per vertex: the area-weighted normal of the input it stands for
+    std::vector<std::uint32_t> touched_; // per vertex: the last pass that merged it
+    std::vector<std::uint32_t> mark_;    // per vertex: collapse_ok's stamps
+    std::uint32_t stamp_ = 0;
+    std::vector<std::uint32_t> scratch_;
+    mutable std::atomic<std::size_t> plans_{0};
 };
-
-// Faces the collapses must leave alone: those on an edge with more than two faces, and those
-// whose orientation disagrees with an earlier neighbour's (the half-edge structure cannot hold
-// either), and degenerate ones. keep[f] is set for each.
-std::vector<std::uint8_t> faces_to_keep(const TriMesh& mesh, const VertexAdjacency& adj)
-{
-    std::vector<std::uint8_t> keep(mesh.face_count(), 0);
-    // Non-manifold edges, from the adjacency table.
-    auto edge_faces = [&](std::uint32_t a, std::uint32_t b)
-    {
-        const auto n = adj.neighbors_of(a);
-        const auto it = std::lower_bound(n.begin(), n.end(), b);
-        return it != n.end() && *it == b
-                   ? adj.faces_on_edge[adj.offsets[a] + std::size_t(it - n.begin())]
-                   : std::uint8_t(0);
-    };
-    // Directed edges used twice: the later face disagrees on orientation.
-    std::vector<std::uint64_t> directed;
-    directed.reserve(3 * mesh.face_count());
-    for (std::size_t f = 0; f < mesh.face_count(); ++f)
-    {
-        const Face& t = mesh.faces[f];
-        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-        {
-            keep[f] = 1; // a degenerate face stays as it came (the input's, not ours)
-            continue;
-        }
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::uint32_t a = t[k], b = t[(k + 1) % 3];
-            if (edge_faces(a, b) > 2)
-                keep[f] = 1;
-        }
-        if (!keep[f])
-            for (int k = 0; k < 3; ++k)
-                directed.push_back(std::uint64_t(t[k]) << 32 | t[(k + 1) % 3]);
-    }
-    std::sort(directed.begin(), directed.end());
-    if (std::adjacent_find(directed.begin(), directed.end()) == directed.end())
-        return keep; // every directed edge once: nothing else to keep
-    // Rare: replay the faces in order and keep those reusing a directed edge.
-    std::unordered_set<std::uint64_t> used;
-    used.reserve(directed.size());
-    for (std::size_t f = 0; f < mesh.face_count(); ++f)
-    {
-        if (keep[f])
-            continue;
-        const Face& t = mesh.faces[f];
-        std::uint64_t e[3];
-        bool clash = false;
-        for (int k = 0; k < 3; ++k)
-        {
-            e[k] = std::uint64_t(t[k]) << 32 | t[(k + 1) % 3];
-            clash = clash || used.count(e[k]) > 0;
-        }
-        if (clash)
-            keep[f] = 1;
-        else
-            used.insert(e, e + 3);
-    }
-    return keep;
-}
 
 } // namespace
 
@@ -708,49 +1038,70 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
         target =
             std::max(target, static_cast<std::size_t>(std::ceil(p.ratio * double(input_faces))));
 
-    // Non-manifold parts are kept as they are, their vertices locked.
-    const VertexAdjacency adj = build_adjacency(mesh.faces, mesh.vertex_count());
-    const std::vector<std::uint8_t> keep = faces_to_keep(mesh, adj);
-    std::vector<std::uint8_t> locked(mesh.vertex_count(), 0);
-    TriMesh work = mesh; // every channel; the faces are sorted into work's and kept ones
-    work.faces.clear();
-    std::vector<Face> kept;
-    for (std::size_t f = 0; f < mesh.face_count(); ++f)
+    // Non-manifold parts are kept as they are: the faces on a bad edge, their vertices, and
+    // vertices whose faces make more than one fan (a bowtie) are locked.
+    Fans fans = build_fans(mesh.faces, mesh.vertex_count());
+    const std::vector<std::uint8_t> keep = faces_to_keep(fans);
+    std::vector<std::uint8_t> locked(mesh.vertex_count(), 0), border(mesh.vertex_count(), 0);
+    for (std::size_t f = 0; f < keep.size(); ++f)
         if (keep[f])
         {
-            kept.push_back(mesh.faces[f]);
+            ++st.kept_faces;
             for (const std::uint32_t v : mesh.faces[f])
                 locked[v] = 1;
         }
-        else
-            work.faces.push_back(mesh.faces[f]);
-    for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
-        if (adj.kind[v] == VertexKind::NonManifold)
-            locked[v] = 1; // a bowtie: the half-edge build splits it into one vertex per fan
-    HalfEdgeMesh he = build_half_edge_mesh(work);
-    locked.resize(he.positions.size(), 1); // the fans' copies of a bowtie vertex stay too
-    st.kept_faces = kept.size();
+    tbb::parallel_for(
+        tbb::blocked_range<std::uint32_t>(0, std::uint32_t(mesh.vertex_count()), 4096),
+        [&](const tbb::blocked_range<std::uint32_t>& r)
+        {
+            std::vector<FaceAt> by_next, by_prev;
+            for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+            {
+                if (locked[v])
+                    continue;
+                const FanShape shape = fan_shape(fans, v, by_next, by_prev);
+                locked[v] = !shape.single;
+                border[v] = shape.border;
+            }
+        });
     for (const std::uint8_t l : locked)
         st.locked_vertices += l;
 
-    const std::size_t live = he.face_halfedge.size() + kept.size();
-    if (p.color == DecimateColor::Quadric && mesh.has_colors())
-        Decimator<6>(he, locked, p, st).run(live, target, progress);
+    TriMesh work = std::move(mesh);
+    std::vector<std::uint32_t> gone;
+    if (p.color == DecimateColor::Quadric && work.has_colors())
+    {
+        Decimator<6> d(work, fans, locked, border, p, st);
+        d.run(input_faces, target, progress);
+        gone = std::move(d.gone_);
+    }
     else
-        Decimator<3>(he, locked, p, st).run(live, target, progress);
+    {
+        Decimator<3> d(work, fans, locked, border, p, st);
+        d.run(input_faces, target, progress);
+        gone = std::move(d.gone_);
+    }
     report(progress, "decimate", 1, 1);
 
-    std::vector<std::uint32_t> birth;
-    TriMesh out = to_tri_mesh(he, &birth);
-    if (!kept.empty())
-    {
-        std::vector<std::uint32_t> index(he.positions.size(), kNoIndex);
-        for (std::size_t i = 0; i < birth.size(); ++i)
-            index[birth[i]] = static_cast<std::uint32_t>(i);
-        for (const Face& f : kept)
-            out.faces.push_back({index[f[0]], index[f[1]], index[f[2]]});
-    }
-    out.origin = mesh.origin;
+    // The result: the vertices not merged away, in their order, and the faces left.
+    std::vector<std::uint8_t> dead(work.vertex_count(), 0);
+    for (const std::uint32_t v : gone)
+        dead[v] = 1;
+    std::vector<std::uint32_t> order, index(work.vertex_count(), Fans::kDead);
+    order.reserve(work.vertex_count() - gone.size());
+    for (std::uint32_t v = 0; v < work.vertex_count(); ++v)
+        if (!dead[v])
+        {
+            index[v] = static_cast<std::uint32_t>(order.size());
+            order.push_back(v);
+        }
+    TriMesh out;
+    gather_vertices(out, work, order);
+    out.origin = work.origin;
+    out.faces.reserve(input_faces - 2 * gone.size());
+    for (const Face& t : fans.faces)
+        if (t[0] != Fans::kDead)
+            out.faces.push_back({index[t[0]], index[t[1]], index[t[2]]});
     if (out.has_normals())
         compute_normals(out);
     mesh = std::move(out);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Mesh decimation (SPEC §10, thesis 4.4): Garland–Heckbert edge collapses ordered by quadric
-// error, with colors in the quadrics (Garland & Heckbert 1998) or the thesis' mean color, and
+// error, with colors in the quadrics (Hoppe 1999) or the thesis' mean color, and
 // never a flipped face, a non-manifold result, a moved border or a degenerate face.
 #pragma once
 
@@ -16,7 +16,7 @@ namespace colorsurf::mesh
 
 enum class DecimateColor
 {
-    Quadric, ///< position and color in one 6-D quadric: collapses keep color edges where they are
+    Quadric, ///< position and color in one quadric (Hoppe 1999): collapses keep color edges
     Mean,    ///< the thesis' rule: geometry alone decides, the target takes the mean color
 };
 
@@ -88,11 +88,13 @@ struct DecimateResult
 /// \throws InvalidInput naming the field when no limit is set (faces, ratio and max_error all 0).
 DecimateParams resolve(const DecimateParams& params);
 
-/// \brief Decimates `mesh` in place by edge collapses, cheapest first. Faces on a non-manifold
-/// edge (and faces the half-edge structure cannot hold) are kept unchanged and their vertices
-/// locked. New colors always lie between the colors of the two merged vertices. Vertex
-/// channels other than position and color (normals, intensity, flags) are taken from the
-/// surviving vertex; normals are recomputed when present. Deterministic.
+/// \brief Decimates `mesh` in place by edge collapses, cheapest first, a pass at a time (each
+/// pass takes the cheapest collapses in order, one per vertex, up to half the faces still to go
+/// and 1.5 times the cost that would reach them). Degenerate faces, faces on an edge with more
+/// than two faces or oriented against a neighbour are kept unchanged and their vertices locked,
+/// as are vertices whose faces make more than one fan. New colors always lie between the colors of
+/// the two merged vertices. Vertex channels other than position and color (normals, intensity,
+/// flags) are taken from the surviving vertex; normals are recomputed when present. Deterministic.
 /// \throws InvalidInput when the mesh does not validate() or a parameter is out of range.
 DecimateResult decimate(TriMesh& mesh, const DecimateParams& params,
                         const Progress* progress = nullptr);
