@@ -39,6 +39,8 @@ constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200
 // flip", since turns add up over collapses (at 90 degrees, a sphere cut to 100 faces showed a
 // face standing on its edge).
 constexpr double kMinCos = 0.5;
+// A region of the input whose normals sum to this fraction of their lengths is about flat.
+constexpr double kFlat = 0.5;
 
 // Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c, A symmetric and
 // kept as its upper triangle. The geometry quadric (N = 3); with colors, ColorQuadric.
@@ -501,7 +503,7 @@ public:
             for (int attempt = 0; attempt < 2 && merged.empty(); ++attempt, bounded = false)
                 for (std::size_t i = 0; i < list.size(); ++i)
                 {
-                    const Candidate& c = list[i];
+                    Candidate& c = list[i];
                     if (i + kAhead < list.size())
                         prefetch(list[i + kAhead]);
                     if (live_faces <= target || merged.size() >= goal)
@@ -514,14 +516,18 @@ public:
                     if (touched_[c.gone] == pass || touched_[c.keep] == pass)
                         continue;
                     const Plan plan = c.plan();
+                    // Refused: out of the list until a pass merges into one of its vertices
+                    // (then its edges are planned again), as a heap drops what it refuses.
                     if (!collapse_ok(plan.gone, plan.keep))
                     {
                         ++stats_.rejected_topology;
+                        c.refused = true;
                         continue;
                     }
                     if (flips(plan.gone, plan.keep, plan.position))
                     {
                         ++stats_.rejected_flip;
+                        c.refused = true;
                         continue;
                     }
                     live_faces -= collapse(plan);
@@ -529,10 +535,11 @@ public:
                     merged.push_back(plan.keep);
                 }
             if (merged.empty())
-                break; // nothing within the limits can collapse
+                break; // nothing within the limits can collapse (refused ones stay refused)
             // Next pass: the edges of the merged vertices planned again, the others as they were.
-            std::erase_if(list, [&](const Candidate& c)
-                          { return touched_[c.gone] == pass || touched_[c.keep] == pass; });
+            std::erase_if(
+                list, [&](const Candidate& c)
+                { return c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass; });
             std::sort(merged.begin(), merged.end()); // planned in memory order
             std::vector<Candidate> fresh = candidates(merged, pass);
             std::vector<Candidate> next(list.size() + fresh.size());
@@ -564,6 +571,7 @@ private:
         Vec3f position;
         Rgb8 color;
         bool across;
+        bool refused = false; // by collapse_ok() or flips() in this pass
         Candidate() = default;
         explicit Candidate(const Plan& p)
             : cost(float(p.cost))
@@ -702,7 +710,7 @@ private:
     void build_quadrics()
     {
         quadric_.assign(mesh_.vertex_count(), Q{});
-        region_.assign(mesh_.vertex_count(), Vec3d::Zero());
+        region_.assign(mesh_.vertex_count(), Eigen::Vector4d::Zero());
         tbb::parallel_for(
             tbb::blocked_range<std::uint32_t>(0, std::uint32_t(mesh_.vertex_count()), 1024),
             [&](const tbb::blocked_range<std::uint32_t>& r)
@@ -750,14 +758,15 @@ private:
                         }
                     }
                     quadric_[v] = q;
-                    Vec3d normal = Vec3d::Zero();
+                    Eigen::Vector4d region = Eigen::Vector4d::Zero();
                     for (const std::uint32_t f : list)
                     {
                         const Face& t = fans_.faces[f];
-                        normal += face_normal(mesh_.positions[t[0]], mesh_.positions[t[1]],
-                                              mesh_.positions[t[2]]);
+                        const Vec3d n = face_normal(mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                    mesh_.positions[t[2]]);
+                        region += Eigen::Vector4d(n.x(), n.y(), n.z(), n.norm());
                     }
-                    region_[v] = normal;
+                    region_[v] = region;
                 }
             });
     }
@@ -934,12 +943,15 @@ private:
                 const double len = before.norm() * after.norm();
                 if (!(len > 0.0) || before.dot(after) < kMinCos * len)
                     return true;
-                // Turns add up over collapses: the face must also face the way of the input
-                // surface its corners stand for.
-                Vec3d region = Vec3d::Zero();
+                // Turns add up over collapses: where the input surface the face's corners stand
+                // for is about flat (its normals sum to at least half their lengths), the face
+                // must also face its way. (Not where it folds: fringes, noise, sharp edges.)
+                Eigen::Vector4d region = Eigen::Vector4d::Zero();
                 for (const std::uint32_t w : t)
                     region += w == u || w == v ? (region_[u] + region_[v]).eval() : region_[w];
-                if (after.dot(region) < kMinCos * after.norm() * region.norm())
+                const Vec3d mean = region.head<3>();
+                if (mean.norm() >= kFlat * region[3] &&
+                    after.dot(mean) < kMinCos * after.norm() * mean.norm())
                     return true;
             }
         return false;
@@ -1013,7 +1025,9 @@ private:
     bool flagged_ = false;                     // some vertex has the scan's color-boundary flag
     std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
     std::vector<Q> quadric_;
-    std::vector<Vec3d> region_; // per vertex: the area-weighted normal of the input it stands for
+    // Per vertex: the sum of the (area-weighted) normals of the input faces it stands for, and
+    // of their lengths.
+    std::vector<Eigen::Vector4d> region_;
     std::vector<std::uint32_t> touched_; // per vertex: the last pass that merged it
     std::vector<std::uint32_t> mark_;    // per vertex: collapse_ok's stamps
     std::uint32_t stamp_ = 0;
