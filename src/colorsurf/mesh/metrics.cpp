@@ -156,34 +156,56 @@ class FaceTree
 public:
     explicit FaceTree(const TriMesh& m)
         : mesh_(m)
-        , items_(m.face_count())
     {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, m.face_count(), 8192),
-            [&](const tbb::blocked_range<std::size_t>& r)
-            {
-                for (std::size_t f = r.begin(); f != r.end(); ++f)
-                {
-                    const Face& t = m.faces[f];
-                    Item& it = items_[f];
-                    it.lo =
-                        m.positions[t[0]].cwiseMin(m.positions[t[1]]).cwiseMin(m.positions[t[2]]);
-                    it.hi =
-                        m.positions[t[0]].cwiseMax(m.positions[t[1]]).cwiseMax(m.positions[t[2]]);
-                    it.face = static_cast<std::uint32_t>(f);
-                }
-            });
+        // A face much longer than the mean edge (a depth frame's fringe across a depth jump)
+        // has a box that reaches most queries: such a face goes into the tree as the boxes of
+        // its pieces (each piece a quarter of the one before, as often as halves its longest
+        // edge to about two mean edges, at most 4^5 pieces), all naming the face.
+        const std::size_t faces = m.face_count();
+        auto longest = [&](const Face& t)
+        {
+            double l = 0.0;
+            for (int k = 0; k < 3; ++k)
+                l = std::max(l, double((m.positions[t[(k + 1) % 3]] - m.positions[t[k]]).norm()));
+            return l;
+        };
+        double sum = 0.0;
+        for (const Face& t : m.faces)
+            sum += longest(t);
+        const double piece = faces > 0 ? 2.0 * sum / double(faces) : 0.0;
+        std::vector<std::uint8_t> level(faces, 0);
+        std::vector<std::size_t> first(faces + 1, 0);
+        for (std::size_t f = 0; f < faces; ++f)
+        {
+            const double l = longest(m.faces[f]);
+            while (level[f] < 5 && l > piece * double(1u << level[f]))
+                ++level[f];
+            first[f + 1] = first[f] + (std::size_t(1) << (2 * level[f]));
+        }
+        items_.resize(first[faces]);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces, 4096),
+                          [&](const tbb::blocked_range<std::size_t>& r)
+                          {
+                              for (std::size_t f = r.begin(); f != r.end(); ++f)
+                              {
+                                  const Face& t = m.faces[f];
+                                  Item* out = items_.data() + first[f];
+                                  add_pieces(m.positions[t[0]], m.positions[t[1]],
+                                             m.positions[t[2]], level[f],
+                                             static_cast<std::uint32_t>(f), out);
+                              }
+                          });
         const auto n = static_cast<std::uint32_t>(items_.size());
         nodes_.resize(1 + descendants(n));
         build(0, 0, n, 1);
     }
 
-    // The closest point of the surface to p.
-    SurfacePoint closest(const Vec3f& p) const
+    // The closest point of the surface to p no farther than sqrt(bound) (false: none is).
+    bool closest(const Vec3f& p, double bound, SurfacePoint& out) const
     {
         const Vec3d q = p.cast<double>();
-        double best = std::numeric_limits<double>::infinity();
-        SurfacePoint out;
+        double best = bound;
+        bool found = false;
         std::uint32_t stack[128];
         int top = 0;
         stack[top++] = 0;
@@ -206,6 +228,7 @@ public:
                     {
                         best = d;
                         out = {c.cast<float>(), t, w.cast<float>()};
+                        found = true;
                     }
                 }
                 continue;
@@ -219,7 +242,7 @@ public:
             stack[top++] = left_nearer ? r : l;
             stack[top++] = left_nearer ? l : r;
         }
-        return out;
+        return found;
     }
 
 private:
@@ -229,6 +252,22 @@ private:
         Vec3f lo, hi;
         std::uint32_t face;
     };
+    // The boxes of the 4^level pieces of triangle (a, b, c) (midpoint splits), at out.
+    static void add_pieces(const Vec3f& a, const Vec3f& b, const Vec3f& c, int level,
+                           std::uint32_t face, Item*& out)
+    {
+        if (level == 0)
+        {
+            *out++ = {a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c), face};
+            return;
+        }
+        const Vec3f ab = 0.5f * (a + b), bc = 0.5f * (b + c), ca = 0.5f * (c + a);
+        add_pieces(a, ab, ca, level - 1, face, out);
+        add_pieces(ab, b, bc, level - 1, face, out);
+        add_pieces(ca, bc, c, level - 1, face, out);
+        add_pieces(ab, bc, ca, level - 1, face, out);
+    }
+
     struct Node
     {
         Vec3f lo, hi;
@@ -314,23 +353,28 @@ public:
         : mesh_(m)
         , adaptor_{m.positions}
     {
+        points_ = build_kd_tree(adaptor_);
         if (!m.faces.empty())
             faces_ = std::make_unique<FaceTree>(m);
-        else
-        {
-            points_ = build_kd_tree(adaptor_);
-        }
     }
 
     SurfacePoint closest(const Vec3f& p) const
     {
-        if (faces_)
-            return faces_->closest(p);
         std::uint32_t index = 0;
         float d2 = 0.0f;
         nanoflann::KNNResultSet<float, std::uint32_t> result(1);
         result.init(&index, &d2);
         points_->findNeighbors(result, p.data(), nanoflann::SearchParams());
+        if (!faces_)
+            return {mesh_.positions[index], {index, index, index}};
+        // The nearest vertex bounds the search (a vertex is on the surface): the tree then
+        // skips every box farther, where long faces (a depth frame's fringes across its depth
+        // jumps) have boxes that reach most queries. A vertex of no face bounds nothing.
+        SurfacePoint out;
+        const double bound = (double(d2) + 1e-12) * (1.0 + 1e-5);
+        if (faces_->closest(p, bound, out) ||
+            faces_->closest(p, std::numeric_limits<double>::infinity(), out))
+            return out;
         return {mesh_.positions[index], {index, index, index}};
     }
 
