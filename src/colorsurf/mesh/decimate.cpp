@@ -491,7 +491,8 @@ public:
             if (!locked_[v] && fans_.count[v] > 0)
                 all.push_back(v);
         std::vector<Candidate> list = candidates(all, /*pass=*/0);
-        std::vector<std::uint32_t> merged; // the vertices merged into in this pass
+        std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
+        std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
         while (live_faces > target && !list.empty())
         {
@@ -500,47 +501,65 @@ public:
             const std::size_t goal = std::max<std::size_t>(1, (live_faces - target + 1) / 2);
             const Candidate limit = list[std::min(goal, list.size() - 1)];
             bool bounded = goal < list.size();
+            // The pass's collapses: the cheapest in order, one per vertex (a cost stays exact
+            // whatever merges round it), then checked and made in vertex order, where memory is
+            // near (each check sees the mesh as it is then). A refused one is out of the list
+            // until a pass merges into one of its vertices (then its edges are planned again),
+            // as a heap drops what it refuses.
             for (int attempt = 0; attempt < 2 && merged.empty(); ++attempt, bounded = false)
-                for (std::size_t i = 0; i < list.size(); ++i)
+            {
+                selected.clear();
+                for (std::size_t i = 0; i < list.size() && selected.size() < goal; ++i)
                 {
-                    Candidate& c = list[i];
-                    if (i + kAhead < list.size())
-                        prefetch(list[i + kAhead]);
-                    if (live_faces <= target || merged.size() >= goal)
-                        break;
+                    const Candidate& c = list[i];
                     if (total_cost(c.cost, c.across) > max_cost)
                         break;
                     if (bounded && (c.across > limit.across ||
                                     (c.across == limit.across && c.cost > 1.5f * limit.cost)))
                         break;
-                    if (touched_[c.gone] == pass || touched_[c.keep] == pass)
+                    if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
                         continue;
+                    touched_[c.gone] = touched_[c.keep] = pass;
+                    selected.push_back(static_cast<std::uint32_t>(i));
+                }
+                std::sort(selected.begin(), selected.end(),
+                          [&](std::uint32_t x, std::uint32_t y)
+                          { return list[x].keep < list[y].keep; });
+                for (std::size_t k = 0; k < selected.size(); ++k)
+                {
+                    Candidate& c = list[selected[k]];
+                    if (k + kAhead < selected.size())
+                        prefetch(list[selected[k + kAhead]]);
                     const Plan plan = c.plan();
-                    // Refused: out of the list until a pass merges into one of its vertices
-                    // (then its edges are planned again), as a heap drops what it refuses.
-                    if (!collapse_ok(plan.gone, plan.keep))
+                    bool done = false;
+                    if (live_faces <= target)
+                        ; // reached by those before
+                    else if (!collapse_ok(plan.gone, plan.keep))
                     {
                         ++stats_.rejected_topology;
                         c.refused = true;
-                        continue;
                     }
-                    if (flips(plan.gone, plan.keep, plan.position))
+                    else if (flips(plan.gone, plan.keep, plan.position))
                     {
                         ++stats_.rejected_flip;
                         c.refused = true;
-                        continue;
                     }
-                    live_faces -= collapse(plan);
-                    touched_[plan.gone] = touched_[plan.keep] = pass;
-                    merged.push_back(plan.keep);
+                    else
+                    {
+                        live_faces -= collapse(plan);
+                        merged.push_back(plan.keep);
+                        done = true;
+                    }
+                    if (!done)
+                        touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
                 }
+            }
             if (merged.empty())
                 break; // nothing within the limits can collapse (refused ones stay refused)
             // Next pass: the edges of the merged vertices planned again, the others as they were.
             std::erase_if(
                 list, [&](const Candidate& c)
                 { return c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass; });
-            std::sort(merged.begin(), merged.end()); // planned in memory order
             std::vector<Candidate> fresh = candidates(merged, pass);
             std::vector<Candidate> next(list.size() + fresh.size());
             std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(), next.begin());
@@ -594,8 +613,7 @@ private:
         }
     };
 
-    // The walk through a pass is in cost order, all over memory: what a collapse reads first is
-    // fetched kAhead candidates before.
+    // What a collapse reads first is fetched kAhead collapses before.
     static constexpr std::size_t kAhead = 6;
     void prefetch(const Candidate& c) const
     {
