@@ -11,6 +11,7 @@
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
+#include <set>
 #include <tbb/global_control.h>
 
 namespace colorsurf
@@ -312,6 +313,76 @@ TEST(Decimate, ABowtieVertexAndAFlippedFaceAreLockedAndTheRestDecimated)
                                                     m.positions[f[2]]} == odd_at;
     EXPECT_TRUE(corner_kept) << "the bowtie vertex does not move";
     EXPECT_TRUE(odd_kept) << "the flipped face is still there, as it came";
+}
+
+// The edges of a mesh that one face only holds.
+std::size_t border_edges(const TriMesh& m)
+{
+    std::set<std::pair<std::uint32_t, std::uint32_t>> directed;
+    for (const Face& f : m.faces)
+        for (int k = 0; k < 3; ++k)
+            directed.emplace(f[k], f[(k + 1) % 3]);
+    std::size_t n = 0;
+    for (const auto& [a, b] : directed)
+        n += directed.count({b, a}) == 0;
+    return n;
+}
+
+TEST(Decimate, PairDistanceZipsACrackFromItsTipAndNothingElse)
+{
+    // A 12 x 12 grid slit along column 6 from row 5 to its top border: the right side's copies
+    // of the column, 0.05 to the right, the tip (row 4) shared.
+    TriMesh m = test::grid_mesh(12, 12);
+    const std::uint32_t cols = 12;
+    std::vector<std::uint32_t> copy(m.vertex_count(), kNoIndex);
+    for (std::uint32_t r = 5; r < 12; ++r)
+    {
+        copy[r * cols + 6] = static_cast<std::uint32_t>(m.vertex_count());
+        m.positions.push_back(m.positions[r * cols + 6] + Vec3f(0.05f, 0, 0));
+        m.colors.push_back(m.colors[r * cols + 6]);
+    }
+    for (std::size_t f = 0; f < m.face_count(); ++f)
+    {
+        const bool right = std::max({m.positions[m.faces[f][0]].x(), m.positions[m.faces[f][1]].x(),
+                                     m.positions[m.faces[f][2]].x()}) > 6.5f;
+        for (std::uint32_t& v : m.faces[f])
+            if (right && copy[v] != kNoIndex)
+                v = copy[v];
+    }
+    ASSERT_EQ(border_edges(m), 44u + 14u) << "the square's border and both sides of the slit";
+
+    TriMesh wide = m; // a gap wider than the pair distance stays
+    auto r = mesh::decimate(
+        wide, {.faces = static_cast<std::uint32_t>(m.face_count()), .pair_distance = 0.04});
+    EXPECT_EQ(r.stats.zipped_pairs, 0u);
+    EXPECT_EQ(border_edges(wide), 58u);
+
+    TriMesh zipped = m;
+    r = mesh::decimate(zipped,
+                       {.faces = static_cast<std::uint32_t>(m.face_count()), .pair_distance = 0.1});
+    EXPECT_EQ(r.stats.zipped_pairs, 7u);
+    EXPECT_EQ(zipped.face_count(), m.face_count()) << "zipping removes no face";
+    EXPECT_EQ(zipped.vertex_count(), 144u);
+    EXPECT_EQ(border_edges(zipped), 44u) << "the slit is closed";
+    HalfEdgeBuildStats st;
+    const HalfEdgeMesh he = build_half_edge_mesh(zipped, &st);
+    EXPECT_EQ(st.skipped_faces(), 0u);
+    EXPECT_EQ(st.non_manifold_vertices, 0u);
+    EXPECT_EQ(check_invariants(he), "");
+    EXPECT_EQ(count_boundary_loops(he), 1u);
+    std::size_t midpoints = 0;
+    for (const Vec3f& p : zipped.positions)
+        midpoints += p.y() >= 5.0f && std::abs(p.x() - 6.025f) < 1e-4f;
+    EXPECT_EQ(midpoints, 7u) << "each pair met half way";
+
+    // Then decimated across the closed seam, still one manifold piece with one border.
+    TriMesh both = m;
+    r = mesh::decimate(both, {.ratio = 0.3, .pair_distance = 0.1});
+    EXPECT_EQ(r.stats.zipped_pairs, 7u);
+    const HalfEdgeMesh he2 = build_half_edge_mesh(both, &st);
+    EXPECT_EQ(st.non_manifold_vertices, 0u);
+    EXPECT_EQ(check_invariants(he2), "");
+    EXPECT_EQ(count_boundary_loops(he2), 1u);
 }
 
 TEST(Decimate, SameResultForAnyThreadCount)

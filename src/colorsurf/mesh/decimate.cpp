@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <queue>
 #include <span>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -418,6 +419,140 @@ FanShape fan_shape(const Fans& fans, std::uint32_t v, std::vector<FaceAt>& by_ne
     } while (at != Fans::kDead && at != start && steps <= list.size());
     shape.single = steps == list.size();
     return shape;
+}
+
+// The two border neighbours of border vertex a, its border edges being (a, next) and
+// (prev, a); false unless a has exactly those two (one fan, on one border).
+bool border_neighbours(const Fans& fans, std::uint32_t a, std::uint32_t& next, std::uint32_t& prev)
+{
+    std::uint32_t outs = 0, ins = 0;
+    const auto list = fans.of(a);
+    for (const std::uint32_t f : list)
+    {
+        const auto [n, p] = Fans::after(fans.faces[f], a);
+        bool n_inner = false, p_inner = false;
+        for (const std::uint32_t g : list)
+        {
+            const auto [gn, gp] = Fans::after(fans.faces[g], a);
+            n_inner = n_inner || gp == n;
+            p_inner = p_inner || gn == p;
+        }
+        if (!n_inner)
+        {
+            next = n;
+            ++outs;
+        }
+        if (!p_inner)
+        {
+            prev = p;
+            ++ins;
+        }
+    }
+    return outs == 1 && ins == 1 && next != prev;
+}
+
+// Garland–Heckbert's virtual pairs in the one form that keeps the mesh a manifold: cracks
+// narrower than `distance` zipped from their tips. Where border vertex a has its two border
+// neighbours within `distance` of each other, sharing no neighbour but a and no edge, they
+// merge at their midpoint (the mean color): the border edges on either side of a become one
+// inner edge, and the merged vertex is the tip of what is left of the crack. The nearest
+// pairs first. Faces must not turn by more than acos(kMinCos). Returns the vertices merged
+// away; `border` follows.
+std::vector<std::uint32_t> zip_cracks(TriMesh& mesh, Fans& fans,
+                                      const std::vector<std::uint8_t>& locked,
+                                      std::vector<std::uint8_t>& border, double distance)
+{
+    std::vector<std::uint32_t> gone;
+    const double limit = distance * distance;
+    using Tip = std::pair<double, std::uint32_t>; // (squared gap, tip vertex)
+    std::priority_queue<Tip, std::vector<Tip>, std::greater<Tip>> tips;
+    auto gap = [&](std::uint32_t a, std::uint32_t& next, std::uint32_t& prev)
+    {
+        if (!border[a] || locked[a] || !border_neighbours(fans, a, next, prev) || locked[next] ||
+            locked[prev])
+            return std::numeric_limits<double>::infinity();
+        return double((mesh.positions[next] - mesh.positions[prev]).squaredNorm());
+    };
+    for (std::uint32_t a = 0; a < mesh.vertex_count(); ++a)
+    {
+        std::uint32_t next = 0, prev = 0;
+        if (const double g = gap(a, next, prev); g <= limit)
+            tips.emplace(g, a);
+    }
+    std::vector<std::uint32_t> mark(mesh.vertex_count(), 0);
+    std::uint32_t stamp = 0;
+    std::vector<std::uint32_t> merged_list;
+    while (!tips.empty())
+    {
+        const auto [queued, a] = tips.top();
+        tips.pop();
+        std::uint32_t next = 0, prev = 0;
+        const double g = gap(a, next, prev);
+        if (g > limit)
+            continue;
+        if (g > queued)
+        {
+            tips.emplace(g, a); // the crack moved on since: in line again
+            continue;
+        }
+        // Their neighbours: a must be the only one they share, and they no edge.
+        ++stamp;
+        for (const std::uint32_t f : fans.of(next))
+            for (const std::uint32_t w : Fans::after(fans.faces[f], next))
+                mark[w] = stamp;
+        bool ok = mark[prev] != stamp;
+        for (const std::uint32_t f : fans.of(prev))
+            for (const std::uint32_t w : Fans::after(fans.faces[f], prev))
+                ok = ok && (w == a || mark[w] != stamp);
+        if (!ok)
+            continue;
+        const Vec3f mid = 0.5f * (mesh.positions[next] + mesh.positions[prev]);
+        for (const std::uint32_t moved : {next, prev})
+            for (const std::uint32_t f : fans.of(moved))
+            {
+                const Face& t = fans.faces[f];
+                Vec3f q[3];
+                for (int k = 0; k < 3; ++k)
+                    q[k] = t[k] == moved ? mid : mesh.positions[t[k]];
+                const Vec3f x0 = mesh.positions[t[0]];
+                const Vec3d before =
+                    (mesh.positions[t[1]] - x0).cross(mesh.positions[t[2]] - x0).cast<double>();
+                const Vec3d after = (q[1] - q[0]).cross(q[2] - q[0]).cast<double>();
+                const double len = before.norm() * after.norm();
+                ok = ok && len > 0.0 && before.dot(after) >= kMinCos * len;
+            }
+        if (!ok)
+            continue;
+        // next merges into prev.
+        merged_list.clear();
+        merged_list.insert(merged_list.end(), fans.of(prev).begin(), fans.of(prev).end());
+        for (const std::uint32_t f : fans.of(next))
+        {
+            for (std::uint32_t& w : fans.faces[f])
+                w = w == next ? prev : w;
+            merged_list.push_back(f);
+        }
+        fans.first[prev] = static_cast<std::uint32_t>(fans.pool.size());
+        fans.count[prev] = static_cast<std::uint32_t>(merged_list.size());
+        fans.count[next] = 0;
+        fans.pool.insert(fans.pool.end(), merged_list.begin(), merged_list.end());
+        mesh.positions[prev] = mid;
+        if (mesh.has_colors())
+        {
+            const Rgb8 x = mesh.colors[prev], y = mesh.colors[next];
+            auto mean = [](std::uint8_t p, std::uint8_t q)
+            { return static_cast<std::uint8_t>((unsigned(p) + unsigned(q) + 1) / 2); };
+            mesh.colors[prev] = {mean(x.r, y.r), mean(x.g, y.g), mean(x.b, y.b)};
+        }
+        if (mesh.has_flags())
+            mesh.flags[prev] |= mesh.flags[next];
+        gone.push_back(next);
+        border[a] = 0; // its two border edges are one inner edge now
+        std::uint32_t n2 = 0, p2 = 0;
+        if (const double g2 = gap(prev, n2, p2); g2 <= limit)
+            tips.emplace(g2, prev); // the crack goes on from the merged vertex
+    }
+    return gone;
 }
 
 // The decimation with N-dimensional quadrics (3: geometry, 6: with color), in passes: every
@@ -1101,17 +1236,22 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
 
     TriMesh work = std::move(mesh);
     std::vector<std::uint32_t> gone;
+    if (p.pair_distance > 0.0)
+    {
+        gone = zip_cracks(work, fans, locked, border, p.pair_distance);
+        st.zipped_pairs = gone.size();
+    }
     if (p.color == DecimateColor::Quadric && work.has_colors())
     {
         Decimator<6> d(work, fans, locked, border, p, st);
         d.run(input_faces, target, progress);
-        gone = std::move(d.gone_);
+        gone.insert(gone.end(), d.gone_.begin(), d.gone_.end());
     }
     else
     {
         Decimator<3> d(work, fans, locked, border, p, st);
         d.run(input_faces, target, progress);
-        gone = std::move(d.gone_);
+        gone.insert(gone.end(), d.gone_.begin(), d.gone_.end());
     }
     report(progress, "decimate", 1, 1);
 

@@ -32,6 +32,11 @@ struct DecimateParams
     /// Stop before a collapse that would move the surface farther than this, as the root of
     /// its quadric error (a distance; 0: not a limit). With `faces`/`ratio` the first reached.
     double max_error = 0.0;
+    /// Garland–Heckbert's virtual pairs, in the one form that keeps the mesh a manifold:
+    /// before the collapses, cracks narrower than this are zipped from their tips (a border
+    /// vertex's two border neighbours within this distance merge at their midpoint, again from
+    /// the merged vertex, nearest first). 0: none. The only change of a border decimation makes.
+    double pair_distance = 0.0;
     DecimateColor color = DecimateColor::Quadric;
     /// How much a color difference counts against a distance: a full RGB swing (0..1 a
     /// channel) weighs as this many mean edge lengths.
@@ -58,6 +63,10 @@ void visit_params(DecimateParams& p, V&& v)
     v(p.max_error, {.key = "max_error",
                     .help = "Largest error a collapse may make, a distance (0: none)",
                     .min = 0.0});
+    v(p.pair_distance,
+      {.key = "pair_distance",
+       .help = "Zip cracks narrower than this from their tips first (virtual pairs; 0: none)",
+       .min = 0.0});
     v(p.color, {.key = "color", .help = "Colors in the quadrics, or the mean of the two"});
     v(p.color_weight, {.key = "color_weight",
                        .help = "Weight of color against geometry, in mean edge lengths",
@@ -74,6 +83,7 @@ struct DecimateStats
     std::size_t boundary_collapses = 0; ///< collapses made across a color boundary
     std::size_t locked_vertices = 0;    ///< vertices of non-manifold parts, never moved
     std::size_t kept_faces = 0;         ///< faces of non-manifold parts, kept as they are
+    std::size_t zipped_pairs = 0;       ///< crack vertex pairs merged (pair_distance)
     double max_error = 0.0;             ///< the largest error of a collapse made (a distance)
     bool reached_target = false;        ///< the face target was met (or no target was set)
 };

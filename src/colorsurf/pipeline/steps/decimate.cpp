@@ -39,7 +39,8 @@ Step decimate_step()
         .summary = "Decimate a mesh by quadric edge collapses, keeping colors and borders",
         .details = "Stops at --faces, at --ratio of the faces or before a collapse costing more "
                    "than --max-error (a distance), whichever comes first. Never flips a face, "
-                   "never makes a non-manifold edge or vertex, keeps open borders in place; "
+                   "never makes a non-manifold edge or vertex, keeps open borders in place "
+                   "(--pair-distance T first zips cracks narrower than T from their tips); "
                    "faces on non-manifold edges are kept as they are. --color quadric (default) "
                    "puts colors in the quadrics so color edges stay sharp; mean gives the "
                    "merged vertex the mean color (the thesis); then a collapse across a color "
@@ -67,6 +68,7 @@ Step decimate_step()
                          {"boundary_collapses", s.boundary_collapses},
                          {"locked_vertices", s.locked_vertices},
                          {"kept_faces", s.kept_faces},
+                         {"zipped_pairs", s.zipped_pairs},
                          {"max_collapse_error", s.max_error},
                          {"reached_target", s.reached_target}};
             if (d.compare)
