@@ -385,6 +385,22 @@ TEST(Decimate, PairDistanceZipsACrackFromItsTipAndNothingElse)
     EXPECT_EQ(count_boundary_loops(he2), 1u);
 }
 
+TEST(Decimate, AnOpenGridCutFarBelowItsBorderStaysAManifoldAndValid)
+{
+    // 1,800 faces to 20: most border vertices must go by border collapses (one face each).
+    TriMesh m = bumpy_grid(31);
+    const auto r = mesh::decimate(m, {.faces = 20});
+    EXPECT_NO_THROW(validate(m));
+    EXPECT_LE(m.face_count(), 200u) << "refusals must not end it early";
+    EXPECT_GT(r.stats.collapses, 700u);
+    HalfEdgeBuildStats st;
+    const HalfEdgeMesh he = build_half_edge_mesh(m, &st);
+    EXPECT_EQ(st.skipped_faces(), 0u);
+    EXPECT_EQ(st.non_manifold_vertices, 0u);
+    EXPECT_EQ(check_invariants(he), "");
+    EXPECT_EQ(count_boundary_loops(he), 1u);
+}
+
 TEST(Decimate, SameResultForAnyThreadCount)
 {
     const TriMesh input = noisy_colored_sphere(4);
@@ -397,6 +413,19 @@ TEST(Decimate, SameResultForAnyThreadCount)
     EXPECT_EQ(a.faces, b.faces);
     EXPECT_EQ(a.positions, b.positions);
     EXPECT_EQ(a.colors, b.colors);
+
+    // A larger open mesh, the mean rule and crack zipping.
+    const TriMesh grid = bumpy_grid(120); // 28,322 faces
+    TriMesh c = grid, d = grid;
+    const DecimateParams p{.ratio = 0.1, .pair_distance = 0.3, .color = DecimateColor::Mean};
+    {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        (void)mesh::decimate(c, p);
+    }
+    (void)mesh::decimate(d, p);
+    EXPECT_EQ(c.faces, d.faces);
+    EXPECT_EQ(c.positions, d.positions);
+    EXPECT_EQ(c.colors, d.colors);
 }
 
 } // namespace

@@ -150,7 +150,7 @@ Quadric<3> face_quadric(const Vec3d& p, const Vec3d& q, const Vec3d& r, double w
 // interpolation over the face (gradient g_j in the face's plane). Its color block is a multiple
 // of the identity, so it is kept as 23 numbers and minimized by a 3x3 solve (the color at the
 // best position follows), where Garland-Heckbert's 6-D quadric takes 28 numbers and a 6x6 solve.
-//   error(x, s) = x'Px + 2x'Gs + a s's + 2bx'x + 2bs's + c
+//   error(x, s) = x'Px + 2x'Gs + area s's + 2 bx.x + 2 bs.s + c, with b = (bx, bs)
 struct ColorQuadric
 {
     using Vec = Eigen::Matrix<double, 6, 1>;
@@ -250,9 +250,16 @@ ColorQuadric face_quadric(const ColorQuadric::Vec& p, const ColorQuadric::Vec& q
     return out;
 }
 
+// Twice the area of triangle (a, b, c) along its normal, in double.
+Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
+{
+    const Vec3d p = a.cast<double>();
+    return (b.cast<double>() - p).cross(c.cast<double>() - p);
+}
+
 // The faces of a decimation and, for each vertex, the list of its live faces (in `pool`, from
 // first[v], count[v] long). A merged vertex's new list goes to the end of the pool; the pool is
-// compacted between passes when the dead lists outweigh the live ones.
+// compacted between passes when it holds more than three times the live entries.
 struct Fans
 {
     std::vector<Face> faces; // a collapsed face has faces[f][0] == kDead
@@ -514,10 +521,9 @@ std::vector<std::uint32_t> zip_cracks(TriMesh& mesh, Fans& fans,
                 Vec3f q[3];
                 for (int k = 0; k < 3; ++k)
                     q[k] = t[k] == moved ? mid : mesh.positions[t[k]];
-                const Vec3f x0 = mesh.positions[t[0]];
                 const Vec3d before =
-                    (mesh.positions[t[1]] - x0).cross(mesh.positions[t[2]] - x0).cast<double>();
-                const Vec3d after = (q[1] - q[0]).cross(q[2] - q[0]).cast<double>();
+                    face_normal(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+                const Vec3d after = face_normal(q[0], q[1], q[2]);
                 const double len = before.norm() * after.norm();
                 ok = ok && len > 0.0 && before.dot(after) >= kMinCos * len;
             }
@@ -545,7 +551,7 @@ std::vector<std::uint32_t> zip_cracks(TriMesh& mesh, Fans& fans,
             mesh.colors[prev] = {mean(x.r, y.r), mean(x.g, y.g), mean(x.b, y.b)};
         }
         if (mesh.has_flags())
-            mesh.flags[prev] |= mesh.flags[next];
+            mesh.flags[prev] |= mesh.flags[next] & vertex_flag::color_boundary;
         gone.push_back(next);
         border[a] = 0; // its two border edges are one inner edge now
         std::uint32_t n2 = 0, p2 = 0;
@@ -555,12 +561,12 @@ std::vector<std::uint32_t> zip_cracks(TriMesh& mesh, Fans& fans,
     return gone;
 }
 
-// The decimation with N-dimensional quadrics (3: geometry, 6: with color), in passes: every
-// pass takes the cheapest collapses in order, at most one per vertex (a collapse changes the
-// cost of its merged vertex's edges only), each checked against the mesh as it is then; the
-// edges round the merged vertices are planned again for the next pass. A pass stops at half the
-// faces still to go or at 1.5 times the cost of the collapse that would reach them (Garland–
-// Heckbert's order, a pass at a time, as meshoptimizer does).
+// The decimation with the geometry quadric (N = 3) or Hoppe's color quadric (N = 6), in
+// passes: every pass takes the cheapest collapses in order, at most one per vertex (a collapse
+// changes the cost of its merged vertex's edges only), as many as would reach the target (two
+// faces each) and none dearer than 1.5 times the last of those, then checks each against the
+// mesh as it is and makes it; the edges round the merged vertices are planned again for the
+// next pass (Garland–Heckbert's order, a pass at a time, as meshoptimizer does).
 template <int N>
 class Decimator
 {
@@ -635,62 +641,51 @@ public:
             merged.clear();
             const std::size_t goal = std::max<std::size_t>(1, (live_faces - target + 1) / 2);
             const Candidate limit = list[std::min(goal, list.size() - 1)];
-            bool bounded = goal < list.size();
+            const bool bounded = goal < list.size();
             // The pass's collapses: the cheapest in order, one per vertex (a cost stays exact
             // whatever merges round it), then checked and made in vertex order, where memory is
             // near (each check sees the mesh as it is then). A refused one is out of the list
             // until a pass merges into one of its vertices (then its edges are planned again),
             // as a heap drops what it refuses.
-            for (int attempt = 0; attempt < 2 && merged.empty(); ++attempt, bounded = false)
+            selected.clear();
+            for (std::size_t i = 0; i < list.size() && selected.size() < goal; ++i)
             {
-                selected.clear();
-                for (std::size_t i = 0; i < list.size() && selected.size() < goal; ++i)
-                {
-                    const Candidate& c = list[i];
-                    if (total_cost(c.cost, c.across) > max_cost)
-                        break;
-                    if (bounded && (c.across > limit.across ||
-                                    (c.across == limit.across && c.cost > 1.5f * limit.cost)))
-                        break;
-                    if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
-                        continue;
+                const Candidate& c = list[i];
+                if (total_cost(c.cost, c.across) > max_cost)
+                    break;
+                if (bounded && (c.across > limit.across ||
+                                (c.across == limit.across && c.cost > 1.5f * limit.cost)))
+                    break;
+                if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                    continue;
+                touched_[c.gone] = touched_[c.keep] = pass;
+                selected.push_back(static_cast<std::uint32_t>(i));
+            }
+            std::sort(selected.begin(), selected.end(),
+                      [&](std::uint32_t x, std::uint32_t y)
+                      { return list[x].keep < list[y].keep; });
+            for (std::size_t k = 0; k < selected.size(); ++k)
+            {
+                Candidate& c = list[selected[k]];
+                if (k + kAhead < selected.size())
+                    prefetch(list[selected[k + kAhead]]);
+                if (live_faces <= target || !try_collapse(c, merged, live_faces))
+                    touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
+            }
+            // All refused: on in cost order, one at a time, until one collapses (as a heap
+            // would), so that refusals never end the decimation while a collapse is left.
+            for (std::size_t i = 0; i < list.size() && merged.empty(); ++i)
+            {
+                Candidate& c = list[i];
+                if (live_faces <= target || total_cost(c.cost, c.across) > max_cost)
+                    break;
+                if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                    continue;
+                if (try_collapse(c, merged, live_faces))
                     touched_[c.gone] = touched_[c.keep] = pass;
-                    selected.push_back(static_cast<std::uint32_t>(i));
-                }
-                std::sort(selected.begin(), selected.end(),
-                          [&](std::uint32_t x, std::uint32_t y)
-                          { return list[x].keep < list[y].keep; });
-                for (std::size_t k = 0; k < selected.size(); ++k)
-                {
-                    Candidate& c = list[selected[k]];
-                    if (k + kAhead < selected.size())
-                        prefetch(list[selected[k + kAhead]]);
-                    const Plan plan = c.plan();
-                    bool done = false;
-                    if (live_faces <= target)
-                        ; // reached by those before
-                    else if (!collapse_ok(plan.gone, plan.keep))
-                    {
-                        ++stats_.rejected_topology;
-                        c.refused = true;
-                    }
-                    else if (flips(plan.gone, plan.keep, plan.position))
-                    {
-                        ++stats_.rejected_flip;
-                        c.refused = true;
-                    }
-                    else
-                    {
-                        live_faces -= collapse(plan);
-                        merged.push_back(plan.keep);
-                        done = true;
-                    }
-                    if (!done)
-                        touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
-                }
             }
             if (merged.empty())
-                break; // nothing within the limits can collapse (refused ones stay refused)
+                break; // nothing within the limits can collapse
             // Next pass: the edges of the merged vertices planned again, the others as they were.
             std::erase_if(
                 list, [&](const Candidate& c)
@@ -707,6 +702,28 @@ public:
     }
 
 private:
+    struct Candidate;
+    // Checks candidate c against the mesh as it is and makes it, or marks it refused.
+    bool try_collapse(Candidate& c, std::vector<std::uint32_t>& merged, std::size_t& live_faces)
+    {
+        const Plan plan = c.plan();
+        if (!collapse_ok(plan.gone, plan.keep))
+        {
+            ++stats_.rejected_topology;
+            c.refused = true;
+            return false;
+        }
+        if (flips(plan.gone, plan.keep, plan.position))
+        {
+            ++stats_.rejected_flip;
+            c.refused = true;
+            return false;
+        }
+        live_faces -= collapse(plan);
+        merged.push_back(plan.keep);
+        return true;
+    }
+
     struct Plan
     {
         std::uint32_t gone = 0, keep = 0;
@@ -936,6 +953,8 @@ private:
         if (border_[u] && !border_[v])
             std::swap(u, v); // keep the border vertex
         const bool border_u = border_[u], border_v = border_[v];
+        if (border_u && border_v && fans_.edge_faces(u, v) != 1)
+            return false; // an inner edge between two borders: collapse_ok() refuses it
         // A color-boundary vertex merged with one off the boundary stays as it is (position and
         // color), as a border vertex does; the collapse costs the penalty.
         bool color_u = color_boundary_[u], color_v = color_boundary_[v]; // all 0 without boundary_
@@ -1109,11 +1128,6 @@ private:
             }
         return false;
     }
-    static Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
-    {
-        const Vec3d p = a.cast<double>();
-        return (b.cast<double>() - p).cross(c.cast<double>() - p);
-    }
 
     // Merges plan.gone into plan.keep; returns the faces removed.
     std::size_t collapse(const Plan& plan)
@@ -1185,7 +1199,6 @@ private:
     std::vector<std::uint32_t> mark_;    // per vertex: collapse_ok's stamps
     std::uint32_t stamp_ = 0;
     std::vector<std::uint32_t> scratch_;
-    mutable std::atomic<std::size_t> plans_{0};
 };
 
 } // namespace
@@ -1205,6 +1218,10 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
         target =
             std::max(target, static_cast<std::size_t>(std::ceil(p.ratio * double(input_faces))));
 
+    // Vertex face lists hold 32-bit places: 3 a face, and what a pass appends (at most as much
+    // again) before the pool is compacted.
+    if (input_faces > (std::size_t(1) << 27))
+        throw InvalidInput("decimate: more than 2^27 (134M) faces");
     // Non-manifold parts are kept as they are: the faces on a bad edge, their vertices, and
     // vertices whose faces make more than one fan (a bowtie) are locked.
     Fans fans = build_fans(mesh.faces, mesh.vertex_count());
@@ -1270,7 +1287,7 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
     TriMesh out;
     gather_vertices(out, work, order);
     out.origin = work.origin;
-    out.faces.reserve(input_faces - 2 * gone.size());
+    out.faces.reserve(input_faces); // at most (a collapse removes one face or two, a zip none)
     for (const Face& t : fans.faces)
         if (t[0] != Fans::kDead)
             out.faces.push_back({index[t[0]], index[t[1]], index[t[2]]});

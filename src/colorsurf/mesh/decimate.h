@@ -99,13 +99,14 @@ struct DecimateResult
 DecimateParams resolve(const DecimateParams& params);
 
 /// \brief Decimates `mesh` in place by edge collapses, cheapest first, a pass at a time (each
-/// pass takes the cheapest collapses in order, one per vertex, up to half the faces still to go
-/// and 1.5 times the cost that would reach them). Degenerate faces, faces on an edge with more
-/// than two faces or oriented against a neighbour are kept unchanged and their vertices locked,
-/// as are vertices whose faces make more than one fan. New colors always lie between the colors of
-/// the two merged vertices. Vertex channels other than position and color (normals, intensity,
-/// flags) are taken from the surviving vertex; normals are recomputed when present. Deterministic.
-/// \throws InvalidInput when the mesh does not validate() or a parameter is out of range.
+/// pass takes the cheapest collapses in order, one per vertex, up to as many as would reach the
+/// target and 1.5 times the cost of the last of those). Degenerate faces, faces on an edge with
+/// more than two faces or oriented against a neighbour are kept unchanged and their vertices
+/// locked, as are vertices whose faces make more than one fan. New colors always lie between the
+/// colors of the two merged vertices. Vertex channels other than position and color (normals,
+/// intensity, flags) are taken from the surviving vertex; normals are recomputed when present.
+/// Deterministic. \throws InvalidInput when the mesh does not validate() or a parameter is out of
+/// range.
 DecimateResult decimate(TriMesh& mesh, const DecimateParams& params,
                         const Progress* progress = nullptr);
 

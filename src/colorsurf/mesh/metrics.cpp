@@ -175,13 +175,17 @@ public:
         const double piece = faces > 0 ? 2.0 * sum / double(faces) : 0.0;
         std::vector<std::uint8_t> level(faces, 0);
         std::vector<std::size_t> first(faces + 1, 0);
+        const std::size_t budget = 4 * faces + 4096; // pieces in all, the tree's index is 32-bit
         for (std::size_t f = 0; f < faces; ++f)
         {
             const double l = longest(m.faces[f]);
-            while (level[f] < 5 && l > piece * double(1u << level[f]))
+            while (level[f] < 5 && l > piece * double(1u << level[f]) &&
+                   first[f] + (std::size_t(1) << (2 * level[f] + 2)) + (faces - f) <= budget)
                 ++level[f];
             first[f + 1] = first[f] + (std::size_t(1) << (2 * level[f]));
         }
+        if (first[faces] >= (std::size_t(1) << 31))
+            throw InvalidInput("compare: a mesh too large for the face tree (2^31 face pieces)");
         items_.resize(first[faces]);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces, 4096),
                           [&](const tbb::blocked_range<std::size_t>& r)
