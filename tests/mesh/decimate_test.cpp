@@ -48,8 +48,19 @@ TriMesh bumpy_grid(std::uint32_t n)
     return m;
 }
 
-// Every face of a closed mesh about the origin faces outward, and the half-edge build takes
-// every face with no bowtie: manifold, oriented, closed.
+// The half-edge build takes every face with no bowtie: manifold and oriented, with `loops`
+// border loops.
+void expect_manifold(const TriMesh& m, std::size_t loops)
+{
+    HalfEdgeBuildStats st;
+    const HalfEdgeMesh he = build_half_edge_mesh(m, &st);
+    EXPECT_EQ(st.skipped_faces(), 0u);
+    EXPECT_EQ(st.non_manifold_vertices, 0u);
+    EXPECT_EQ(check_invariants(he), "");
+    EXPECT_EQ(count_boundary_loops(he), loops);
+}
+
+// Every face of a closed mesh about the origin faces outward, and it is a closed manifold.
 void expect_clean_closed(const TriMesh& m)
 {
     for (const Face& f : m.faces)
@@ -59,12 +70,7 @@ void expect_clean_closed(const TriMesh& m)
         ASSERT_GT(n.norm(), 0.0f) << "a degenerate face";
         EXPECT_GT(n.normalized().dot(((a + b + c) / 3.0f).normalized()), 0.2f) << "a flip";
     }
-    HalfEdgeBuildStats st;
-    const HalfEdgeMesh he = build_half_edge_mesh(m, &st);
-    EXPECT_EQ(st.skipped_faces(), 0u);
-    EXPECT_EQ(st.non_manifold_vertices, 0u);
-    EXPECT_EQ(check_invariants(he), "");
-    EXPECT_EQ(count_boundary_loops(he), 0u);
+    expect_manifold(m, 0);
 }
 
 TEST(Decimate, ASphereMeetsTheFaceCountExactlyWithNoFlipAndStaysClosedAndManifold)
@@ -364,12 +370,7 @@ TEST(Decimate, PairDistanceZipsACrackFromItsTipAndNothingElse)
     EXPECT_EQ(zipped.face_count(), m.face_count()) << "zipping removes no face";
     EXPECT_EQ(zipped.vertex_count(), 144u);
     EXPECT_EQ(border_edges(zipped), 44u) << "the slit is closed";
-    HalfEdgeBuildStats st;
-    const HalfEdgeMesh he = build_half_edge_mesh(zipped, &st);
-    EXPECT_EQ(st.skipped_faces(), 0u);
-    EXPECT_EQ(st.non_manifold_vertices, 0u);
-    EXPECT_EQ(check_invariants(he), "");
-    EXPECT_EQ(count_boundary_loops(he), 1u);
+    expect_manifold(zipped, 1);
     std::size_t midpoints = 0;
     for (const Vec3f& p : zipped.positions)
         midpoints += p.y() >= 5.0f && std::abs(p.x() - 6.025f) < 1e-4f;
@@ -379,10 +380,7 @@ TEST(Decimate, PairDistanceZipsACrackFromItsTipAndNothingElse)
     TriMesh both = m;
     r = mesh::decimate(both, {.ratio = 0.3, .pair_distance = 0.1});
     EXPECT_EQ(r.stats.zipped_pairs, 7u);
-    const HalfEdgeMesh he2 = build_half_edge_mesh(both, &st);
-    EXPECT_EQ(st.non_manifold_vertices, 0u);
-    EXPECT_EQ(check_invariants(he2), "");
-    EXPECT_EQ(count_boundary_loops(he2), 1u);
+    expect_manifold(both, 1);
 }
 
 TEST(Decimate, AnOpenGridCutFarBelowItsBorderStaysAManifoldAndValid)
@@ -393,12 +391,7 @@ TEST(Decimate, AnOpenGridCutFarBelowItsBorderStaysAManifoldAndValid)
     EXPECT_NO_THROW(validate(m));
     EXPECT_LE(m.face_count(), 200u) << "refusals must not end it early";
     EXPECT_GT(r.stats.collapses, 700u);
-    HalfEdgeBuildStats st;
-    const HalfEdgeMesh he = build_half_edge_mesh(m, &st);
-    EXPECT_EQ(st.skipped_faces(), 0u);
-    EXPECT_EQ(st.non_manifold_vertices, 0u);
-    EXPECT_EQ(check_invariants(he), "");
-    EXPECT_EQ(count_boundary_loops(he), 1u);
+    expect_manifold(m, 1);
 }
 
 TEST(Decimate, SameResultForAnyThreadCount)
