@@ -204,7 +204,7 @@ public:
         build(0, 0, n, 1);
     }
 
-    // The closest point of the surface to p no farther than sqrt(bound) (false: none is).
+    // The closest point of the surface to p nearer than sqrt(bound) (false: none is).
     bool closest(const Vec3f& p, double bound, SurfacePoint& out) const
     {
         const Vec3d q = p.cast<double>();
@@ -357,28 +357,25 @@ public:
         : mesh_(m)
         , adaptor_{m.positions}
     {
-        points_ = build_kd_tree(adaptor_);
         if (!m.faces.empty())
             faces_ = std::make_unique<FaceTree>(m);
+        else
+            points_ = build_kd_tree(adaptor_);
     }
 
     SurfacePoint closest(const Vec3f& p) const
     {
+        SurfacePoint out;
+        if (faces_)
+        {
+            (void)faces_->closest(p, std::numeric_limits<double>::infinity(), out);
+            return out;
+        }
         std::uint32_t index = 0;
         float d2 = 0.0f;
         nanoflann::KNNResultSet<float, std::uint32_t> result(1);
         result.init(&index, &d2);
         points_->findNeighbors(result, p.data(), nanoflann::SearchParams());
-        if (!faces_)
-            return {mesh_.positions[index], {index, index, index}};
-        // The nearest vertex bounds the search (a vertex is on the surface): the tree then
-        // skips every box farther, where long faces (a depth frame's fringes across its depth
-        // jumps) have boxes that reach most queries. A vertex of no face bounds nothing.
-        SurfacePoint out;
-        const double bound = (double(d2) + 1e-12) * (1.0 + 1e-5);
-        if (faces_->closest(p, bound, out) ||
-            faces_->closest(p, std::numeric_limits<double>::infinity(), out))
-            return out;
         return {mesh_.positions[index], {index, index, index}};
     }
 
