@@ -250,6 +250,20 @@ ColorQuadric face_quadric(const ColorQuadric::Vec& p, const ColorQuadric::Vec& q
     return out;
 }
 
+// A face naming one vertex twice (the input's: decimation makes none).
+bool degenerate(const Face& t)
+{
+    return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+}
+
+// The mean of two colors, rounded half up (the thesis' rule for a merged vertex).
+Rgb8 mean_color(const Rgb8& a, const Rgb8& b)
+{
+    auto mean = [](std::uint8_t p, std::uint8_t q)
+    { return static_cast<std::uint8_t>((unsigned(p) + unsigned(q) + 1) / 2); };
+    return {mean(a.r, b.r), mean(a.g, b.g), mean(a.b, b.b)};
+}
+
 // Twice the area of triangle (a, b, c) along its normal, in double.
 Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
 {
@@ -319,9 +333,8 @@ Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
     fans.faces = faces;
     fans.first.assign(vertices + 1, 0);
     fans.count.assign(vertices, 0);
-    auto proper = [](const Face& t) { return t[0] != t[1] && t[1] != t[2] && t[0] != t[2]; };
     for (const Face& t : faces)
-        if (proper(t))
+        if (!degenerate(t))
             for (const std::uint32_t v : t)
                 ++fans.first[v + 1];
     for (std::size_t v = 0; v < vertices; ++v)
@@ -329,7 +342,7 @@ Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
     fans.pool.resize(fans.first[vertices]);
     fans.live_entries = fans.pool.size();
     for (std::size_t f = 0; f < faces.size(); ++f)
-        if (proper(faces[f]))
+        if (!degenerate(faces[f]))
             for (const std::uint32_t v : faces[f])
                 fans.pool[fans.first[v] + fans.count[v]++] = static_cast<std::uint32_t>(f);
     fans.first.pop_back();
@@ -347,7 +360,7 @@ std::vector<std::uint8_t> faces_to_keep(const Fans& fans)
                           for (std::size_t f = r.begin(); f != r.end(); ++f)
                           {
                               const Face& t = fans.faces[f];
-                              if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+                              if (degenerate(t))
                               {
                                   keep[f] = 1;
                                   continue;
@@ -544,12 +557,7 @@ std::vector<std::uint32_t> zip_cracks(TriMesh& mesh, Fans& fans,
         fans.pool.insert(fans.pool.end(), merged_list.begin(), merged_list.end());
         mesh.positions[prev] = mid;
         if (mesh.has_colors())
-        {
-            const Rgb8 x = mesh.colors[prev], y = mesh.colors[next];
-            auto mean = [](std::uint8_t p, std::uint8_t q)
-            { return static_cast<std::uint8_t>((unsigned(p) + unsigned(q) + 1) / 2); };
-            mesh.colors[prev] = {mean(x.r, y.r), mean(x.g, y.g), mean(x.b, y.b)};
-        }
+            mesh.colors[prev] = mean_color(mesh.colors[prev], mesh.colors[next]);
         if (mesh.has_flags())
             mesh.flags[prev] |= mesh.flags[next] & vertex_flag::color_boundary;
         gone.push_back(next);
@@ -596,7 +604,7 @@ public:
         double length = 0.0, area = 0.0;
         std::size_t faces = 0;
         for (const Face& t : fans.faces)
-            if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+            if (!degenerate(t))
             {
                 for (int k = 0; k < 3; ++k)
                     length +=
@@ -667,8 +675,6 @@ public:
             for (std::size_t k = 0; k < selected.size(); ++k)
             {
                 Candidate& c = list[selected[k]];
-                if (k + kAhead < selected.size())
-                    prefetch(list[selected[k + kAhead]]);
                 if (live_faces <= target || !try_collapse(c, merged, live_faces))
                     touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
             }
@@ -764,23 +770,6 @@ private:
             return a < b;
         }
     };
-
-    // What a collapse reads first is fetched kAhead collapses before.
-    static constexpr std::size_t kAhead = 6;
-    void prefetch(const Candidate& c) const
-    {
-        for (const std::uint32_t v : {c.gone, c.keep})
-        {
-            const char* q = reinterpret_cast<const char*>(&quadric_[v]);
-            for (std::size_t at = 0; at < sizeof(Q); at += 64)
-                __builtin_prefetch(q + at);
-            __builtin_prefetch(&mesh_.positions[v]);
-            __builtin_prefetch(&fans_.first[v]);
-            __builtin_prefetch(&fans_.count[v]);
-            __builtin_prefetch(&touched_[v]);
-            __builtin_prefetch(fans_.pool.data() + fans_.first[v]);
-        }
-    }
 
     // The cost counted against max_error: the quadric error, and the penalty when across.
     double total_cost(double cost, bool across) const { return cost + (across ? penalty_ : 0.0); }
@@ -1047,9 +1036,7 @@ private:
             }
         }
         (void)x;
-        auto mean = [](std::uint8_t p, std::uint8_t q)
-        { return static_cast<std::uint8_t>((unsigned(p) + unsigned(q) + 1) / 2); };
-        return {mean(a.r, b.r), mean(a.g, b.g), mean(a.b, b.b)};
+        return mean_color(a, b);
     }
 
     // The collapse of u into v keeps the mesh a manifold: the edge has one or two faces with
