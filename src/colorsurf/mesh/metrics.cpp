@@ -204,12 +204,12 @@ public:
         build(0, 0, n, 1);
     }
 
-    // The closest point of the surface to p nearer than sqrt(bound) (false: none is).
-    bool closest(const Vec3f& p, double bound, SurfacePoint& out) const
+    // The closest point of the surface to p.
+    SurfacePoint closest(const Vec3f& p) const
     {
         const Vec3d q = p.cast<double>();
-        double best = bound;
-        bool found = false;
+        double best = std::numeric_limits<double>::infinity();
+        SurfacePoint out;
         std::uint32_t stack[128];
         int top = 0;
         stack[top++] = 0;
@@ -232,7 +232,6 @@ public:
                     {
                         best = d;
                         out = {c.cast<float>(), t, w.cast<float>()};
-                        found = true;
                     }
                 }
                 continue;
@@ -246,7 +245,7 @@ public:
             stack[top++] = left_nearer ? r : l;
             stack[top++] = left_nearer ? l : r;
         }
-        return found;
+        return out;
     }
 
 private:
@@ -365,12 +364,8 @@ public:
 
     SurfacePoint closest(const Vec3f& p) const
     {
-        SurfacePoint out;
         if (faces_)
-        {
-            (void)faces_->closest(p, std::numeric_limits<double>::infinity(), out);
-            return out;
-        }
+            return faces_->closest(p);
         std::uint32_t index = 0;
         float d2 = 0.0f;
         nanoflann::KNNResultSet<float, std::uint32_t> result(1);
