@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <queue>
 #include <span>
@@ -659,10 +660,10 @@ public:
             for (std::size_t i = 0; i < list.size() && selected.size() < goal; ++i)
             {
                 const Candidate& c = list[i];
-                if (total_cost(c.cost, c.across) > max_cost)
+                if (total_cost(c.cost(), c.across()) > max_cost)
                     break;
-                if (bounded && (c.across > limit.across ||
-                                (c.across == limit.across && c.cost > 1.5f * limit.cost)))
+                if (bounded && (c.across() > limit.across() ||
+                                (c.across() == limit.across() && c.cost() > 1.5f * limit.cost())))
                     break;
                 if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
                     continue;
@@ -683,7 +684,7 @@ public:
             for (std::size_t i = 0; i < list.size() && merged.empty(); ++i)
             {
                 Candidate& c = list[i];
-                if (live_faces <= target || total_cost(c.cost, c.across) > max_cost)
+                if (live_faces <= target || total_cost(c.cost(), c.across()) > max_cost)
                     break;
                 if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
                     continue;
@@ -740,34 +741,34 @@ private:
     };
     // A planned collapse of `gone` into `keep`: collapses across a color boundary come after all
     // others, then the cheapest first, then by vertices (a total order: the same list for any
-    // thread count).
+    // thread count). The order's first three words are packed in one key: across, the cost's
+    // bits (a float >= 0 orders as its bits do) and the smaller vertex.
     struct Candidate
     {
-        float cost;
+        std::uint64_t key;
         std::uint32_t gone, keep;
         Vec3f position;
         Rgb8 color;
-        bool across;
         bool refused = false; // by collapse_ok() or flips() in this pass
         Candidate() = default;
         explicit Candidate(const Plan& p)
-            : cost(float(p.cost))
+            : key(std::uint64_t(p.across) << 63 |
+                  std::uint64_t(std::bit_cast<std::uint32_t>(float(p.cost))) << 31 |
+                  std::min(p.gone, p.keep) >> 1)
             , gone(p.gone)
             , keep(p.keep)
             , position(p.position)
             , color(p.color)
-            , across(p.across)
         {
         }
-        Plan plan() const { return {gone, keep, position, color, double(cost), across}; }
+        bool across() const { return key >> 63; }
+        float cost() const { return std::bit_cast<float>(std::uint32_t(key >> 31)); }
+        Plan plan() const { return {gone, keep, position, color, double(cost()), across()}; }
         bool operator<(const Candidate& o) const
         {
-            if (across != o.across)
-                return across < o.across;
-            if (cost != o.cost)
-                return cost < o.cost;
-            const auto a = std::minmax(gone, keep), b = std::minmax(o.gone, o.keep);
-            return a < b;
+            if (key != o.key)
+                return key < o.key;
+            return std::minmax(gone, keep) < std::minmax(o.gone, o.keep);
         }
     };
 
@@ -958,13 +959,13 @@ private:
         const Vec xu = point(u), xv = point(v), mid = 0.5 * (xu + xv);
         Vec best = mid;
         double cost = std::numeric_limits<double>::infinity();
-        bool moved = false; // a constraint moved the optimum: the fallbacks may be better
+        bool moved = false; // the border moved the optimum: the fallbacks may be better
         const auto consider = [&](Vec x)
         {
-            const Vec free = x;
             if constexpr (N == 6)
                 x.template tail<3>() =
                     on_segment(x.template tail<3>(), xu.template tail<3>(), xv.template tail<3>());
+            const Vec free = x; // a color kept between the two calls no fallback: none won
             if (border_v && !border_u)
                 x.template head<3>() = xv.template head<3>();
             else if (border_u && border_v)
