@@ -867,18 +867,63 @@ private:
         return x;
     }
 
+    // Each vertex's quadric: the quadrics of its faces (each face's made once, a block of
+    // faces at a time, and added in the order of the vertex's face list), then the border
+    // planes; and its region (see region_).
     void build_quadrics()
     {
-        quadric_.assign(mesh_.vertex_count(), Q{});
-        region_.assign(mesh_.vertex_count(), Eigen::Vector4d::Zero());
+        const std::uint32_t n = static_cast<std::uint32_t>(mesh_.vertex_count());
+        quadric_.assign(n, Q{});
+        region_.assign(n, Eigen::Vector4d::Zero());
+        // The face lists in face order (a zip appends out of order), so that a block's faces
+        // are a run of each list.
+        tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, n, 4096),
+                          [&](const tbb::blocked_range<std::uint32_t>& r)
+                          {
+                              for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+                              {
+                                  std::uint32_t* list = fans_.pool.data() + fans_.first[v];
+                                  std::sort(list, list + fans_.count[v]);
+                              }
+                          });
+        constexpr std::size_t kBlock = std::size_t(1) << 18;
+        const std::size_t faces = fans_.faces.size();
+        std::vector<Q> face_q(std::min(faces, kBlock));
+        std::vector<std::uint32_t> cursor(n, 0);
+        for (std::size_t begin = 0; begin < faces; begin += kBlock)
+        {
+            const std::size_t end = std::min(faces, begin + kBlock);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4096),
+                              [&](const tbb::blocked_range<std::size_t>& r)
+                              {
+                                  for (std::size_t f = r.begin(); f != r.end(); ++f)
+                                  {
+                                      const Face& t = fans_.faces[f];
+                                      face_q[f - begin] =
+                                          face_quadric(point(t[0]), point(t[1]), point(t[2]),
+                                                       face_area(t) / mean_area_);
+                                  }
+                              });
+            tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, n, 4096),
+                              [&](const tbb::blocked_range<std::uint32_t>& r)
+                              {
+                                  for (std::uint32_t v = r.begin(); v != r.end(); ++v)
+                                  {
+                                      const auto list = fans_.of(v);
+                                      std::uint32_t& i = cursor[v];
+                                      for (; i < list.size() && list[i] < end; ++i)
+                                          quadric_[v] += face_q[list[i] - begin];
+                                  }
+                              });
+        }
         tbb::parallel_for(
-            tbb::blocked_range<std::uint32_t>(0, std::uint32_t(mesh_.vertex_count()), 1024),
+            tbb::blocked_range<std::uint32_t>(0, n, 1024),
             [&](const tbb::blocked_range<std::uint32_t>& r)
             {
                 std::vector<std::uint32_t> nexts, prevs; // round v, face by face
                 for (std::uint32_t v = r.begin(); v != r.end(); ++v)
                 {
-                    Q q;
+                    Q& q = quadric_[v];
                     const auto list = fans_.of(v);
                     nexts.clear();
                     prevs.clear();
@@ -888,11 +933,14 @@ private:
                         nexts.push_back(next);
                         prevs.push_back(prev);
                     }
+                    Eigen::Vector4d region = Eigen::Vector4d::Zero();
                     for (const std::uint32_t f : list)
                     {
                         const Face& t = fans_.faces[f];
-                        q += face_quadric(point(t[0]), point(t[1]), point(t[2]),
-                                          face_area(t) / mean_area_);
+                        const Vec3d normal = face_normal(
+                            mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+                        region +=
+                            Eigen::Vector4d(normal.x(), normal.y(), normal.z(), normal.norm());
                         // Border planes at both ends of each border edge (an edge of this face
                         // no other face of v holds the other way): the border stays.
                         const auto [next, prev] = Fans::after(t, v);
@@ -908,23 +956,11 @@ private:
                                 continue;
                             const Vec3d p0 = mesh_.positions[a].cast<double>();
                             const Vec3d e = mesh_.positions[b].cast<double>() - p0;
-                            const Vec3d x0 = mesh_.positions[t[0]].cast<double>();
-                            const Vec3d n = (mesh_.positions[t[1]].cast<double>() - x0)
-                                                .cross(mesh_.positions[t[2]].cast<double>() - x0);
-                            const Vec3d side = e.cross(n);
+                            const Vec3d side = e.cross(normal);
                             if (side.norm() > 0.0)
                                 add_plane(q, p0 - centre_, side.normalized(),
                                           kBoundaryWeight * e.squaredNorm() / mean_area_);
                         }
-                    }
-                    quadric_[v] = q;
-                    Eigen::Vector4d region = Eigen::Vector4d::Zero();
-                    for (const std::uint32_t f : list)
-                    {
-                        const Face& t = fans_.faces[f];
-                        const Vec3d n = face_normal(mesh_.positions[t[0]], mesh_.positions[t[1]],
-                                                    mesh_.positions[t[2]]);
-                        region += Eigen::Vector4d(n.x(), n.y(), n.z(), n.norm());
                     }
                     region_[v] = region;
                 }
