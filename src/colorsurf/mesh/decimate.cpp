@@ -9,6 +9,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <iterator>
 #include <queue>
 #include <span>
 #include <tbb/blocked_range.h>
@@ -640,7 +641,7 @@ public:
         for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
             if (!locked_[v] && fans_.count[v] > 0)
                 all.push_back(v);
-        std::vector<Candidate> list = candidates(all, /*pass=*/0);
+        std::vector<Candidate> list = candidates(all, /*pass=*/0), next;
         std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
         std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
@@ -698,9 +699,11 @@ public:
                 list, [&](const Candidate& c)
                 { return c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass; });
             std::vector<Candidate> fresh = candidates(merged, pass);
-            std::vector<Candidate> next(list.size() + fresh.size());
-            std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(), next.begin());
-            list = std::move(next);
+            next.clear(); // two buffers in turn: no new pages each pass
+            next.reserve(list.size() + fresh.size());
+            std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(),
+                       std::back_inserter(next));
+            std::swap(list, next);
             if (fans_.pool.size() > 3 * fans_.live_entries + 1024)
                 fans_.compact();
             report(progress, "decimate", start - live_faces, start - target);
