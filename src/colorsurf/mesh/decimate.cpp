@@ -303,6 +303,7 @@ struct Fans
             n += has(faces[f], b);
         return n;
     }
+    // Takes face f from v's list (live_entries is the caller's to keep).
     void remove(std::uint32_t v, std::uint32_t f)
     {
         std::uint32_t* list = pool.data() + first[v];
@@ -310,7 +311,6 @@ struct Fans
             if (list[i] == f)
             {
                 list[i] = list[--count[v]];
-                --live_entries;
                 return;
             }
     }
@@ -674,12 +674,16 @@ public:
             std::sort(selected.begin(), selected.end(),
                       [&](std::uint32_t x, std::uint32_t y)
                       { return list[x].keep < list[y].keep; });
-            for (std::size_t k = 0; k < selected.size(); ++k)
-            {
-                Candidate& c = list[selected[k]];
-                if (live_faces <= target || !try_collapse(c, merged, live_faces))
-                    touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
-            }
+            if (selected.size() >= kSliceMin && live_faces - target >= 2 * selected.size())
+                collapse_in_slices(list, selected);
+            else
+                for (const std::uint32_t k : selected)
+                {
+                    Candidate& c = list[k];
+                    if (live_faces - main_.faces_removed <= target || !try_collapse(c, main_))
+                        touched_[c.gone] = touched_[c.keep] = 0; // not merged: kept as listed
+                }
+            flush(main_, merged, live_faces);
             // All refused: on in cost order, one at a time, until one collapses (as a heap
             // would), so that refusals never end the decimation while a collapse is left.
             for (std::size_t i = 0; i < list.size() && merged.empty(); ++i)
@@ -689,8 +693,9 @@ public:
                     break;
                 if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
                     continue;
-                if (try_collapse(c, merged, live_faces))
+                if (try_collapse(c, main_))
                     touched_[c.gone] = touched_[c.keep] = pass;
+                flush(main_, merged, live_faces);
             }
             if (merged.empty())
                 break; // nothing within the limits can collapse
@@ -713,24 +718,154 @@ public:
 
 private:
     struct Candidate;
-    // Checks candidate c against the mesh as it is and makes it, or marks it refused.
-    bool try_collapse(Candidate& c, std::vector<std::uint32_t>& merged, std::size_t& live_faces)
+    // What a run of collapses changes besides the mesh: counts, the vertices merged into and
+    // away, the pool's live entries; where it puts the new face lists (the pool's end, or a
+    // run of it set aside); the stamps it takes for collapse_ok() (from `stamp`, `step` apart:
+    // runs side by side take different ones).
+    struct Worker
+    {
+        DecimateStats stats;
+        std::vector<std::uint32_t> merged, gone;
+        std::size_t faces_removed = 0;
+        std::ptrdiff_t entries = 0;
+        bool append = true;
+        std::size_t pool_at = 0;
+        std::uint32_t stamp = 0, step = 1;
+        std::vector<std::uint32_t> scratch;
+    };
+
+    // A pass of at least this many collapses makes them in kSlices runs side by side.
+    static constexpr std::size_t kSliceMin = 4096, kSlices = 4;
+
+    // Adds what worker `from` did to worker `into`.
+    static void absorb(Worker& into, Worker& from)
+    {
+        into.stats.collapses += from.stats.collapses;
+        into.stats.rejected_topology += from.stats.rejected_topology;
+        into.stats.rejected_flip += from.stats.rejected_flip;
+        into.stats.boundary_collapses += from.stats.boundary_collapses;
+        into.stats.max_error = std::max(into.stats.max_error, from.stats.max_error);
+        into.merged.insert(into.merged.end(), from.merged.begin(), from.merged.end());
+        into.gone.insert(into.gone.end(), from.gone.begin(), from.gone.end());
+        into.faces_removed += from.faces_removed;
+        into.entries += from.entries;
+        into.stamp = std::max(into.stamp, from.stamp);
+    }
+
+    // Moves what worker w did into the decimation: its counts, `merged` and `live_faces`.
+    void flush(Worker& w, std::vector<std::uint32_t>& merged, std::size_t& live_faces)
+    {
+        Worker done;
+        done.stats = stats_;
+        done.merged = std::move(merged);
+        done.gone = std::move(gone_);
+        absorb(done, w);
+        stats_ = done.stats;
+        merged = std::move(done.merged);
+        gone_ = std::move(done.gone);
+        live_faces -= done.faces_removed;
+        fans_.live_entries = std::size_t(std::ptrdiff_t(fans_.live_entries) + done.entries);
+        w.stats = {};
+        w.merged.clear();
+        w.gone.clear();
+        w.faces_removed = 0;
+        w.entries = 0;
+    }
+
+    // The pass's collapses (places in the list, in vertex order) in kSlices runs side by side,
+    // each over the collapses whose merged vertices fall in its range of vertices: a run makes
+    // those whose faces and apexes' faces have all their vertices in its range (what a
+    // collapse reads and writes: no two runs touch the same vertex or face), the others are
+    // made one by one after. The runs are fixed by the collapses, not by the threads: the
+    // same result for any thread count. The caller makes sure that they cannot overshoot the
+    // target (two faces a collapse at most).
+    void collapse_in_slices(std::vector<Candidate>& list,
+                            const std::vector<std::uint32_t>& selected)
+    {
+        const std::size_t n = selected.size();
+        std::array<std::uint32_t, kSlices + 1>
+            from{}; // run s: merged vertices in [from[s], from[s+1])
+        from[kSlices] = static_cast<std::uint32_t>(mesh_.vertex_count());
+        for (std::size_t s = 1; s < kSlices; ++s)
+            from[s] = list[selected[s * n / kSlices]].keep;
+        // Each run's new face lists go to a run of the pool set aside for it: at most the two
+        // merged vertices' lists a collapse (they only shrink before it).
+        std::array<Worker, kSlices> runs;
+        std::size_t at = fans_.pool.size();
+        for (std::size_t s = 0; s < kSlices; ++s)
+        {
+            runs[s].append = false;
+            runs[s].pool_at = at;
+            runs[s].stamp = main_.stamp + std::uint32_t(s);
+            runs[s].step = kSlices;
+            for (std::size_t i = s * n / kSlices; i < (s + 1) * n / kSlices; ++i)
+                at += fans_.count[list[selected[i]].gone] + fans_.count[list[selected[i]].keep];
+        }
+        fans_.pool.resize(at);
+        std::array<std::vector<std::uint32_t>, kSlices> later;
+        tbb::parallel_for(std::size_t(0), kSlices,
+                          [&](std::size_t s)
+                          {
+                              for (std::size_t i = s * n / kSlices; i < (s + 1) * n / kSlices; ++i)
+                              {
+                                  Candidate& c = list[selected[i]];
+                                  if (!within(c.gone, c.keep, from[s], from[s + 1]))
+                                      later[s].push_back(selected[i]);
+                                  else if (!try_collapse(c, runs[s]))
+                                      touched_[c.gone] = touched_[c.keep] = 0;
+                              }
+                          });
+        for (Worker& w : runs)
+            absorb(main_, w);
+        for (const auto& run : later)
+            for (const std::uint32_t k : run)
+                if (Candidate& c = list[k]; !try_collapse(c, main_))
+                    touched_[c.gone] = touched_[c.keep] = 0;
+    }
+
+    // Every vertex collapse (u, v) reads or writes (the vertices of u's, v's and their apexes'
+    // faces) is in [lo, hi). Reads only what no other run in its own range writes.
+    bool within(std::uint32_t u, std::uint32_t v, std::uint32_t lo, std::uint32_t hi) const
+    {
+        const auto in = [&](std::uint32_t x) { return x >= lo && x < hi; };
+        if (!in(u) || !in(v))
+            return false;
+        for (const std::uint32_t end : {u, v})
+            for (const std::uint32_t f : fans_.of(end))
+            {
+                const Face& t = fans_.faces[f];
+                if (!in(t[0]) || !in(t[1]) || !in(t[2]))
+                    return false;
+                if (end == u && Fans::has(t, v))
+                    for (const std::uint32_t apex : t)
+                        if (apex != u && apex != v)
+                            for (const std::uint32_t g : fans_.of(apex))
+                                for (const std::uint32_t x : fans_.faces[g])
+                                    if (!in(x))
+                                        return false;
+            }
+        return true;
+    }
+
+    // Checks candidate c against the mesh as it is and makes it (in worker w), or marks it
+    // refused.
+    bool try_collapse(Candidate& c, Worker& w)
     {
         const Plan plan = c.plan();
-        if (!collapse_ok(plan.gone, plan.keep))
+        if (!collapse_ok(plan.gone, plan.keep, w))
         {
-            ++stats_.rejected_topology;
+            ++w.stats.rejected_topology;
             c.refused = true;
             return false;
         }
         if (flips(plan.gone, plan.keep, plan.position))
         {
-            ++stats_.rejected_flip;
+            ++w.stats.rejected_flip;
             c.refused = true;
             return false;
         }
-        live_faces -= collapse(plan);
-        merged.push_back(plan.keep);
+        w.faces_removed += collapse(plan, w);
+        w.merged.push_back(plan.keep);
         return true;
     }
 
@@ -1083,7 +1218,7 @@ private:
     // different apexes, an inner edge does not join two borders, no face is left hanging by
     // one vertex, each apex keeps a valence (3 inside, 2 on a border), and the link condition:
     // u's and v's only common neighbours are the apexes.
-    bool collapse_ok(std::uint32_t u, std::uint32_t v)
+    bool collapse_ok(std::uint32_t u, std::uint32_t v, Worker& worker)
     {
         std::uint32_t n = 0, apex[2] = {0, 0};
         for (const std::uint32_t f : fans_.of(u))
@@ -1108,7 +1243,8 @@ private:
             if (valence <= (border_[w] ? 2u : 3u))
                 return false;
         }
-        const std::uint32_t around_u = ++stamp_, common = ++stamp_;
+        const std::uint32_t around_u = worker.stamp += worker.step,
+                            common = worker.stamp += worker.step;
         for (const std::uint32_t f : fans_.of(u))
             for (const std::uint32_t w : Fans::after(fans_.faces[f], u))
                 mark_[w] = around_u;
@@ -1157,36 +1293,48 @@ private:
     }
 
     // Merges plan.gone into plan.keep; returns the faces removed.
-    std::size_t collapse(const Plan& plan)
+    std::size_t collapse(const Plan& plan, Worker& w)
     {
         const std::uint32_t u = plan.gone, v = plan.keep;
-        scratch_.clear();
+        std::vector<std::uint32_t>& list = w.scratch;
+        list.clear();
         for (const std::uint32_t f : fans_.of(v))
             if (!Fans::has(fans_.faces[f], u))
-                scratch_.push_back(f);
+                list.push_back(f);
         std::size_t removed = 0;
         for (const std::uint32_t f : fans_.of(u))
         {
             Face& t = fans_.faces[f];
             if (Fans::has(t, v))
             {
-                for (const std::uint32_t w : t)
-                    if (w != u && w != v)
-                        fans_.remove(w, f);
+                for (const std::uint32_t x : t)
+                    if (x != u && x != v)
+                    {
+                        fans_.remove(x, f);
+                        --w.entries;
+                    }
                 t[0] = Fans::kDead;
                 ++removed;
                 continue;
             }
-            for (std::uint32_t& w : t)
-                w = w == u ? v : w;
-            scratch_.push_back(f);
+            for (std::uint32_t& x : t)
+                x = x == u ? v : x;
+            list.push_back(f);
         }
-        fans_.live_entries -= fans_.count[u] + fans_.count[v];
-        fans_.live_entries += scratch_.size();
+        w.entries += std::ptrdiff_t(list.size()) - std::ptrdiff_t(fans_.count[u] + fans_.count[v]);
         fans_.count[u] = 0;
-        fans_.first[v] = static_cast<std::uint32_t>(fans_.pool.size());
-        fans_.count[v] = static_cast<std::uint32_t>(scratch_.size());
-        fans_.pool.insert(fans_.pool.end(), scratch_.begin(), scratch_.end());
+        if (w.append)
+        {
+            fans_.first[v] = static_cast<std::uint32_t>(fans_.pool.size());
+            fans_.pool.insert(fans_.pool.end(), list.begin(), list.end());
+        }
+        else
+        {
+            fans_.first[v] = static_cast<std::uint32_t>(w.pool_at);
+            std::copy(list.begin(), list.end(), fans_.pool.begin() + std::ptrdiff_t(w.pool_at));
+            w.pool_at += list.size();
+        }
+        fans_.count[v] = static_cast<std::uint32_t>(list.size());
         mesh_.positions[v] = plan.position;
         if (mesh_.has_colors())
             mesh_.colors[v] = plan.color;
@@ -1196,10 +1344,10 @@ private:
         if (flagged_)
             mesh_.flags[v] |= mesh_.flags[u] & vertex_flag::color_boundary;
         border_[v] |= border_[u]; // a collapse makes no new border vertex
-        gone_.push_back(u);
-        ++stats_.collapses;
-        stats_.boundary_collapses += plan.across;
-        stats_.max_error = std::max(stats_.max_error, std::sqrt(plan.cost));
+        w.gone.push_back(u);
+        ++w.stats.collapses;
+        w.stats.boundary_collapses += plan.across;
+        w.stats.max_error = std::max(w.stats.max_error, std::sqrt(plan.cost));
         return removed;
     }
 
@@ -1224,8 +1372,7 @@ private:
     std::vector<Eigen::Vector4d> region_;
     std::vector<std::uint32_t> touched_; // per vertex: the last pass that merged it
     std::vector<std::uint32_t> mark_;    // per vertex: collapse_ok's stamps
-    std::uint32_t stamp_ = 0;
-    std::vector<std::uint32_t> scratch_;
+    Worker main_;                        // the collapses made one by one
 };
 
 } // namespace
