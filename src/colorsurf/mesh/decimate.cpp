@@ -274,8 +274,9 @@ Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
 }
 
 // The faces of a decimation and, for each vertex, the list of its live faces (in `pool`, from
-// first[v], count[v] long). A merged vertex's new list goes to the end of the pool; the pool is
-// compacted between passes when it holds more than three times the live entries.
+// first[v], count[v] long). A merged vertex's new list goes to the end of the pool (or to the part
+// of it set aside for a run of collapses side by side); the pool is compacted between passes when
+// it holds more than three times the live entries.
 struct Fans
 {
     std::vector<Face> faces; // a collapsed face has faces[f][0] == kDead
@@ -654,7 +655,8 @@ public:
             const bool bounded = goal < list.size();
             // The pass's collapses: the cheapest in order, one per vertex (a cost stays exact
             // whatever merges round it), then checked and made in vertex order, where memory is
-            // near (each check sees the mesh as it is then). A refused one is out of the list
+            // near (each check sees the mesh as it is then; side by side in runs over ranges of
+            // vertices, see collapse_in_slices). A refused one is out of the list
             // until a pass merges into one of its vertices (then its edges are planned again),
             // as a heap drops what it refuses.
             selected.clear();
@@ -722,7 +724,7 @@ private:
     // away, the pool's live entries; where it puts the new face lists (the pool's end, or a
     // run of it set aside); the stamps it takes for collapse_ok() (from `stamp`, `step` apart:
     // runs side by side take different ones).
-    struct Worker
+    struct alignas(64) Worker // (apart in memory: runs side by side write their own)
     {
         DecimateStats stats;
         std::vector<std::uint32_t> merged, gone;
@@ -730,7 +732,7 @@ private:
         std::ptrdiff_t entries = 0;
         bool append = true;
         std::size_t pool_at = 0;
-        std::uint32_t stamp = 0, step = 1;
+        std::uint32_t stamp = 0, step = 1; // (wrapped after 2^32: an old mark only refuses)
         std::vector<std::uint32_t> scratch;
     };
 
@@ -774,11 +776,10 @@ private:
 
     // The pass's collapses (places in the list, in vertex order) in kSlices runs side by side,
     // each over the collapses whose merged vertices fall in its range of vertices: a run makes
-    // those whose faces and apexes' faces have all their vertices in its range (what a
-    // collapse reads and writes: no two runs touch the same vertex or face), the others are
-    // made one by one after. The runs are fixed by the collapses, not by the threads: the
-    // same result for any thread count. The caller makes sure that they cannot overshoot the
-    // target (two faces a collapse at most).
+    // those whose faces have all their vertices in its range (see within(): no two runs write
+    // the same vertex or face), the others are made one by one after. The runs are fixed by the
+    // collapses, not by the threads: the same result for any thread count. The caller makes sure
+    // that they cannot overshoot the target (two faces a collapse at most).
     void collapse_in_slices(std::vector<Candidate>& list,
                             const std::vector<std::uint32_t>& selected)
     {
@@ -823,8 +824,11 @@ private:
                     touched_[c.gone] = touched_[c.keep] = 0;
     }
 
-    // Every vertex collapse (u, v) reads or writes (the vertices of u's, v's and their apexes'
-    // faces) is in [lo, hi). Reads only what no other run in its own range writes.
+    // The vertices of u's and v's faces are all in [lo, hi). Then collapse (u, v) writes only
+    // faces with all three vertices in the range (so a face with a vertex outside is written by
+    // no run) and data of vertices in it; it reads faces holding a vertex of the range (u's,
+    // v's, the apexes'), which no other run writes. (u's and v's lists are read only
+    // after they are known to be the range's.)
     bool within(std::uint32_t u, std::uint32_t v, std::uint32_t lo, std::uint32_t hi) const
     {
         const auto in = [&](std::uint32_t x) { return x >= lo && x < hi; };
@@ -836,13 +840,6 @@ private:
                 const Face& t = fans_.faces[f];
                 if (!in(t[0]) || !in(t[1]) || !in(t[2]))
                     return false;
-                if (end == u && Fans::has(t, v))
-                    for (const std::uint32_t apex : t)
-                        if (apex != u && apex != v)
-                            for (const std::uint32_t g : fans_.of(apex))
-                                for (const std::uint32_t x : fans_.faces[g])
-                                    if (!in(x))
-                                        return false;
             }
         return true;
     }
@@ -1392,8 +1389,8 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
         target =
             std::max(target, static_cast<std::size_t>(std::ceil(p.ratio * double(input_faces))));
 
-    // Vertex face lists hold 32-bit places: 3 a face, and what a pass appends (at most as much
-    // again) before the pool is compacted.
+    // Vertex face lists hold 32-bit places: 3 a face, and what a pass appends or sets aside
+    // (at most twice as much again) before the pool is compacted.
     if (input_faces > (std::size_t(1) << 27))
         throw InvalidInput("decimate: more than 2^27 (134M) faces");
     // Non-manifold parts are kept as they are: the faces on a bad edge, their vertices, and
