@@ -112,6 +112,28 @@ TEST(Metrics, DistancesAgreeWithABruteForceSearchOverEveryFace)
     EXPECT_NEAR(r.a_to_b.mean, sum / double(cloud.vertex_count()), 1e-6);
 }
 
+TEST(Metrics, AFaceNamingAVertexTwiceIsTheSegmentBetweenItsTwoVertices)
+{
+    // The fuzzer's case: each mesh's one face names its first vertex twice, so its surface is
+    // the segment from vertex 0 to vertex 1 (no area: the samples are the vertices). The
+    // repeated corner in each of the three places (the edge of length 0 is ab, bc or ca).
+    for (const Face& f : {Face{0, 0, 1}, Face{0, 1, 1}, Face{0, 1, 0}})
+    {
+        TriMesh a, b;
+        a.positions = {{0, 0, 0}, {1, 0, 0}, {5, 0, 2}};
+        b.positions = {{0, 0, 0}, {1, 0, 1}, {5, 0, 3}};
+        a.faces = b.faces = {f};
+        const mesh::CompareResult r = compare_surfaces(a, b);
+        // a's vertices to the segment (0,0,0)-(1,0,1): 0, sqrt(1/2), |(5,0,2) - (1,0,1)|.
+        EXPECT_NEAR(r.a_to_b.max, std::sqrt(17.0), 1e-6);
+        EXPECT_NEAR(r.a_to_b.mean, (std::sqrt(0.5) + std::sqrt(17.0)) / 3.0, 1e-6);
+        // b's vertices to the segment (0,0,0)-(1,0,0): 0, 1, |(5,0,3) - (1,0,0)| = 5.
+        EXPECT_NEAR(r.b_to_a.max, 5.0, 1e-6);
+        EXPECT_NEAR(r.b_to_a.mean, 2.0, 1e-6);
+        EXPECT_NEAR(r.hausdorff, 5.0, 1e-6);
+    }
+}
+
 TEST(Metrics, ColorErrorsAgainstKnownValues)
 {
     EXPECT_NEAR(color_distance({0, 0, 0}, {255, 255, 255}, ColorMetric::DeltaE76), 100.0, 1e-3);

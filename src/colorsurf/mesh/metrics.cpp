@@ -107,6 +107,34 @@ std::vector<SurfacePoint> sample_surface(const TriMesh& m, std::uint32_t count, 
     return out;
 }
 
+// The closest point to p on the three edges of triangle (a, b, c) and its barycentric weights:
+// for a face that names a vertex twice (an edge of length 0), where the Voronoi regions below
+// divide by that length.
+Vec3d closest_on_edges(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c,
+                       Vec3d& weight)
+{
+    const Vec3d corner[3] = {a, b, c};
+    double best = std::numeric_limits<double>::infinity();
+    Vec3d out = a;
+    for (int k = 0; k < 3; ++k)
+    {
+        const Vec3d& x = corner[k];
+        const Vec3d e = corner[(k + 1) % 3] - x;
+        const double len = e.squaredNorm();
+        const double t = len > 0.0 ? std::clamp((p - x).dot(e) / len, 0.0, 1.0) : 0.0;
+        const Vec3d q = x + t * e;
+        if (const double d = (q - p).squaredNorm(); d < best)
+        {
+            best = d;
+            out = q;
+            weight = Vec3d::Zero();
+            weight[k] = 1.0 - t;
+            weight[(k + 1) % 3] += t;
+        }
+    }
+    return out;
+}
+
 // The closest point to p on triangle (a, b, c) and its barycentric weights, by the Voronoi
 // regions of the corners, edges and face (Ericson, Real-Time Collision Detection, 5.1.5).
 Vec3d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c,
@@ -123,6 +151,8 @@ Vec3d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const 
     const double vc = d1 * d4 - d3 * d2;
     if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
     {
+        if (!(d1 > d3)) // |ab| = 0
+            return closest_on_edges(p, a, b, c, weight);
         const double t = d1 / (d1 - d3);
         return weight = {1 - t, t, 0}, a + t * ab;
     }
@@ -133,18 +163,22 @@ Vec3d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const 
     const double vb = d5 * d2 - d1 * d6;
     if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
     {
+        if (!(d2 > d6)) // |ac| = 0
+            return closest_on_edges(p, a, b, c, weight);
         const double t = d2 / (d2 - d6);
         return weight = {1 - t, 0, t}, a + t * ac;
     }
     const double va = d3 * d6 - d5 * d4;
     if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
     {
+        if (!((d4 - d3) + (d5 - d6) > 0.0)) // |bc| = 0
+            return closest_on_edges(p, a, b, c, weight);
         const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         return weight = {0, 1 - t, t}, b + t * (c - b);
     }
     const double sum = va + vb + vc;
     if (!(sum > 0.0)) // a degenerate triangle that none of the tests above caught
-        return weight = {1, 0, 0}, a;
+        return closest_on_edges(p, a, b, c, weight);
     const double v = vb / sum, w = vc / sum;
     weight = {1 - v - w, v, w};
     return a + v * ab + w * ac;
