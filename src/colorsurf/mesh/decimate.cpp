@@ -739,14 +739,20 @@ private:
     // A pass of at least this many collapses makes them in kSlices runs side by side.
     static constexpr std::size_t kSliceMin = 4096, kSlices = 4;
 
-    // Adds what worker `from` did to worker `into`.
-    static void absorb(Worker& into, Worker& from)
+    // The counts a collapse keeps, of `from` added to `into`.
+    static void add_counts(DecimateStats& into, const DecimateStats& from)
     {
-        into.stats.collapses += from.stats.collapses;
-        into.stats.rejected_topology += from.stats.rejected_topology;
-        into.stats.rejected_flip += from.stats.rejected_flip;
-        into.stats.boundary_collapses += from.stats.boundary_collapses;
-        into.stats.max_error = std::max(into.stats.max_error, from.stats.max_error);
+        into.collapses += from.collapses;
+        into.rejected_topology += from.rejected_topology;
+        into.rejected_flip += from.rejected_flip;
+        into.boundary_collapses += from.boundary_collapses;
+        into.max_error = std::max(into.max_error, from.max_error);
+    }
+
+    // Adds what worker `from` did to worker `into`.
+    static void absorb(Worker& into, const Worker& from)
+    {
+        add_counts(into.stats, from.stats);
         into.merged.insert(into.merged.end(), from.merged.begin(), from.merged.end());
         into.gone.insert(into.gone.end(), from.gone.begin(), from.gone.end());
         into.faces_removed += from.faces_removed;
@@ -754,19 +760,15 @@ private:
         into.stamp = std::max(into.stamp, from.stamp);
     }
 
-    // Moves what worker w did into the decimation: its counts, `merged` and `live_faces`.
+    // Moves what worker w did into the decimation (its counts, gone_, `merged`, `live_faces`
+    // and the pool's live entries), leaving w empty but for its stamps.
     void flush(Worker& w, std::vector<std::uint32_t>& merged, std::size_t& live_faces)
     {
-        Worker done;
-        done.stats = stats_;
-        done.merged = std::move(merged);
-        done.gone = std::move(gone_);
-        absorb(done, w);
-        stats_ = done.stats;
-        merged = std::move(done.merged);
-        gone_ = std::move(done.gone);
-        live_faces -= done.faces_removed;
-        fans_.live_entries = std::size_t(std::ptrdiff_t(fans_.live_entries) + done.entries);
+        add_counts(stats_, w.stats);
+        merged.insert(merged.end(), w.merged.begin(), w.merged.end());
+        gone_.insert(gone_.end(), w.gone.begin(), w.gone.end());
+        live_faces -= w.faces_removed;
+        fans_.live_entries = std::size_t(std::ptrdiff_t(fans_.live_entries) + w.entries);
         w.stats = {};
         w.merged.clear();
         w.gone.clear();
@@ -784,8 +786,8 @@ private:
                             const std::vector<std::uint32_t>& selected)
     {
         const std::size_t n = selected.size();
-        std::array<std::uint32_t, kSlices + 1>
-            from{}; // run s: merged vertices in [from[s], from[s+1])
+        // Run s: the collapses whose merged vertex is in [from[s], from[s + 1]).
+        std::array<std::uint32_t, kSlices + 1> from{};
         from[kSlices] = static_cast<std::uint32_t>(mesh_.vertex_count());
         for (std::size_t s = 1; s < kSlices; ++s)
             from[s] = list[selected[s * n / kSlices]].keep;
