@@ -1004,9 +1004,8 @@ private:
         return x;
     }
 
-    // Each vertex's quadric: the quadrics of its faces (each face's made once, a block of
-    // faces at a time, and added in the order of the vertex's face list), then the border
-    // planes; and its region (see region_).
+    // Each vertex's quadric: the quadrics of its faces (each face's made once, and added in the
+    // order of the vertex's face list), then the border planes; and its region (see region_).
     void build_quadrics()
     {
         const std::uint32_t n = static_cast<std::uint32_t>(mesh_.vertex_count());
@@ -1023,14 +1022,50 @@ private:
                                   std::sort(list, list + fans_.count[v]);
                               }
                           });
-        constexpr std::size_t kBlock = std::size_t(1) << 18;
-        const std::size_t faces = fans_.faces.size();
-        std::vector<Q> face_q(std::min(faces, kBlock));
-        std::vector<std::uint32_t> cursor(n, 0);
-        for (std::size_t begin = 0; begin < faces; begin += kBlock)
+        // A block of faces at a time: their quadrics, then added to the vertices the block's
+        // faces span. Blocks of 4 grains keep the quadrics in the cache where faces come in
+        // about vertex order (scans do) and so span few vertices; elsewhere blocks of 64 grains
+        // (fewer rounds over the vertices, a larger buffer).
+        constexpr std::size_t kGrain = 4096;
+        const std::size_t faces = fans_.faces.size(), grains = (faces + kGrain - 1) / kGrain;
+        std::vector<std::array<std::uint32_t, 2>> spans(grains); // [lo, hi) of a grain's vertices
+        tbb::parallel_for(std::size_t(0), grains,
+                          [&](std::size_t g)
+                          {
+                              std::uint32_t lo = n, hi = 0;
+                              for (std::size_t f = g * kGrain;
+                                   f < std::min(faces, (g + 1) * kGrain); ++f)
+                                  for (const std::uint32_t v : fans_.faces[f])
+                                  {
+                                      lo = std::min(lo, v);
+                                      hi = std::max(hi, v + 1);
+                                  }
+                              spans[g] = {lo, std::max(lo, hi)};
+                          });
+        const auto span = [&](std::size_t g0, std::size_t g1) // of grains [g0, g1)
         {
-            const std::size_t end = std::min(faces, begin + kBlock);
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4096),
+            std::array<std::uint32_t, 2> out{n, 0};
+            for (std::size_t g = g0; g < std::min(g1, grains); ++g)
+            {
+                out[0] = std::min(out[0], spans[g][0]);
+                out[1] = std::max(out[1], spans[g][1]);
+            }
+            out[1] = std::max(out[0], out[1]);
+            return out;
+        };
+        std::size_t small = 0;
+        for (std::size_t g = 0; g < grains; g += 4)
+        {
+            const auto [lo, hi] = span(g, g + 4);
+            small += hi - lo;
+        }
+        const std::size_t per = small <= 4 * std::size_t(n) ? 4 : 64, block = per * kGrain;
+        std::vector<Q> face_q(std::min(faces, block));
+        std::vector<std::uint32_t> cursor(n, 0);
+        for (std::size_t g = 0; g < grains; g += per)
+        {
+            const std::size_t begin = g * kGrain, end = std::min(faces, begin + block);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 1024),
                               [&](const tbb::blocked_range<std::size_t>& r)
                               {
                                   for (std::size_t f = r.begin(); f != r.end(); ++f)
@@ -1041,7 +1076,8 @@ private:
                                                        face_area(t) / mean_area_);
                                   }
                               });
-            tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, n, 4096),
+            const auto [lo, hi] = span(g, g + per);
+            tbb::parallel_for(tbb::blocked_range<std::uint32_t>(lo, hi, 1024),
                               [&](const tbb::blocked_range<std::uint32_t>& r)
                               {
                                   for (std::uint32_t v = r.begin(); v != r.end(); ++v)
