@@ -89,7 +89,7 @@ struct Quadric
     // (positive definite for hair > 0 unless rounding says otherwise: then false).
     bool minimize(double hair, const Vec& pull, Vec& x) const
     {
-        double l[N][N];
+        double l[N][N], inv[N]; // inv: 1 / l's diagonal (a division each, not each use)
         for (int j = 0; j < N; ++j)
         {
             double d = a[at(j, j)] + hair;
@@ -98,12 +98,13 @@ struct Quadric
             if (!(d > 0.0))
                 return false;
             l[j][j] = std::sqrt(d);
+            inv[j] = 1.0 / l[j][j];
             for (int i = j + 1; i < N; ++i)
             {
                 double v = a[at(j, i)];
                 for (int k = 0; k < j; ++k)
                     v -= l[i][k] * l[j][k];
-                l[i][j] = v / l[j][j];
+                l[i][j] = v * inv[j];
             }
         }
         Vec y = hair * pull - b; // L y = rhs, then L' x = y
@@ -111,13 +112,13 @@ struct Quadric
         {
             for (int k = 0; k < i; ++k)
                 y[i] -= l[i][k] * y[k];
-            y[i] /= l[i][i];
+            y[i] *= inv[i];
         }
         for (int i = N - 1; i >= 0; --i)
         {
             for (int k = i + 1; k < N; ++k)
                 y[i] -= l[k][i] * y[k];
-            y[i] /= l[i][i];
+            y[i] *= inv[i];
         }
         x = y;
         return true;
@@ -186,39 +187,38 @@ struct ColorQuadric
         return std::max(0.0, e);
     }
     // The minimizer of error(z) + hair |z - pull|^2: the color eliminated (its block is
-    // (area + hair) I), then the 3x3 Schur complement by a Cholesky factorization (false when
-    // it is not positive definite).
+    // (area + hair) I), then the 3x3 Schur complement M by an L D L' factorization (false when
+    // M is not positive definite: a pivot of D not > 0). Four divisions, no square root.
     bool minimize(double hair, const Vec& pull, Vec& z) const
     {
         const double w = area + hair;
         if (!(w > 0.0))
             return false;
+        const double iw = 1.0 / w;
         const Vec3d bs = b.tail<3>() - hair * pull.tail<3>();
-        const Eigen::Matrix3d ggt = g * g.transpose() / w;
-        const Vec3d rhs = -(b.head<3>() - hair * pull.head<3>() - g * bs / w);
+        const Eigen::Matrix3d gw = g * iw;
+        const Eigen::Matrix3d ggt = gw * g.transpose();
+        const Vec3d r = -(b.head<3>() - hair * pull.head<3>() - gw * bs);
         const double m00 = a[0] + hair - ggt(0, 0), m01 = a[1] - ggt(0, 1), m02 = a[2] - ggt(0, 2),
                      m11 = a[3] + hair - ggt(1, 1), m12 = a[4] - ggt(1, 2),
                      m22 = a[5] + hair - ggt(2, 2);
         if (!(m00 > 0.0))
             return false;
-        const double l00 = std::sqrt(m00), l10 = m01 / l00, l20 = m02 / l00;
-        const double d1 = m11 - l10 * l10;
+        const double i0 = 1.0 / m00, l10 = m01 * i0, l20 = m02 * i0;
+        const double d1 = m11 - l10 * m01;
         if (!(d1 > 0.0))
             return false;
-        const double l11 = std::sqrt(d1), l21 = (m12 - l20 * l10) / l11;
-        const double d2 = m22 - l20 * l20 - l21 * l21;
+        const double i1 = 1.0 / d1, e21 = m12 - l20 * m01, l21 = e21 * i1;
+        const double d2 = m22 - l20 * m02 - l21 * e21;
         if (!(d2 > 0.0))
             return false;
-        const double l22 = std::sqrt(d2);
-        const double y0 = rhs[0] / l00, y1 = (rhs[1] - l10 * y0) / l11,
-                     y2 = (rhs[2] - l20 * y0 - l21 * y1) / l22;
-        const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11,
-                     x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+        const double y1 = r[1] - l10 * r[0], y2 = r[2] - l20 * r[0] - l21 * y1;
+        const double x2 = y2 / d2, x1 = y1 * i1 - l21 * x2, x0 = r[0] * i0 - l10 * x1 - l20 * x2;
         const Vec3d x(x0, x1, x2);
         if (!x.allFinite())
             return false;
         z.head<3>() = x;
-        z.tail<3>() = -(g.transpose() * x + bs) / w;
+        z.tail<3>() = -(g.transpose() * x + bs) * iw;
         return true;
     }
 };
@@ -929,12 +929,16 @@ private:
                 for (std::size_t i = c * kChunk; i < std::min(from.size(), (c + 1) * kChunk); ++i)
                 {
                     const std::uint32_t v = from[i];
+                    // v's fan is one disk or one open fan (v is not locked): each neighbour
+                    // is the next vertex of one face, but the border edge's end, a prev only.
                     near.clear();
                     for (const std::uint32_t f : fans_.of(v))
-                        for (const std::uint32_t w : Fans::after(fans_.faces[f], v))
-                            near.push_back(w);
-                    std::sort(near.begin(), near.end());
-                    near.erase(std::unique(near.begin(), near.end()), near.end());
+                        near.push_back(Fans::after(fans_.faces[f], v)[0]);
+                    if (border_[v])
+                        for (const std::uint32_t f : fans_.of(v))
+                            if (const std::uint32_t w = Fans::after(fans_.faces[f], v)[1];
+                                std::find(near.begin(), near.end(), w) == near.end())
+                                near.push_back(w);
                     for (const std::uint32_t w : near)
                     {
                         const bool both = pass == 0 ? !locked_[w] : touched_[w] == pass;
@@ -1200,8 +1204,8 @@ private:
         else if (Vec x; q.minimize(hair, mid, x))
         {
             // Far from the edge the optimum is an artefact of a near-singular quadric.
-            const double reach = 2.0 * (xu - xv).template head<3>().norm();
-            if ((x.template head<3>() - mid.template head<3>()).norm() <= reach)
+            const double reach2 = 4.0 * (xu - xv).template head<3>().squaredNorm(); // twice it
+            if ((x.template head<3>() - mid.template head<3>()).squaredNorm() <= reach2)
                 consider(x);
             else
                 moved = true;
@@ -1240,8 +1244,8 @@ private:
             if (color_scale_ > 0.0)
             {
                 const Vec3d c = x.template tail<3>() / color_scale_;
-                auto channel = [](double value)
-                { return static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0))); };
+                auto channel = [](double value) // rounded to nearest (value >= 0 once clamped)
+                { return static_cast<std::uint8_t>(std::clamp(value, 0.0, 255.0) + 0.5); };
                 return {channel(c[0]), channel(c[1]), channel(c[2])};
             }
         }
