@@ -668,7 +668,7 @@ public:
                 if (bounded && (c.across() > limit.across() ||
                                 (c.across() == limit.across() && c.cost() > 1.5f * limit.cost())))
                     break;
-                if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                if (c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass)
                     continue;
                 touched_[c.gone] = touched_[c.keep] = pass;
                 selected.push_back(static_cast<std::uint32_t>(i));
@@ -693,7 +693,7 @@ public:
                 Candidate& c = list[i];
                 if (live_faces <= target || total_cost(c.cost(), c.across()) > max_cost)
                     break;
-                if (c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                if (c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass)
                     continue;
                 if (try_collapse(c, main_))
                     touched_[c.gone] = touched_[c.keep] = pass;
@@ -704,7 +704,7 @@ public:
             // Next pass: the edges of the merged vertices planned again, the others as they were.
             std::erase_if(
                 list, [&](const Candidate& c)
-                { return c.refused || touched_[c.gone] == pass || touched_[c.keep] == pass; });
+                { return c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass; });
             std::vector<Candidate> fresh = candidates(merged, pass);
             next.clear(); // two buffers in turn: no new pages each pass
             next.reserve(list.size() + fresh.size());
@@ -847,20 +847,21 @@ private:
     }
 
     // Checks candidate c against the mesh as it is and makes it (in worker w), or marks it
-    // refused.
+    // refused. Its plan is made again (the same: its vertices are as they were when it was
+    // planned, or it would be out of the list), so that the list holds 16 bytes a candidate.
     bool try_collapse(Candidate& c, Worker& w)
     {
-        const Plan plan = c.plan();
-        if (!collapse_ok(plan.gone, plan.keep, w))
+        if (!collapse_ok(c.gone, c.keep, w))
         {
             ++w.stats.rejected_topology;
-            c.refused = true;
+            c.refuse();
             return false;
         }
-        if (flips(plan.gone, plan.keep, plan.position))
+        Plan plan;
+        if (!planned(c.gone, c.keep, plan) || flips(plan.gone, plan.keep, plan.position))
         {
             ++w.stats.rejected_flip;
-            c.refused = true;
+            c.refuse();
             return false;
         }
         w.faces_removed += collapse(plan, w);
@@ -884,9 +885,6 @@ private:
     {
         std::uint64_t key;
         std::uint32_t gone, keep;
-        Vec3f position;
-        Rgb8 color;
-        bool refused = false; // by collapse_ok() or flips() in this pass
         Candidate() = default;
         explicit Candidate(const Plan& p)
             : key(std::uint64_t(p.across) << 63 |
@@ -894,13 +892,15 @@ private:
                   std::min(p.gone, p.keep) >> 1)
             , gone(p.gone)
             , keep(p.keep)
-            , position(p.position)
-            , color(p.color)
         {
         }
         bool across() const { return key >> 63; }
-        float cost() const { return std::bit_cast<float>(std::uint32_t(key >> 31)); }
-        Plan plan() const { return {gone, keep, position, color, double(cost()), across()}; }
+        float cost() const { return std::bit_cast<float>(std::uint32_t(key >> 31) & kCostBits); }
+        // By collapse_ok() or flips() this pass: marked in the cost's sign bit (the cost is
+        // >= 0), the list is not sorted by it.
+        bool refused() const { return (key >> 62) & 1; }
+        void refuse() { key |= std::uint64_t(1) << 62; }
+        static constexpr std::uint32_t kCostBits = 0x7fffffff;
         bool operator<(const Candidate& o) const
         {
             if (key != o.key)
