@@ -642,13 +642,18 @@ public:
         for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
             if (!locked_[v] && fans_.count[v] > 0)
                 all.push_back(v);
-        std::vector<Candidate> list = candidates(all, /*pass=*/0), next;
+        std::vector<Candidate> list = candidates(all, /*now=*/0), next;
         std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
         std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
         while (live_faces > target && !list.empty())
         {
             ++pass;
+            // This pass's stamp in touched_, 1 to 255 (a byte a vertex keeps the list's
+            // lookups in the cache); touched_ is cleared when the stamps come round again.
+            const std::uint8_t now = std::uint8_t((pass - 1) % 255 + 1);
+            if (now == 1 && pass > 1)
+                std::fill(touched_.begin(), touched_.end(), std::uint8_t(0));
             merged.clear();
             const std::size_t goal = std::max<std::size_t>(1, (live_faces - target + 1) / 2);
             const Candidate limit = list[std::min(goal, list.size() - 1)];
@@ -668,9 +673,9 @@ public:
                 if (bounded && (c.across() > limit.across() ||
                                 (c.across() == limit.across() && c.cost() > 1.5f * limit.cost())))
                     break;
-                if (c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                if (c.refused() || touched_[c.gone] == now || touched_[c.keep] == now)
                     continue;
-                touched_[c.gone] = touched_[c.keep] = pass;
+                touched_[c.gone] = touched_[c.keep] = now;
                 selected.push_back(static_cast<std::uint32_t>(i));
             }
             std::sort(selected.begin(), selected.end(),
@@ -693,10 +698,10 @@ public:
                 Candidate& c = list[i];
                 if (live_faces <= target || total_cost(c.cost(), c.across()) > max_cost)
                     break;
-                if (c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass)
+                if (c.refused() || touched_[c.gone] == now || touched_[c.keep] == now)
                     continue;
                 if (try_collapse(c, main_))
-                    touched_[c.gone] = touched_[c.keep] = pass;
+                    touched_[c.gone] = touched_[c.keep] = now;
                 flush(main_, merged, live_faces);
             }
             if (merged.empty())
@@ -704,8 +709,8 @@ public:
             // Next pass: the edges of the merged vertices planned again, the others as they were.
             std::erase_if(
                 list, [&](const Candidate& c)
-                { return c.refused() || touched_[c.gone] == pass || touched_[c.keep] == pass; });
-            std::vector<Candidate> fresh = candidates(merged, pass);
+                { return c.refused() || touched_[c.gone] == now || touched_[c.keep] == now; });
+            std::vector<Candidate> fresh = candidates(merged, now);
             next.clear(); // two buffers in turn: no new pages each pass
             next.reserve(list.size() + fresh.size());
             std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(),
@@ -913,9 +918,9 @@ private:
     double total_cost(double cost, bool across) const { return cost + (across ? penalty_ : 0.0); }
 
     // The collapses of the edges of `from` (vertex v to each neighbour w; once an edge, the
-    // smaller vertex's, when both are in `from` — told by touched_ == pass, or all at pass 0),
+    // smaller vertex's, when both are in `from` — told by touched_ == now, or all when now is 0),
     // planned in parallel and sorted.
-    std::vector<Candidate> candidates(const std::vector<std::uint32_t>& from, std::uint32_t pass)
+    std::vector<Candidate> candidates(const std::vector<std::uint32_t>& from, std::uint8_t now)
     {
         constexpr std::size_t kChunk = 2048;
         const std::size_t chunks = (from.size() + kChunk - 1) / kChunk;
@@ -941,7 +946,7 @@ private:
                                 near.push_back(w);
                     for (const std::uint32_t w : near)
                     {
-                        const bool both = pass == 0 ? !locked_[w] : touched_[w] == pass;
+                        const bool both = now == 0 ? !locked_[w] : touched_[w] == now;
                         if (both && w < v)
                             continue;
                         Plan plan;
@@ -1409,9 +1414,9 @@ private:
     // Per vertex: the sum of the (area-weighted) normals of the input faces it stands for, and
     // of their lengths.
     std::vector<Eigen::Vector4d> region_;
-    std::vector<std::uint32_t> touched_; // per vertex: the last pass that merged it
-    std::vector<std::uint32_t> mark_;    // per vertex: collapse_ok's stamps
-    Worker main_;                        // the collapses made one by one
+    std::vector<std::uint8_t> touched_; // per vertex: the stamp of the last pass that merged it
+    std::vector<std::uint32_t> mark_;   // per vertex: collapse_ok's stamps
+    Worker main_;                       // the collapses made one by one
 };
 
 } // namespace
