@@ -356,6 +356,33 @@ Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
 // faces or whose direction another face of the edge repeats (orientations that disagree).
 std::vector<std::uint8_t> faces_to_keep(const Fans& fans)
 {
+    // A vertex none of whose faces' next vertices repeat, nor prev vertices, has no such edge:
+    // a third face on edge (a, b), or a repeated direction a -> b, would repeat b as a next
+    // or a prev of a. Its edges need no count.
+    const std::size_t n = fans.first.size();
+    std::vector<std::uint8_t> clean(n, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          std::vector<std::uint32_t> nexts, prevs;
+                          for (std::size_t v = r.begin(); v != r.end(); ++v)
+                          {
+                              nexts.clear();
+                              prevs.clear();
+                              for (const std::uint32_t f : fans.of(std::uint32_t(v)))
+                              {
+                                  const auto [next, prev] =
+                                      Fans::after(fans.faces[f], std::uint32_t(v));
+                                  nexts.push_back(next);
+                                  prevs.push_back(prev);
+                              }
+                              std::sort(nexts.begin(), nexts.end());
+                              std::sort(prevs.begin(), prevs.end());
+                              clean[v] =
+                                  std::adjacent_find(nexts.begin(), nexts.end()) == nexts.end() &&
+                                  std::adjacent_find(prevs.begin(), prevs.end()) == prevs.end();
+                          }
+                      });
     std::vector<std::uint8_t> keep(fans.faces.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fans.faces.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r)
@@ -371,6 +398,8 @@ std::vector<std::uint8_t> faces_to_keep(const Fans& fans)
                               for (int k = 0; k < 3 && !keep[f]; ++k)
                               {
                                   const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+                                  if (clean[a])
+                                      continue;
                                   std::uint32_t on_edge = 0, same_way = 0;
                                   for (const std::uint32_t g : fans.of(a))
                                   {
@@ -411,10 +440,23 @@ FanShape fan_shape(const Fans& fans, std::uint32_t v, std::vector<FaceAt>& by_ne
         by_next.emplace_back(next, i);
         by_prev.emplace_back(prev, i);
     }
-    std::sort(by_next.begin(), by_next.end());
-    std::sort(by_prev.begin(), by_prev.end());
-    auto find = [](const std::vector<FaceAt>& in, std::uint32_t w)
+    // (Each vertex is the next of one face at most, and the prev of one: faces_to_keep.) A
+    // small fan is searched through, a large one sorted first.
+    constexpr std::size_t kSmall = 16;
+    if (list.size() > kSmall)
     {
+        std::sort(by_next.begin(), by_next.end());
+        std::sort(by_prev.begin(), by_prev.end());
+    }
+    auto find = [&](const std::vector<FaceAt>& in, std::uint32_t w)
+    {
+        if (list.size() <= kSmall)
+        {
+            for (const FaceAt& at : in)
+                if (at.first == w)
+                    return at.second;
+            return Fans::kDead;
+        }
         const auto it = std::lower_bound(in.begin(), in.end(), FaceAt(w, 0));
         return it != in.end() && it->first == w ? it->second : Fans::kDead;
     };
