@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/channels.h"
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/huge_pages.h"
 #include "colorsurf/mesh/normals.h"
 
 #include <algorithm>
@@ -279,8 +280,9 @@ Vec3d face_normal(const Vec3f& a, const Vec3f& b, const Vec3f& c)
 // it holds more than three times the live entries.
 struct Fans
 {
-    std::vector<Face> faces; // a collapsed face has faces[f][0] == kDead
-    std::vector<std::uint32_t> first, count, pool;
+    std::vector<Face, HugePageAllocator<Face>> faces; // a collapsed face has faces[f][0] == kDead
+    std::vector<std::uint32_t> first, count;
+    std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> pool;
     std::size_t live_entries = 0; // sum of count
 
     static constexpr std::uint32_t kDead = ~std::uint32_t(0);
@@ -317,7 +319,7 @@ struct Fans
     }
     void compact()
     {
-        std::vector<std::uint32_t> fresh;
+        decltype(pool) fresh;
         fresh.reserve(live_entries + live_entries / 2);
         for (std::size_t v = 0; v < first.size(); ++v)
         {
@@ -333,7 +335,7 @@ struct Fans
 Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
 {
     Fans fans;
-    fans.faces = faces;
+    fans.faces.assign(faces.begin(), faces.end());
     fans.first.assign(vertices + 1, 0);
     fans.count.assign(vertices, 0);
     for (const Face& t : faces)
@@ -684,7 +686,7 @@ public:
         for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
             if (!locked_[v] && fans_.count[v] > 0)
                 all.push_back(v);
-        std::vector<Candidate> list = candidates(all, /*now=*/0), next;
+        Candidates list = candidates(all, /*now=*/0), next;
         std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
         std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
@@ -752,7 +754,7 @@ public:
             std::erase_if(
                 list, [&](const Candidate& c)
                 { return c.refused() || touched_[c.gone] == now || touched_[c.keep] == now; });
-            std::vector<Candidate> fresh = candidates(merged, now);
+            Candidates fresh = candidates(merged, now);
             next.clear(); // two buffers in turn: no new pages each pass
             next.reserve(list.size() + fresh.size());
             std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(),
@@ -767,6 +769,7 @@ public:
 
 private:
     struct Candidate;
+    using Candidates = std::vector<Candidate, HugePageAllocator<Candidate>>; // (big: 16 B an edge)
     // What a run of collapses changes besides the mesh: counts, the vertices merged into and
     // away, the pool's live entries; where it puts the new face lists (the pool's end, or a
     // run of it set aside); the stamps it takes for collapse_ok() (from `stamp`, `step` apart:
@@ -829,8 +832,7 @@ private:
     // the same vertex or face), the others are made one by one after. The runs are fixed by the
     // collapses, not by the threads: the same result for any thread count. The caller makes sure
     // that they cannot overshoot the target (two faces a collapse at most).
-    void collapse_in_slices(std::vector<Candidate>& list,
-                            const std::vector<std::uint32_t>& selected)
+    void collapse_in_slices(Candidates& list, const std::vector<std::uint32_t>& selected)
     {
         const std::size_t n = selected.size();
         // Run s: the collapses whose merged vertex is in [from[s], from[s + 1]).
@@ -962,7 +964,7 @@ private:
     // The collapses of the edges of `from` (vertex v to each neighbour w; once an edge, the
     // smaller vertex's, when both are in `from` — told by touched_ == now, or all when now is 0),
     // planned in parallel and sorted.
-    std::vector<Candidate> candidates(const std::vector<std::uint32_t>& from, std::uint8_t now)
+    Candidates candidates(const std::vector<std::uint32_t>& from, std::uint8_t now)
     {
         constexpr std::size_t kChunk = 2048;
         const std::size_t chunks = (from.size() + kChunk - 1) / kChunk;
@@ -1000,7 +1002,7 @@ private:
         std::size_t total = 0;
         for (const auto& part : parts)
             total += part.size();
-        std::vector<Candidate> out;
+        Candidates out;
         out.reserve(total);
         for (const auto& part : parts)
             out.insert(out.end(), part.begin(), part.end());
@@ -1111,7 +1113,7 @@ private:
             small += hi - lo;
         }
         const std::size_t per = small <= 4 * std::size_t(n) ? 4 : 64, block = per * kGrain;
-        std::vector<Q> face_q(std::min(faces, block));
+        std::vector<Q, HugePageAllocator<Q>> face_q(std::min(faces, block));
         std::vector<std::uint32_t> cursor(n, 0);
         for (std::size_t g = 0; g < grains; g += per)
         {
@@ -1450,12 +1452,12 @@ private:
     Vec3d centre_ = Vec3d::Zero();
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
     bool boundary_ = false;
-    bool flagged_ = false;                     // some vertex has the scan's color-boundary flag
-    std::vector<std::uint8_t> color_boundary_; // per vertex, see find_color_boundary()
-    std::vector<Q> quadric_;
+    bool flagged_ = false;                         // some vertex has the scan's color-boundary flag
+    std::vector<std::uint8_t> color_boundary_;     // per vertex, see find_color_boundary()
+    std::vector<Q, HugePageAllocator<Q>> quadric_; // (the biggest buffer: 184 B a vertex)
     // Per vertex: the sum of the (area-weighted) normals of the input faces it stands for, and
     // of their lengths.
-    std::vector<Eigen::Vector4d> region_;
+    std::vector<Eigen::Vector4d, HugePageAllocator<Eigen::Vector4d>> region_;
     std::vector<std::uint8_t> touched_; // per vertex: the stamp of the last pass that merged it
     std::vector<std::uint32_t> mark_;   // per vertex: collapse_ok's stamps
     Worker main_;                       // the collapses made one by one
