@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 // An allocator for an algorithm's big working buffers (a decimation's quadrics, face lists and
 // candidate lists): blocks of 4 MiB and more on transparent huge pages, asked for by madvise.
-// On the VMs this project runs on, the first touch of a 4 KiB page costs about 5 µs, and one
-// decimation of a 1M-vertex mesh touches some 170k of them (about a third of its time); a 2 MiB
-// page is one fault for 512 of those. The CLI gets huge pages for every block through glibc's
-// tunable (cli/main.cpp); this is for the library's callers, whose process may not have it.
-// Smaller blocks come from operator new as usual.
+// On the VMs this project runs on, the first touch of a 4 KiB page costs about 5 µs: a process
+// that builds a 1M-vertex mesh and decimates it once took 169k page faults, 67k with this
+// allocator, and its decimation 2.6 s, 1.8-2.1 s with it; a 2 MiB page is one fault for 512.
+// The CLI gets huge pages for every block through glibc's tunable (cli/main.cpp); this is for
+// the library's callers, whose process may not have it. Smaller blocks come from operator new.
 #pragma once
 
 #include <cstddef>
