@@ -43,5 +43,20 @@ TEST(HugePages, AVectorGrowsThroughTheThresholdKeepingItsValues)
     EXPECT_EQ(copy, v);
 }
 
+TEST(HugePages, SmallBlocksKeepAnOverAlignedTypesAlignment)
+{
+    struct alignas(64) Wide
+    {
+        double x[8];
+    };
+    std::vector<Wide, HugePageAllocator<Wide>> v;
+    for (int i = 0; i < 100; ++i) // small blocks only (6.4 kB), each growth a new one
+    {
+        v.push_back({{double(i)}});
+        EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % alignof(Wide), 0u);
+    }
+    EXPECT_EQ(v[99].x[0], 99.0);
+}
+
 } // namespace
 } // namespace colorsurf

@@ -25,6 +25,8 @@ struct HugePageAllocator
     using value_type = T;
     static constexpr std::size_t kPage = std::size_t(2) << 20;  // a huge page
     static constexpr std::size_t kLarge = std::size_t(4) << 20; // the smallest block on them
+    // (A smaller block of an over-aligned T comes from the aligned operator new.)
+    static constexpr bool kOverAligned = alignof(T) > __STDCPP_DEFAULT_NEW_ALIGNMENT__;
 
     HugePageAllocator() = default;
     template <class U>
@@ -38,7 +40,12 @@ struct HugePageAllocator
             throw std::bad_array_new_length();
         const std::size_t bytes = n * sizeof(T);
         if (bytes < kLarge)
-            return static_cast<T*>(::operator new(bytes));
+        {
+            if constexpr (kOverAligned)
+                return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T))));
+            else
+                return static_cast<T*>(::operator new(bytes));
+        }
         const std::size_t size = rounded(bytes);
         void* p = std::aligned_alloc(kPage, size);
         if (p == nullptr)
@@ -50,10 +57,12 @@ struct HugePageAllocator
     }
     void deallocate(T* p, std::size_t n) noexcept
     {
-        if (n * sizeof(T) < kLarge)
-            ::operator delete(p);
-        else
+        if (n * sizeof(T) >= kLarge)
             std::free(p);
+        else if constexpr (kOverAligned)
+            ::operator delete(p, std::align_val_t(alignof(T)));
+        else
+            ::operator delete(p);
     }
 
     template <class U>

@@ -913,6 +913,7 @@ private:
             c.refuse();
             return false;
         }
+        plan.cost = c.cost(); // the cost it was ordered and stopped by (a float): the error made
         w.faces_removed += collapse(plan, w);
         w.merged.push_back(plan.keep);
         return true;
@@ -1293,8 +1294,12 @@ private:
             if (color_scale_ > 0.0)
             {
                 const Vec3d c = x.template tail<3>() / color_scale_;
-                auto channel = [](double value) // rounded to nearest (value >= 0 once clamped)
-                { return static_cast<std::uint8_t>(std::clamp(value, 0.0, 255.0) + 0.5); };
+                auto channel = [](double value) // rounded half up, as lround (value >= 0)
+                {
+                    const double t = std::clamp(value, 0.0, 255.0);
+                    const int whole = static_cast<int>(t); // (t + 0.5 rounds 0.5 - 2^-54 up)
+                    return static_cast<std::uint8_t>(whole + (t - whole >= 0.5));
+                };
                 return {channel(c[0]), channel(c[1]), channel(c[2])};
             }
         }
