@@ -298,6 +298,19 @@ struct Fans
         const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
         return {t[(k + 1) % 3], t[(k + 2) % 3]};
     }
+    // The next and prev vertices of v's faces, face by face (into the caller's scratch).
+    void around(std::uint32_t v, std::vector<std::uint32_t>& nexts,
+                std::vector<std::uint32_t>& prevs) const
+    {
+        nexts.clear();
+        prevs.clear();
+        for (const std::uint32_t f : of(v))
+        {
+            const auto [next, prev] = after(faces[f], v);
+            nexts.push_back(next);
+            prevs.push_back(prev);
+        }
+    }
     // How many of a's faces hold b (two on an inner edge, one on a border edge).
     std::uint32_t edge_faces(std::uint32_t a, std::uint32_t b) const
     {
@@ -369,15 +382,7 @@ std::vector<std::uint8_t> faces_to_keep(const Fans& fans)
                           std::vector<std::uint32_t> nexts, prevs;
                           for (std::size_t v = r.begin(); v != r.end(); ++v)
                           {
-                              nexts.clear();
-                              prevs.clear();
-                              for (const std::uint32_t f : fans.of(std::uint32_t(v)))
-                              {
-                                  const auto [next, prev] =
-                                      Fans::after(fans.faces[f], std::uint32_t(v));
-                                  nexts.push_back(next);
-                                  prevs.push_back(prev);
-                              }
+                              fans.around(std::uint32_t(v), nexts, prevs);
                               std::sort(nexts.begin(), nexts.end());
                               std::sort(prevs.begin(), prevs.end());
                               clean[v] =
@@ -947,7 +952,8 @@ private:
         bool across() const { return key >> 63; }
         float cost() const { return std::bit_cast<float>(std::uint32_t(key >> 31) & kCostBits); }
         // By collapse_ok() or flips() this pass: marked in the cost's sign bit (the cost is
-        // >= 0), the list is not sorted by it.
+        // >= 0). The mark breaks the list's order, which only the in-order walks of this pass
+        // see: refused candidates are erased before the list is merged again.
         bool refused() const { return (key >> 62) & 1; }
         void refuse() { key |= std::uint64_t(1) << 62; }
         static constexpr std::uint32_t kCostBits = 0x7fffffff;
@@ -1152,14 +1158,7 @@ private:
                 {
                     Q& q = quadric_[v];
                     const auto list = fans_.of(v);
-                    nexts.clear();
-                    prevs.clear();
-                    for (const std::uint32_t f : list)
-                    {
-                        const auto [next, prev] = Fans::after(fans_.faces[f], v);
-                        nexts.push_back(next);
-                        prevs.push_back(prev);
-                    }
+                    fans_.around(v, nexts, prevs);
                     Eigen::Vector4d region = Eigen::Vector4d::Zero();
                     for (const std::uint32_t f : list)
                     {
