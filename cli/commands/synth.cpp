@@ -21,7 +21,8 @@ void add_synth(CLI::App& app, Context& ctx)
     cmd->footer(
         "--mode depth: one RGB-D frame (metres, camera coordinates, rows are the scan lines) of "
         "an office corner, as a structured-light camera takes it. It takes --width, --height, "
-        "--fov, --noise (a scale: sigma(z) = NOISE * 1.5 mm * z^2), --quantization, --dropouts, "
+        "--fov, --noise (a scale: sigma(z) = NOISE * 1.5 mm * z^2), --noise-correlation, "
+        "--quantization, --dropouts, "
         "--spikes (0..0.05), --no-shadow and --seed; --object, --lines, --points-per-line, "
         "--size, --spike-height, --platform and --broken-lines are for the laser scan modes "
         "only, as the depth flags are for depth only.");
@@ -58,6 +59,10 @@ void add_synth(CLI::App& app, Context& ctx)
     cmd->add_option("--height", opt.depth.height, "depth: rows")->capture_default_str();
     cmd->add_option("--fov", opt.depth.fov_deg, "depth: horizontal field of view, degrees")
         ->capture_default_str();
+    cmd->add_option("--noise-correlation", opt.depth.noise_correlation,
+                    "depth: pixels over which neighbours share their range noise (0 = white)")
+        ->check(CLI::Range(0.0, 64.0))
+        ->capture_default_str();
     cmd->add_option("--quantization", opt.depth.quantization,
                     "depth: scale of the disparity steps q(z) = Q * 2.85 mm * z^2 (0 = none)")
         ->capture_default_str();
@@ -82,7 +87,8 @@ void add_synth(CLI::App& app, Context& ctx)
                 "--object",       "--lines",    "--points-per-line", "--size",
                 "--spike-height", "--platform", "--broken-lines"};
             static constexpr std::array kDepthFlags{"--width",        "--height",   "--fov",
-                                                    "--quantization", "--dropouts", "--no-shadow"};
+                                                    "--quantization", "--dropouts", "--no-shadow",
+                                                    "--noise-correlation"};
             for (const char* flag : depth ? std::span<const char* const>(kScanFlags)
                                           : std::span<const char* const>(kDepthFlags))
                 if (cmd->count(flag) > 0)

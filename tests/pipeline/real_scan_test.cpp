@@ -3,6 +3,7 @@
 // noise grow with range, quantized depth, dropouts and spikes; laser scans with dropouts and
 // stray lines. Measured as ../shared/tools measures them: coverage = the sum of |solid angle|
 // of the faces seen from the sensor, against the raw mesh of the same frame.
+#include "colorsurf/core/half_edge_mesh.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/checks.h"
 #include "colorsurf/mesh/triangulate.h"
@@ -66,6 +67,87 @@ std::size_t folds(const std::vector<Vec3f>& pos, const std::vector<Face>& faces)
     for (const auto& [edge, fs] : edge_faces)
         n += fs.size() == 2 && normal(faces[fs[0]]).dot(normal(faces[fs[1]])) < -0.5;
     return n;
+}
+
+// The full grid mesh of a synthetic frame, as ../shared/tools/gridref.py makes it: every cell
+// of four valid pixels as two triangles, edges at most `limit` x the range.
+std::vector<Face> full_grid_mesh(const ScanCloud& frame, const scan::DepthFrameParams& p,
+                                 double limit = 0.05)
+{
+    const double f = scan::depth_frame_focal_length(p);
+    const double cy = 0.5 * (p.height - 1.0);
+    std::vector<std::uint32_t> at(std::size_t{p.width} * p.height, kNoIndex);
+    for (std::size_t i = 0; i < frame.size(); ++i)
+    {
+        const Vec3f& q = frame.positions[i];
+        const auto row = std::size_t(std::lround(cy + f * q.y() / q.z()));
+        at[row * p.width + frame.sample_index[i]] = std::uint32_t(i);
+    }
+    std::vector<Face> faces;
+    auto add = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c)
+    {
+        if (a == kNoIndex || b == kNoIndex || c == kNoIndex)
+            return;
+        const Vec3f &pa = frame.positions[a], &pb = frame.positions[b], &pc = frame.positions[c];
+        const double range = std::min({pa.norm(), pb.norm(), pc.norm()});
+        const double longest = std::max({(pa - pb).norm(), (pb - pc).norm(), (pc - pa).norm()});
+        if (longest <= limit * range)
+            faces.push_back({a, b, c});
+    };
+    for (std::size_t row = 0; row + 1 < p.height; ++row)
+        for (std::size_t col = 0; col + 1 < p.width; ++col)
+        {
+            const std::uint32_t a = at[row * p.width + col], b = at[row * p.width + col + 1];
+            const std::uint32_t c = at[(row + 1) * p.width + col];
+            const std::uint32_t d = at[(row + 1) * p.width + col + 1];
+            add(a, c, b);
+            add(b, c, d);
+        }
+    return faces;
+}
+
+// Curtains across occluding edges, by the ground truth: faces whose centroid lies in the air,
+// farther from the scene than noise and quantization put any point (6 units of
+// max(sigma(z), q(z), 3 mm), as the frame's spikes are placed).
+double curtain_share(const std::vector<Vec3f>& pos, const std::vector<Face>& faces,
+                     const scan::DepthFrameParams& p)
+{
+    std::size_t n = 0;
+    for (const Face& f : faces)
+    {
+        const Vec3d c = ((pos[f[0]] + pos[f[1]] + pos[f[2]]) / 3.0f).cast<double>();
+        const double z = c.z();
+        const double unit = std::max({p.noise * scan::kDepthNoiseAt1m * z * z,
+                                      p.quantization * scan::kDepthStepAt1m * z * z, 0.003});
+        n += scan::depth_frame_surface_distance(p, c) > 6.0 * unit;
+    }
+    return double(n) / double(std::max<std::size_t>(1, faces.size()));
+}
+
+// Issue 26: a depth step of one or two quantization levels is surface, not a break: the mesh of
+// a quantized frame covers its full grid mesh with no more hole loops than twice the grid's
+// (+ 10), without curtains. Quantization 2: steps of several levels; white noise as before.
+TEST(DepthFrame, MeshHasNoHolesAtDepthSteps)
+{
+    for (const scan::DepthFrameParams& p :
+         {scan::DepthFrameParams{.seed = 1},
+          scan::DepthFrameParams{.quantization = 2.0, .dropouts = 0.05, .seed = 2},
+          scan::DepthFrameParams{.noise_correlation = 0.0, .seed = 3}})
+    {
+        const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
+        const std::vector<Face> grid = full_grid_mesh(frame, p);
+        const std::vector<Face> mesh = mesh::triangulate_scan(frame).mesh.faces;
+        const double grid_cover = coverage(frame.positions, grid, Vec3d::Zero());
+        EXPECT_GE(coverage(frame.positions, mesh, Vec3d::Zero()), 0.995 * grid_cover)
+            << "seed " << p.seed;
+        // the measure sees curtains: the grid with no edge limit has them
+        EXPECT_GT(curtain_share(frame.positions, full_grid_mesh(frame, p, 1e9), p), 0.001);
+        EXPECT_LE(boundary_loops(frame.positions, mesh),
+                  2 * boundary_loops(frame.positions, grid) + 10)
+            << "seed " << p.seed;
+        EXPECT_LE(curtain_share(frame.positions, mesh, p), 0.001)
+            << "seed " << p.seed << ", grid's " << curtain_share(frame.positions, grid, p);
+    }
 }
 
 struct Outcome
@@ -185,10 +267,11 @@ TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
     }
 }
 
-// Issue 9: smoothing lowers a flat wall's deviation from its plane on the far half too.
+// Issue 9: smoothing lowers a flat wall's deviation from its plane on the far half too. White
+// range noise: what neighbours share (noise_correlation) no window of 5 samples can remove.
 TEST(DepthFrame, SmoothingLowersTheFarWallsDeviation)
 {
-    const scan::DepthFrameParams params{.dropouts = 0.02};
+    const scan::DepthFrameParams params{.noise_correlation = 0.0, .dropouts = 0.02};
     const scan::SynthResult frame = scan::synthesize_depth_frame(params);
     ScanCloud cloud = frame.cloud;
     ensure_line_breaks(cloud);

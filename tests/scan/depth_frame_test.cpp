@@ -289,10 +289,65 @@ TEST(SynthesizeDepthFrame, DepthsLieOnTheDisparityLevels)
     EXPECT_GT(depths.size(), plain.line_size(0) / 2);
 }
 
+// Issue 26: in a real structured-light frame 62-72 % of horizontal neighbours share their
+// depth and the other steps are one disparity level (their median is q(z)): block matching
+// gives neighbours the same range error. White noise of the same sigma gives about half that
+// share and steps of several levels, and so could not show holes at depth steps.
+TEST(SynthesizeDepthFrame, NeighboursShareTheirDepthAsInARealFrame)
+{
+    auto steps_on_the_back_wall = [](const DepthFrameParams& p)
+    {
+        const ScanCloud cloud = synthesize_depth_frame(p).cloud;
+        std::size_t same = 0, pairs = 0;
+        std::vector<double> levels; // nonzero steps in units of q(z)
+        for (std::uint32_t row = 0; row < 50; ++row) // the flat wall above the poster
+        {
+            const auto [begin, end] = cloud.line_range(row);
+            for (std::size_t i = begin + 1; i < end; ++i)
+            {
+                if (cloud.sample_index[i] < 120 || cloud.sample_index[i] >= 440 ||
+                    cloud.sample_index[i] != cloud.sample_index[i - 1] + 1)
+                    continue;
+                const double dz = std::abs(z_of(cloud, i) - z_of(cloud, i - 1));
+                ++pairs;
+                if (dz == 0.0)
+                    ++same;
+                else
+                    levels.push_back(dz / step_at(p, z_of(cloud, i)));
+            }
+        }
+        return std::pair{double(same) / double(pairs), median(levels)};
+    };
+    const auto [shared, level] = steps_on_the_back_wall({});
+    EXPECT_GE(shared, 0.62);
+    EXPECT_NEAR(level, 1.0, 0.1) << "steps of one level";
+    const auto [white_shared, white_level] = steps_on_the_back_wall({.noise_correlation = 0.0});
+    EXPECT_LT(white_shared, 0.55);
+    // and the noise keeps its sigma: a correlated field of unit variance per pixel
+    DepthFrameParams unquantized{.quantization = 0.0, .dropouts = 0.0};
+    const ScanCloud cloud = synthesize_depth_frame(unquantized).cloud;
+    double sum2 = 0.0;
+    std::size_t n = 0;
+    for (std::uint32_t row = 0; row < 50; ++row)
+    {
+        const auto [begin, end] = cloud.line_range(row);
+        for (std::size_t i = begin; i < end; ++i)
+            if (cloud.sample_index[i] >= 120 && cloud.sample_index[i] < 440)
+            {
+                const Vec3d q = cloud.positions[i].cast<double>();
+                const double t = 3.6 / q.normalized().z();
+                sum2 += std::pow((q.norm() - t) / sigma_at(unquantized, 3.6), 2);
+                ++n;
+            }
+    }
+    EXPECT_NEAR(std::sqrt(sum2 / double(n)), 1.0, 0.15);
+}
+
 TEST(SynthesizeDepthFrame, NoiseAlongTheRayHasTheModelSigma)
 {
-    // Unquantized, the range error over sigma(z) is a unit normal, near (table) and far (wall).
-    const DepthFrameParams p{.quantization = 0.0, .dropouts = 0.0};
+    // Unquantized, the range error over sigma(z) is a unit normal, near (table) and far (wall);
+    // white, so that the sample's pixels are independent and its moments settle.
+    const DepthFrameParams p{.noise_correlation = 0.0, .quantization = 0.0, .dropouts = 0.0};
     const ScanCloud cloud = synthesize_depth_frame(p).cloud;
     const auto normalized_std = [&](std::uint32_t row0, std::uint32_t row1, auto true_range)
     {

@@ -103,6 +103,36 @@ SamplingScale sampling_scale(const ScanCloud& cloud)
     return scale;
 }
 
+std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
+{
+    const std::optional<Vec3d> scanner = scanner_position(cloud);
+    if (!scanner)
+        return std::nullopt;
+    SurfaceSteps steps{scanner->cast<float>(), {},
+                       float(std::tan(kMaxIncidenceDeg * 3.14159265358979323846 / 180.0))};
+    constexpr std::size_t kMaxSamples = 100'000;
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
+    std::vector<std::pair<float, float>> samples;
+    samples.reserve(std::min(cloud.size(), kMaxSamples + cloud.line_count()));
+    const Vec3f* pos = cloud.positions.data();
+    auto range = [&](std::size_t i) { return (pos[i] - steps.scanner).norm(); };
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        for (std::size_t i = begin + 1; i + 1 < end; i += stride)
+        {
+            if (sample_gap(cloud, i) || sample_gap(cloud, i + 1))
+                continue;
+            const float r = range(i);
+            const float d2 = std::abs(range(i + 1) - 2.0f * r + range(i - 1));
+            if (d2 > 4e-6f * r) // more than the rounding of float positions
+                samples.emplace_back(r, d2);
+        }
+    }
+    steps.noise = make_range_profile(std::move(samples), true);
+    return steps;
+}
+
 void local_roughness(const Vec3f* points, std::size_t n, std::size_t half_window, float* out)
 {
     // Prefix sums of the chord heights: any window's mean is two lookups.
@@ -134,6 +164,7 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
     if (cloud.line_count() < 2 && !cloud.has_sample_index())
         return breaks; // an unorganized cloud has no lines to break
     const SamplingScale scale = sampling_scale(cloud);
+    const std::optional<SurfaceSteps> surface = surface_steps(cloud);
     const float factor = float(kBreakSpacingFactor);
     const Vec3f* pos = cloud.positions.data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
@@ -162,7 +193,16 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
                                       continue;
                                   }
                                   const float length = step[i - b];
-                                  if (length <= factor * model)
+                                  // In a scanner's frame a step is judged across the ray by the
+                                  // spacing, along it by the surface it could be.
+                                  const RayStep ray = surface ? surface->split(pos[i - 1], pos[i])
+                                                              : RayStep{0.0f, length};
+                                  const bool edge_on =
+                                      surface &&
+                                      ray.along >
+                                          surface->allowed_along(pos[i - 1], pos[i], ray.across);
+                                  if (ray.across <= factor * model &&
+                                      (!edge_on || length <= factor * model))
                                       continue; // the usual case: no need for the local median
                                   std::array<float, 8> around{};
                                   std::size_t n = 0;
@@ -177,9 +217,12 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
                                                        around.begin() + n);
                                       local = std::max(local, around[n / 2]);
                                   }
-                                  const float reach = factor * local;
-                                  if (length <= reach)
+                                  // A surface seen at grazing incidence makes steps alike
+                                  // all along: only a step unlike those around it is a jump.
+                                  if (ray.across <= factor * local &&
+                                      (!edge_on || length <= factor * local))
                                       continue;
+                                  const float reach = factor * local;
                                   // A spike goes out and comes back: some point before the step is
                                   // within reach of some point after it, other than the step's own
                                   // ends.

@@ -64,16 +64,81 @@ struct SamplingScale
 /// evenly spread sample of the cloud's lines; 0 everywhere when no line has two points.
 SamplingScale sampling_scale(const ScanCloud& cloud);
 
+/// A step between neighbouring samples whose range from the scanner changes by more than
+/// tan(kMaxIncidenceDeg) times its extent across the ray, beyond what noise and quantization
+/// explain, is seen edge-on: no surface at up to this incidence gives it, so its samples lie on
+/// two surfaces (an occluding edge; a triangle there is a "curtain"). PCL's OrganizedFastMesh
+/// drops such shadowed triangles likewise.
+inline constexpr double kMaxIncidenceDeg = 85.0;
+/// What noise and quantization explain: this many typical depth steps (SurfaceSteps::noise), so
+/// that a step of one or two disparity levels of a quantized depth frame is surface.
+inline constexpr double kDepthNoiseLevels = 2.0;
+
+/// A step between samples a and b seen from the scanner: the change of range along the ray and
+/// the extent across it.
+struct RayStep
+{
+    float along;
+    float across;
+};
+
+/// What one surface seen from the scanner can do between neighbouring samples (a cloud in its
+/// scanner's frame, see scanner_position).
+struct SurfaceSteps
+{
+    Vec3f scanner;       ///< local coordinates
+    RangeProfile noise;  ///< the typical range step that noise and quantization make, by range
+    float tan_incidence; ///< tan(kMaxIncidenceDeg)
+
+    RayStep split(const Vec3f& a, const Vec3f& b) const
+    {
+        const Vec3f ra = a - scanner;
+        const Vec3f rb = b - scanner;
+        const float la = ra.norm();
+        const float lb = rb.norm();
+        const Vec3f d = b - a;
+        const Vec3f mid = ra + rb;
+        const float m2 = mid.squaredNorm();
+        const float t = m2 > 0.0f ? d.dot(mid) : 0.0f;
+        const float across2 = m2 > 0.0f ? d.squaredNorm() - t * t / m2 : d.squaredNorm();
+        return {std::abs(lb - la), std::sqrt(std::max(0.0f, across2))};
+    }
+
+    /// The range change of a step of one surface seen at up to kMaxIncidenceDeg, plus the noise
+    /// allowance at the step's range.
+    float allowed_along(const Vec3f& a, const Vec3f& b, float across) const
+    {
+        const float range = 0.5f * ((a - scanner).norm() + (b - scanner).norm());
+        return tan_incidence * across + float(kDepthNoiseLevels * noise.at(range));
+    }
+
+    /// True when a and b cannot be neighbouring samples of one surface: seen edge-on.
+    bool edge_on(const Vec3f& a, const Vec3f& b) const
+    {
+        const RayStep s = split(a, b);
+        return s.along > allowed_along(a, b, s.across);
+    }
+};
+
+/// The surface steps of a cloud in its scanner's frame; none otherwise. The noise profile is the
+/// median nonzero |second difference| of the range along the lines (a plane's range changes
+/// smoothly along a line, so what is left is noise and quantization: on quantized depth, one
+/// disparity level), over an evenly spread sample of the points, by range.
+std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud);
+
 /// The line's own noise around each of its n points: the mean chord height (distance to the
 /// segment of the two neighbours; 0 at the ends) of the points within half_window on either
 /// side, written to out[0, n). Range noise and quantized depth show in it; a smooth curve hardly.
 void local_roughness(const Vec3f* points, std::size_t n, std::size_t half_window, float* out);
 
 /// \brief Line breaks of a raw scan: a sample_index step other than +1 (missing samples), or
-/// a jump: a step longer than kBreakSpacingFactor × the local spacing (the larger of the scale
-/// at its ends and the median of the 8 steps around it) after which the line does not come
-/// back (no point within kBreakReturnSteps on either side is within that reach of the other
-/// side, so spikes are not breaks). The first point of each line is 0; a cloud of one line
+/// a jump after which the line does not come back (no point within kBreakReturnSteps on either
+/// side is within the step's reach of the other side, so spikes are not breaks). A jump is a
+/// step longer than kBreakSpacingFactor × the local spacing (the larger of the scale at its ends
+/// and the median of the 8 steps around it); in a scanner's frame (surface_steps), a step whose
+/// extent across the ray is that long, or a step that long seen edge-on, while a step within
+/// what a surface and the depth noise explain (one or two quantization levels of a depth frame)
+/// is no jump however long. The first point of each line is 0; a cloud of one line
 /// without sample indices (unorganized) has none. Parallel over lines.
 [[nodiscard]] std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud);
 

@@ -184,6 +184,9 @@ struct Limits
     float across2;
     RangeProfile across; // relative limits: the spacing across lines by range
     std::optional<Vec3f> scanner;
+    // In a scanner's frame: a corner not seen edge-on from its edge (a curtain over an occluding
+    // edge) may also be measured against the limit across the ray.
+    std::optional<SurfaceSteps> surface;
 
     float constant2 = -1.0f; // the limit when it does not vary with range (no scanner), else < 0
 
@@ -259,6 +262,19 @@ struct StripWriter
     bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c, float ac2) const
     {
         const float limit2 = limits.across_limit2(pos[c]);
+        if (limits.surface)
+        {
+            // A step of one or two depth levels between lines is surface however long in 3D:
+            // unless seen edge-on, its corner is measured across the ray.
+            const SurfaceSteps& surface = *limits.surface;
+            const RayStep ca = surface.split(pos[c], pos[a]);
+            const RayStep cb = surface.split(pos[c], pos[b]);
+            const float across = std::min(ca.across, cb.across);
+            if (across * across <= limit2 &&
+                ca.along <= surface.allowed_along(pos[c], pos[a], ca.across) &&
+                cb.along <= surface.allowed_along(pos[c], pos[b], cb.across))
+                return true;
+        }
         return ac2 <= limit2 || dist2(pos[b], pos[c]) <= limit2 ||
                point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 || across(a, b, c) <= limit2;
     }
@@ -564,7 +580,10 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
     else
     {
         if (scanner)
+        {
             limits.scanner = scanner->cast<float>();
+            limits.surface = surface_steps(cloud);
+        }
         limits.across =
             across_spacing(cloud, metric, breaks, lattice, reversed, strips, limits.scanner);
         limits.absolute = false;

@@ -407,6 +407,7 @@ nlohmann::json to_json(const scan::DepthFrameParams& p, const scan::SynthTruth& 
               {"fov_deg", p.fov_deg},
               {"focal_length", scan::depth_frame_focal_length(p)},
               {"noise", p.noise},
+              {"noise_correlation", p.noise_correlation},
               {"quantization", p.quantization},
               {"dropouts", p.dropouts},
               {"spike_rate", p.spike_rate},

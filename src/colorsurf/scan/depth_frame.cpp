@@ -122,6 +122,7 @@ constexpr double kMaxBlobAxis = 4.0;
 constexpr std::uint64_t kNoiseStream = 1;
 constexpr std::uint64_t kDropoutStream = 2;
 constexpr std::uint64_t kSpikeStream = 3;
+constexpr std::uint64_t kSharedNoiseStream = 4;
 
 // A mt19937_64 with its own distributions, as in synth.cpp (but for the normal's method): the
 // standard ones differ between standard libraries, and the same seed must give the same frame
@@ -195,6 +196,9 @@ void validate_params(const DepthFrameParams& params)
     if (!(std::isfinite(params.quantization) && params.quantization >= 0.0))
         throw InvalidInput("DepthFrameParams.quantization must be finite and >= 0, got " +
                            readable_number(params.quantization));
+    if (!(params.noise_correlation >= 0.0 && params.noise_correlation <= 64.0))
+        throw InvalidInput("DepthFrameParams.noise_correlation must be within 0..64 pixels, got " +
+                           readable_number(params.noise_correlation));
     if (!(params.dropouts >= 0.0 && params.dropouts <= 0.5))
         throw InvalidInput("DepthFrameParams.dropouts must be within 0..0.5, got " +
                            readable_number(params.dropouts));
@@ -677,6 +681,63 @@ struct Frame
     }
 };
 
+// The shared part of the range noise, one unit-variance value per pixel (row-major): white
+// noise over the frame padded by the kernel's reach, blurred along rows then columns by a
+// Gaussian of sigma noise_correlation pixels whose squares sum to one, so every pixel's value
+// is a unit normal and neighbours' values are close. Each padded row draws from its own
+// stream. Empty when noise_correlation is 0.
+std::vector<double> shared_noise(const DepthFrameParams& params)
+{
+    if (params.noise_correlation <= 0.0)
+        return {};
+    const double s = params.noise_correlation;
+    const auto reach = static_cast<std::size_t>(std::ceil(3.0 * s));
+    std::vector<double> kernel(2 * reach + 1);
+    double sum2 = 0.0;
+    for (std::size_t t = 0; t < kernel.size(); ++t)
+    {
+        const double d = static_cast<double>(t) - static_cast<double>(reach);
+        kernel[t] = std::exp(-0.5 * d * d / (s * s));
+        sum2 += kernel[t] * kernel[t];
+    }
+    for (double& k : kernel)
+        k /= std::sqrt(sum2);
+    const std::size_t w = params.width;
+    const std::size_t h = params.height;
+    const std::size_t pw = w + 2 * reach;
+    const std::size_t ph = h + 2 * reach;
+    const std::uint64_t seed = stream_seed(params.seed, kSharedNoiseStream);
+    std::vector<double> rows(ph * w); // white noise blurred along each padded row
+    tbb::parallel_for(std::size_t(0), ph,
+                      [&](std::size_t row)
+                      {
+                          Rng rng(stream_seed(seed, row));
+                          std::vector<double> white(pw);
+                          for (double& v : white)
+                              v = rng.normal();
+                          for (std::size_t col = 0; col < w; ++col)
+                          {
+                              double v = 0.0;
+                              for (std::size_t t = 0; t < kernel.size(); ++t)
+                                  v += kernel[t] * white[col + t];
+                              rows[row * w + col] = v;
+                          }
+                      });
+    std::vector<double> field(h * w);
+    tbb::parallel_for(std::size_t(0), h,
+                      [&](std::size_t row)
+                      {
+                          for (std::size_t col = 0; col < w; ++col)
+                          {
+                              double v = 0.0;
+                              for (std::size_t t = 0; t < kernel.size(); ++t)
+                                  v += kernel[t] * rows[(row + t) * w + col];
+                              field[row * w + col] = v;
+                          }
+                      });
+    return field;
+}
+
 Frame cast_frame(const DepthFrameParams& params)
 {
     Frame f;
@@ -700,6 +761,9 @@ Frame cast_frame(const DepthFrameParams& params)
     f.depth.assign(n, kNaN);
     f.range.assign(n, kNaN);
     const std::uint64_t noise_seed = stream_seed(params.seed, kNoiseStream);
+    const std::vector<double> shared = shared_noise(params);
+    const double own = shared.empty() ? 1.0 : kDepthWhiteNoiseShare;
+    const double common = std::sqrt(1.0 - own * own); // the two parts' variances sum to one
     // Each row draws its noise from its own stream, so rows can be cast in any order.
     tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, params.height),
                       [&](const tbb::blocked_range<std::uint32_t>& rows)
@@ -710,8 +774,9 @@ Frame cast_frame(const DepthFrameParams& params)
                               for (std::uint32_t col = 0; col < params.width; ++col)
                               {
                                   const std::size_t i = std::size_t{row} * params.width + col;
+                                  // drawn for every pixel: no stream shift
                                   const double e =
-                                      rng.normal(); // drawn for every pixel: no stream shift
+                                      own * rng.normal() + (shared.empty() ? 0.0 : common * shared[i]);
                                   const Vec3d d = f.ray(col, row);
                                   const Hit hit = cast_ray(d);
                                   if (hit.surface == Surface::None || hit.t > kDepthFrameMaxDepth)

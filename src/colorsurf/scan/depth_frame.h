@@ -18,6 +18,9 @@ inline constexpr double kDepthNoiseAt1m = 1.5e-3;
 /// kDepthStepAt1m * z^2. The stored depths are z = 1 / (n * quantization * kDepthStepAt1m) for
 /// integers n >= 1: 1/z lies on a grid of quantization * kDepthStepAt1m per metre.
 inline constexpr double kDepthStepAt1m = 2.85e-3;
+/// The share of the range noise's sigma that is each pixel's own (white) when
+/// DepthFrameParams::noise_correlation > 0; the rest is shared with the neighbours.
+inline constexpr double kDepthWhiteNoiseShare = 0.15;
 /// Surfaces farther than this depth (z, metres) give no return.
 inline constexpr double kDepthFrameMaxDepth = 4.5;
 /// The projector sits this far (metres) to the right (+x) of the camera, so that background
@@ -31,6 +34,12 @@ struct DepthFrameParams
     double fov_deg = 58.0;      ///< horizontal field of view, degrees, in (10, 150)
     double noise = 1.0; ///< scale of the range noise, >= 0: Gaussian along the ray with sigma(z)
                         ///< = noise * kDepthNoiseAt1m * z^2 (1.5 mm at 1 m, 19 mm at 3.6 m)
+    double noise_correlation = 4.0; ///< pixels, in 0..64: the range error is mostly shared by
+                                    ///< neighbours, as block matching makes it (a Gaussian blur of
+                                    ///< this sigma, plus a white share kDepthWhiteNoiseShare);
+                                    ///< then most neighbours lie on the same disparity level and
+                                    ///< quantized depth comes in clean steps of one or two levels,
+                                    ///< as in real frames. 0 = white noise (every pixel its own)
     double quantization = 1.0; ///< scale of the disparity quantization, >= 0 (0 = none): step
                                ///< q(z) = quantization * kDepthStepAt1m * z^2 (2.9 mm at 1 m,
                                ///< 37 mm at 3.6 m), applied after the noise
@@ -58,8 +67,9 @@ struct DepthFrameParams
 /// cylinder r = 0.05, 0.11 tall, at x = 0.25, z = 1.45; red with a white band, coffee on top)
 /// and a ball (r = 0.12 at (-0.2, 0.23, 1.2); blue left half, yellow right). Depths run from
 /// 0.84 m (the table's front) to 4.5 m.
-/// Each pixel's ray is cast exactly; its range gets Gaussian noise sigma(z), then its depth is
-/// snapped to the disparity levels (the point stays on its pixel's ray: it is the ray direction
+/// Each pixel's ray is cast exactly; its range gets Gaussian noise sigma(z) (correlated between
+/// neighbours, see noise_correlation: a real frame's neighbours share their depth 62-72 % of the
+/// time), then its depth is snapped to the disparity levels (the point stays on its pixel's ray: it is the ray direction
 /// above times the depth). No return, so no point: beyond kDepthFrameMaxDepth, in the
 /// projector's shadow (params.shadow), or in a dropout blob.
 /// \post cloud: one scan line per image row that kept a point, top to bottom; pixels left to

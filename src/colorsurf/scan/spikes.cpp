@@ -50,7 +50,8 @@ struct Counts
 
 // Judges one line in place; see remove_spikes() for the rule.
 Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
-                  const SpikeParams& p, const SamplingScale& scale, std::vector<float>& noise,
+                  const SpikeParams& p, const SamplingScale& scale,
+                  const std::optional<SurfaceSteps>& surface, std::vector<float>& noise,
                   Keep& keep)
 {
     Counts c;
@@ -89,8 +90,15 @@ Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t 
         // steps and range noise are not spikes).
         float h_max = static_cast<float>(p.max_height);
         if (derived)
+        {
             h_max = static_cast<float>(std::max(kHeightSpacingFactor * double(spacing),
                                                 kNoiseFactor * double(noise[i - begin])));
+            // In a scanner's frame, also above what depth noise and quantization make: a pixel
+            // one or two disparity levels off its neighbours is no spike.
+            if (surface)
+                h_max = std::max(h_max, float(kDepthNoiseLevels *
+                                              surface->noise.at((P0 - surface->scanner).norm())));
+        }
         const float h2_max = h_max * h_max;
         // The line must come back near where it left: spikes return, steps and gaps do not.
         // The local spacing is measured behind P0, on points already judged clean (ahead of the
@@ -148,6 +156,8 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
     result.params = resolve(params, cloud);
     result.keep = Keep(cloud.size(), 1);
     const SamplingScale scale = sampling_scale(cloud);
+    const std::optional<SurfaceSteps> surface =
+        params.max_height == 0.0 ? surface_steps(cloud) : std::nullopt;
     tbb::enumerable_thread_specific<std::vector<float>> buffers;
     detail::ProgressCounter counter(progress, "remove_spikes", cloud.size());
     const auto total = tbb::parallel_reduce(
@@ -159,7 +169,7 @@ SpikeResult remove_spikes(const ScanCloud& cloud, const SpikeParams& params,
             {
                 const auto [begin, end] = cloud.line_range(k);
                 const Counts c = judge_line(cloud.positions, begin, end, result.params, scale,
-                                            noise, result.keep);
+                                            surface, noise, result.keep);
                 acc.single += c.single;
                 acc.runs += c.runs;
                 acc.removed += c.removed;

@@ -21,6 +21,8 @@ struct SpikeParams
                                   ///< spacing (sampling_scale: grows with range in a scanner's
                                   ///< frame) and 6 × the mean chord height of the 8 points on
                                   ///< each side (the line's own noise and depth quantization)
+                                  ///< and, in a scanner's frame, kDepthNoiseLevels × the typical
+                                  ///< depth step there (surface_steps: one disparity level)
     std::uint32_t max_run = 2;    ///< longest run of consecutive spike points judged as one, 1..8
     double return_factor = 2.0;   ///< a run is a spike only if the line comes back: the chord
                                   ///< over it is at most return_factor·(run+1)·local spacing long
