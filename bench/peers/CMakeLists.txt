@@ -67,6 +67,9 @@ if(meshoptimizer_FOUND)
   target_include_directories(colorsurf_peers_meshopt PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(colorsurf_peers_meshopt PRIVATE colorsurf::colorsurf benchmark::benchmark
                         meshoptimizer::meshoptimizer)
+  add_executable(colorsurf_meshopt_decimate meshopt_decimate.cpp)
+  target_link_libraries(colorsurf_meshopt_decimate PRIVATE colorsurf::colorsurf
+                        meshoptimizer::meshoptimizer)
   message(STATUS "colorsurf: meshoptimizer found, building bench/peers/meshopt_bench")
 else()
   message(STATUS "colorsurf: meshoptimizer not found, skipping its side-by-side benchmark")

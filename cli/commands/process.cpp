@@ -2,9 +2,11 @@
 // colorsurf process [IN]: the whole chapter-6 job; with no input, on the built-in sample scan.
 #include "../common.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <memory>
 
@@ -32,7 +34,9 @@ void add_process(CLI::App& app, Context& ctx)
         app.add_subcommand("process", "Run the whole workflow (no IN: the built-in sample)");
     struct Options
     {
-        std::string in, outdir = "out", pipeline;
+        std::string in, outdir = "out", pipeline, formats = "ply";
+        std::uint32_t faces = 0;
+        double ratio = 0.0;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input scan (default: synthesize the built-in sample)");
@@ -40,16 +44,57 @@ void add_process(CLI::App& app, Context& ctx)
         ->capture_default_str();
     cmd->add_option("--pipeline", o->pipeline,
                     "JSON file choosing the steps and their parameters (see docs/PIPELINE.md)");
+    cmd->add_option("--faces", o->faces,
+                    "Face budget: decimate the full-resolution mesh to this many faces (default: "
+                    "a quarter of them; wins over the pipeline file's decimate target)")
+        ->check(CLI::Range(1u, 4'000'000'000u));
+    cmd->add_option("--ratio", o->ratio,
+                    "Face budget as a fraction of the full-resolution mesh's faces, in (0, 1]")
+        ->check(CLI::Range(1e-9, 1.0));
+    cmd->add_option("--formats", o->formats,
+                    "Mesh formats to write, comma-separated extensions: ply, glb, gltf, obj, stl, "
+                    "off, wrl (OUTDIR/<name>_processed.<ext> each)")
+        ->capture_default_str();
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
-        [&ctx, o]
+        [&ctx, o, cmd]
         {
+            if (cmd->count("--faces") > 0 && cmd->count("--ratio") > 0)
+                throw CLI::ValidationError("--faces", "give --faces or --ratio, not both");
+            std::vector<std::string> formats;
+            for (std::size_t at = 0; at <= o->formats.size();)
+            {
+                const std::size_t comma = std::min(o->formats.find(',', at), o->formats.size());
+                std::string ext = o->formats.substr(at, comma - at);
+                at = comma + 1;
+                if (ext.empty())
+                    continue;
+                if (ext.front() != '.')
+                    ext.insert(ext.begin(), '.');
+                const io::Format f = io::format_of("x" + ext); // names the supported ones
+                if (!io::has_faces(f))
+                    throw CLI::ValidationError("--formats", ext + " holds no mesh");
+                if (std::find(formats.begin(), formats.end(), ext) == formats.end())
+                    formats.push_back(ext);
+            }
+            if (formats.empty())
+                throw CLI::ValidationError("--formats", "names no format");
             const std::string &in = o->in, &outdir = o->outdir;
             pipeline::JobParams job_params;
             if (!o->pipeline.empty())
             {
                 const io::MappedFile file(o->pipeline);
                 job_params = pipeline::parse_job_params(file.data(), o->pipeline);
+            }
+            if (cmd->count("--faces") > 0 || cmd->count("--ratio") > 0)
+            {
+                // The budget typed wins over any target of the file or the defaults.
+                pipeline::StepConfig& d = job_params.step("decimate");
+                d.enabled = d.chosen = true;
+                auto& p = d.params.as<mesh::DecimateParams>();
+                p.faces = o->faces;
+                p.ratio = o->ratio;
+                p.max_error = 0.0;
             }
             const std::filesystem::path dir(outdir);
             pipeline::Report report;
@@ -114,16 +159,22 @@ void add_process(CLI::App& app, Context& ctx)
             std::filesystem::create_directories(outdir); // only once the job has succeeded
             io::CommitGroup outputs;
             const ScanCloud& cloud = job.cloud;
-            const auto ply = dir / (input.stem().string() + "_processed.ply");
-            auto [ok, pms] = pipeline::timed(
-                [&]
-                {
-                    write_output(cloud, job.faces, ply, input, ctx);
-                    return true;
-                });
-            report.steps.push_back(step("write ply", cloud.size(), cloud.size(), pms));
-            report.steps.back().input_faces = report.steps.back().output_faces = job.faces.size();
-            report.steps.back().extra = {{"file", ply.string()}};
+            std::string meshes;
+            for (const std::string& ext : formats)
+            {
+                const auto path = dir / (input.stem().string() + "_processed" + ext);
+                auto [ok, pms] = pipeline::timed(
+                    [&]
+                    {
+                        write_output(cloud, job.faces, path, input, ctx);
+                        return true;
+                    });
+                report.steps.push_back(step("write " + ext.substr(1), cloud.size(), cloud.size(), pms));
+                report.steps.back().input_faces = report.steps.back().output_faces =
+                    job.faces.size();
+                report.steps.back().extra = {{"file", path.string()}};
+                meshes += (meshes.empty() ? "" : ", ") + path.string();
+            }
             std::string fitted_file;
             if (job.fitted)
             {
@@ -163,7 +214,7 @@ void add_process(CLI::App& app, Context& ctx)
                                     s.input_points, s.output_points, s.output_faces, s.ms);
             text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json\n",
                                 counted(cloud.line_count(), "scan line"),
-                                counted(job.faces.size(), "triangle"), ply.string(), fitted_file,
+                                counted(job.faces.size(), "triangle"), meshes, fitted_file,
                                 outdir);
             finish(ctx, j, text);
         });

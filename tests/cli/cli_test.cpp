@@ -318,8 +318,8 @@ TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
         names.push_back(step["name"]);
     }
     // The chapter-6 scan-line stages ran, in order, and the job made the scan lighter.
-    EXPECT_THAT(names, testing::IsSupersetOf({"read", "delete broken lines", "despike", "smooth",
-                                              "simplify chord", "mesh"}));
+    EXPECT_THAT(names, testing::IsSupersetOf({"read", "delete broken lines", "despike", "mesh",
+                                              "decimate", "write ply"}));
     EXPECT_LT(j["output_points"].get<int>(), report["steps"][0]["output_points"].get<int>());
     // The processed file is the mesh: its faces are the job's, and it is a clean manifold.
     EXPECT_GT(j["output_faces"].get<int>(), j["output_points"].get<int>());
@@ -452,6 +452,48 @@ TEST(Cli, DecimateHalvesAMeshAndCompareMeasuresWhatItMoved)
                   .exit_code,
               1);
     EXPECT_EQ(run("compare " + q(dir / "m.ply") + " " + q(dir / "missing.ply"), dir).exit_code, 2);
+}
+
+// Issue 26: the target typed wins over the default ratio (0.5 came first and stopped the
+// decimation at half, reporting the target reached), on the command and in a pipeline file.
+TEST(Cli, DecimateFacesIsTheTargetTypedAndNotHalfTheMesh)
+{
+    test::TempDir dir;
+    ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
+    const RunResult r =
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --faces 1000 --json", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_GT(j["input_faces"].get<std::size_t>(), 4000u);
+    EXPECT_NEAR(j["output_faces"].get<double>(), 1000.0, 1.0);
+    EXPECT_EQ(j["params"]["ratio"].get<double>(), 0.0);
+    EXPECT_TRUE(j["reached_target"].get<bool>());
+    // No target typed: the default halves it.
+    const auto half = nlohmann::json::parse(
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "h.ply") + " --json", dir).out);
+    EXPECT_EQ(half["params"]["ratio"].get<double>(), 0.5);
+    EXPECT_NEAR(half["output_faces"].get<double>(), half["input_faces"].get<double>() / 2, 2.0);
+    // process: --faces is the budget of the whole job, --formats its files.
+    const RunResult p = run("process " + q(dir / "s.ply") + " -o " + q(dir / "out") +
+                                " --faces 1500 --formats ply,glb,stl --json",
+                            dir);
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    const auto pj = nlohmann::json::parse(p.out);
+    EXPECT_NEAR(pj["output_faces"].get<double>(), 1500.0, 1.5);
+    for (const char* f : {"s_processed.ply", "s_processed.glb", "s_processed.stl"})
+        EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+    const auto info =
+        nlohmann::json::parse(run("info " + q(dir / "out" / "s_processed.glb") + " --json", dir).out);
+    EXPECT_EQ(info["faces"], pj["output_faces"]);
+    EXPECT_EQ(run("process " + q(dir / "s.ply") + " -o " + q(dir / "o2") + " --formats xyz", dir)
+                  .exit_code,
+              1)
+        << "a format without faces";
+    EXPECT_EQ(run("process " + q(dir / "s.ply") + " -o " + q(dir / "o2") +
+                      " --faces 10 --ratio 0.1",
+                  dir)
+                  .exit_code,
+              1);
 }
 
 // --lod: one file per level, each coarser, each compared with the input; a .glb holds them all.

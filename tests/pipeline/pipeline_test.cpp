@@ -4,6 +4,7 @@
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/mesh.h"
 #include "colorsurf/pipeline/steps/simplify.h"
+#include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/smooth.h"
 
 #include <gmock/gmock.h>
@@ -78,9 +79,11 @@ TEST(JobFile, RoundTripsEveryParameter)
 {
     JobParams p;
     p.enabled("despike") = false;
+    p.enabled("smooth") = true;
     auto& smoothing = p.params<scan::SmoothParams>("smooth");
     smoothing.filter = scan::SmoothFilter::Median;
     smoothing.window = 7;
+    p.enabled("simplify") = true; // off by default: a disabled step is written as false
     auto& simplify = p.params<pipeline::SimplifyStepParams>("simplify");
     simplify.method = pipeline::SimplifyMethod::Grid;
     simplify.tolerance = 0.25;
@@ -104,11 +107,28 @@ TEST(JobFile, RoundTripsEveryParameter)
 TEST(JobFile, OmittedStepsKeepDefaultsAndTrueMeansDefaults)
 {
     const JobParams p = parse_job_params(R"({"mesh": true, "smooth": {"iterations": 3}})", "p");
-    EXPECT_TRUE(p.enabled("despike") && p.enabled("simplify") && p.enabled("mesh") &&
-                p.enabled("smooth"));
+    EXPECT_TRUE(p.enabled("despike") && p.enabled("mesh") && p.enabled("smooth") &&
+                p.enabled("decimate"));
+    // Issue 26: the job meshes every point and decimates; the chord chain and the smoothing
+    // are choices of the file.
+    EXPECT_FALSE(p.enabled("simplify") || p.enabled("smooth_mesh"));
+    EXPECT_FALSE(JobParams{}.enabled("smooth"));
     EXPECT_EQ(p.params<scan::SmoothParams>("smooth").iterations, 3u);
     EXPECT_EQ(p.params<scan::SmoothParams>("smooth").window,
               JobParams{}.params<scan::SmoothParams>("smooth").window);
+}
+
+// Issue 26: a target the file sets replaces the default targets it does not set.
+TEST(JobFile, ADecimateTargetReplacesTheDefaultRatio)
+{
+    const JobParams p = parse_job_params(R"({"decimate": {"faces": 20000}})", "p");
+    EXPECT_EQ(p.params<mesh::DecimateParams>("decimate").faces, 20000u);
+    EXPECT_EQ(p.params<mesh::DecimateParams>("decimate").ratio, 0.0);
+    const JobParams e = parse_job_params(R"({"decimate": {"max_error": 0.5}})", "p");
+    EXPECT_EQ(e.params<mesh::DecimateParams>("decimate").ratio, 0.0);
+    // No target in the file: the job's default budget, a quarter of the faces.
+    const JobParams d = parse_job_params(R"({"decimate": {"color": "mean"}})", "p");
+    EXPECT_EQ(d.params<mesh::DecimateParams>("decimate").ratio, pipeline::kJobDecimateRatio);
 }
 
 TEST(JobFile, RejectsWhatItDoesNotKnow)
@@ -147,7 +167,7 @@ TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
     const JobResult job = run_job(sample.cloud);
     ASSERT_FALSE(job.faces.empty());
     EXPECT_EQ(job.cloud.normals.size(), job.cloud.size());
-    EXPECT_EQ(job.report.steps.back().name, "smooth mesh"); // the mesh, then its smoothing
+    EXPECT_EQ(job.report.steps.back().name, "decimate"); // the mesh, then the face budget
     EXPECT_EQ(job.report.steps.back().output_faces, job.faces.size());
     const mesh::MeshStats st = mesh::mesh_stats(to_tri_mesh(job.cloud, job.faces));
     EXPECT_TRUE(st.is_clean_manifold());

@@ -6,8 +6,11 @@
 #include "colorsurf/core/half_edge_mesh.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/checks.h"
+#include "colorsurf/mesh/decimate.h"
+#include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/depth_frame.h"
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/spikes.h"
@@ -191,6 +194,30 @@ INSTANTIATE_TEST_SUITE_P(
         scan::DepthFrameParams{
             .width = 320, .height = 240, .dropouts = 0.05, .spike_rate = 0.004, .seed = 2},
         scan::DepthFrameParams{.noise = 1.5, .quantization = 1.5, .seed = 3}));
+
+// Issue 26: the default job's result against the full-resolution mesh of its input is as
+// faithful as colorsurf's decimation of that mesh at the same face count (the chord chain gave
+// 7.64 against 6.87 RGB on a real frame, and streaks): color error no higher, distance no more
+// than 1.25 x; the budget is a quarter of the faces.
+TEST(DepthFrame, DefaultJobIsAsFaithfulAsDecimatingTheFullMesh)
+{
+    const scan::DepthFrameParams p{.width = 320, .height = 240, .seed = 5};
+    const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
+    const TriMesh full = mesh::triangulate_scan(frame).mesh;
+    const pipeline::JobResult job = pipeline::run_job(frame);
+    EXPECT_NEAR(double(job.faces.size()), pipeline::kJobDecimateRatio * double(full.face_count()),
+                2.0);
+    TriMesh decimated = full;
+    (void)mesh::decimate(decimated, {.faces = std::uint32_t(job.faces.size())});
+    const mesh::CompareResult ours = mesh::compare_surfaces(full, to_tri_mesh(job.cloud, job.faces));
+    const mesh::CompareResult plain = mesh::compare_surfaces(full, decimated);
+    ASSERT_TRUE(ours.color_error && plain.color_error);
+    EXPECT_LE(ours.color_error->mean, plain.color_error->mean + 1e-6);
+    EXPECT_LE(ours.mean_distance, 1.25 * plain.mean_distance + 1e-9);
+    // and whole: every hole of the full mesh, no more
+    EXPECT_LE(boundary_loops(job.cloud.positions, job.faces),
+              boundary_loops(full.positions, full.faces));
+}
 
 // Laser scans with dropouts (runs of samples lost along lines) and stray lines.
 ScanCloud with_dropouts(const ScanCloud& cloud, std::uint64_t seed)

@@ -125,7 +125,10 @@ std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
                 continue;
             const float r = range(i);
             const float d2 = std::abs(range(i + 1) - 2.0f * r + range(i - 1));
-            if (d2 > 4e-6f * r) // more than the rounding of float positions
+            // Along a row of constant depth the range itself curves by about r × the angular
+            // pitch squared: a tenth of the step keeps that (and float rounding) out, and
+            // noise or quantization of a tenth of the spacing and more in.
+            if (d2 > std::max(4e-6f * r, 0.1f * (pos[i] - pos[i - 1]).norm()))
                 samples.emplace_back(r, d2);
         }
     }

@@ -121,9 +121,10 @@ struct SurfaceSteps
 };
 
 /// The surface steps of a cloud in its scanner's frame; none otherwise. The noise profile is the
-/// median nonzero |second difference| of the range along the lines (a plane's range changes
-/// smoothly along a line, so what is left is noise and quantization: on quantized depth, one
-/// disparity level), over an evenly spread sample of the points, by range.
+/// median |second difference| of the range along the lines, of those above a tenth of the step
+/// (a plane's range changes smoothly along a line, so what is left is noise and quantization: on
+/// quantized depth, one disparity level), over an evenly spread sample of the points, by range;
+/// 0 where noise stays below a tenth of the spacing.
 std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud);
 
 /// The line's own noise around each of its n points: the mean chord height (distance to the

@@ -63,6 +63,9 @@ struct ParamInfo
     /// Values at which the field is derived from the data (0 = "from the spacing"): reports
     /// print the resolved value, --help says "default: derived".
     bool zero_derived = false;
+    /// One of the step's stopping targets (decimate's faces, ratio, max_error): a target the
+    /// user sets replaces the default targets they did not set (drop_default_targets).
+    bool target = false;
 };
 
 /// The limits of `info` as a phrase: "in (0, 180]", ">= 0", "odd, >= 3".
@@ -160,6 +163,26 @@ std::vector<ParamField> param_fields(P& params)
                      }
                  });
     return out;
+}
+
+/// When `was_set` says the user set a target field (ParamInfo::target), every target field they
+/// did not set goes to 0 ("none"), so `--faces 20000` is not cut short by a default `ratio`.
+template <class WasSet>
+void drop_default_targets(const std::vector<ParamField>& fields, WasSet&& was_set)
+{
+    bool any = false;
+    for (const ParamField& f : fields)
+        any = any || (f.info.target && was_set(f.info));
+    if (!any)
+        return;
+    for (const ParamField& f : fields)
+        if (f.info.target && !was_set(f.info))
+        {
+            if (auto* const* number = std::get_if<double*>(&f.ref))
+                **number = 0.0;
+            else if (auto* const* count = std::get_if<std::uint32_t*>(&f.ref))
+                **count = 0;
+        }
 }
 
 } // namespace colorsurf

@@ -57,12 +57,17 @@ struct DecimateParams
 template <class V>
 void visit_params(DecimateParams& p, V&& v)
 {
-    v(p.faces, {.key = "faces", .help = "Target face count (0: none)", .max = 4e9});
-    v(p.ratio,
-      {.key = "ratio", .help = "Target fraction of the faces (0: none)", .min = 0.0, .max = 1.0});
+    v(p.faces,
+      {.key = "faces", .help = "Target face count (0: none)", .max = 4e9, .target = true});
+    v(p.ratio, {.key = "ratio",
+                .help = "Target fraction of the faces (0: none)",
+                .min = 0.0,
+                .max = 1.0,
+                .target = true});
     v(p.max_error, {.key = "max_error",
                     .help = "Largest error a collapse may make, a distance (0: none)",
-                    .min = 0.0});
+                    .min = 0.0,
+                    .target = true});
     v(p.pair_distance,
       {.key = "pair_distance",
        .help = "Zip cracks narrower than this from their tips first (virtual pairs; 0: none)",

@@ -57,7 +57,7 @@ nlohmann::json to_json(const Report& report)
 JobParams::JobParams()
 {
     for (const Step& s : pipeline::steps())
-        steps.push_back({&s, s.on_by_default, s.defaults()});
+        steps.push_back({&s, s.on_by_default, s.job_defaults ? s.job_defaults() : s.defaults()});
 }
 
 StepConfig& JobParams::step(std::string_view key)

@@ -166,6 +166,9 @@ struct Step
     bool keeps_points = false; ///< adds to the job (JobState::fitted) and leaves the points
                                ///< and the mesh as they are
     std::function<StepParams()> defaults;
+    /// The parameters the step takes in a job (`process`) where the pipeline file leaves them,
+    /// when they differ from the command's `defaults` (decimate: a lighter default target).
+    std::function<StepParams()> job_defaults;
     std::function<StepOutcome(JobState&, const StepParams&, const StepContext&)> run;
 };
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Step "decimate": QEM edge collapses of the job's mesh with colors in the quadrics (SPEC §10),
-// and how far the result moved from its input (Hausdorff, mean distance, color error). Off by
-// default.
+// and how far the result moved from its input (Hausdorff, mean distance, color error). The job's
+// way to its face budget: it meshes every point and decimates (issue 26).
 #include "colorsurf/mesh/decimate.h"
 
 #include "colorsurf/mesh/metrics.h"
@@ -26,8 +26,12 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
         d.warnings.push_back(std::to_string(s.kept_faces) +
                              " faces on non-manifold edges kept as they are");
     if (!s.reached_target)
-        d.warnings.push_back("the face target was not reached: no collapse left that keeps the "
-                             "mesh manifold, unflipped and within --max-error");
+        d.warnings.push_back(
+            "the face target was not reached: no collapse left that keeps the mesh manifold and "
+            "unflipped" +
+            std::string(d.result.params.max_error > 0.0 ? " and within the error limit" : "") +
+            " (" + std::to_string(s.rejected_flip) + " refused as they would flip a face, " +
+            std::to_string(s.rejected_topology) + " by the link condition)");
     return d;
 }
 
@@ -48,10 +52,10 @@ Step decimate_step()
                    "costs a mean edge length more. Vertices left are on no scan "
                    "line. The JSON has hausdorff, mean_distance and color_error of the result "
                    "against the input.",
-        .on_by_default = false,
         .needs_lines = false,
         .needs_mesh = true,
-        .defaults = [] { return StepParams(mesh::DecimateParams{.ratio = 0.5}); },
+        .defaults = [] { return StepParams(mesh::DecimateParams{.ratio = kDecimateRatio}); },
+        .job_defaults = [] { return StepParams(mesh::DecimateParams{.ratio = kJobDecimateRatio}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {

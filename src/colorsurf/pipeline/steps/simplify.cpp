@@ -18,6 +18,7 @@ Step simplify_step()
         .summary = "Simplify scan lines (factor, spatial, height, chord, grid) or a cloud (voxel)",
         .details = "chord: every removed point lies within the tolerance of the kept polyline. "
                    "Line ends, line breaks and color boundaries are always kept (all but voxel).",
+        .on_by_default = false, // the job meshes every point and decimates (issue 26)
         .defaults = [] { return StepParams(SimplifyStepParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)

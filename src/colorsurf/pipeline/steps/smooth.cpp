@@ -16,6 +16,9 @@ Step smooth_step()
         .details = "Each line is smoothed in pieces between its line breaks (missing samples, "
                    "jumps over the local spacing; also jumps longer than --max-gap when given); "
                    "the ends of a piece stay fixed. Colors stay with their points.",
+        // Off in the job: measured against the input, and against a frame's true surface when its
+        // noise is shared by neighbours, it moves the mesh away (docs/FIDELITY.md).
+        .on_by_default = false,
         .defaults = [] { return StepParams(scan::SmoothParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)

@@ -20,6 +20,7 @@ Step smooth_mesh_step()
                    "comes from lambda and --kpb (1/lambda + 1/mu = kpb) unless --mu is given. "
                    "Desbrun uses cotangent weights and keeps a closed mesh's volume; --implicit "
                    "solves each step (stable for any --step, in squared mean edge lengths).",
+        .on_by_default = false, // as smooth: a pipeline choice (docs/FIDELITY.md)
         .needs_lines = false,
         .needs_mesh = true,
         .defaults = [] { return StepParams(mesh::MeshSmoothParams{}); },

@@ -18,6 +18,10 @@ Step mesh_step();                ///< steps/mesh.cpp
 Step smooth_mesh_step();         ///< steps/smooth_mesh.cpp
 Step subdivide_step();           ///< steps/subdivide.cpp
 Step decimate_step();            ///< steps/decimate.cpp
+/// decimate's target where none is given: the command halves a mesh (as MeshLab does), the job
+/// keeps a quarter of the full-resolution mesh's faces.
+inline constexpr double kDecimateRatio = 0.5;
+inline constexpr double kJobDecimateRatio = 0.25;
 Step flip_normals_step();        ///< steps/flip_normals.cpp
 Step outliers_step();            ///< steps/outliers.cpp
 
