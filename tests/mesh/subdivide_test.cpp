@@ -3,10 +3,14 @@
 // stays flat, x4 faces, one new vertex per edge, colors interpolated, closed and manifold kept.
 #include "colorsurf/core/error.h"
 #include "colorsurf/mesh/adjacency.h"
+#include "colorsurf/mesh/decimate.h"
+#include "colorsurf/mesh/triangulate.h"
+#include "colorsurf/scan/synth.h"
 #include "colorsurf/mesh/subdivide.h"
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
+#include <map>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <vector>
@@ -27,6 +31,37 @@ TriMesh coarse_sphere()
         m.colors.push_back({std::uint8_t(128 + 100 * p.x()), std::uint8_t(128 + 100 * p.y()),
                             std::uint8_t(128 + 100 * p.z())});
     return m;
+}
+
+double area(const TriMesh& m)
+{
+    double sum = 0.0;
+    for (const Face& f : m.faces)
+        sum += 0.5 * double((m.positions[f[1]] - m.positions[f[0]])
+                                .cross(m.positions[f[2]] - m.positions[f[0]])
+                                .norm());
+    return sum;
+}
+
+// Interior edges whose two faces' normals are more than 120 degrees apart.
+std::size_t folds(const TriMesh& m)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
+    for (std::size_t f = 0; f < m.faces.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    auto normal = [&](std::size_t f)
+    {
+        const Vec3f a = m.positions[m.faces[f][0]];
+        return (m.positions[m.faces[f][1]] - a).cross(m.positions[m.faces[f][2]] - a).normalized();
+    };
+    std::size_t n = 0;
+    for (const auto& [edge, fs] : edge_faces)
+        n += fs.size() == 2 && normal(fs[0]).dot(normal(fs[1])) < -0.5f;
+    return n;
 }
 
 double max_radius_error(const TriMesh& m, std::size_t from)
@@ -61,6 +96,25 @@ TEST(Subdivide, CurvedPointsLieOnTheSphereFarCloserThanMidpoints)
 
 // Scan normals are noisy: a curved point must stay near its edge whatever they say (the first
 // sample processed mesh showed spikes where normals disagreed with their edge).
+// Issue 26: on a decimated noisy scan the vertex normals are noisy, and the curved lift must not
+// invent surface (it added 11 % to the area and 70 % more folds than the midpoints): no more
+// than 5 % more area than midpoint subdivision, no more than 1.5 x its folds.
+TEST(Subdivide, CurvedInventsNoSurfaceWhereNormalsAreNoisy)
+{
+    const scan::SynthParams sp{.object = scan::SynthObject::Vase,
+                               .mode = ScanMode::Rotating,
+                               .noise = 0.3};
+    TriMesh decimated = mesh::triangulate_scan(scan::synthesize(sp).cloud).mesh;
+    (void)mesh::decimate(decimated, {.ratio = 0.1});
+    decimated.normals.clear(); // the ones subdivide computes, as from a file without normals
+    TriMesh curved = decimated, midpoint = decimated;
+    (void)mesh::subdivide(curved, {.method = SubdivideMethod::Curved});
+    (void)mesh::subdivide(midpoint, {.method = SubdivideMethod::Midpoint});
+    ASSERT_GT(folds(midpoint), 50u) << "noisy enough to fold";
+    EXPECT_LE(area(curved), 1.05 * area(midpoint));
+    EXPECT_LE(double(folds(curved)), 1.5 * double(folds(midpoint)));
+}
+
 TEST(Subdivide, CurvedPointsStayNearTheirEdgeWhenNormalsDisagree)
 {
     TriMesh m;

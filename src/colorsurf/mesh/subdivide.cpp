@@ -7,8 +7,10 @@
 #include "colorsurf/mesh/normals.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -35,7 +37,13 @@ constexpr std::uint32_t kNone = VertexAdjacency::kNone;
 
 // The point of SPEC §9 on the curve through p1 and p2 that the unit normals n1, n2 describe
 // (Volino/Phong); the midpoint where the normals say nothing (parallel, opposite, or edge-on).
-Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3f& n2)
+// The curved point of edge (p1, p2) (SPEC §9, Volino/Phong), or its midpoint where the lift
+// would invent surface: the two ends' lifts disagree in sign (noisy normals: one end says the
+// surface bulges out, the other in), or, on an inner edge, the lift bends away from the edge's
+// own two faces (a convex edge, whose opposite corners lie below it, is lifted out, a concave one
+// in). `opposite` holds the edge's opposite corners (two on an inner edge).
+Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3f& n2,
+                   std::span<const Vec3f> opposite)
 {
     const Vec3d a = p1.cast<double>(), b = p2.cast<double>();
     const Vec3d mid = 0.5 * (a + b);
@@ -53,14 +61,35 @@ Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3
         const Vec3d d = end - base;
         const double along = d.dot(n);
         if (!(std::abs(along) > 1e-12 * std::max(1.0, d.squaredNorm())))
-            return base; // the normal is edge-on: no curvature to follow
+            return 0.0; // the normal is edge-on: no curvature to follow
         const double r = d.squaredNorm() / along;
         // A circular arc between normals up to 90 degrees apart rises at most tan(22.5°)/2
         // ≈ 0.21 of its chord: beyond a quarter, the normals disagree with the edge.
-        const double h = std::clamp(r * (1.0 - n.dot(nq)), -0.25 * chord, 0.25 * chord);
-        return Vec3d(base + h * nq);
+        return std::clamp(r * (1.0 - n.dot(nq)), -0.25 * chord, 0.25 * chord);
     };
-    const Vec3d q = 0.5 * (lift(a, na) + lift(b, nb));
+    const double ha = lift(a, na), hb = lift(b, nb);
+    if (ha * hb < 0.0)
+        return mid.cast<float>();
+    double h = 0.5 * (ha + hb);
+    if (opposite.size() == 2)
+    {
+        const Vec3d c = opposite[0].cast<double>(), d = opposite[1].cast<double>();
+        const double below = (c - mid).dot(nq) + (d - mid).dot(nq);
+        if (h * below > 0.0) // lifted towards the side the faces bend to: away from them
+            return mid.cast<float>();
+        // No higher than an arc turning twice as much as the two faces do (vertex normals turn
+        // more than faces, by up to 1.5x on an icosahedron): the sagitta of a turn by 2 theta
+        // is chord/2 tan(theta/2).
+        const Vec3d f1 = (b - a).cross(c - a), f2 = (d - a).cross(b - a);
+        const double l = f1.norm() * f2.norm();
+        if (l > 0.0)
+        {
+            const double theta = std::acos(std::clamp(f1.dot(f2) / l, -1.0, 1.0));
+            const double cap = 0.5 * chord * std::tan(0.5 * std::min(theta, 0.5 * std::numbers::pi));
+            h = std::clamp(h, -cap, cap);
+        }
+    }
+    const Vec3d q = base + h * nq;
     return q.allFinite() ? q.cast<float>() : mid.cast<float>();
 }
 
@@ -137,7 +166,18 @@ void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, bool 
                 const Vec3f& pa = mesh.positions[a];
                 const Vec3f& pb = mesh.positions[b];
                 if (p.method == SubdivideMethod::Curved)
-                    out.positions[v] = curved_point(pa, pb, normals[a], normals[b]);
+                {
+                    std::array<Vec3f, 2> opposite;
+                    std::size_t corners = 0;
+                    if (adj.faces_on_edge[edge_slot[e]] == 2)
+                    {
+                        opposite = {mesh.positions[adj.opposite[2 * edge_slot[e]]],
+                                    mesh.positions[adj.opposite[2 * edge_slot[e] + 1]]};
+                        corners = 2;
+                    }
+                    out.positions[v] = curved_point(pa, pb, normals[a], normals[b],
+                                                    std::span(opposite.data(), corners));
+                }
                 else if (p.method == SubdivideMethod::Loop && adj.faces_on_edge[edge_slot[e]] == 2)
                 {
                     // Loop's edge rule: 3/8 of each end, 1/8 of each opposite corner.
