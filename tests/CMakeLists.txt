@@ -19,6 +19,7 @@ add_executable(colorsurf_tests
   fit/basis_test.cpp
   fit/fit_curve_test.cpp
   fit/fit_surface_test.cpp
+  fit/patches_test.cpp
   mesh/triangulate_test.cpp
   mesh/normals_test.cpp
   mesh/checks_test.cpp

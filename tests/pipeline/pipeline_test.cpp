@@ -221,16 +221,17 @@ TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
     const JobResult fitted =
         run_job(sample.cloud, parse_job_params(R"({"fit": {"control_points": 40}})", "p.json"));
     ASSERT_TRUE(fitted.fitted);
-    ASSERT_EQ(fitted.fitted->surfaces.size(), 1u);
-    EXPECT_NO_THROW(validate(fitted.fitted->surfaces[0]));
+    // The vase and its turntable: a surface each (issue 26: no surface spans the jump).
+    ASSERT_EQ(fitted.fitted->surfaces.size(), 2u);
+    for (const BSplineSurface& s : fitted.fitted->surfaces)
+        EXPECT_NO_THROW(validate(s));
     EXPECT_EQ(fitted.faces, plain.faces);
     EXPECT_EQ(fitted.cloud.positions, plain.cloud.positions);
     const auto fit_report =
         std::find_if(fitted.report.steps.begin(), fitted.report.steps.end(),
                      [](const pipeline::StepReport& r) { return r.name == "fit"; });
     ASSERT_NE(fit_report, fitted.report.steps.end());
-    // Despiked and smoothed first: the surface stays within a few noise sigmas (0.02) of the
-    // grid on average.
+    // Despiked first: the surface stays within a few noise sigmas (0.02) of the grid on average.
     EXPECT_LT(fit_report->extra["mean_error"].get<double>(), 0.1);
     EXPECT_EQ(fit_report->params["control_points"], 40.0);
     EXPECT_TRUE(fit_report->extra["closed"].get<bool>());

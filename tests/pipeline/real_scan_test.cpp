@@ -219,6 +219,23 @@ TEST(DepthFrame, DefaultJobIsAsFaithfulAsDecimatingTheFullMesh)
               boundary_loops(full.positions, full.faces));
 }
 
+// Issue 26: `fit --surface` of a depth frame made one untrimmed surface across every depth jump
+// (max error 1.46 m): now a surface per patch, none across a jump.
+TEST(DepthFrame, SurfaceFitSpansNoJump)
+{
+    const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
+    pipeline::JobState state;
+    state.cloud = frame;
+    const pipeline::StepReport r =
+        pipeline::run_step(*pipeline::find_step("fit"), state, pipeline::JobParams{}.step("fit").params);
+    ASSERT_TRUE(state.fitted);
+    EXPECT_GT(state.fitted->surfaces.size(), 3u);
+    EXPECT_LT(r.extra["max_error"].get<double>(), 0.1);
+    EXPECT_LT(r.extra["mean_error"].get<double>(), 0.01);
+    // what is left out is said
+    EXPECT_LT(r.extra["skipped_points"].get<double>(), 0.5 * double(frame.size()));
+}
+
 // Laser scans with dropouts (runs of samples lost along lines) and stray lines.
 ScanCloud with_dropouts(const ScanCloud& cloud, std::uint64_t seed)
 {

@@ -6,6 +6,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/fit/evaluate.h"
 #include "colorsurf/fit/fit_surface.h"
+#include "colorsurf/fit/patches.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
 
@@ -28,8 +29,11 @@ struct FitRun
     fit::FitError error;
     std::size_t skipped_lines = 0;     ///< too few points for the degree, or degenerate
     std::size_t merged_duplicates = 0; ///< consecutive points at one place, fitted once
-    std::optional<fit::Resampling> resampling;
+    std::optional<fit::Resampling> resampling; ///< a surface's: the largest patch's grid
     fit::CurveFitParams resolved;
+    std::size_t patches = 0;         ///< surfaces: one per patch
+    std::size_t skipped_patches = 0; ///< too few line pieces for a surface
+    std::size_t skipped_points = 0;  ///< in pieces or patches too small
 };
 
 // A line's finite points without consecutive repeats (cloud indices).
@@ -152,42 +156,117 @@ void fit_lines(const ScanCloud& cloud, const FitStepParams& p, FitRun& run)
                            std::to_string(p.fit.degree));
 }
 
-void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& run,
-                      const Progress* progress)
+// One patch's surface (fit::scan_patches): its runs resampled to a grid and fitted; the
+// surface evaluated on its grid goes into `sampled` as two triangles a cell.
+struct PatchFit
 {
-    fit::Resampling r = fit::resample_lines(cloud, p.columns, cloud.mode == ScanMode::Rotating);
-    fit::SurfaceFit f = fit::fit_surface(r.grid, p.fit, progress);
-    f.surface.color = mean_color(cloud, cloud.size(), [](std::size_t i) { return i; });
-    run.control_points = f.surface.control.size();
-    run.error = f.error;
-    run.resolved = f.resolved_u;
-    // The surface on its grid, two triangles a cell.
-    TriMesh& m = run.fitted.sampled;
-    m.origin = cloud.origin;
+    fit::Resampling resampling;
+    fit::SurfaceFit fit;
+};
+
+// None when the patch's grid is too small for the degree (its stray pieces left out).
+std::optional<PatchFit> fit_patch(const ScanCloud& cloud, const fit::ScanPatch& patch,
+                                  const FitStepParams& p, bool closed, const Progress* progress)
+{
+    Keep keep(cloud.size(), 0);
+    for (const auto& [b, e] : patch.runs)
+        std::fill(keep.begin() + b, keep.begin() + e, std::uint8_t(1));
+    const ScanCloud part = select_points(cloud, keep);
+    std::optional<PatchFit> out = PatchFit{fit::resample_lines(part, p.columns, closed), {}};
+    const fit::SurfaceGrid& grid = out->resampling.grid;
+    if (grid.rows <= p.fit.degree || grid.cols <= p.fit.degree)
+        return std::nullopt;
+    out->fit = fit::fit_surface(grid, p.fit, progress);
+    out->fit.surface.color = mean_color(part, part.size(), [](std::size_t i) { return i; });
+    return out;
+}
+
+void add_sampled(const PatchFit& f, const Vec3d& origin, TriMesh& m)
+{
+    const fit::Resampling& r = f.resampling;
     const std::size_t rows = r.grid.rows, cols = r.grid.cols;
-    m.positions.resize(rows * cols);
+    const std::size_t first = m.positions.size();
+    m.positions.resize(first + rows * cols);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           for (std::size_t a = range.begin(); a != range.end(); ++a)
                               for (std::size_t c = 0; c < cols; ++c)
-                                  m.positions[a * cols + c] =
-                                      (fit::evaluate(f.surface, f.params_u[a], f.params_v[c]) -
-                                       cloud.origin)
+                                  m.positions[first + a * cols + c] =
+                                      (fit::evaluate(f.fit.surface, f.fit.params_u[a],
+                                                     f.fit.params_v[c]) -
+                                       origin)
                                           .cast<float>();
                       });
-    m.colors = r.colors;
+    m.colors.insert(m.colors.end(), r.colors.begin(), r.colors.end());
+    const auto v = [cols, first](std::size_t row, std::size_t col)
+    { return std::uint32_t(first + row * cols + col); };
     for (std::size_t a = 0; a + 1 < rows; ++a)
         for (std::size_t c = 0; c + 1 < cols; ++c)
         {
-            const auto v = [cols](std::size_t row, std::size_t col)
-            { return std::uint32_t(row * cols + col); };
             m.faces.push_back({v(a, c), v(a + 1, c), v(a + 1, c + 1)});
             m.faces.push_back({v(a, c), v(a + 1, c + 1), v(a, c + 1)});
         }
-    run.fitted.surfaces.push_back(std::move(f.surface));
-    run.skipped_lines = r.skipped;
-    run.resampling = std::move(r);
+}
+
+// A surface per patch of the scan (fit::scan_patches): no surface spans a line break or a
+// jump between lines, and short lines make a patch of their own.
+void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& run,
+                      const Progress* progress)
+{
+    const std::size_t order = std::size_t(p.fit.degree) + 1;
+    const fit::ScanPatches patches = fit::scan_patches(cloud, order, order);
+    if (patches.patches.empty())
+        throw InvalidInput("fit --surface: no patch of at least " + std::to_string(order) +
+                           " neighbouring line pieces of " + std::to_string(order) +
+                           " points each between line breaks, as a B-spline surface of degree " +
+                           std::to_string(p.fit.degree) + " needs");
+    // A patch of a rotating scan closes round when it holds a piece of every line.
+    TriMesh& m = run.fitted.sampled;
+    m.origin = cloud.origin;
+    double error_sum = 0.0, resample_sum = 0.0, resample_max = 0.0;
+    std::size_t samples = 0, resampled = 0, most = 0;
+    for (const fit::ScanPatch& patch : patches.patches)
+    {
+        const bool closed =
+            cloud.mode == ScanMode::Rotating && patch.runs.size() == cloud.line_count();
+        std::optional<PatchFit> fitted = fit_patch(cloud, patch, p, closed, progress);
+        if (!fitted)
+        {
+            ++run.skipped_patches;
+            run.skipped_points += patch.points();
+            continue;
+        }
+        PatchFit& f = *fitted;
+        add_sampled(f, cloud.origin, m);
+        const std::size_t n = f.resampling.grid.points.size();
+        error_sum += f.fit.error.mean * double(n);
+        samples += n;
+        run.error.max = std::max(run.error.max, f.fit.error.max);
+        resample_sum += f.resampling.error.mean * double(patch.points());
+        resampled += patch.points();
+        run.control_points += f.fit.surface.control.size();
+        run.skipped_lines += f.resampling.skipped;
+        resample_max = std::max(resample_max, f.resampling.error.max);
+        if (patch.points() > most) // the largest patch's grid and parameters are reported
+        {
+            most = patch.points();
+            run.resolved = f.fit.resolved_u;
+            run.resampling = std::move(f.resampling);
+        }
+        run.fitted.surfaces.push_back(std::move(f.fit.surface));
+    }
+    if (run.fitted.surfaces.empty())
+        throw InvalidInput("fit --surface: no patch of the scan makes a grid of at least " +
+                           std::to_string(order) + " x " + std::to_string(order) +
+                           " points, as a B-spline surface of degree " +
+                           std::to_string(p.fit.degree) + " needs");
+    run.error.mean = samples ? error_sum / double(samples) : 0.0;
+    run.resampling->error.mean = resampled ? resample_sum / double(resampled) : 0.0;
+    run.resampling->error.max = resample_max;
+    run.patches = run.fitted.surfaces.size();
+    run.skipped_patches += patches.skipped_patches;
+    run.skipped_points += patches.skipped_points;
 }
 
 FitRun run_fit(const ScanCloud& cloud, const FitStepParams& p, const Progress* progress)
@@ -224,10 +303,11 @@ Step fit_step()
         .title = "fit",
         .summary = "Fit B-spline curves to scan lines, or a B-spline surface to the scan",
         .details =
-            "--curve LINE fits one line, --all-lines each line, --surface (default) one "
-            "surface over every line, resampled to a grid (--columns) by arc length, or by "
-            "sample index for an organized scan (PTX, PCD, depth frames); rotating scans close "
-            "round. "
+            "--curve LINE fits one line, --all-lines each line, --surface (default) a "
+            "surface per patch of the scan (no patch spans a line break or a jump between "
+            "lines; short lines make a patch of their own), each resampled to a grid "
+            "(--columns) by arc length, or by sample index for an organized scan (PTX, PCD, "
+            "depth frames); a rotating scan in one patch closes round. "
             "--control-points is a % of the data points (30-60 % fits well, thesis Table "
             "4.1; 100 interpolates); ends are interpolated, the rest by least squares. An IGES "
             "or DXF OUT holds the B-splines; any other format the fits evaluated (curves at "
@@ -256,12 +336,21 @@ Step fit_step()
             if (run.resampling)
             {
                 const fit::Resampling& r = *run.resampling;
+                out.extra["patches"] = run.patches;
+                out.extra["skipped_patches"] = run.skipped_patches;
+                out.extra["skipped_points"] = run.skipped_points;
                 out.extra["grid"] = {r.grid.rows, r.grid.cols};
                 out.extra["closed"] = r.closed;
                 out.extra["resample_mean_error"] = r.error.mean;
                 out.extra["resample_max_error"] = r.error.max;
                 out.extra["reversed_lines"] = r.reversed;
             }
+            if (run.skipped_points > 0)
+                out.warnings.push_back(
+                    std::to_string(run.skipped_points) + " points in " +
+                    std::to_string(run.skipped_patches) +
+                    " pieces of the scan between line breaks and jumps too small for a surface "
+                    "of their own, left out");
             if (run.skipped_lines > 0)
                 out.warnings.push_back(std::to_string(run.skipped_lines) +
                                        " scan lines too short or degenerate to fit, left out");
