@@ -213,7 +213,8 @@ void add_process(CLI::App& app, Context& ctx)
                 text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
                                     s.input_points, s.output_points, s.output_faces, s.ms);
             text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json\n",
-                                counted(cloud.line_count(), "scan line"),
+                                job.faces.empty() ? counted(cloud.line_count(), "scan line")
+                                                  : counted(cloud.size(), "point"),
                                 counted(job.faces.size(), "triangle"), meshes, fitted_file,
                                 outdir);
             finish(ctx, j, text);
