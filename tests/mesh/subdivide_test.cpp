@@ -10,7 +10,6 @@
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
-#include <map>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <vector>
@@ -41,27 +40,6 @@ double area(const TriMesh& m)
                                 .cross(m.positions[f[2]] - m.positions[f[0]])
                                 .norm());
     return sum;
-}
-
-// Interior edges whose two faces' normals are more than 120 degrees apart.
-std::size_t folds(const TriMesh& m)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
-    for (std::size_t f = 0; f < m.faces.size(); ++f)
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::uint32_t a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
-            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
-        }
-    auto normal = [&](std::size_t f)
-    {
-        const Vec3f a = m.positions[m.faces[f][0]];
-        return (m.positions[m.faces[f][1]] - a).cross(m.positions[m.faces[f][2]] - a).normalized();
-    };
-    std::size_t n = 0;
-    for (const auto& [edge, fs] : edge_faces)
-        n += fs.size() == 2 && normal(fs[0]).dot(normal(fs[1])) < -0.5f;
-    return n;
 }
 
 double max_radius_error(const TriMesh& m, std::size_t from)
@@ -110,9 +88,9 @@ TEST(Subdivide, CurvedInventsNoSurfaceWhereNormalsAreNoisy)
     TriMesh curved = decimated, midpoint = decimated;
     (void)mesh::subdivide(curved, {.method = SubdivideMethod::Curved});
     (void)mesh::subdivide(midpoint, {.method = SubdivideMethod::Midpoint});
-    ASSERT_GT(folds(midpoint), 50u) << "noisy enough to fold";
+    ASSERT_GT(test::folds(midpoint), 50u) << "noisy enough to fold";
     EXPECT_LE(area(curved), 1.05 * area(midpoint));
-    EXPECT_LE(double(folds(curved)), 1.5 * double(folds(midpoint)));
+    EXPECT_LE(double(test::folds(curved)), 1.5 * double(test::folds(midpoint)));
 }
 
 TEST(Subdivide, CurvedPointsStayNearTheirEdgeWhenNormalsDisagree)

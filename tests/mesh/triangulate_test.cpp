@@ -304,28 +304,6 @@ namespace colorsurf::mesh
 namespace
 {
 
-// Number of interior edges whose two faces fold back on each other (normals more than 120°
-// apart), as ../shared/tools/meshmeasure.py folds counts them.
-std::size_t folds(const TriMesh& m)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
-    for (std::size_t f = 0; f < m.faces.size(); ++f)
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::uint32_t a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
-            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
-        }
-    std::size_t n = 0;
-    for (const auto& [edge, faces] : edge_faces)
-        if (faces.size() == 2)
-        {
-            const Vec3d a = face_normal(m, m.faces[faces[0]]).normalized();
-            const Vec3d b = face_normal(m, m.faces[faces[1]]).normalized();
-            n += a.dot(b) < std::cos(120.0 * 3.14159265358979 / 180.0);
-        }
-    return n;
-}
-
 class SimplifiedRuns : public testing::TestWithParam<bool>
 {
 };
@@ -362,7 +340,7 @@ TEST_P(SimplifiedRuns, AreBridgedWhileRealGapsStayOpen)
     // area of them stays open.
     EXPECT_GT(st.area, 19.0 * 59.0 - 2.0 * (11.0 + 2.0 * 12.0));
     EXPECT_LT(st.area, 19.0 * 59.0 - 1.0);
-    EXPECT_EQ(folds(r.mesh), 0u);
+    EXPECT_EQ(test::folds(r.mesh), 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Triangulate, SimplifiedRuns, testing::Bool(),
@@ -404,7 +382,7 @@ TEST(Triangulate, StrayLinesAreNotStitchedNorClosedOnTheSeam)
             for (std::uint32_t v : f)
                 ASSERT_FALSE(v >= b && v < e) << "stray line " << k << " stitched";
     }
-    EXPECT_EQ(folds(r.mesh), 0u);
+    EXPECT_EQ(test::folds(r.mesh), 0u);
 }
 
 } // namespace

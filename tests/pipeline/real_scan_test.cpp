@@ -15,6 +15,7 @@
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/spikes.h"
 #include "colorsurf/scan/synth.h"
+#include "support/mesh_fixtures.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -50,26 +51,6 @@ std::size_t boundary_loops(const std::vector<Vec3f>& positions, const std::vecto
     m.positions = positions;
     m.faces = faces;
     return mesh::mesh_stats(m).boundary_loops;
-}
-
-std::size_t folds(const std::vector<Vec3f>& pos, const std::vector<Face>& faces)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
-    for (std::size_t f = 0; f < faces.size(); ++f)
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::uint32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
-            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
-        }
-    auto normal = [&](const Face& f)
-    {
-        const Vec3d a = pos[f[0]].cast<double>();
-        return (pos[f[1]].cast<double>() - a).cross(pos[f[2]].cast<double>() - a).normalized();
-    };
-    std::size_t n = 0;
-    for (const auto& [edge, fs] : edge_faces)
-        n += fs.size() == 2 && normal(faces[fs[0]]).dot(normal(faces[fs[1]])) < -0.5;
-    return n;
 }
 
 // The full grid mesh of a synthetic frame, as ../shared/tools/gridref.py makes it: every cell
@@ -343,7 +324,7 @@ TEST(Sample, MeshHasNoFolds)
     const scan::SynthResult sample = scan::synthesize(pipeline::sample_scan_params());
     const pipeline::JobResult job = pipeline::run_job(sample.cloud);
     ASSERT_GT(job.faces.size(), 1000u);
-    EXPECT_EQ(folds(job.cloud.positions, job.faces), 0u);
+    EXPECT_EQ(test::folds(job.cloud.positions, job.faces), 0u);
 }
 
 } // namespace

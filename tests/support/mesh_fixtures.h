@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -131,6 +133,33 @@ inline ScanCloud grid_scan(std::uint32_t lines, std::uint32_t points, bool sampl
         cloud.end_line();
     }
     return cloud;
+}
+
+/// Interior edges whose two faces fold back on each other (normals more than 120 degrees
+/// apart), as ../shared/tools/meshmeasure.py folds counts them.
+inline std::size_t folds(std::span<const Vec3f> pos, std::span<const Face> faces)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
+    for (std::size_t f = 0; f < faces.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
+            edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    auto normal = [&](const Face& f)
+    {
+        const Vec3d a = pos[f[0]].cast<double>();
+        return (pos[f[1]].cast<double>() - a).cross(pos[f[2]].cast<double>() - a).normalized();
+    };
+    std::size_t n = 0;
+    for (const auto& [edge, fs] : edge_faces)
+        n += fs.size() == 2 && normal(faces[fs[0]]).dot(normal(faces[fs[1]])) < -0.5;
+    return n;
+}
+
+inline std::size_t folds(const TriMesh& m)
+{
+    return folds(m.positions, m.faces);
 }
 
 } // namespace colorsurf::test
