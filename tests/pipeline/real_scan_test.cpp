@@ -217,6 +217,22 @@ TEST(DepthFrame, SurfaceFitSpansNoJump)
     EXPECT_LT(r.extra["skipped_points"].get<double>(), 0.5 * double(frame.size()));
 }
 
+// Issue 26: the face budget typed is the one met, on a noisy frame with hundreds of holes too
+// (the 60-degree turn limit stopped the default frame at 4.5 % where 2 % was asked): within
+// 0.1 %, a clean manifold, no degenerate face.
+TEST(DepthFrame, DecimationMeetsASmallFaceBudgetOnAHoleyFrame)
+{
+    const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
+    TriMesh m = mesh::triangulate_scan(frame).mesh;
+    const auto target = std::uint32_t(m.face_count() / 100);
+    const mesh::DecimateResult r = mesh::decimate(m, {.faces = target});
+    EXPECT_TRUE(r.stats.reached_target);
+    EXPECT_NEAR(double(m.face_count()), double(target), 0.001 * target);
+    const mesh::MeshStats st = mesh::mesh_stats(m);
+    EXPECT_EQ(st.degenerate_faces, 0u);
+    EXPECT_EQ(st.non_manifold_edges, 0u);
+}
+
 // Laser scans with dropouts (runs of samples lost along lines) and stray lines.
 ScanCloud with_dropouts(const ScanCloud& cloud, std::uint64_t seed)
 {

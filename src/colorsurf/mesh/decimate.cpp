@@ -43,6 +43,10 @@ constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200
 // flip", since turns add up over collapses (at 90 degrees, a sphere cut to 100 faces showed a
 // face standing on its edge).
 constexpr double kMinCos = 0.5;
+// When no collapse within that is left and a face target is not reached (a noisy, holey depth
+// frame stopped at 4.5 % where 2 % was asked), the rest may turn faces by up to 90 degrees:
+// still no flip, and the target the user asked for.
+constexpr double kRelaxedMinCos = 0.0;
 // A region of the input whose normals sum to this fraction of their lengths is about flat.
 constexpr double kFlat = 0.5;
 
@@ -753,6 +757,21 @@ public:
                     touched_[c.gone] = touched_[c.keep] = now;
                 flush(main_, merged, live_faces);
             }
+            if (merged.empty() && min_cos_ > kRelaxedMinCos && target > 0 &&
+                max_cost == std::numeric_limits<double>::infinity())
+            {
+                // Every collapse left turns a face too far for the strict limit: plan every
+                // edge again under the relaxed one.
+                min_cos_ = kRelaxedMinCos;
+                stats_.relaxed = true;
+                all.clear();
+                for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
+                    if (!locked_[v] && fans_.count[v] > 0)
+                        all.push_back(v);
+                std::fill(touched_.begin(), touched_.end(), std::uint8_t(0));
+                list = candidates(all, 0);
+                continue;
+            }
             if (merged.empty())
                 break; // nothing within the limits can collapse
             // Next pass: the edges of the merged vertices planned again, the others as they were.
@@ -1351,7 +1370,7 @@ private:
         return shared == n;
     }
 
-    // A face round u or v (other than the edge's) would turn by more than acos(kMinCos) or
+    // A face round u or v (other than the edge's) would turn by more than acos(min_cos_) or
     // lose its area with the merged vertex at `position`.
     bool flips(std::uint32_t u, std::uint32_t v, const Vec3f& position) const
     {
@@ -1368,7 +1387,7 @@ private:
                     q[k] = t[k] == moved ? position : x[t[k]];
                 const Vec3d after = face_normal(q[0], q[1], q[2]);
                 const double len = before.norm() * after.norm();
-                if (!(len > 0.0) || before.dot(after) < kMinCos * len)
+                if (!(len > 0.0) || before.dot(after) < min_cos_ * len)
                     return true;
                 // Turns add up over collapses: where the input surface the face's corners stand
                 // for is about flat (its normals sum to at least half their lengths), the face
@@ -1378,7 +1397,7 @@ private:
                     region += w == u || w == v ? (region_[u] + region_[v]).eval() : region_[w];
                 const Vec3d mean = region.head<3>();
                 if (mean.norm() >= kFlat * region[3] &&
-                    after.dot(mean) < kMinCos * after.norm() * mean.norm())
+                    after.dot(mean) < min_cos_ * after.norm() * mean.norm())
                     return true;
             }
         return false;
@@ -1453,6 +1472,7 @@ private:
     std::vector<std::uint8_t> border_; // per vertex: on an open border
     const DecimateParams& p_;
     DecimateStats& stats_;
+    double min_cos_ = kMinCos; // how far a collapse may turn a face: kMinCos, then relaxed
     Vec3d centre_ = Vec3d::Zero();
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
     bool boundary_ = false;

@@ -91,6 +91,9 @@ struct DecimateStats
     std::size_t zipped_pairs = 0;       ///< crack vertex pairs merged (pair_distance)
     double max_error = 0.0;             ///< the largest error of a collapse made (a distance)
     bool reached_target = false;        ///< the face target was met (or no target was set)
+    /// No collapse turning faces by at most 60 degrees was left before the face target: the
+    /// rest turned them by up to 90 (never a flip).
+    bool relaxed = false;
 };
 
 struct DecimateResult

@@ -25,6 +25,9 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
     if (s.kept_faces > 0)
         d.warnings.push_back(std::to_string(s.kept_faces) +
                              " faces on non-manifold edges kept as they are");
+    if (s.relaxed)
+        d.warnings.push_back("to reach the face target some collapses turned faces by up to 90 "
+                             "degrees (60 otherwise): look at the result where it is coarse");
     if (!s.reached_target)
         d.warnings.push_back(
             "the face target was not reached: no collapse left that keeps the mesh manifold and "
@@ -74,7 +77,8 @@ Step decimate_step()
                          {"kept_faces", s.kept_faces},
                          {"zipped_pairs", s.zipped_pairs},
                          {"max_collapse_error", s.max_error},
-                         {"reached_target", s.reached_target}};
+                         {"reached_target", s.reached_target},
+                         {"relaxed", s.relaxed}};
             if (d.compare)
                 out.extra.update(to_json(*d.compare));
             out.warnings = std::move(d.warnings);
