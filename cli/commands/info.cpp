@@ -36,15 +36,19 @@ void add_info(CLI::App& app, Context& ctx)
                                   {"applied", vp->applied}};
             }
 
-            std::string text =
-                fmt::format("{}: {} in {}, {}\n", file, counted(s.points, "point"),
-                            counted(s.lines, "scan line"), counted(geometry.faces.size(), "face"));
+            std::string text = fmt::format("{}: {}{}, {}\n", file, counted(s.points, "point"),
+                                           s.unorganized ? ", unorganized"
+                                                         : " in " + counted(s.lines, "scan line"),
+                                           counted(geometry.faces.size(), "face"));
             if (s.points > 0)
             {
-                text += fmt::format("  points per line  min {}  mean {:.1f}  max {}\n",
-                                    s.min_line_points, s.mean_line_points, s.max_line_points);
-                text += fmt::format("  line length      min {:.4g}  mean {:.4g}  max {:.4g}\n",
-                                    s.min_line_length, s.mean_line_length, s.max_line_length);
+                if (!s.unorganized) // the "line" of an unorganized cloud is the file's order
+                {
+                    text += fmt::format("  points per line  min {}  mean {:.1f}  max {}\n",
+                                        s.min_line_points, s.mean_line_points, s.max_line_points);
+                    text += fmt::format("  line length      min {:.4g}  mean {:.4g}  max {:.4g}\n",
+                                        s.min_line_length, s.mean_line_length, s.max_line_length);
+                }
                 text += fmt::format("  median spacing   {:.4g}\n", s.median_spacing);
                 text += fmt::format(
                     "  bbox             [{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}]\n",

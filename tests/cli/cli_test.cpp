@@ -167,6 +167,65 @@ TEST(Cli, CameraWritesAFittedCameraThatDeleteUses)
         1);
 }
 
+// An XYZ file in no scan order (a scan written out and shuffled) is unorganized: the line
+// commands refuse it as bad input and write nothing, info says so; a single profile (one ASC
+// line in its own order) still smooths.
+TEST(Cli, LineCommandsRefuseAnUnorganizedCloudAndInfoSaysSo)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.xyz") + " --lines 30 --points-per-line 100 -q", dir).exit_code,
+        0);
+    std::vector<std::string> rows;
+    {
+        const std::string text = test::read_file(dir / "s.xyz");
+        std::size_t at = 0;
+        while (at < text.size())
+        {
+            const std::size_t end = text.find('\n', at);
+            rows.push_back(text.substr(at, end - at + 1));
+            at = end == std::string::npos ? text.size() : end + 1;
+        }
+    }
+    ASSERT_GT(rows.size(), 1000u);
+    std::string shuffled;
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        shuffled += rows[(i * 7919) % rows.size()]; // a permutation: 7919 is prime
+    test::write_file(dir / "u.xyz", shuffled);
+    for (const char* command : {"smooth", "despike", "delete-broken-lines", "simplify"})
+    {
+        const RunResult r =
+            run(std::string(command) + " " + q(dir / "u.xyz") + " " + q(dir / "o.ply"), dir);
+        EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("this cloud is unorganized")) << command;
+        EXPECT_THAT(r.err, HasSubstr("format with scan lines")) << command;
+        EXPECT_FALSE(std::filesystem::exists(dir / "o.ply")) << command;
+    }
+    EXPECT_EQ(
+        run("simplify " + q(dir / "u.xyz") + " " + q(dir / "v.ply") + " --method voxel -q", dir)
+            .exit_code,
+        0);
+    const RunResult info = run("info " + q(dir / "u.xyz"), dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_THAT(info.out, HasSubstr("unorganized"));
+    EXPECT_THAT(info.out, testing::Not(HasSubstr("scan line")));
+    const auto j = nlohmann::json::parse(run("info " + q(dir / "u.xyz") + " --json", dir).out);
+    EXPECT_EQ(j["unorganized"], true);
+    EXPECT_EQ(j["lines"], 1);
+
+    // One line of the scan in its own order: a profile.
+    std::string profile;
+    for (std::size_t i = 0; i < 100; ++i)
+        profile += rows[i];
+    test::write_file(dir / "p.asc", profile);
+    const auto pj = nlohmann::json::parse(run("info " + q(dir / "p.asc") + " --json", dir).out);
+    EXPECT_EQ(pj["unorganized"], false);
+    const RunResult sm =
+        run("smooth " + q(dir / "p.asc") + " " + q(dir / "p.ply") + " --json", dir);
+    ASSERT_EQ(sm.exit_code, 0) << sm.err;
+    EXPECT_EQ(nlohmann::json::parse(sm.out)["output_points"], 100);
+}
+
 TEST(Cli, SynthThenInfoJsonHasTheContractKeys)
 {
     test::TempDir dir;

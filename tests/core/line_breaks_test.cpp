@@ -2,8 +2,10 @@
 #include "colorsurf/core/line_breaks.h"
 #include "support/mesh_fixtures.h"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <numeric>
 #include <random>
 
 namespace colorsurf
@@ -107,6 +109,59 @@ TEST(LineBreaks, EnsureKeepsExistingBreaks)
     ensure_line_breaks(fresh);
     EXPECT_EQ(fresh.line_break.size(), fresh.size());
     EXPECT_EQ(count(fresh.line_break), 0u);
+}
+
+// One line holding a whole grid in storage order: `rows` rows of `cols` points, spacing 1,
+// on a gently bumpy surface.
+ScanCloud one_line_grid(std::uint32_t rows, std::uint32_t cols)
+{
+    ScanCloud cloud;
+    for (std::uint32_t r = 0; r < rows; ++r)
+        for (std::uint32_t c = 0; c < cols; ++c)
+            cloud.positions.emplace_back(
+                float(c), float(r), 0.3f * std::sin(0.2f * float(c)) * std::cos(0.3f * float(r)));
+    cloud.line_offsets = {0, std::uint32_t(cloud.size())};
+    return cloud;
+}
+
+TEST(Unorganized, ACloudStoredInNoScanOrderIs)
+{
+    ScanCloud cloud = one_line_grid(40, 50);
+    std::mt19937 rng(7);
+    std::shuffle(cloud.positions.begin(), cloud.positions.end(), rng);
+    EXPECT_TRUE(is_unorganized(cloud));
+}
+
+TEST(Unorganized, AProfileAGridInRowOrderAndScanLinesAreNot)
+{
+    // A single profile, with noise: consecutive points are neighbours.
+    ScanCloud profile;
+    std::mt19937 rng(3);
+    std::normal_distribution<float> noise(0.0f, 0.05f);
+    for (int i = 0; i < 500; ++i)
+        profile.positions.emplace_back(0.1f * float(i), std::sin(0.02f * float(i)) + noise(rng),
+                                       0.0f);
+    profile.line_offsets = {0, std::uint32_t(profile.size())};
+    EXPECT_FALSE(is_unorganized(profile));
+    EXPECT_FALSE(is_unorganized(one_line_grid(40, 50))) << "rows in order walk as a line";
+
+    // The same shuffled points are unorganized, unless they are in lines or on a sample grid.
+    ScanCloud shuffled = one_line_grid(40, 50);
+    std::shuffle(shuffled.positions.begin(), shuffled.positions.end(), rng);
+    ASSERT_TRUE(is_unorganized(shuffled));
+    ScanCloud lines = shuffled;
+    lines.line_offsets = {0, 1000, 2000};
+    EXPECT_FALSE(is_unorganized(lines)) << "the file says where its lines are";
+    ScanCloud indexed = shuffled;
+    indexed.sample_index = std::vector<std::uint32_t>(indexed.size(), 0);
+    std::iota(indexed.sample_index.begin(), indexed.sample_index.end(), 0u);
+    EXPECT_FALSE(is_unorganized(indexed));
+
+    ScanCloud copies;
+    copies.positions.assign(1000, Vec3f(1, 2, 3));
+    copies.line_offsets = {0, std::uint32_t(copies.size())};
+    EXPECT_FALSE(is_unorganized(copies)) << "one point copied: no order to get wrong";
+    EXPECT_FALSE(is_unorganized(ScanCloud{}));
 }
 
 } // namespace

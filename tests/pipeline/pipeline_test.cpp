@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/mesh.h"
@@ -242,6 +243,98 @@ TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
     EXPECT_GE(lines.fitted->curves.size(), 60u - 2u); // less broken lines left out
     for (const BSplineCurve& c : lines.fitted->curves)
         EXPECT_TRUE(c.color.has_value());
+}
+
+// A synthetic scan whose points are stored in no scan order (an XYZ file of a scan, shuffled),
+// and one line of the same scan in its own order (a single profile).
+ScanCloud shuffled_scan()
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 40;
+    sp.points_per_line = 100;
+    ScanCloud cloud = scan::synthesize(sp).cloud;
+    std::vector<std::uint32_t> order(cloud.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i)
+        order[i] = (i * 7919u) % std::uint32_t(order.size()); // 7919 is prime to 4000-odd sizes
+    ScanCloud out;
+    out.mode = cloud.mode;
+    for (const std::uint32_t i : order)
+    {
+        out.positions.push_back(cloud.positions[i]);
+        out.colors.push_back(cloud.colors[i]);
+    }
+    out.end_line();
+    return out;
+}
+
+ScanCloud one_profile()
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 2;
+    sp.points_per_line = 300;
+    sp.platform = false;
+    sp.broken_lines = 0;
+    ScanCloud cloud = scan::synthesize(sp).cloud;
+    Keep keep(cloud.size(), 0);
+    for (std::size_t i = 0; i < cloud.line_size(0); ++i)
+        keep[i] = 1;
+    ScanCloud profile = select_points(cloud, keep);
+    profile.sample_index.clear();
+    return profile;
+}
+
+TEST(RunStep, ALineStepRefusesAnUnorganizedCloudAndRunsOnAProfile)
+{
+    const ScanCloud shuffled = shuffled_scan();
+    ASSERT_TRUE(is_unorganized(shuffled));
+    for (const char* key : {"smooth", "despike", "delete_broken_lines", "simplify", "mesh"})
+    {
+        const pipeline::Step& step = *pipeline::find_step(key);
+        pipeline::JobState state{shuffled, {}, {}};
+        EXPECT_THAT([&] { (void)pipeline::run_step(step, state, step.defaults()); },
+                    testing::ThrowsMessage<InvalidInput>(
+                        testing::AllOf(testing::HasSubstr("step \"" + std::string(key) + "\""),
+                                       testing::HasSubstr("unorganized"),
+                                       testing::HasSubstr("format with scan lines"),
+                                       testing::HasSubstr("outliers"))))
+            << key;
+        EXPECT_EQ(state.cloud.positions, shuffled.positions) << key << ": nothing moved";
+    }
+    // The steps that need no lines run on it: outliers, and simplify's voxel method.
+    for (const char* key : {"outliers", "simplify"})
+    {
+        const pipeline::Step& step = *pipeline::find_step(key);
+        pipeline::StepParams params = step.defaults();
+        if (std::string(key) == "simplify")
+            params.as<pipeline::SimplifyStepParams>().method = pipeline::SimplifyMethod::Voxel;
+        pipeline::JobState state{shuffled, {}, {}};
+        EXPECT_NO_THROW((void)pipeline::run_step(step, state, params)) << key;
+    }
+
+    // A single profile in its own order is a scan line: smoothing runs along it.
+    const ScanCloud profile = one_profile();
+    ASSERT_EQ(profile.line_count(), 1u);
+    ASSERT_FALSE(is_unorganized(profile));
+    pipeline::JobState state{profile, {}, {}};
+    const pipeline::Step& smooth = *pipeline::find_step("smooth");
+    const pipeline::StepReport r = pipeline::run_step(smooth, state, smooth.defaults());
+    EXPECT_EQ(r.output_points, profile.size());
+}
+
+TEST(CheckJob, AnUnorganizedCloudIsRefusedInTheWordsOfTheLineSteps)
+{
+    EXPECT_THAT([] { pipeline::check_job(shuffled_scan(), JobParams{}); },
+                testing::ThrowsMessage<InvalidInput>(
+                    testing::AllOf(testing::HasSubstr("this cloud is unorganized"),
+                                   testing::HasSubstr("format with scan lines"),
+                                   testing::HasSubstr("switch the line steps and the mesh off"))));
+    // A job of voxel simplification alone needs no lines.
+    JobParams voxel;
+    for (pipeline::StepConfig& c : voxel.steps)
+        c.enabled = false;
+    voxel.enabled("simplify") = true;
+    voxel.params<pipeline::SimplifyStepParams>("simplify").method = pipeline::SimplifyMethod::Voxel;
+    EXPECT_NO_THROW(pipeline::check_job(shuffled_scan(), voxel));
 }
 
 } // namespace

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/line_breaks.h"
 
+#include "colorsurf/core/spacing.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,6 +11,22 @@
 
 namespace colorsurf
 {
+
+bool is_unorganized(const ScanCloud& cloud)
+{
+    if (cloud.line_count() > 1 || cloud.has_sample_index() || cloud.size() < 4)
+        return false;
+    constexpr std::size_t kMaxSamples = 20'000;
+    const std::size_t stride = std::max<std::size_t>(1, (cloud.size() - 1) / kMaxSamples);
+    std::vector<float> steps;
+    steps.reserve((cloud.size() - 1) / stride + 1);
+    for (std::size_t i = 1; i < cloud.size(); i += stride)
+        steps.push_back((cloud.positions[i] - cloud.positions[i - 1]).norm());
+    const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
+    std::nth_element(steps.begin(), mid, steps.end());
+    // Copies of one point: steps and neighbours both 0, which is not more.
+    return double(*mid) > kUnorganizedStepFactor * median_nearest_distance(cloud.positions);
+}
 
 std::optional<Vec3d> scanner_position(const ScanCloud& cloud)
 {

@@ -17,6 +17,22 @@ namespace colorsurf
 inline constexpr double kBreakSpacingFactor = 5.0;
 inline constexpr std::size_t kBreakReturnSteps = 3;
 
+/// A cloud of at most one line is unorganized (SPEC §0) when its storage order is no scan line:
+/// the median step between consecutive points is more than this many times the median distance
+/// from a point to its nearest neighbour. Along a scan line the two are alike (1 to 1.5 with
+/// noise); in a cloud stored in any other order a step crosses the object.
+inline constexpr double kUnorganizedStepFactor = 3.0;
+
+/// \brief True when the cloud has no neighbour structure the line steps could walk: at most one
+/// line, no sample indices, and consecutive points are not near neighbours (the median of the
+/// consecutive steps of an evenly spread sample of up to ~20k points is more than
+/// kUnorganizedStepFactor × median_nearest_distance). An XYZ/CSV file, an unorganized PCD or an
+/// ASC without Sendscan usually is; a single profile (one line of a scan, one Sendscan) is not.
+/// Fewer than 4 points are never unorganized (nothing to tell). Here rather than in ScanCloud
+/// because it judges the sampling, as the rest of this file does: the line steps ask it before
+/// walking a line that may not be one.
+bool is_unorganized(const ScanCloud& cloud);
+
 /// The scanner's position in the cloud's local coordinates when the cloud is in the scanner's
 /// own frame: a cloud of unknown mode whose world origin lies outside its bounding box (a depth
 /// camera frame, a terrestrial scan as stored). Then spacing grows with the range from it.

@@ -73,6 +73,23 @@ const StepConfig& JobParams::step(std::string_view key) const
     return const_cast<JobParams*>(this)->step(key);
 }
 
+namespace
+{
+
+// What a line step says of an unorganized cloud (SPEC §0: it never guesses silently), from the
+// command and from the job alike.
+std::string unorganized_message(const Step& step)
+{
+    return "step \"" + std::string(step.key) +
+           "\" works along scan lines, and this cloud is unorganized: one line whose consecutive "
+           "points are not neighbours (the file's order is no scan order), so the step would move "
+           "points along it. Read the scan from a format with scan lines (ASC with Sendscan, PTX, "
+           "organized PCD, PLY with scan_line or range_grid), or use a step that needs none "
+           "(outliers, simplify with method voxel); the mesh needs scan lines too";
+}
+
+} // namespace
+
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                     const StepContext& ctx)
 {
@@ -86,6 +103,8 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
         throw InvalidInput(std::string(step.title) + " works on a mesh, and there is none yet "
                                                      "(run the mesh step before it, or give a "
                                                      "mesh file)");
+    if (needs_lines(step, params) && is_unorganized(state.cloud))
+        throw InvalidInput(unorganized_message(step));
     StepReport r;
     r.name = std::string(step.title);
     r.input_points = state.cloud.size();
@@ -138,13 +157,19 @@ void check_job(const ScanCloud& input, const JobParams& params)
     for (const StepConfig* config : steps_to_run(params))
     {
         const StepConfig& c = *config;
-        if (c.step->needs_lines && input.line_count() < 2)
+        if (needs_lines(*c.step, c.params) && input.line_count() < 2)
+        {
+            if (is_unorganized(input))
+                throw InvalidInput(unorganized_message(*c.step) +
+                                   "; or switch the line steps and the mesh off in the pipeline "
+                                   "file");
             throw InvalidInput(
                 "the job's steps work along scan lines, and this cloud has " +
                 std::to_string(input.line_count()) +
-                " (an unorganized cloud: read it from a format with lines, e.g. ASC with "
-                "Sendscan, PTX, organized PCD, PLY with scan_line or range_grid), or switch the "
-                "line steps and the mesh off in the pipeline file");
+                " (a single profile or an unorganized cloud: read it from a format with lines, "
+                "e.g. ASC with Sendscan, PTX, organized PCD, PLY with scan_line or range_grid), or "
+                "switch the line steps and the mesh off in the pipeline file");
+        }
         if (c.step->needs_mesh && !mesh)
             throw InvalidInput("step \"" + std::string(c.step->key) +
                                "\" works on a mesh: switch the mesh step on before it");
@@ -174,7 +199,7 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
         report(progress, c.step->title, done++, stages);
         // check_job saw enough lines in the input; an earlier step may have removed them (200
         // one-point lines are all broken lines). Name that step, not "an unorganized cloud".
-        if (c.step->needs_lines && state.cloud.line_count() < 2 && previous)
+        if (needs_lines(*c.step, c.params) && state.cloud.line_count() < 2 && previous)
         {
             throw InvalidInput("step \"" + std::string(c.step->key) +
                                "\" needs at least 2 scan lines, and after step \"" +
@@ -220,6 +245,7 @@ CloudSummary summarize(const ScanCloud& cloud)
     CloudSummary s;
     s.points = cloud.size();
     s.lines = cloud.empty() ? 0 : cloud.line_count();
+    s.unorganized = is_unorganized(cloud);
     s.bbox = bounding_box(cloud);
     s.colors = cloud.has_colors();
     s.intensity = cloud.has_intensity();
@@ -279,6 +305,7 @@ nlohmann::json to_json(const CloudSummary& s)
     nlohmann::json j = {
         {"points", s.points},
         {"lines", s.lines},
+        {"unorganized", s.unorganized},
         {"colors", s.colors},
         {"intensity", s.intensity},
         {"normals", s.normals},

@@ -135,6 +135,7 @@ struct CloudSummary
 {
     std::size_t points = 0;
     std::size_t lines = 0;
+    bool unorganized = false; ///< one line in no scan order (is_unorganized)
     std::size_t min_line_points = 0, max_line_points = 0;
     double mean_line_points = 0;
     double min_line_length = 0, max_line_length = 0, mean_line_length = 0; ///< polyline length

@@ -33,6 +33,11 @@ std::string pipeline_name(std::string_view step, const ParamInfo& info)
     return std::string(step) + "." + std::string(info.key);
 }
 
+bool needs_lines(const Step& step, const StepParams& params)
+{
+    return step.lines_needed ? step.lines_needed(params) : step.needs_lines;
+}
+
 const std::vector<Step>& steps()
 {
     // The registration: one line per step, in the order the job runs them.

@@ -170,7 +170,14 @@ struct Step
     /// when they differ from the command's `defaults` (decimate: a lighter default target).
     std::function<StepParams()> job_defaults;
     std::function<StepOutcome(JobState&, const StepParams&, const StepContext&)> run;
+    /// When set, whether a run with these parameters works along scan lines, in place of
+    /// needs_lines (simplify: every method but voxel).
+    std::function<bool(const StepParams&)> lines_needed;
 };
+
+/// Whether `step` run with `params` works along scan lines (Step::lines_needed, else
+/// Step::needs_lines).
+bool needs_lines(const Step& step, const StepParams& params);
 
 /// Every registered step, in the order the job runs them.
 const std::vector<Step>& steps();

@@ -66,6 +66,8 @@ Step simplify_step()
             state.cloud = std::move(out);
             return outcome;
         },
+        .lines_needed = [](const StepParams& params)
+        { return params.as<SimplifyStepParams>().method != SimplifyMethod::Voxel; },
     };
 }
 
