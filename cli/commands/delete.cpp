@@ -129,8 +129,10 @@ void add_delete(CLI::App& app, Context& ctx)
                               auto [outcome, ms] = pipeline::timed(
                                   [&]
                                   { return pipeline::delete_points(state, params, bar.get()); });
+                              for (const std::string& w : outcome.warnings)
+                                  ctx.diagnostics.warn(o->in + ": " + w);
                               return StepOutput{std::move(state.cloud), outcome.params,
-                                                nlohmann::json::object(), ms};
+                                                outcome.extra, ms};
                           });
         });
 }

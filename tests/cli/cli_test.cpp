@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The CLI contract of DESIGN.md: exit codes, --json keys, no partial or overwritten files.
+#include "colorsurf/io/camera_json.h"
 #include "colorsurf/io/io.h"
 #include "run_cli.h"
 #include "support/test_util.h"
@@ -10,7 +11,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sys/wait.h>
+#include <tuple>
 
 namespace colorsurf
 {
@@ -224,6 +227,43 @@ TEST(Cli, LineCommandsRefuseAnUnorganizedCloudAndInfoSaysSo)
         run("smooth " + q(dir / "p.asc") + " " + q(dir / "p.ply") + " --json", dir);
     ASSERT_EQ(sm.exit_code, 0) << sm.err;
     EXPECT_EQ(nlohmann::json::parse(sm.out)["output_points"], 100);
+}
+
+// A polygon that selects no point deletes nothing, and says so.
+TEST(Cli, DeleteWarnsWhenThePolygonSelectsNothing)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    ASSERT_EQ(
+        run("camera " + q(dir / "s.ply") + " " + q(dir / "cam.json") + " --size 400x300 -q", dir)
+            .exit_code,
+        0);
+    // A corner of the window the fitted view leaves empty.
+    const RunResult d =
+        run("delete " + q(dir / "s.ply") + " " + q(dir / "d.ply") +
+                " --polygon '0,0 5,0 5,5' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    const auto j = nlohmann::json::parse(d.out);
+    EXPECT_EQ(j["removed"], 0);
+    EXPECT_EQ(j["selected"], 0);
+    EXPECT_EQ(j["output_points"], j["input_points"]);
+    EXPECT_EQ(j["warnings"], 1);
+    EXPECT_THAT(d.err, HasSubstr("the polygon selects no point"));
+    EXPECT_THAT(d.err, HasSubstr("nothing deleted"));
+    // A polygon that selects points is no warning.
+    const RunResult all =
+        run("delete " + q(dir / "s.ply") + " " + q(dir / "e.ply") +
+                " --polygon '0,0 400,0 400,300 0,300' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_EQ(nlohmann::json::parse(all.out)["warnings"], 0);
+    EXPECT_EQ(nlohmann::json::parse(all.out)["removed"], j["input_points"]);
 }
 
 TEST(Cli, SynthThenInfoJsonHasTheContractKeys)

@@ -72,7 +72,31 @@ StepOutcome delete_points(JobState& state, const DeleteParams& params, const Pro
         },
         params.select);
     p["keep_inside"] = params.keep_inside;
+    const std::size_t selected = selection.count();
+    if (selected == 0)
+        if (const auto* polygon = std::get_if<PolygonSelection>(&params.select))
+        {
+            // A polygon drawn in the wrong window (another camera, another size, pixels from
+            // the bottom) selects nothing: say so, with how many points the view sees at all.
+            std::size_t in_view = 0;
+            const auto& vp = polygon->camera.viewport;
+            for (std::size_t i = 0; i < cloud.size(); ++i)
+            {
+                const Vec3d w = polygon->camera.project(cloud.world(i));
+                in_view += w.x() >= vp[0] && w.x() <= vp[0] + vp[2] && w.y() >= vp[1] &&
+                           w.y() <= vp[1] + vp[3] && w.z() >= 0.0 && w.z() <= 1.0;
+            }
+            outcome.warnings.push_back(
+                "the polygon selects no point (" + std::to_string(in_view) + " of the " +
+                std::to_string(cloud.size()) + " points are in the camera's view): " +
+                (params.keep_inside ? "keeping the inside deletes every point"
+                                    : "nothing deleted") +
+                "; check that the camera is the view the polygon was drawn in and that its "
+                "vertices are window pixels from the top-left");
+        }
+    const std::size_t input_points = cloud.size();
     state.cloud = select_points(cloud, params.keep_inside ? inside(selection) : outside(selection));
+    outcome.extra = {{"selected", selected}, {"removed", input_points - state.cloud.size()}};
     state.mesh.reset(); // its vertices were the points before
     return outcome;
 }

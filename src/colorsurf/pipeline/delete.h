@@ -58,7 +58,8 @@ struct DeleteParams
 
 /// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
 /// the line structure kept in step; outcome.params names the selection and the values used
-/// (the component radius resolved).
+/// (the component radius resolved), outcome.extra counts the points `selected` and `removed`,
+/// and a polygon that selects no point is a warning (with how many points the camera sees).
 StepOutcome delete_points(JobState& state, const DeleteParams& params,
                           const Progress* progress = nullptr);
 
