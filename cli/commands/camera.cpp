@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace colorsurf::cli
@@ -27,9 +28,10 @@ void add_camera(CLI::App& app, Context& ctx)
     cmd->add_option("IN", o->in, "Scan or mesh")->required();
     cmd->add_option("OUT", o->out, "Camera JSON")->required();
     cmd->add_option("--view", o->view,
-                    "front (from -y, z up: the translating scanner's view), top (from +z, y up) "
-                    "or iso (from -x -y +z)")
-        ->check(CLI::IsMember({"front", "top", "iso"}))
+                    "front (from -y, z up: the translating scanner's view), top (from +z, y up), "
+                    "iso (from -x -y +z) or sensor (from the scanner of a cloud in its "
+                    "scanner's frame, e.g. a depth frame: its image's columns and rows)")
+        ->check(CLI::IsMember({"front", "top", "iso", "sensor"}))
         ->capture_default_str();
     cmd->add_option("--size", o->size, "Viewport WxH in pixels")->capture_default_str();
     cmd->footer("The camera file is JSON: {\"view\": [16 numbers], \"projection\": [16 numbers], "
@@ -54,11 +56,26 @@ void add_camera(CLI::App& app, Context& ctx)
                 direction = Vec3d(0, 0, -1), up = Vec3d(0, 1, 0);
             else if (o->view == "iso")
                 direction = Vec3d(1, 1, -1), up = Vec3d(0, 0, 1);
+            std::optional<SensorView> sensor;
             auto [camera, ms] = pipeline::timed(
-                [&] { return fit_camera(box, width, height, 45.0, direction, up); });
+                [&]
+                {
+                    if (o->view != "sensor")
+                        return fit_camera(box, width, height, 45.0, direction, up);
+                    sensor = sensor_camera(g.points, width, height);
+                    return sensor->camera;
+                });
             io::write_camera(camera, o->out);
             nlohmann::json j = counts(g.points.size(), 0, g.faces.size(), 0, ms);
             j["params"] = {{"view", o->view}, {"width", width}, {"height", height}};
+            if (sensor)
+            {
+                auto vec = [](const Vec3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+                j["sensor"] = {{"eye", vec(sensor->eye)},
+                               {"direction", vec(sensor->direction)},
+                               {"up", vec(sensor->up)},
+                               {"fov_y", sensor->fov_y_degrees}};
+            }
             finish(ctx, j,
                    fmt::format("camera: {} view of {} ({}x{}) -> {}\n", o->view, o->in, width,
                                height, o->out));

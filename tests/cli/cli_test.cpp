@@ -229,6 +229,98 @@ TEST(Cli, LineCommandsRefuseAnUnorganizedCloudAndInfoSaysSo)
     EXPECT_EQ(nlohmann::json::parse(sm.out)["output_points"], 100);
 }
 
+// --view sensor sees a depth frame as its image: the window's top half holds the frame's top
+// rows (OpenCV axes: y down), so a polygon drawn on the top half of the image deletes them.
+TEST(Cli, CameraSensorViewSelectsWhatTheDepthImageShows)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "d.ply") + " --mode depth --width 80 --height 60 -q", dir).exit_code,
+        0);
+    const RunResult c = run("camera " + q(dir / "d.ply") + " " + q(dir / "cam.json") +
+                                " --view sensor --size 400x300 --json",
+                            dir);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto cj = nlohmann::json::parse(c.out);
+    EXPECT_EQ(cj["params"]["view"], "sensor");
+    EXPECT_LT(cj["sensor"]["up"][1].get<double>(), -0.99) << "image y runs down";
+    const RunResult d =
+        run("delete " + q(dir / "d.ply") + " " + q(dir / "top.ply") +
+                " --polygon '0,0 400,0 400,150 0,150' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    EXPECT_GT(nlohmann::json::parse(d.out)["removed"].get<int>(), 0);
+    const ScanCloud in = io::read(dir / "d.ply").points;
+    const ScanCloud kept = io::read(dir / "top.ply").points;
+    ASSERT_GT(kept.size(), in.size() / 4);
+    ASSERT_LT(kept.size(), 3 * in.size() / 4);
+    // What went is above what stayed in the image: smaller y / z (the row's ray).
+    std::set<std::tuple<float, float, float>> stayed;
+    double stayed_min = 1e9;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+    {
+        const Vec3d p = kept.world(i);
+        stayed.insert({float(p.x()), float(p.y()), float(p.z())});
+        stayed_min = std::min(stayed_min, p.y() / p.z());
+    }
+    double gone_max = -1e9;
+    for (std::size_t i = 0; i < in.size(); ++i)
+    {
+        const Vec3d p = in.world(i);
+        if (!stayed.count({float(p.x()), float(p.y()), float(p.z())}))
+            gone_max = std::max(gone_max, p.y() / p.z());
+    }
+    EXPECT_LT(gone_max, stayed_min + 0.02);
+
+    // No view from the sensor of a scan that is not in its scanner's frame.
+    ASSERT_EQ(run("synth " + q(dir / "t.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    const RunResult none =
+        run("camera " + q(dir / "t.ply") + " " + q(dir / "c2.json") + " --view sensor", dir);
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_THAT(none.err, HasSubstr("scanner's frame"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "c2.json"));
+}
+
+// front and top are one camera pitched by 90 degrees: both have world +x to the right; front
+// has +z up on the screen, top (from +z) has +y up. On a depth frame (y down) the top view is
+// seen from behind the frame and so shows its rows upside down: that is the view from +z, not a
+// fault; --view sensor shows the image.
+TEST(Cli, CameraFrontAndTopShareTheirRightAndPitchByAQuarterTurn)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "t.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    for (const char* view : {"front", "top"})
+    {
+        const auto cam_file = dir / (std::string(view) + ".json");
+        ASSERT_EQ(run("camera " + q(dir / "t.ply") + " " + q(cam_file) + " --view " + view, dir)
+                      .exit_code,
+                  0);
+        const Camera cam = io::read_camera(cam_file);
+        const BBox box = bounding_box(io::read(dir / "t.ply").points);
+        const Vec3d c = box.center();
+        const double step = 0.1 * box.diagonal();
+        const Vec3d at = cam.project(c);
+        const Vec3d right = cam.project(c + Vec3d(step, 0, 0)) - at;
+        const Vec3d up = cam.project(c + (std::string(view) == "front" ? Vec3d(0, 0, step)
+                                                                       : Vec3d(0, step, 0))) -
+                         at;
+        EXPECT_GT(right.x(), 0.0) << view << ": +x to the right";
+        EXPECT_NEAR(right.y(), 0.0, 1e-6 * std::abs(right.x())) << view;
+        EXPECT_GT(up.y(), 0.0) << view << ": window y grows upwards (OpenGL)";
+        EXPECT_NEAR(up.x(), 0.0, 1e-6 * std::abs(up.y())) << view;
+    }
+}
+
 // A polygon that selects no point deletes nothing, and says so.
 TEST(Cli, DeleteWarnsWhenThePolygonSelectsNothing)
 {

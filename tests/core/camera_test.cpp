@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/camera.h"
 #include "colorsurf/core/depth_buffer.h"
+#include "colorsurf/core/error.h"
 
 #include <gtest/gtest.h>
 #include <random>
@@ -70,6 +71,94 @@ TEST(Camera, PointsBehindTheEyeHaveNoWindowPosition)
     box.add(Vec3d(1, 1, 1));
     const Camera cam = fit_camera(box, 100, 100); // looks along -z from +z
     EXPECT_TRUE(std::isinf(cam.project(Vec3d(0.5, 0.5, 1000)).z()));
+}
+
+// A depth frame in OpenCV axes (x right, y down, z forward; rows are the lines, columns the
+// sample indices), of a plane tilted away to the right and off the axis to the left and up.
+ScanCloud depth_frame(std::uint32_t rows, std::uint32_t cols)
+{
+    ScanCloud cloud;
+    const double f = 100.0;
+    for (std::uint32_t r = 0; r < rows; ++r)
+    {
+        for (std::uint32_t c = 0; c < cols; ++c)
+        {
+            const Vec3d ray((c - 0.3 * cols) / f, (r - 0.4 * rows) / f, 1.0);
+            const double z = 2.0 + 0.5 * ray.x();
+            cloud.positions.push_back((z * ray).cast<float>());
+            cloud.sample_index.push_back(c);
+        }
+        cloud.end_line();
+    }
+    return cloud;
+}
+
+TEST(SensorCamera, ADepthFrameIsSeenAsItsImageFillingTheView)
+{
+    const ScanCloud frame = depth_frame(60, 80);
+    const SensorView v = sensor_camera(frame, 400, 300);
+    EXPECT_LT(v.eye.norm(), 1e-12) << "the scanner of a depth frame is its origin";
+    EXPECT_GT(v.direction.z(), 0.95);
+    EXPECT_GT(-v.up.y(), 0.99) << "image y runs down";
+    double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+    for (std::uint32_t r = 0; r < 60; ++r)
+        for (std::uint32_t c = 0; c < 80; ++c)
+        {
+            const std::size_t i = r * 80 + c;
+            const Vec3d w = v.camera.project(frame.world(i));
+            ASSERT_GT(w.z(), 0.0);
+            ASSERT_LT(w.z(), 1.0);
+            const double px = w.x();
+            const double py = 300.0 - w.y(); // mouse pixels, from the top-left
+            x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py),
+            y1 = std::max(y1, py);
+            // Columns run left to right, rows top to bottom, as in the image.
+            if (c > 0)
+            {
+                EXPECT_GT(px, v.camera.project(frame.world(i - 1)).x()) << r << " " << c;
+            }
+            if (r > 0)
+            {
+                EXPECT_GT(py, 300.0 - v.camera.project(frame.world(i - 80)).y()) << r << " " << c;
+            }
+        }
+    EXPECT_GE(x0, 0.0);
+    EXPECT_LE(x1, 400.0);
+    EXPECT_GE(y0, 0.0);
+    EXPECT_LE(y1, 300.0);
+    // Fitted: the frame (4:3 like the viewport) spans most of the window both ways, centred.
+    EXPECT_GT(x1 - x0, 0.85 * 400.0);
+    EXPECT_GT(y1 - y0, 0.85 * 300.0);
+    EXPECT_NEAR(0.5 * (x0 + x1), 200.0, 0.05 * 400.0);
+    EXPECT_NEAR(0.5 * (y0 + y1), 150.0, 0.05 * 300.0);
+}
+
+TEST(SensorCamera, AZUpScanLooksOutWithZUpAndAViewWithoutAScannerIsRefused)
+{
+    // A terrestrial scanner at (0, 0, 0) stored in its own frame (z up), looking along +x.
+    ScanCloud wall;
+    for (int i = 0; i < 20; ++i)
+        for (int j = 0; j < 20; ++j)
+            wall.positions.emplace_back(10.0f, float(i - 10), float(j - 5));
+    wall.end_line();
+    const SensorView v = sensor_camera(wall, 200, 200);
+    EXPECT_GT(v.direction.x(), 0.95);
+    EXPECT_GT(v.up.z(), 0.95);
+    const Vec3d low = v.camera.project(Vec3d(10, 0, -5));
+    const Vec3d high = v.camera.project(Vec3d(10, 0, 9));
+    EXPECT_GT(high.y(), low.y()) << "z up on the screen";
+
+    // The origin inside the box: no scanner, no view from it.
+    ScanCloud around = wall;
+    around.origin = Vec3d(-10, 0, 0);
+    EXPECT_THROW((void)sensor_camera(around, 200, 200), InvalidInput);
+    // A ring all around its scanner, just above it: no single view sees it.
+    ScanCloud ring;
+    for (int i = 0; i < 36; ++i)
+        ring.positions.emplace_back(float(5 * std::cos(i * 0.1745)),
+                                    float(5 * std::sin(i * 0.1745)), 0.5f);
+    ring.end_line();
+    EXPECT_THROW((void)sensor_camera(ring, 200, 200), InvalidInput);
 }
 
 TEST(DepthBuffer, ProjectorAgreesWithGluProjectAndTheBufferKeepsTheNearestDepth)

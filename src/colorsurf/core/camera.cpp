@@ -2,9 +2,11 @@
 #include "colorsurf/core/camera.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -76,6 +78,104 @@ Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees,
         perspective(fov_y_degrees, double(width) / height, std::max(d - h, d * 1e-3), d + h);
     cam.viewport = {0, 0, width, height};
     return cam;
+}
+
+namespace
+{
+
+// The tangent-plane extent of the points seen from `eye` along the frame (right, up, forward):
+// x / depth and y / depth, and the depth range. Throws when a point is behind the eye or too
+// far off the axis.
+struct AngularExtent
+{
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0, near = 0, far = 0;
+};
+
+AngularExtent angular_extent(const ScanCloud& cloud, const Vec3d& eye, const Vec3d& right,
+                             const Vec3d& up, const Vec3d& forward)
+{
+    const double max_tan = std::tan(kMaxSensorHalfAngleDeg * std::numbers::pi / 180.0);
+    AngularExtent e{
+        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::infinity(), 0.0};
+    const Vec3d local_eye = eye - cloud.origin;
+    for (const Vec3f& p : cloud.positions)
+    {
+        const Vec3d r = p.cast<double>() - local_eye;
+        const double depth = r.dot(forward);
+        const double x = r.dot(right);
+        const double y = r.dot(up);
+        if (!(depth > 0.0) || std::abs(x) > max_tan * depth || std::abs(y) > max_tan * depth)
+            throw InvalidInput("the view from the scanner: the cloud surrounds its scanner (a "
+                               "point lies more than " +
+                               readable_number(kMaxSensorHalfAngleDeg) +
+                               " degrees off the mean direction from it), so no single view "
+                               "from it sees every point; use another view (front, top, iso)");
+        e.x0 = std::min(e.x0, x / depth);
+        e.x1 = std::max(e.x1, x / depth);
+        e.y0 = std::min(e.y0, y / depth);
+        e.y1 = std::max(e.y1, y / depth);
+        e.near = std::min(e.near, depth);
+        e.far = std::max(e.far, depth);
+    }
+    return e;
+}
+
+} // namespace
+
+SensorView sensor_camera(const ScanCloud& cloud, int width, int height)
+{
+    if (width <= 0 || height <= 0)
+        throw InvalidInput("sensor_camera: viewport must be at least 1x1 pixels");
+    const std::optional<Vec3d> scanner = scanner_position(cloud);
+    if (!scanner || cloud.empty())
+        throw InvalidInput(
+            "the view from the scanner needs a cloud in its scanner's frame (the world origin, "
+            "where the scanner stands, outside the cloud's bounding box, and no scan mode set), "
+            "and this cloud is not one: use another view (front, top, iso)");
+    SensorView v;
+    v.eye = cloud.origin + *scanner; // world
+    Vec3d sum = Vec3d::Zero();
+    for (const Vec3f& p : cloud.positions)
+    {
+        const Vec3d r = p.cast<double>() - *scanner;
+        const double n = r.norm();
+        if (n > 0.0)
+            sum += r / n;
+    }
+    if (!(sum.norm() > 0.0))
+        throw InvalidInput("the view from the scanner: the points have no mean direction from "
+                           "it (they surround it); use another view (front, top, iso)");
+    v.direction = sum.normalized();
+    const Vec3d& d = v.direction;
+    const bool optical = std::abs(d.z()) > std::max(std::abs(d.x()), std::abs(d.y()));
+    auto frame = [&](const Vec3d& axis, Vec3d& right, Vec3d& up)
+    {
+        up = optical ? Vec3d(0, -1, 0) : Vec3d(0, 0, 1);
+        up = (up - up.dot(axis) * axis).normalized();
+        right = axis.cross(up);
+    };
+    Vec3d right, up;
+    frame(v.direction, right, up);
+    // Aim at the middle of the points' extent, then fit the field of view about it.
+    const AngularExtent first = angular_extent(cloud, v.eye, right, up, v.direction);
+    v.direction =
+        (v.direction + 0.5 * (first.x0 + first.x1) * right + 0.5 * (first.y0 + first.y1) * up)
+            .normalized();
+    frame(v.direction, right, up);
+    const AngularExtent e = angular_extent(cloud, v.eye, right, up, v.direction);
+    v.up = up;
+    const double aspect = double(width) / height;
+    const double half_x = std::max(std::abs(e.x0), std::abs(e.x1));
+    const double half_y = std::max(std::abs(e.y0), std::abs(e.y1));
+    const double tan_half = 1.04 * std::max({half_y, half_x / aspect, 1e-9});
+    v.fov_y_degrees = std::min(2.0 * std::atan(tan_half) * 180.0 / std::numbers::pi, 179.0);
+    v.camera.view = look_at(v.eye, v.eye + v.direction, v.up);
+    const double z_near = std::max(0.5 * e.near, 1e-6 * e.far);
+    v.camera.projection = perspective(v.fov_y_degrees, aspect, z_near, 2.0 * e.far);
+    v.camera.viewport = {0, 0, width, height};
+    return v;
 }
 
 } // namespace colorsurf

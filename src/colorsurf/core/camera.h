@@ -3,6 +3,7 @@
 // §11).
 #pragma once
 
+#include "colorsurf/core/scan_cloud.h"
 #include "colorsurf/core/types.h"
 
 #include <array>
@@ -40,5 +41,31 @@ Mat4d perspective(double fov_y_degrees, double aspect, double z_near, double z_f
 /// `direction` (from the eye to the center), with a viewport of width × height pixels.
 Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees = 45.0,
                   const Vec3d& direction = Vec3d(0, 0, -1), const Vec3d& up = Vec3d(0, 1, 0));
+
+/// The view from a cloud's scanner, and how it was set up.
+struct SensorView
+{
+    Camera camera;
+    Vec3d eye = Vec3d::Zero();        ///< world: the scanner
+    Vec3d direction = Vec3d::UnitZ(); ///< world, unit: the view's axis
+    Vec3d up = -Vec3d::UnitY();       ///< world, unit: the screen's up, across the direction
+    double fov_y_degrees = 0.0;
+};
+
+/// Points further than this off the mean direction from the scanner cannot be in one view:
+/// the cloud surrounds its scanner (a panorama).
+inline constexpr double kMaxSensorHalfAngleDeg = 80.0;
+
+/// \brief The view from the scanner of a cloud in its scanner's frame (scanner_position()): the
+/// eye at the scanner, looking at the middle of the points' angular extent from it, the field
+/// of view the least that holds every point (plus 4 % each side) at the viewport's aspect.
+/// Screen up is -y when the view looks mostly along ±z (a camera's optical frame, as OpenCV,
+/// ROS optical frames and colorsurf's depth frames have it: x right, y down, z forward, so
+/// screen x, y follow the depth image's columns and rows), else +z (a z-up scanner looking
+/// out, as terrestrial scans are stored).
+/// \throws InvalidInput when the cloud has no scanner position (not in its scanner's frame),
+/// or surrounds it (a point more than kMaxSensorHalfAngleDeg off the view's axis or behind the
+/// eye), or the viewport is empty.
+SensorView sensor_camera(const ScanCloud& cloud, int width, int height);
 
 } // namespace colorsurf
