@@ -3,6 +3,7 @@
 #include "colorsurf/io/camera_json.h"
 #include "colorsurf/io/io.h"
 #include "run_cli.h"
+#include "support/mesh_fixtures.h"
 #include "support/test_util.h"
 
 #include <cstdio>
@@ -356,6 +357,23 @@ TEST(Cli, DeleteWarnsWhenThePolygonSelectsNothing)
     ASSERT_EQ(all.exit_code, 0) << all.err;
     EXPECT_EQ(nlohmann::json::parse(all.out)["warnings"], 0);
     EXPECT_EQ(nlohmann::json::parse(all.out)["removed"], j["input_points"]);
+}
+
+// mesh --json says how the faces' side was chosen, and when that is a guess.
+TEST(Cli, MeshReportsHowItOrientedTheFaces)
+{
+    test::TempDir dir;
+    test::write_file(dir / "bowl.ply", test::bowl_range_grid_ply(12, 16));
+    const RunResult g =
+        run("mesh " + q(dir / "bowl.ply") + " " + q(dir / "g.ply") + " --json", dir);
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    const std::string guess =
+        nlohmann::json::parse(g.out)["triangulation"]["orientation"].get<std::string>();
+    EXPECT_EQ(guess.rfind("guess: ", 0), 0u) << guess;
+    const RunResult v = run(
+        "mesh " + q(dir / "bowl.ply") + " " + q(dir / "v.ply") + " --viewpoint 0,0,5 --json", dir);
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+    EXPECT_EQ(nlohmann::json::parse(v.out)["triangulation"]["orientation"], "viewpoint");
 }
 
 TEST(Cli, SynthThenInfoJsonHasTheContractKeys)

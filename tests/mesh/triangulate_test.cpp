@@ -264,6 +264,47 @@ TEST(Triangulate, TranslatingSynthScanFacesTheScanner)
     EXPECT_LT(facing, -0.5 * double(r.mesh.face_count()));
 }
 
+// A laser range grid without a viewpoint (a Stanford range_grid in the object's frame) of a
+// bowl seen from +z: outwards from the centroid is -z at the bowl's bottom, but the grid's own
+// handedness knows the scanner's side.
+TEST(Triangulate, ARangeGridWithoutAViewpointFacesItsScannerByItsHandedness)
+{
+    test::TempDir dir;
+    test::write_file(dir / "bowl.ply", test::bowl_range_grid_ply(30, 40));
+    const ScanCloud cloud = io::read_scan(dir / "bowl.ply");
+    ASSERT_TRUE(cloud.has_sample_index());
+    ASSERT_FALSE(scanner_position(cloud)) << "the object is about the origin";
+    const TriangulateResult r = triangulate_scan(cloud);
+    ASSERT_GT(r.mesh.face_count(), 1500u);
+    double towards = 0.0, total = 0.0;
+    for (const Face& f : r.mesh.faces)
+    {
+        const Vec3d n = face_normal(r.mesh, f); // twice the area
+        total += n.norm();
+        if (n.z() > 0.0)
+            towards += n.norm();
+    }
+    EXPECT_GE(towards, 0.95 * total) << "share of the area facing the scanner at +z";
+    EXPECT_EQ(r.stats.orientation.rfind("guess: ", 0), 0u) << r.stats.orientation;
+    EXPECT_NE(r.stats.orientation.find("handedness"), std::string::npos) << r.stats.orientation;
+
+    // The rules that know the scanner's side say so, without "guess".
+    EXPECT_EQ(triangulate_scan(cloud, {.viewpoint = Vec3d(0, 0, 5)}).stats.orientation,
+              "viewpoint");
+    scan::SynthParams p;
+    p.mode = ScanMode::Translating;
+    p.lines = 10;
+    p.points_per_line = 20;
+    EXPECT_EQ(triangulate_scan(scan::synthesize(p).cloud).stats.orientation.rfind("translating", 0),
+              0u);
+    p.mode = ScanMode::Rotating;
+    EXPECT_EQ(triangulate_scan(scan::synthesize(p).cloud).stats.orientation.rfind("rotating", 0),
+              0u);
+    // Without sample indices there is no grid to ask: outwards, a guess.
+    EXPECT_EQ(
+        triangulate_scan(without_sample_index(cloud)).stats.orientation.rfind("guess: out", 0), 0u);
+}
+
 TEST(Triangulate, SameFacesForAnyThreadCount)
 {
     scan::SynthParams p;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -131,6 +132,40 @@ inline ScanCloud grid_scan(std::uint32_t lines, std::uint32_t points, bool sampl
         cloud.end_line();
     }
     return cloud;
+}
+
+/// A Stanford-style range_grid PLY (ascii, no viewpoint) of rows × cols samples of the bumpy
+/// bowl z = 0.3 (x² + y²) + 0.05 sin(5x) cos(4y) - 0.15 over [-1, 1]², seen from +z: as the
+/// format has it, rows run upwards (+y) and columns rightwards (+x) as the scanner saw them.
+/// The object is about the origin (inside its box, so no scanner position). Every seventh
+/// cell holds no sample, and the vertices are stored in reverse order.
+inline std::string bowl_range_grid_ply(std::uint32_t rows, std::uint32_t cols)
+{
+    std::vector<std::string> vertices;
+    std::vector<int> cell_vertex(std::size_t{rows} * cols, -1);
+    const std::size_t cells = cell_vertex.size();
+    for (std::size_t cell = 0; cell < cells; ++cell)
+    {
+        if (cell % 7 == 3)
+            continue;
+        const double x = -1.0 + 2.0 * double(cell % cols) / (cols - 1);
+        const double y = -1.0 + 2.0 * double(cell / cols) / (rows - 1);
+        const double z = 0.3 * (x * x + y * y) + 0.05 * std::sin(5 * x) * std::cos(4 * y) - 0.15;
+        cell_vertex[cell] = int(vertices.size());
+        vertices.push_back(std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z));
+    }
+    const int n = int(vertices.size());
+    std::string ply =
+        "ply\nformat ascii 1.0\nobj_info is_mesh 0\nobj_info num_cols " + std::to_string(cols) +
+        "\nobj_info num_rows " + std::to_string(rows) + "\nelement vertex " + std::to_string(n) +
+        "\nproperty float x\nproperty float y\nproperty float z\n"
+        "element range_grid " +
+        std::to_string(cells) + "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (int v = n - 1; v >= 0; --v) // stored in reverse: vertex k is the (n-1-k)-th made
+        ply += vertices[std::size_t(v)] + "\n";
+    for (const int v : cell_vertex)
+        ply += v < 0 ? std::string("0\n") : "1 " + std::to_string(n - 1 - v) + "\n";
+    return ply;
 }
 
 } // namespace colorsurf::test

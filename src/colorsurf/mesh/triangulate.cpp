@@ -418,7 +418,7 @@ RangeProfile across_spacing(const ScanCloud& cloud, const Vec3f* metric, const s
 }
 
 // The direction faces should face at a point (local coordinates), by the rule documented on
-// triangulate_scan.
+// triangulate_scan, and the name of the rule for the report.
 struct Facing
 {
     enum Kind
@@ -428,6 +428,7 @@ struct Facing
         Direction,
     } kind;
     Vec3d at;
+    const char* rule;
 
     Vec3d wanted(const Vec3d& p) const
     {
@@ -444,10 +445,51 @@ struct Facing
     }
 };
 
+// The grid's own handedness: the sum over an evenly spread sample of its full cells of (step to
+// the next column) x (step to the next line), with the share of it that agrees (|sum| over the
+// sum of the magnitudes: 1 when every cell turns the same way, as a range image's do).
+std::pair<Vec3d, double> grid_handedness(const ScanCloud& cloud)
+{
+    Vec3d sum = Vec3d::Zero();
+    double magnitude = 0.0;
+    const std::size_t lines = cloud.line_count();
+    const std::size_t stride = std::max<std::size_t>(1, lines / 256);
+    const auto& index = cloud.sample_index;
+    for (std::size_t k = 0; k + 1 < lines; k += stride)
+    {
+        const auto [b0, e0] = cloud.line_range(k);
+        const auto [b1, e1] = cloud.line_range(k + 1);
+        std::size_t j = b1;
+        for (std::size_t i = b0; i + 1 < e0 && j < e1; ++i)
+        {
+            if (index[i + 1] != index[i] + 1)
+                continue;
+            while (j < e1 && index[j] < index[i])
+                ++j;
+            if (j == e1 || index[j] != index[i])
+                continue;
+            const Vec3d p = cloud.positions[i].cast<double>();
+            const Vec3d n = (cloud.positions[i + 1].cast<double>() - p)
+                                .cross(cloud.positions[j].cast<double>() - p);
+            sum += n;
+            magnitude += n.norm();
+        }
+    }
+    return {sum, magnitude > 0.0 ? sum.norm() / magnitude : 0.0};
+}
+
+// A grid whose cells turn one way this consistently is one range image, not a surface folded
+// around (a cylinder scanned all round sums to nothing).
+constexpr double kGridHandednessAgreement = 0.5;
+
 Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
 {
     if (params.viewpoint)
-        return {Facing::Towards, *params.viewpoint - cloud.origin};
+        return {Facing::Towards, *params.viewpoint - cloud.origin, "viewpoint"};
+    if (cloud.mode == ScanMode::Translating)
+        return {Facing::Direction, Vec3d(0.0, -1.0, 0.0), "translating: the scanner at -y"};
+    if (const auto scanner = scanner_position(cloud))
+        return {Facing::Towards, *scanner, "scanner: the origin of its frame"};
     Vec3d centroid = Vec3d::Zero();
     const std::size_t step = std::max<std::size_t>(1, cloud.size() / 4096);
     std::size_t n = 0;
@@ -456,11 +498,20 @@ Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
         centroid += cloud.positions[i].cast<double>();
     }
     centroid /= double(std::max<std::size_t>(n, 1));
-    if (cloud.mode == ScanMode::Translating)
-        return {Facing::Direction, Vec3d(0.0, -1.0, 0.0)};
-    if (const auto scanner = scanner_position(cloud))
-        return {Facing::Towards, *scanner};
-    return {Facing::Away, centroid};
+    if (cloud.mode == ScanMode::Rotating)
+        return {Facing::Away, centroid, "rotating: outwards"};
+    if (cloud.has_sample_index())
+    {
+        // A range image without a viewpoint (a Stanford range_grid in the object's frame): rows
+        // run upwards and columns rightwards as the scanner saw them, so its cells turn
+        // towards it (column step x row step), as trimesh2 and the Stanford tools mesh them.
+        const auto [handedness, agreement] = grid_handedness(cloud);
+        if (agreement >= kGridHandednessAgreement)
+            return {Facing::Direction, handedness.normalized(),
+                    "guess: the grid's handedness (rows up, columns right as the scanner saw "
+                    "them)"};
+    }
+    return {Facing::Away, centroid, "guess: outwards from the centroid"};
 }
 
 } // namespace
@@ -701,6 +752,7 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
         if (len > 0.0)
             score += normal.dot(wanted) / len;
     }
+    st.orientation = facing.rule;
     if (score < 0.0)
     {
         st.flipped = true;

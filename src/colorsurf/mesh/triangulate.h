@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -90,6 +91,10 @@ struct TriangulateStats
     std::vector<std::pair<double, double>> across_limits; ///< (range, limit) where it changes
     bool closed = false;
     bool flipped = false; ///< the whole mesh was turned to face the viewpoint
+    /// How the side the faces face was chosen (see triangulate_scan): "viewpoint",
+    /// "translating: ...", "rotating: ...", "scanner: ...", or a rule starting "guess: " when
+    /// nothing in the data says where the scanner was
+    std::string orientation;
 };
 
 struct TriangulateResult
@@ -116,7 +121,12 @@ struct TriangulateResult
 /// non-manifold vertex; build_half_edge_mesh() splits it, mesh_stats() counts it). All faces are
 /// oriented consistently and, as a whole, towards the viewpoint: the parameter, else for
 /// translating scans the scanner at -y (SPEC §0), for rotating scans outwards, for others the world
-/// origin when it lies outside the scan (a scanner's own frame) and outwards otherwise. Strips run
+/// origin when it lies outside the scan (a scanner's own frame); else, for a grid with sample
+/// indices whose cells turn one way (a range image in the object's frame, as Stanford range_grid
+/// files are), the side its column step × row step points to (the range_grid convention: rows
+/// run upwards as the scanner saw them; a grid stored with rows downwards, as images are, comes
+/// out facing away), and outwards from the centroid otherwise (TriangulateStats::orientation
+/// names the rule). Strips run
 /// in parallel; the result does not depend on the thread count. \throws InvalidInput for a cloud of
 /// one line (an unorganized cloud has no lines to stitch) or bad parameters; Cancelled from
 /// `progress`.

@@ -390,7 +390,8 @@ nlohmann::json to_json(const mesh::TriangulateStats& s)
             {"max_edge_along", limit(s.max_edge_along)},
             {"max_edge_across", limit(s.max_edge_across)},
             {"closed", s.closed},
-            {"flipped", s.flipped}};
+            {"flipped", s.flipped},
+            {"orientation", s.orientation}};
 }
 
 nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth)
