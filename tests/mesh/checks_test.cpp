@@ -2,6 +2,7 @@
 #include "colorsurf/mesh/checks.h"
 #include "support/mesh_fixtures.h"
 
+#include <cmath>
 #include <gtest/gtest.h>
 
 namespace colorsurf::mesh
@@ -59,6 +60,28 @@ TEST(MeshStats, ReportsEveryDefect)
     const MeshStats f = mesh_stats(flipped);
     EXPECT_EQ(f.inconsistent_edges, 1u);
     EXPECT_EQ(f.components, 2u);
+}
+
+TEST(CountFolds, OnlyFacesTurnedMoreThan120DegreesApartFold)
+{
+    const FoldStats flat = count_folds(test::grid_mesh(5, 6));
+    EXPECT_EQ(flat.interior_edges, 69u - 18u); // 69 edges, 18 of them on the border
+    EXPECT_EQ(flat.folded_edges, 0u);
+    EXPECT_DOUBLE_EQ(flat.share(), 0.0);
+    // Two triangles on the edge (0, 1): the second's corner swung about it by an angle a, the
+    // faces' normals a apart (wound either way).
+    for (const double degrees : {0.0, 90.0, 110.0, 130.0, 170.0})
+        for (const bool reversed : {false, true})
+        {
+            const double a = degrees * 3.14159265358979323846 / 180.0;
+            TriMesh m;
+            m.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0.5f, 1, 0),
+                           Vec3f(0.5f, -float(std::cos(a)), float(std::sin(a)))};
+            m.faces = {{0, 1, 2}, reversed ? Face{0, 1, 3} : Face{1, 0, 3}};
+            const FoldStats f = count_folds(m);
+            EXPECT_EQ(f.interior_edges, 1u);
+            EXPECT_EQ(f.folded_edges, degrees > 120.0 ? 1u : 0u) << degrees;
+        }
 }
 
 } // namespace

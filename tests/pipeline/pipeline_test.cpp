@@ -10,6 +10,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <random>
 
 namespace colorsurf
 {
@@ -319,6 +320,52 @@ TEST(RunStep, ALineStepRefusesAnUnorganizedCloudAndRunsOnAProfile)
     const pipeline::Step& smooth = *pipeline::find_step("smooth");
     const pipeline::StepReport r = pipeline::run_step(smooth, state, smooth.defaults());
     EXPECT_EQ(r.output_points, profile.size());
+}
+
+// Points that are no scan grid (random positions, grid indices) mesh into a crumpled sheet:
+// the mesh step counts the folds and warns; a scan, even a very noisy one, is no such sheet.
+TEST(MeshStep, WarnsWhenThePointsDoNotLookLikeAScanGrid)
+{
+    ScanCloud random_grid;
+    std::mt19937 rng(26);
+    std::uniform_real_distribution<float> across(-1000.0f, 1000.0f), height(-20.0f, 20.0f);
+    for (std::uint32_t r = 0; r < 40; ++r)
+    {
+        for (std::uint32_t c = 0; c < 50; ++c)
+        {
+            random_grid.positions.emplace_back(across(rng), across(rng), height(rng));
+            random_grid.sample_index.push_back(c);
+        }
+        random_grid.end_line();
+    }
+    const pipeline::Step& mesh = *pipeline::find_step("mesh");
+    pipeline::JobState state{random_grid, {}, {}};
+    const pipeline::StepReport r = pipeline::run_step(mesh, state, mesh.defaults());
+    ASSERT_GT(r.extra["interior_edges"].get<std::size_t>(), 1000u);
+    EXPECT_GT(r.extra["folded_edges"].get<double>(),
+              0.35 * r.extra["interior_edges"].get<double>());
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_THAT(r.warnings[0], testing::HasSubstr("the points do not look like a scan grid"));
+    EXPECT_THAT(r.warnings[0], testing::HasSubstr("is this file a scan?"));
+
+    // Noise of twice the spacing (1.3) folds ~19 % of the edges, of eight times ~26 %.
+    for (const double noise : {0.0, 2.6, 10.0})
+    {
+        scan::SynthParams sp;
+        sp.mode = ScanMode::Translating;
+        sp.lines = 60;
+        sp.points_per_line = 120;
+        sp.noise = noise;
+        pipeline::JobState scan{scan::synthesize(sp).cloud, {}, {}};
+        const pipeline::StepReport s = pipeline::run_step(mesh, scan, mesh.defaults());
+        EXPECT_TRUE(s.warnings.empty()) << noise << ": " << s.warnings.front();
+        EXPECT_GT(s.extra["interior_edges"].get<std::size_t>(), 10000u);
+        if (noise == 0.0)
+        {
+            EXPECT_LT(s.extra["folded_edges"].get<double>(),
+                      0.01 * s.extra["interior_edges"].get<double>());
+        }
+    }
 }
 
 TEST(CheckJob, AnUnorganizedCloudIsRefusedInTheWordsOfTheLineSteps)

@@ -2,11 +2,16 @@
 #include "colorsurf/mesh/checks.h"
 
 #include "colorsurf/core/half_edge_mesh.h"
+#include "colorsurf/mesh/adjacency.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <numeric>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <vector>
 
 namespace colorsurf::mesh
@@ -105,6 +110,48 @@ MeshStats mesh_stats(const TriMesh& mesh)
     for (std::uint32_t v = 0; v < st.vertices; ++v)
         st.components += used[v] && find(v) == v;
     return st;
+}
+
+FoldStats count_folds(const TriMesh& mesh)
+{
+    validate(mesh);
+    const VertexAdjacency adj = build_adjacency(mesh.faces, mesh.vertex_count());
+    const double cos_fold = std::cos(kFoldAngleDeg * std::numbers::pi / 180.0);
+    // Parallel over vertices; the counts are sums, the same for any thread count.
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::uint32_t>(0, std::uint32_t(adj.vertex_count()), 4096), FoldStats{},
+        [&](const tbb::blocked_range<std::uint32_t>& vertices, FoldStats st)
+        {
+            for (std::uint32_t v = vertices.begin(); v != vertices.end(); ++v)
+            {
+                const Vec3d p = mesh.positions[v].cast<double>();
+                for (std::uint32_t slot = adj.offsets[v]; slot < adj.offsets[v + 1]; ++slot)
+                {
+                    const std::uint32_t u = adj.neighbors[slot];
+                    const std::uint32_t c1 = adj.opposite[2 * slot];
+                    const std::uint32_t c2 = adj.opposite[2 * slot + 1];
+                    if (u < v || adj.faces_on_edge[slot] != 2 || c1 == VertexAdjacency::kNone ||
+                        c2 == VertexAdjacency::kNone)
+                        continue; // each edge once; border and non-manifold edges are no fold
+                    // The corners lie on either side of the edge: a flat pair's normals agree.
+                    const Vec3d e = mesh.positions[u].cast<double>() - p;
+                    const Vec3d n1 = e.cross(mesh.positions[c1].cast<double>() - p);
+                    const Vec3d n2 = -e.cross(mesh.positions[c2].cast<double>() - p);
+                    const double norms = n1.norm() * n2.norm();
+                    if (!(norms > 0.0))
+                        continue;
+                    ++st.interior_edges;
+                    st.folded_edges += n1.dot(n2) < cos_fold * norms;
+                }
+            }
+            return st;
+        },
+        [](FoldStats a, const FoldStats& b)
+        {
+            a.interior_edges += b.interior_edges;
+            a.folded_edges += b.folded_edges;
+            return a;
+        });
 }
 
 } // namespace colorsurf::mesh

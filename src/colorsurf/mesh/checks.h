@@ -39,4 +39,24 @@ struct MeshStats
 /// (only on one whose face indices are out of range: validate()).
 [[nodiscard]] MeshStats mesh_stats(const TriMesh& mesh);
 
+/// Two faces on an edge whose normals are more than this far apart fold the surface back on
+/// itself (a dihedral angle under 60 degrees): a scanned surface hardly ever does, a mesh
+/// stitched over points that are no scan grid does at every other edge.
+inline constexpr double kFoldAngleDeg = 120.0;
+
+struct FoldStats
+{
+    std::size_t interior_edges = 0; ///< edges with exactly two faces (not degenerate)
+    std::size_t folded_edges = 0;   ///< of which the faces' normals are > kFoldAngleDeg apart
+    double share() const
+    {
+        return interior_edges ? double(folded_edges) / double(interior_edges) : 0.0;
+    }
+};
+
+/// Counts the folded interior edges in O(n), from the faces' geometry alone (the angle is the
+/// same whichever way the two faces are wound). Degenerate faces and non-manifold edges are
+/// left out.
+[[nodiscard]] FoldStats count_folds(const TriMesh& mesh);
+
 } // namespace colorsurf::mesh

@@ -2,11 +2,13 @@
 // Step "mesh": scan-line triangulation with vertex normals (SPEC §7).
 #include "colorsurf/pipeline/steps/mesh.h"
 
+#include "colorsurf/mesh/checks.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/color_boundary.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace colorsurf::pipeline
 {
@@ -50,6 +52,17 @@ Step mesh_step()
             StepOutcome out;
             out.params = params_to_json(params);
             out.extra = to_json(t.stats);
+            // Points that are no scan grid (a PTX "scan" of points spread over kilometres)
+            // stitch into a crumpled sheet: say so rather than hand it on.
+            const mesh::FoldStats folds = mesh::count_folds(t.mesh);
+            out.extra["interior_edges"] = folds.interior_edges;
+            out.extra["folded_edges"] = folds.folded_edges;
+            if (folds.share() > kFoldWarningShare)
+                out.warnings.push_back("the points do not look like a scan grid: " +
+                                       readable_number(std::round(100.0 * folds.share())) +
+                                       " % of the mesh's edges fold (their faces more than " +
+                                       readable_number(mesh::kFoldAngleDeg) +
+                                       " degrees apart); is this file a scan?");
             if (t.mesh.face_count() == 0)
                 out.warnings.push_back(
                     "the mesh step made no triangle: the lines are too far apart for the edge "

@@ -26,6 +26,13 @@ constexpr std::array<EnumWord<VertexNormals>, 4> enum_words(VertexNormals)
              {VertexNormals::None, "none"}}};
 }
 
+/// The mesh step warns when more than this share of the mesh's interior edges fold
+/// (mesh::count_folds): the points do not look like a scan grid. Not less: range noise alone
+/// folds a scan's mesh at 16 % of its edges when its sigma is the spacing, and at no more than
+/// 28 % however large it grows (measured on synth scans), while points in no grid order (random
+/// positions with grid indices, a PTX of points spread over kilometres) fold at 54-55 %.
+inline constexpr double kFoldWarningShare = 0.35;
+
 struct MeshStepParams
 {
     mesh::TriangulateParams triangulation;
