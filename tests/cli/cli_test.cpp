@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The CLI contract of DESIGN.md: exit codes, --json keys, no partial or overwritten files.
+#include "colorsurf/io/camera_json.h"
 #include "colorsurf/io/io.h"
 #include "run_cli.h"
+#include "support/mesh_fixtures.h"
 #include "support/test_util.h"
 
 #include <cstdio>
@@ -10,7 +12,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sys/wait.h>
+#include <tuple>
 
 namespace colorsurf
 {
@@ -165,6 +169,211 @@ TEST(Cli, CameraWritesAFittedCameraThatDeleteUses)
     EXPECT_EQ(
         run("camera " + q(dir / "s.ply") + " " + q(dir / "c2.json") + " --size 12", dir).exit_code,
         1);
+}
+
+// An XYZ file in no scan order (a scan written out and shuffled) is unorganized: the line
+// commands refuse it as bad input and write nothing, info says so; a single profile (one ASC
+// line in its own order) still smooths.
+TEST(Cli, LineCommandsRefuseAnUnorganizedCloudAndInfoSaysSo)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "s.xyz") + " --lines 30 --points-per-line 100 -q", dir).exit_code,
+        0);
+    std::vector<std::string> rows;
+    {
+        const std::string text = test::read_file(dir / "s.xyz");
+        std::size_t at = 0;
+        while (at < text.size())
+        {
+            const std::size_t end = text.find('\n', at);
+            rows.push_back(text.substr(at, end - at + 1));
+            at = end == std::string::npos ? text.size() : end + 1;
+        }
+    }
+    ASSERT_GT(rows.size(), 1000u);
+    std::string shuffled;
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        shuffled += rows[(i * 7919) % rows.size()]; // a permutation: 7919 is prime
+    test::write_file(dir / "u.xyz", shuffled);
+    for (const char* command : {"smooth", "despike", "delete-broken-lines", "simplify"})
+    {
+        const RunResult r =
+            run(std::string(command) + " " + q(dir / "u.xyz") + " " + q(dir / "o.ply"), dir);
+        EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("this cloud is unorganized")) << command;
+        EXPECT_THAT(r.err, HasSubstr("format with scan lines")) << command;
+        EXPECT_FALSE(std::filesystem::exists(dir / "o.ply")) << command;
+    }
+    EXPECT_EQ(
+        run("simplify " + q(dir / "u.xyz") + " " + q(dir / "v.ply") + " --method voxel -q", dir)
+            .exit_code,
+        0);
+    const RunResult info = run("info " + q(dir / "u.xyz"), dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_THAT(info.out, HasSubstr("unorganized"));
+    EXPECT_THAT(info.out, testing::Not(HasSubstr("scan line")));
+    const auto j = nlohmann::json::parse(run("info " + q(dir / "u.xyz") + " --json", dir).out);
+    EXPECT_EQ(j["unorganized"], true);
+    EXPECT_EQ(j["lines"], 1);
+
+    // One line of the scan in its own order: a profile.
+    std::string profile;
+    for (std::size_t i = 0; i < 100; ++i)
+        profile += rows[i];
+    test::write_file(dir / "p.asc", profile);
+    const auto pj = nlohmann::json::parse(run("info " + q(dir / "p.asc") + " --json", dir).out);
+    EXPECT_EQ(pj["unorganized"], false);
+    const RunResult sm =
+        run("smooth " + q(dir / "p.asc") + " " + q(dir / "p.ply") + " --json", dir);
+    ASSERT_EQ(sm.exit_code, 0) << sm.err;
+    EXPECT_EQ(nlohmann::json::parse(sm.out)["output_points"], 100);
+}
+
+// --view sensor sees a depth frame as its image: the window's top half holds the frame's top
+// rows (OpenCV axes: y down), so a polygon drawn on the top half of the image deletes them.
+TEST(Cli, CameraSensorViewSelectsWhatTheDepthImageShows)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run("synth " + q(dir / "d.ply") + " --mode depth --width 80 --height 60 -q", dir).exit_code,
+        0);
+    const RunResult c = run("camera " + q(dir / "d.ply") + " " + q(dir / "cam.json") +
+                                " --view sensor --size 400x300 --json",
+                            dir);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto cj = nlohmann::json::parse(c.out);
+    EXPECT_EQ(cj["params"]["view"], "sensor");
+    EXPECT_LT(cj["sensor"]["up"][1].get<double>(), -0.99) << "image y runs down";
+    const RunResult d =
+        run("delete " + q(dir / "d.ply") + " " + q(dir / "top.ply") +
+                " --polygon '0,0 400,0 400,150 0,150' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    EXPECT_GT(nlohmann::json::parse(d.out)["removed"].get<int>(), 0);
+    const ScanCloud in = io::read(dir / "d.ply").points;
+    const ScanCloud kept = io::read(dir / "top.ply").points;
+    ASSERT_GT(kept.size(), in.size() / 4);
+    ASSERT_LT(kept.size(), 3 * in.size() / 4);
+    // What went is above what stayed in the image: smaller y / z (the row's ray).
+    std::set<std::tuple<float, float, float>> stayed;
+    double stayed_min = 1e9;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+    {
+        const Vec3d p = kept.world(i);
+        stayed.insert({float(p.x()), float(p.y()), float(p.z())});
+        stayed_min = std::min(stayed_min, p.y() / p.z());
+    }
+    double gone_max = -1e9;
+    for (std::size_t i = 0; i < in.size(); ++i)
+    {
+        const Vec3d p = in.world(i);
+        if (!stayed.count({float(p.x()), float(p.y()), float(p.z())}))
+            gone_max = std::max(gone_max, p.y() / p.z());
+    }
+    EXPECT_LT(gone_max, stayed_min + 0.02);
+
+    // No view from the sensor of a scan that is not in its scanner's frame.
+    ASSERT_EQ(run("synth " + q(dir / "t.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    const RunResult none =
+        run("camera " + q(dir / "t.ply") + " " + q(dir / "c2.json") + " --view sensor", dir);
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_THAT(none.err, HasSubstr("scanner's frame"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "c2.json"));
+}
+
+// front and top are one camera pitched by 90 degrees: both have world +x to the right; front
+// has +z up on the screen, top (from +z) has +y up. On a depth frame (y down) the top view is
+// seen from behind the frame and so shows its rows upside down: that is the view from +z, not a
+// fault; --view sensor shows the image.
+TEST(Cli, CameraFrontAndTopShareTheirRightAndPitchByAQuarterTurn)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "t.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    for (const char* view : {"front", "top"})
+    {
+        const auto cam_file = dir / (std::string(view) + ".json");
+        ASSERT_EQ(run("camera " + q(dir / "t.ply") + " " + q(cam_file) + " --view " + view, dir)
+                      .exit_code,
+                  0);
+        const Camera cam = io::read_camera(cam_file);
+        const BBox box = bounding_box(io::read(dir / "t.ply").points);
+        const Vec3d c = box.center();
+        const double step = 0.1 * box.diagonal();
+        const Vec3d at = cam.project(c);
+        const Vec3d right = cam.project(c + Vec3d(step, 0, 0)) - at;
+        const Vec3d up = cam.project(c + (std::string(view) == "front" ? Vec3d(0, 0, step)
+                                                                       : Vec3d(0, step, 0))) -
+                         at;
+        EXPECT_GT(right.x(), 0.0) << view << ": +x to the right";
+        EXPECT_NEAR(right.y(), 0.0, 1e-6 * std::abs(right.x())) << view;
+        EXPECT_GT(up.y(), 0.0) << view << ": window y grows upwards (OpenGL)";
+        EXPECT_NEAR(up.x(), 0.0, 1e-6 * std::abs(up.y())) << view;
+    }
+}
+
+// A polygon that selects no point deletes nothing, and says so.
+TEST(Cli, DeleteWarnsWhenThePolygonSelectsNothing)
+{
+    test::TempDir dir;
+    ASSERT_EQ(run("synth " + q(dir / "s.ply") +
+                      " --mode translating --lines 20 "
+                      "--points-per-line 30 -q",
+                  dir)
+                  .exit_code,
+              0);
+    ASSERT_EQ(
+        run("camera " + q(dir / "s.ply") + " " + q(dir / "cam.json") + " --size 400x300 -q", dir)
+            .exit_code,
+        0);
+    // A corner of the window the fitted view leaves empty.
+    const RunResult d =
+        run("delete " + q(dir / "s.ply") + " " + q(dir / "d.ply") +
+                " --polygon '0,0 5,0 5,5' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    const auto j = nlohmann::json::parse(d.out);
+    EXPECT_EQ(j["removed"], 0);
+    EXPECT_EQ(j["selected"], 0);
+    EXPECT_EQ(j["output_points"], j["input_points"]);
+    EXPECT_EQ(j["warnings"], 1);
+    EXPECT_THAT(d.err, HasSubstr("the polygon selects no point"));
+    EXPECT_THAT(d.err, HasSubstr("nothing deleted"));
+    // A polygon that selects points is no warning.
+    const RunResult all =
+        run("delete " + q(dir / "s.ply") + " " + q(dir / "e.ply") +
+                " --polygon '0,0 400,0 400,300 0,300' --camera " + q(dir / "cam.json") + " --json",
+            dir);
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_EQ(nlohmann::json::parse(all.out)["warnings"], 0);
+    EXPECT_EQ(nlohmann::json::parse(all.out)["removed"], j["input_points"]);
+}
+
+// mesh --json says how the faces' side was chosen, and when that is a guess.
+TEST(Cli, MeshReportsHowItOrientedTheFaces)
+{
+    test::TempDir dir;
+    test::write_file(dir / "bowl.ply", test::bowl_range_grid_ply(12, 16));
+    const RunResult g =
+        run("mesh " + q(dir / "bowl.ply") + " " + q(dir / "g.ply") + " --json", dir);
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    const std::string guess =
+        nlohmann::json::parse(g.out)["triangulation"]["orientation"].get<std::string>();
+    EXPECT_EQ(guess.rfind("guess: ", 0), 0u) << guess;
+    const RunResult v = run(
+        "mesh " + q(dir / "bowl.ply") + " " + q(dir / "v.ply") + " --viewpoint 0,0,5 --json", dir);
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+    EXPECT_EQ(nlohmann::json::parse(v.out)["triangulation"]["orientation"], "viewpoint");
 }
 
 TEST(Cli, SynthThenInfoJsonHasTheContractKeys)
