@@ -116,7 +116,9 @@ TEST(DepthFrame, MeshHasNoHolesAtDepthSteps)
     for (const scan::DepthFrameParams& p :
          {scan::DepthFrameParams{.seed = 1},
           scan::DepthFrameParams{.quantization = 2.0, .dropouts = 0.05, .seed = 2},
-          scan::DepthFrameParams{.noise_correlation = 0.0, .seed = 3}})
+          scan::DepthFrameParams{.noise_correlation = 0.0, .seed = 3},
+          // clean (no noise, no quantization): edges and spikes alone make no depth noise
+          scan::DepthFrameParams{.noise = 0.0, .quantization = 0.0, .seed = 4}})
     {
         const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
         const std::vector<Face> grid = full_grid_mesh(frame, p);
@@ -289,10 +291,15 @@ TEST(DepthFrame, WalkCoversWhatGridCellsCover)
 // Issue 9: despike tells depth-quantization steps and range noise from spikes.
 TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
 {
-    for (const std::uint64_t seed : {1u, 2u})
+    for (const std::uint64_t seed : {1u, 2u, 3u})
     {
-        const scan::SynthResult frame =
-            scan::synthesize_depth_frame({.spike_rate = 0.005, .seed = seed});
+        // seed 3: a clean frame (no noise, no quantization), where only spikes stand out
+        const scan::SynthResult frame = scan::synthesize_depth_frame(
+            seed == 3 ? scan::DepthFrameParams{.noise = 0.0,
+                                               .quantization = 0.0,
+                                               .spike_rate = 0.005,
+                                               .seed = seed}
+                      : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
         const scan::SpikeResult r = scan::remove_spikes(frame.cloud);
         std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
         for (std::size_t i = 0; i < frame.cloud.size(); ++i)

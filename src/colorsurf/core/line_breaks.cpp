@@ -130,9 +130,22 @@ std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
                        float(std::tan(kMaxIncidenceDeg * 3.14159265358979323846 / 180.0))};
     constexpr std::size_t kMaxSamples = 100'000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
+    const Vec3f* pos = cloud.positions.data();
+    // A sensor's view: every point within kMaxViewAngleDeg of the points' mean direction from
+    // it. A guessed scanner (the world origin just outside an object's box, as an ASC file of a
+    // laser scan in the object's frame has it) sees the points all round, and is no sensor.
+    Vec3d mean = Vec3d::Zero();
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+        mean += (pos[i] - steps.scanner).normalized().cast<double>();
+    if (!(mean.norm() > 0.0))
+        return std::nullopt;
+    const Vec3f axis = mean.normalized().cast<float>();
+    const float cos_view = float(std::cos(kMaxViewAngleDeg * 3.14159265358979323846 / 180.0));
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+        if ((pos[i] - steps.scanner).normalized().dot(axis) < cos_view)
+            return std::nullopt;
     std::vector<std::pair<float, float>> samples;
     samples.reserve(std::min(cloud.size(), kMaxSamples + cloud.line_count()));
-    const Vec3f* pos = cloud.positions.data();
     auto range = [&](std::size_t i) { return (pos[i] - steps.scanner).norm(); };
     for (std::size_t k = 0; k < cloud.line_count(); ++k)
     {
@@ -142,15 +155,25 @@ std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
             if (sample_gap(cloud, i) || sample_gap(cloud, i + 1))
                 continue;
             const float r = range(i);
-            const float d2 = std::abs(range(i + 1) - 2.0f * r + range(i - 1));
+            float d2 = std::abs(range(i + 1) - 2.0f * r + range(i - 1));
             // Along a row of constant depth the range itself curves by about r × the angular
-            // pitch squared: a tenth of the step keeps that (and float rounding) out, and
-            // noise or quantization of a tenth of the spacing and more in.
-            if (d2 > std::max(4e-6f * r, 0.1f * (pos[i] - pos[i - 1]).norm()))
-                samples.emplace_back(r, d2);
+            // pitch squared: below a tenth of the step (and float rounding) it counts as none.
+            if (!(d2 > std::max(4e-6f * r, 0.1f * (pos[i] - pos[i - 1]).norm())))
+                d2 = 0.0f;
+            samples.emplace_back(r, d2);
         }
     }
-    steps.noise = make_range_profile(std::move(samples), true);
+    // A high quantile of all the samples: quantized depth steps at a tenth of the pixels and
+    // more, while the occluding edges and spikes of a clean frame (a percent) leave it at 0.
+    steps.noise = make_range_profile(std::move(samples), true, kDepthNoiseQuantile);
+    // And at most a few spacings there: noise that large is no surface to follow.
+    const SamplingScale scale = sampling_scale(cloud);
+    for (std::size_t b = 0; b < steps.noise.value.size(); ++b)
+    {
+        const float r = steps.noise.range.empty() ? 0.0f : steps.noise.range[b];
+        const float cap = float(kDepthNoiseMaxSpacings * scale.along.at(r));
+        steps.noise.value[b] = std::min(steps.noise.value[b], cap);
+    }
     return steps;
 }
 

@@ -89,6 +89,13 @@ inline constexpr double kMaxIncidenceDeg = 85.0;
 /// What noise and quantization explain: this many typical depth steps (SurfaceSteps::noise), so
 /// that a step of one or two disparity levels of a quantized depth frame is surface.
 inline constexpr double kDepthNoiseLevels = 2.0;
+/// The typical depth step is this quantile of |second difference| of the range along the lines
+/// (those below a tenth of the step counted as 0), at most kDepthNoiseMaxSpacings spacings.
+inline constexpr double kDepthNoiseQuantile = 0.95;
+inline constexpr double kDepthNoiseMaxSpacings = 5.0;
+/// A scanner sees every point within this angle of the points' mean direction from it (a
+/// sensor's field of view); a guessed scanner that sees them all round is none for SurfaceSteps.
+inline constexpr double kMaxViewAngleDeg = 75.0;
 
 /// A step between samples a and b seen from the scanner: the change of range along the ray and
 /// the extent across it.
@@ -136,11 +143,13 @@ struct SurfaceSteps
     }
 };
 
-/// The surface steps of a cloud in its scanner's frame; none otherwise. The noise profile is the
-/// median |second difference| of the range along the lines, of those above a tenth of the step
-/// (a plane's range changes smoothly along a line, so what is left is noise and quantization: on
-/// quantized depth, one disparity level), over an evenly spread sample of the points, by range;
-/// 0 where noise stays below a tenth of the spacing.
+/// The surface steps of a cloud in its scanner's frame, seen within kMaxViewAngleDeg of one
+/// direction; none otherwise. The noise profile is the kDepthNoiseQuantile of |second difference|
+/// of the range along the lines, those below a tenth of the step counted as 0 (a plane's range
+/// changes smoothly along a line, so what is left is noise and quantization: on quantized depth,
+/// one disparity level), over an evenly spread sample of the points, by range, at most
+/// kDepthNoiseMaxSpacings spacings there; 0 on a clean frame, whose few edges and spikes do not
+/// reach the quantile.
 std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud);
 
 /// The line's own noise around each of its n points: the mean chord height (distance to the
