@@ -9,6 +9,7 @@
 #include "colorsurf/mesh/decimate.h"
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/triangulate.h"
+#include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/depth_frame.h"
@@ -178,11 +179,24 @@ INSTANTIATE_TEST_SUITE_P(
             .width = 320, .height = 240, .dropouts = 0.05, .spike_rate = 0.004, .seed = 2},
         scan::DepthFrameParams{.noise = 1.5, .quantization = 1.5, .seed = 3}));
 
-// Issue 26: the default job's result against the full-resolution mesh of its input is as
-// faithful as colorsurf's decimation of that mesh at the same face count (the chord chain gave
-// 7.64 against 6.87 RGB on a real frame, and streaks): color error no higher, distance no more
-// than 1.25 x; the budget is a quarter of the faces.
-TEST(DepthFrame, DefaultJobIsAsFaithfulAsDecimatingTheFullMesh)
+// Faces whose back the sensor at the origin sees.
+std::size_t back_facing(const TriMesh& m)
+{
+    std::size_t n = 0;
+    for (const Face& f : m.faces)
+    {
+        const Vec3f a = m.positions[f[0]];
+        n += (m.positions[f[1]] - a).cross(m.positions[f[2]] - a).dot(-a) < 0.0f;
+    }
+    return n;
+}
+
+// Issue 26: the default job's result against the full-resolution mesh of its input: at its own
+// face count as faithful as colorsurf's decimation of that mesh (it is that decimation: color
+// error no higher, distance no more than 1.25 x), and at the face count of the thesis' chord
+// chain (chord simplification, then the mesh) clearly more faithful in color than that chain,
+// whose rows streaked (7.64 against 6.87 RGB on a real frame). The budget: a quarter.
+TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
 {
     const scan::DepthFrameParams p{.width = 320, .height = 240, .seed = 5};
     const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
@@ -197,9 +211,21 @@ TEST(DepthFrame, DefaultJobIsAsFaithfulAsDecimatingTheFullMesh)
     ASSERT_TRUE(ours.color_error && plain.color_error);
     EXPECT_LE(ours.color_error->mean, plain.color_error->mean + 1e-6);
     EXPECT_LE(ours.mean_distance, 1.25 * plain.mean_distance + 1e-9);
-    // and whole: every hole of the full mesh, no more
+    // and whole: every hole of the full mesh, no more; every face faces the sensor still
     EXPECT_LE(boundary_loops(job.cloud.positions, job.faces),
               boundary_loops(full.positions, full.faces));
+    EXPECT_EQ(back_facing(to_tri_mesh(job.cloud, job.faces)), 0u);
+
+    const pipeline::JobResult chord = pipeline::run_job(
+        frame, pipeline::parse_job_params(R"({"simplify": true, "decimate": false})", "p"));
+    pipeline::JobParams budget;
+    budget.params<mesh::DecimateParams>("decimate") = {.faces = std::uint32_t(chord.faces.size())};
+    const pipeline::JobResult same_size = pipeline::run_job(frame, budget);
+    ASSERT_NEAR(double(same_size.faces.size()), double(chord.faces.size()), 2.0);
+    const mesh::CompareResult chain = mesh::compare_surfaces(full, to_tri_mesh(chord.cloud, chord.faces));
+    const mesh::CompareResult job_at_chain =
+        mesh::compare_surfaces(full, to_tri_mesh(same_size.cloud, same_size.faces));
+    EXPECT_LT(job_at_chain.color_error->mean, 0.8 * chain.color_error->mean);
 }
 
 // Issue 26: `fit --surface` of a depth frame made one untrimmed surface across every depth jump
@@ -227,12 +253,17 @@ TEST(DepthFrame, DecimationMeetsASmallFaceBudgetOnAHoleyFrame)
     const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
     TriMesh m = mesh::triangulate_scan(frame).mesh;
     const auto target = std::uint32_t(m.face_count() / 100);
-    const mesh::DecimateResult r = mesh::decimate(m, {.faces = target});
+    ASSERT_EQ(back_facing(m), 0u);
+    // Seen from the sensor at the origin, as the decimate step finds it for a scan.
+    const mesh::DecimateResult r =
+        mesh::decimate(m, {.faces = target, .viewpoint = Vec3d::Zero()});
     EXPECT_TRUE(r.stats.reached_target);
+    EXPECT_TRUE(r.stats.relaxed) << "the strict turn limit alone stops short here";
     EXPECT_NEAR(double(m.face_count()), double(target), 0.001 * target);
     const mesh::MeshStats st = mesh::mesh_stats(m);
     EXPECT_EQ(st.degenerate_faces, 0u);
     EXPECT_EQ(st.non_manifold_edges, 0u);
+    EXPECT_EQ(back_facing(m), 0u) << "a face turned away from the sensor";
 }
 
 // Laser scans with dropouts (runs of samples lost along lines) and stray lines.

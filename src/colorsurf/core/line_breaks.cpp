@@ -121,9 +121,30 @@ SamplingScale sampling_scale(const ScanCloud& cloud)
     return scale;
 }
 
-std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
+std::optional<Vec3d> sensor_position(const ScanCloud& cloud)
 {
     const std::optional<Vec3d> scanner = scanner_position(cloud);
+    if (!scanner)
+        return std::nullopt;
+    const Vec3f s = scanner->cast<float>();
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 100'000);
+    const Vec3f* pos = cloud.positions.data();
+    Vec3d mean = Vec3d::Zero();
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+        mean += (pos[i] - s).normalized().cast<double>();
+    if (!(mean.norm() > 0.0))
+        return std::nullopt;
+    const Vec3f axis = mean.normalized().cast<float>();
+    const float cos_view = float(std::cos(kMaxViewAngleDeg * 3.14159265358979323846 / 180.0));
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+        if ((pos[i] - s).normalized().dot(axis) < cos_view)
+            return std::nullopt;
+    return scanner;
+}
+
+std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
+{
+    const std::optional<Vec3d> scanner = sensor_position(cloud);
     if (!scanner)
         return std::nullopt;
     SurfaceSteps steps{scanner->cast<float>(), {},
@@ -131,19 +152,6 @@ std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
     constexpr std::size_t kMaxSamples = 100'000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
     const Vec3f* pos = cloud.positions.data();
-    // A sensor's view: every point within kMaxViewAngleDeg of the points' mean direction from
-    // it. A guessed scanner (the world origin just outside an object's box, as an ASC file of a
-    // laser scan in the object's frame has it) sees the points all round, and is no sensor.
-    Vec3d mean = Vec3d::Zero();
-    for (std::size_t i = 0; i < cloud.size(); i += stride)
-        mean += (pos[i] - steps.scanner).normalized().cast<double>();
-    if (!(mean.norm() > 0.0))
-        return std::nullopt;
-    const Vec3f axis = mean.normalized().cast<float>();
-    const float cos_view = float(std::cos(kMaxViewAngleDeg * 3.14159265358979323846 / 180.0));
-    for (std::size_t i = 0; i < cloud.size(); i += stride)
-        if ((pos[i] - steps.scanner).normalized().dot(axis) < cos_view)
-            return std::nullopt;
     std::vector<std::pair<float, float>> samples;
     samples.reserve(std::min(cloud.size(), kMaxSamples + cloud.line_count()));
     auto range = [&](std::size_t i) { return (pos[i] - steps.scanner).norm(); };

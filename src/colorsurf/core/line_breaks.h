@@ -97,6 +97,11 @@ inline constexpr double kDepthNoiseMaxSpacings = 5.0;
 /// sensor's field of view); a guessed scanner that sees them all round is none for SurfaceSteps.
 inline constexpr double kMaxViewAngleDeg = 75.0;
 
+/// scanner_position() when it is a sensor's: every point lies within kMaxViewAngleDeg of the
+/// points' mean direction from it (a guessed scanner, the world origin just outside an object's
+/// box as an ASC file of a laser scan in the object's frame has it, sees them all round).
+std::optional<Vec3d> sensor_position(const ScanCloud& cloud);
+
 /// A step between samples a and b seen from the scanner: the change of range along the ray and
 /// the extent across it.
 struct RayStep
@@ -143,8 +148,7 @@ struct SurfaceSteps
     }
 };
 
-/// The surface steps of a cloud in its scanner's frame, seen within kMaxViewAngleDeg of one
-/// direction; none otherwise. The noise profile is the kDepthNoiseQuantile of |second difference|
+/// The surface steps of a cloud seen from its sensor (sensor_position); none otherwise. The noise profile is the kDepthNoiseQuantile of |second difference|
 /// of the range along the lines, those below a tenth of the step counted as 0 (a plane's range
 /// changes smoothly along a line, so what is left is noise and quantization: on quantized depth,
 /// one disparity level), over an evenly spread sample of the points, by range, at most

@@ -44,8 +44,8 @@ constexpr double kBoundaryWeight = 100.0; // a border edge's plane weighs as 200
 // face standing on its edge).
 constexpr double kMinCos = 0.5;
 // When no collapse within that is left and a face target is not reached (a noisy, holey depth
-// frame stopped at 4.5 % where 2 % was asked), the rest may turn faces by up to 90 degrees:
-// still no flip, and the target the user asked for.
+// frame stopped at 4.5 % where 2 % was asked), the rest may turn faces by up to 90 degrees,
+// and none may turn its back on the surface its corners stand for (flips()).
 constexpr double kRelaxedMinCos = 0.0;
 // A region of the input whose normals sum to this fraction of their lengths is about flat.
 constexpr double kFlat = 0.5;
@@ -648,6 +648,8 @@ public:
         , p_(p)
         , stats_(stats)
     {
+        if (p.viewpoint)
+            viewpoint_ = *p.viewpoint - mesh.origin;
         const std::size_t n = mesh.vertex_count();
         // Coordinates about the centre, colors in units of the mean edge length.
         Vec3d lo = Vec3d::Constant(1e300), hi = -lo;
@@ -699,6 +701,7 @@ public:
         std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
         std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
+        std::size_t strict_collapses = 0; // made before the turn limit was relaxed
         while (live_faces > target && !list.empty())
         {
             ++pass;
@@ -763,7 +766,7 @@ public:
                 // Every collapse left turns a face too far for the strict limit: plan every
                 // edge again under the relaxed one.
                 min_cos_ = kRelaxedMinCos;
-                stats_.relaxed = true;
+                strict_collapses = stats_.collapses;
                 all.clear();
                 for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
                     if (!locked_[v] && fans_.count[v] > 0)
@@ -789,6 +792,7 @@ public:
             report(progress, "decimate", start - live_faces, start - target);
         }
         stats_.reached_target = target == 0 || live_faces <= target; // 0: max_error alone
+        stats_.relaxed = min_cos_ < kMinCos && stats_.collapses > strict_collapses;
     }
 
 private:
@@ -1389,6 +1393,11 @@ private:
                 const double len = before.norm() * after.norm();
                 if (!(len > 0.0) || before.dot(after) < min_cos_ * len)
                     return true;
+                // A face seen from the sensor stays seen from it.
+                if (viewpoint_ &&
+                    before.dot(*viewpoint_ - x[t[0]].cast<double>()) > 0.0 &&
+                    !(after.dot(*viewpoint_ - q[0].cast<double>()) > 0.0))
+                    return true;
                 // Turns add up over collapses: where the input surface the face's corners stand
                 // for is about flat (its normals sum to at least half their lengths), the face
                 // must also face its way. (Not where it folds: fringes, noise, sharp edges.)
@@ -1398,6 +1407,10 @@ private:
                 const Vec3d mean = region.head<3>();
                 if (mean.norm() >= kFlat * region[3] &&
                     after.dot(mean) < min_cos_ * after.norm() * mean.norm())
+                    return true;
+                // Past the strict limit, no face may turn its back on the surface it stands
+                // for, flat or not.
+                if (min_cos_ < kMinCos && !(after.dot(mean) > 0.0))
                     return true;
             }
         return false;
@@ -1473,6 +1486,7 @@ private:
     const DecimateParams& p_;
     DecimateStats& stats_;
     double min_cos_ = kMinCos; // how far a collapse may turn a face: kMinCos, then relaxed
+    std::optional<Vec3d> viewpoint_; // the mesh's local coordinates (DecimateParams::viewpoint)
     Vec3d centre_ = Vec3d::Zero();
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;
     bool boundary_ = false;

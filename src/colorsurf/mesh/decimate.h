@@ -10,6 +10,7 @@
 #include "colorsurf/core/tri_mesh.h"
 
 #include <cstdint>
+#include <optional>
 
 namespace colorsurf::mesh
 {
@@ -51,6 +52,10 @@ struct DecimateParams
     bool color_boundary = true;
     ColorMetric color_metric = ColorMetric::L1;
     double tau = 0.0; ///< 0: default_threshold(color_metric)
+    /// World position the mesh was seen from (a scan's sensor): no collapse turns a face that
+    /// faces it away from it. Unset: none. No parameter of a file (the step sets it for a scan
+    /// seen from its sensor, see pipeline::scan_viewpoint).
+    std::optional<Vec3d> viewpoint;
 };
 
 /// The fields of DecimateParams (core/params.h).
@@ -92,7 +97,7 @@ struct DecimateStats
     double max_error = 0.0;             ///< the largest error of a collapse made (a distance)
     bool reached_target = false;        ///< the face target was met (or no target was set)
     /// No collapse turning faces by at most 60 degrees was left before the face target: the
-    /// rest turned them by up to 90 (never a flip).
+    /// rest turned them by up to 90, none against the surface its corners stand for.
     bool relaxed = false;
 };
 

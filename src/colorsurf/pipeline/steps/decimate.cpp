@@ -4,6 +4,8 @@
 // way to its face budget: it meshes every point and decimates (issue 26).
 #include "colorsurf/mesh/decimate.h"
 
+#include "colorsurf/core/line_breaks.h"
+
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
@@ -27,7 +29,8 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
                              " faces on non-manifold edges kept as they are");
     if (s.relaxed)
         d.warnings.push_back("to reach the face target some collapses turned faces by up to 90 "
-                             "degrees (60 otherwise): look at the result where it is coarse");
+                             "degrees (60 otherwise; none against the surface they stand for): "
+                             "look at the result where it is coarse");
     if (!s.reached_target)
         d.warnings.push_back(
             "the face target was not reached: no collapse left that keeps the mesh manifold and "
@@ -36,6 +39,26 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
             " (" + std::to_string(s.rejected_flip) + " refused as they would flip a face, " +
             std::to_string(s.rejected_topology) + " by the link condition)");
     return d;
+}
+
+std::optional<Vec3d> scan_viewpoint(const ScanCloud& cloud, const TriMesh& mesh)
+{
+    const std::optional<Vec3d> sensor = sensor_position(cloud);
+    if (!sensor || mesh.face_count() == 0)
+        return std::nullopt;
+    const Vec3d eye = *sensor; // local coordinates, as the mesh's positions
+    double front = 0.0, all = 0.0;
+    for (const Face& f : mesh.faces)
+    {
+        const Vec3d a = mesh.positions[f[0]].cast<double>();
+        const Vec3d n = (mesh.positions[f[1]].cast<double>() - a)
+                            .cross(mesh.positions[f[2]].cast<double>() - a);
+        all += n.norm();
+        front += n.dot(eye - a) > 0.0 ? n.norm() : 0.0;
+    }
+    if (!(front >= kSeenShare * all))
+        return std::nullopt;
+    return eye + mesh.origin;
 }
 
 Step decimate_step()
@@ -63,8 +86,9 @@ Step decimate_step()
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const TriMesh input = *state.mesh;
-            DecimateReport d = decimate_against(*state.mesh, input,
-                                                params.as<mesh::DecimateParams>(), ctx.progress);
+            mesh::DecimateParams p = params.as<mesh::DecimateParams>();
+            p.viewpoint = scan_viewpoint(state.cloud, input);
+            DecimateReport d = decimate_against(*state.mesh, input, p, ctx.progress);
             cloud_from_mesh(state);
             const mesh::DecimateStats& s = d.result.stats;
             StepOutcome out;

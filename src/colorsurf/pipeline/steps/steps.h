@@ -5,6 +5,7 @@
 #include "colorsurf/pipeline/step.h"
 
 #include <initializer_list>
+#include <optional>
 
 namespace colorsurf::pipeline
 {
@@ -22,6 +23,11 @@ Step decimate_step();            ///< steps/decimate.cpp
 /// keeps a quarter of the full-resolution mesh's faces.
 inline constexpr double kDecimateRatio = 0.5;
 inline constexpr double kJobDecimateRatio = 0.25;
+/// A mesh is seen from its scan's sensor when at least this share of its area faces it.
+inline constexpr double kSeenShare = 0.9;
+/// The sensor a mesh of a scan was seen from, in world coordinates (DecimateParams::viewpoint):
+/// the cloud's sensor_position() when kSeenShare of the mesh's area faces it; none otherwise.
+std::optional<Vec3d> scan_viewpoint(const ScanCloud& cloud, const TriMesh& mesh);
 Step flip_normals_step();        ///< steps/flip_normals.cpp
 Step outliers_step();            ///< steps/outliers.cpp
 
