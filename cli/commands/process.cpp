@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <deque>
 #include <memory>
 
 namespace colorsurf::cli
@@ -35,8 +36,11 @@ void add_process(CLI::App& app, Context& ctx)
     struct Options
     {
         std::string in, outdir = "out", pipeline, formats = "ply";
-        std::uint32_t faces = 0;
-        double ratio = 0.0;
+        // The face budget: decimate's count and ratio targets as flags (their keys, help and
+        // limits from the step's fields).
+        pipeline::StepParams budget = pipeline::find_step("decimate")->job_defaults();
+        std::vector<ParamField> budget_fields;
+        std::deque<std::string> choices;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("IN", o->in, "Input scan (default: synthesize the built-in sample)");
@@ -44,13 +48,10 @@ void add_process(CLI::App& app, Context& ctx)
         ->capture_default_str();
     cmd->add_option("--pipeline", o->pipeline,
                     "JSON file choosing the steps and their parameters (see docs/PIPELINE.md)");
-    cmd->add_option("--faces", o->faces,
-                    "Face budget: decimate the full-resolution mesh to this many faces (default: "
-                    "a quarter of them; wins over the pipeline file's decimate target)")
-        ->check(CLI::Range(1u, 4'000'000'000u));
-    cmd->add_option("--ratio", o->ratio,
-                    "Face budget as a fraction of the full-resolution mesh's faces, in (0, 1]")
-        ->check(CLI::Range(1e-9, 1.0));
+    for (const ParamField& f : o->budget.fields())
+        if (f.info.target && (f.info.key == "faces" || f.info.key == "ratio"))
+            o->budget_fields.push_back(f);
+    add_param_flags(*cmd, o->budget_fields, o->choices); // --faces, --ratio
     cmd->add_option("--formats", o->formats,
                     "Mesh formats to write, comma-separated extensions: ply, glb, gltf, obj, stl, "
                     "off, wrl (OUTDIR/<name>_processed.<ext> each)")
@@ -86,15 +87,25 @@ void add_process(CLI::App& app, Context& ctx)
                 const io::MappedFile file(o->pipeline);
                 job_params = pipeline::parse_job_params(file.data(), o->pipeline);
             }
-            if (cmd->count("--faces") > 0 || cmd->count("--ratio") > 0)
+            auto typed = [&](const ParamInfo& info)
             {
-                // The budget typed wins over any target of the file or the defaults.
+                return std::any_of(o->budget_fields.begin(), o->budget_fields.end(),
+                                   [&](const ParamField& f) { return f.info.key == info.key; }) &&
+                       cmd->count(flag_of(info)) > 0;
+            };
+            if (std::any_of(o->budget_fields.begin(), o->budget_fields.end(),
+                            [&](const ParamField& f) { return typed(f.info); }))
+            {
+                // The budget typed wins over every target of the file or the defaults.
                 pipeline::StepConfig& d = job_params.step("decimate");
                 d.enabled = d.chosen = true;
-                auto& p = d.params.as<mesh::DecimateParams>();
-                p.faces = o->faces;
-                p.ratio = o->ratio;
-                p.max_error = 0.0;
+                const std::vector<ParamField> fields = d.params.fields();
+                for (const ParamField& from : o->budget_fields)
+                    if (typed(from.info))
+                        for (const ParamField& to : fields)
+                            if (to.info.key == from.info.key)
+                                assign_field(from, to);
+                drop_default_targets(fields, typed);
             }
             const std::filesystem::path dir(outdir);
             pipeline::Report report;

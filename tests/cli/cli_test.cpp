@@ -681,6 +681,11 @@ TEST(Cli, DecimateFacesIsTheTargetTypedAndNotHalfTheMesh)
     const auto half = nlohmann::json::parse(
         run("decimate " + q(dir / "m.ply") + " " + q(dir / "h.ply") + " --json", dir).out);
     EXPECT_EQ(half["params"]["ratio"].get<double>(), 0.5);
+    // A target typed as 0 is "none": the default stays.
+    const RunResult zero =
+        run("decimate " + q(dir / "m.ply") + " " + q(dir / "z.ply") + " --faces 0 --json", dir);
+    ASSERT_EQ(zero.exit_code, 0) << zero.err;
+    EXPECT_EQ(nlohmann::json::parse(zero.out)["params"]["ratio"].get<double>(), 0.5);
     EXPECT_NEAR(half["output_faces"].get<double>(), half["input_faces"].get<double>() / 2, 2.0);
     // process: --faces is the budget of the whole job, --formats its files.
     const RunResult p = run("process " + q(dir / "s.ply") + " -o " + q(dir / "out") +

@@ -165,18 +165,44 @@ std::vector<ParamField> param_fields(P& params)
     return out;
 }
 
+/// Copies the value of field `from` into field `to` (two views of one field of two structs).
+inline void assign_field(const ParamField& from, const ParamField& to)
+{
+    std::visit(
+        [&](const auto& src)
+        {
+            using R = std::decay_t<decltype(src)>;
+            if constexpr (std::is_same_v<R, ChoiceRef>)
+                std::get<ChoiceRef>(to.ref).set(src.get());
+            else
+                *std::get<R>(to.ref) = *src;
+        },
+        from.ref);
+}
+
 /// When `was_set` says the user set a target field (ParamInfo::target), every target field they
 /// did not set goes to 0 ("none"), so `--faces 20000` is not cut short by a default `ratio`.
 template <class WasSet>
 void drop_default_targets(const std::vector<ParamField>& fields, WasSet&& was_set)
 {
+    // A target typed as 0 ("none") sets nothing: the defaults stay.
+    auto set = [&](const ParamField& f)
+    {
+        if (!f.info.target || !was_set(f.info))
+            return false;
+        if (const auto* number = std::get_if<double*>(&f.ref))
+            return **number != 0.0;
+        if (const auto* count = std::get_if<std::uint32_t*>(&f.ref))
+            return **count != 0;
+        return true;
+    };
     bool any = false;
     for (const ParamField& f : fields)
-        any = any || (f.info.target && was_set(f.info));
+        any = any || set(f);
     if (!any)
         return;
     for (const ParamField& f : fields)
-        if (f.info.target && !was_set(f.info))
+        if (f.info.target && !set(f))
         {
             if (auto* const* number = std::get_if<double*>(&f.ref))
                 **number = 0.0;

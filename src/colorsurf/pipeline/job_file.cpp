@@ -21,7 +21,6 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                const std::filesystem::path& source)
 {
     std::vector<ParamField> fields = params.fields();
-    drop_default_targets(fields, [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
     auto fail = [&](const ParamInfo& info, const std::string& expected)
     {
         throw ParseError(source, 0,
@@ -86,6 +85,7 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
             },
             f->ref);
     }
+    drop_default_targets(fields, [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
 }
 
 } // namespace
