@@ -242,7 +242,7 @@ TEST(DepthFrame, SurfaceFitSpansNoJump)
     EXPECT_LT(r.extra["max_error"].get<double>(), 0.1);
     EXPECT_LT(r.extra["mean_error"].get<double>(), 0.01);
     // what is left out is said
-    EXPECT_LT(r.extra["skipped_points"].get<double>(), 0.5 * double(frame.size()));
+    EXPECT_LT(r.extra["skipped_points"].get<double>(), 0.15 * double(frame.size()));
 }
 
 // Issue 26: the face budget typed is the one met, on a noisy frame with hundreds of holes too

@@ -24,7 +24,27 @@ struct Contact
     double distance = std::numeric_limits<double>::infinity();
 };
 
-Contact contact(const ScanCloud& cloud, const Run& a, const Run& b)
+// Seen from a sensor (surface != nullptr), a pair of samples is measured across the ray in
+// spacings there (sampling_scale), and a pair seen edge-on is infinitely far: a step of a few
+// depth levels between rows is one surface, an occluding edge is none.
+struct Seen
+{
+    const SurfaceSteps* surface = nullptr;
+    const SamplingScale* scale = nullptr;
+
+    float distance(const Vec3f& a, const Vec3f& b) const
+    {
+        if (!surface)
+            return (a - b).norm();
+        const RayStep step = surface->split(a, b);
+        if (step.along > surface->allowed_along(a, b, step.across))
+            return std::numeric_limits<float>::infinity();
+        const float spacing = float(scale->at(0.5f * (a + b)));
+        return spacing > 0.0f ? step.across / spacing : step.across;
+    }
+};
+
+Contact contact(const ScanCloud& cloud, const Run& a, const Run& b, const Seen& seen)
 {
     Contact c;
     const Vec3f* pos = cloud.positions.data();
@@ -46,7 +66,7 @@ Contact contact(const ScanCloud& cloud, const Run& a, const Run& b)
                 const auto it = std::lower_bound(s + r.first, s + r.second, want);
                 return std::uint32_t(std::min<std::ptrdiff_t>(it - s, r.second - 1));
             };
-            d[n++] = (pos[at(a)] - pos[at(b)]).norm();
+            d[n++] = seen.distance(pos[at(a)], pos[at(b)]);
         }
     }
     else
@@ -61,7 +81,7 @@ Contact contact(const ScanCloud& cloud, const Run& a, const Run& b)
             for (std::uint32_t i = a.first; i < a.second; ++i)
                 if (const float q = (pos[i] - p).squaredNorm(); q < best)
                     best = q, at = i;
-            d[n++] = std::sqrt(best);
+            d[n++] = seen.surface ? seen.distance(pos[at], p) : std::sqrt(best);
             // Overlap: the nearest point is not an end of a (or a is that short).
             near += (at != a.first && at + 1 != a.second) || a.second - a.first <= 2;
         }
@@ -116,7 +136,11 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
         }
     }
 
-    // The contacts of each run with the runs of the line before, and the typical distance.
+    // The contacts of each run with the runs of the line before, and the typical distance (in
+    // spacings across the ray when the scan is seen from its sensor).
+    const std::optional<SurfaceSteps> surface = surface_steps(cloud);
+    const SamplingScale scale = sampling_scale(cloud);
+    const Seen seen{surface ? &*surface : nullptr, &scale};
     struct Link
     {
         std::size_t run; // in the line before
@@ -129,7 +153,8 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
         links[k].resize(runs[k].size());
         for (std::size_t j = 0; j < runs[k].size(); ++j)
             for (std::size_t i = 0; i < runs[k - 1].size(); ++i)
-                if (const Contact c = contact(cloud, runs[k - 1][i], runs[k][j]); c.overlap > 0.0)
+                if (const Contact c = contact(cloud, runs[k - 1][i], runs[k][j], seen);
+                    c.overlap > 0.0)
                 {
                     links[k][j].push_back({i, c});
                     distances.push_back(c.distance);
@@ -142,7 +167,9 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
                          distances.end());
         out.across = distances[distances.size() / 2];
     }
-    const double limit = kPatchJumpFactor * out.across;
+    // Seen from a sensor, kPatchJumpFactor spacings at the contact's range; else that many
+    // typical distances.
+    const double limit = kPatchJumpFactor * (surface ? 1.0 : out.across);
 
     // Patches, line by line: each run joins the patch of its best contact, if that patch is
     // still open for this line.

@@ -13,7 +13,9 @@ namespace colorsurf::fit
 {
 
 /// Runs of neighbouring lines further apart than this many times the scan's typical distance
-/// between neighbouring lines (the median over all pairs of runs) lie on different surfaces.
+/// between neighbouring lines (the median over all pairs of runs) lie on different surfaces;
+/// seen from a sensor (surface_steps), further apart across the ray than this many spacings
+/// there, or seen edge-on (a step no surface at up to kMaxIncidenceDeg makes).
 inline constexpr double kPatchJumpFactor = 3.0;
 
 /// In an organized scan the ends of a patch's runs lie within this share of its first run's
@@ -46,7 +48,8 @@ struct ScanPatches
     std::vector<ScanPatch> patches;  ///< in the order of their first line
     std::size_t skipped_points = 0;  ///< in runs or patches too small for a surface
     std::size_t skipped_patches = 0; ///< patches of fewer than min_runs runs
-    double across = 0.0;             ///< the typical distance between neighbouring lines
+    double across = 0.0; ///< the typical distance between neighbouring lines (seen from a
+                         ///< sensor: across the ray, in spacings)
 };
 
 /// \brief Splits a scan into patches (SPEC §6 beyond the thesis): each line is cut at its line
