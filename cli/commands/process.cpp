@@ -35,7 +35,7 @@ void add_process(CLI::App& app, Context& ctx)
         app.add_subcommand("process", "Run the whole workflow (no IN: the built-in sample)");
     struct Options
     {
-        std::string in, outdir = "out", pipeline, formats = "ply";
+        std::string in, outdir = "out", pipeline, formats = "ply", chain = "budget";
         // The face budget: decimate's count and ratio targets as flags (their keys, help and
         // limits from the step's fields).
         pipeline::StepParams budget = pipeline::find_step("decimate")->job_defaults();
@@ -52,6 +52,12 @@ void add_process(CLI::App& app, Context& ctx)
         if (f.info.target && (f.info.key == "faces" || f.info.key == "ratio"))
             o->budget_fields.push_back(f);
     add_param_flags(*cmd, o->budget_fields, o->choices); // --faces, --ratio
+    cmd->add_option("--chain", o->chain,
+                    "The steps before the pipeline file: budget (every point meshed, then "
+                    "decimated to --faces/--ratio) or thesis (smooth, chord simplification, "
+                    "mesh, mesh smoothing: SPEC 12)")
+        ->check(CLI::IsMember({"budget", "thesis"}))
+        ->capture_default_str();
     cmd->add_option("--formats", o->formats,
                     "Mesh formats to write, comma-separated extensions: ply, glb, gltf, obj, stl, "
                     "off, wrl (OUTDIR/<name>_processed.<ext> each)")
@@ -81,11 +87,12 @@ void add_process(CLI::App& app, Context& ctx)
             if (formats.empty())
                 throw CLI::ValidationError("--formats", "names no format");
             const std::string &in = o->in, &outdir = o->outdir;
-            pipeline::JobParams job_params;
+            pipeline::JobParams job_params =
+                o->chain == "thesis" ? pipeline::thesis_job() : pipeline::JobParams{};
             if (!o->pipeline.empty())
             {
                 const io::MappedFile file(o->pipeline);
-                job_params = pipeline::parse_job_params(file.data(), o->pipeline);
+                job_params = pipeline::parse_job_params(file.data(), o->pipeline, job_params);
             }
             auto typed = [&](const ParamInfo& info)
             {

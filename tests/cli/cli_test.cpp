@@ -699,6 +699,15 @@ TEST(Cli, DecimateFacesIsTheTargetTypedAndNotHalfTheMesh)
     const auto info =
         nlohmann::json::parse(run("info " + q(dir / "out" / "s_processed.glb") + " --json", dir).out);
     EXPECT_EQ(info["faces"], pj["output_faces"]);
+    const RunResult thesis =
+        run("process " + q(dir / "s.ply") + " -o " + q(dir / "t") + " --chain thesis --json", dir);
+    ASSERT_EQ(thesis.exit_code, 0) << thesis.err;
+    const auto thesis_json = nlohmann::json::parse(thesis.out);
+    std::vector<std::string> steps;
+    for (const auto& st : thesis_json["steps"])
+        steps.push_back(st["name"]);
+    EXPECT_THAT(steps, testing::IsSupersetOf({"simplify chord", "smooth mesh"}));
+    EXPECT_THAT(steps, testing::Not(testing::Contains("decimate")));
     EXPECT_EQ(run("process " + q(dir / "s.ply") + " -o " + q(dir / "o2") + " --formats xyz", dir)
                   .exit_code,
               1)

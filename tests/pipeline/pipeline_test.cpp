@@ -133,6 +133,27 @@ TEST(JobFile, ADecimateTargetReplacesTheDefaultRatio)
     EXPECT_EQ(d.params<mesh::DecimateParams>("decimate").ratio, pipeline::kJobDecimateRatio);
 }
 
+// SPEC 12's chain stays one flag away (process --chain thesis): smoothing, chord simplification,
+// the mesh and its smoothing, in that order, no decimation; a pipeline file goes on from it.
+TEST(RunJob, TheThesisChainRunsTheChapterSixSteps)
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 60;
+    sp.points_per_line = 150;
+    const auto sample = scan::synthesize(sp);
+    const JobResult job = run_job(sample.cloud, pipeline::thesis_job());
+    std::vector<std::string> names;
+    for (const auto& s : job.report.steps)
+        names.push_back(s.name);
+    EXPECT_EQ(names, (std::vector<std::string>{"delete broken lines", "despike", "smooth",
+                                               "simplify chord", "mesh", "smooth mesh"}));
+    EXPECT_LT(job.cloud.size(), sample.cloud.size() / 2) << "the chord simplification made it light";
+    const JobParams from =
+        parse_job_params(R"({"smooth_mesh": false})", "p.json", pipeline::thesis_job());
+    EXPECT_TRUE(from.enabled("simplify"));
+    EXPECT_FALSE(from.enabled("smooth_mesh") || from.enabled("decimate"));
+}
+
 TEST(JobFile, RejectsWhatItDoesNotKnow)
 {
     for (const char* text : {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/pipeline/job_file.h"
 
+#include <utility>
+
 #include "colorsurf/core/error.h"
 
 #include <algorithm>
@@ -90,7 +92,8 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
 
 } // namespace
 
-JobParams parse_job_params(std::string_view json, const std::filesystem::path& source)
+JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
+                           JobParams base)
 {
     nlohmann::json j;
     try
@@ -109,7 +112,7 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
     if (!j.is_object())
         throw ParseError(source, 1, "pipeline: expected a JSON object with one key per step");
 
-    JobParams p;
+    JobParams p = std::move(base);
     for (const auto& item : j.items())
     {
         // Named, not bound: lambdas below capture them (clang 14 cannot capture bindings).

@@ -21,7 +21,10 @@ namespace colorsurf::pipeline
 /// them. Scale parameters at 0 keep their data-derived defaults.
 /// \throws ParseError naming `source` (and the line for malformed JSON) for malformed JSON, an
 /// unknown step or parameter, a value of the wrong type or out of its limits.
-JobParams parse_job_params(std::string_view json, const std::filesystem::path& source);
+/// `base`: the switches and parameters of the steps the file leaves out (the default job, or
+/// another chain such as thesis_job()).
+JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
+                           JobParams base = {});
 
 /// The job's parameters in the pipeline-file form (what parse_job_params() reads back).
 nlohmann::json to_json(const JobParams& params);

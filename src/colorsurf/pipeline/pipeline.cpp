@@ -60,6 +60,15 @@ JobParams::JobParams()
         steps.push_back({&s, s.on_by_default, s.job_defaults ? s.job_defaults() : s.defaults()});
 }
 
+JobParams thesis_job()
+{
+    JobParams p;
+    for (const std::string_view key : {"smooth", "simplify", "smooth_mesh"})
+        p.enabled(key) = true;
+    p.enabled("decimate") = false;
+    return p;
+}
+
 StepConfig& JobParams::step(std::string_view key)
 {
     for (StepConfig& c : steps)

@@ -103,6 +103,13 @@ struct JobParams
     }
 };
 
+/// The chapter-6 chain as SPEC §12 and the thesis run it: delete broken lines → despike →
+/// smooth → chord simplification with color boundaries → triangulate → smooth the mesh (no
+/// decimation: the simplification made it light). `process --chain thesis`; the default job
+/// (JobParams{}) meshes every point and decimates instead, which measured closer to the input
+/// (docs/FIDELITY.md).
+JobParams thesis_job();
+
 struct JobResult
 {
     ScanCloud cloud;              ///< the processed points; with vertex normals when meshed
