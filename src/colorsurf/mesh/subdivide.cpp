@@ -35,13 +35,12 @@ namespace
 
 constexpr std::uint32_t kNone = VertexAdjacency::kNone;
 
-// The point of SPEC §9 on the curve through p1 and p2 that the unit normals n1, n2 describe
-// (Volino/Phong); the midpoint where the normals say nothing (parallel, opposite, or edge-on).
 // The curved point of edge (p1, p2) (SPEC §9, Volino/Phong), or its midpoint where the lift
-// would invent surface: the two ends' lifts disagree in sign (noisy normals: one end says the
-// surface bulges out, the other in), or, on an inner edge, the lift bends away from the edge's
-// own two faces (a convex edge, whose opposite corners lie below it, is lifted out, a concave one
-// in). `opposite` holds the edge's opposite corners (two on an inner edge).
+// would invent surface: the normals say nothing (parallel, opposite, or edge-on), the two ends'
+// lifts disagree in sign (noisy normals: one end says the surface bulges out, the other in), or
+// the lift bends away from the edge's own faces (a convex edge, whose opposite corners lie below
+// it, is lifted out, a concave one in); and no higher than the arc the normals' turn allows.
+// `opposite` holds the edge's opposite corners (two on an inner edge, one on a border).
 Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3f& n2,
                    std::span<const Vec3f> opposite)
 {
@@ -54,10 +53,12 @@ Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3
     if (!(sum.norm() > 1e-6) || !(na.norm() > 0.5) || !(nb.norm() > 0.5) || !(na.dot(nb) > 0.0))
         return mid.cast<float>();
     const Vec3d nq = sum.normalized();
-    const Vec3d base = mid + (a - mid).dot(nq) * nq; // p'
     const double chord = (a - b).norm();
+    // q_i = p'_i + h_i Nq from each end, p'_i = p + ((p_i - p) . Nq) Nq; the two p' lie
+    // symmetrically about the midpoint p, so q = (q1 + q2) / 2 = p + (h1 + h2) / 2 Nq.
     auto lift = [&](const Vec3d& end, const Vec3d& n)
     {
+        const Vec3d base = mid + (end - mid).dot(nq) * nq; // p'_i
         const Vec3d d = end - base;
         const double along = d.dot(n);
         if (!(std::abs(along) > 1e-12 * std::max(1.0, d.squaredNorm())))
@@ -71,25 +72,18 @@ Vec3f curved_point(const Vec3f& p1, const Vec3f& p2, const Vec3f& n1, const Vec3
     if (ha * hb < 0.0)
         return mid.cast<float>();
     double h = 0.5 * (ha + hb);
-    if (opposite.size() == 2)
-    {
-        const Vec3d c = opposite[0].cast<double>(), d = opposite[1].cast<double>();
-        const double below = (c - mid).dot(nq) + (d - mid).dot(nq);
-        if (h * below > 0.0) // lifted towards the side the faces bend to: away from them
-            return mid.cast<float>();
-        // No higher than an arc turning twice as much as the two faces do (vertex normals turn
-        // more than faces, by up to 1.5x on an icosahedron): the sagitta of a turn by 2 theta
-        // is chord/2 tan(theta/2).
-        const Vec3d f1 = (b - a).cross(c - a), f2 = (d - a).cross(b - a);
-        const double l = f1.norm() * f2.norm();
-        if (l > 0.0)
-        {
-            const double theta = std::acos(std::clamp(f1.dot(f2) / l, -1.0, 1.0));
-            const double cap = 0.5 * chord * std::tan(0.5 * std::min(theta, 0.5 * std::numbers::pi));
-            h = std::clamp(h, -cap, cap);
-        }
-    }
-    const Vec3d q = base + h * nq;
+    double below = 0.0;
+    for (const Vec3f& c : opposite)
+        below += (c.cast<double>() - mid).dot(nq);
+    if (h * below > 0.0) // lifted towards the side the faces bend to: away from them
+        return mid.cast<float>();
+    // No higher than the circular arc whose end tangents turn as the two normals do: its
+    // sagitta is chord/2 tan(alpha/4), alpha the angle between them (on a sphere, exactly the
+    // lift); an edge tilted against nearly parallel normals (noise) is no curvature.
+    const double alpha = std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0));
+    const double cap = 0.5 * chord * std::tan(0.25 * alpha);
+    h = std::clamp(h, -cap, cap);
+    const Vec3d q = mid + h * nq;
     return q.allFinite() ? q.cast<float>() : mid.cast<float>();
 }
 
@@ -169,12 +163,11 @@ void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, bool 
                 {
                     std::array<Vec3f, 2> opposite;
                     std::size_t corners = 0;
-                    if (adj.faces_on_edge[edge_slot[e]] == 2)
-                    {
-                        opposite = {mesh.positions[adj.opposite[2 * edge_slot[e]]],
-                                    mesh.positions[adj.opposite[2 * edge_slot[e] + 1]]};
-                        corners = 2;
-                    }
+                    const std::size_t slot = edge_slot[e];
+                    if (adj.faces_on_edge[slot] <= 2)
+                        for (std::size_t k = 0; k < adj.faces_on_edge[slot]; ++k)
+                            if (const std::uint32_t c = adj.opposite[2 * slot + k]; c != kNone)
+                                opposite[corners++] = mesh.positions[c];
                     out.positions[v] = curved_point(pa, pb, normals[a], normals[b],
                                                     std::span(opposite.data(), corners));
                 }
