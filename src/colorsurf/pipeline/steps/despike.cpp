@@ -16,8 +16,10 @@ Step despike_step()
                    "more than --max-angle AND stands higher than --max-height off the chord from "
                    "the last kept point to the point after the run, AND the line comes back "
                    "there. The default height follows the data where each point is: 3 x the "
-                   "local spacing (grows with range in a scanner's frame) and 6 x the line's own "
-                   "noise around it (range noise, depth-quantization steps), whichever is larger.",
+                   "local spacing (grows with range in a scanner's frame), 6 x the line's own "
+                   "noise around it (range noise, depth-quantization steps) and, seen from a "
+                   "sensor, 2 x the typical depth step at that range (one disparity level), "
+                   "whichever is largest.",
         .defaults = [] { return StepParams(scan::SpikeParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
