@@ -322,15 +322,17 @@ TEST(DepthFrame, WalkCoversWhatGridCellsCover)
 // Issue 9: despike tells depth-quantization steps and range noise from spikes.
 TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
 {
-    for (const std::uint64_t seed : {1u, 2u, 3u})
+    for (const std::uint64_t seed : {1u, 2u, 3u, 4u})
     {
-        // seed 3: a clean frame (no noise, no quantization), where only spikes stand out
+        // seed 3: a clean frame (no noise, no quantization), where only spikes stand out;
+        // seed 4: quantization twice as coarse (a level is 7.4 cm at 3.6 m, 12 spacings)
         const scan::SynthResult frame = scan::synthesize_depth_frame(
-            seed == 3 ? scan::DepthFrameParams{.noise = 0.0,
-                                               .quantization = 0.0,
-                                               .spike_rate = 0.005,
-                                               .seed = seed}
-                      : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
+            seed == 3   ? scan::DepthFrameParams{.noise = 0.0,
+                                                 .quantization = 0.0,
+                                                 .spike_rate = 0.005,
+                                                 .seed = seed}
+            : seed == 4 ? scan::DepthFrameParams{.quantization = 2.0, .spike_rate = 0.005, .seed = seed}
+                        : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
         const scan::SpikeResult r = scan::remove_spikes(frame.cloud);
         std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
         for (std::size_t i = 0; i < frame.cloud.size(); ++i)

@@ -92,7 +92,7 @@ inline constexpr double kDepthNoiseLevels = 2.0;
 /// The typical depth step is this quantile of |second difference| of the range along the lines
 /// (those below a tenth of the step counted as 0), at most kDepthNoiseMaxSpacings spacings.
 inline constexpr double kDepthNoiseQuantile = 0.95;
-inline constexpr double kDepthNoiseMaxSpacings = 5.0;
+inline constexpr double kDepthNoiseMaxSpacings = 10.0;
 /// A scanner sees every point within this angle of the points' mean direction from it (a
 /// sensor's field of view); a guessed scanner that sees them all round is none for SurfaceSteps.
 inline constexpr double kMaxViewAngleDeg = 75.0;
