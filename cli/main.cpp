@@ -2,6 +2,7 @@
 // colorsurf: the command-line front. Exit codes (DESIGN.md): 0 done, 1 usage error,
 // 2 bad input, 3 internal error.
 #include "colorsurf/core/error.h"
+#include "colorsurf/io/file.h"
 #include "common.h"
 
 #include <cstdlib>
@@ -92,6 +93,8 @@ int main(int argc, char** argv)
     app.parse_complete_callback(
         [&]
         {
+            // Every output of every command is checked against every file it read.
+            io::protect_inputs(!ctx.in_place);
             if (ctx.threads > 0)
                 threads = std::make_unique<tbb::global_control>(
                     tbb::global_control::max_allowed_parallelism,

@@ -15,6 +15,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -536,6 +538,143 @@ TEST(AdversarialOutputs, AProcessWhoseReportCannotBeWrittenLeavesNoNewMesh)
     for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir / "out"))
         ++entries;
     EXPECT_EQ(entries, 1u) << "only the directory that was there: no temporary left";
+}
+
+// Issue 27: no output replaces an input, a device or another output of the same command, by
+// any name or link: checked where every output is written (io::AtomicWriter), not per command.
+TEST(AdversarialOutputs, NoOutputReplacesAnInputADeviceOrAnotherOutput)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        test::run_cli("synth " + quoted(dir / "s.ply") + " --lines 20 --points-per-line 40 -q", dir)
+            .exit_code,
+        0);
+    const std::string scan = test::read_file(dir / "s.ply");
+    auto unchanged = [&] { EXPECT_EQ(test::read_file(dir / "s.ply"), scan); };
+
+    // camera IN IN: the camera JSON in the scan's place
+    auto r = test::run_cli("camera " + quoted(dir / "s.ply") + " " + quoted(dir / "s.ply"), dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("refusing to overwrite the input"));
+    unchanged();
+
+    // process -o o --pipeline o/report.json: the report in the pipeline file's place; and a
+    // report.json that links to the input scan
+    std::filesystem::create_directories(dir / "o");
+    test::write_file(dir / "o" / "report.json", "{}");
+    r = test::run_cli("process " + quoted(dir / "s.ply") + " -o " + quoted(dir / "o") +
+                          " --pipeline " + quoted(dir / "o" / "report.json"),
+                      dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("refusing to overwrite the input"));
+    EXPECT_EQ(test::read_file(dir / "o" / "report.json"), "{}");
+    EXPECT_FALSE(std::filesystem::exists(dir / "o" / "s_processed.ply")) << "none or all";
+    std::filesystem::create_directories(dir / "p");
+    std::filesystem::create_symlink(dir / "s.ply", dir / "p" / "report.json");
+    r = test::run_cli("process " + quoted(dir / "s.ply") + " -o " + quoted(dir / "p"), dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    unchanged();
+
+    // synth OUT --truth OUT, directly or through a link: one file for two outputs
+    std::filesystem::create_symlink("t.ply", dir / "t_link.json");
+    for (const char* truth : {"t.ply", "t_link.json"})
+    {
+        r = test::run_cli("synth " + quoted(dir / "t.ply") + " --truth " + quoted(dir / truth), dir);
+        EXPECT_EQ(r.exit_code, 2) << truth << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("name the same file")) << truth;
+        EXPECT_FALSE(std::filesystem::exists(dir / "t.ply")) << truth;
+    }
+
+    // a FIFO (or a link to one) in the output's place is not renamed over
+    ASSERT_EQ(::mkfifo((dir / "fifo.ply").c_str(), 0600), 0);
+    std::filesystem::create_symlink("fifo.ply", dir / "fifo_link.ply");
+    for (const char* out : {"fifo.ply", "fifo_link.ply"})
+    {
+        r = test::run_cli("convert " + quoted(dir / "s.ply") + " " + quoted(dir / out), dir);
+        EXPECT_EQ(r.exit_code, 2) << out << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("not a regular file")) << out;
+        struct stat st
+        {
+        };
+        ASSERT_EQ(::stat((dir / "fifo.ply").c_str(), &st), 0);
+        EXPECT_TRUE(S_ISFIFO(st.st_mode)) << out;
+    }
+    // --in-place still replaces the input when asked
+    r = test::run_cli("convert " + quoted(dir / "s.ply") + " " + quoted(dir / "s.ply") +
+                          " --in-place --encoding ascii",
+                      dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+// Issue 27: concurrent writers into one place: each group (a scan and its truth) lands whole,
+// from one writer, never a scan of one run beside the truth of another. A group renames its
+// files under an exclusive lock on their folder: while another holds it, nothing lands.
+TEST(AdversarialOutputs, ConcurrentGroupsNeverMix)
+{
+    test::TempDir dir;
+    {
+        const int folder = ::open(dir.path().c_str(), O_RDONLY | O_DIRECTORY);
+        ASSERT_GE(folder, 0);
+        ASSERT_EQ(::flock(folder, LOCK_EX), 0);
+        const pid_t pid = ::fork();
+        ASSERT_GE(pid, 0);
+        if (pid == 0)
+        {
+            ::close(folder); // the child's copy of the descriptor would hold the lock too
+            const auto r = test::run_cli("synth " + quoted(dir / "g.ply") + " --truth " +
+                                             quoted(dir / "g.json") + " -q",
+                                         dir);
+            ::_exit(r.exit_code);
+        }
+        ::usleep(1'500'000); // the writer has long finished its files by now, and waits
+        EXPECT_FALSE(std::filesystem::exists(dir / "g.ply") ||
+                     std::filesystem::exists(dir / "g.json"))
+            << "a group landed while another writer held the folder";
+        ::flock(folder, LOCK_UN);
+        ::close(folder);
+        int status = 0;
+        ::waitpid(pid, &status, 0);
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+        EXPECT_TRUE(std::filesystem::exists(dir / "g.ply") &&
+                    std::filesystem::exists(dir / "g.json"));
+    }
+    for (int round = 0; round < 3; ++round)
+    {
+        std::vector<pid_t> children;
+        for (int seed = 1; seed <= 4; ++seed)
+        {
+            const pid_t pid = ::fork();
+            ASSERT_GE(pid, 0);
+            if (pid == 0)
+            {
+                const auto r = test::run_cli("synth " + quoted(dir / "t.ply") + " --truth " +
+                                                 quoted(dir / "t.json") +
+                                                 " --lines 30 --points-per-line 60 --seed " +
+                                                 std::to_string(seed) + " -q",
+                                             dir);
+                ::_exit(r.exit_code);
+            }
+            children.push_back(pid);
+        }
+        for (const pid_t pid : children)
+        {
+            int status = 0;
+            ::waitpid(pid, &status, 0);
+            EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+        }
+        // The truth names its seed; the scan must be that seed's.
+        const auto truth = nlohmann::json::parse(test::read_file(dir / "t.json"));
+        const auto seed = truth["params"]["seed"].get<int>();
+        ASSERT_EQ(test::run_cli("synth " + quoted(dir / "ref.ply") +
+                                    " --lines 30 --points-per-line 60 --seed " +
+                                    std::to_string(seed) + " -q",
+                                dir)
+                      .exit_code,
+                  0);
+        EXPECT_EQ(test::read_file(dir / "t.ply"), test::read_file(dir / "ref.ply"))
+            << "round " << round << ": the scan is not from the truth's writer (seed " << seed
+            << ")";
+    }
 }
 
 } // namespace adversarial

@@ -401,19 +401,31 @@ TEST(CommitGroup, CommitsEveryFileTogetherOrNone)
     EXPECT_EQ(test::read_file(dir / "b.txt"), "new b");
     EXPECT_EQ(files_in(dir.path()), 2u);
 
-    // A target that cannot be replaced stops the group before anything is renamed.
+    // A target that cannot be replaced stops the group before anything is renamed (a directory
+    // in its place: refused when its writer opens, before any byte is written).
     std::filesystem::create_directory(dir / "c.json");
     {
         io::CommitGroup group;
         io::AtomicWriter b(dir / "b.txt");
         b.write("newest b");
         b.commit();
-        io::AtomicWriter c(dir / "c.json");
-        c.write("{}");
-        c.commit();
-        EXPECT_THAT([&] { group.commit(); },
+        EXPECT_THAT([&] { io::AtomicWriter c(dir / "c.json"); },
                     ThrowsMessage<IoError>(HasSubstr("c.json: a directory is in its place")));
     }
+    // Two outputs of one group naming one file (one of them through a link): refused whole.
+    std::filesystem::create_symlink("b.txt", dir / "link.txt");
+    {
+        io::CommitGroup group;
+        io::AtomicWriter b(dir / "b.txt");
+        b.write("one");
+        b.commit();
+        io::AtomicWriter l(dir / "link.txt");
+        l.write("two");
+        l.commit();
+        EXPECT_THAT([&] { group.commit(); },
+                    ThrowsMessage<IoError>(HasSubstr("two outputs of one command name the same")));
+    }
+    std::filesystem::remove(dir / "link.txt");
     EXPECT_EQ(test::read_file(dir / "b.txt"), "new b");
     EXPECT_EQ(files_in(dir.path()), 3u);
 }

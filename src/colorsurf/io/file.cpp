@@ -10,13 +10,17 @@
 #include <csignal>
 #include <cstdint>
 #include <cstring>
+#include <algorithm>
 #include <fcntl.h>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
+#include <vector>
 
 namespace colorsurf::io
 {
@@ -153,6 +157,45 @@ std::string read_unsized(int fd, const std::filesystem::path& path)
 
 } // namespace
 
+namespace
+{
+
+// The files this process has read (MappedFile), by device and inode, while protect_inputs().
+struct Inputs
+{
+    std::mutex mutex;
+    std::atomic<bool> on{false};
+    std::vector<std::pair<std::pair<dev_t, ino_t>, std::string>> files;
+};
+
+Inputs& inputs()
+{
+    static Inputs g;
+    return g;
+}
+
+void remember_input(const struct stat& st, const std::filesystem::path& path)
+{
+    Inputs& in = inputs();
+    const std::lock_guard lock(in.mutex);
+    in.files.push_back({{st.st_dev, st.st_ino}, path.string()});
+}
+
+// The input `st` is, or nullptr.
+const std::string* input_named(const struct stat& st)
+{
+    Inputs& in = inputs();
+    if (!in.on.load(std::memory_order_relaxed))
+        return nullptr;
+    const std::lock_guard lock(in.mutex);
+    for (const auto& [id, path] : in.files)
+        if (id.first == st.st_dev && id.second == st.st_ino)
+            return &path;
+    return nullptr;
+}
+
+} // namespace
+
 MappedFile::MappedFile(const std::filesystem::path& path)
     : path_(path)
 {
@@ -175,6 +218,7 @@ MappedFile::MappedFile(const std::filesystem::path& path)
         throw IoError("cannot read " + path.string() + ": it is " + file_kind(st.st_mode) +
                       ", not a regular file");
     }
+    remember_input(st, path);
     size_ = static_cast<std::size_t>(st.st_size);
     if (size_ == 0)
     {
@@ -376,9 +420,31 @@ thread_local CommitGroup* t_group = nullptr;
 
 } // namespace
 
+void protect_inputs(bool on)
+{
+    inputs().on.store(on, std::memory_order_relaxed);
+}
+
 AtomicWriter::AtomicWriter(const std::filesystem::path& target)
     : target_(resolve_links(target))
 {
+    // What the rename would replace, checked before anything is written.
+    struct stat existing
+    {
+    };
+    if (::stat(target_.c_str(), &existing) == 0)
+    {
+        if (S_ISDIR(existing.st_mode))
+            throw IoError("cannot write " + target.string() +
+                          ": a directory is in its place (nothing was written)");
+        if (!S_ISREG(existing.st_mode))
+            throw IoError("refusing to replace " + target.string() + ": it is " +
+                          file_kind(existing.st_mode) +
+                          ", not a regular file (nothing was written)");
+        if (const std::string* input = input_named(existing))
+            throw IoError("refusing to overwrite the input " + *input + " with " +
+                          target.string() + " (write elsewhere, or pass --in-place)");
+    }
     static std::atomic<unsigned> counter{0};
     const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
     const std::string prefix = temp_prefix(target_);
@@ -519,13 +585,45 @@ CommitGroup::~CommitGroup()
 void CommitGroup::commit()
 {
     t_group = nullptr;
-    for (const Finished& f : finished_)
+    for (std::size_t i = 0; i < finished_.size(); ++i)
     {
+        const Finished& f = finished_[i];
         std::error_code ec;
         if (std::filesystem::is_directory(f.target, ec))
             throw IoError("cannot write " + f.target.string() +
                           ": a directory is in its place (nothing was written)");
+        for (std::size_t j = 0; j < i; ++j)
+            if (finished_[j].target == f.target ||
+                std::filesystem::equivalent(finished_[j].target, f.target, ec))
+                throw IoError("two outputs of one command name the same file, " +
+                              f.target.string() + " (nothing was written)");
     }
+    // Each target's folder locked, in one order (no two groups wait for each other): another
+    // process's group renames before or after this one's, never between.
+    std::vector<std::filesystem::path> folders;
+    for (const Finished& f : finished_)
+        folders.push_back(f.target.has_parent_path() ? f.target.parent_path()
+                                                     : std::filesystem::path("."));
+    std::sort(folders.begin(), folders.end());
+    folders.erase(std::unique(folders.begin(), folders.end()), folders.end());
+    std::vector<int> locks;
+    for (const std::filesystem::path& folder : folders)
+        if (const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); fd >= 0)
+        {
+            while (::flock(fd, LOCK_EX) != 0 && errno == EINTR)
+            {
+            }
+            locks.push_back(fd);
+        }
+    struct Unlock
+    {
+        std::vector<int>& fds;
+        ~Unlock()
+        {
+            for (const int fd : fds)
+                ::close(fd); // releases the lock
+        }
+    } unlock{locks};
     committed_ = true;
     std::string failed;
     for (const Finished& f : finished_)

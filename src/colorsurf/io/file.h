@@ -41,6 +41,12 @@ private:
     int guard_ = -1;   // slot in the SIGBUS guard's table, -1 = none
 };
 
+/// While on (a command line tool turns it on; off by default), no AtomicWriter replaces a file
+/// this process has read through MappedFile (an input, a pipeline file), whatever name or link
+/// reaches it: the one place every output of every command is checked against every input.
+/// `--in-place` turns it off.
+void protect_inputs(bool on);
+
 /// Writes a file under a temporary name beside the target and renames it over the target in
 /// commit(), so a reader never sees a partial file and a failed write leaves nothing behind.
 /// Output is buffered; every failure (disk full included) throws IoError naming the target.
@@ -48,6 +54,9 @@ private:
 /// - A target that is a symbolic link is written through it: the link stays, the file it
 ///   points to is replaced. An existing target keeps its permission bits; a new one gets
 ///   0666 less the umask, as any tool's output.
+/// - An existing target that is not a regular file (a device, a FIFO, a socket; named or
+///   through a link) is refused, as is an input while protect_inputs() is on: IoError from the
+///   constructor, before anything is written.
 /// - The temporary file is removed on SIGINT, SIGTERM, SIGHUP and SIGQUIT (the signal then
 ///   does what it would have done). One left by a killed process (SIGKILL) is removed by the
 ///   next write of the same target once that process is gone.
@@ -90,8 +99,10 @@ private:
 
 /// All the outputs of one command committed together or none: while a group is open on this
 /// thread, AtomicWriter::commit() writes and syncs its file but leaves it under its temporary
-/// name; commit() renames every file over its target (after checking that each can be), and a
-/// group destroyed without commit() removes them all. Groups do not nest.
+/// name; commit() renames every file over its target (after checking that each can be, and
+/// that no two name the same file), holding an exclusive lock (flock) on each target's folder
+/// meanwhile, so that two processes committing groups into one folder never interleave their
+/// renames; a group destroyed without commit() removes them all. Groups do not nest.
 class CommitGroup
 {
 public:
