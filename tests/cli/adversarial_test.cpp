@@ -606,6 +606,38 @@ TEST(AdversarialOutputs, NoOutputReplacesAnInputADeviceOrAnotherOutput)
     EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
+// Issue 27: `simplify --method height --step 1e-7` never ended, 1e-3 made 1,600 times the
+// points: refused naming the flag (also from a pipeline file), or never more points.
+TEST(AdversarialOutputs, AHeightStepFinerThanTheCoordinatesIsRefusedAndNoneMakesPoints)
+{
+    test::TempDir dir;
+    ASSERT_EQ(test::run_cli("synth " + quoted(dir / "t.ply") +
+                                " --mode translating --lines 30 --points-per-line 60 -q",
+                            dir)
+                  .exit_code,
+              0);
+    for (const char* step : {"1e-7", "1e-12"})
+    {
+        const auto r = test::run_cli("simplify " + quoted(dir / "t.ply") + " " +
+                                         quoted(dir / "o.ply") + " --method height --step " + step,
+                                     dir);
+        EXPECT_EQ(r.exit_code, 2) << step << ": " << r.err;
+        EXPECT_THAT(r.err, HasSubstr("--step")) << step;
+    }
+    test::write_file(dir / "p.json", R"({"simplify": {"method": "height", "step": 1e-9}})");
+    const auto job = test::run_cli("process " + quoted(dir / "t.ply") + " -o " +
+                                       quoted(dir / "out") + " --pipeline " + quoted(dir / "p.json"),
+                                   dir);
+    EXPECT_EQ(job.exit_code, 2) << job.err;
+    EXPECT_THAT(job.err, HasSubstr("simplify.step"));
+    const auto fine = test::run_cli("simplify " + quoted(dir / "t.ply") + " " +
+                                        quoted(dir / "o.ply") + " --method height --step 1e-3 --json",
+                                    dir);
+    ASSERT_EQ(fine.exit_code, 0) << fine.err;
+    const auto j = nlohmann::json::parse(fine.out);
+    EXPECT_LE(j["output_points"].get<std::size_t>(), j["input_points"].get<std::size_t>());
+}
+
 // Issue 27: concurrent writers into one place: each group (a scan and its truth) lands whole,
 // from one writer, never a scan of one run beside the truth of another. A group renames its
 // files under an exclusive lock on their folder: while another holds it, nothing lands.

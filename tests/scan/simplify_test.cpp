@@ -342,6 +342,26 @@ TEST(SimplifyHeight, StepsOfTAlongTheChordAndSyntheticPointsInGaps)
     }
 }
 
+// Issue 27: a step far finer than the spacing filled every gap between samples (1,800 points
+// "simplified" into 2,952,900) or never ended; a simplifier never returns more points than it
+// was given, and a step below what the coordinates resolve is refused.
+TEST(SimplifyHeight, NeverMorePointsThanGivenAndNoStepFinerThanTheCoordinates)
+{
+    const ScanCloud cloud = translating_line(
+        100, [](double x) { return 5.0 * std::sin(0.05 * x); },
+        [](double) { return Rgb8{100, 100, 100}; }, {30, 60});
+    for (const double step : {1e-3, 0.1, 0.9, 3.0, 40.0})
+    {
+        const HeightResult r = simplify_height(cloud, {.step = step});
+        EXPECT_LE(r.cloud.size(), cloud.size()) << "step " << step;
+        EXPECT_EQ(r.cloud.positions.back(), cloud.positions.back()) << "step " << step;
+    }
+    const double finest = finest_step(cloud);
+    ASSERT_GT(finest, 0.0);
+    EXPECT_THAT([&] { (void)simplify_height(cloud, {.step = 0.5 * finest}); },
+                testing::ThrowsMessage<InvalidInput>(testing::HasSubstr("HeightParams.step")));
+}
+
 TEST(SimplifyHeight, KeepsColorBoundariesAndEveryChannel)
 {
     for (const ScanMode mode : test::kScanModes)

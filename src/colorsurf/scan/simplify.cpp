@@ -495,6 +495,10 @@ void height_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, doub
     emit.copy(b);
     std::size_t a = b; // the last real point kept
     double xc = 0.0;   // x of the current point: a, or a point inserted after it
+    // Points inserted, and real points passed over: an insertion needs a point passed over
+    // before it, so a line never comes out with more points than it went in (a step finer than
+    // the spacing would fill every gap between samples).
+    std::size_t inserted = 0, passed = 0;
     while (a < e - 1)
     {
         // The point nearest to xc + T within 2T; never past a forced point or the line's end.
@@ -521,10 +525,16 @@ void height_line(const ScanCloud& cloud, const Mask& forced, std::size_t k, doub
             // which the thesis writes for the midpoint; a step of T keeps the spacing even).
             const double xa = x(a), xr = x(a + 1);
             const double xs = xc + step;
-            emit.lerp(a, a + 1, (xs - xa) / (xr - xa));
-            xc = xs;
-            continue;
+            if (inserted < passed && xs > xc && xs < xr)
+            {
+                emit.lerp(a, a + 1, (xs - xa) / (xr - xa));
+                xc = xs;
+                ++inserted;
+                continue;
+            }
+            best = a + 1; // no room for another point, or no progress: the next real one
         }
+        passed += best - a - 1;
         emit.copy(best);
         a = best;
         xc = x(best);
@@ -856,10 +866,22 @@ Keep simplify_spatial(const ScanCloud& cloud, const SpatialParams& params, const
     return keep;
 }
 
+double finest_step(const ScanCloud& cloud)
+{
+    if (cloud.empty())
+        return 0.0;
+    const BBox box = bounding_box(cloud);
+    return 1e-6 * (box.max - box.min).norm();
+}
+
 HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params,
                              const Progress* progress)
 {
     check_scale(params.step, "HeightParams.step");
+    if (params.step > 0.0 && params.step < finest_step(cloud))
+        throw InvalidInput("HeightParams.step " + readable_number(params.step) +
+                           " is below what the coordinates resolve (" +
+                           readable_number(finest_step(cloud)) + ")");
     const Mask forced = forced_points(cloud, params.color);
     const double spacing = median_spacing(cloud);
     const double step = params.step > 0.0 ? params.step : kHeightSpacingFactor * spacing;

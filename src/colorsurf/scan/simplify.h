@@ -62,6 +62,10 @@ struct SpatialParams
 [[nodiscard]] Keep simplify_spatial(const ScanCloud& cloud, const SpatialParams& params = {},
                                     const Progress* progress = nullptr);
 
+/// The finest step a simplifier takes: a millionth of the scan's bounding-box diagonal (float
+/// coordinates resolve about 6e-8 of it); 0 for a scan of one point.
+double finest_step(const ScanCloud& cloud);
+
 struct HeightParams
 {
     double step = 0.0; ///< T along the line's chord direction, finite, >= 0; 0 = 3 s
@@ -81,8 +85,10 @@ struct HeightResult
 /// points up to x_n + 2T, never passing a color-boundary point or the line's end. When no point
 /// lies within 2T, a point is inserted at x_n + T on the segment to the next real point: every
 /// channel interpolated linearly (position, color rounded, intensity, normal renormalized;
-/// sample_index of the nearer end), marked in `synthetic`. The thesis' eq. 3.5 inserts the
-/// midpoint and keeps y; stepping by T keeps the spacing even across wide gaps. Meant for
+/// sample_index of the nearer end), marked in `synthetic`, as long as the line has passed over
+/// more real points than it has inserted (so no line grows: a step finer than the spacing makes
+/// no points) and the insertion moves on (else the next real point is kept). The thesis' eq. 3.5
+/// inserts the midpoint and keeps y; stepping by T keeps the spacing even across wide gaps. Meant for
 /// translating scans, where x is the scan direction; it runs on any lines, looking at most
 /// 64 + 16 ⌈T / s⌉ points ahead per step (never the limit on a scan line; it keeps an
 /// unorganized cloud from taking quadratic time).
