@@ -30,10 +30,10 @@ int main(int argc, char** argv)
             indices.insert(indices.end(), f.begin(), f.end());
         std::vector<unsigned int> out(indices.size());
         float error = 0.0f;
-        const std::size_t count = meshopt_simplify(
-            out.data(), indices.data(), indices.size(), m.positions.data()->data(),
-            m.vertex_count(), sizeof(Vec3f), 3 * target, FLT_MAX, meshopt_SimplifyLockBorder,
-            &error);
+        const std::size_t count =
+            meshopt_simplify(out.data(), indices.data(), indices.size(), m.positions.data()->data(),
+                             m.vertex_count(), sizeof(Vec3f), 3 * target, FLT_MAX,
+                             meshopt_SimplifyLockBorder, &error);
         m.faces.resize(count / 3);
         for (std::size_t i = 0; i < m.faces.size(); ++i)
             m.faces[i] = {out[3 * i], out[3 * i + 1], out[3 * i + 2]};

@@ -121,19 +121,18 @@ void add_delete(CLI::App& app, Context& ctx)
                     Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5])};
             else
                 params.select = o->component;
-            run_scan_step(ctx, "delete", o->in, o->out,
-                          [&](const ScanCloud& cloud)
-                          {
-                              const ProgressBar bar(ctx);
-                              pipeline::JobState state{cloud, {}};
-                              auto [outcome, ms] = pipeline::timed(
-                                  [&]
-                                  { return pipeline::delete_points(state, params, bar.get()); });
-                              for (const std::string& w : outcome.warnings)
-                                  ctx.diagnostics.warn(o->in + ": " + w);
-                              return StepOutput{std::move(state.cloud), outcome.params,
-                                                outcome.extra, ms};
-                          });
+            run_scan_step(
+                ctx, "delete", o->in, o->out,
+                [&](const ScanCloud& cloud)
+                {
+                    const ProgressBar bar(ctx);
+                    pipeline::JobState state{cloud, {}};
+                    auto [outcome, ms] = pipeline::timed(
+                        [&] { return pipeline::delete_points(state, params, bar.get()); });
+                    for (const std::string& w : outcome.warnings)
+                        ctx.diagnostics.warn(o->in + ": " + w);
+                    return StepOutput{std::move(state.cloud), outcome.params, outcome.extra, ms};
+                });
         });
 }
 

@@ -7,8 +7,8 @@
 #include "colorsurf/pipeline/pipeline.h"
 
 #include <algorithm>
-#include <fmt/format.h>
 #include <deque>
+#include <fmt/format.h>
 #include <memory>
 
 namespace colorsurf::cli
@@ -187,7 +187,8 @@ void add_process(CLI::App& app, Context& ctx)
                         write_output(cloud, job.faces, path, input, ctx);
                         return true;
                     });
-                report.steps.push_back(step("write " + ext.substr(1), cloud.size(), cloud.size(), pms));
+                report.steps.push_back(
+                    step("write " + ext.substr(1), cloud.size(), cloud.size(), pms));
                 report.steps.back().input_faces = report.steps.back().output_faces =
                     job.faces.size();
                 report.steps.back().extra = {{"file", path.string()}};
@@ -233,8 +234,7 @@ void add_process(CLI::App& app, Context& ctx)
             text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json\n",
                                 job.faces.empty() ? counted(cloud.line_count(), "scan line")
                                                   : counted(cloud.size(), "point"),
-                                counted(job.faces.size(), "triangle"), meshes, fitted_file,
-                                outdir);
+                                counted(job.faces.size(), "triangle"), meshes, fitted_file, outdir);
             finish(ctx, j, text);
         });
 }

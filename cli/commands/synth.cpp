@@ -86,9 +86,9 @@ void add_synth(CLI::App& app, Context& ctx)
             static constexpr std::array kScanFlags{
                 "--object",       "--lines",    "--points-per-line", "--size",
                 "--spike-height", "--platform", "--broken-lines"};
-            static constexpr std::array kDepthFlags{"--width",        "--height",   "--fov",
-                                                    "--quantization", "--dropouts", "--no-shadow",
-                                                    "--noise-correlation"};
+            static constexpr std::array kDepthFlags{
+                "--width",     "--height",           "--fov", "--quantization", "--dropouts",
+                "--no-shadow", "--noise-correlation"};
             for (const char* flag : depth ? std::span<const char* const>(kScanFlags)
                                           : std::span<const char* const>(kDepthFlags))
                 if (cmd->count(flag) > 0)

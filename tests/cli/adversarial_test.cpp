@@ -11,11 +11,11 @@
 #include <csignal>
 #include <cstdint>
 #include <cstring>
+#include <fcntl.h>
 #include <functional>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -579,7 +579,8 @@ TEST(AdversarialOutputs, NoOutputReplacesAnInputADeviceOrAnotherOutput)
     std::filesystem::create_symlink("t.ply", dir / "t_link.json");
     for (const char* truth : {"t.ply", "t_link.json"})
     {
-        r = test::run_cli("synth " + quoted(dir / "t.ply") + " --truth " + quoted(dir / truth), dir);
+        r = test::run_cli("synth " + quoted(dir / "t.ply") + " --truth " + quoted(dir / truth),
+                          dir);
         EXPECT_EQ(r.exit_code, 2) << truth << ": " << r.err;
         EXPECT_THAT(r.err, HasSubstr("name the same file")) << truth;
         EXPECT_FALSE(std::filesystem::exists(dir / "t.ply")) << truth;
@@ -625,14 +626,16 @@ TEST(AdversarialOutputs, AHeightStepFinerThanTheCoordinatesIsRefusedAndNoneMakes
         EXPECT_THAT(r.err, HasSubstr("--step")) << step;
     }
     test::write_file(dir / "p.json", R"({"simplify": {"method": "height", "step": 1e-9}})");
-    const auto job = test::run_cli("process " + quoted(dir / "t.ply") + " -o " +
-                                       quoted(dir / "out") + " --pipeline " + quoted(dir / "p.json"),
-                                   dir);
+    const auto job =
+        test::run_cli("process " + quoted(dir / "t.ply") + " -o " + quoted(dir / "out") +
+                          " --pipeline " + quoted(dir / "p.json"),
+                      dir);
     EXPECT_EQ(job.exit_code, 2) << job.err;
     EXPECT_THAT(job.err, HasSubstr("simplify.step"));
-    const auto fine = test::run_cli("simplify " + quoted(dir / "t.ply") + " " +
-                                        quoted(dir / "o.ply") + " --method height --step 1e-3 --json",
-                                    dir);
+    const auto fine =
+        test::run_cli("simplify " + quoted(dir / "t.ply") + " " + quoted(dir / "o.ply") +
+                          " --method height --step 1e-3 --json",
+                      dir);
     ASSERT_EQ(fine.exit_code, 0) << fine.err;
     const auto j = nlohmann::json::parse(fine.out);
     EXPECT_LE(j["output_points"].get<std::size_t>(), j["input_points"].get<std::size_t>());
@@ -679,11 +682,10 @@ TEST(AdversarialOutputs, ConcurrentGroupsNeverMix)
             ASSERT_GE(pid, 0);
             if (pid == 0)
             {
-                const auto r = test::run_cli("synth " + quoted(dir / "t.ply") + " --truth " +
-                                                 quoted(dir / "t.json") +
-                                                 " --lines 30 --points-per-line 60 --seed " +
-                                                 std::to_string(seed) + " -q",
-                                             dir);
+                const auto r = test::run_cli(
+                    "synth " + quoted(dir / "t.ply") + " --truth " + quoted(dir / "t.json") +
+                        " --lines 30 --points-per-line 60 --seed " + std::to_string(seed) + " -q",
+                    dir);
                 ::_exit(r.exit_code);
             }
             children.push_back(pid);

@@ -696,8 +696,8 @@ TEST(Cli, DecimateFacesIsTheTargetTypedAndNotHalfTheMesh)
     EXPECT_NEAR(pj["output_faces"].get<double>(), 1500.0, 1.5);
     for (const char* f : {"s_processed.ply", "s_processed.glb", "s_processed.stl"})
         EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
-    const auto info =
-        nlohmann::json::parse(run("info " + q(dir / "out" / "s_processed.glb") + " --json", dir).out);
+    const auto info = nlohmann::json::parse(
+        run("info " + q(dir / "out" / "s_processed.glb") + " --json", dir).out);
     EXPECT_EQ(info["faces"], pj["output_faces"]);
     const RunResult thesis =
         run("process " + q(dir / "s.ply") + " -o " + q(dir / "t") + " --chain thesis --json", dir);
@@ -712,11 +712,10 @@ TEST(Cli, DecimateFacesIsTheTargetTypedAndNotHalfTheMesh)
                   .exit_code,
               1)
         << "a format without faces";
-    EXPECT_EQ(run("process " + q(dir / "s.ply") + " -o " + q(dir / "o2") +
-                      " --faces 10 --ratio 0.1",
-                  dir)
-                  .exit_code,
-              1);
+    EXPECT_EQ(
+        run("process " + q(dir / "s.ply") + " -o " + q(dir / "o2") + " --faces 10 --ratio 0.1", dir)
+            .exit_code,
+        1);
 }
 
 // --lod: one file per level, each coarser, each compared with the input; a .glb holds them all.

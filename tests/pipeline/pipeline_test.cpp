@@ -147,7 +147,8 @@ TEST(RunJob, TheThesisChainRunsTheChapterSixSteps)
         names.push_back(s.name);
     EXPECT_EQ(names, (std::vector<std::string>{"delete broken lines", "despike", "smooth",
                                                "simplify chord", "mesh", "smooth mesh"}));
-    EXPECT_LT(job.cloud.size(), sample.cloud.size() / 2) << "the chord simplification made it light";
+    EXPECT_LT(job.cloud.size(), sample.cloud.size() / 2)
+        << "the chord simplification made it light";
     const JobParams from =
         parse_job_params(R"({"smooth_mesh": false})", "p.json", pipeline::thesis_job());
     EXPECT_TRUE(from.enabled("simplify"));

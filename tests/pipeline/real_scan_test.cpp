@@ -206,7 +206,8 @@ TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
                 2.0);
     TriMesh decimated = full;
     (void)mesh::decimate(decimated, {.faces = std::uint32_t(job.faces.size())});
-    const mesh::CompareResult ours = mesh::compare_surfaces(full, to_tri_mesh(job.cloud, job.faces));
+    const mesh::CompareResult ours =
+        mesh::compare_surfaces(full, to_tri_mesh(job.cloud, job.faces));
     const mesh::CompareResult plain = mesh::compare_surfaces(full, decimated);
     ASSERT_TRUE(ours.color_error && plain.color_error);
     EXPECT_LE(ours.color_error->mean, plain.color_error->mean + 1e-6);
@@ -222,7 +223,8 @@ TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
     budget.params<mesh::DecimateParams>("decimate") = {.faces = std::uint32_t(chord.faces.size())};
     const pipeline::JobResult same_size = pipeline::run_job(frame, budget);
     ASSERT_NEAR(double(same_size.faces.size()), double(chord.faces.size()), 2.0);
-    const mesh::CompareResult chain = mesh::compare_surfaces(full, to_tri_mesh(chord.cloud, chord.faces));
+    const mesh::CompareResult chain =
+        mesh::compare_surfaces(full, to_tri_mesh(chord.cloud, chord.faces));
     const mesh::CompareResult job_at_chain =
         mesh::compare_surfaces(full, to_tri_mesh(same_size.cloud, same_size.faces));
     EXPECT_LT(job_at_chain.color_error->mean, 0.8 * chain.color_error->mean);
@@ -235,8 +237,8 @@ TEST(DepthFrame, SurfaceFitSpansNoJump)
     const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
     pipeline::JobState state;
     state.cloud = frame;
-    const pipeline::StepReport r =
-        pipeline::run_step(*pipeline::find_step("fit"), state, pipeline::JobParams{}.step("fit").params);
+    const pipeline::StepReport r = pipeline::run_step(*pipeline::find_step("fit"), state,
+                                                      pipeline::JobParams{}.step("fit").params);
     ASSERT_TRUE(state.fitted);
     EXPECT_GT(state.fitted->surfaces.size(), 3u);
     EXPECT_LT(r.extra["max_error"].get<double>(), 0.1);
@@ -255,8 +257,7 @@ TEST(DepthFrame, DecimationMeetsASmallFaceBudgetOnAHoleyFrame)
     const auto target = std::uint32_t(m.face_count() / 100);
     ASSERT_EQ(back_facing(m), 0u);
     // Seen from the sensor at the origin, as the decimate step finds it for a scan.
-    const mesh::DecimateResult r =
-        mesh::decimate(m, {.faces = target, .viewpoint = Vec3d::Zero()});
+    const mesh::DecimateResult r = mesh::decimate(m, {.faces = target, .viewpoint = Vec3d::Zero()});
     EXPECT_TRUE(r.stats.reached_target);
     EXPECT_TRUE(r.stats.relaxed) << "the strict turn limit alone stops short here";
     EXPECT_NEAR(double(m.face_count()), double(target), 0.001 * target);
@@ -327,12 +328,13 @@ TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
         // seed 3: a clean frame (no noise, no quantization), where only spikes stand out;
         // seed 4: quantization twice as coarse (a level is 7.4 cm at 3.6 m, 12 spacings)
         const scan::SynthResult frame = scan::synthesize_depth_frame(
-            seed == 3   ? scan::DepthFrameParams{.noise = 0.0,
-                                                 .quantization = 0.0,
-                                                 .spike_rate = 0.005,
-                                                 .seed = seed}
-            : seed == 4 ? scan::DepthFrameParams{.quantization = 2.0, .spike_rate = 0.005, .seed = seed}
-                        : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
+            seed == 3 ? scan::DepthFrameParams{.noise = 0.0,
+                                               .quantization = 0.0,
+                                               .spike_rate = 0.005,
+                                               .seed = seed}
+            : seed == 4
+                ? scan::DepthFrameParams{.quantization = 2.0, .spike_rate = 0.005, .seed = seed}
+                : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
         const scan::SpikeResult r = scan::remove_spikes(frame.cloud);
         std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
         for (std::size_t i = 0; i < frame.cloud.size(); ++i)

@@ -299,7 +299,7 @@ TEST(SynthesizeDepthFrame, NeighboursShareTheirDepthAsInARealFrame)
     {
         const ScanCloud cloud = synthesize_depth_frame(p).cloud;
         std::size_t same = 0, pairs = 0;
-        std::vector<double> levels; // nonzero steps in units of q(z)
+        std::vector<double> levels;                  // nonzero steps in units of q(z)
         for (std::uint32_t row = 0; row < 50; ++row) // the flat wall above the poster
         {
             const auto [begin, end] = cloud.line_range(row);

@@ -349,7 +349,10 @@ TEST(SimplifyHeight, NeverMorePointsThanGivenAndNoStepFinerThanTheCoordinates)
 {
     const ScanCloud cloud = translating_line(
         100, [](double x) { return 5.0 * std::sin(0.05 * x); },
-        [](double) { return Rgb8{100, 100, 100}; }, {30, 60});
+        [](double) {
+            return Rgb8{100, 100, 100};
+        },
+        {30, 60});
     for (const double step : {1e-3, 0.1, 0.9, 3.0, 40.0})
     {
         const HeightResult r = simplify_height(cloud, {.step = step});

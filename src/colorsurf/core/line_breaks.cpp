@@ -147,7 +147,8 @@ std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud)
     const std::optional<Vec3d> scanner = sensor_position(cloud);
     if (!scanner)
         return std::nullopt;
-    SurfaceSteps steps{scanner->cast<float>(), {},
+    SurfaceSteps steps{scanner->cast<float>(),
+                       {},
                        float(std::tan(kMaxIncidenceDeg * 3.14159265358979323846 / 180.0))};
     constexpr std::size_t kMaxSamples = 100'000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kMaxSamples);
@@ -219,78 +220,73 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
     const std::optional<SurfaceSteps> surface = surface_steps(cloud);
     const float factor = float(kBreakSpacingFactor);
     const Vec3f* pos = cloud.positions.data();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
-                      [&](const tbb::blocked_range<std::size_t>& lines)
-                      {
-                          std::vector<float> step;
-                          for (std::size_t k = lines.begin(); k != lines.end(); ++k)
-                          {
-                              const auto [b, e] = cloud.line_range(k);
-                              if (e - b < 2)
-                                  continue;
-                              // step[i - b] = |p_i - p_i-1|, i in (b, e).
-                              step.resize(e - b);
-                              step[0] = 0.0f;
-                              for (std::size_t i = b + 1; i < e; ++i)
-                                  step[i - b] = (pos[i] - pos[i - 1]).norm();
-                              float scale_before = float(scale.at(pos[b]));
-                              for (std::size_t i = b + 1; i < e; ++i)
-                              {
-                                  const float scale_here = float(scale.at(pos[i]));
-                                  const float model = std::max(scale_before, scale_here);
-                                  scale_before = scale_here;
-                                  if (sample_gap(cloud, i))
-                                  {
-                                      breaks[i] = 1;
-                                      continue;
-                                  }
-                                  const float length = step[i - b];
-                                  // In a scanner's frame a step is judged across the ray by the
-                                  // spacing, along it by the surface it could be.
-                                  const RayStep ray = surface ? surface->split(pos[i - 1], pos[i])
-                                                              : RayStep{0.0f, length};
-                                  const bool edge_on =
-                                      surface &&
-                                      ray.along >
-                                          surface->allowed_along(pos[i - 1], pos[i], ray.across);
-                                  if (ray.across <= factor * model &&
-                                      (!edge_on || length <= factor * model))
-                                      continue; // the usual case: no need for the local median
-                                  std::array<float, 8> around{};
-                                  std::size_t n = 0;
-                                  for (std::size_t j = std::max(b + 1, i > 4 ? i - 4 : 0);
-                                       j < std::min(e, i + 5); ++j)
-                                      if (j != i)
-                                          around[n++] = step[j - b];
-                                  float local = model;
-                                  if (n > 0)
-                                  {
-                                      std::nth_element(around.begin(), around.begin() + n / 2,
-                                                       around.begin() + n);
-                                      local = std::max(local, around[n / 2]);
-                                  }
-                                  // A surface seen at grazing incidence makes steps alike
-                                  // all along: only a step unlike those around it is a jump.
-                                  if (ray.across <= factor * local &&
-                                      (!edge_on || length <= factor * local))
-                                      continue;
-                                  const float reach = factor * local;
-                                  // A spike goes out and comes back: some point before the step is
-                                  // within reach of some point after it, other than the step's own
-                                  // ends.
-                                  bool returns = false;
-                                  const std::size_t lo =
-                                      i >= b + kBreakReturnSteps ? i - kBreakReturnSteps : b;
-                                  const std::size_t hi = std::min(e - 1, i + kBreakReturnSteps - 1);
-                                  for (std::size_t a = lo; a < i && !returns; ++a)
-                                      for (std::size_t c = i; c <= hi && !returns; ++c)
-                                          if (!(a == i - 1 && c == i))
-                                              returns =
-                                                  (pos[c] - pos[a]).squaredNorm() <= reach * reach;
-                                  breaks[i] = !returns;
-                              }
-                          }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, cloud.line_count(), 16),
+        [&](const tbb::blocked_range<std::size_t>& lines)
+        {
+            std::vector<float> step;
+            for (std::size_t k = lines.begin(); k != lines.end(); ++k)
+            {
+                const auto [b, e] = cloud.line_range(k);
+                if (e - b < 2)
+                    continue;
+                // step[i - b] = |p_i - p_i-1|, i in (b, e).
+                step.resize(e - b);
+                step[0] = 0.0f;
+                for (std::size_t i = b + 1; i < e; ++i)
+                    step[i - b] = (pos[i] - pos[i - 1]).norm();
+                float scale_before = float(scale.at(pos[b]));
+                for (std::size_t i = b + 1; i < e; ++i)
+                {
+                    const float scale_here = float(scale.at(pos[i]));
+                    const float model = std::max(scale_before, scale_here);
+                    scale_before = scale_here;
+                    if (sample_gap(cloud, i))
+                    {
+                        breaks[i] = 1;
+                        continue;
+                    }
+                    const float length = step[i - b];
+                    // In a scanner's frame a step is judged across the ray by the
+                    // spacing, along it by the surface it could be.
+                    const RayStep ray =
+                        surface ? surface->split(pos[i - 1], pos[i]) : RayStep{0.0f, length};
+                    const bool edge_on = surface && ray.along > surface->allowed_along(
+                                                                    pos[i - 1], pos[i], ray.across);
+                    if (ray.across <= factor * model && (!edge_on || length <= factor * model))
+                        continue; // the usual case: no need for the local median
+                    std::array<float, 8> around{};
+                    std::size_t n = 0;
+                    for (std::size_t j = std::max(b + 1, i > 4 ? i - 4 : 0); j < std::min(e, i + 5);
+                         ++j)
+                        if (j != i)
+                            around[n++] = step[j - b];
+                    float local = model;
+                    if (n > 0)
+                    {
+                        std::nth_element(around.begin(), around.begin() + n / 2,
+                                         around.begin() + n);
+                        local = std::max(local, around[n / 2]);
+                    }
+                    // A surface seen at grazing incidence makes steps alike
+                    // all along: only a step unlike those around it is a jump.
+                    if (ray.across <= factor * local && (!edge_on || length <= factor * local))
+                        continue;
+                    const float reach = factor * local;
+                    // A spike goes out and comes back: some point before the step is
+                    // within reach of some point after it, other than the step's own
+                    // ends.
+                    bool returns = false;
+                    const std::size_t lo = i >= b + kBreakReturnSteps ? i - kBreakReturnSteps : b;
+                    const std::size_t hi = std::min(e - 1, i + kBreakReturnSteps - 1);
+                    for (std::size_t a = lo; a < i && !returns; ++a)
+                        for (std::size_t c = i; c <= hi && !returns; ++c)
+                            if (!(a == i - 1 && c == i))
+                                returns = (pos[c] - pos[a]).squaredNorm() <= reach * reach;
+                    breaks[i] = !returns;
+                }
+            }
+        });
     return breaks;
 }
 

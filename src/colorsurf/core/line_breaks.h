@@ -148,12 +148,12 @@ struct SurfaceSteps
     }
 };
 
-/// The surface steps of a cloud seen from its sensor (sensor_position); none otherwise. The noise profile is the kDepthNoiseQuantile of |second difference|
-/// of the range along the lines, those below a tenth of the step counted as 0 (a plane's range
-/// changes smoothly along a line, so what is left is noise and quantization: on quantized depth,
-/// one disparity level), over an evenly spread sample of the points, by range, at most
-/// kDepthNoiseMaxSpacings spacings there; 0 on a clean frame, whose few edges and spikes do not
-/// reach the quantile.
+/// The surface steps of a cloud seen from its sensor (sensor_position); none otherwise. The noise
+/// profile is the kDepthNoiseQuantile of |second difference| of the range along the lines, those
+/// below a tenth of the step counted as 0 (a plane's range changes smoothly along a line, so what
+/// is left is noise and quantization: on quantized depth, one disparity level), over an evenly
+/// spread sample of the points, by range, at most kDepthNoiseMaxSpacings spacings there; 0 on a
+/// clean frame, whose few edges and spikes do not reach the quantile.
 std::optional<SurfaceSteps> surface_steps(const ScanCloud& cloud);
 
 /// The line's own noise around each of its n points: the mean chord height (distance to the

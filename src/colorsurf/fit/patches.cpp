@@ -108,8 +108,7 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
     const Vec3f* pos = cloud.positions.data();
     auto bridged = [&](std::size_t b, std::size_t e, std::size_t i)
     {
-        if (!cloud.has_sample_index() || i < b + 2 || i + 1 >= e || breaks[i - 1] ||
-            breaks[i + 1])
+        if (!cloud.has_sample_index() || i < b + 2 || i + 1 >= e || breaks[i - 1] || breaks[i + 1])
             return false;
         const std::uint32_t missing = cloud.sample_index[i] - cloud.sample_index[i - 1];
         if (cloud.sample_index[i] <= cloud.sample_index[i - 1] || missing > kPatchBridgeSamples)
@@ -163,8 +162,7 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
     if (!distances.empty())
     {
         std::nth_element(distances.begin(),
-                         distances.begin() + std::ptrdiff_t(distances.size() / 2),
-                         distances.end());
+                         distances.begin() + std::ptrdiff_t(distances.size() / 2), distances.end());
         out.across = distances[distances.size() / 2];
     }
     // Seen from a sensor, kPatchJumpFactor spacings at the contact's range; else that many

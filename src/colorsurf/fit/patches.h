@@ -59,9 +59,9 @@ struct ScanPatches
 /// most (the same sample indices for an organized scan, else the nearest points), unless the
 /// two lie more than kPatchJumpFactor × the typical distance between lines apart (a depth jump
 /// between lines), that patch already took a run of this line, or (organized) the run's sample
-/// range's ends lie off the patch's (kPatchEndShare; else its length differs, kPatchLengthRatio); otherwise it starts a patch,
-/// so short lines (an object's ears) make a patch of their own. Patches of fewer than
-/// `min_runs` runs are left out. Deterministic.
+/// range's ends lie off the patch's (kPatchEndShare; else its length differs, kPatchLengthRatio);
+/// otherwise it starts a patch, so short lines (an object's ears) make a patch of their own.
+/// Patches of fewer than `min_runs` runs are left out. Deterministic.
 ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_t min_runs);
 
 } // namespace colorsurf::fit

@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/error.h"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -10,7 +11,6 @@
 #include <csignal>
 #include <cstdint>
 #include <cstring>
-#include <algorithm>
 #include <fcntl.h>
 #include <mutex>
 #include <stdexcept>
@@ -442,8 +442,8 @@ AtomicWriter::AtomicWriter(const std::filesystem::path& target)
                           file_kind(existing.st_mode) +
                           ", not a regular file (nothing was written)");
         if (const std::string* input = input_named(existing))
-            throw IoError("refusing to overwrite the input " + *input + " with " +
-                          target.string() + " (write elsewhere, or pass --in-place)");
+            throw IoError("refusing to overwrite the input " + *input + " with " + target.string() +
+                          " (write elsewhere, or pass --in-place)");
     }
     static std::atomic<unsigned> counter{0};
     const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");

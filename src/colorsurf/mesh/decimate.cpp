@@ -1394,8 +1394,7 @@ private:
                 if (!(len > 0.0) || before.dot(after) < min_cos_ * len)
                     return true;
                 // A face seen from the sensor stays seen from it.
-                if (viewpoint_ &&
-                    before.dot(*viewpoint_ - x[t[0]].cast<double>()) > 0.0 &&
+                if (viewpoint_ && before.dot(*viewpoint_ - x[t[0]].cast<double>()) > 0.0 &&
                     !(after.dot(*viewpoint_ - q[0].cast<double>()) > 0.0))
                     return true;
                 // Turns add up over collapses: where the input surface the face's corners stand
@@ -1485,7 +1484,7 @@ private:
     std::vector<std::uint8_t> border_; // per vertex: on an open border
     const DecimateParams& p_;
     DecimateStats& stats_;
-    double min_cos_ = kMinCos; // how far a collapse may turn a face: kMinCos, then relaxed
+    double min_cos_ = kMinCos;       // how far a collapse may turn a face: kMinCos, then relaxed
     std::optional<Vec3d> viewpoint_; // the mesh's local coordinates (DecimateParams::viewpoint)
     Vec3d centre_ = Vec3d::Zero();
     double mean_area_ = 1.0, color_scale_ = 0.0, penalty_ = 0.0;

@@ -62,8 +62,7 @@ struct DecimateParams
 template <class V>
 void visit_params(DecimateParams& p, V&& v)
 {
-    v(p.faces,
-      {.key = "faces", .help = "Target face count (0: none)", .max = 4e9, .target = true});
+    v(p.faces, {.key = "faces", .help = "Target face count (0: none)", .max = 4e9, .target = true});
     v(p.ratio, {.key = "ratio",
                 .help = "Target fraction of the faces (0: none)",
                 .min = 0.0,

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/pipeline/job_file.h"
 
-#include <utility>
-
 #include "colorsurf/core/error.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <variant>
 
 namespace colorsurf::pipeline
@@ -87,7 +86,8 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
             },
             f->ref);
     }
-    drop_default_targets(fields, [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
+    drop_default_targets(fields,
+                         [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
 }
 
 } // namespace

@@ -775,8 +775,8 @@ Frame cast_frame(const DepthFrameParams& params)
                               {
                                   const std::size_t i = std::size_t{row} * params.width + col;
                                   // drawn for every pixel: no stream shift
-                                  const double e =
-                                      own * rng.normal() + (shared.empty() ? 0.0 : common * shared[i]);
+                                  const double e = own * rng.normal() +
+                                                   (shared.empty() ? 0.0 : common * shared[i]);
                                   const Vec3d d = f.ray(col, row);
                                   const Hit hit = cast_ray(d);
                                   if (hit.surface == Surface::None || hit.t > kDepthFrameMaxDepth)

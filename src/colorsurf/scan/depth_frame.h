@@ -40,18 +40,18 @@ struct DepthFrameParams
                                     ///< then most neighbours lie on the same disparity level and
                                     ///< quantized depth comes in clean steps of one or two levels,
                                     ///< as in real frames. 0 = white noise (every pixel its own)
-    double quantization = 1.0; ///< scale of the disparity quantization, >= 0 (0 = none): step
-                               ///< q(z) = quantization * kDepthStepAt1m * z^2 (2.9 mm at 1 m,
-                               ///< 37 mm at 3.6 m), applied after the noise
-    double dropouts = 0.02;    ///< fraction of the pixels with a return lost in random
-                               ///< elliptical blobs (3 to 50 pixels each), 0..0.5
-    double spike_rate = 0.0;   ///< fraction of the stored pixels made spikes, 0..0.05; half of
-                               ///< the events one pixel, half two adjacent pixels of a row; a
-                               ///< target: a frame without room for that many gets fewer
-    bool shadow = true;        ///< drop the pixels the projector does not light (see
-                               ///< kProjectorBaseline): bands of a few pixels left of the
-                               ///< foreground's depth edges
-    std::uint64_t seed = 1;    ///< same seed, same frame
+    double quantization = 1.0;      ///< scale of the disparity quantization, >= 0 (0 = none): step
+                                    ///< q(z) = quantization * kDepthStepAt1m * z^2 (2.9 mm at 1 m,
+                                    ///< 37 mm at 3.6 m), applied after the noise
+    double dropouts = 0.02;         ///< fraction of the pixels with a return lost in random
+                                    ///< elliptical blobs (3 to 50 pixels each), 0..0.5
+    double spike_rate = 0.0;        ///< fraction of the stored pixels made spikes, 0..0.05; half of
+                                    ///< the events one pixel, half two adjacent pixels of a row; a
+                                    ///< target: a frame without room for that many gets fewer
+    bool shadow = true;             ///< drop the pixels the projector does not light (see
+                                    ///< kProjectorBaseline): bands of a few pixels left of the
+                                    ///< foreground's depth edges
+    std::uint64_t seed = 1;         ///< same seed, same frame
 };
 
 /// \brief One synthetic depth-camera frame of an office corner with its ground truth (SPEC §0,
@@ -69,24 +69,21 @@ struct DepthFrameParams
 /// 0.84 m (the table's front) to 4.5 m.
 /// Each pixel's ray is cast exactly; its range gets Gaussian noise sigma(z) (correlated between
 /// neighbours, see noise_correlation: a real frame's neighbours share their depth 62-72 % of the
-/// time), then its depth is snapped to the disparity levels (the point stays on its pixel's ray: it is the ray direction
-/// above times the depth). No return, so no point: beyond kDepthFrameMaxDepth, in the
-/// projector's shadow (params.shadow), or in a dropout blob.
-/// \post cloud: one scan line per image row that kept a point, top to bottom; pixels left to
-/// right, sample_index = column (missing pixels leave gaps); positions in metres in camera
-/// coordinates; colors are the painted colors; origin zero; mode Unknown.
-/// \post truth.spike marks the spikes: points whose range moved by 10..30 units u(z) =
-/// max(sigma(z), q(z), 3 mm), either way, before the quantization (so at least 3 cm), on
-/// smooth interior stretches only (3 clean stored pixels of the same surface each side along
-/// the row, no depth jump), each ending within the range limit and at least 6 u(z) off the
-/// scene (a clean point lies within about 3 u(z); on surfaces seen at grazing incidence only the
-/// larger offsets qualify).
-/// truth.platform is all zero; truth.broken_lines is empty; truth.spacing = 1 / fx, the pixel
-/// pitch at 1 m depth (the pitch at depth z is z / fx).
-/// Noise, dropouts and spikes draw from separate streams (noise: one per row) seeded from
-/// params.seed, so the same params give the same frame on every platform and thread count,
-/// and adding spikes moves no other point.
-/// \throws InvalidInput naming the DepthFrameParams field that is out of range.
+/// time), then its depth is snapped to the disparity levels (the point stays on its pixel's ray: it
+/// is the ray direction above times the depth). No return, so no point: beyond kDepthFrameMaxDepth,
+/// in the projector's shadow (params.shadow), or in a dropout blob. \post cloud: one scan line per
+/// image row that kept a point, top to bottom; pixels left to right, sample_index = column (missing
+/// pixels leave gaps); positions in metres in camera coordinates; colors are the painted colors;
+/// origin zero; mode Unknown. \post truth.spike marks the spikes: points whose range moved
+/// by 10..30 units u(z) = max(sigma(z), q(z), 3 mm), either way, before the quantization (so at
+/// least 3 cm), on smooth interior stretches only (3 clean stored pixels of the same surface each
+/// side along the row, no depth jump), each ending within the range limit and at least 6 u(z) off
+/// the scene (a clean point lies within about 3 u(z); on surfaces seen at grazing incidence only
+/// the larger offsets qualify). truth.platform is all zero; truth.broken_lines is empty;
+/// truth.spacing = 1 / fx, the pixel pitch at 1 m depth (the pitch at depth z is z / fx). Noise,
+/// dropouts and spikes draw from separate streams (noise: one per row) seeded from params.seed, so
+/// the same params give the same frame on every platform and thread count, and adding spikes moves
+/// no other point. \throws InvalidInput naming the DepthFrameParams field that is out of range.
 [[nodiscard]] SynthResult synthesize_depth_frame(const DepthFrameParams& params = {});
 
 /// Distance (metres) from a point in camera coordinates to the surface of the scene of

@@ -88,11 +88,11 @@ struct HeightResult
 /// sample_index of the nearer end), marked in `synthetic`, as long as the line has passed over
 /// more real points than it has inserted (so no line grows: a step finer than the spacing makes
 /// no points) and the insertion moves on (else the next real point is kept). The thesis' eq. 3.5
-/// inserts the midpoint and keeps y; stepping by T keeps the spacing even across wide gaps. Meant for
-/// translating scans, where x is the scan direction; it runs on any lines, looking at most
-/// 64 + 16 ⌈T / s⌉ points ahead per step (never the limit on a scan line; it keeps an
-/// unorganized cloud from taking quadratic time).
-/// Lines, mode and origin are kept; real points are copied with all their channels.
+/// inserts the midpoint and keeps y; stepping by T keeps the spacing even across wide gaps. Meant
+/// for translating scans, where x is the scan direction; it runs on any lines, looking at most 64 +
+/// 16 ⌈T / s⌉ points ahead per step (never the limit on a scan line; it keeps an unorganized cloud
+/// from taking quadratic time). Lines, mode and origin are kept; real points are copied with all
+/// their channels.
 [[nodiscard]] HeightResult simplify_height(const ScanCloud& cloud, const HeightParams& params = {},
                                            const Progress* progress = nullptr);
 

@@ -51,8 +51,7 @@ struct Counts
 // Judges one line in place; see remove_spikes() for the rule.
 Counts judge_line(const std::vector<Vec3f>& pts, std::size_t begin, std::size_t end,
                   const SpikeParams& p, const SamplingScale& scale,
-                  const std::optional<SurfaceSteps>& surface, std::vector<float>& noise,
-                  Keep& keep)
+                  const std::optional<SurfaceSteps>& surface, std::vector<float>& noise, Keep& keep)
 {
     Counts c;
     if (end - begin < 3)

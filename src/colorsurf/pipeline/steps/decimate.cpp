@@ -5,7 +5,6 @@
 #include "colorsurf/mesh/decimate.h"
 
 #include "colorsurf/core/line_breaks.h"
-
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"

@@ -27,8 +27,8 @@ struct FitRun
     Fitted fitted;
     std::size_t control_points = 0;
     fit::FitError error;
-    std::size_t skipped_lines = 0;     ///< too few points for the degree, or degenerate
-    std::size_t merged_duplicates = 0; ///< consecutive points at one place, fitted once
+    std::size_t skipped_lines = 0;             ///< too few points for the degree, or degenerate
+    std::size_t merged_duplicates = 0;         ///< consecutive points at one place, fitted once
     std::optional<fit::Resampling> resampling; ///< a surface's: the largest patch's grid
     fit::CurveFitParams resolved;
     std::size_t patches = 0;         ///< surfaces: one per patch
@@ -187,17 +187,17 @@ void add_sampled(const PatchFit& f, const Vec3d& origin, TriMesh& m)
     const std::size_t rows = r.grid.rows, cols = r.grid.cols;
     const std::size_t first = m.positions.size();
     m.positions.resize(first + rows * cols);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows),
-                      [&](const tbb::blocked_range<std::size_t>& range)
-                      {
-                          for (std::size_t a = range.begin(); a != range.end(); ++a)
-                              for (std::size_t c = 0; c < cols; ++c)
-                                  m.positions[first + a * cols + c] =
-                                      (fit::evaluate(f.fit.surface, f.fit.params_u[a],
-                                                     f.fit.params_v[c]) -
-                                       origin)
-                                          .cast<float>();
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, rows),
+        [&](const tbb::blocked_range<std::size_t>& range)
+        {
+            for (std::size_t a = range.begin(); a != range.end(); ++a)
+                for (std::size_t c = 0; c < cols; ++c)
+                    m.positions[first + a * cols + c] =
+                        (fit::evaluate(f.fit.surface, f.fit.params_u[a], f.fit.params_v[c]) -
+                         origin)
+                            .cast<float>();
+        });
     m.colors.insert(m.colors.end(), r.colors.begin(), r.colors.end());
     const auto v = [cols, first](std::size_t row, std::size_t col)
     { return std::uint32_t(first + row * cols + col); };

@@ -42,10 +42,10 @@ Step simplify_step()
             case SimplifyMethod::Height:
                 p.step = scan::resolve_scale(p.step, scan::kHeightSpacingFactor, in);
                 if (const double finest = scan::finest_step(in); p.step < finest)
-                    throw InvalidInput(param_names(ctx, "simplify", params, {"step"}) + " " +
-                                       readable_number(p.step) +
-                                       " is below what the coordinates resolve (" +
-                                       readable_number(finest) + ", a millionth of the scan's size)");
+                    throw InvalidInput(
+                        param_names(ctx, "simplify", params, {"step"}) + " " +
+                        readable_number(p.step) + " is below what the coordinates resolve (" +
+                        readable_number(finest) + ", a millionth of the scan's size)");
                 out = scan::simplify_height(in, {p.step, p.color}, progress).cloud;
                 break;
             case SimplifyMethod::Chord:

@@ -28,8 +28,8 @@ inline constexpr double kSeenShare = 0.9;
 /// The sensor a mesh of a scan was seen from, in world coordinates (DecimateParams::viewpoint):
 /// the cloud's sensor_position() when kSeenShare of the mesh's area faces it; none otherwise.
 std::optional<Vec3d> scan_viewpoint(const ScanCloud& cloud, const TriMesh& mesh);
-Step flip_normals_step();        ///< steps/flip_normals.cpp
-Step outliers_step();            ///< steps/outliers.cpp
+Step flip_normals_step(); ///< steps/flip_normals.cpp
+Step outliers_step();     ///< steps/outliers.cpp
 
 /// "--max-height, --max-angle" / "despike.max_height, despike.max_angle": the names of some of
 /// a step's parameters as the front spells them, for a warning that says what to check.
