@@ -81,7 +81,7 @@ Contact contact(const ScanCloud& cloud, const Run& a, const Run& b, const Seen& 
             for (std::uint32_t i = a.first; i < a.second; ++i)
                 if (const float q = (pos[i] - p).squaredNorm(); q < best)
                     best = q, at = i;
-            d[n++] = seen.surface ? seen.distance(pos[at], p) : std::sqrt(best);
+            d[n++] = seen.distance(pos[at], p);
             // Overlap: the nearest point is not an end of a (or a is that short).
             near += (at != a.first && at + 1 != a.second) || a.second - a.first <= 2;
         }
@@ -110,8 +110,10 @@ ScanPatches scan_patches(const ScanCloud& cloud, std::size_t min_run, std::size_
     {
         if (!cloud.has_sample_index() || i < b + 2 || i + 1 >= e || breaks[i - 1] || breaks[i + 1])
             return false;
+        if (cloud.sample_index[i] <= cloud.sample_index[i - 1])
+            return false;
         const std::uint32_t missing = cloud.sample_index[i] - cloud.sample_index[i - 1];
-        if (cloud.sample_index[i] <= cloud.sample_index[i - 1] || missing > kPatchBridgeSamples)
+        if (missing > kPatchBridgeSamples)
             return false;
         const float step = 0.5f * ((pos[i - 1] - pos[i - 2]).norm() + (pos[i + 1] - pos[i]).norm());
         return (pos[i] - pos[i - 1]).norm() <= 2.0f * float(missing) * step;

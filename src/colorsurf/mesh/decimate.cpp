@@ -692,12 +692,17 @@ public:
         const std::size_t start = live_faces;
         const double max_cost = p_.max_error > 0 ? p_.max_error * p_.max_error
                                                  : std::numeric_limits<double>::infinity();
-        std::vector<std::uint32_t> all;
-        all.reserve(mesh_.vertex_count());
-        for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
-            if (!locked_[v] && fans_.count[v] > 0)
-                all.push_back(v);
-        Candidates list = candidates(all, /*now=*/0), next;
+        // Every edge of the vertices that may move, planned.
+        auto plan_all = [&]
+        {
+            std::vector<std::uint32_t> all;
+            all.reserve(mesh_.vertex_count());
+            for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
+                if (!locked_[v] && fans_.count[v] > 0)
+                    all.push_back(v);
+            return candidates(all, /*now=*/0);
+        };
+        Candidates list = plan_all(), next;
         std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
         std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
         std::uint32_t pass = 0;
@@ -767,12 +772,8 @@ public:
                 // edge again under the relaxed one.
                 min_cos_ = kRelaxedMinCos;
                 strict_collapses = stats_.collapses;
-                all.clear();
-                for (std::uint32_t v = 0; v < mesh_.vertex_count(); ++v)
-                    if (!locked_[v] && fans_.count[v] > 0)
-                        all.push_back(v);
                 std::fill(touched_.begin(), touched_.end(), std::uint8_t(0));
-                list = candidates(all, 0);
+                list = plan_all();
                 continue;
             }
             if (merged.empty())

@@ -262,6 +262,9 @@ struct StripWriter
     bool fits_across(std::uint32_t a, std::uint32_t b, std::uint32_t c, float ac2) const
     {
         const float limit2 = limits.across_limit2(pos[c]);
+        if (ac2 <= limit2 || dist2(pos[b], pos[c]) <= limit2 ||
+            point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2)
+            return true; // nearly every triangle: no ray or polyline to look at
         if (limits.surface)
         {
             // A step of one or two depth levels between lines is surface however long in 3D:
@@ -275,8 +278,7 @@ struct StripWriter
                 cb.along <= surface.allowed_along(pos[c], pos[b], cb.across))
                 return true;
         }
-        return ac2 <= limit2 || dist2(pos[b], pos[c]) <= limit2 ||
-               point_segment_dist2(pos[c], pos[a], pos[b]) <= limit2 || across(a, b, c) <= limit2;
+        return across(a, b, c) <= limit2;
     }
 
     float across(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool corner_only = false) const

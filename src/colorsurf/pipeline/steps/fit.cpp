@@ -31,7 +31,6 @@ struct FitRun
     std::size_t merged_duplicates = 0;         ///< consecutive points at one place, fitted once
     std::optional<fit::Resampling> resampling; ///< a surface's: the largest patch's grid
     fit::CurveFitParams resolved;
-    std::size_t patches = 0;         ///< surfaces: one per patch
     std::size_t skipped_patches = 0; ///< too few line pieces for a surface
     std::size_t skipped_points = 0;  ///< in pieces or patches too small
 };
@@ -216,18 +215,13 @@ void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& ru
 {
     const std::size_t order = std::size_t(p.fit.degree) + 1;
     const fit::ScanPatches patches = fit::scan_patches(cloud, order, order);
-    if (patches.patches.empty())
-        throw InvalidInput("fit --surface: no patch of at least " + std::to_string(order) +
-                           " neighbouring line pieces of " + std::to_string(order) +
-                           " points each between line breaks, as a B-spline surface of degree " +
-                           std::to_string(p.fit.degree) + " needs");
-    // A patch of a rotating scan closes round when it holds a piece of every line.
     TriMesh& m = run.fitted.sampled;
     m.origin = cloud.origin;
     double error_sum = 0.0, resample_sum = 0.0, resample_max = 0.0;
     std::size_t samples = 0, resampled = 0, most = 0;
     for (const fit::ScanPatch& patch : patches.patches)
     {
+        // A patch of a rotating scan closes round when it holds a piece of every line.
         const bool closed =
             cloud.mode == ScanMode::Rotating && patch.runs.size() == cloud.line_count();
         std::optional<PatchFit> fitted = fit_patch(cloud, patch, p, closed, progress);
@@ -264,7 +258,6 @@ void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& ru
     run.error.mean = samples ? error_sum / double(samples) : 0.0;
     run.resampling->error.mean = resampled ? resample_sum / double(resampled) : 0.0;
     run.resampling->error.max = resample_max;
-    run.patches = run.fitted.surfaces.size();
     run.skipped_patches += patches.skipped_patches;
     run.skipped_points += patches.skipped_points;
 }
@@ -336,7 +329,7 @@ Step fit_step()
             if (run.resampling)
             {
                 const fit::Resampling& r = *run.resampling;
-                out.extra["patches"] = run.patches;
+                out.extra["patches"] = run.fitted.surfaces.size();
                 out.extra["skipped_patches"] = run.skipped_patches;
                 out.extra["skipped_points"] = run.skipped_points;
                 out.extra["grid"] = {r.grid.rows, r.grid.cols};
