@@ -94,7 +94,7 @@ TEST(MeshSmooth, LaplaceShrinksMoreWithEachIterationTaubinHardlyAtAll)
     EXPECT_NEAR(1.0 / r.params.lambda + 1.0 / r.params.mu, 0.1, 1e-12);
 }
 
-TEST(MeshSmooth, ImplicitDesbrunStaysFiniteWhereTheExplicitStepDiverges)
+TEST(MeshSmooth, ImplicitDesbrunStaysFiniteWhereTheExplicitStepDivergesAndIsRefused)
 {
     const TriMesh noisy = noisy_sphere(0.01f, 3);
     // The spread of the radii about their mean: the shape's noise, whatever the flow's shrink
@@ -109,11 +109,16 @@ TEST(MeshSmooth, ImplicitDesbrunStaysFiniteWhereTheExplicitStepDiverges)
     };
     TriMesh explicit_mesh = noisy, implicit_mesh = noisy;
     const MeshSmoothParams big_step{.method = SmoothMethod::Desbrun, .iterations = 10, .step = 5.0};
-    (void)mesh::smooth_mesh(explicit_mesh, big_step);
+    // The explicit step diverges: an error naming the step and the implicit flow, the mesh as
+    // it was (issue 27: it used to hand on the rougher mesh, exit 0).
+    EXPECT_THAT([&] { (void)mesh::smooth_mesh(explicit_mesh, big_step); },
+                testing::ThrowsMessage<InvalidParameter>(testing::AllOf(
+                    testing::HasSubstr("diverged"), testing::HasSubstr("MeshSmoothParams.step 5"),
+                    testing::HasSubstr("MeshSmoothParams.implicit"))));
+    EXPECT_EQ(explicit_mesh.positions, noisy.positions);
     MeshSmoothParams implicit_step = big_step;
     implicit_step.implicit = true;
     const auto r = mesh::smooth_mesh(implicit_mesh, implicit_step);
-    EXPECT_GT(spread(explicit_mesh), 5.0 * spread(noisy)) << "the explicit step should diverge";
     for (const Vec3f& p : implicit_mesh.positions)
         ASSERT_TRUE(p.allFinite());
     EXPECT_LT(spread(implicit_mesh), 0.5 * spread(noisy));
@@ -320,6 +325,33 @@ TEST(MeshSmooth, AVertexWithTwoFansIsNonManifoldAndStays)
     m.faces.pop_back();
     const auto open = mesh::build_adjacency(m.faces, m.vertex_count());
     EXPECT_EQ(open.kind[0], mesh::VertexKind::NonManifold);
+}
+
+// Taubin with a mu far below -lambda amplifies the rough part of the mesh instead of damping
+// it: refused naming mu, never handed on (issue 27).
+TEST(MeshSmooth, AnAmplifyingTaubinPairIsRefusedNamingMu)
+{
+    TriMesh m = noisy_sphere(0.01f);
+    const TriMesh before = m;
+    EXPECT_THAT([&] { (void)mesh::smooth_mesh(m, {.mu = -50.0, .iterations = 20}); },
+                testing::ThrowsMessage<InvalidParameter>(
+                    testing::AllOf(testing::HasSubstr("diverged"),
+                                   testing::HasSubstr("MeshSmoothParams.mu closer to -lambda"))));
+    EXPECT_EQ(m.positions, before.positions);
+}
+
+// moved_vertices counts what moved: on a regular flat grid the umbrella of every interior
+// vertex is the vertex itself, so Laplace moves nothing (it used to report every free vertex).
+TEST(MeshSmooth, MovedCountsTheVerticesThatMovedNotTheOnesFreeTo)
+{
+    TriMesh flat = test::grid_mesh(6, 7);
+    const auto still = mesh::smooth_mesh(flat, {.method = SmoothMethod::Laplace});
+    EXPECT_EQ(still.stats.moved, 0u);
+    TriMesh bumpy = test::grid_mesh(6, 7);
+    bumpy.positions[2 * 7 + 3].z() = 1.0f;
+    const auto moved = mesh::smooth_mesh(bumpy, {.method = SmoothMethod::Laplace});
+    EXPECT_GT(moved.stats.moved, 1u);
+    EXPECT_LE(moved.stats.moved, std::size_t(4 * 5)); // interior vertices only
 }
 
 TEST(MeshSmooth, SameResultForAnyThreadCountAndBadParametersAreNamed)

@@ -7,7 +7,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <limits>
+#include <span>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -27,14 +30,19 @@ MeshSmoothParams resolve(const MeshSmoothParams& params)
         if (p.mu == 0.0)
         {
             if (!(p.kpb < 1.0 / p.lambda))
-                throw InvalidInput(
+                throw InvalidParameter(
                     "MeshSmoothParams.kpb must be < 1/lambda = " + readable_number(1.0 / p.lambda) +
                     ", not " + readable_number(p.kpb));
             p.mu = 1.0 / (p.kpb - 1.0 / p.lambda); // k_PB = 1/λ + 1/μ (4.27)
         }
         if (!(p.mu < -p.lambda))
-            throw InvalidInput("MeshSmoothParams.mu must be < -lambda = " +
-                               readable_number(-p.lambda) + ", not " + readable_number(p.mu));
+            throw InvalidParameter(
+                params.mu == 0.0
+                    ? "MeshSmoothParams.kpb = " + readable_number(p.kpb) +
+                          " is too small for lambda = " + readable_number(p.lambda) +
+                          ": mu = 1/(kpb - 1/lambda) rounds to -lambda"
+                    : "MeshSmoothParams.mu must be < -lambda = " + readable_number(-p.lambda) +
+                          ", not " + readable_number(p.mu));
         p.kpb = 1.0 / p.lambda + 1.0 / p.mu;
     }
     if (p.method == SmoothMethod::Desbrun)
@@ -413,6 +421,92 @@ void umbrella(Smoother& sm, std::vector<P>& x, const MeshSmoothParams& p, const 
 
 } // namespace
 
+namespace
+{
+
+// Three significant digits, for a message.
+std::string about(double v)
+{
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return text;
+}
+
+// The roughness a smoother lowers: the sum over the vertices that move of their squared
+// distance from the mean of their neighbours (the uniform Laplacian).
+double roughness(const Smoother& sm, std::span<const Vec3f> x)
+{
+    return parallel_sum(x.size(),
+                        [&](std::size_t i)
+                        {
+                            const auto ring = sm.adj.neighbors_of(i);
+                            if (sm.moves[i] == 0 || ring.empty())
+                                return 0.0;
+                            Vec3d mean = Vec3d::Zero();
+                            for (const std::uint32_t j : ring)
+                                mean += x[j].cast<double>();
+                            return (x[i].cast<double>() - mean / double(ring.size())).squaredNorm();
+                        });
+}
+
+// Divergence: a vertex ends farther outside the input's box than the box's size, or the mesh
+// ends rougher than it began (by kRougher: a smoothing lowers the roughness, an unstable one
+// raises it each pass). Throws naming the parameter to change.
+void check_divergence(const Smoother& sm, std::span<const Vec3f> before,
+                      std::span<const Vec3f> after, const MeshSmoothParams& p)
+{
+    constexpr double kRougher = 4.0;
+    BBox box;
+    for (const Vec3f& x : before)
+        box.add(x.cast<double>());
+    const double reach = box.empty() ? 0.0 : box.diagonal();
+    std::size_t worst = 0;
+    double far = 0.0;
+    for (std::size_t i = 0; i < after.size(); ++i)
+    {
+        const Vec3d x = after[i].cast<double>();
+        const double out = x.allFinite() ? (x - x.cwiseMax(box.min).cwiseMin(box.max)).norm()
+                                         : std::numeric_limits<double>::infinity();
+        if (out > far)
+        {
+            far = out;
+            worst = i;
+        }
+    }
+    std::string what;
+    if (far > reach)
+        what = "smoothing diverged: vertex " + std::to_string(worst) +
+               (std::isfinite(far)
+                    ? " moved " + about(far) + " outside the mesh's box of size " + about(reach)
+                    : " became infinite");
+    else
+    {
+        // The floor: float rounding of a mesh that was already smooth is no divergence.
+        const double floor = double(after.size()) * std::pow(1e-6 * reach, 2);
+        const double rough_before = roughness(sm, before), rough_after = roughness(sm, after);
+        if (!(rough_after > kRougher * rough_before + floor))
+            return;
+        what = "smoothing diverged: the mesh ended " +
+               about(std::sqrt(rough_after / std::max(rough_before, floor))) +
+               " times rougher than it began";
+    }
+    if (p.method == SmoothMethod::Desbrun && !p.implicit)
+        throw InvalidParameter(what + ": MeshSmoothParams.step " + readable_number(p.step) +
+                               " is past the explicit flow's stability limit; take a smaller "
+                               "step or the implicit one (MeshSmoothParams.implicit)");
+    if (p.method == SmoothMethod::Desbrun)
+        throw InvalidInput(what + " in the implicit flow (degenerate faces?)");
+    throw InvalidParameter(
+        what + ": take a smaller MeshSmoothParams.lambda" +
+        (p.method == SmoothMethod::Taubin ? " or a MeshSmoothParams.mu closer to -lambda" : "") +
+        (p.weights == SmoothWeights::Uniform
+             ? std::string()
+             : " or MeshSmoothParams.weights uniform (cotangent and Fujiwara weights of thin "
+               "faces can overshoot)"));
+}
+
+} // namespace
+
 double enclosed_volume(const TriMesh& mesh)
 {
     return volume_of(mesh.positions, mesh.faces);
@@ -430,13 +524,14 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
     const VertexAdjacency adj = build_adjacency(mesh.faces, mesh.vertex_count());
     st.degenerate_faces = adj.degenerate_faces;
     Smoother sm{adj, std::vector<std::uint8_t>(mesh.vertex_count(), 0)};
+    std::size_t free_count = 0;
     for (std::size_t i = 0; i < mesh.vertex_count(); ++i)
     {
         switch (adj.kind[i])
         {
         case VertexKind::Interior:
             sm.moves[i] = 1;
-            ++st.moved;
+            ++free_count;
             break;
         case VertexKind::Boundary:
             // Desbrun's flow has no border rule: its border vertices stay; so do corners of
@@ -445,7 +540,7 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
                 !border_corner(adj, mesh.positions, i))
             {
                 sm.moves[i] = 2;
-                ++st.moved;
+                ++free_count;
             }
             else
                 ++st.fixed_boundary;
@@ -459,7 +554,7 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
         }
     }
 
-    const bool closed = st.fixed_boundary == 0 && st.fixed_non_manifold == 0 && st.moved > 0 &&
+    const bool closed = st.fixed_boundary == 0 && st.fixed_non_manifold == 0 && free_count > 0 &&
                         adj.degenerate_faces == 0;
     const std::vector<Vec3f> original = mesh.positions;
     const double volume_before = enclosed_volume(mesh);
@@ -508,19 +603,18 @@ MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
     }
     }
     report(progress, "smooth mesh", p.iterations, p.iterations);
-    // An explicit step past its stability limit grows without bound; say so rather than
-    // hand on infinite coordinates (the mesh is left as it was).
-    for (const Vec3f& x : a)
-        if (!x.allFinite())
-            throw InvalidInput("MeshSmoothParams.step " + readable_number(p.step) +
-                               " diverged (positions became infinite): take a smaller step or "
-                               "the implicit one");
+    // A stable smoothing keeps every vertex within reach of its neighbours, so near the input's
+    // box; an explicit step past its stability limit (or weights that turn negative) grows
+    // without bound. Say so rather than hand on an exploded mesh (which is left as it was).
+    check_divergence(sm, original, a, p);
     mesh.positions = std::move(a);
     st.clamped_cotangents = sm.clamped.load();
 
     const double sq =
         parallel_sum(original.size(), [&](std::size_t i)
                      { return double((mesh.positions[i] - original[i]).squaredNorm()); });
+    st.moved = parallel_sum(original.size(), [&](std::size_t i)
+                            { return std::size_t(mesh.positions[i] != original[i]); });
     st.rms_displacement = original.empty() ? 0.0 : std::sqrt(sq / double(original.size()));
     const double volume_after = enclosed_volume(mesh);
     st.volume_change =

@@ -47,7 +47,7 @@ struct MeshSmoothParams
     SmoothWeights weights = SmoothWeights::Uniform; ///< Laplace and Taubin (Desbrun: cotan)
     double lambda = 0.5;           ///< Laplace/Taubin step, 0 < λ < 1 (the thesis' Fig 4.8)
     double mu = 0.0;               ///< Taubin's μ < -λ; 0 = from λ and k_PB
-    double kpb = 0.1;              ///< Taubin's pass-band k_PB = 1/λ + 1/μ, 0 < k_PB < 1/λ
+    double kpb = 0.1;              ///< Taubin's pass-band k_PB = 1/λ + 1/μ, 1e-6 <= k_PB < 1/λ
     std::uint32_t iterations = 10; ///< >= 1
     bool implicit = false;         ///< Desbrun: backward Euler (a sparse solve per step)
     /// Desbrun's time step in units of the squared mean edge length; 0 = 0.1 explicit (stable
@@ -74,14 +74,16 @@ void visit_params(MeshSmoothParams& p, V&& v)
              .zero_derived = true});
     v(p.kpb, {.key = "kpb",
               .help = "Taubin pass-band k_PB = 1/lambda + 1/mu (0.01..0.1 is good)",
-              .min = 0.0,
-              .max = 1.0,
-              .min_open = true});
+              .min = 1e-6, // below, mu = 1/(kpb - 1/lambda) is -lambda in rounding
+              .max = 1.0});
     v(p.iterations, {.key = "iterations", .help = "Iterations", .min = 1.0, .max = 100000.0});
     v(p.implicit, {.key = "implicit", .help = "Desbrun: implicit (backward Euler) steps"});
     v(p.step, {.key = "step",
                .help = "Desbrun time step, in squared mean edge lengths (0: 0.1, implicit 1)",
                .min = 0.0,
+               // an implicit step of a million squared edges has flattened any scan; beyond,
+               // the weights overflow and nothing moves
+               .max = 1e6,
                .zero_derived = true});
     v(p.smooth_boundary,
       {.key = "smooth_boundary", .help = "Move border vertices along the border"});
@@ -89,7 +91,7 @@ void visit_params(MeshSmoothParams& p, V&& v)
 
 struct MeshSmoothStats
 {
-    std::size_t moved = 0;          ///< vertices that were smoothed
+    std::size_t moved = 0;          ///< vertices whose position changed
     std::size_t fixed_boundary = 0; ///< border vertices kept in place
     std::size_t fixed_non_manifold = 0;
     std::size_t isolated = 0;
@@ -107,13 +109,16 @@ struct MeshSmoothResult
 };
 
 /// The parameters with the derived defaults filled in (μ from λ and k_PB, Desbrun's step).
-/// \throws InvalidInput naming the field out of range (μ >= -λ, k_PB >= 1/λ).
+/// \throws InvalidParameter naming the field out of range (μ >= -λ, k_PB >= 1/λ).
 MeshSmoothParams resolve(const MeshSmoothParams& params);
 
 /// \brief Smooths the positions of `mesh` in place; normals, when present, are recomputed.
 /// Border vertices stay unless smooth_boundary; non-manifold and isolated vertices stay and are
 /// counted. Deterministic for any thread count (each pass reads one buffer and writes another).
-/// \throws InvalidInput when the mesh does not validate() or a parameter is out of range.
+/// Divergence (a vertex ends farther outside the input's bounding box than the box's diagonal)
+/// is an error, and the mesh is left as it was.
+/// \throws InvalidInput when the mesh does not validate(); InvalidParameter for a parameter out
+/// of range, or a divergence its parameters caused (naming the step or λ to lower).
 MeshSmoothResult smooth_mesh(TriMesh& mesh, const MeshSmoothParams& params,
                              const Progress* progress = nullptr);
 
