@@ -28,7 +28,8 @@ void add_common_flags(CLI::App& command, Context& ctx, bool writes)
         .add_option("--max-expansion", ctx.max_expansion,
                     "Compressed or instanced data may decode to this many times the file's size "
                     "(or 256 MiB, whichever is more)")
-        ->check(CLI::PositiveNumber)
+        ->check(limits_check(
+            {.key = "max_expansion", .min = 0.0, .min_open = true})) // "> 0", not DBL_MAX in full
         ->capture_default_str();
     if (writes)
         command.add_flag("--in-place", ctx.in_place, "Allow the output to overwrite the input");

@@ -106,6 +106,33 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
 /// The CLI flag of a parameter: ParamInfo::flag, or "--" + its key with '-' for '_'.
 std::string flag_of(const ParamInfo& info);
 
+/// The check of a flag's value against the limits of its field ("must be in [3, 1001], not
+/// 2000"): a number the limits allow (param_info<P>(key) gives them for a flag bound by hand).
+CLI::Validator limits_check(const ParamInfo& info);
+
+/// Refuses, as a usage error naming its flag, a value of `params` outside its field's limits
+/// when its flag (flag_of) was given: for flags bound to a parameter struct by hand.
+template <class P>
+void check_given_flags(const CLI::App& cmd, P& params)
+{
+    for (const ParamField& f : param_fields(params))
+    {
+        const std::string flag = flag_of(f.info);
+        if (cmd.count(flag) == 0)
+            continue;
+        double value = 0.0;
+        if (const auto* number = std::get_if<double*>(&f.ref))
+            value = **number;
+        else if (const auto* count = std::get_if<std::uint32_t*>(&f.ref))
+            value = double(**count);
+        else
+            continue;
+        if (!within_limits(f.info, value))
+            throw CLI::ValidationError(flag, "must be " + describe_limits(f.info) + ", not " +
+                                                 readable_number(value));
+    }
+}
+
 /// One flag per field (flag_of, help and limits from ParamInfo), bound to the fields; `choices`
 /// holds the words typed for enum fields (it must outlive the command).
 void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,

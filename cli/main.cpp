@@ -125,6 +125,12 @@ int main(int argc, char** argv)
         std::cerr << "colorsurf: cancelled\n";
         return 3;
     }
+    catch (const InvalidParameter& e)
+    {
+        // A value out of its limits is a bad command line, even when only the data shows it.
+        std::cerr << "colorsurf: error: " << e.what() << "\n";
+        return 1;
+    }
     catch (const Error& e)
     {
         std::cerr << "colorsurf: error: " << e.what() << "\n";

@@ -23,6 +23,21 @@ std::string flag_of(const ParamInfo& info)
     return flag;
 }
 
+CLI::Validator limits_check(const ParamInfo& info)
+{
+    return CLI::Validator(
+        [info](const std::string& text)
+        {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0' || !within_limits(info, v))
+                return "must be " + describe_limits(info) + ", not " +
+                       (text.size() <= 40 ? text : excerpt(text, 40));
+            return std::string();
+        },
+        describe_limits(info));
+}
+
 std::string command_name(const pipeline::Step& step)
 {
     std::string name(step.key);
@@ -42,16 +57,7 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
         std::string help(info.help);
         auto limits = [info](CLI::Option* o)
         {
-            o->check(CLI::Validator(
-                [info](const std::string& text)
-                {
-                    char* end = nullptr;
-                    const double v = std::strtod(text.c_str(), &end);
-                    if (end == text.c_str() || *end != '\0' || !within_limits(info, v))
-                        return "must be " + describe_limits(info) + ", not " + text;
-                    return std::string();
-                },
-                describe_limits(info)));
+            o->check(limits_check(info));
             if (!info.zero_derived)
                 o->capture_default_str();
         };

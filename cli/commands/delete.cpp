@@ -69,7 +69,8 @@ void add_delete(CLI::App& app, Context& ctx)
     auto* minp = cmd->add_option("--min-line-points", o->min_line_points,
                                  "Delete lines with fewer points (broken lines)");
     auto* minl =
-        cmd->add_option("--min-line-length", o->min_line_length, "Delete lines shorter than this");
+        cmd->add_option("--min-line-length", o->min_line_length, "Delete lines shorter than this")
+            ->check(limits_check(param_info<scan::BrokenLineParams>("min_length")));
     auto* box = cmd->add_option("--box", o->box, "World box x0,y0,z0,x1,y1,z1")
                     ->delimiter(',')
                     ->expected(6);
@@ -81,8 +82,11 @@ void add_delete(CLI::App& app, Context& ctx)
                                "Everything outside the largest connected component(s)");
     cmd->add_option("--radius", o->component.radius,
                     "Component linking radius (default 3 x the spacing of the sparsest points)")
+        ->check(limits_check(param_info<scan::ComponentParams>("radius")))
         ->needs(comp);
-    cmd->add_option("--keep-largest", o->component.keep_largest, "Components kept")->needs(comp);
+    cmd->add_option("--keep-largest", o->component.keep_largest, "Components kept")
+        ->check(limits_check(param_info<scan::ComponentParams>("keep_largest")))
+        ->needs(comp);
     cmd->add_flag("--keep-inside", o->keep_inside, "Keep the selection, delete the rest");
     for (auto* a : {poly, lines, minp, box, half, comp})
         for (auto* b : {poly, lines, minp, box, half, comp})
@@ -116,15 +120,28 @@ void add_delete(CLI::App& app, Context& ctx)
                 params.select = pipeline::BoxSelection{b};
             }
             else if (half->count())
+            {
+                if (o->halfspace[3] == 0 && o->halfspace[4] == 0 && o->halfspace[5] == 0)
+                    throw CLI::ValidationError("--halfspace",
+                                               "the plane's normal nx,ny,nz must not be 0,0,0");
                 params.select = pipeline::HalfspaceSelection{
                     Vec3d(o->halfspace[0], o->halfspace[1], o->halfspace[2]),
                     Vec3d(o->halfspace[3], o->halfspace[4], o->halfspace[5])};
+            }
             else
                 params.select = o->component;
             run_scan_step(
                 ctx, "delete", o->in, o->out,
                 [&](const ScanCloud& cloud)
                 {
+                    for (const std::uint32_t line : o->lines)
+                        if (line >= cloud.line_count())
+                            throw InvalidParameter(
+                                "--lines: line " + std::to_string(line) + " is out of range: " +
+                                o->in + " has " + counted(cloud.line_count(), "scan line") +
+                                (cloud.line_count() > 0
+                                     ? " (0.." + std::to_string(cloud.line_count() - 1) + ")"
+                                     : ""));
                     const ProgressBar bar(ctx);
                     pipeline::JobState state{cloud, {}};
                     auto [outcome, ms] = pipeline::timed(

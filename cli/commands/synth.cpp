@@ -7,6 +7,7 @@
 #include "colorsurf/pipeline/pipeline.h"
 
 #include <array>
+#include <charconv>
 #include <fmt/format.h>
 #include <memory>
 #include <span>
@@ -61,7 +62,6 @@ void add_synth(CLI::App& app, Context& ctx)
         ->capture_default_str();
     cmd->add_option("--noise-correlation", opt.depth.noise_correlation,
                     "depth: pixels over which neighbours share their range noise (0 = white)")
-        ->check(CLI::Range(0.0, 64.0))
         ->capture_default_str();
     cmd->add_option("--quantization", opt.depth.quantization,
                     "depth: scale of the disparity steps q(z) = Q * 2.85 mm * z^2 (0 = none)")
@@ -70,7 +70,20 @@ void add_synth(CLI::App& app, Context& ctx)
                     "depth: fraction of the returns lost in blobs (0..0.5)")
         ->capture_default_str();
     cmd->add_flag("--no-shadow", opt.no_shadow, "depth: keep the pixels the projector misses");
-    cmd->add_option("--seed", opt.p.seed, "Random seed")->capture_default_str();
+    cmd->add_option("--seed", opt.p.seed, "Random seed, 0..2^64-1")
+        ->check(CLI::Validator(
+            [](const std::string& text)
+            {
+                // CLI11 would read "-1" as 2^64 - 1 and wrap what lies beyond.
+                std::uint64_t v = 0;
+                const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+                if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+                    return "must be an integer in [0, 18446744073709551615], not " +
+                           (text.size() <= 40 ? text : excerpt(text, 40));
+                return std::string();
+            },
+            "0..2^64-1"))
+        ->capture_default_str();
     cmd->add_option("--truth", opt.truth, "Write the ground truth as JSON to this file");
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
@@ -105,6 +118,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 d.spike_rate = o->p.spike_rate;
                 d.shadow = !o->no_shadow;
                 d.seed = o->p.seed;
+                check_given_flags(*cmd, d);
                 result = pipeline::synthesize(d);
                 what = fmt::format("synthetic {}x{} depth frame of an office corner", d.width,
                                    d.height);
@@ -114,6 +128,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 pipeline::SynthParams& p = o->p;
                 p.mode = scan_mode_from_string(mode);
                 p.object = pipeline::synth_object_from_string(object);
+                check_given_flags(*cmd, p);
                 result = pipeline::synthesize(p);
                 what = fmt::format("{} synthetic scan of a {}", mode, object);
             }

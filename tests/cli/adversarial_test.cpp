@@ -88,6 +88,31 @@ std::function<std::string(const test::TempDir&)> on_scan(std::string command, st
     };
 }
 
+// A case that runs `command MESH OUT FLAGS` on a small normal scan-line mesh.
+std::function<std::string(const test::TempDir&)> on_mesh(std::string command, std::string flags)
+{
+    return [=](const test::TempDir& d)
+    { return command + " " + normal_mesh(d, 4000) + " " + quoted(d / "o.ply") + " " + flags; };
+}
+
+// A case that runs `synth OUT FLAGS`.
+std::function<std::string(const test::TempDir&)> synth_with(std::string flags)
+{
+    return [=](const test::TempDir& d) { return "synth " + quoted(d / "x.ply") + " " + flags; };
+}
+
+// A case that runs `process` on a small normal scan with the pipeline file `json` (p.json).
+std::function<std::string(const test::TempDir&)> pipeline_with(std::string json)
+{
+    return [=](const test::TempDir& d)
+    {
+        const std::string scan = normal_scan(d, 2000, "s.ply");
+        test::write_file(d / "p.json", json);
+        return "process " + scan + " -o " + quoted(d / "out") + " --pipeline " +
+               quoted(d / "p.json");
+    };
+}
+
 std::string one_face_obj(std::size_t copies)
 {
     return "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + repeat("f 1 2 3\n", copies);
@@ -437,6 +462,61 @@ std::vector<Case> corpus()
                     quoted(d / (std::string(250, 'a') + ".ply"));
          },
          0, ""},
+        // Issue 27: one limit per parameter, stated once (help, pipeline file, the check), and
+        // every value out of it a usage error naming its flag.
+        {"smooth_window_beyond_the_old_101", on_scan("smooth", "--window 103"), 0, ""},
+        {"smooth_median_window_1001", on_scan("smooth", "--window 1001 --filter median"), 0, ""},
+        {"smooth_window_beyond_1001", on_scan("smooth", "--window 1003"), 1,
+         "--window: must be odd, in [3, 1001], not 1003"},
+        {"smooth_sigma_tiny", on_scan("smooth", "--sigma 1e-300"), 0, ""},
+        {"synth_spikes_out_of_range", synth_with("--spikes 3"), 1,
+         "--spikes: must be in [0, 0.2], not 3"},
+        {"synth_noise_negative", synth_with("--noise -1"), 1, "--noise: must be >= 0, not -1"},
+        {"synth_one_line", synth_with("--lines 1"), 1, "--lines: must be >= 2, not 1"},
+        {"depth_fov_out_of_range", synth_with("--mode depth --fov 5"), 1,
+         "--fov: must be in (10, 150), not 5"},
+        {"depth_dropouts_out_of_range", synth_with("--mode depth --dropouts 0.9"), 1,
+         "--dropouts: must be in [0, 0.5], not 0.9"},
+        {"depth_spikes_beyond_the_frame_limit", synth_with("--mode depth --spikes 0.1"), 1,
+         "--spikes: must be in [0, 0.05], not 0.1"},
+        {"synth_seed_negative", synth_with("--seed -1"), 1, "--seed: must be an integer in"},
+        {"synth_seed_beyond_64_bits", synth_with("--seed 18446744073709551616"), 1,
+         "--seed: must be an integer in"},
+        {"delete_halfspace_zero_normal", on_scan("delete", "--halfspace 0,0,0,0,0,0"), 1,
+         "--halfspace: the plane's normal"},
+        {"delete_line_beyond_the_scan", on_scan("delete", "--lines 30"), 1,
+         "--lines: line 30 is out of range"},
+        {"delete_min_line_length_negative", on_scan("delete", "--min-line-length -1"), 1,
+         "--min-line-length: must be >= 0, not -1"},
+        {"delete_component_radius_negative", on_scan("delete", "--components --radius -1"), 1,
+         "--radius: must be >= 0, not -1"},
+        {"smooth_mesh_kpb_tiny", on_mesh("smooth-mesh", "--kpb 1e-300"), 1,
+         "--kpb: must be in [1e-06, 1], not 1e-300"},
+        {"smooth_mesh_desbrun_explicit_diverges",
+         on_mesh("smooth-mesh", "--method desbrun --step 1000"), 1,
+         "diverged: vertex"}, // and names --step and --implicit (AdversarialOutputs below)
+        {"smooth_mesh_implicit_step_beyond_its_limit",
+         on_mesh("smooth-mesh", "--method desbrun --implicit --step 1e308"), 1,
+         "--step: must be in [0, 1e+06], not 1e308"},
+        {"smooth_mesh_taubin_mu_diverges", on_mesh("smooth-mesh", "--mu -50 --iterations 50"), 1,
+         "--mu closer to -lambda"},
+        {"max_expansion_zero", on_scan("decimate", "--max-expansion 0"), 1,
+         "--max-expansion: must be > 0, not 0"},
+        {"first_vertex_beyond_float",
+         [](D d) { return "info " + file(d, "a.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\n"); }, 2,
+         "a.obj:1: expected finite coordinates"},
+        {"pipeline_duplicate_key",
+         pipeline_with("{\"decimate\": {\"ratio\": 0.5,\n \"ratio\": 0.3}}"), 2,
+         "p.json:2: pipeline: step 'decimate' sets 'ratio' twice"},
+        {"pipeline_duplicate_step", pipeline_with("{\"smooth\": true, \"smooth\": false}"), 2,
+         "step 'smooth' is given twice"},
+        {"pipeline_megabyte_key", pipeline_with("{\"" + std::string(1 << 20, 'k') + "\": 1}"), 2,
+         "pipeline: unknown step 'kkkk"},
+        {"pipeline_5000_digit_number",
+         pipeline_with("{\"decimate\": {\"ratio\": " + std::string(5000, '1') + "}}"), 2,
+         "number overflow"},
+        {"pipeline_integer_states_both_bounds", pipeline_with("{\"decimate\": {\"faces\": -3}}"), 2,
+         "decimate.faces must be an integer in [0, 4e+09], not -3"},
     };
 }
 

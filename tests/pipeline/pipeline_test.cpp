@@ -158,16 +158,18 @@ TEST(RunJob, TheThesisChainRunsTheChapterSixSteps)
 TEST(JobFile, RejectsWhatItDoesNotKnow)
 {
     for (const char* text : {
-             R"({"despik": false})",                  // unknown step
-             R"({"despike": {"max_angel": 100}})",    // unknown parameter
-             R"({"despike": {"max_angle": "wide"}})", // wrong type
-             R"({"smooth": {"window": -3}})",         // negative integer
-             R"({"smooth": {"filter": "box"}})",      // unknown choice
-             R"({"smooth": {"window": 4}})",          // out of its limits (odd)
-             R"({"despike": {"max_run": 9}})",        // out of its limits
-             R"({"mesh": 3})",                        // neither bool nor object
-             R"([1, 2])",                             // not an object
-             "{\n\"mesh\": {,}\n}",                   // malformed
+             R"({"despik": false})",                      // unknown step
+             R"({"despike": {"max_angel": 100}})",        // unknown parameter
+             R"({"despike": {"max_angle": "wide"}})",     // wrong type
+             R"({"smooth": {"window": -3}})",             // negative integer
+             R"({"smooth": {"filter": "box"}})",          // unknown choice
+             R"({"smooth": {"window": 4}})",              // out of its limits (odd)
+             R"({"despike": {"max_run": 9}})",            // out of its limits
+             R"({"mesh": 3})",                            // neither bool nor object
+             R"([1, 2])",                                 // not an object
+             "{\n\"mesh\": {,}\n}",                       // malformed
+             R"({"smooth": true, "smooth": false})",      // a step twice (nlohmann: last wins)
+             R"({"smooth": {"window": 3, "window": 5}})", // a key twice
          })
     {
         try
@@ -343,6 +345,43 @@ TEST(RunStep, ALineStepRefusesAnUnorganizedCloudAndRunsOnAProfile)
     const pipeline::Step& smooth = *pipeline::find_step("smooth");
     const pipeline::StepReport r = pipeline::run_step(smooth, state, smooth.defaults());
     EXPECT_EQ(r.output_points, profile.size());
+}
+
+// An algorithm names its struct's fields ("SmoothParams.mu"); the step runner renames every
+// field of the step's parameters into the front's words, so a CLI user reads "--mu" and a
+// pipeline file's author "smooth.mu" (issue 27).
+TEST(RunStep, AnAlgorithmsFieldNamesBecomeTheFrontsNames)
+{
+    const pipeline::Step& smooth = *pipeline::find_step("smooth");
+    pipeline::StepParams params = smooth.defaults();
+    params.as<scan::SmoothParams>().lambda = 0.9; // and mu -0.53: not below -lambda
+    pipeline::JobState state{one_profile(), {}, {}};
+    EXPECT_THAT([&] { (void)pipeline::run_step(smooth, state, params); },
+                testing::ThrowsMessage<InvalidParameter>(
+                    testing::AllOf(testing::HasSubstr("smooth.mu must be < -lambda"),
+                                   testing::Not(testing::HasSubstr("SmoothParams")))));
+    pipeline::StepContext cli;
+    cli.name = [](std::string_view, const ParamInfo& info) { return "--" + std::string(info.key); };
+    EXPECT_THAT([&] { (void)pipeline::run_step(smooth, state, params, cli); },
+                testing::ThrowsMessage<InvalidParameter>(testing::HasSubstr("--mu must be")));
+}
+
+// A step whose arithmetic overflows on the data leaves no non-finite point to be found later
+// as "ScanCloud.positions[6] is not finite": the runner names the step (issue 27).
+TEST(RunStep, AStepThatLeavesANonFinitePointIsNamed)
+{
+    pipeline::Step overflowing = *pipeline::find_step("smooth");
+    overflowing.run =
+        [](pipeline::JobState& state, const pipeline::StepParams&, const pipeline::StepContext&)
+    {
+        state.cloud.positions[6].x() = std::numeric_limits<float>::infinity();
+        return pipeline::StepOutcome{};
+    };
+    pipeline::JobState state{one_profile(), {}, {}};
+    EXPECT_THAT([&] { (void)pipeline::run_step(overflowing, state, overflowing.defaults()); },
+                testing::ThrowsMessage<InvalidInput>(testing::AllOf(
+                    testing::HasSubstr("step \"smooth\" moved point 6 to a non-finite place"),
+                    testing::HasSubstr("\"window\":5"))));
 }
 
 // Points that are no scan grid (random positions, grid indices) mesh into a crumpled sheet:

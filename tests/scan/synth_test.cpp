@@ -562,7 +562,7 @@ TEST(SynthParams, OutOfRangeFieldsThrowNamingTheField)
     }
     SynthParams p;
     p.lines = 1;
-    EXPECT_THAT([&] { (void)synthesize(p); }, ThrowsMessage<InvalidInput>(HasSubstr("got 1")));
+    EXPECT_THAT([&] { (void)synthesize(p); }, ThrowsMessage<InvalidInput>(HasSubstr("not 1")));
 }
 
 TEST(SynthObjectNames, RoundTripAndUnknownNamesListTheValidOnes)

@@ -25,6 +25,15 @@ public:
     using Error::Error;
 };
 
+/// A parameter outside its limits, or a value the data cannot take (a line index beyond the
+/// scan's lines). what() names the parameter as the user gave it (`--window`, `smooth.window`,
+/// `SmoothParams.window` from the library); fronts report it as a usage error (CLI: exit 1).
+class InvalidParameter : public InvalidInput
+{
+public:
+    using InvalidInput::InvalidInput;
+};
+
 /// A malformed file. what() is "path:line: message" (or "path: message" when line is 0,
 /// as in binary files, where the message names the element instead).
 class ParseError : public Error

@@ -11,11 +11,11 @@ std::string describe_limits(const ParamInfo& info)
     std::string out = info.odd ? "odd, " : "";
     if (low && high)
         return out + "in " + (info.min_open ? "(" : "[") + readable_number(info.min) + ", " +
-               readable_number(info.max) + "]";
+               readable_number(info.max) + (info.max_open ? ")" : "]");
     if (low)
         return out + (info.min_open ? "> " : ">= ") + readable_number(info.min);
     if (high)
-        return out + "<= " + readable_number(info.max);
+        return out + (info.max_open ? "< " : "<= ") + readable_number(info.max);
     return out + "finite";
 }
 
@@ -25,7 +25,7 @@ bool within_limits(const ParamInfo& info, double value)
         return false;
     if (info.min_open ? !(value > info.min) : !(value >= info.min))
         return false;
-    if (!(value <= info.max))
+    if (info.max_open ? !(value < info.max) : !(value <= info.max))
         return false;
     return !info.odd || std::fmod(value, 2.0) == 1.0;
 }
@@ -33,8 +33,8 @@ bool within_limits(const ParamInfo& info, double value)
 void check_limits(const ParamInfo& info, double value, std::string_view name)
 {
     if (!within_limits(info, value))
-        throw InvalidInput(std::string(name) + " must be " + describe_limits(info) + ", not " +
-                           readable_number(value));
+        throw InvalidParameter(std::string(name) + " must be " + describe_limits(info) + ", not " +
+                               readable_number(value));
 }
 
 } // namespace colorsurf

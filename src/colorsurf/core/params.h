@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -56,6 +57,7 @@ struct ParamInfo
     double min = -std::numeric_limits<double>::infinity();
     double max = std::numeric_limits<double>::infinity();
     bool min_open = false; ///< min itself is not allowed
+    bool max_open = false; ///< max itself is not allowed
     bool odd = false;      ///< an integer that must be odd
     /// The CLI flag when it is not derived from the key ("--color-boundary"), "-" for none. A
     /// flag starting with "--no-" switches a bool off.
@@ -74,7 +76,7 @@ std::string describe_limits(const ParamInfo& info);
 /// True when `value` lies within the limits of `info`.
 bool within_limits(const ParamInfo& info, double value);
 
-/// Throws InvalidInput "NAME must be LIMITS, not VALUE" when `value` is outside the limits;
+/// Throws InvalidParameter "NAME must be LIMITS, not VALUE" when `value` is outside the limits;
 /// `name` is what the user typed (`--max-run`, `despike.max_run`).
 void check_limits(const ParamInfo& info, double value, std::string_view name);
 
@@ -91,6 +93,28 @@ void check_param_limits(P& params, std::string_view struct_name)
                          check_limits(info, static_cast<double>(field),
                                       std::string(struct_name) + "." + std::string(info.key));
                  });
+}
+
+/// The ParamInfo of the field `key` of P (a front checking one flag against the limits its field
+/// states). Throws std::out_of_range for a key P does not list: a programming error.
+template <class P>
+ParamInfo param_info(std::string_view key)
+{
+    P params{};
+    ParamInfo found;
+    bool seen = false;
+    visit_params(params,
+                 [&](auto&, const ParamInfo& info)
+                 {
+                     if (info.key == key)
+                     {
+                         found = info;
+                         seen = true;
+                     }
+                 });
+    if (!seen)
+        throw std::out_of_range("param_info: no field \"" + std::string(key) + "\"");
+    return found;
 }
 
 /// The words of E as one static array of string views.

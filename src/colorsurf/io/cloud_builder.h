@@ -55,8 +55,13 @@ public:
     }
 
 private:
+    // The shift is for precision, not range: a first point beyond float's range fixes no
+    // origin (it would make itself fit and blame the next point).
     static Vec3d origin_for(double x, double y, double z)
     {
+        constexpr double kMax = std::numeric_limits<float>::max();
+        if (!(std::fabs(x) <= kMax && std::fabs(y) <= kMax && std::fabs(z) <= kMax))
+            return Vec3d::Zero();
         if (std::fabs(x) > kShiftThreshold || std::fabs(y) > kShiftThreshold ||
             std::fabs(z) > kShiftThreshold)
             return {std::round(x), std::round(y), std::round(z)};

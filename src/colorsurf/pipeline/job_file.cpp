@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <utility>
@@ -15,6 +16,68 @@ namespace colorsurf::pipeline
 
 namespace
 {
+
+// A value as a message shows it: at most 40 characters of its JSON text.
+std::string shown(const nlohmann::json& v)
+{
+    const std::string text = v.dump();
+    return text.size() <= 40 ? text : excerpt(text, 40);
+}
+
+// nlohmann keeps the last of two equal keys of an object; a pipeline file that sets one thing
+// twice (a pasted line, a careless merge) is refused instead. Watches the parse as its callback.
+struct DuplicateKeys
+{
+    std::vector<std::vector<std::string>> seen; // the keys of each open object
+    std::vector<std::string> path;              // the key each open object sits under
+    std::string last, parent, twice;
+
+    bool operator()(int, nlohmann::json::parse_event_t event, nlohmann::json& parsed)
+    {
+        using E = nlohmann::json::parse_event_t;
+        if (event == E::object_start)
+        {
+            path.push_back(last);
+            seen.emplace_back();
+        }
+        else if (event == E::object_end)
+        {
+            seen.pop_back();
+            path.pop_back();
+        }
+        else if (event == E::key)
+        {
+            last = parsed.get<std::string>();
+            auto& keys = seen.back();
+            if (twice.empty() && std::find(keys.begin(), keys.end(), last) != keys.end())
+            {
+                twice = last;
+                parent = path.back();
+            }
+            keys.push_back(last);
+        }
+        return true;
+    }
+
+    // Throws the error for the first key seen twice, if any.
+    void check(std::string_view text, const std::filesystem::path& source) const
+    {
+        if (twice.empty())
+            return;
+        // The line: the second "key" after the parent's key (a good guess: the callback is
+        // told no offset).
+        const std::string quoted_key = nlohmann::json(twice).dump();
+        std::size_t at = parent.empty() ? 0 : text.find(nlohmann::json(parent).dump());
+        at = at == std::string_view::npos ? 0 : text.find(quoted_key, at);
+        at = at == std::string_view::npos ? at : text.find(quoted_key, at + 1);
+        throw ParseError(source, at == std::string_view::npos ? 0 : line_of_offset(text, at),
+                         "pipeline: " +
+                             (parent.empty() ? "step " + excerpt(twice, 40) + " is given twice"
+                                             : "step " + excerpt(parent, 40) + " sets " +
+                                                   excerpt(twice, 40) + " twice") +
+                             " (the keys of a JSON object must differ)");
+    }
+};
 
 // Reads the parameters of one step from its JSON object into `params`, rejecting what it does
 // not know, values of the wrong type and values out of their limits.
@@ -40,7 +103,7 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
             for (const ParamField& p : fields)
                 list += (list.empty() ? "" : ", ") + std::string(p.info.key);
             throw ParseError(source, 0,
-                             "pipeline: unknown parameter \"" + key + "\" of step \"" +
+                             "pipeline: unknown parameter " + excerpt(key, 40) + " of step \"" +
                                  std::string(step.key) + "\" (expected: " + list + ")");
         }
         const ParamInfo& info = f->info;
@@ -51,7 +114,7 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                 if constexpr (std::is_same_v<R, double*>)
                 {
                     if (!v.is_number() || !within_limits(info, v.get<double>()))
-                        fail(info, "a number " + describe_limits(info));
+                        fail(info, "a number " + describe_limits(info) + ", not " + shown(v));
                     *ref = v.get<double>();
                 }
                 else if constexpr (std::is_same_v<R, std::uint32_t*>)
@@ -60,15 +123,22 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                     const long long n = integer ? v.get<long long>() : -1;
                     if (!integer || n < 0 || n > std::numeric_limits<std::uint32_t>::max() ||
                         !within_limits(info, double(n)))
-                        fail(info, "an integer " + (std::isfinite(info.min) || info.odd
-                                                        ? describe_limits(info)
-                                                        : std::string(">= 0")));
+                    {
+                        // The field's type bounds it too: say both ends.
+                        ParamInfo bounds = info;
+                        bounds.min = std::max(info.min, 0.0);
+                        bounds.max =
+                            std::min(info.max, double(std::numeric_limits<std::uint32_t>::max()));
+                        fail(info, std::string(info.odd ? "an odd integer " : "an integer ") +
+                                       describe_limits(bounds).substr(info.odd ? 5 : 0) + ", not " +
+                                       shown(v));
+                    }
                     *ref = std::uint32_t(n);
                 }
                 else if constexpr (std::is_same_v<R, bool*>)
                 {
                     if (!v.is_boolean())
-                        fail(info, "true or false");
+                        fail(info, "true or false, not " + shown(v));
                     *ref = v.get<bool>();
                 }
                 else
@@ -80,7 +150,7 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                                                              v.get<std::string>())
                                                  : ref.words.end();
                     if (w == ref.words.end())
-                        fail(info, "one of " + words);
+                        fail(info, "one of " + words + ", not " + shown(v));
                     ref.set(std::size_t(w - ref.words.begin()));
                 }
             },
@@ -90,27 +160,36 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                          [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
 }
 
+// nlohmann's message quotes the text it failed on, in full (a 5,000-digit number).
+std::string clipped(std::string_view what)
+{
+    constexpr std::size_t kMax = 200;
+    return what.size() <= kMax ? std::string(what) : std::string(what.substr(0, kMax)) + "...";
+}
+
 } // namespace
 
 JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
                            JobParams base)
 {
     nlohmann::json j;
+    DuplicateKeys duplicates;
     try
     {
-        j = nlohmann::json::parse(json);
+        j = nlohmann::json::parse(json, std::ref(duplicates));
     }
     catch (const nlohmann::json::parse_error& e)
     {
         throw ParseError(source, line_of_offset(json, e.byte),
-                         std::string("pipeline: malformed JSON (") + e.what() + ")");
+                         "pipeline: malformed JSON (" + clipped(e.what()) + ")");
     }
     catch (const nlohmann::json::exception& e)
     {
-        throw ParseError(source, 0, std::string("pipeline: unreadable JSON (") + e.what() + ")");
+        throw ParseError(source, 0, "pipeline: unreadable JSON (" + clipped(e.what()) + ")");
     }
     if (!j.is_object())
         throw ParseError(source, 1, "pipeline: expected a JSON object with one key per step");
+    duplicates.check(json, source);
 
     JobParams p = std::move(base);
     for (const auto& item : j.items())
@@ -125,8 +204,8 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
             std::string list;
             for (const StepConfig& s : p.steps)
                 list += (list.empty() ? "" : ", ") + std::string(s.step->key);
-            throw ParseError(source, 0,
-                             "pipeline: unknown step \"" + key + "\" (steps: " + list + ")");
+            throw ParseError(
+                source, 0, "pipeline: unknown step " + excerpt(key, 40) + " (steps: " + list + ")");
         }
         if (v.is_boolean())
             c->enabled = v.get<bool>();

@@ -5,8 +5,10 @@
 #include "colorsurf/core/spacing.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <unordered_set>
 #include <variant>
@@ -97,6 +99,45 @@ std::string unorganized_message(const Step& step)
            "(outliers, simplify with method voxel); the mesh needs scan lines too";
 }
 
+// An algorithm names a field as "SmoothParams.window"; the front named it otherwise
+// ("--window", "smooth.window"). Every such name of one of `fields` in `message` is renamed.
+std::string front_names(std::string message, const std::vector<ParamField>& fields,
+                        const Step& step, const StepContext& ctx)
+{
+    static constexpr std::string_view kTail = "Params.";
+    auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    for (std::size_t at = message.find(kTail); at != std::string::npos;
+         at = message.find(kTail, at + 1))
+    {
+        std::size_t begin = at;
+        while (begin > 0 && word(message[begin - 1]))
+            --begin;
+        const std::size_t key_begin = at + kTail.size();
+        std::size_t end = key_begin;
+        while (end < message.size() && word(message[end]))
+            ++end;
+        const std::string_view key(message.data() + key_begin, end - key_begin);
+        const auto f = std::find_if(fields.begin(), fields.end(),
+                                    [&](const ParamField& p) { return p.info.key == key; });
+        if (f == fields.end())
+            continue;
+        const std::string name = ctx.name(step.key, f->info);
+        message.replace(begin, end - begin, name);
+        at = begin + name.size() - 1;
+    }
+    return message;
+}
+
+// The first point a step left at a non-finite place (an overflow the limits could not
+// foresee), or npos.
+std::size_t first_non_finite(std::span<const Vec3f> positions)
+{
+    for (std::size_t i = 0; i < positions.size(); ++i)
+        if (!positions[i].allFinite())
+            return i;
+    return std::size_t(-1);
+}
+
 } // namespace
 
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
@@ -119,7 +160,23 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.input_points = state.cloud.size();
     r.input_faces = state.mesh ? state.mesh->face_count() : 0;
     const std::size_t input_lines = state.cloud.line_count();
-    auto [outcome, ms] = timed([&] { return step.run(state, params, ctx); });
+    auto [outcome, ms] = timed(
+        [&]
+        {
+            try
+            {
+                return step.run(state, params, ctx);
+            }
+            catch (const InvalidParameter& e)
+            {
+                throw InvalidParameter(front_names(e.what(), checked.fields(), step, ctx));
+            }
+        });
+    if (const std::size_t bad = first_non_finite(state.cloud.positions); bad != std::size_t(-1))
+        throw InvalidInput("step \"" + std::string(step.key) + "\" moved point " +
+                           std::to_string(bad) +
+                           " to a non-finite place: its parameters overflow on this data (" +
+                           params_to_json(params).dump() + ")");
     if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
         state.mesh.reset(); // the points changed under it
     r.ms = ms;

@@ -174,37 +174,15 @@ using detail::stream_seed;
 
 void validate_params(const DepthFrameParams& params)
 {
-    if (params.width < 2)
-        throw InvalidInput("DepthFrameParams.width must be >= 2, got " +
-                           std::to_string(params.width));
-    if (params.height < 2)
-        throw InvalidInput("DepthFrameParams.height must be >= 2, got " +
-                           std::to_string(params.height));
+    DepthFrameParams limits = params;
+    check_param_limits(limits, "DepthFrameParams");
     // line_offsets and sample_index are 32-bit
     constexpr std::uint64_t kMaxPoints = std::numeric_limits<std::uint32_t>::max();
     const std::uint64_t pixels = std::uint64_t{params.width} * params.height;
     if (pixels > kMaxPoints)
-        throw InvalidInput(
+        throw InvalidParameter(
             "DepthFrameParams.width * DepthFrameParams.height = " + std::to_string(pixels) +
             " exceeds the " + std::to_string(kMaxPoints) + " points a ScanCloud can index");
-    if (!(params.fov_deg > 10.0 && params.fov_deg < 150.0))
-        throw InvalidInput("DepthFrameParams.fov_deg must be within (10, 150) degrees, got " +
-                           readable_number(params.fov_deg));
-    if (!(std::isfinite(params.noise) && params.noise >= 0.0))
-        throw InvalidInput("DepthFrameParams.noise must be finite and >= 0, got " +
-                           readable_number(params.noise));
-    if (!(std::isfinite(params.quantization) && params.quantization >= 0.0))
-        throw InvalidInput("DepthFrameParams.quantization must be finite and >= 0, got " +
-                           readable_number(params.quantization));
-    if (!(params.noise_correlation >= 0.0 && params.noise_correlation <= 64.0))
-        throw InvalidInput("DepthFrameParams.noise_correlation must be within 0..64 pixels, got " +
-                           readable_number(params.noise_correlation));
-    if (!(params.dropouts >= 0.0 && params.dropouts <= 0.5))
-        throw InvalidInput("DepthFrameParams.dropouts must be within 0..0.5, got " +
-                           readable_number(params.dropouts));
-    if (!(params.spike_rate >= 0.0 && params.spike_rate <= 0.05))
-        throw InvalidInput("DepthFrameParams.spike_rate must be within 0..0.05, got " +
-                           readable_number(params.spike_rate));
 }
 
 double focal_length(const DepthFrameParams& params)

@@ -54,6 +54,34 @@ struct DepthFrameParams
     std::uint64_t seed = 1;         ///< same seed, same frame
 };
 
+/// The numeric fields of DepthFrameParams with their limits (core/params.h).
+template <class V>
+void visit_params(DepthFrameParams& p, V&& v)
+{
+    v(p.width, {.key = "width", .help = "Pixels per row", .min = 2.0});
+    v(p.height, {.key = "height", .help = "Rows", .min = 2.0});
+    v(p.fov_deg, {.key = "fov_deg",
+                  .help = "Horizontal field of view, degrees",
+                  .min = 10.0,
+                  .max = 150.0,
+                  .min_open = true,
+                  .max_open = true,
+                  .flag = "--fov"});
+    v(p.noise, {.key = "noise", .help = "Scale of the range noise", .min = 0.0});
+    v(p.noise_correlation, {.key = "noise_correlation",
+                            .help = "Pixels over which neighbours share their range noise",
+                            .min = 0.0,
+                            .max = 64.0});
+    v(p.quantization, {.key = "quantization", .help = "Scale of the disparity steps", .min = 0.0});
+    v(p.dropouts,
+      {.key = "dropouts", .help = "Fraction of the returns lost in blobs", .min = 0.0, .max = 0.5});
+    v(p.spike_rate, {.key = "spike_rate",
+                     .help = "Fraction of the pixels made spikes",
+                     .min = 0.0,
+                     .max = 0.05,
+                     .flag = "--spikes"});
+}
+
 /// \brief One synthetic depth-camera frame of an office corner with its ground truth (SPEC §0,
 /// issue 9).
 /// \details A pinhole camera at the origin, OpenCV axes (x right, y down, z forward), square

@@ -114,6 +114,17 @@ struct ComponentParams
     std::uint32_t keep_largest = 1; ///< number of largest components that are not selected
 };
 
+/// The fields of ComponentParams (core/params.h).
+template <class V>
+void visit_params(ComponentParams& p, V&& v)
+{
+    v(p.radius, {.key = "radius",
+                 .help = "Component linking radius (0: 3 x the spacing of the sparsest points)",
+                 .min = 0.0,
+                 .zero_derived = true});
+    v(p.keep_largest, {.key = "keep_largest", .help = "Components kept", .min = 1.0});
+}
+
 /// The radius select_small_components() uses: params.radius, or when 0, 3 × the spacing where
 /// the points are sparsest: in a scanner's frame (sampling_scale) the spacing at the 95th
 /// percentile of the range, so the far half of a frame stays connected; else 3 × the median

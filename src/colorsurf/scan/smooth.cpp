@@ -23,27 +23,10 @@ namespace colorsurf::scan
 SmoothParams resolve(const SmoothParams& params, const ScanCloud& cloud)
 {
     SmoothParams p = params;
-    if (p.window < 3 || p.window % 2 == 0 || p.window > 101)
-        throw InvalidInput("SmoothParams.window must be odd and in 3..101, got " +
-                           std::to_string(p.window));
-    if (p.iterations < 1 || p.iterations > 1000)
-        throw InvalidInput("SmoothParams.iterations must be in 1..1000, got " +
-                           std::to_string(p.iterations));
-    if (!(p.sigma >= 0.0) || !std::isfinite(p.sigma))
-        throw InvalidInput("SmoothParams.sigma must be >= 0, got " + std::to_string(p.sigma));
-    if (!(p.lambda > 0.0 && p.lambda <= 1.0))
-        throw InvalidInput("SmoothParams.lambda must be in (0, 1], got " +
-                           std::to_string(p.lambda));
+    check_param_limits(p, "SmoothParams");
     if (p.filter == SmoothFilter::Gaussian && p.anti_shrink && !(p.mu < -p.lambda))
-        throw InvalidInput("SmoothParams.mu must be < -lambda for anti-shrink, got " +
-                           std::to_string(p.mu));
-    if (p.degree < 1 || p.degree > std::uint32_t(fit::kMaxDegree))
-        throw InvalidInput("SmoothParams.degree must be in 1..15, got " + std::to_string(p.degree));
-    if (!(p.control_points > 0.0 && p.control_points <= 100.0))
-        throw InvalidInput("SmoothParams.control_points must be in (0, 100], got " +
-                           std::to_string(p.control_points));
-    if (!(p.max_gap >= 0.0) || !std::isfinite(p.max_gap))
-        throw InvalidInput("SmoothParams.max_gap must be >= 0, got " + std::to_string(p.max_gap));
+        throw InvalidParameter("SmoothParams.mu must be < -lambda (" + readable_number(-p.lambda) +
+                               ") for anti-shrink, not " + readable_number(p.mu));
     if (p.sigma == 0.0)
         p.sigma = p.window / 4.0;
     (void)cloud;
@@ -106,7 +89,7 @@ void filter_piece(const Vec3f* in, Vec3f* out, std::size_t n, const SmoothParams
     const std::size_t half = p.window / 2;
     out[0] = in[0];
     out[n - 1] = in[n - 1];
-    std::array<float, 101> scratch{};
+    std::vector<float> scratch(p.filter == SmoothFilter::Median ? p.window : 0);
     for (std::size_t i = 1; i + 1 < n; ++i)
     {
         const std::size_t h = std::min({half, i, n - 1 - i}); // symmetric near the ends
@@ -172,7 +155,8 @@ SmoothParams smooth_lines(ScanCloud& cloud, const SmoothParams& params, const Pr
     const int half = static_cast<int>(p.window / 2);
     for (int j = -half; j <= half; ++j)
         weights[static_cast<std::size_t>(j + half)] =
-            static_cast<float>(std::exp(-0.5 * (j * j) / (p.sigma * p.sigma)));
+            // j / sigma first: sigma * sigma underflows to 0 below 1e-154 (0 / 0 at j = 0).
+            static_cast<float>(std::exp(-0.5 * (j / p.sigma) * (j / p.sigma)));
     // Pieces end at line breaks (carried from the raw scan, else found now), or at any jump
     // longer than a max_gap that the caller gave.
     std::vector<std::uint8_t> found;

@@ -144,28 +144,13 @@ void validate_params(const SynthParams& params)
     if (params.mode != ScanMode::Translating && params.mode != ScanMode::Rotating)
         throw InvalidInput("SynthParams.mode must be translating or rotating, got " +
                            std::string(to_string(params.mode)));
-    if (params.lines < 2)
-        throw InvalidInput("SynthParams.lines must be >= 2, got " + std::to_string(params.lines));
-    if (params.points_per_line < 2)
-        throw InvalidInput("SynthParams.points_per_line must be >= 2, got " +
-                           std::to_string(params.points_per_line));
-    if (!(std::isfinite(params.size) && params.size > 0.0))
-        throw InvalidInput("SynthParams.size must be finite and > 0, got " +
-                           readable_number(params.size));
-    if (!(std::isfinite(params.noise) && params.noise >= 0.0))
-        throw InvalidInput("SynthParams.noise must be finite and >= 0, got " +
-                           readable_number(params.noise));
-    if (!(params.spike_rate >= 0.0 && params.spike_rate <= 0.2))
-        throw InvalidInput("SynthParams.spike_rate must be within 0..0.2, got " +
-                           readable_number(params.spike_rate));
-    if (!(std::isfinite(params.spike_height) && params.spike_height >= 0.0))
-        throw InvalidInput("SynthParams.spike_height must be finite and >= 0, got " +
-                           readable_number(params.spike_height));
+    SynthParams limits = params;
+    check_param_limits(limits, "SynthParams");
     // line_offsets and sample_index are 32-bit; a broken line has at most 5 points
     constexpr std::uint64_t kMaxPoints = std::numeric_limits<std::uint32_t>::max();
     const std::uint64_t grid = std::uint64_t{params.lines} * params.points_per_line;
     if (grid > kMaxPoints)
-        throw InvalidInput(
+        throw InvalidParameter(
             "SynthParams.lines * SynthParams.points_per_line = " + std::to_string(grid) +
             " exceeds the " + std::to_string(kMaxPoints) + " points a ScanCloud can index");
     if (grid + 5 * std::uint64_t{params.broken_lines} > kMaxPoints)

@@ -3,6 +3,7 @@
 // tests, benchmarks and the built-in sample (SPEC §0).
 #pragma once
 
+#include "colorsurf/core/params.h"
 #include "colorsurf/core/scan_cloud.h"
 
 #include <cstdint>
@@ -58,6 +59,27 @@ struct SynthParams
     std::uint32_t broken_lines = 0; ///< extra short stray lines (2..5 points) appended at the end
     std::uint64_t seed = 1;         ///< same seed, same scan
 };
+
+/// The numeric fields of SynthParams with their limits (core/params.h); object, mode and seed
+/// are checked where they are parsed.
+template <class V>
+void visit_params(SynthParams& p, V&& v)
+{
+    v(p.lines, {.key = "lines", .help = "Scan lines", .min = 2.0});
+    v(p.points_per_line, {.key = "points_per_line", .help = "Samples per line", .min = 2.0});
+    v(p.size, {.key = "size", .help = "Object height in scan units", .min = 0.0, .min_open = true});
+    v(p.noise, {.key = "noise", .help = "Noise sigma along the ray, scan units", .min = 0.0});
+    v(p.spike_rate, {.key = "spike_rate",
+                     .help = "Fraction of points made spikes",
+                     .min = 0.0,
+                     .max = 0.2,
+                     .flag = "--spikes"});
+    v(p.spike_height, {.key = "spike_height",
+                       .help = "Spike offset (0: size / 10)",
+                       .min = 0.0,
+                       .zero_derived = true});
+    v(p.broken_lines, {.key = "broken_lines", .help = "Stray short lines appended"});
+}
 
 /// What the scanner knows and an algorithm must find out. Per-point flags are one byte per point.
 struct SynthTruth
