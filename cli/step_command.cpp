@@ -124,8 +124,10 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
     cmd->callback(
         [&ctx, &step, o, hooks, cmd]
         {
-            drop_default_targets(o->fields, [cmd](const ParamInfo& info)
-                                 { return cmd->count(flag_of(info)) > 0; });
+            const auto given = [cmd](const ParamInfo& info)
+            { return cmd->count(flag_of(info)) > 0; };
+            drop_default_targets(o->fields, given);
+            apply_conditions(o->fields, given, flag_of); // --radius: the radius test
             io::format_of(o->out); // an unsupported output type fails before the work
             if (!ctx.in_place)
                 io::check_not_same_file(o->in, o->out);

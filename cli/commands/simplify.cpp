@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // colorsurf simplify IN OUT: the registered "simplify" step (the five scan-line simplifiers and
-// the voxel downsample, keeping color boundaries, SPEC §5).
+// the voxel downsample, keeping color boundaries, SPEC §5). A method's own flag selects it
+// (--tolerance: chord), and --color-boundary does not go with --no-color-boundary
+// (ParamInfo::applies, the same rules as in a pipeline file).
 #include "../common.h"
 #include "colorsurf/pipeline/pipeline.h"
 
@@ -9,10 +11,7 @@ namespace colorsurf::cli
 
 void add_simplify(CLI::App& app, Context& ctx)
 {
-    StepCommandHooks hooks;
-    hooks.flags = [](CLI::App& cmd)
-    { cmd.get_option("--no-color-boundary")->excludes(cmd.get_option("--color-boundary")); };
-    add_step_command(app, ctx, *pipeline::find_step("simplify"), std::move(hooks));
+    add_step_command(app, ctx, *pipeline::find_step("simplify"));
 }
 
 } // namespace colorsurf::cli

@@ -515,6 +515,14 @@ std::vector<Case> corpus()
         {"pipeline_5000_digit_number",
          pipeline_with("{\"decimate\": {\"ratio\": " + std::string(5000, '1') + "}}"), 2,
          "number overflow"},
+        // Issue 28: a method's own flag selects it, from the command line as from a file.
+        {"outliers_radius_and_k", on_scan("outliers", "--radius 0.5 --k 5"), 1,
+         "give one of them"},
+        {"outliers_radius_against_the_method", on_scan("outliers", "--method statistical --radius 1"),
+         1, "--radius applies only when method is radius, and --method says statistical"},
+        {"simplify_tau_without_boundaries",
+         on_scan("simplify", "--color-boundary 30 --no-color-boundary"), 1,
+         "--color-boundary applies only when color_boundary is true"},
         {"pipeline_integer_states_both_bounds", pipeline_with("{\"decimate\": {\"faces\": -3}}"), 2,
          "decimate.faces must be an integer in [0, 4e+09], not -3"},
     };

@@ -3,7 +3,9 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/mesh/smooth.h"
 #include "colorsurf/pipeline/steps/mesh.h"
+#include "colorsurf/pipeline/steps/outliers.h"
 #include "colorsurf/pipeline/steps/simplify.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/smooth.h"
@@ -153,6 +155,43 @@ TEST(RunJob, TheThesisChainRunsTheChapterSixSteps)
         parse_job_params(R"({"smooth_mesh": false})", "p.json", pipeline::thesis_job());
     EXPECT_TRUE(from.enabled("simplify"));
     EXPECT_FALSE(from.enabled("smooth_mesh") || from.enabled("decimate"));
+}
+
+// A field that applies to one method selects it from a pipeline file as from the command line
+// (issue 28: {"outliers": {"radius": 0.5}} ran the statistical test and ignored the radius);
+// setting it against the method the file names is an error naming both.
+TEST(JobFile, AFieldOfOneMethodSelectsItAndContradictionsAreRefused)
+{
+    const JobParams radius = parse_job_params(R"({"outliers": {"radius": 0.5}})", "p.json");
+    EXPECT_EQ(radius.params<pipeline::OutlierStepParams>("outliers").method,
+              pipeline::OutlierMethod::Radius);
+    EXPECT_EQ(radius.params<pipeline::OutlierStepParams>("outliers").radius.radius, 0.5);
+    const JobParams desbrun = parse_job_params(R"({"smooth_mesh": {"step": 0.2}})", "p.json");
+    EXPECT_EQ(desbrun.params<mesh::MeshSmoothParams>("smooth_mesh").method,
+              mesh::SmoothMethod::Desbrun);
+    for (const auto& [text, words] : std::vector<std::pair<std::string, std::string>>{
+             {R"({"outliers": {"method": "statistical", "radius": 0.5}})",
+              "outliers.radius applies only when method is radius, and outliers.method says "
+              "statistical"},
+             {R"({"outliers": {"radius": 0.5, "k": 8}})", "give one of them"},
+             {R"({"simplify": {"color_boundary": false, "tau": 30}})",
+              "simplify.tau applies only when color_boundary is true"},
+             {R"({"smooth_mesh": {"method": "laplace", "kpb": 0.05}})",
+              "smooth_mesh.kpb applies only when method is taubin"},
+             {R"({"smooth": {"window": 7, "degree": 3, "sigma": 2, "filter": "median"}})",
+              "smooth.sigma applies only when filter is gaussian"},
+         })
+        EXPECT_THAT([&] { (void)parse_job_params(text, "p.json"); },
+                    testing::ThrowsMessage<ParseError>(testing::HasSubstr(words)))
+            << text;
+    // What a report writes reads back: only the fields that apply are written.
+    JobParams p;
+    p.enabled("outliers") = true;
+    p.params<pipeline::OutlierStepParams>("outliers").method = pipeline::OutlierMethod::Radius;
+    const nlohmann::json j = to_json(p);
+    EXPECT_FALSE(j["outliers"].contains("k"));
+    EXPECT_TRUE(j["outliers"].contains("radius"));
+    EXPECT_EQ(to_json(parse_job_params(j.dump(), "p.json")), j);
 }
 
 TEST(JobFile, RejectsWhatItDoesNotKnow)

@@ -36,12 +36,13 @@ void visit_color_boundary(bool& enabled, ColorMetric& metric, double& tau, V&& v
     v(enabled, {.key = "color_boundary",
                 .help = "Do not keep color boundaries",
                 .flag = "--no-color-boundary"});
-    v(metric, {.key = "color_metric", .help = "Color distance"});
+    v(metric, {.key = "color_metric", .help = "Color distance", .applies = "color_boundary=true"});
     v(tau, {.key = "tau",
             .help = "Color-boundary threshold tau (0: per metric; L1: 75)",
             .min = 0.0,
             .flag = "--color-boundary",
-            .zero_derived = true});
+            .zero_derived = true,
+            .applies = "color_boundary=true"});
 }
 
 /// CIE L*a*b* of an 8-bit sRGB color: sRGB companding (a 256-entry table), the sRGB matrix to

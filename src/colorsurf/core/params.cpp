@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/params.h"
 
+#include <algorithm>
+
 namespace colorsurf
 {
 
@@ -35,6 +37,121 @@ void check_limits(const ParamInfo& info, double value, std::string_view name)
     if (!within_limits(info, value))
         throw InvalidParameter(std::string(name) + " must be " + describe_limits(info) + ", not " +
                                readable_number(value));
+}
+
+Condition parse_condition(std::string_view applies)
+{
+    Condition c;
+    const std::size_t eq = applies.find('=');
+    if (eq == std::string_view::npos)
+        return c;
+    c.key = applies.substr(0, eq);
+    std::string_view rest = applies.substr(eq + 1);
+    while (!rest.empty())
+    {
+        const std::size_t bar = rest.find('|');
+        c.words.push_back(rest.substr(0, bar));
+        rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
+    }
+    return c;
+}
+
+namespace
+{
+
+const ParamField* find_field(const std::vector<ParamField>& fields, std::string_view key)
+{
+    for (const ParamField& f : fields)
+        if (f.info.key == key)
+            return &f;
+    return nullptr;
+}
+
+// The word a choice or bool field holds now.
+std::string_view word_of(const ParamField& field)
+{
+    if (const auto* choice = std::get_if<ChoiceRef>(&field.ref))
+        return choice->words[choice->get()];
+    if (const auto* flag = std::get_if<bool*>(&field.ref))
+        return **flag ? "true" : "false";
+    return {};
+}
+
+void set_word(const ParamField& field, std::string_view word)
+{
+    if (const auto* choice = std::get_if<ChoiceRef>(&field.ref))
+    {
+        for (std::size_t i = 0; i < choice->words.size(); ++i)
+            if (choice->words[i] == word)
+                choice->set(i);
+    }
+    else if (const auto* flag = std::get_if<bool*>(&field.ref))
+        **flag = word == "true";
+}
+
+std::string listed(const std::vector<std::string_view>& words)
+{
+    std::string out;
+    for (std::size_t i = 0; i < words.size(); ++i)
+        out += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + std::string(words[i]);
+    return out;
+}
+
+} // namespace
+
+bool condition_holds(const std::vector<ParamField>& fields, const ParamField& field)
+{
+    const Condition c = parse_condition(field.info.applies);
+    const ParamField* key = c.key.empty() ? nullptr : find_field(fields, c.key);
+    if (key == nullptr)
+        return true;
+    const std::string_view now = word_of(*key);
+    return std::find(c.words.begin(), c.words.end(), now) != c.words.end();
+}
+
+void apply_conditions(const std::vector<ParamField>& fields,
+                      const std::function<bool(const ParamInfo&)>& was_set, const FieldNamer& name)
+{
+    // The condition keys the user left alone, and the first set field that relies on each.
+    std::vector<std::pair<std::string_view, const ParamField*>> claimed;
+    for (const ParamField& f : fields)
+    {
+        if (f.info.applies.empty() || !was_set(f.info))
+            continue;
+        const Condition c = parse_condition(f.info.applies);
+        const ParamField* key = find_field(fields, c.key);
+        if (key == nullptr)
+            continue;
+        const bool holds = condition_holds(fields, f);
+        const std::string want = listed(c.words);
+        if (was_set(key->info))
+        {
+            if (!holds)
+                throw InvalidParameter(name(f.info) + " applies only when " + std::string(c.key) +
+                                       " is " + want + ", and " + name(key->info) + " says " +
+                                       std::string(word_of(*key)));
+            continue;
+        }
+        const auto by = std::find_if(claimed.begin(), claimed.end(),
+                                     [&](const auto& k) { return k.first == c.key; });
+        if (by != claimed.end())
+        {
+            if (!holds)
+                throw InvalidParameter(name(f.info) + " applies only when " + std::string(c.key) +
+                                       " is " + want + ", and " + name(by->second->info) +
+                                       " only when it is " + std::string(word_of(*key)) +
+                                       ": give one of them");
+            continue;
+        }
+        if (!holds)
+        {
+            if (c.words.size() != 1)
+                throw InvalidParameter(name(f.info) + " applies only when " + std::string(c.key) +
+                                       " is " + want + ": say which with " + name(key->info));
+            set_word(*key, c.words.front());
+        }
+        claimed.emplace_back(c.key, &f);
+    }
 }
 
 } // namespace colorsurf

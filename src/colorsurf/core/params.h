@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <stdexcept>
@@ -68,6 +69,12 @@ struct ParamInfo
     /// One of the step's stopping targets (decimate's faces, ratio, max_error): a target the
     /// user sets replaces the default targets they did not set (drop_default_targets).
     bool target = false;
+    /// When the field applies: "KEY=WORD" with KEY a choice (enum) or bool field of the same
+    /// struct and WORD one of its words (or true / false); "method=chord|height" for several.
+    /// Empty: always. A field the user sets selects its word when they left KEY alone
+    /// (apply_conditions), so `--radius` means the radius test from every front; a panel shows
+    /// the field only while the condition holds.
+    std::string_view applies = {};
 };
 
 /// The limits of `info` as a phrase: "in (0, 180]", ">= 0", "odd, >= 3".
@@ -234,5 +241,28 @@ void drop_default_targets(const std::vector<ParamField>& fields, WasSet&& was_se
                 **count = 0;
         }
 }
+
+/// How a front names a field in messages ("--radius", "outliers.radius").
+using FieldNamer = std::function<std::string(const ParamInfo&)>;
+
+/// The rule of ParamInfo::applies for the fields the user set (`was_set`): a field whose
+/// condition does not hold selects its word when the user left the condition's field alone;
+/// throws InvalidParameter when they set it otherwise ("--k applies only when method is
+/// statistical, and --method says radius"), when two fields they set need different words, or
+/// when a field applies to several words and none is chosen.
+void apply_conditions(const std::vector<ParamField>& fields,
+                      const std::function<bool(const ParamInfo&)>& was_set, const FieldNamer& name);
+
+/// The words of the condition `applies` holds for ("method=chord|height": chord, height) and
+/// its key; empty key for an empty condition.
+struct Condition
+{
+    std::string_view key;
+    std::vector<std::string_view> words;
+};
+Condition parse_condition(std::string_view applies);
+
+/// Whether the condition of `field` holds in `fields` (true for a field without one).
+bool condition_holds(const std::vector<ParamField>& fields, const ParamField& field);
 
 } // namespace colorsurf

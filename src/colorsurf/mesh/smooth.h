@@ -62,29 +62,36 @@ template <class V>
 void visit_params(MeshSmoothParams& p, V&& v)
 {
     v(p.method, {.key = "method", .help = "Smoothing method (desbrun: mean-curvature flow)"});
-    v(p.weights, {.key = "weights", .help = "Laplace/Taubin weights"});
+    v(p.weights,
+      {.key = "weights", .help = "Laplace/Taubin weights", .applies = "method=laplace|taubin"});
     v(p.lambda, {.key = "lambda",
                  .help = "Laplace/Taubin step lambda",
                  .min = 0.0,
                  .max = 1.0,
-                 .min_open = true});
+                 .min_open = true,
+                 .applies = "method=laplace|taubin"});
     v(p.mu, {.key = "mu",
              .help = "Taubin mu (< -lambda; 0: from lambda and kpb)",
              .max = 0.0,
-             .zero_derived = true});
+             .zero_derived = true,
+             .applies = "method=taubin"});
     v(p.kpb, {.key = "kpb",
               .help = "Taubin pass-band k_PB = 1/lambda + 1/mu (0.01..0.1 is good)",
               .min = 1e-6, // below, mu = 1/(kpb - 1/lambda) is -lambda in rounding
-              .max = 1.0});
+              .max = 1.0,
+              .applies = "method=taubin"});
     v(p.iterations, {.key = "iterations", .help = "Iterations", .min = 1.0, .max = 100000.0});
-    v(p.implicit, {.key = "implicit", .help = "Desbrun: implicit (backward Euler) steps"});
+    v(p.implicit, {.key = "implicit",
+                   .help = "Desbrun: implicit (backward Euler) steps",
+                   .applies = "method=desbrun"});
     v(p.step, {.key = "step",
                .help = "Desbrun time step, in squared mean edge lengths (0: 0.1, implicit 1)",
                .min = 0.0,
                // an implicit step of a million squared edges has flattened any scan; beyond,
                // the weights overflow and nothing moves
                .max = 1e6,
-               .zero_derived = true});
+               .zero_derived = true,
+               .applies = "method=desbrun"});
     v(p.smooth_boundary,
       {.key = "smooth_boundary", .help = "Move border vertices along the border"});
 }

@@ -156,8 +156,17 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
             },
             f->ref);
     }
-    drop_default_targets(fields,
-                         [&](const ParamInfo& info) { return j.contains(std::string(info.key)); });
+    const auto given = [&](const ParamInfo& info) { return j.contains(std::string(info.key)); };
+    drop_default_targets(fields, given);
+    try
+    {
+        apply_conditions(fields, given,
+                         [&](const ParamInfo& info) { return pipeline_name(step.key, info); });
+    }
+    catch (const InvalidParameter& e)
+    {
+        throw ParseError(source, 0, std::string("pipeline: ") + e.what());
+    }
 }
 
 // nlohmann's message quotes the text it failed on, in full (a 5,000-digit number).

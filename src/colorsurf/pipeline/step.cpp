@@ -11,8 +11,11 @@ namespace colorsurf::pipeline
 nlohmann::json params_to_json(StepParams params)
 {
     nlohmann::json j = nlohmann::json::object();
-    for (const ParamField& f : params.fields())
+    const std::vector<ParamField> fields = params.fields();
+    for (const ParamField& f : fields)
     {
+        if (!condition_holds(fields, f))
+            continue; // a field of another method: read back, it would select that method
         const std::string key(f.info.key);
         std::visit(
             [&](const auto& ref)

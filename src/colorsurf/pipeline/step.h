@@ -114,7 +114,8 @@ private:
     std::unique_ptr<Base> holder_;
 };
 
-/// The fields as a JSON object: one key per field, enums as their words.
+/// The fields as a JSON object: one key per field that applies (ParamInfo::applies), enums as
+/// their words.
 nlohmann::json params_to_json(StepParams params);
 
 /// What a step has to say about one run, besides the counts the registry measures.

@@ -25,7 +25,9 @@ template <class V>
 void visit_params(ColorBoundaryParams& p, V&& v)
 {
     visit_color_boundary(p.enabled, p.metric, p.threshold, v);
-    v(p.across_lines, {.key = "across_lines", .help = "Also find boundaries between lines"});
+    v(p.across_lines, {.key = "across_lines",
+                       .help = "Also find boundaries between lines",
+                       .applies = "color_boundary=true"});
 }
 
 /// \brief Marks color-boundary points (SPEC §5, thesis 3.4.1).

@@ -51,19 +51,30 @@ template <class V>
 void visit_params(SmoothParams& p, V&& v)
 {
     v(p.filter, {.key = "filter", .help = "Filter along the line"});
-    v(p.window,
-      {.key = "window", .help = "Window length, points", .min = 3.0, .max = 1001.0, .odd = true});
+    v(p.window, {.key = "window",
+                 .help = "Window length, points",
+                 .min = 3.0,
+                 .max = 1001.0,
+                 .odd = true,
+                 .applies = "filter=median|mean|gaussian"});
     v(p.iterations, {.key = "iterations", .help = "Passes", .min = 1.0, .max = 1000.0});
     v(p.sigma, {.key = "sigma",
                 .help = "Gaussian sigma in samples (0: window / 4)",
                 .min = 0.0,
-                .zero_derived = true});
+                .zero_derived = true,
+                .applies = "filter=gaussian"});
     v(p.anti_shrink, {.key = "anti_shrink",
                       .help = "Gaussian without the Taubin mu step (lines shrink)",
-                      .flag = "--no-anti-shrink"});
-    v(p.lambda,
-      {.key = "lambda", .help = "Taubin lambda", .min = 0.0, .max = 1.0, .min_open = true});
-    v(p.mu, {.key = "mu", .help = "Taubin mu (< -lambda)", .max = 0.0});
+                      .flag = "--no-anti-shrink",
+                      .applies = "filter=gaussian"});
+    v(p.lambda, {.key = "lambda",
+                 .help = "Taubin lambda",
+                 .min = 0.0,
+                 .max = 1.0,
+                 .min_open = true,
+                 .applies = "filter=gaussian"});
+    v(p.mu,
+      {.key = "mu", .help = "Taubin mu (< -lambda)", .max = 0.0, .applies = "filter=gaussian"});
     fit::visit_bspline_size(p.degree, p.control_points, v);
     v(p.max_gap, {.key = "max_gap",
                   .help = "Also split lines at jumps longer than this (0: only at line breaks: "

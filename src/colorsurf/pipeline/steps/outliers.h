@@ -30,18 +30,25 @@ template <class V>
 void visit_params(OutlierStepParams& p, V&& v)
 {
     v(p.method, {.key = "method", .help = "Outlier test"});
-    v(p.statistical.k,
-      {.key = "k", .help = "statistical: neighbours per point", .min = 1.0, .max = 256.0});
-    v(p.statistical.std_ratio,
-      {.key = "std", .help = "statistical: sigmas above the mean distance", .min = 0.0});
+    v(p.statistical.k, {.key = "k",
+                        .help = "statistical: neighbours per point",
+                        .min = 1.0,
+                        .max = 256.0,
+                        .applies = "method=statistical"});
+    v(p.statistical.std_ratio, {.key = "std",
+                                .help = "statistical: sigmas above the mean distance",
+                                .min = 0.0,
+                                .applies = "method=statistical"});
     v(p.radius.radius, {.key = "radius",
                         .help = "radius: the radius (0: 4 x median nearest-neighbour distance)",
                         .min = 0.0,
-                        .zero_derived = true});
+                        .zero_derived = true,
+                        .applies = "method=radius"});
     v(p.radius.min_neighbors, {.key = "min_neighbors",
                                .help = "radius: fewest neighbours within the radius",
                                .min = 1.0,
-                               .flag = "--min-neighbors"});
+                               .flag = "--min-neighbors",
+                               .applies = "method=radius"});
 }
 
 } // namespace colorsurf::pipeline

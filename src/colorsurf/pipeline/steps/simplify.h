@@ -50,29 +50,40 @@ template <class V>
 void visit_params(SimplifyStepParams& p, V&& v)
 {
     v(p.method, {.key = "method", .help = "Simplifier"});
-    v(p.n, {.key = "n", .help = "factor: keep every n-th point", .min = 2.0});
+    v(p.n, {.key = "n",
+            .help = "factor: keep every n-th point",
+            .min = 2.0,
+            .applies = "method=factor"});
     v(p.distance, {.key = "distance",
                    .help = "spatial: least distance (0: 3 x spacing)",
                    .min = 0.0,
-                   .zero_derived = true});
-    v(p.step,
-      {.key = "step", .help = "height: step T (0: 3 x spacing)", .min = 0.0, .zero_derived = true});
+                   .zero_derived = true,
+                   .applies = "method=spatial"});
+    v(p.step, {.key = "step",
+               .help = "height: step T (0: 3 x spacing)",
+               .min = 0.0,
+               .zero_derived = true,
+               .applies = "method=height"});
     v(p.tolerance, {.key = "tolerance",
                     .help = "chord: tolerance S (0: per point: 0.5 x the local spacing, at least "
                             "2.5 x the line's noise there)",
                     .min = 0.0,
-                    .zero_derived = true});
+                    .zero_derived = true,
+                    .applies = "method=chord"});
     v(p.cell, {.key = "cell",
                .help = "grid: longest cell T (0: 4 x spacing)",
                .min = 0.0,
-               .zero_derived = true});
+               .zero_derived = true,
+               .applies = "method=grid"});
     v(p.color_mode, {.key = "color_mode",
                      .help = "grid: average cells (colors averaged)",
-                     .flag = "--grid-plain"});
+                     .flag = "--grid-plain",
+                     .applies = "method=grid"});
     v(p.voxel, {.key = "voxel",
                 .help = "voxel: voxel edge (0: 3 x spacing)",
                 .min = 0.0,
-                .zero_derived = true});
+                .zero_derived = true,
+                .applies = "method=voxel"});
     visit_params(p.color, v);
 }
 
