@@ -48,6 +48,7 @@ add_executable(colorsurf_tests
   scan/smooth_test.cpp
   scan/outliers_test.cpp
   pipeline/pipeline_test.cpp
+  pipeline/transaction_test.cpp
   pipeline/real_scan_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)

@@ -103,7 +103,7 @@ void check_param_limits(P& params, std::string_view struct_name)
 }
 
 /// The ParamInfo of the field `key` of P (a front checking one flag against the limits its field
-/// states). Throws std::out_of_range for a key P does not list: a programming error.
+/// states). Throws InvalidParameter for a key P does not list.
 template <class P>
 ParamInfo param_info(std::string_view key)
 {
@@ -120,7 +120,7 @@ ParamInfo param_info(std::string_view key)
                      }
                  });
     if (!seen)
-        throw std::out_of_range("param_info: no field \"" + std::string(key) + "\"");
+        throw InvalidParameter("param_info: no field \"" + std::string(key) + "\"");
     return found;
 }
 

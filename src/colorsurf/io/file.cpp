@@ -566,7 +566,7 @@ void AtomicWriter::commit()
 CommitGroup::CommitGroup()
 {
     if (t_group)
-        throw std::logic_error("CommitGroup: groups do not nest");
+        throw InvalidInput("CommitGroup: groups do not nest");
     t_group = this;
 }
 

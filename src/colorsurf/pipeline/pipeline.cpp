@@ -76,7 +76,10 @@ StepConfig& JobParams::step(std::string_view key)
     for (StepConfig& c : steps)
         if (c.step->key == key)
             return c;
-    throw std::out_of_range("JobParams: no step \"" + std::string(key) + "\"");
+    std::string list;
+    for (const StepConfig& c : steps)
+        list += (list.empty() ? "" : ", ") + std::string(c.step->key);
+    throw InvalidParameter("JobParams: no step \"" + std::string(key) + "\" (steps: " + list + ")");
 }
 
 const StepConfig& JobParams::step(std::string_view key) const
@@ -160,25 +163,30 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.input_points = state.cloud.size();
     r.input_faces = state.mesh ? state.mesh->face_count() : 0;
     const std::size_t input_lines = state.cloud.line_count();
+    // A transaction: the step works on a copy, which replaces the state only once the step
+    // has finished and its result is sound. An error, a cancel or an exception from the progress
+    // callback leaves `state` as it was, bit for bit.
+    JobState work = state;
     auto [outcome, ms] = timed(
         [&]
         {
             try
             {
-                return step.run(state, params, ctx);
+                return step.run(work, params, ctx);
             }
             catch (const InvalidParameter& e)
             {
                 throw InvalidParameter(front_names(e.what(), checked.fields(), step, ctx));
             }
         });
-    if (const std::size_t bad = first_non_finite(state.cloud.positions); bad != std::size_t(-1))
+    if (const std::size_t bad = first_non_finite(work.cloud.positions); bad != std::size_t(-1))
         throw InvalidInput("step \"" + std::string(step.key) + "\" moved point " +
                            std::to_string(bad) +
                            " to a non-finite place: its parameters overflow on this data (" +
                            params_to_json(params).dump() + ")");
     if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
-        state.mesh.reset(); // the points changed under it
+        work.mesh.reset(); // the points changed under it
+    state = std::move(work);
     r.ms = ms;
     r.output_points = state.cloud.size();
     r.output_faces = state.mesh ? state.mesh->face_count() : 0;

@@ -85,7 +85,7 @@ struct JobParams
     JobParams();
     std::vector<StepConfig> steps;
 
-    /// The step registered as `key`; throws std::out_of_range for a key no step has.
+    /// The step registered as `key`; throws InvalidParameter for a key no step has.
     StepConfig& step(std::string_view key);
     const StepConfig& step(std::string_view key) const;
     bool& enabled(std::string_view key) { return step(key).enabled; }
@@ -122,7 +122,8 @@ struct JobResult
 /// then runs `step` on `state`, measuring it: points and faces before and after, lines, the
 /// milliseconds of the work alone, the resolved parameters, the step's counts and warnings.
 /// \throws InvalidInput for a parameter out of its limits, a state the step cannot work on (no
-/// scan lines, no mesh), or from the step; Cancelled from ctx.progress.
+/// scan lines, no mesh), or from the step; Cancelled from ctx.progress. On any exception (one
+/// from the progress callback too) `state` is left as it was: the step runs on a copy.
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                     const StepContext& ctx = {});
 

@@ -107,7 +107,7 @@ private:
     Holder<P>* checked()
     {
         if (!holder_ || holder_->type() != typeid(P))
-            throw std::logic_error("StepParams::as: not the step's parameter type");
+            throw InvalidInput("StepParams::as: not the step's parameter type");
         return static_cast<Holder<P>*>(holder_.get());
     }
 
