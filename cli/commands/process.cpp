@@ -104,6 +104,12 @@ void add_process(CLI::App& app, Context& ctx)
                             [&](const ParamField& f) { return typed(f.info); }))
             {
                 // The budget typed wins over every target of the file or the defaults.
+                if (std::none_of(job_params.steps.begin(), job_params.steps.end(),
+                                 [](const pipeline::StepConfig& c)
+                                 { return c.step->key == "decimate"; }))
+                    throw CLI::ValidationError(cmd->count("--faces") > 0 ? "--faces" : "--ratio",
+                                               "the pipeline file lists no decimate step to "
+                                               "take the budget");
                 pipeline::StepConfig& d = job_params.step("decimate");
                 d.enabled = d.chosen = true;
                 const std::vector<ParamField> fields = d.params.fields();

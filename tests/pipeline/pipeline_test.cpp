@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
+#include "colorsurf/mesh/smooth.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/mesh/smooth.h"
 #include "colorsurf/pipeline/steps/mesh.h"
 #include "colorsurf/pipeline/steps/outliers.h"
 #include "colorsurf/pipeline/steps/simplify.h"
@@ -220,6 +220,54 @@ TEST(JobFile, RejectsWhatItDoesNotKnow)
         {
             EXPECT_THAT(e.what(), testing::HasSubstr("job.json")) << text;
         }
+    }
+}
+
+// The ordered form runs exactly the steps listed, in their order, as often as listed: decimate
+// then smooth the mesh twice, which the object form (one place per step) cannot say (issue 28).
+TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
+{
+    const char* text = R"({"steps": [{"despike": {}}, {"mesh": true},
+                           {"decimate": {"ratio": 0.3}},
+                           {"smooth_mesh": {"iterations": 2}}, {"smooth_mesh": {"method": "laplace"}}]})";
+    const JobParams p = parse_job_params(text, "p.json");
+    ASSERT_TRUE(p.ordered);
+    ASSERT_EQ(p.steps.size(), 5u);
+    EXPECT_EQ(p.steps[3].params.as<mesh::MeshSmoothParams>().iterations, 2u);
+    EXPECT_EQ(p.steps[4].params.as<mesh::MeshSmoothParams>().method, mesh::SmoothMethod::Laplace);
+    EXPECT_EQ(to_json(parse_job_params(to_json(p).dump(), "p.json")), to_json(p));
+
+    scan::SynthParams sp;
+    sp.lines = 40;
+    sp.points_per_line = 100;
+    const JobResult job = run_job(scan::synthesize(sp).cloud, p);
+    std::vector<std::string> ran;
+    for (const pipeline::StepReport& r : job.report.steps)
+        ran.push_back(r.name);
+    EXPECT_EQ(ran, (std::vector<std::string>{"despike", "mesh", "decimate", "smooth mesh",
+                                             "smooth mesh"}));
+    const pipeline::StepReport& decimated = job.report.steps[2];
+    EXPECT_NEAR(double(decimated.output_faces), 0.3 * double(decimated.input_faces),
+                0.02 * double(decimated.input_faces));
+    EXPECT_EQ(job.report.steps[4].output_faces, decimated.output_faces); // smoothing keeps faces
+    EXPECT_EQ(job.faces.size(), decimated.output_faces);
+
+    for (const auto& [bad, words] : std::vector<std::pair<std::string, std::string>>{
+             {R"({"steps": [{"smooth_mesh": {}}]})", "works on a mesh"},
+             {R"({"steps": [{"despike": {}, "mesh": {}}]})", "one key, the step's name"},
+             {R"({"steps": [{"despik": {}}]})", "steps[0]: unknown step 'despik'"},
+             {R"({"steps": [{"mesh": 3}]})", "must be true, false or an object"},
+             {R"({"steps": [], "mesh": true})", "and nothing else"},
+         })
+    {
+        EXPECT_THAT(
+            [&]
+            {
+                const JobParams q = parse_job_params(bad, "p.json");
+                (void)run_job(scan::synthesize(sp).cloud, q);
+            },
+            testing::ThrowsMessage<Error>(testing::HasSubstr(words)))
+            << bad;
     }
 }
 

@@ -176,6 +176,55 @@ std::string clipped(std::string_view what)
     return what.size() <= kMax ? std::string(what) : std::string(what.substr(0, kMax)) + "...";
 }
 
+std::string step_list()
+{
+    std::string list;
+    for (const Step& s : steps())
+        list += (list.empty() ? "" : ", ") + std::string(s.key);
+    return list;
+}
+
+// The ordered form: {"steps": [{"despike": {}}, {"mesh": {}}, {"decimate": {"ratio": 0.2}}]}.
+// Exactly the steps listed run, in their order, as often as listed.
+JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& source)
+{
+    if (j.size() != 1 || !j["steps"].is_array())
+        throw ParseError(source, 0,
+                         "pipeline: an ordered pipeline is {\"steps\": [{\"STEP\": {...}}, ...]} "
+                         "and nothing else");
+    JobParams p;
+    p.steps.clear();
+    p.ordered = true;
+    for (const nlohmann::json& entry : j["steps"])
+    {
+        const std::size_t n = p.steps.size() + 1;
+        if (!entry.is_object() || entry.size() != 1)
+            throw ParseError(source, 0,
+                             "pipeline: steps[" + std::to_string(n - 1) +
+                                 "] must be an object with one key, the step's name (steps: " +
+                                 step_list() + ")");
+        const std::string& key = entry.begin().key();
+        const nlohmann::json& v = entry.begin().value();
+        const Step* step = find_step(key);
+        if (step == nullptr)
+            throw ParseError(source, 0,
+                             "pipeline: steps[" + std::to_string(n - 1) + "]: unknown step " +
+                                 excerpt(key, 40) + " (steps: " + step_list() + ")");
+        StepConfig c{step, true, step->job_defaults ? step->job_defaults() : step->defaults(),
+                     true};
+        if (v.is_boolean())
+            c.enabled = v.get<bool>();
+        else if (v.is_object())
+            read_step(v, *step, c.params, source);
+        else
+            throw ParseError(source, 0,
+                             "pipeline: steps[" + std::to_string(n - 1) + "]: step \"" + key +
+                                 "\" must be true, false or an object of parameters");
+        p.steps.push_back(std::move(c));
+    }
+    return p;
+}
+
 } // namespace
 
 JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
@@ -200,6 +249,8 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         throw ParseError(source, 1, "pipeline: expected a JSON object with one key per step");
     duplicates.check(json, source);
 
+    if (j.contains("steps"))
+        return ordered_job(j, source);
     JobParams p = std::move(base);
     for (const auto& item : j.items())
     {
@@ -234,6 +285,14 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
 
 nlohmann::json to_json(const JobParams& p)
 {
+    if (p.ordered)
+    {
+        nlohmann::json list = nlohmann::json::array();
+        for (const StepConfig& c : p.steps)
+            list.push_back({{std::string(c.step->key),
+                             c.enabled ? params_to_json(c.params) : nlohmann::json(false)}});
+        return {{"steps", list}};
+    }
     nlohmann::json j = nlohmann::json::object();
     for (const StepConfig& c : p.steps)
         j[std::string(c.step->key)] = c.enabled ? params_to_json(c.params) : nlohmann::json(false);

@@ -23,6 +23,10 @@ namespace colorsurf::pipeline
 /// unknown step or parameter, a value of the wrong type or out of its limits.
 /// `base`: the switches and parameters of the steps the file leaves out (the default job, or
 /// another chain such as thesis_job()).
+/// The ordered form {"steps": [{"despike": {}}, {"mesh": {}}, {"decimate": {"ratio": 0.2}},
+/// {"smooth_mesh": {}}]} runs exactly the steps listed, in that order, as often as listed
+/// (JobParams::ordered; `base` is not used); each entry is an object with one key, the step's
+/// name, whose value is read as above.
 JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
                            JobParams base = {});
 

@@ -84,8 +84,13 @@ struct JobParams
 {
     JobParams();
     std::vector<StepConfig> steps;
+    /// The steps as a pipeline file listed them ({"steps": [...]}): only these, in this order,
+    /// each as often as listed; to_json writes the list back. Otherwise `steps` holds every
+    /// registered step once, in the registry's order.
+    bool ordered = false;
 
-    /// The step registered as `key`; throws InvalidParameter for a key no step has.
+    /// The (first) step registered as `key`; throws InvalidParameter for a key no step of the
+    /// job has.
     StepConfig& step(std::string_view key);
     const StepConfig& step(std::string_view key) const;
     bool& enabled(std::string_view key) { return step(key).enabled; }
