@@ -70,7 +70,7 @@ void add_decimate(CLI::App& app, Context& ctx)
     {
         if (ratios->empty())
             return;
-        auto& p = params.as<mesh::DecimateParams>();
+        auto& p = params.as<pipeline::DecimateStepParams>().decimate;
         p.ratio = ratios->front();
         p.faces = 0;
     };
@@ -108,13 +108,14 @@ void add_decimate(CLI::App& app, Context& ctx)
             }
             else
             {
-                mesh::DecimateParams p = params.as<mesh::DecimateParams>();
+                const auto& step = params.as<pipeline::DecimateStepParams>();
+                mesh::DecimateParams p = step.decimate;
                 p.ratio = 0.0;
                 p.faces = static_cast<std::uint32_t>(
                     std::ceil((*ratios)[k] * double(original.face_count())));
                 const ProgressBar bar(ctx);
                 pipeline::DecimateReport d =
-                    pipeline::decimate_against(*state.mesh, original, p, bar.get());
+                    pipeline::decimate_against(*state.mesh, original, p, bar.get(), step.quality);
                 state.cloud = to_scan_cloud(*state.mesh);
                 for (const auto& w : d.warnings)
                     ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
@@ -128,9 +129,13 @@ void add_decimate(CLI::App& app, Context& ctx)
             level["ratio"] = (*ratios)[k];
             level["output_points"] = m.vertex_count();
             level["output_faces"] = m.face_count();
-            text += fmt::format("decimate: level {}: {} -> {} faces, Hausdorff {:.6g} -> {}\n",
-                                k + 1, original.face_count(), m.face_count(),
-                                level.value("hausdorff", 0.0), path.string());
+            text += fmt::format(
+                "decimate: level {}: {} -> {} faces{} -> {}\n", k + 1, original.face_count(),
+                m.face_count(),
+                level.contains("hausdorff")
+                    ? fmt::format(", Hausdorff {:.6g}", level["hausdorff"].get<double>())
+                    : std::string(),
+                path.string());
             lod.push_back(std::move(level));
             if (gltf)
                 levels.emplace_back(state.cloud, m.faces);

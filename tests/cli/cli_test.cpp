@@ -628,8 +628,15 @@ TEST(Cli, DecimateHalvesAMeshAndCompareMeasuresWhatItMoved)
 {
     test::TempDir dir;
     ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
-    const RunResult r =
+    // The figures are asked for (--quality): on a large mesh they cost about as much as the
+    // decimation, and compare measures them anyway (issue 28).
+    const RunResult plain =
         run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") + " --ratio 0.5 --json", dir);
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("hausdorff"));
+    const RunResult r = run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.ply") +
+                                " --ratio 0.5 --quality --json",
+                            dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     for (const char* key : {"input_points", "output_points", "input_faces", "output_faces", "ms",
@@ -723,9 +730,9 @@ TEST(Cli, DecimateLodWritesAChainOfLevelsAndOneGlbWithThemAsNodes)
 {
     test::TempDir dir;
     ASSERT_NO_FATAL_FAILURE(noisy_sphere_mesh(dir)); // s.ply, m.ply
-    const RunResult r =
-        run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.glb") + " --lod 0.5,0.25,0.1 --json",
-            dir);
+    const RunResult r = run("decimate " + q(dir / "m.ply") + " " + q(dir / "d.glb") +
+                                " --lod 0.5,0.25,0.1 --quality --json",
+                            dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_TRUE(j.contains("lod"));

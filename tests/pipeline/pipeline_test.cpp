@@ -126,13 +126,14 @@ TEST(JobFile, OmittedStepsKeepDefaultsAndTrueMeansDefaults)
 TEST(JobFile, ADecimateTargetReplacesTheDefaultRatio)
 {
     const JobParams p = parse_job_params(R"({"decimate": {"faces": 20000}})", "p");
-    EXPECT_EQ(p.params<mesh::DecimateParams>("decimate").faces, 20000u);
-    EXPECT_EQ(p.params<mesh::DecimateParams>("decimate").ratio, 0.0);
+    EXPECT_EQ(p.params<pipeline::DecimateStepParams>("decimate").decimate.faces, 20000u);
+    EXPECT_EQ(p.params<pipeline::DecimateStepParams>("decimate").decimate.ratio, 0.0);
     const JobParams e = parse_job_params(R"({"decimate": {"max_error": 0.5}})", "p");
-    EXPECT_EQ(e.params<mesh::DecimateParams>("decimate").ratio, 0.0);
+    EXPECT_EQ(e.params<pipeline::DecimateStepParams>("decimate").decimate.ratio, 0.0);
     // No target in the file: the job's default budget, a quarter of the faces.
     const JobParams d = parse_job_params(R"({"decimate": {"color": "mean"}})", "p");
-    EXPECT_EQ(d.params<mesh::DecimateParams>("decimate").ratio, pipeline::kJobDecimateRatio);
+    EXPECT_EQ(d.params<pipeline::DecimateStepParams>("decimate").decimate.ratio,
+              pipeline::kJobDecimateRatio);
 }
 
 // SPEC 12's chain stays one flag away (process --chain thesis): smoothing, chord simplification,

@@ -220,7 +220,8 @@ TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
     const pipeline::JobResult chord = pipeline::run_job(
         frame, pipeline::parse_job_params(R"({"simplify": true, "decimate": false})", "p"));
     pipeline::JobParams budget;
-    budget.params<mesh::DecimateParams>("decimate") = {.faces = std::uint32_t(chord.faces.size())};
+    budget.params<pipeline::DecimateStepParams>("decimate") = {
+        {.faces = std::uint32_t(chord.faces.size())}, true};
     const pipeline::JobResult same_size = pipeline::run_job(frame, budget);
     ASSERT_NEAR(double(same_size.faces.size()), double(chord.faces.size()), 2.0);
     const mesh::CompareResult chain =

@@ -9,6 +9,7 @@
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/step.h"
+#include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/scan/depth_frame.h"
 #include "colorsurf/scan/synth.h"
 
@@ -180,11 +181,11 @@ struct DecimateReport
     std::vector<std::string> warnings;
 };
 
-/// Decimates `mesh` in place (mesh::decimate) and compares it with `reference`: the step's
-/// input, or for the further levels of an LOD chain the chain's input.
+/// Decimates `mesh` in place (mesh::decimate) and, with `quality`, compares it with
+/// `reference`: the step's input, or for the further levels of an LOD chain the chain's input.
 DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
                                 const mesh::DecimateParams& params,
-                                const Progress* progress = nullptr);
+                                const Progress* progress = nullptr, bool quality = true);
 
 /// max_edge, closure and organized, as the job report and `colorsurf mesh --json` print them.
 nlohmann::json to_json(const mesh::TriangulateParams& params);

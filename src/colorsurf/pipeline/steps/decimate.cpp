@@ -7,17 +7,19 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/metrics.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/pipeline/steps/steps.h"
 
 namespace colorsurf::pipeline
 {
 
 DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
-                                const mesh::DecimateParams& params, const Progress* progress)
+                                const mesh::DecimateParams& params, const Progress* progress,
+                                bool quality)
 {
     DecimateReport d;
     d.result = mesh::decimate(mesh, params, progress);
-    if (mesh.vertex_count() > 0 && reference.vertex_count() > 0)
+    if (quality && mesh.vertex_count() > 0 && reference.vertex_count() > 0)
         d.compare = mesh::compare_surfaces(reference, mesh, {}, progress);
     const mesh::DecimateStats& s = d.result.stats;
     if (params.color == mesh::DecimateColor::Quadric && params.tau != 0.0)
@@ -75,23 +77,29 @@ Step decimate_step()
                    "merged vertex the mean color (the thesis); then a collapse across a color "
                    "boundary (colors more than tau apart, or off a scan's boundary point) "
                    "costs a mean edge length more. Vertices left are on no scan "
-                   "line. The JSON has hausdorff, mean_distance and color_error of the result "
-                   "against the input.",
+                   "line. With --quality the JSON has hausdorff, mean_distance and color_error "
+                   "of the result against the input (as `colorsurf compare` measures them).",
         .needs_lines = false,
         .needs_mesh = true,
-        .defaults = [] { return StepParams(mesh::DecimateParams{.ratio = kDecimateRatio}); },
-        .job_defaults = [] { return StepParams(mesh::DecimateParams{.ratio = kJobDecimateRatio}); },
+        .defaults = [] { return StepParams(DecimateStepParams{{.ratio = kDecimateRatio}}); },
+        // The job's report keeps the figures (one measure per job).
+        .job_defaults =
+            [] {
+                return StepParams(DecimateStepParams{{.ratio = kJobDecimateRatio}, true});
+            },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const TriMesh input = *state.mesh;
-            mesh::DecimateParams p = params.as<mesh::DecimateParams>();
+            const DecimateStepParams& step = params.as<DecimateStepParams>();
+            mesh::DecimateParams p = step.decimate;
             p.viewpoint = scan_viewpoint(state.cloud, input);
-            DecimateReport d = decimate_against(*state.mesh, input, p, ctx.progress);
+            DecimateReport d = decimate_against(*state.mesh, input, p, ctx.progress, step.quality);
             cloud_from_mesh(state);
             const mesh::DecimateStats& s = d.result.stats;
             StepOutcome out;
-            out.params = params_to_json(StepParams(d.result.params));
+            out.params =
+                params_to_json(StepParams(DecimateStepParams{d.result.params, step.quality}));
             out.extra = {{"collapses", s.collapses},
                          {"rejected_topology", s.rejected_topology},
                          {"rejected_flip", s.rejected_flip},
