@@ -472,6 +472,53 @@ TEST(RunStep, AStepThatLeavesANonFinitePointIsNamed)
                     testing::HasSubstr("\"window\":5"))));
 }
 
+// Decimation keeps vertices of the scan: they keep their scan lines, sample indices and line
+// breaks (birth indices; issue 28: they used to become one line without them).
+TEST(RunStep, DecimatedVerticesKeepTheirScanChannels)
+{
+    scan::SynthParams sp;
+    sp.lines = 30;
+    sp.points_per_line = 120;
+    pipeline::JobState state{scan::synthesize(sp).cloud, {}, {}};
+    ensure_line_breaks(state.cloud);
+    const pipeline::Step& mesh = *pipeline::find_step("mesh");
+    const pipeline::Step& decimate = *pipeline::find_step("decimate");
+    (void)pipeline::run_step(mesh, state, mesh.defaults());
+    const ScanCloud before = state.cloud;
+    (void)pipeline::run_step(decimate, state, decimate.defaults());
+    const ScanCloud& after = state.cloud;
+    ASSERT_LT(after.size(), before.size());
+    ASSERT_EQ(after.size(), state.mesh->vertex_count());
+    EXPECT_EQ(after.positions, state.mesh->positions);
+    EXPECT_GT(after.line_count(), sp.lines / 2);
+    ASSERT_EQ(after.sample_index.size(), after.size());
+    ASSERT_EQ(after.line_break.size(), after.size());
+    // The decimator's own birth indices (it is deterministic): each kept point has the sample
+    // index it had, and two points of one line now were of one line before.
+    pipeline::JobState redo{before, {}, {}};
+    (void)pipeline::run_step(mesh, redo, mesh.defaults());
+    TriMesh m = *redo.mesh;
+    const mesh::DecimateResult r =
+        mesh::decimate(m, decimate.defaults().as<pipeline::DecimateStepParams>().decimate);
+    ASSERT_EQ(r.kept.size(), after.size());
+    std::vector<std::size_t> line_of(before.size());
+    for (std::size_t l = 0; l < before.line_count(); ++l)
+        for (std::size_t j = before.line_range(l).first; j < before.line_range(l).second; ++j)
+            line_of[j] = l;
+    for (std::size_t k = 0; k < after.line_count(); ++k)
+    {
+        const auto [b, e] = after.line_range(k);
+        for (std::size_t i = b; i < e; ++i)
+        {
+            EXPECT_EQ(after.sample_index[i], before.sample_index[r.kept[i]]) << i;
+            if (i > b)
+            {
+                EXPECT_EQ(line_of[r.kept[i]], line_of[r.kept[i - 1]]) << i;
+            }
+        }
+    }
+}
+
 // Points that are no scan grid (random positions, grid indices) mesh into a crumpled sheet:
 // the mesh step counts the folds and warns; a scan, even a very noisy one, is no such sheet.
 TEST(MeshStep, WarnsWhenThePointsDoNotLookLikeAScanGrid)

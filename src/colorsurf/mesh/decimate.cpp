@@ -1594,6 +1594,7 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
     if (out.has_normals())
         compute_normals(out);
     mesh = std::move(out);
+    result.kept = std::move(order);
     return result;
 }
 

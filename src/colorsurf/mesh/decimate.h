@@ -104,6 +104,9 @@ struct DecimateResult
 {
     DecimateParams params;
     DecimateStats stats;
+    /// The input vertex each output vertex is, ascending: the birth indices that let every
+    /// channel of the kept vertices follow (a scan's lines, sample indices, line breaks).
+    std::vector<std::uint32_t> kept;
 };
 
 /// The parameters with tau resolved (0: the metric's default).

@@ -76,8 +76,9 @@ Step decimate_step()
                    "puts colors in the quadrics so color edges stay sharp; mean gives the "
                    "merged vertex the mean color (the thesis); then a collapse across a color "
                    "boundary (colors more than tau apart, or off a scan's boundary point) "
-                   "costs a mean edge length more. Vertices left are on no scan "
-                   "line. With --quality the JSON has hausdorff, mean_distance and color_error "
+                   "costs a mean edge length more. The vertices left keep their scan lines, "
+                   "sample indices and line breaks. With --quality the JSON has hausdorff, "
+                   "mean_distance and color_error "
                    "of the result against the input (as `colorsurf compare` measures them).",
         .needs_lines = false,
         .needs_mesh = true,
@@ -95,7 +96,7 @@ Step decimate_step()
             mesh::DecimateParams p = step.decimate;
             p.viewpoint = scan_viewpoint(state.cloud, input);
             DecimateReport d = decimate_against(*state.mesh, input, p, ctx.progress, step.quality);
-            cloud_from_mesh(state);
+            cloud_from_kept(state, d.result.kept);
             const mesh::DecimateStats& s = d.result.stats;
             StepOutcome out;
             out.params =

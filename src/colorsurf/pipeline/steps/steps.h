@@ -6,6 +6,7 @@
 
 #include <initializer_list>
 #include <optional>
+#include <span>
 
 namespace colorsurf::pipeline
 {
@@ -36,9 +37,13 @@ Step outliers_step();     ///< steps/outliers.cpp
 std::string param_names(const StepContext& ctx, std::string_view step, StepParams params,
                         std::initializer_list<std::string_view> keys);
 
-/// After a step that adds or removes mesh vertices (subdivide, decimate): the cloud becomes the
+/// After a step that adds mesh vertices (subdivide): the cloud becomes the
 /// mesh's vertices, one line, without scan-line attributes (sample indices, line breaks), as
 /// those vertices are on no scan line; the scan mode stays.
 void cloud_from_mesh(JobState& state);
+/// The same after a step that kept some of the cloud's points as the mesh's vertices, in order
+/// (`kept`: the cloud index of each vertex): the points keep their lines, sample indices and
+/// line breaks, and take the mesh's positions, colors, normals and intensity.
+void cloud_from_kept(JobState& state, std::span<const std::uint32_t> kept);
 
 } // namespace colorsurf::pipeline
