@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Read and write throughput of the scan formats (MB/s of file, points/s).
 #include "bench_data.h"
+#include "colorsurf/io/file.h"
 
 #include <benchmark/benchmark.h>
 
@@ -8,6 +9,13 @@ namespace colorsurf::bench
 {
 namespace
 {
+
+// Files are mapped as the command line tool maps them (the guard is its signal handlers).
+const bool kMapped = []
+{
+    io::install_signal_handlers();
+    return true;
+}();
 
 void read_format(benchmark::State& state, const std::string& extension)
 {

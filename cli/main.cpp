@@ -65,6 +65,8 @@ int main(int argc, char** argv)
 {
     use_huge_pages(argv);
     using namespace colorsurf;
+    // The tool owns its process: Ctrl-C removes partial outputs, a shrinking input is an error.
+    io::install_signal_handlers();
     CLI::App app{"colorsurf: color 3D laser scans to clean, light, color-faithful meshes"};
     app.set_version_flag("--version", "colorsurf " COLORSURF_VERSION);
     app.require_subcommand(1);

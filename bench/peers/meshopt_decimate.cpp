@@ -3,6 +3,7 @@
 // no error limit) of a mesh file to FACES faces, for the side-by-side fidelity runs
 // (scripts/fidelity.sh, docs/FIDELITY.md). meshoptimizer only picks new indices into the input's
 // vertices, so the result keeps the input's colors; unused vertices are dropped on write.
+#include "colorsurf/io/file.h"
 #include "colorsurf/io/io.h"
 
 #include <cfloat>
@@ -20,6 +21,7 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "usage: %s IN OUT FACES\n", argv[0]);
         return 1;
     }
+    io::install_signal_handlers(); // a tool, as colorsurf's CLI: files are mapped, not copied
     try
     {
         TriMesh m = io::read_mesh(argv[1]);

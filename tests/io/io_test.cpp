@@ -203,18 +203,66 @@ TEST(Read, AFileThatShrinksUnderTheMappingIsAnErrorNotASignal)
         w.write(text);
         w.commit();
     }
-    const io::MappedFile file(path);
-    ASSERT_GT(file.data().size(), 3u * 4096);
-    EXPECT_FALSE(file.changed());
-    ASSERT_EQ(::truncate(path.c_str(), 100), 0);
-    // Touching the vanished pages would raise SIGBUS: they read as zeros instead.
-    std::size_t zeros = 0;
-    for (const char c : file.data().substr(8192))
-        zeros += c == 0;
-    EXPECT_EQ(zeros, file.data().size() - 8192);
-    EXPECT_TRUE(file.changed());
-    EXPECT_THAT([&] { file.check_unchanged(); },
-                ThrowsMessage<IoError>(HasSubstr("shrank while it was being read")));
+    // The guard is the command line tool's (install_signal_handlers), so this runs in a child:
+    // the test process stays a guest that installed nothing.
+    EXPECT_EXIT(
+        {
+            io::install_signal_handlers();
+            const io::MappedFile file(path);
+            bool ok = file.data().size() > 3u * 4096 && !file.changed();
+            ok = ok && ::truncate(path.c_str(), 100) == 0;
+            // Touching the vanished pages would raise SIGBUS: they read as zeros instead.
+            std::size_t zeros = 0;
+            for (const char c : file.data().substr(8192))
+                zeros += c == 0;
+            ok = ok && zeros == file.data().size() - 8192 && file.changed();
+            try
+            {
+                file.check_unchanged();
+                ok = false;
+            }
+            catch (const IoError& e)
+            {
+                ok = ok && std::string(e.what()).find("shrank while it was being read") !=
+                               std::string::npos;
+            }
+            std::exit(ok ? 0 : 1);
+        },
+        testing::ExitedWithCode(0), "");
+}
+
+// The library is a guest (issue 28): reading and writing install no signal handler, so a host
+// (Python, a GUI) keeps its own; without the SIGBUS guard a file is read, not mapped, so one
+// that shrinks cannot kill the host.
+TEST(Read, TheLibraryInstallsNoSignalHandlerOfItsOwn)
+{
+    const test::TempDir dir;
+    const auto path = dir.path() / "t.asc";
+    EXPECT_EXIT(
+        {
+            {
+                io::AtomicWriter w(path);
+                w.write(std::string(100000, '1') + " 2 3\n");
+                w.commit();
+            }
+            const io::MappedFile file(path);
+            bool ok = file.data().size() > 100000;
+            ok = ok && ::truncate(path.c_str(), 10) == 0;
+            std::size_t ones = 0;
+            for (const char c : file.data())
+                ones += c == '1';
+            ok = ok && ones == 100000; // a copy: what was read stays
+            for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGBUS})
+            {
+                struct sigaction now
+                {
+                };
+                ::sigaction(sig, nullptr, &now);
+                ok = ok && now.sa_handler == SIG_DFL;
+            }
+            std::exit(ok ? 0 : 1);
+        },
+        testing::ExitedWithCode(0), "");
 }
 
 TEST(Read, AUtf8ByteOrderMarkIsSkippedByEveryTextFormat)
@@ -324,6 +372,7 @@ TEST(Write, ASignalRemovesTheTemporaryFile)
     {
         EXPECT_EXIT(
             {
+                io::install_signal_handlers(); // as the command line tool does
                 io::AtomicWriter w(target);
                 w.write("partial");
                 ::raise(sig);

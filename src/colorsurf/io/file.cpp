@@ -82,25 +82,22 @@ void on_sigbus(int sig, siginfo_t* info, void* context)
     ::raise(SIGBUS);
 }
 
+std::atomic<bool> g_guard_installed{false};
+
 void install_guard()
 {
-    static std::once_flag once;
-    std::call_once(once,
-                   []
-                   {
-                       struct sigaction action
-                       {
-                       };
-                       action.sa_sigaction = on_sigbus;
-                       action.sa_flags = SA_SIGINFO | SA_NODEFER;
-                       sigemptyset(&action.sa_mask);
-                       ::sigaction(SIGBUS, &action, &g_previous_sigbus);
-                   });
+    struct sigaction action
+    {
+    };
+    action.sa_sigaction = on_sigbus;
+    action.sa_flags = SA_SIGINFO | SA_NODEFER;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(SIGBUS, &action, &g_previous_sigbus);
+    g_guard_installed.store(true, std::memory_order_release);
 }
 
 int guard_mapping(const void* data, std::size_t size)
 {
-    install_guard();
     static std::mutex mutex; // registrations; the handler only reads
     const std::lock_guard lock(mutex);
     const auto begin = reinterpret_cast<std::uintptr_t>(data);
@@ -220,7 +217,9 @@ MappedFile::MappedFile(const std::filesystem::path& path)
     }
     remember_input(st, path);
     size_ = static_cast<std::size_t>(st.st_size);
-    if (size_ == 0)
+    // Without the SIGBUS guard (a host that keeps its own handlers) a file that shrinks under a
+    // mapping would kill the host: read it instead.
+    if (size_ == 0 || !g_guard_installed.load(std::memory_order_acquire))
     {
         try
         {
@@ -289,9 +288,7 @@ std::array<struct sigaction, kCleanupSignals.size()> g_previous_actions{};
 
 void on_fatal_signal(int sig)
 {
-    for (TempSlot& slot : g_temps)
-        if (slot.state.load(std::memory_order_acquire) == 2)
-            ::unlink(slot.path);
+    remove_temporaries();
     for (std::size_t i = 0; i < kCleanupSignals.size(); ++i)
         if (kCleanupSignals[i] == sig)
             ::sigaction(sig, &g_previous_actions[i], nullptr);
@@ -300,32 +297,26 @@ void on_fatal_signal(int sig)
 
 void install_cleanup()
 {
-    static std::once_flag once;
-    std::call_once(once,
-                   []
-                   {
-                       for (std::size_t i = 0; i < kCleanupSignals.size(); ++i)
-                       {
-                           struct sigaction previous
-                           {
-                           };
-                           ::sigaction(kCleanupSignals[i], nullptr, &previous);
-                           g_previous_actions[i] = previous;
-                           if (previous.sa_handler == SIG_IGN) // nohup: stay ignored
-                               continue;
-                           struct sigaction action
-                           {
-                           };
-                           action.sa_handler = on_fatal_signal;
-                           sigemptyset(&action.sa_mask);
-                           ::sigaction(kCleanupSignals[i], &action, nullptr);
-                       }
-                   });
+    for (std::size_t i = 0; i < kCleanupSignals.size(); ++i)
+    {
+        struct sigaction previous
+        {
+        };
+        ::sigaction(kCleanupSignals[i], nullptr, &previous);
+        g_previous_actions[i] = previous;
+        if (previous.sa_handler == SIG_IGN) // nohup: stay ignored
+            continue;
+        struct sigaction action
+        {
+        };
+        action.sa_handler = on_fatal_signal;
+        sigemptyset(&action.sa_mask);
+        ::sigaction(kCleanupSignals[i], &action, nullptr);
+    }
 }
 
 int register_temp(const std::filesystem::path& path)
 {
-    install_cleanup();
     const std::string& name = path.native();
     if (name.size() >= PATH_MAX)
         return -1;
@@ -419,6 +410,24 @@ void remove_stale_temps(const std::filesystem::path& dir, const std::string& pre
 thread_local CommitGroup* t_group = nullptr;
 
 } // namespace
+
+void remove_temporaries() noexcept
+{
+    for (TempSlot& slot : g_temps)
+        if (slot.state.load(std::memory_order_acquire) == 2)
+            ::unlink(slot.path);
+}
+
+void install_signal_handlers()
+{
+    static std::once_flag once;
+    std::call_once(once,
+                   []
+                   {
+                       install_guard();
+                       install_cleanup();
+                   });
+}
 
 void protect_inputs(bool on)
 {

@@ -11,13 +11,28 @@
 namespace colorsurf::io
 {
 
-/// A read-only view of a whole file (memory-mapped; an empty file is an empty view).
+/// The process-wide signal handlers a command line tool wants, installed once; the library
+/// installs none itself, so a host (Python, a GUI) keeps its own:
+/// - SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the live temporary files of AtomicWriter, then
+///   the signal does what it would have done (one left ignored by nohup stays ignored);
+/// - SIGBUS on a mapped input that shrank maps zeros over the vanished pages, so the read fails
+///   as "the file changed" instead of killing the process. Without it MappedFile reads files
+///   into memory instead of mapping them.
+void install_signal_handlers();
+
+/// Removes the live temporary files of every AtomicWriter (async-signal-safe): for a host's
+/// own signal handler. A temporary left anyway is removed by the next write of its target.
+void remove_temporaries() noexcept;
+
+/// A read-only view of a whole file (memory-mapped once install_signal_handlers() ran, else
+/// read into memory; an empty file is an empty view).
 ///
 /// Only regular files are read: a FIFO, device or socket is an IoError (never a hang or an
 /// endless read). A file whose size the system reports as 0 but that has content (/proc) is
 /// read into memory. A file that shrinks while it is mapped would kill the process with
-/// SIGBUS: a guard maps zeros over the vanished pages instead and marks the view changed(), so
-/// the caller reports "the file changed while being read" (io::read does).
+/// SIGBUS: the guard of install_signal_handlers() maps zeros over the vanished pages instead
+/// and marks the view changed(), so the caller reports "the file changed while being read"
+/// (io::read does).
 /// \throws IoError when the file cannot be opened or mapped, or is not a regular file.
 class MappedFile
 {
@@ -57,9 +72,10 @@ void protect_inputs(bool on);
 /// - An existing target that is not a regular file (a device, a FIFO, a socket; named or
 ///   through a link) is refused, as is an input while protect_inputs() is on: IoError from the
 ///   constructor, before anything is written.
-/// - The temporary file is removed on SIGINT, SIGTERM, SIGHUP and SIGQUIT (the signal then
-///   does what it would have done). One left by a killed process (SIGKILL) is removed by the
-///   next write of the same target once that process is gone.
+/// - Once install_signal_handlers() ran, the temporary file is removed on SIGINT, SIGTERM,
+///   SIGHUP and SIGQUIT (the signal then does what it would have done). One left by a killed
+///   process (SIGKILL, or a host without the handlers) is removed by the next write of the same
+///   target once that process is gone.
 /// - While a CommitGroup is open on this thread, commit() only finishes the file; the group
 ///   renames all of its files together.
 class AtomicWriter
