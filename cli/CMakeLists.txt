@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 add_executable(colorsurf_cli main.cpp common.cpp commands/info.cpp commands/convert.cpp
-               commands/synth.cpp commands/process.cpp
+               commands/synth.cpp commands/process.cpp commands/steps.cpp
                commands/outliers.cpp commands/delete.cpp
                commands/simplify.cpp commands/mesh.cpp commands/camera.cpp commands/compare.cpp
                commands/decimate.cpp commands/fit.cpp

@@ -177,5 +177,6 @@ void add_camera(CLI::App& app, Context& ctx);
 void add_compare(CLI::App& app, Context& ctx);
 void add_decimate(CLI::App& app, Context& ctx);
 void add_fit(CLI::App& app, Context& ctx);
+void add_steps(CLI::App& app, Context& ctx);
 
 } // namespace colorsurf::cli

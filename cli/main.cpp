@@ -83,6 +83,7 @@ int main(int argc, char** argv)
     cli::add_compare(app, ctx);
     cli::add_decimate(app, ctx);
     cli::add_fit(app, ctx);
+    cli::add_steps(app, ctx);
     // Every other registered step is a command as it is (despike, smooth, flip-normals, ...).
     for (const auto& step : pipeline::steps())
         if (app.get_subcommands([&](CLI::App* c)

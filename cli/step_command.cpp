@@ -68,7 +68,8 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
                 if constexpr (std::is_same_v<R, bool*>)
                     // A flag switches its field away from the default: "--no-grid" off.
                     cmd.add_flag_callback(
-                        flag, [field = ref, to = !*ref] { *field = to; }, help);
+                        flag, [field = ref, to = !*ref] { *field = to; },
+                        *ref && !info.flag_help.empty() ? std::string(info.flag_help) : help);
                 else if constexpr (std::is_same_v<R, ChoiceRef>)
                 {
                     std::string& value = choices.emplace_back(ref.words[ref.get()]);

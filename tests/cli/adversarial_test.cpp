@@ -498,7 +498,7 @@ std::vector<Case> corpus()
         {"smooth_mesh_implicit_step_beyond_its_limit",
          on_mesh("smooth-mesh", "--method desbrun --implicit --step 1e308"), 1,
          "--step: must be in [0, 1e+06], not 1e308"},
-        {"smooth_mesh_taubin_mu_diverges", on_mesh("smooth-mesh", "--mu -50 --iterations 50"), 1,
+        {"smooth_mesh_taubin_mu_diverges", on_mesh("smooth-mesh", "--mu -5 --iterations 50"), 1,
          "--mu closer to -lambda"},
         {"max_expansion_zero", on_scan("decimate", "--max-expansion 0"), 1,
          "--max-expansion: must be > 0, not 0"},

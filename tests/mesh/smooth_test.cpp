@@ -333,7 +333,7 @@ TEST(MeshSmooth, AnAmplifyingTaubinPairIsRefusedNamingMu)
 {
     TriMesh m = noisy_sphere(0.01f);
     const TriMesh before = m;
-    EXPECT_THAT([&] { (void)mesh::smooth_mesh(m, {.mu = -50.0, .iterations = 20}); },
+    EXPECT_THAT([&] { (void)mesh::smooth_mesh(m, {.mu = -5.0, .iterations = 20}); },
                 testing::ThrowsMessage<InvalidParameter>(
                     testing::AllOf(testing::HasSubstr("diverged"),
                                    testing::HasSubstr("MeshSmoothParams.mu closer to -lambda"))));

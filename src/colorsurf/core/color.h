@@ -34,15 +34,18 @@ template <class V>
 void visit_color_boundary(bool& enabled, ColorMetric& metric, double& tau, V&& v)
 {
     v(enabled, {.key = "color_boundary",
-                .help = "Do not keep color boundaries",
-                .flag = "--no-color-boundary"});
+                .help = "Keep color boundaries",
+                .flag = "--no-color-boundary",
+                .flag_help = "Do not keep color boundaries"});
     v(metric, {.key = "color_metric", .help = "Color distance", .applies = "color_boundary=true"});
     v(tau, {.key = "tau",
             .help = "Color-boundary threshold tau (0: per metric; L1: 75)",
             .min = 0.0,
             .flag = "--color-boundary",
             .zero_derived = true,
-            .applies = "color_boundary=true"});
+            .applies = "color_boundary=true",
+            .unit = Unit::ColorDistance,
+            .soft_max = 255});
 }
 
 /// CIE L*a*b* of an 8-bit sRGB color: sRGB companding (a 256-entry table), the sRGB matrix to

@@ -49,6 +49,37 @@ std::string_view to_word(E value)
     return "?";
 }
 
+/// What a parameter's number measures, for panels and reports.
+enum class Unit
+{
+    None,          ///< a pure number or factor (a Taubin lambda, a seed)
+    Length,        ///< in the scan's units (mm, m: whatever its coordinates are in)
+    Degrees,       ///< an angle
+    Count,         ///< points, faces, lines, iterations, neighbours
+    Fraction,      ///< a share of something, 0..1
+    Percent,       ///< a share of something, 0..100
+    ColorDistance, ///< a distance between two colors in the step's color metric
+    Pixels,        ///< image pixels
+    Samples,       ///< points along a scan line
+    Sigmas,        ///< standard deviations of a distribution
+    EdgeLengths,   ///< the mesh's mean edge length (squared for a time step)
+};
+
+constexpr std::array<EnumWord<Unit>, 11> enum_words(Unit)
+{
+    return {{{Unit::None, "none"},
+             {Unit::Length, "length"},
+             {Unit::Degrees, "degrees"},
+             {Unit::Count, "count"},
+             {Unit::Fraction, "fraction"},
+             {Unit::Percent, "percent"},
+             {Unit::ColorDistance, "color distance"},
+             {Unit::Pixels, "pixels"},
+             {Unit::Samples, "samples"},
+             {Unit::Sigmas, "sigmas"},
+             {Unit::EdgeLengths, "edge lengths"}}};
+}
+
 /// What a parameter is: its key (snake_case: the pipeline-file and report key; the CLI flag is
 /// "--" + key with '-' for '_' unless `flag` says otherwise), one line of help, and its limits.
 struct ParamInfo
@@ -75,6 +106,13 @@ struct ParamInfo
     /// (apply_conditions), so `--radius` means the radius test from every front; a panel shows
     /// the field only while the condition holds.
     std::string_view applies = {};
+    Unit unit = Unit::None;
+    /// The top of a slider where `max` is infinite (0: none needed): a count or factor a user
+    /// rarely goes beyond; for a Length, in multiples of the scan's median point spacing.
+    double soft_max = 0.0;
+    /// The CLI flag's help when the flag switches a bool that is true by default off (`help`
+    /// says what the field does when true): "Do not keep color boundaries".
+    std::string_view flag_help = {};
 };
 
 /// The limits of `info` as a phrase: "in (0, 180]", ">= 0", "odd, >= 3".

@@ -62,12 +62,17 @@ struct CurveFitParams
 template <class V>
 void visit_bspline_size(std::uint32_t& degree, double& control_points, V&& v)
 {
-    v(degree, {.key = "degree", .help = "Degree of the B-spline", .min = 1.0, .max = 15.0});
+    v(degree, {.key = "degree",
+               .help = "Degree of the B-spline",
+               .min = 1.0,
+               .max = 15.0,
+               .unit = Unit::Count});
     v(control_points, {.key = "control_points",
                        .help = "Control points, % of the data points (100: interpolate)",
                        .min = 0.0,
                        .max = 100.0,
-                       .min_open = true});
+                       .min_open = true,
+                       .unit = Unit::Percent});
 }
 
 /// The fields of CurveFitParams (core/params.h).
@@ -78,7 +83,9 @@ void visit_params(CurveFitParams& p, V&& v)
     v(p.control_count, {.key = "control_count",
                         .help = "Control points as a number (0: from --control-points)",
                         .max = 1e9,
-                        .zero_derived = true});
+                        .zero_derived = true,
+                        .unit = Unit::Count,
+                        .soft_max = 1000});
     v(p.param, {.key = "param", .help = "Parameterization of the data points"});
     v(p.knots, {.key = "knots", .help = "Knot placement"});
 }

@@ -62,25 +62,36 @@ struct DecimateParams
 template <class V>
 void visit_params(DecimateParams& p, V&& v)
 {
-    v(p.faces, {.key = "faces", .help = "Target face count (0: none)", .max = 4e9, .target = true});
+    v(p.faces, {.key = "faces",
+                .help = "Target face count (0: none)",
+                .max = 4e9,
+                .target = true,
+                .unit = Unit::Count});
     v(p.ratio, {.key = "ratio",
                 .help = "Target fraction of the faces (0: none)",
                 .min = 0.0,
                 .max = 1.0,
-                .target = true});
+                .target = true,
+                .unit = Unit::Fraction});
     v(p.max_error, {.key = "max_error",
                     .help = "Largest error a collapse may make, a distance (0: none)",
                     .min = 0.0,
-                    .target = true});
+                    .target = true,
+                    .unit = Unit::Length,
+                    .soft_max = 10});
     v(p.pair_distance,
       {.key = "pair_distance",
        .help = "Zip cracks narrower than this from their tips first (virtual pairs; 0: none)",
-       .min = 0.0});
+       .min = 0.0,
+       .unit = Unit::Length,
+       .soft_max = 10});
     v(p.color, {.key = "color", .help = "Colors in the quadrics, or the mean of the two"});
     v(p.color_weight, {.key = "color_weight",
                        .help = "Weight of color against geometry, in mean edge lengths",
                        .min = 0.0,
-                       .max = 1000.0});
+                       .max = 1000.0,
+                       .unit = Unit::EdgeLengths,
+                       .soft_max = 10});
     visit_color_boundary(p.color_boundary, p.color_metric, p.tau, v);
 }
 

@@ -32,7 +32,9 @@ void visit_params(CompareParams& p, V&& v)
                   .help = "Random surface samples per mesh, besides its vertices (0: 4 a face, "
                           "20,000..500,000)",
                   .max = 100'000'000.0,
-                  .zero_derived = true});
+                  .zero_derived = true,
+                  .unit = Unit::Count,
+                  .soft_max = 1e6});
     v(p.seed, {.key = "seed", .help = "Seed of the surface samples"});
 }
 

@@ -72,6 +72,7 @@ void visit_params(MeshSmoothParams& p, V&& v)
                  .applies = "method=laplace|taubin"});
     v(p.mu, {.key = "mu",
              .help = "Taubin mu (< -lambda; 0: from lambda and kpb)",
+             .min = -10.0, // beyond, every pass amplifies the rough part tenfold
              .max = 0.0,
              .zero_derived = true,
              .applies = "method=taubin"});
@@ -80,7 +81,12 @@ void visit_params(MeshSmoothParams& p, V&& v)
               .min = 1e-6, // below, mu = 1/(kpb - 1/lambda) is -lambda in rounding
               .max = 1.0,
               .applies = "method=taubin"});
-    v(p.iterations, {.key = "iterations", .help = "Iterations", .min = 1.0, .max = 100000.0});
+    v(p.iterations, {.key = "iterations",
+                     .help = "Iterations",
+                     .min = 1.0,
+                     .max = 100000.0,
+                     .unit = Unit::Count,
+                     .soft_max = 100});
     v(p.implicit, {.key = "implicit",
                    .help = "Desbrun: implicit (backward Euler) steps",
                    .applies = "method=desbrun"});
@@ -91,7 +97,9 @@ void visit_params(MeshSmoothParams& p, V&& v)
                // the weights overflow and nothing moves
                .max = 1e6,
                .zero_derived = true,
-               .applies = "method=desbrun"});
+               .applies = "method=desbrun",
+               .unit = Unit::EdgeLengths,
+               .soft_max = 10});
     v(p.smooth_boundary,
       {.key = "smooth_boundary", .help = "Move border vertices along the border"});
 }

@@ -41,8 +41,15 @@ void visit_params(SubdivideParams& p, V&& v)
                  .help = "Subdivision (curved: on the surface the vertex normals describe)"});
     v(p.min_edge, {.key = "min_edge",
                    .help = "Split only edges longer than this (0: every edge; loop: must be 0)",
-                   .min = 0.0});
-    v(p.steps, {.key = "steps", .help = "Rounds of splitting", .min = 1.0, .max = 8.0});
+                   .min = 0.0,
+                   .unit = Unit::Length,
+                   .soft_max = 20});
+    v(p.steps, {.key = "steps",
+                .help = "Rounds of splitting",
+                .min = 1.0,
+                .max = 8.0,
+                .unit = Unit::Count,
+                .soft_max = 4});
 }
 
 struct SubdivideStats

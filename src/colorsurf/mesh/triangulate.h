@@ -67,12 +67,17 @@ void visit_params(TriangulateParams& p, V&& v)
                    .help = "No edge longer than this (0: along lines only real line breaks stop "
                            "the mesh; across, 3 x the spacing between lines where the points are)",
                    .min = 0.0,
-                   .zero_derived = true});
+                   .zero_derived = true,
+                   .unit = Unit::Length,
+                   .soft_max = 20});
     v(p.closure, {.key = "closure",
                   .help = "Join the last line to the first: auto (rotating scans), open, closed"});
-    v(p.organized, {.key = "organized",
-                    .help = "Ignore sample indices (PTX/PCD grids): stitch by shortest diagonal",
-                    .flag = "--no-grid"});
+    v(p.organized,
+      {.key = "organized",
+       .help = "Stitch lines with sample indices (PTX/PCD grids) by grid cell, so missing samples "
+               "leave holes",
+       .flag = "--no-grid",
+       .flag_help = "Ignore sample indices (PTX/PCD grids): stitch by shortest diagonal"});
 }
 
 struct TriangulateStats

@@ -4,6 +4,8 @@
 #include "colorsurf/pipeline/steps/steps.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace colorsurf::pipeline
 {
@@ -68,6 +70,96 @@ const Step* find_step(std::string_view key)
     const auto it =
         std::find_if(all.begin(), all.end(), [&](const Step& s) { return s.key == key; });
     return it == all.end() ? nullptr : &*it;
+}
+
+} // namespace colorsurf::pipeline
+
+namespace colorsurf::pipeline
+{
+
+namespace
+{
+
+nlohmann::json field_json(const ParamField& f, const Step& step)
+{
+    const ParamInfo& info = f.info;
+    nlohmann::json j = {{"key", info.key},
+                        {"help", info.help},
+                        {"pipeline_key", pipeline_name(step.key, info)},
+                        {"unit", to_word(info.unit)}};
+    std::visit(
+        [&](const auto& ref)
+        {
+            using R = std::decay_t<decltype(ref)>;
+            if constexpr (std::is_same_v<R, ChoiceRef>)
+            {
+                j["type"] = "choice";
+                j["default"] = ref.words[ref.get()];
+                j["words"] = std::vector<std::string_view>(ref.words.begin(), ref.words.end());
+            }
+            else if constexpr (std::is_same_v<R, bool*>)
+            {
+                j["type"] = "bool";
+                j["default"] = *ref;
+            }
+            else
+            {
+                j["type"] = std::is_same_v<R, double*> ? "number" : "integer";
+                j["default"] = *ref;
+                // JSON holds no infinity: an open end is left out.
+                const double low = std::is_same_v<R, double*> ? info.min : std::max(info.min, 0.0);
+                if (std::isfinite(low))
+                    j["min"] = low;
+                if (std::isfinite(info.max))
+                    j["max"] = info.max;
+                else if (std::is_same_v<R, std::uint32_t*>)
+                    j["max"] = std::numeric_limits<std::uint32_t>::max();
+                j["min_open"] = info.min_open;
+                j["max_open"] = info.max_open;
+                j["odd"] = info.odd;
+                if (info.soft_max > 0.0)
+                    j["soft_max"] = info.soft_max;
+                j["derived_at_zero"] = info.zero_derived;
+                j["target"] = info.target;
+            }
+        },
+        f.ref);
+    if (!info.applies.empty())
+    {
+        const Condition c = parse_condition(info.applies);
+        j["applies"] = {{"key", c.key}, {"words", c.words}};
+    }
+    return j;
+}
+
+} // namespace
+
+nlohmann::json registry_json()
+{
+    nlohmann::json list = nlohmann::json::array();
+    for (const Step& step : steps())
+    {
+        StepParams params = step.defaults();
+        const std::vector<ParamField> fields = params.fields();
+        nlohmann::json fj = nlohmann::json::array();
+        for (const ParamField& f : fields)
+            fj.push_back(field_json(f, step));
+        nlohmann::json s = {{"key", step.key},
+                            {"title", step.title},
+                            {"summary", step.summary},
+                            {"details", step.details},
+                            {"on_by_default", step.on_by_default},
+                            {"needs_lines", step.needs_lines},
+                            {"needs_mesh", step.needs_mesh},
+                            {"makes_mesh", step.makes_mesh},
+                            {"keeps_points", step.keeps_points},
+                            {"fields", fj}};
+        if (step.job_defaults)
+            s["job_defaults"] = params_to_json(step.job_defaults());
+        list.push_back(std::move(s));
+    }
+    return {{"steps", list},
+            {"units", std::vector<std::string_view>(kWordsOf<Unit>.begin(), kWordsOf<Unit>.end())}};
 }
 
 } // namespace colorsurf::pipeline

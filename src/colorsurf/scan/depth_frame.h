@@ -58,28 +58,47 @@ struct DepthFrameParams
 template <class V>
 void visit_params(DepthFrameParams& p, V&& v)
 {
-    v(p.width, {.key = "width", .help = "Pixels per row", .min = 2.0});
-    v(p.height, {.key = "height", .help = "Rows", .min = 2.0});
+    v(p.width, {.key = "width",
+                .help = "Pixels per row",
+                .min = 2.0,
+                .unit = Unit::Pixels,
+                .soft_max = 4096});
+    v(p.height,
+      {.key = "height", .help = "Rows", .min = 2.0, .unit = Unit::Pixels, .soft_max = 4096});
     v(p.fov_deg, {.key = "fov_deg",
                   .help = "Horizontal field of view, degrees",
                   .min = 10.0,
                   .max = 150.0,
                   .min_open = true,
                   .max_open = true,
-                  .flag = "--fov"});
-    v(p.noise, {.key = "noise", .help = "Scale of the range noise", .min = 0.0});
+                  .flag = "--fov",
+                  .unit = Unit::Degrees});
+    v(p.noise, {.key = "noise",
+                .help = "Scale of the range noise",
+                .min = 0.0,
+                .unit = Unit::None,
+                .soft_max = 10});
     v(p.noise_correlation, {.key = "noise_correlation",
                             .help = "Pixels over which neighbours share their range noise",
                             .min = 0.0,
-                            .max = 64.0});
-    v(p.quantization, {.key = "quantization", .help = "Scale of the disparity steps", .min = 0.0});
-    v(p.dropouts,
-      {.key = "dropouts", .help = "Fraction of the returns lost in blobs", .min = 0.0, .max = 0.5});
+                            .max = 64.0,
+                            .unit = Unit::Pixels});
+    v(p.quantization, {.key = "quantization",
+                       .help = "Scale of the disparity steps",
+                       .min = 0.0,
+                       .unit = Unit::None,
+                       .soft_max = 10});
+    v(p.dropouts, {.key = "dropouts",
+                   .help = "Fraction of the returns lost in blobs",
+                   .min = 0.0,
+                   .max = 0.5,
+                   .unit = Unit::Fraction});
     v(p.spike_rate, {.key = "spike_rate",
                      .help = "Fraction of the pixels made spikes",
                      .min = 0.0,
                      .max = 0.05,
-                     .flag = "--spikes"});
+                     .flag = "--spikes",
+                     .unit = Unit::Fraction});
 }
 
 /// \brief One synthetic depth-camera frame of an office corner with its ground truth (SPEC §0,

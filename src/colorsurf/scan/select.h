@@ -76,15 +76,21 @@ struct BrokenLineParams
 template <class V>
 void visit_params(BrokenLineParams& p, V&& v)
 {
-    v(p.min_points, {.key = "min_points", .help = "A line with fewer points is broken"});
+    v(p.min_points, {.key = "min_points",
+                     .help = "A line with fewer points is broken",
+                     .unit = Unit::Count,
+                     .soft_max = 100});
     v(p.min_length, {.key = "min_length",
                      .help = "A line shorter than this (polyline length) is broken (0: off)",
-                     .min = 0.0});
+                     .min = 0.0,
+                     .unit = Unit::Length,
+                     .soft_max = 100});
     v(p.min_share, {.key = "min_share",
                     .help = "A line with fewer points or a shorter polyline than this share of "
                             "the median line's is broken (0: off)",
                     .min = 0.0,
-                    .max = 1.0});
+                    .max = 1.0,
+                    .unit = Unit::Fraction});
 }
 
 /// \brief Every point of the "broken" lines (SPEC §2, thesis 6.2, Fig 6.6b): fewer than
@@ -121,8 +127,14 @@ void visit_params(ComponentParams& p, V&& v)
     v(p.radius, {.key = "radius",
                  .help = "Component linking radius (0: 3 x the spacing of the sparsest points)",
                  .min = 0.0,
-                 .zero_derived = true});
-    v(p.keep_largest, {.key = "keep_largest", .help = "Components kept", .min = 1.0});
+                 .zero_derived = true,
+                 .unit = Unit::Length,
+                 .soft_max = 20});
+    v(p.keep_largest, {.key = "keep_largest",
+                       .help = "Components kept",
+                       .min = 1.0,
+                       .unit = Unit::Count,
+                       .soft_max = 10});
 }
 
 /// The radius select_small_components() uses: params.radius, or when 0, 3 × the spacing where

@@ -56,31 +56,42 @@ void visit_params(SmoothParams& p, V&& v)
                  .min = 3.0,
                  .max = 1001.0,
                  .odd = true,
-                 .applies = "filter=median|mean|gaussian"});
-    v(p.iterations, {.key = "iterations", .help = "Passes", .min = 1.0, .max = 1000.0});
+                 .applies = "filter=median|mean|gaussian",
+                 .unit = Unit::Samples});
+    v(p.iterations,
+      {.key = "iterations", .help = "Passes", .min = 1.0, .max = 1000.0, .unit = Unit::Count});
     v(p.sigma, {.key = "sigma",
                 .help = "Gaussian sigma in samples (0: window / 4)",
                 .min = 0.0,
                 .zero_derived = true,
-                .applies = "filter=gaussian"});
-    v(p.anti_shrink, {.key = "anti_shrink",
-                      .help = "Gaussian without the Taubin mu step (lines shrink)",
-                      .flag = "--no-anti-shrink",
-                      .applies = "filter=gaussian"});
+                .applies = "filter=gaussian",
+                .unit = Unit::Samples,
+                .soft_max = 100});
+    v(p.anti_shrink,
+      {.key = "anti_shrink",
+       .help = "Gaussian: a Taubin mu step after each lambda step, so lines do not shrink",
+       .flag = "--no-anti-shrink",
+       .applies = "filter=gaussian",
+       .flag_help = "Gaussian without the Taubin mu step (lines shrink)"});
     v(p.lambda, {.key = "lambda",
                  .help = "Taubin lambda",
                  .min = 0.0,
                  .max = 1.0,
                  .min_open = true,
                  .applies = "filter=gaussian"});
-    v(p.mu,
-      {.key = "mu", .help = "Taubin mu (< -lambda)", .max = 0.0, .applies = "filter=gaussian"});
+    v(p.mu, {.key = "mu",
+             .help = "Taubin mu (< -lambda)",
+             .min = -10.0,
+             .max = 0.0,
+             .applies = "filter=gaussian"});
     fit::visit_bspline_size(p.degree, p.control_points, v);
     v(p.max_gap, {.key = "max_gap",
                   .help = "Also split lines at jumps longer than this (0: only at line breaks: "
                           "missing samples, jumps over the local spacing)",
                   .min = 0.0,
-                  .zero_derived = true});
+                  .zero_derived = true,
+                  .unit = Unit::Length,
+                  .soft_max = 20});
 }
 
 /// The parameters with the data-derived defaults filled in.

@@ -36,20 +36,26 @@ void visit_params(SpikeParams& p, V&& v)
                         .help = "Curvature-angle limit, degrees",
                         .min = 0.0,
                         .max = 180.0,
-                        .min_open = true});
+                        .min_open = true,
+                        .unit = Unit::Degrees});
     v(p.max_height, {.key = "max_height",
                      .help = "Chord-height limit, scan units (0: derived per point, see below)",
                      .min = 0.0,
-                     .zero_derived = true});
+                     .zero_derived = true,
+                     .unit = Unit::Length,
+                     .soft_max = 20});
     v(p.max_run, {.key = "max_run",
                   .help = "Longest run of spike points judged as one",
                   .min = 1.0,
-                  .max = 8.0});
+                  .max = 8.0,
+                  .unit = Unit::Count});
     v(p.return_factor, {.key = "return_factor",
                         .help = "The line must come back: the chord over a run of r points is "
                                 "at most this x (r + 1) local spacings",
                         .min = 0.0,
-                        .min_open = true});
+                        .min_open = true,
+                        .unit = Unit::None,
+                        .soft_max = 10});
 }
 
 /// The parameters with the data-derived defaults filled in (what remove_spikes() uses).

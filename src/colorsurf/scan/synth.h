@@ -65,20 +65,37 @@ struct SynthParams
 template <class V>
 void visit_params(SynthParams& p, V&& v)
 {
-    v(p.lines, {.key = "lines", .help = "Scan lines", .min = 2.0});
-    v(p.points_per_line, {.key = "points_per_line", .help = "Samples per line", .min = 2.0});
-    v(p.size, {.key = "size", .help = "Object height in scan units", .min = 0.0, .min_open = true});
-    v(p.noise, {.key = "noise", .help = "Noise sigma along the ray, scan units", .min = 0.0});
+    v(p.lines,
+      {.key = "lines", .help = "Scan lines", .min = 2.0, .unit = Unit::Count, .soft_max = 2000});
+    v(p.points_per_line, {.key = "points_per_line",
+                          .help = "Samples per line",
+                          .min = 2.0,
+                          .unit = Unit::Samples,
+                          .soft_max = 4000});
+    v(p.size, {.key = "size",
+               .help = "Object height in scan units",
+               .min = 0.0,
+               .min_open = true,
+               .unit = Unit::Length});
+    v(p.noise, {.key = "noise",
+                .help = "Noise sigma along the ray, scan units",
+                .min = 0.0,
+                .unit = Unit::Length});
     v(p.spike_rate, {.key = "spike_rate",
                      .help = "Fraction of points made spikes",
                      .min = 0.0,
                      .max = 0.2,
-                     .flag = "--spikes"});
+                     .flag = "--spikes",
+                     .unit = Unit::Fraction});
     v(p.spike_height, {.key = "spike_height",
                        .help = "Spike offset (0: size / 10)",
                        .min = 0.0,
-                       .zero_derived = true});
-    v(p.broken_lines, {.key = "broken_lines", .help = "Stray short lines appended"});
+                       .zero_derived = true,
+                       .unit = Unit::Length});
+    v(p.broken_lines, {.key = "broken_lines",
+                       .help = "Stray short lines appended",
+                       .unit = Unit::Count,
+                       .soft_max = 50});
 }
 
 /// What the scanner knows and an algorithm must find out. Per-point flags are one byte per point.

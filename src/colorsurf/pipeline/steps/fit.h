@@ -39,12 +39,18 @@ template <class V>
 void visit_params(FitStepParams& p, V&& v)
 {
     v(p.target, {.key = "target", .help = "What to fit", .flag = "-"});
-    v(p.line, {.key = "line", .help = "The scan line of a curve fit", .max = 4e9, .flag = "-"});
+    v(p.line, {.key = "line",
+               .help = "The scan line of a curve fit",
+               .max = 4e9,
+               .flag = "-",
+               .unit = Unit::Count});
     visit_params(p.fit, v);
     v(p.columns, {.key = "columns",
                   .help = "Surface grid columns per line (0: the median points per line)",
                   .max = 1e6,
-                  .zero_derived = true});
+                  .zero_derived = true,
+                  .unit = Unit::Count,
+                  .soft_max = 2000});
 }
 
 /// One row of the CPN table (thesis Table 4.1).

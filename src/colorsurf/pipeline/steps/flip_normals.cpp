@@ -20,8 +20,9 @@ template <class V>
 void visit_params(FlipNormalsParams& p, V&& v)
 {
     v(p.normals, {.key = "normals",
-                  .help = "Keep the vertex normals as they are (flip the faces only)",
-                  .flag = "--keep-normals"});
+                  .help = "Negate the vertex normals too",
+                  .flag = "--keep-normals",
+                  .flag_help = "Keep the vertex normals as they are (flip the faces only)"});
 }
 
 } // namespace

@@ -34,21 +34,28 @@ void visit_params(OutlierStepParams& p, V&& v)
                         .help = "statistical: neighbours per point",
                         .min = 1.0,
                         .max = 256.0,
-                        .applies = "method=statistical"});
+                        .applies = "method=statistical",
+                        .unit = Unit::Count});
     v(p.statistical.std_ratio, {.key = "std",
                                 .help = "statistical: sigmas above the mean distance",
                                 .min = 0.0,
-                                .applies = "method=statistical"});
+                                .applies = "method=statistical",
+                                .unit = Unit::Sigmas,
+                                .soft_max = 5});
     v(p.radius.radius, {.key = "radius",
                         .help = "radius: the radius (0: 4 x median nearest-neighbour distance)",
                         .min = 0.0,
                         .zero_derived = true,
-                        .applies = "method=radius"});
+                        .applies = "method=radius",
+                        .unit = Unit::Length,
+                        .soft_max = 20});
     v(p.radius.min_neighbors, {.key = "min_neighbors",
                                .help = "radius: fewest neighbours within the radius",
                                .min = 1.0,
                                .flag = "--min-neighbors",
-                               .applies = "method=radius"});
+                               .applies = "method=radius",
+                               .unit = Unit::Count,
+                               .soft_max = 50});
 }
 
 } // namespace colorsurf::pipeline

@@ -53,37 +53,50 @@ void visit_params(SimplifyStepParams& p, V&& v)
     v(p.n, {.key = "n",
             .help = "factor: keep every n-th point",
             .min = 2.0,
-            .applies = "method=factor"});
+            .applies = "method=factor",
+            .unit = Unit::Count,
+            .soft_max = 20});
     v(p.distance, {.key = "distance",
                    .help = "spatial: least distance (0: 3 x spacing)",
                    .min = 0.0,
                    .zero_derived = true,
-                   .applies = "method=spatial"});
+                   .applies = "method=spatial",
+                   .unit = Unit::Length,
+                   .soft_max = 20});
     v(p.step, {.key = "step",
                .help = "height: step T (0: 3 x spacing)",
                .min = 0.0,
                .zero_derived = true,
-               .applies = "method=height"});
+               .applies = "method=height",
+               .unit = Unit::Length,
+               .soft_max = 20});
     v(p.tolerance, {.key = "tolerance",
                     .help = "chord: tolerance S (0: per point: 0.5 x the local spacing, at least "
                             "2.5 x the line's noise there)",
                     .min = 0.0,
                     .zero_derived = true,
-                    .applies = "method=chord"});
+                    .applies = "method=chord",
+                    .unit = Unit::Length,
+                    .soft_max = 10});
     v(p.cell, {.key = "cell",
                .help = "grid: longest cell T (0: 4 x spacing)",
                .min = 0.0,
                .zero_derived = true,
-               .applies = "method=grid"});
+               .applies = "method=grid",
+               .unit = Unit::Length,
+               .soft_max = 20});
     v(p.color_mode, {.key = "color_mode",
-                     .help = "grid: average cells (colors averaged)",
+                     .help = "grid: keep real points only (no color averaging)",
                      .flag = "--grid-plain",
-                     .applies = "method=grid"});
+                     .applies = "method=grid",
+                     .flag_help = "grid: average cells (colors averaged)"});
     v(p.voxel, {.key = "voxel",
                 .help = "voxel: voxel edge (0: 3 x spacing)",
                 .min = 0.0,
                 .zero_derived = true,
-                .applies = "method=voxel"});
+                .applies = "method=voxel",
+                .unit = Unit::Length,
+                .soft_max = 20});
     visit_params(p.color, v);
 }
 

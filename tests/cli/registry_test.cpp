@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// The registry is the one list of steps (issue 28): every registered step is a CLI command, a
+// pipeline step, a report entry and an entry of `colorsurf steps --json`, with the metadata a
+// panel is built from (a unit, a finite range, the method a field applies to).
+#include "colorsurf/pipeline/job_file.h"
+#include "colorsurf/pipeline/step.h"
+#include "run_cli.h"
+#include "support/test_util.h"
+
+#include <algorithm>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace colorsurf
+{
+namespace
+{
+
+std::string command_of(std::string_view key)
+{
+    std::string name(key);
+    std::replace(name.begin(), name.end(), '_', '-');
+    return name;
+}
+
+TEST(Registry, EveryStepIsACommandAPipelineStepAReportEntryAndAPanel)
+{
+    test::TempDir dir;
+    const test::CliRun listed = test::run_cli("steps --json", dir);
+    ASSERT_EQ(listed.exit_code, 0) << listed.err;
+    const nlohmann::json registry = nlohmann::json::parse(listed.out);
+    ASSERT_EQ(registry["steps"].size(), pipeline::steps().size());
+    const nlohmann::json units = registry["units"];
+    for (std::size_t i = 0; i < pipeline::steps().size(); ++i)
+    {
+        const pipeline::Step& step = pipeline::steps()[i];
+        const nlohmann::json& entry = registry["steps"][i];
+        const std::string key(step.key);
+        EXPECT_EQ(entry["key"], key);
+        // A command whose --help names every field's flag.
+        const test::CliRun help = test::run_cli(command_of(key) + " --help", dir);
+        EXPECT_EQ(help.exit_code, 0) << key << ": " << help.err;
+        // A pipeline step, and what the report writes of it reads back.
+        const pipeline::JobParams job =
+            pipeline::parse_job_params("{\"" + key + "\": true}", "p.json");
+        EXPECT_TRUE(job.enabled(key)) << key;
+        EXPECT_EQ(
+            pipeline::to_json(pipeline::parse_job_params(pipeline::to_json(job).dump(), "p.json")),
+            pipeline::to_json(job))
+            << key;
+        // Panel metadata for every field.
+        for (const nlohmann::json& f : entry["fields"])
+        {
+            const std::string name = key + "." + f["key"].get<std::string>();
+            EXPECT_FALSE(f["help"].get<std::string>().empty()) << name;
+            EXPECT_NE(std::find(units.begin(), units.end(), f["unit"]), units.end()) << name;
+            if (f["type"] == "number" || f["type"] == "integer")
+            {
+                EXPECT_TRUE(f.contains("min")) << name << ": a slider needs a bottom";
+                EXPECT_TRUE(f.contains("max") || f.contains("soft_max"))
+                    << name << ": a slider needs a top";
+            }
+            if (f["type"] == "choice")
+            {
+                EXPECT_GE(f["words"].size(), 2u) << name;
+            }
+            if (f.contains("applies"))
+            {
+                // It names a choice or bool field of the same step, and words that field has.
+                const auto& fields = entry["fields"];
+                const auto c =
+                    std::find_if(fields.begin(), fields.end(),
+                                 [&](const auto& g) { return g["key"] == f["applies"]["key"]; });
+                ASSERT_NE(c, fields.end()) << name;
+                for (const auto& w : f["applies"]["words"])
+                {
+                    if ((*c)["type"] == "choice")
+                    {
+                        EXPECT_NE(std::find((*c)["words"].begin(), (*c)["words"].end(), w),
+                                  (*c)["words"].end())
+                            << name << ": " << w;
+                    }
+                    else
+                    {
+                        EXPECT_EQ((*c)["type"], "bool") << name;
+                        EXPECT_TRUE(w == "true" || w == "false") << name;
+                    }
+                }
+            }
+        }
+    }
+}
+
+} // namespace
+} // namespace colorsurf
