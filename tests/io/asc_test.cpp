@@ -214,6 +214,27 @@ INSTANTIATE_TEST_SUITE_P(
         return n.substr(0, n.find('.'));
     });
 
+// Issue 27: a coordinate so small that float would hold it as 0 (1e-46) was read as 0 without a
+// word, while one beyond float's largest was refused: one rule both ways. A subnormal float
+// (1e-40) holds its value and is kept.
+TEST(ReadAsc, Issue27_ACoordinateBelowFloatsRangeIsRefusedLikeOneBeyondIt)
+{
+    test::TempDir dir;
+    test::write_file(dir / "tiny.asc", "0 0 0\n1 2 1e-46\n3 4 5\n");
+    EXPECT_THAT([&] { (void)io::read_scan(dir / "tiny.asc"); },
+                ThrowsMessage<ParseError>(HasSubstr(
+                    "tiny.asc:2: expected finite coordinates (within the float range), got "
+                    "'1 2 1e-46'")));
+    Diagnostics d;
+    const ScanCloud lenient = io::read_scan(dir / "tiny.asc", {.lenient = true}, &d);
+    EXPECT_EQ(lenient.size(), 2u);
+    EXPECT_EQ(d.skipped, 1u);
+    test::write_file(dir / "subnormal.asc", "0 0 0\n1 2 1e-40\n-0 0 0\n");
+    const ScanCloud kept = io::read_scan(dir / "subnormal.asc");
+    ASSERT_EQ(kept.size(), 3u);
+    EXPECT_EQ(kept.positions[1].z(), 1e-40f);
+}
+
 TEST(ReadAsc, SurveyCoordinatesKeepATenthOfAMillimetre)
 {
     // UTM-like coordinates in metres: 0.1 mm steps must survive reading and writing.

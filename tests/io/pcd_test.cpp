@@ -303,6 +303,26 @@ TEST(ReadPcd, LiteralOnlyLzfStream)
     EXPECT_EQ(cloud.positions, (std::vector<Vec3f>{{1, 2, 3}, {4, 5, 6}}));
 }
 
+// Issue 27: a coordinate of doubles that float would hold as 0 (1e-300) was read as 0, while one
+// beyond float's largest was refused: one rule both ways, with and without a viewpoint.
+TEST(ReadPcd, Issue27_ADoubleCoordinateBelowFloatsRangeIsRefusedLikeOneBeyondIt)
+{
+    for (const std::string viewpoint : {"0 0 0 1 0 0 0", "5 0 0 1 0 0 0"})
+    {
+        std::string text = header("x y z", "8 8 8", "F F F", "1 1 1", 3, 1, "binary", viewpoint);
+        for (const double v : {0.0, 0.0, 0.0, 1.0, 1e-300, 0.0, 2.0, 0.0, 1e-40})
+            append(text, v);
+        EXPECT_THAT(
+            [&] { (void)read_pcd_text(text, {.apply_viewpoint = true}); },
+            ThrowsMessage<ParseError>(HasSubstr("point 1: coordinates outside the float range")))
+            << viewpoint;
+        Diagnostics d;
+        const ScanCloud cloud = read_pcd_text(text, {.lenient = true, .apply_viewpoint = true}, &d);
+        EXPECT_EQ(cloud.size(), 2u) << viewpoint;
+        EXPECT_EQ(d.skipped, 1u) << viewpoint;
+    }
+}
+
 TEST(ReadPcd, OrganizedRowsAreLinesAndNanPointsAreGaps)
 {
     const std::string text = header("x y z", "4 4 4", "F F F", "1 1 1", 3, 3, "ascii") +

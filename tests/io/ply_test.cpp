@@ -116,6 +116,24 @@ TEST(PlyHostile, ANegativeListLengthIsNamedAsSuch)
                     HasSubstr("face 0: the list 'vertex_indices' has a negative length (-3)")));
 }
 
+// Issue 27: a PLY of doubles whose coordinate float would hold as 0 (1e-300) was read as 0
+// without a word, while one beyond float's largest was refused: one rule both ways.
+TEST(ReadPly, Issue27_ADoubleCoordinateBelowFloatsRangeIsRefusedLikeOneBeyondIt)
+{
+    std::string data = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                       "property double x\nproperty double y\nproperty double z\nend_header\n";
+    const double xyz[9] = {0, 0, 0, 1, 1e-300, 0, 2, 0, 1e-40};
+    data.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    EXPECT_THAT([&] { (void)io::read_ply(data, "tiny.ply", {}, nullptr); },
+                ThrowsMessage<ParseError>(HasSubstr(
+                    "tiny.ply: vertex 1: expected finite coordinates (within the float range)")));
+    Diagnostics d;
+    const io::Geometry g = io::read_ply(data, "tiny.ply", {.lenient = true}, &d);
+    ASSERT_EQ(g.points.size(), 2u);
+    EXPECT_EQ(d.skipped, 1u);
+    EXPECT_EQ(g.points.positions[1].z(), 1e-40f); // subnormal: float holds it
+}
+
 TEST(ReadPly, LineBreakOfAnyTypeIsNonZeroMeansBreak)
 {
     for (const char* type : {"int", "float", "char"})

@@ -16,6 +16,17 @@ namespace colorsurf::io
 /// at 1 km, but only ~6 cm at 1000 km (survey coordinates).
 inline constexpr double kShiftThreshold = 1.0e4;
 
+/// True when float holds the coordinate `v` as a number: finite, at most FLT_MAX (~3.4e38) in
+/// magnitude and, unless 0, not so small that it would round to 0 (below half of float's
+/// smallest magnitude, ~1.4e-45). Overflow to infinity and underflow to 0 lose the value alike,
+/// and both are refused (docs/FORMATS.md, "What a file must be").
+inline bool float_holds(double v)
+{
+    if (!(std::fabs(v) <= double(std::numeric_limits<float>::max())))
+        return false;
+    return v == 0.0 || static_cast<float>(v) != 0.0f;
+}
+
 /// Converts world coordinates (double) to the cloud's local float frame. The first point with a
 /// coordinate beyond kShiftThreshold fixes ScanCloud::origin (rounded to whole units), unless
 /// shifting is disabled or an origin was already set.
@@ -28,17 +39,16 @@ public:
     {
     }
 
-    /// True when (x, y, z) is finite and has a local float position: no coordinate more than
-    /// FLT_MAX (~3.4e38) from the origin. Decides nothing, so that a point the reader rejects
-    /// does not fix the origin. Readers test this before operator().
+    /// True when (x, y, z) is finite and has a local float position: every coordinate less the
+    /// origin's is one float holds (float_holds: not beyond FLT_MAX, and not a nonzero value
+    /// that would round to 0). Decides nothing, so that a point the reader rejects does not fix
+    /// the origin. Readers test this before operator().
     bool fits(double x, double y, double z) const
     {
         if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)))
             return false;
         const Vec3d o = decided_ ? cloud_.origin : origin_for(x, y, z);
-        constexpr double kMax = std::numeric_limits<float>::max();
-        return std::fabs(x - o.x()) <= kMax && std::fabs(y - o.y()) <= kMax &&
-               std::fabs(z - o.z()) <= kMax;
+        return float_holds(x - o.x()) && float_holds(y - o.y()) && float_holds(z - o.z());
     }
 
     /// The local float position of a point that fits().

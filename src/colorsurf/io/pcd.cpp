@@ -606,20 +606,18 @@ private:
         Vec3d p(r.x, r.y, r.z);
         if (rotated_)
             p = rotation_ * p;
-        Vec3f local;
-        if (viewpoint_is_origin_)
-            local = p.cast<float>();
-        else
-        {
+        if (!viewpoint_is_origin_)
             p += translation_;
-            local = (*frame_)(p.x(), p.y(), p.z());
-        }
-        if (!local.allFinite())
+        // Beyond FLT_MAX or below float's smallest (it would be 0): a value float cannot hold.
+        if (viewpoint_is_origin_ ? !(float_holds(p.x()) && float_holds(p.y()) && float_holds(p.z()))
+                                 : !frame_->fits(p.x(), p.y(), p.z()))
         {
-            why = "coordinates beyond the float range";
+            why = "coordinates outside the float range";
             advance();
             return Verdict::Bad;
         }
+        const Vec3f local =
+            viewpoint_is_origin_ ? Vec3f(p.cast<float>()) : (*frame_)(p.x(), p.y(), p.z());
         cloud_.positions.push_back(local);
         if (rgb_ >= 0)
             cloud_.colors.push_back({static_cast<std::uint8_t>(r.rgb >> 16),

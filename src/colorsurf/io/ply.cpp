@@ -592,7 +592,8 @@ public:
     }
 
     /// Reads n fixed-size binary vertex records column by column (the fast path). Returns false,
-    /// touching nothing, when a coordinate is not finite: the caller then takes the
+    /// touching nothing, when a coordinate is not finite or float cannot hold it (beyond its
+    /// largest, or a nonzero double it would round to 0): the caller then takes the
     /// record-by-record path, which reports it.
     bool add_fixed_records(const char* base, std::size_t n, std::size_t stride,
                            const std::size_t* offsets, bool swap)
@@ -610,11 +611,21 @@ public:
         const Vec3d o = pts.origin;
         pts.positions.resize(n);
         const int axes[3] = {slots_.x, slots_.y, slots_.z};
+        bool underflow = false; // a nonzero coordinate that became 0
         for (int a = 0; a < 3; ++a)
             for_column(base, n, stride, offsets[axes[a]], props[axes[a]].type, swap,
-                       [&](std::size_t r, auto v) {
-                           pts.positions[r][a] = static_cast<float>(static_cast<double>(v) - o[a]);
+                       [&](std::size_t r, auto v)
+                       {
+                           const double d = static_cast<double>(v) - o[a];
+                           const float f = static_cast<float>(d);
+                           pts.positions[r][a] = f;
+                           underflow |= f == 0.0f && d != 0.0;
                        });
+        if (underflow)
+        {
+            pts.positions.clear();
+            return false;
+        }
         for (const Vec3f& q : pts.positions)
             if (!q.allFinite())
             {
