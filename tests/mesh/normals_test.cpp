@@ -119,5 +119,27 @@ TEST(Normals, FlatGridIsUpEverywhereAndIsolatedVerticesKeepTheirs)
     EXPECT_EQ(fn.back(), Vec3f::Zero());
 }
 
+// Issue 27: at edges below ~1e-10 or above ~1e9 the float squares of the cross products were 0
+// or infinite, and every normal came out 0 (a mesh of a scan 1e-12 or 1e15 tall).
+TEST(Normals, Issue27_AreTheSameInAnyUnit)
+{
+    const TriMesh unit = test::icosphere(2);
+    const std::vector<Vec3f> expected = vertex_normals(unit, NormalWeighting::Angle);
+    for (const float size : {1e-30f, 1e-12f, 1e15f, 1e30f})
+        for (const NormalWeighting w :
+             {NormalWeighting::Unweighted, NormalWeighting::Area, NormalWeighting::Angle})
+        {
+            TriMesh m = unit;
+            for (Vec3f& p : m.positions)
+                p *= size;
+            const std::vector<Vec3f> n = vertex_normals(m, w);
+            const std::vector<Vec3f> f = face_normals(m);
+            for (std::size_t v = 0; v < n.size(); ++v)
+                ASSERT_LT(angle_deg(n[v], expected[v]), 1.0) << size << " vertex " << v;
+            for (std::size_t k = 0; k < f.size(); ++k)
+                ASSERT_NEAR(f[k].norm(), 1.0f, 1e-5f) << size << " face " << k;
+        }
+}
+
 } // namespace
 } // namespace colorsurf::mesh

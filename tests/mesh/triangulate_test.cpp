@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
+#include "colorsurf/core/spacing.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/mesh/checks.h"
 #include "colorsurf/mesh/triangulate.h"
@@ -335,6 +336,52 @@ TEST(Triangulate, CancelStops)
     Progress progress;
     progress.cancel();
     EXPECT_THROW((void)triangulate_scan(cloud, {}, &progress), Cancelled);
+}
+
+// Issue 27: "any unit". The same scan meshed to the same faces at sizes 1e-9 to 1e12 but to none
+// at 1e-12 and 1e15 (every triangle "degenerate": fourth powers of its edges out of float's
+// range), with a warning that blamed the edge limit; at 1e±25 the line breaks and the edge limit
+// failed the same way. The faces at sizes across float's range are those at size 1.
+TEST(Triangulate, Issue27_TheSameScanMeshesToTheSameFacesInAnyUnit)
+{
+    scan::SynthParams sp;
+    sp.object = scan::SynthObject::FlowerPot; // a step in the profile: line breaks
+    sp.lines = 40;
+    sp.points_per_line = 200;
+    sp.platform = true; // a jump between the object and the platform
+    sp.spike_rate = 0.01;
+    sp.broken_lines = 3;
+    sp.size = 1.0;
+    const TriangulateResult unit = triangulate_scan(scan::synthesize(sp).cloud);
+    ASSERT_GT(unit.stats.break_skipped, 0u);
+    ASSERT_GT(unit.mesh.face_count(), 10'000u);
+    // The scan synthesized at each size (its floats round differently, so a diagonal between
+    // two nearly equal ones may go the other way: the counts agree).
+    for (const double size : {1e-35, 1e-25, 1e-12, 1e-9, 1e12, 1e15, 1e25, 1e35})
+    {
+        SCOPED_TRACE(size);
+        sp.size = size;
+        const ScanCloud cloud = scan::synthesize(sp).cloud;
+        const TriangulateResult r = triangulate_scan(cloud);
+        EXPECT_EQ(r.mesh.face_count(), unit.mesh.face_count());
+        EXPECT_EQ(r.stats.break_skipped, unit.stats.break_skipped);
+        EXPECT_EQ(r.stats.long_edge_skipped, unit.stats.long_edge_skipped);
+        EXPECT_EQ(r.stats.degenerate_skipped, unit.stats.degenerate_skipped);
+        EXPECT_EQ(r.mesh.positions, cloud.positions) << "vertex i is point i, as it was";
+        EXPECT_NEAR(r.stats.max_edge_across / size, unit.stats.max_edge_across, 1e-4);
+        // An edge limit in the scan's unit works in it.
+        const TriangulateResult tight = triangulate_scan(cloud, {.max_edge = 1e-3 * size});
+        EXPECT_EQ(tight.mesh.face_count(), 0u);
+    }
+    // The same floats times a power of two: the same faces, one for one.
+    sp.size = 1.0;
+    const ScanCloud one = scan::synthesize(sp).cloud;
+    for (const int exponent : {-100, -40, 40, 100})
+    {
+        SCOPED_TRACE(exponent);
+        const ScanCloud cloud = scaled(one, std::ldexp(1.0, exponent));
+        EXPECT_EQ(triangulate_scan(cloud).mesh.faces, unit.mesh.faces);
+    }
 }
 
 } // namespace

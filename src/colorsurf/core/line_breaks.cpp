@@ -216,6 +216,10 @@ std::vector<std::uint8_t> find_line_breaks(const ScanCloud& cloud)
     std::vector<std::uint8_t> breaks(cloud.size(), 0);
     if (cloud.line_count() < 2 && !cloud.has_sample_index())
         return breaks; // an unorganized cloud has no lines to break
+    // Far from unit scale the squares below leave float's range: the breaks of the scan seen at
+    // unit scale (exact: a power of two), which are those of the scan in any unit.
+    if (const double s = unit_scale(cloud); s != 1.0)
+        return find_line_breaks(scaled(cloud, s));
     const SamplingScale scale = sampling_scale(cloud);
     const std::optional<SurfaceSteps> surface = surface_steps(cloud);
     const float factor = float(kBreakSpacingFactor);

@@ -23,7 +23,10 @@ double median_spacing(const ScanCloud& cloud)
     {
         const auto [begin, end] = cloud.line_range(k);
         for (std::size_t i = begin + 1; i < end; i += stride)
-            gaps.push_back((cloud.positions[i] - cloud.positions[i - 1]).norm());
+            // In double: a float norm squares first, and the square of a gap below ~1e-19 or
+            // above ~1e19 is 0 or infinite in float.
+            gaps.push_back(
+                float((cloud.positions[i] - cloud.positions[i - 1]).cast<double>().norm()));
     }
     if (gaps.empty())
         return 0.0;
@@ -45,24 +48,26 @@ double median_nearest_distance(const std::vector<Vec3f>& points)
     std::vector<float> nn;
     for (int attempt = 0;; ++attempt)
     {
-        const float cell2 = static_cast<float>(grid.cell() * grid.cell());
+        // Squares in double: in float they are 0 or infinite for distances far from 1.
+        const double cell2 = grid.cell() * grid.cell();
         const auto& order = grid.order();
         nn.clear();
         for (std::size_t i = 0; i < points.size(); i += step)
         {
-            float best = std::numeric_limits<float>::infinity();
+            double best = std::numeric_limits<double>::infinity();
             // A copy of the point (distance 0) ends the search: nothing is nearer, and a cell
             // of a million copies would otherwise be scanned once per sample.
-            grid.for_block(grid.cell_of()[i],
-                           [&](std::uint32_t a, std::uint32_t b)
-                           {
-                               for (std::uint32_t j = a; j < b && best > 0.0f; ++j)
-                                   if (order[j] != i)
-                                       best = std::min(
-                                           best, (points[order[j]] - points[i]).squaredNorm());
-                           });
+            grid.for_block(
+                grid.cell_of()[i],
+                [&](std::uint32_t a, std::uint32_t b)
+                {
+                    for (std::uint32_t j = a; j < b && best > 0.0; ++j)
+                        if (order[j] != i)
+                            best = std::min(
+                                best, (points[order[j]] - points[i]).cast<double>().squaredNorm());
+                });
             if (best <= cell2)
-                nn.push_back(std::sqrt(best));
+                nn.push_back(float(std::sqrt(best)));
         }
         if (2 * nn.size() >= samples || attempt == 12 || grid.cell_count() == 1)
             break;
@@ -73,6 +78,31 @@ double median_nearest_distance(const std::vector<Vec3f>& points)
     const auto mid = nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2);
     std::nth_element(nn.begin(), mid, nn.end());
     return *mid;
+}
+
+double unit_scale(double length)
+{
+    if (!(length > 0.0) || !std::isfinite(length))
+        return 1.0;
+    const int exponent = std::ilogb(length);
+    if (exponent >= -kUnitScaleBand && exponent <= kUnitScaleBand)
+        return 1.0;
+    return std::ldexp(1.0, -exponent);
+}
+
+double unit_scale(const ScanCloud& cloud)
+{
+    return unit_scale(median_spacing(cloud));
+}
+
+ScanCloud scaled(const ScanCloud& cloud, double scale)
+{
+    ScanCloud out = cloud;
+    // In double: 2^k itself may lie beyond float (a spacing among the subnormals).
+    for (Vec3f& p : out.positions)
+        p = (p.cast<double>() * scale).cast<float>();
+    out.origin *= scale;
+    return out;
 }
 
 } // namespace colorsurf

@@ -2,6 +2,7 @@
 #include "colorsurf/mesh/normals.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/spacing.h"
 
 #include <algorithm>
 #include <array>
@@ -9,6 +10,7 @@
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <vector>
 
 namespace colorsurf::mesh
 {
@@ -43,11 +45,47 @@ struct WeightedFace
     std::array<float, 3> weight;
 };
 
+// The power of two that brings the mesh's median edge to about 1 when it lies far from it
+// (core/spacing.h, unit_scale): the float squares of the cross products below are 0 or infinite
+// for edges below ~1e-10 or above ~1e9. From the first edge of up to 1024 faces spread evenly.
+double mesh_unit_scale(const TriMesh& mesh)
+{
+    const std::size_t step = std::max<std::size_t>(1, mesh.face_count() / 1024);
+    std::vector<double> edges;
+    for (std::size_t f = 0; f < mesh.face_count(); f += step)
+    {
+        const Face& t = mesh.faces[f];
+        const double l = (mesh.positions[t[1]] - mesh.positions[t[0]]).cast<double>().norm();
+        if (l > 0.0)
+            edges.push_back(l);
+    }
+    if (edges.empty())
+        return 1.0;
+    const auto mid = edges.begin() + std::ptrdiff_t(edges.size() / 2);
+    std::nth_element(edges.begin(), mid, edges.end());
+    return unit_scale(*mid);
+}
+
+// The mesh's positions scaled by `scale` with its faces and normals (what normals are made of).
+TriMesh scaled_shape(const TriMesh& mesh, double scale)
+{
+    TriMesh out;
+    out.positions.reserve(mesh.vertex_count());
+    for (const Vec3f& p : mesh.positions)
+        out.positions.push_back((p.cast<double>() * scale).cast<float>());
+    out.faces = mesh.faces;
+    out.normals = mesh.normals;
+    return out;
+}
+
 } // namespace
 
 std::vector<Vec3f> face_normals(const TriMesh& mesh)
 {
     validate(mesh);
+    // Far from unit scale, those of the mesh seen at unit scale (exact: a power of two).
+    if (const double s = mesh_unit_scale(mesh); s != 1.0)
+        return face_normals(scaled_shape(mesh, s));
     std::vector<Vec3f> normals(mesh.face_count());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r)
@@ -68,6 +106,9 @@ std::vector<Vec3f> face_normals(const TriMesh& mesh)
 std::vector<Vec3f> vertex_normals(const TriMesh& mesh, NormalWeighting weighting)
 {
     validate(mesh);
+    // Far from unit scale, those of the mesh seen at unit scale (exact: a power of two).
+    if (const double s = mesh_unit_scale(mesh); s != 1.0)
+        return vertex_normals(scaled_shape(mesh, s), weighting);
     const std::size_t nv = mesh.vertex_count();
     // The weights in parallel over the faces (the costly part: a square root and three angles
     // a face), then one ordered pass that adds them up, so the sums do not depend on threads.

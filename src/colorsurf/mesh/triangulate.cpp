@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/half_edge_mesh.h"
 #include "colorsurf/core/line_breaks.h"
+#include "colorsurf/core/spacing.h"
 
 #include <algorithm>
 #include <array>
@@ -248,8 +249,12 @@ struct StripWriter
             ++long_edges;
             return;
         }
-        // sin² of the angle at a below 1e-12: collinear or coincident points.
-        if (ab.cross(ac).squaredNorm() <= 1e-12f * lab * lac)
+        // sin² of the angle at a below 1e-12: collinear or coincident points. In double: the
+        // fourth powers of the edges leave float's range for edges below ~1e-10 or above ~1e9
+        // (a scan in metres of a cell, or in nanometres of a building), which would call every
+        // triangle degenerate.
+        const Vec3d abd = ab.cast<double>(), acd = ac.cast<double>();
+        if (abd.cross(acd).squaredNorm() <= 1e-12 * abd.squaredNorm() * acd.squaredNorm())
         {
             ++degenerate;
             return;
@@ -367,7 +372,9 @@ Vec3f line_direction(const ScanCloud& cloud, std::size_t k)
     const Vec3f d = cloud.positions[e - 1] - cloud.positions[b];
     // A line that ends where it starts: its first half says where it goes.
     if (e - b > 2 &&
-        d.squaredNorm() < 1e-12f * dist2(cloud.positions[(b + e) / 2], cloud.positions[b]))
+        d.cast<double>().squaredNorm() <
+            1e-12 *
+                (cloud.positions[(b + e) / 2] - cloud.positions[b]).cast<double>().squaredNorm())
         return cloud.positions[(b + e) / 2] - cloud.positions[b];
     return d;
 }
@@ -518,20 +525,14 @@ Facing facing_of(const ScanCloud& cloud, const TriangulateParams& params)
 
 } // namespace
 
-TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulateParams& params,
-                                   const Progress* progress)
+namespace
 {
-    validate(cloud);
-    if (!std::isfinite(params.max_edge) || params.max_edge < 0.0)
-        throw InvalidInput("TriangulateParams.max_edge must be finite and >= 0, not " +
-                           std::to_string(params.max_edge));
-    const std::size_t lines = cloud.line_count();
-    if (lines < 2)
-        throw InvalidInput("triangulation needs scan lines, and this cloud has " +
-                           std::to_string(lines) +
-                           " (an unorganized cloud: read it from a format with lines, e.g. ASC "
-                           "with Sendscan, PTX, organized PCD, PLY with scan_line)");
 
+// triangulate_scan on a cloud near unit scale (its checks made).
+TriangulateResult triangulate_checked(const ScanCloud& cloud, const TriangulateParams& params,
+                                      const Progress* progress)
+{
+    const std::size_t lines = cloud.line_count();
     TriangulateResult result;
     TriangulateStats& st = result.stats;
 
@@ -765,6 +766,45 @@ TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulatePara
     result.mesh = to_tri_mesh(cloud, std::move(faces));
     report(progress, "triangulate", slot[strips], slot[strips]);
     return result;
+}
+
+} // namespace
+
+TriangulateResult triangulate_scan(const ScanCloud& cloud, const TriangulateParams& params,
+                                   const Progress* progress)
+{
+    validate(cloud);
+    if (!std::isfinite(params.max_edge) || params.max_edge < 0.0)
+        throw InvalidInput("TriangulateParams.max_edge must be finite and >= 0, not " +
+                           std::to_string(params.max_edge));
+    const std::size_t lines = cloud.line_count();
+    if (lines < 2)
+        throw InvalidInput("triangulation needs scan lines, and this cloud has " +
+                           std::to_string(lines) +
+                           " (an unorganized cloud: read it from a format with lines, e.g. ASC "
+                           "with Sendscan, PTX, organized PCD, PLY with scan_line)");
+    const double s = unit_scale(cloud);
+    if (s == 1.0)
+        return triangulate_checked(cloud, params, progress);
+    // Far from unit scale float's squares are 0 or infinite: the faces of the scan seen at unit
+    // scale (a power of two, exact), which are those of the scan in any unit, and the limits
+    // back in its own.
+    TriangulateParams p = params;
+    p.max_edge *= s;
+    if (p.viewpoint)
+        *p.viewpoint *= s;
+    TriangulateResult r = triangulate_checked(scaled(cloud, s), p, progress);
+    r.mesh.positions = cloud.positions;
+    r.mesh.origin = cloud.origin;
+    TriangulateStats& st = r.stats;
+    st.max_edge_along /= s;
+    st.max_edge_across /= s;
+    for (auto& [range, limit] : st.across_limits)
+    {
+        range /= s;
+        limit /= s;
+    }
+    return r;
 }
 
 } // namespace colorsurf::mesh
