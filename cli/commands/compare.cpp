@@ -29,10 +29,13 @@ void add_compare(CLI::App& app, Context& ctx)
         ->required();
     cmd->add_option("B", o->b, "The mesh or scan to compare with it")->required();
     add_param_flags(*cmd, o->fields, o->choices);
-    cmd->footer("Each mesh is sampled at its vertices and at --samples random points spread by "
-                "area; each sample's distance is to the closest point of the other surface "
-                "(exact, on its triangles). color_error: for each sample of A, |its color - B's "
-                "color interpolated at the closest point|, RGB on 0..255 and CIE76 delta E.");
+    cmd->footer("Each mesh is sampled at the vertices its faces use and at --samples random "
+                "points spread by area; each sample's distance is to the closest point of the "
+                "other surface (exact, on its triangles; below the float resolution of the "
+                "coordinates, 0). Vertices no face uses are no part of a surface: counted "
+                "(unused_vertices), not compared. A file without faces is its points. "
+                "color_error: for each sample of A, |its color - B's color interpolated at the "
+                "closest point|, RGB on 0..255 and CIE76 delta E.");
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
         [&ctx, o]
@@ -44,6 +47,12 @@ void add_compare(CLI::App& app, Context& ctx)
             const ProgressBar bar(ctx);
             auto [r, ms] = pipeline::timed(
                 [&] { return mesh::compare_surfaces(ma, mb, o->params, bar.get()); });
+            for (const auto& [file, side] : {std::pair{&o->a, &r.a_to_b}, {&o->b, &r.b_to_a}})
+                if (side->unused_vertices > 0)
+                    ctx.diagnostics.warn(*file + ": " + std::to_string(side->unused_vertices) +
+                                         (side->unused_vertices == 1 ? " vertex" : " vertices") +
+                                         " used by no face, not compared (no part of the "
+                                         "surface)");
             nlohmann::json j =
                 counts(ma.vertex_count(), mb.vertex_count(), ma.face_count(), mb.face_count(), ms);
             j.update(pipeline::to_json(r));

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
-// Issue 27, the limits of what a command can be asked for: a scan meshes alike in any unit.
+// Issue 27, the limits of what a command can be asked for: a file compared with itself is at
+// distance 0; a scan meshes alike in any unit.
 #include "run_cli.h"
 #include "support/test_util.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 
 namespace colorsurf
@@ -22,6 +24,53 @@ std::string synth(const test::TempDir& dir, const std::string& name, const std::
     const auto r = test::run_cli("synth " + quoted(dir / name) + " " + flags + " -q", dir);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return quoted(dir / name);
+}
+
+// A mesh of 3,960 faces (20 lines of 100 points).
+std::string small_mesh(const test::TempDir& dir)
+{
+    const std::string scan = synth(dir, "t.asc", "--lines 20 --points-per-line 100");
+    const auto r = test::run_cli("mesh " + scan + " " + quoted(dir / "t.ply") + " -q", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return quoted(dir / "t.ply");
+}
+
+// One triangle and 1,000 points no face uses, far from it (ascii PLY).
+std::string mostly_isolated(const test::TempDir& dir)
+{
+    std::mt19937 rng(27);
+    std::uniform_real_distribution<float> u(-100.0f, 100.0f);
+    std::string text = "ply\nformat ascii 1.0\nelement vertex 1003\nproperty float x\n"
+                       "property float y\nproperty float z\nelement face 1\n"
+                       "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+    for (int i = 0; i < 1000; ++i)
+        text += std::to_string(u(rng)) + " " + std::to_string(u(rng)) + " " +
+                std::to_string(u(rng)) + "\n";
+    text += "3 0 1 2\n";
+    test::write_file(dir / "mostly_isolated.ply", text);
+    return quoted(dir / "mostly_isolated.ply");
+}
+
+// Before: Hausdorff 162 for this file against itself (168.6 on the file of the report): its
+// stray vertices were sampled but measured to the faces.
+TEST(Limits, Issue27_AFileComparedWithItselfIsAtDistanceZeroWhateverVerticesNoFaceUses)
+{
+    test::TempDir dir;
+    const std::string in = mostly_isolated(dir);
+    const std::string mesh = small_mesh(dir);
+    for (const std::string& file : {in, mesh})
+    {
+        const auto r = test::run_cli("compare " + file + " " + file + " --json", dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["hausdorff"].get<double>(), 0.0) << file;
+        EXPECT_EQ(j["mean_distance"].get<double>(), 0.0) << file;
+    }
+    const auto r = test::run_cli("compare " + in + " " + in + " --json", dir);
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["a_to_b"]["unused_vertices"], 1000);
+    EXPECT_EQ(j["b_to_a"]["unused_vertices"], 1000);
+    EXPECT_THAT(r.err, HasSubstr("1000 vertices used by no face, not compared"));
 }
 
 // Before: 1,560 faces at sizes 1e-9 to 1e12, none at 1e-12 and 1e15 ("check --max-edge"), and

@@ -7,8 +7,10 @@
 #include "colorsurf/mesh/metrics.h"
 #include "support/mesh_fixtures.h"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <numeric>
 #include <random>
 #include <tbb/global_control.h>
 
@@ -64,6 +66,50 @@ TEST(Metrics, ASurfaceIsAtDistanceZeroFromItselfInShapeAndColor)
     EXPECT_LT(r.color_error->mean, 1e-3);
     EXPECT_LT(r.color_error->p95, 1e-3);
     EXPECT_LT(r.color_error_delta_e->p95, 1e-3);
+}
+
+// Issue 27: vertices no face uses were sampled but measured to the faces only, so a mesh with
+// any was far from itself (Hausdorff 168.6 on one file); and float samples made a clean one 1e-5
+// from itself.
+TEST(Metrics, Issue27_AMeshIsAtDistanceZeroFromItselfWhateverVerticesNoFaceUses)
+{
+    std::mt19937 rng(27);
+    std::uniform_real_distribution<float> coord(-200.0f, 200.0f);
+    for (int k = 0; k < 22; ++k)
+    {
+        TriMesh m = k % 2 == 0 ? colored_sphere(2) : test::icosphere(3);
+        for (Vec3f& p : m.positions)
+            p = p * (1.0f + float(k)) + Vec3f(float(k), -3.0f * float(k), 0.5f);
+        const std::size_t used = m.vertex_count();
+        const std::size_t unused = k == 0 ? 0 : std::size_t(50 * k);
+        for (std::size_t i = 0; i < unused; ++i) // stray points, then all shuffled
+        {
+            m.positions.emplace_back(coord(rng), coord(rng), coord(rng));
+            if (m.has_colors())
+                m.colors.push_back({0, 255, 0});
+        }
+        std::vector<std::uint32_t> to(m.vertex_count());
+        std::iota(to.begin(), to.end(), 0u);
+        std::shuffle(to.begin(), to.end(), rng);
+        TriMesh shuffled = m;
+        for (std::size_t v = 0; v < m.vertex_count(); ++v)
+        {
+            shuffled.positions[to[v]] = m.positions[v];
+            if (m.has_colors())
+                shuffled.colors[to[v]] = m.colors[v];
+        }
+        for (Face& f : shuffled.faces)
+            for (std::uint32_t& v : f)
+                v = to[v];
+        m = std::move(shuffled);
+        ASSERT_NO_THROW(validate(m));
+        const mesh::CompareResult r = compare_surfaces(m, m, {.samples = 5'000});
+        EXPECT_EQ(r.hausdorff, 0.0) << "mesh " << k << " with " << unused << " unused vertices";
+        EXPECT_EQ(r.mean_distance, 0.0) << "mesh " << k;
+        EXPECT_EQ(r.a_to_b.unused_vertices, unused);
+        EXPECT_EQ(r.b_to_a.unused_vertices, unused);
+        EXPECT_EQ(r.a_to_b.samples, used + 5'000) << "the vertices the faces use, and the area";
+    }
 }
 
 TEST(Metrics, HausdorffOfAShiftedSphereIsTheShift)
@@ -124,13 +170,21 @@ TEST(Metrics, AFaceNamingAVertexTwiceIsTheSegmentBetweenItsTwoVertices)
         b.positions = {{0, 0, 0}, {1, 0, 1}, {5, 0, 3}};
         a.faces = b.faces = {f};
         const mesh::CompareResult r = compare_surfaces(a, b);
-        // a's vertices to the segment (0,0,0)-(1,0,1): 0, sqrt(1/2), |(5,0,2) - (1,0,1)|.
-        EXPECT_NEAR(r.a_to_b.max, std::sqrt(17.0), 1e-6);
-        EXPECT_NEAR(r.a_to_b.mean, (std::sqrt(0.5) + std::sqrt(17.0)) / 3.0, 1e-6);
-        // b's vertices to the segment (0,0,0)-(1,0,0): 0, 1, |(5,0,3) - (1,0,0)| = 5.
-        EXPECT_NEAR(r.b_to_a.max, 5.0, 1e-6);
-        EXPECT_NEAR(r.b_to_a.mean, 2.0, 1e-6);
-        EXPECT_NEAR(r.hausdorff, 5.0, 1e-6);
+        // Vertex 2 is used by no face: no part of either surface, counted and not compared.
+        EXPECT_EQ(r.a_to_b.unused_vertices, 1u);
+        EXPECT_EQ(r.b_to_a.unused_vertices, 1u);
+        EXPECT_EQ(r.a_to_b.samples, 2u);
+        // a's vertices to the segment (0,0,0)-(1,0,1): 0 and sqrt(1/2).
+        EXPECT_NEAR(r.a_to_b.max, std::sqrt(0.5), 1e-6);
+        EXPECT_NEAR(r.a_to_b.mean, std::sqrt(0.5) / 2.0, 1e-6);
+        // b's vertices to the segment (0,0,0)-(1,0,0): 0 and 1.
+        EXPECT_NEAR(r.b_to_a.max, 1.0, 1e-6);
+        EXPECT_NEAR(r.b_to_a.mean, 0.5, 1e-6);
+        EXPECT_NEAR(r.hausdorff, 1.0, 1e-6);
+        // A point beyond the segment's end is as far as that end: |(5,0,2) - (1,0,1)|.
+        TriMesh far;
+        far.positions = {{5, 0, 2}};
+        EXPECT_NEAR(compare_surfaces(far, b).a_to_b.max, std::sqrt(17.0), 1e-6);
     }
 }
 

@@ -54,16 +54,32 @@ double uniform(std::uint64_t seed, std::uint64_t k, std::uint64_t stream)
     return double(z >> 11) * 0x1.0p-53;
 }
 
-// Every vertex, then `count` points spread over the faces by area (stratified: sample k falls
-// in the k-th slice of the cumulative area), each at a uniform point of its face.
-std::vector<SurfacePoint> sample_surface(const TriMesh& m, std::uint32_t count, std::uint64_t seed)
+// The vertices of a mesh's surface: every vertex of a cloud, the vertices some face uses of a
+// mesh with faces.
+std::vector<std::uint8_t> surface_vertices(const TriMesh& m)
 {
-    std::vector<SurfacePoint> out(m.vertex_count());
+    std::vector<std::uint8_t> used(m.vertex_count(), m.faces.empty() ? 1 : 0);
+    for (const Face& f : m.faces)
+        for (const std::uint32_t v : f)
+            used[v] = 1;
+    return used;
+}
+
+// The surface's vertices (surface_vertices), then `count` points spread over the faces by area
+// (stratified: sample k falls in the k-th slice of the cumulative area), each at a uniform point
+// of its face, computed in double and rounded once to float.
+std::vector<SurfacePoint> sample_surface(const TriMesh& m, const std::vector<std::uint8_t>& used,
+                                         std::uint32_t count, std::uint64_t seed)
+{
+    std::vector<SurfacePoint> out;
+    out.reserve(std::size_t(std::count(used.begin(), used.end(), std::uint8_t(1))) +
+                (m.faces.empty() ? 0 : count));
     for (std::size_t i = 0; i < m.vertex_count(); ++i)
-    {
-        const auto v = static_cast<std::uint32_t>(i);
-        out[i] = {m.positions[i], {v, v, v}};
-    }
+        if (used[i])
+        {
+            const auto v = static_cast<std::uint32_t>(i);
+            out.push_back({m.positions[i], {v, v, v}});
+        }
     if (m.faces.empty() || count == 0)
         return out;
     std::vector<double> cumulative(m.face_count() + 1, 0.0);
@@ -81,29 +97,30 @@ std::vector<SurfacePoint> sample_surface(const TriMesh& m, std::uint32_t count, 
         return out;
     const std::size_t first = out.size();
     out.resize(first + count);
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, count, 4096),
-        [&](const tbb::blocked_range<std::size_t>& r)
-        {
-            for (std::size_t k = r.begin(); k != r.end(); ++k)
-            {
-                const double at = (double(k) + uniform(seed, k, 0)) / count * total;
-                const auto it = std::upper_bound(cumulative.begin() + 1, cumulative.end(), at);
-                const auto f = std::min<std::size_t>(std::size_t(it - cumulative.begin()) - 1,
-                                                     m.face_count() - 1);
-                double u = uniform(seed, k, 1), v = uniform(seed, k, 2);
-                if (u + v > 1.0)
-                {
-                    u = 1.0 - u;
-                    v = 1.0 - v;
-                }
-                const Face& t = m.faces[f];
-                const Vec3f w(float(1.0 - u - v), float(u), float(v));
-                out[first + k] = {w[0] * m.positions[t[0]] + w[1] * m.positions[t[1]] +
-                                      w[2] * m.positions[t[2]],
-                                  t, w};
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r)
+                      {
+                          for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          {
+                              const double at = (double(k) + uniform(seed, k, 0)) / count * total;
+                              const auto it =
+                                  std::upper_bound(cumulative.begin() + 1, cumulative.end(), at);
+                              const auto f = std::min<std::size_t>(
+                                  std::size_t(it - cumulative.begin()) - 1, m.face_count() - 1);
+                              double u = uniform(seed, k, 1), v = uniform(seed, k, 2);
+                              if (u + v > 1.0)
+                              {
+                                  u = 1.0 - u;
+                                  v = 1.0 - v;
+                              }
+                              const Face& t = m.faces[f];
+                              const Vec3d at_uv = (1.0 - u - v) * m.positions[t[0]].cast<double>() +
+                                                  u * m.positions[t[1]].cast<double>() +
+                                                  v * m.positions[t[2]].cast<double>();
+                              out[first + k] = {at_uv.cast<float>(), t,
+                                                Vec3f(float(1.0 - u - v), float(u), float(v))};
+                          }
+                      });
     return out;
 }
 
@@ -430,6 +447,18 @@ ColorErrorStats stats_of(std::vector<double> values)
     return s;
 }
 
+// A distance from the float sample p, 0 when below what its coordinates resolve. A sample is
+// rounded once to float (at most half a float step, 2^-24 of each coordinate: under
+// FLT_EPSILON·√3/2 of its largest in all), and the closest point is exact in double: a sample
+// of a surface measured to that same surface is nearer than 2·FLT_EPSILON of its largest
+// coordinate, and such a distance is no difference the floats of a mesh can hold.
+double resolved(double distance, const Vec3f& p)
+{
+    const double resolution =
+        2.0 * double(std::numeric_limits<float>::epsilon()) * double(p.cwiseAbs().maxCoeff());
+    return distance <= resolution ? 0.0 : distance;
+}
+
 // Distances from the samples of `from` to `to` (and, when wanted, the color errors).
 DistanceStats distances(const std::vector<SurfacePoint>& samples, const TriMesh& from,
                         const Surface& to, const TriMesh& to_mesh, std::vector<double>* rgb,
@@ -447,8 +476,9 @@ DistanceStats distances(const std::vector<SurfacePoint>& samples, const TriMesh&
                       {
                           for (std::size_t i = r.begin(); i != r.end(); ++i)
                           {
-                              const SurfacePoint c = to.closest(samples[i].position);
-                              d[i] = double((c.position - samples[i].position).norm());
+                              const Vec3f& p = samples[i].position;
+                              const SurfacePoint c = to.closest(p);
+                              d[i] = resolved(double((c.position - p).norm()), p);
                               if (rgb)
                               {
                                   const Vec3d a = color_at(from, samples[i]).cast<double>();
@@ -489,8 +519,10 @@ CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
         return static_cast<std::uint32_t>(
             std::clamp<std::size_t>(4 * m.face_count(), 20'000, 500'000));
     };
-    const auto a = sample_surface(reference, count(reference), params.seed);
-    const auto b = sample_surface(other, count(other), params.seed + 1);
+    const std::vector<std::uint8_t> used_a = surface_vertices(reference),
+                                    used_b = surface_vertices(other);
+    const auto a = sample_surface(reference, used_a, count(reference), params.seed);
+    const auto b = sample_surface(other, used_b, count(other), params.seed + 1);
     const bool colors = reference.has_colors() && other.has_colors();
     std::vector<double> rgb, lab;
     CompareResult r;
@@ -498,6 +530,10 @@ CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
                          progress, "compare: reference to other");
     r.b_to_a = distances(b, other, ref_surface, reference, nullptr, nullptr, progress,
                          "compare: other to reference");
+    r.a_to_b.unused_vertices =
+        reference.vertex_count() - std::size_t(std::count(used_a.begin(), used_a.end(), 1));
+    r.b_to_a.unused_vertices =
+        other.vertex_count() - std::size_t(std::count(used_b.begin(), used_b.end(), 1));
     r.hausdorff = std::max(r.a_to_b.max, r.b_to_a.max);
     r.mean_distance =
         (r.a_to_b.mean * double(r.a_to_b.samples) + r.b_to_a.mean * double(r.b_to_a.samples)) /

@@ -17,9 +17,9 @@ namespace colorsurf::mesh
 
 struct CompareParams
 {
-    /// Random surface samples per mesh, spread by area, besides every vertex; 0 = four a
-    /// face, at least 20,000 and at most 500,000. A mesh without faces (a cloud) is sampled at
-    /// its points only.
+    /// Random surface samples per mesh, spread by area, besides every vertex of its surface; 0 =
+    /// four a face, at least 20,000 and at most 500,000. A mesh without faces (a cloud) is
+    /// sampled at its points only.
     std::uint32_t samples = 0;
     std::uint32_t seed = 1; ///< the same seed, the same samples and the same figures
 };
@@ -42,6 +42,9 @@ struct DistanceStats
     double max = 0.0;
     double mean = 0.0;
     std::size_t samples = 0;
+    /// Vertices of the sampled mesh that no face uses: no part of its surface, neither sampled
+    /// nor measured to (0 for a cloud, whose points are its surface).
+    std::size_t unused_vertices = 0;
 };
 
 /// A color difference over the samples of the reference: mean and 95th percentile.
@@ -63,7 +66,14 @@ struct CompareResult
 };
 
 /// \brief Compares `other` with `reference`. Faces make a surface (samples by area, closest
-/// points on triangles); without faces a mesh is its points (closest points are points).
+/// points on triangles): its vertices are those its faces use, and a vertex no face uses (a scan
+/// point the mesh step left out) is neither sampled nor measured to, only counted
+/// (DistanceStats::unused_vertices). Without faces a mesh is its points (closest points are
+/// points). A distance below the float resolution of the sample's coordinates (2·FLT_EPSILON of
+/// the largest) is 0: a sample, rounded once to float, lies that near the surface it was drawn
+/// from, and the meshes' floats hold no smaller difference.
+/// \post compare_surfaces(m, m) has hausdorff and mean_distance 0, whatever vertices no face
+/// uses.
 /// Deterministic for a seed, whatever the thread count.
 /// \throws InvalidInput when a mesh does not validate() or has no vertices.
 CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,

@@ -361,8 +361,12 @@ nlohmann::json to_json(const mesh::MeshStats& s)
 
 nlohmann::json to_json(const mesh::CompareResult& r)
 {
-    auto side = [](const mesh::DistanceStats& s) {
-        return nlohmann::json{{"max", s.max}, {"mean", s.mean}, {"samples", s.samples}};
+    auto side = [](const mesh::DistanceStats& s)
+    {
+        return nlohmann::json{{"max", s.max},
+                              {"mean", s.mean},
+                              {"samples", s.samples},
+                              {"unused_vertices", s.unused_vertices}};
     };
     auto color = [](const std::optional<mesh::ColorErrorStats>& c) {
         return c ? nlohmann::json{{"mean", c->mean}, {"p95", c->p95}} : nlohmann::json(nullptr);
