@@ -85,22 +85,23 @@ void require_points(const io::Geometry& geometry, const std::filesystem::path& p
         throw InvalidInput(path.string() + ": holds no points");
 }
 
-void write_output(const ScanCloud& points, std::span<const Face> faces,
-                  const std::filesystem::path& path, const std::filesystem::path& input,
-                  Context& ctx, const io::WriteOptions& options)
+io::WriteSummary write_output(const ScanCloud& points, std::span<const Face> faces,
+                              const std::filesystem::path& path, const std::filesystem::path& input,
+                              Context& ctx, const io::WriteOptions& options)
 {
-    write_output(io::GeometryView(points, faces), path, input, ctx, options);
+    return write_output(io::GeometryView(points, faces), path, input, ctx, options);
 }
 
-void write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
-                  const std::filesystem::path& input, Context& ctx, const io::WriteOptions& options)
+io::WriteSummary write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
+                              const std::filesystem::path& input, Context& ctx,
+                              const io::WriteOptions& options)
 {
     if (!ctx.in_place && !input.empty())
         io::check_not_same_file(input, path);
     ProgressBar bar(ctx);
     io::WriteOptions o = options;
     o.progress = bar.get();
-    io::write(geometry, path, o, &ctx.diagnostics);
+    return io::write(geometry, path, o, &ctx.diagnostics);
 }
 
 void check_option_values(CLI::App& app)

@@ -63,14 +63,15 @@ io::Geometry read_input(const std::filesystem::path& path, Context& ctx);
 /// Refuses a point-free input with an InvalidInput naming the file (commands that transform
 /// points have nothing to do on it).
 void require_points(const io::Geometry& geometry, const std::filesystem::path& path);
-/// Writes atomically; refuses to overwrite `input` unless --in-place.
-void write_output(const ScanCloud& points, std::span<const Face> faces,
-                  const std::filesystem::path& path, const std::filesystem::path& input,
-                  Context& ctx, const io::WriteOptions& options = {});
+/// Writes atomically; refuses to overwrite `input` unless --in-place. Returns what the file
+/// holds (io::write).
+io::WriteSummary write_output(const ScanCloud& points, std::span<const Face> faces,
+                              const std::filesystem::path& path, const std::filesystem::path& input,
+                              Context& ctx, const io::WriteOptions& options = {});
 /// The same for any geometry (B-spline curves and surfaces too).
-void write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
-                  const std::filesystem::path& input, Context& ctx,
-                  const io::WriteOptions& options = {});
+io::WriteSummary write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
+                              const std::filesystem::path& input, Context& ctx,
+                              const io::WriteOptions& options = {});
 
 /// Prints the command's result: JSON on stdout with --json, else `human` unless quiet.
 /// Warnings collected in ctx.diagnostics go to stderr unless quiet.

@@ -45,20 +45,18 @@ void add_convert(CLI::App& app, Context& ctx)
                                                        : encoding == "big-endian"
                                                            ? io::Encoding::BinaryBigEndian
                                                            : io::Encoding::BinaryLittleEndian};
-            auto [ok, ms] = pipeline::timed(
-                [&]
-                {
-                    write_output(g.points, g.faces, out, in, ctx, options);
-                    return true;
-                });
-            const std::size_t faces_out = io::has_faces(io::format_of(out)) ? g.faces.size() : 0;
+            auto [written, ms] = pipeline::timed(
+                [&] { return write_output(g.points, g.faces, out, in, ctx, options); });
+            // What OUT holds: a format that writes a mesh as its faces (STL) loses the vertices
+            // no face uses, with a warning.
+            const std::size_t faces_out = written.faces;
             nlohmann::json j =
-                counts(g.points.size(), g.points.size(), g.faces.size(), faces_out, ms);
+                counts(g.points.size(), written.points, g.faces.size(), faces_out, ms);
             j["params"] = {{"encoding", encoding}};
             j["lines"] = g.points.line_count();
             finish(ctx, j,
                    fmt::format("{} -> {}: {}, {}, {} ({:.0f} ms)\n", in, out,
-                               counted(g.points.size(), "point"),
+                               counted(written.points, "point"),
                                counted(g.points.line_count(), "line"), counted(faces_out, "face"),
                                ms));
         });

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Issue 27, the limits of what a command can be asked for: a file compared with itself is at
-// distance 0; a scan meshes alike in any unit.
+// Issue 27, the limits of what a command can be asked for: what a format cannot hold is a warning
+// and is not counted as written; a file compared with itself is at distance 0; a scan meshes
+// alike in any unit.
 #include "run_cli.h"
 #include "support/test_util.h"
 
@@ -49,6 +50,34 @@ std::string mostly_isolated(const test::TempDir& dir)
     text += "3 0 1 2\n";
     test::write_file(dir / "mostly_isolated.ply", text);
     return quoted(dir / "mostly_isolated.ply");
+}
+
+// Before: `convert` reported 1,003 output points and no warning; the STL held 3.
+TEST(Limits, Issue27_AFormatThatHoldsFacesOnlyWarnsOfTheVerticesNoFaceUsesAndCountsWhatItWrote)
+{
+    test::TempDir dir;
+    const std::string in = mostly_isolated(dir);
+    for (const auto& [out, holds] : {std::pair<std::string, std::string>{"m.stl", "stl holds "
+                                                                                  "triangles only"},
+                                     {"m.igs", "iges writes a mesh as its faces alone"},
+                                     {"m.dxf", "dxf writes a mesh as its faces alone"}})
+    {
+        const auto r = test::run_cli("convert " + in + " " + quoted(dir / out) + " --json", dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["input_points"], 1003) << out;
+        EXPECT_EQ(j["output_points"], 3) << out;
+        EXPECT_EQ(j["output_faces"], 1) << out;
+        EXPECT_THAT(r.err,
+                    HasSubstr(out + ": 1000 vertices used by no face not written (" + holds + ")"));
+    }
+    const auto back = test::run_cli("info " + quoted(dir / "m.stl") + " --json", dir);
+    EXPECT_EQ(nlohmann::json::parse(back.out)["points"], 3);
+    // A format that keeps every vertex says nothing and counts them all.
+    const auto ply = test::run_cli("convert " + in + " " + quoted(dir / "m.obj") + " --json", dir);
+    ASSERT_EQ(ply.exit_code, 0) << ply.err;
+    EXPECT_EQ(nlohmann::json::parse(ply.out)["output_points"], 1003);
+    EXPECT_THAT(ply.err, Not(HasSubstr("not written")));
 }
 
 // Before: Hausdorff 162 for this file against itself (168.6 on the file of the report): its

@@ -90,7 +90,7 @@ const FormatInfo kFormats[] = {
     {Format::Stl, "stl", kStl, true, false, false, false, false, read_stl,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_stl(g.points, g.faces, out, o); },
-     FormatInfo::Encodings::AsciiOrBinary},
+     FormatInfo::Encodings::AsciiOrBinary, FormatInfo::Points::OnlyFaces},
     {Format::Off, "off", kOff, true, false, false, false, true, read_off,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_off(g.points, g.faces, out, o); }},
@@ -104,8 +104,10 @@ const FormatInfo kFormats[] = {
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_glb(g.points, g.faces, out, o); }},
     // Write-only CAD formats: points, faces, curves and surfaces (docs/FORMATS.md).
-    {Format::Iges, "iges", kIges, true, true, true, false, true, nullptr, write_iges},
-    {Format::Dxf, "dxf", kDxf, true, true, true, false, true, nullptr, write_dxf},
+    {Format::Iges, "iges", kIges, true, true, true, false, true, nullptr, write_iges,
+     FormatInfo::Encodings::One, FormatInfo::Points::OfFaces},
+    {Format::Dxf, "dxf", kDxf, true, true, true, false, true, nullptr, write_dxf,
+     FormatInfo::Encodings::One, FormatInfo::Points::OfFaces},
 };
 
 // One policy for every text reader (docs/FORMATS.md): a UTF-8 byte-order mark at the start is
@@ -222,8 +224,8 @@ TriMesh read_mesh(const std::filesystem::path& path, const ReadOptions& options,
     return to_tri_mesh(g.points, std::move(g.faces));
 }
 
-void write(const GeometryView& g, const std::filesystem::path& path, const WriteOptions& options,
-           Diagnostics* diagnostics)
+WriteSummary write(const GeometryView& g, const std::filesystem::path& path,
+                   const WriteOptions& options, Diagnostics* diagnostics)
 {
     const FormatInfo& format = format_info(format_of(path));
     const ScanCloud& points = g.points;
@@ -246,15 +248,34 @@ void write(const GeometryView& g, const std::filesystem::path& path, const Write
     dropped(format.faces, g.faces.size(), "faces");
     dropped(format.curves, g.curves.size(), "curves");
     dropped(format.surfaces, g.surfaces.size(), "surfaces");
-    if (format.format == Format::Stl)
+    WriteSummary summary{points.size(), format.faces ? g.faces.size() : 0};
+    using Points = FormatInfo::Points;
+    if (format.points == Points::OnlyFaces && g.faces.empty())
     {
         // STL holds triangles only (DESIGN: a writer that cannot store a channel says so).
-        if (g.faces.empty() && !points.empty())
-            warn(diagnostics, path.string() + ": stl stores only triangles; " +
-                                  std::to_string(points.size()) + " points not written");
-        if (points.has_colors() && options.encoding == Encoding::Ascii)
-            warn(diagnostics, path.string() + ": ascii stl stores no colors (binary stl does)");
+        if (!points.empty())
+            warn(diagnostics, path.string() + ": " + std::string(format.name) +
+                                  " stores only triangles; " + std::to_string(points.size()) +
+                                  " points not written");
+        summary.points = 0;
     }
+    else if (format.points != Points::All && !g.faces.empty())
+    {
+        std::vector<std::uint8_t> used(points.size(), 0);
+        for (const Face& f : g.faces)
+            for (const std::uint32_t v : f)
+                used[v] = 1;
+        summary.points = std::size_t(std::count(used.begin(), used.end(), std::uint8_t(1)));
+        if (const std::size_t unused = points.size() - summary.points; unused > 0)
+            warn(diagnostics,
+                 path.string() + ": " + std::to_string(unused) +
+                     (unused == 1 ? " vertex" : " vertices") + " used by no face not written (" +
+                     std::string(format.name) +
+                     (format.points == Points::OnlyFaces ? " holds triangles only)"
+                                                         : " writes a mesh as its faces alone)"));
+    }
+    if (format.format == Format::Stl && points.has_colors() && options.encoding == Encoding::Ascii)
+        warn(diagnostics, path.string() + ": ascii stl stores no colors (binary stl does)");
     using Encodings = FormatInfo::Encodings;
     if (options.encoding == Encoding::BinaryBigEndian &&
         format.encodings != Encodings::AsciiOrEndians)
@@ -266,6 +287,7 @@ void write(const GeometryView& g, const std::filesystem::path& path, const Write
     AtomicWriter out(path);
     format.write(g, out, options);
     out.commit();
+    return summary;
 }
 
 void write_mesh(const TriMesh& mesh, const std::filesystem::path& path, const WriteOptions& options,

@@ -58,6 +58,21 @@ struct FormatInfo
         AsciiOrBinary,  ///< Ascii, BinaryLittleEndian
         AsciiOrEndians, ///< Ascii, BinaryLittleEndian, BinaryBigEndian
     } encodings = Encodings::One;
+    /// Which points the writer writes.
+    enum class Points : std::uint8_t
+    {
+        All,       ///< every point, with faces or not
+        OfFaces,   ///< a mesh as its faces alone (a vertex no face uses is lost), points
+                   ///< without faces as points (IGES, DXF)
+        OnlyFaces, ///< triangles only: the vertices faces use, no point without faces (STL)
+    } points = Points::All;
+};
+
+/// What a write put in the file.
+struct WriteSummary
+{
+    std::size_t points = 0; ///< the points or vertices the file holds
+    std::size_t faces = 0;
 };
 
 /// Every supported format, in the order of the Format enum.
@@ -85,15 +100,17 @@ TriMesh read_mesh(const std::filesystem::path& path, const ReadOptions& options 
                   Diagnostics* diagnostics = nullptr);
 
 /// Writes atomically (temp file + rename). What the format cannot store (faces in a point
-/// format, curves or surfaces outside a CAD format) is dropped with a warning.
+/// format, curves or surfaces outside a CAD format, vertices no face uses in a format that
+/// writes a mesh as its faces: FormatInfo::points) is dropped with a warning.
+/// \return what the file holds.
 /// \throws IoError, InvalidInput (extension, invalid geometry).
-void write(const GeometryView& geometry, const std::filesystem::path& path,
-           const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr);
-inline void write(const ScanCloud& points, std::span<const Face> faces,
-                  const std::filesystem::path& path, const WriteOptions& options = {},
-                  Diagnostics* diagnostics = nullptr)
+WriteSummary write(const GeometryView& geometry, const std::filesystem::path& path,
+                   const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr);
+inline WriteSummary write(const ScanCloud& points, std::span<const Face> faces,
+                          const std::filesystem::path& path, const WriteOptions& options = {},
+                          Diagnostics* diagnostics = nullptr)
 {
-    write(GeometryView(points, faces), path, options, diagnostics);
+    return write(GeometryView(points, faces), path, options, diagnostics);
 }
 inline void write_scan(const ScanCloud& cloud, const std::filesystem::path& path,
                        const WriteOptions& options = {}, Diagnostics* diagnostics = nullptr)
