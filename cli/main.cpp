@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // colorsurf: the command-line front. Exit codes (DESIGN.md): 0 done, 1 usage error,
-// 2 bad input, 3 internal error.
+// 2 bad input (and out of memory), 3 internal error.
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/memory.h"
 #include "colorsurf/io/file.h"
 #include "common.h"
 
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <string>
 #include <tbb/global_control.h>
 #include <thread>
@@ -133,6 +135,20 @@ int main(int argc, char** argv)
     catch (const std::filesystem::filesystem_error& e)
     {
         std::cerr << "colorsurf: error: " << e.what() << "\n";
+        return 2;
+    }
+    catch (const std::bad_alloc&)
+    {
+        // What the input and parameters ask for does not fit in what this machine (or the
+        // process's limit) gives now: bad input for this machine, not a bug. Values that could
+        // never fit are refused before the work, naming their flag (TooLarge, exit 1).
+        const MemoryLimit limit = memory_limit();
+        std::cerr << "colorsurf: error: out of memory (this input with these parameters needs "
+                  << (limit.process_limit ? "more than this process's limit of " +
+                                                readable_bytes(double(limit.bytes)) + ", ulimit -v"
+                                          : "more than this machine has free, of its " +
+                                                readable_bytes(double(limit.bytes)))
+                  << ")\n";
         return 2;
     }
     catch (const std::exception& e)

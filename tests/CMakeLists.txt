@@ -16,6 +16,7 @@ add_executable(colorsurf_tests
   core/half_edge_mesh_test.cpp
   core/line_breaks_test.cpp
   core/huge_pages_test.cpp
+  core/memory_test.cpp
   fit/basis_test.cpp
   fit/fit_curve_test.cpp
   fit/fit_surface_test.cpp

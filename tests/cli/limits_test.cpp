@@ -1,15 +1,31 @@
 // SPDX-License-Identifier: MIT
-// Issue 27, the limits of what a command can be asked for: what a format cannot hold is a warning
-// and is not counted as written; a file compared with itself is at distance 0; a scan meshes
-// alike in any unit.
+// Issue 27, the limits of what a command can be asked for: memory that runs out is "out of
+// memory" (exit 2), never "internal error"; what a format cannot hold is a warning and is not
+// counted as written; a file compared with itself is at distance 0; a scan meshes alike in any
+// unit.
+//
+// The memory case runs under `ulimit -v` (RLIMIT_AS), so that it fails the same way on any
+// machine. The sanitizers reserve terabytes of address space at start-up, so it is skipped in
+// that build.
 #include "run_cli.h"
 #include "support/test_util.h"
 
+#include <chrono>
+#include <cstdio>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <sys/wait.h>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define COLORSURF_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define COLORSURF_TEST_SANITIZED 1
+#endif
+#endif
 
 namespace colorsurf
 {
@@ -19,6 +35,36 @@ namespace
 using test::quoted;
 using testing::HasSubstr;
 using testing::Not;
+
+#ifdef COLORSURF_TEST_SANITIZED
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// `colorsurf ARGS` as run_cli runs it (stdin /dev/null, stderr kept, killed after 120 s), its
+// address space limited to `kib` KiB (ulimit -v).
+test::CliRun run_limited(const std::string& args, const test::TempDir& dir, long kib)
+{
+    const auto err_file = dir / "stderr.txt";
+    const std::string command = "ulimit -v " + std::to_string(kib) + " && exec timeout -k 5 120 " +
+                                std::string(COLORSURF_CLI) + " " + args + " 2>'" +
+                                err_file.string() + "' </dev/null";
+    test::CliRun r;
+    const auto start = std::chrono::steady_clock::now();
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe)
+        return r;
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0)
+        r.out.append(buf, n);
+    const int status = ::pclose(pipe);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.err = test::read_file(err_file);
+    return r;
+}
 
 std::string synth(const test::TempDir& dir, const std::string& name, const std::string& flags)
 {
@@ -50,6 +96,23 @@ std::string mostly_isolated(const test::TempDir& dir)
     text += "3 0 1 2\n";
     test::write_file(dir / "mostly_isolated.ply", text);
     return quoted(dir / "mostly_isolated.ply");
+}
+
+// Before: "colorsurf: internal error: std::bad_alloc", exit 3.
+TEST(Limits, Issue27_MemoryThatRunsOutIsOutOfMemoryExitTwoNotAnInternalError)
+{
+    if (kSanitized)
+        GTEST_SKIP() << "ulimit -v and the sanitizers' shadow memory do not mix";
+    test::TempDir dir;
+    const auto r =
+        run_limited("synth " + quoted(dir / "x.ply") + " --lines 100000 --points-per-line 10000",
+                    dir, 1L << 20);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("colorsurf: error: out of memory (this input with these "
+                                 "parameters needs more than this process's limit of 1.07 GB, "
+                                 "ulimit -v)"));
+    EXPECT_THAT(r.err, Not(HasSubstr("internal error")));
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.ply"));
 }
 
 // Before: `convert` reported 1,003 output points and no warning; the STL held 3.

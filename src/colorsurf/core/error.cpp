@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <utility>
 
 namespace colorsurf
 {
@@ -29,6 +30,13 @@ ParseError::ParseError(const std::filesystem::path& file, std::size_t line,
     : Error(locate(file, line, message))
     , file_(file)
     , line_(line)
+{
+}
+
+TooLarge::TooLarge(std::string_view name, std::string_view key, std::string detail)
+    : InvalidInput(std::string(name) + ": " + detail)
+    , key_(key)
+    , detail_(std::move(detail))
 {
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace colorsurf
 {
@@ -23,6 +24,25 @@ class InvalidInput : public Error
 {
 public:
     using Error::Error;
+};
+
+/// A parameter whose value would make more than this machine can hold (subdivide's steps, fit's
+/// columns, compare's samples), refused before the work by its estimate (core/memory.h).
+/// what() is "NAME: DETAIL", NAME the field as `Struct.key` until a front names it as the user
+/// typed it (`--steps` on the command line, `subdivide.steps` in a pipeline file) with named().
+class TooLarge : public InvalidInput
+{
+public:
+    TooLarge(std::string_view name, std::string_view key, std::string detail);
+    /// The field's key ("steps"), as ParamInfo::key spells it.
+    const std::string& key() const { return key_; }
+    /// What the value would make and what fits ("8 would make 232 million faces ...").
+    const std::string& detail() const { return detail_; }
+    /// The same error, the field named `name`.
+    TooLarge named(std::string_view name) const { return TooLarge(name, key_, detail_); }
+
+private:
+    std::string key_, detail_;
 };
 
 /// A malformed file. what() is "path:line: message" (or "path: message" when line is 0,
