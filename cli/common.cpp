@@ -185,6 +185,11 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
                g.points.line_count(), result.cloud.line_count(), result.ms, out));
 }
 
+CLI::ValidationError usage_error(const TooLarge& error)
+{
+    return CLI::ValidationError(error.what());
+}
+
 nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,
                       std::size_t output_faces, double ms)
 {

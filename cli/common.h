@@ -104,6 +104,10 @@ struct StepOutput
 void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
                    const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step);
 
+/// A flag's value that the input makes too large (TooLarge, named as the flag) as the usage
+/// error it is: "--steps: 8 would make ...", exit 1.
+CLI::ValidationError usage_error(const TooLarge& error);
+
 /// The CLI flag of a parameter: ParamInfo::flag, or "--" + its key with '-' for '_'.
 std::string flag_of(const ParamInfo& info);
 

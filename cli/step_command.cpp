@@ -154,7 +154,14 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             {
                 const ProgressBar bar(ctx);
                 sctx.progress = bar.get();
-                return pipeline::run_step(step, state, o->params, sctx);
+                try
+                {
+                    return pipeline::run_step(step, state, o->params, sctx);
+                }
+                catch (const TooLarge& e)
+                {
+                    throw usage_error(e); // a flag's value: exit 1
+                }
             }();
             for (const auto& w : r.warnings)
                 ctx.diagnostics.warn(o->in + ": " + w);

@@ -45,8 +45,21 @@ void add_compare(CLI::App& app, Context& ctx)
             require_points(b, o->b);
             const TriMesh ma = to_tri_mesh(a.points, a.faces), mb = to_tri_mesh(b.points, b.faces);
             const ProgressBar bar(ctx);
-            auto [r, ms] = pipeline::timed(
-                [&] { return mesh::compare_surfaces(ma, mb, o->params, bar.get()); });
+            auto [r, ms] = [&]
+            {
+                try
+                {
+                    return pipeline::timed(
+                        [&] { return mesh::compare_surfaces(ma, mb, o->params, bar.get()); });
+                }
+                catch (const TooLarge& e)
+                {
+                    for (const ParamField& f : o->fields)
+                        if (f.info.key == e.key())
+                            throw usage_error(e.named(flag_of(f.info)));
+                    throw;
+                }
+            }();
             for (const auto& [file, side] : {std::pair{&o->a, &r.a_to_b}, {&o->b, &r.b_to_a}})
                 if (side->unused_vertices > 0)
                     ctx.diagnostics.warn(*file + ": " + std::to_string(side->unused_vertices) +

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
-// Issue 27, the limits of what a command can be asked for: memory that runs out is "out of
-// memory" (exit 2), never "internal error"; what a format cannot hold is a warning and is not
-// counted as written; a file compared with itself is at distance 0; a scan meshes alike in any
-// unit.
+// Issue 27, the limits of what a command can be asked for: values whose output would not fit in
+// memory are refused at once naming their flag (exit 1; the pipeline file's key, exit 2), memory
+// that runs out is "out of memory" (exit 2), never "internal error"; what a format cannot hold is
+// a warning and is not counted as written; a file compared with itself is at distance 0; a scan
+// meshes alike in any unit.
 //
-// The memory case runs under `ulimit -v` (RLIMIT_AS), so that it fails the same way on any
-// machine. The sanitizers reserve terabytes of address space at start-up, so it is skipped in
-// that build.
+// The memory cases run under `ulimit -v` (RLIMIT_AS, which colorsurf's limit honours), so that
+// they are refused the same way on any machine and the old behaviour (minutes of work, then exit
+// 3) stays within a small budget. The sanitizers reserve terabytes of address space at start-up,
+// so those cases are skipped in that build.
 #include "run_cli.h"
 #include "support/test_util.h"
 
@@ -66,6 +68,8 @@ test::CliRun run_limited(const std::string& args, const test::TempDir& dir, long
     return r;
 }
 
+constexpr long kTwoGiB = 2L << 20; // in KiB
+
 std::string synth(const test::TempDir& dir, const std::string& name, const std::string& flags)
 {
     const auto r = test::run_cli("synth " + quoted(dir / name) + " " + flags + " -q", dir);
@@ -96,6 +100,48 @@ std::string mostly_isolated(const test::TempDir& dir)
     text += "3 0 1 2\n";
     test::write_file(dir / "mostly_isolated.ply", text);
     return quoted(dir / "mostly_isolated.ply");
+}
+
+// Before: each ran until the allocator failed ("internal error", exit 3), after minutes and
+// many GB (fit --columns 1000000 wrote a 221 MB IGES from 1,800 points).
+TEST(Limits, Issue27_AValueWhoseOutputWouldNotFitIsRefusedAtOnceNamingItsFlag)
+{
+    if (kSanitized)
+        GTEST_SKIP() << "ulimit -v and the sanitizers' shadow memory do not mix";
+    test::TempDir dir;
+    const std::string mesh = small_mesh(dir);
+    const std::string scan = synth(dir, "s.ply", "");
+    struct Case
+    {
+        std::string args, message;
+    };
+    for (const Case& c :
+         {Case{"subdivide " + mesh + " " + quoted(dir / "o.ply") + " --steps 8",
+               "--steps: 8 would make 260 million faces (about 16.6 GB); at most 2.15 GB fit in "
+               "this process's limit (ulimit -v)"},
+          Case{"fit " + scan + " " + quoted(dir / "o.igs") + " --surface --columns 1000000",
+               "--columns: 1000000 would make grids of 181 million points (about 18.1 GB)"},
+          Case{"compare " + mesh + " " + mesh + " --samples 100000000",
+               "--samples: 100000000 would make 200 million samples of the two surfaces (about "
+               "9.6 GB)"}})
+    {
+        const auto r = run_limited(c.args, dir, kTwoGiB);
+        EXPECT_EQ(r.exit_code, 1) << c.args << "\n" << r.err;
+        EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+        EXPECT_LT(r.seconds, 10.0) << c.args << ": refused before the work, not after";
+        EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
+        EXPECT_FALSE(std::filesystem::exists(dir / "o.igs"));
+    }
+    // From a pipeline file the key is named, and the file is the bad input (exit 2); nothing is
+    // written.
+    test::write_file(dir / "p.json", R"({"subdivide": {"steps": 8}, "decimate": false})");
+    const auto r = run_limited("process " + quoted(dir / "t.asc") + " -o " + quoted(dir / "out") +
+                                   " --pipeline " + quoted(dir / "p.json"),
+                               dir, kTwoGiB);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("subdivide.steps: 8 would make 260 million faces"));
+    EXPECT_LT(r.seconds, 10.0);
+    EXPECT_FALSE(std::filesystem::exists(dir / "out" / "report.json"));
 }
 
 // Before: "colorsurf: internal error: std::bad_alloc", exit 3.

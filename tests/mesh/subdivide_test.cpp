@@ -217,5 +217,31 @@ TEST(Subdivide, DegenerateNonManifoldColorlessAndBadParameters)
     EXPECT_NO_THROW((void)mesh::subdivide(empty, {}));
 }
 
+// Issue 27: `--steps 5` of a million faces, or `--steps 8` of a few thousand, ran into the
+// allocator (exit 3) after minutes. The output is known before the first step: refused at once,
+// naming the field, the mesh as it was.
+TEST(Subdivide, Issue27_StepsThatWouldOutgrowWhatAMeshHoldsAreRefusedBeforeAnyWork)
+{
+    TriMesh m = test::grid_mesh(300, 300); // 178,802 faces: x65,536 is 5.9 billion vertices
+    const TriMesh before = m;
+    try
+    {
+        (void)mesh::subdivide(m, {.method = SubdivideMethod::Midpoint, .steps = 8});
+        FAIL() << "no error";
+    }
+    catch (const TooLarge& e)
+    {
+        EXPECT_EQ(e.key(), "steps");
+        EXPECT_THAT(e.what(), testing::StartsWith("SubdivideParams.steps: 8 would make 5.86 "
+                                                  "billion vertices; a mesh indexes at most "
+                                                  "4,294,967,295"));
+    }
+    EXPECT_EQ(m.positions, before.positions);
+    EXPECT_EQ(m.faces, before.faces);
+    // What fits is made: the same mesh, 4^2 as many faces.
+    (void)mesh::subdivide(m, {.method = SubdivideMethod::Midpoint, .steps = 2});
+    EXPECT_EQ(m.face_count(), 16 * before.face_count());
+}
+
 } // namespace
 } // namespace colorsurf

@@ -269,6 +269,32 @@ TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
         EXPECT_TRUE(c.color.has_value());
 }
 
+// Issue 27: a value that multiplies the output (subdivide's steps, fit's columns) is refused up
+// front with its estimate, named as the pipeline file spells it; beyond 4,294,967,295 vertices
+// (32-bit indices) on any machine.
+TEST(RunJob, Issue27_AValueThatWouldOutgrowWhatAMeshHoldsIsRefusedNamingItsKey)
+{
+    scan::SynthParams sp = sample_scan_params();
+    sp.lines = 4400; // x 1,000,000 columns: about 4.4 billion grid points
+    sp.points_per_line = 10;
+    sp.platform = false;
+    const ScanCloud tall = scan::synthesize(sp).cloud;
+    EXPECT_THAT(
+        [&]
+        { (void)run_job(tall, parse_job_params(R"({"fit": {"columns": 1000000}})", "p.json")); },
+        testing::ThrowsMessage<TooLarge>(
+            testing::AllOf(testing::StartsWith("fit.columns: 1000000 would make grids of 4.3"),
+                           testing::HasSubstr("billion points; a mesh indexes at most "
+                                              "4,294,967,295 vertices (32-bit indices)"))));
+    sp = sample_scan_params(); // about 160,000 faces: x65,536, about 5 billion vertices
+    sp.lines = 400;
+    sp.points_per_line = 200;
+    const ScanCloud scan = scan::synthesize(sp).cloud;
+    EXPECT_THAT(
+        [&] { (void)run_job(scan, parse_job_params(R"({"subdivide": {"steps": 8}})", "p.json")); },
+        testing::ThrowsMessage<TooLarge>(testing::StartsWith("subdivide.steps: 8 would make")));
+}
+
 // A synthetic scan whose points are stored in no scan order (an XYZ file of a scan, shuffled),
 // and one line of the same scan in its own order (a single profile).
 ScanCloud shuffled_scan()

@@ -4,6 +4,7 @@
 #include "colorsurf/core/color.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/kd_tree.h"
+#include "colorsurf/core/memory.h"
 
 #include <algorithm>
 #include <array>
@@ -12,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 #include <string_view>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -23,6 +25,10 @@ namespace colorsurf::mesh
 {
 namespace
 {
+
+// The bytes a comparison holds per sample at its peak (the samples of both surfaces, one side's
+// distances and the color errors): 48 measured on `colorsurf compare --samples 4000000`.
+constexpr double kBytesPerSample = 48.0;
 
 // A point on a surface: where, and the blend of the corners that gives its color.
 struct SurfacePoint
@@ -521,6 +527,14 @@ CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
     };
     const std::vector<std::uint8_t> used_a = surface_vertices(reference),
                                     used_b = surface_vertices(other);
+    // Area samples only where there is area to spread them over (sample_surface).
+    const auto area_samples = [&](const TriMesh& m)
+    { return m.faces.empty() ? 0.0 : double(count(m)); };
+    const double samples = double(reference.vertex_count() + other.vertex_count()) +
+                           area_samples(reference) + area_samples(other);
+    require_memory(samples * kBytesPerSample, "CompareParams.samples", "samples",
+                   std::to_string(params.samples) + " would make " + readable_count(samples) +
+                       " samples of the two surfaces");
     const auto a = sample_surface(reference, used_a, count(reference), params.seed);
     const auto b = sample_surface(other, used_b, count(other), params.seed + 1);
     const bool colors = reference.has_colors() && other.has_colors();

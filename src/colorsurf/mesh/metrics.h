@@ -75,7 +75,9 @@ struct CompareResult
 /// \post compare_surfaces(m, m) has hausdorff and mean_distance 0, whatever vertices no face
 /// uses.
 /// Deterministic for a seed, whatever the thread count.
-/// \throws InvalidInput when a mesh does not validate() or has no vertices.
+/// \throws InvalidInput when a mesh does not validate() or has no vertices; TooLarge (naming
+/// `samples`) when the samples would take more than memory_limit() (core/memory.h; about 48
+/// bytes a sample).
 CompareResult compare_surfaces(const TriMesh& reference, const TriMesh& other,
                                const CompareParams& params = {},
                                const Progress* progress = nullptr);

@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/channels.h"
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/memory.h"
 #include "colorsurf/mesh/adjacency.h"
 #include "colorsurf/mesh/normals.h"
 
@@ -12,6 +13,7 @@
 #include <numbers>
 #include <span>
 #include <string>
+#include <string_view>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <type_traits>
@@ -95,8 +97,42 @@ std::size_t slot_of(const VertexAdjacency& adj, std::uint32_t a, std::uint32_t b
     return static_cast<std::size_t>(std::lower_bound(first, last, b) - adj.neighbors.begin());
 }
 
-void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, bool count_input)
+// The bytes a run holds at its peak, per face of its output (the mesh before and after a step,
+// the adjacency and the output's copy for the writer): 56 to 71 measured on `colorsurf
+// subdivide` of 16 and 4 million faces.
+constexpr double kBytesPerFace = 64.0;
+
+// Refuses the run before step `step` (from 0) allocates when its output would not fit: the
+// output of every remaining step when every edge splits (min_edge 0: each step makes V + E
+// vertices, 2E + 3F edges and 4F faces), else this step's own (which edges later steps split
+// depends on this one's points). The counts of this step are exact; faces_out is the faces
+// after it.
+void check_size(std::size_t vertices, std::size_t edges, std::size_t faces, std::size_t added,
+                std::size_t faces_out, const SubdivideParams& p, std::uint32_t step)
 {
+    double v = double(vertices + added), f = double(faces_out);
+    if (p.min_edge == 0.0)
+    {
+        double e = 2.0 * double(edges) + 3.0 * double(faces);
+        for (std::uint32_t s = step + 1; s < p.steps; ++s)
+        {
+            v += e;
+            e = 2.0 * e + 3.0 * f;
+            f *= 4.0;
+        }
+    }
+    const bool whole = p.min_edge == 0.0 || step + 1 == p.steps;
+    const std::string what = std::to_string(p.steps) +
+                             (whole ? "" : " (at step " + std::to_string(step + 1) + ")") +
+                             " would make ";
+    constexpr std::string_view name = "SubdivideParams.steps";
+    require_vertices(v, name, "steps", what + readable_count(v) + " vertices");
+    require_memory(f * kBytesPerFace, name, "steps", what + readable_count(f) + " faces");
+}
+
+void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, std::uint32_t step)
+{
+    const bool count_input = step == 0;
     const std::size_t n = mesh.vertex_count();
     const VertexAdjacency adj = build_adjacency(mesh.faces, n);
     // Edges: the slots (a, b) with a < b, numbered in slot order (deterministic).
@@ -121,18 +157,26 @@ void one_step(TriMesh& mesh, const SubdivideParams& p, SubdivideStats& st, bool 
     // Which edges split, and the index of each new vertex.
     const double min2 = p.min_edge * p.min_edge;
     std::vector<std::uint32_t> new_vertex(edges, kNone);
-    std::uint32_t next = static_cast<std::uint32_t>(n);
+    std::size_t added = 0, faces_out = mesh.face_count();
     for (std::size_t e = 0; e < edges; ++e)
     {
         const std::uint32_t a = edge_a[e], b = adj.neighbors[edge_slot[e]];
         if (p.min_edge == 0.0 ||
             double((mesh.positions[a] - mesh.positions[b]).squaredNorm()) > min2)
-            new_vertex[e] = next++;
+        {
+            new_vertex[e] = kNone - 1; // numbered below, once the sizes are known to fit
+            ++added;
+            faces_out += adj.faces_on_edge[edge_slot[e]]; // each face on it gains one
+        }
     }
-    const std::size_t added = next - n;
-    st.split_edges += added;
     if (added == 0)
         return;
+    check_size(n, edges, mesh.face_count(), added, faces_out, p, step);
+    std::uint32_t next = static_cast<std::uint32_t>(n);
+    for (std::uint32_t& v : new_vertex)
+        if (v != kNone)
+            v = next++;
+    st.split_edges += added;
 
     std::vector<Vec3f> normals;
     if (p.method == SubdivideMethod::Curved)
@@ -301,14 +345,18 @@ SubdivideResult subdivide(TriMesh& mesh, const SubdivideParams& params, const Pr
     SubdivideResult result;
     result.params = resolve(params);
     const bool had_normals = mesh.has_normals();
+    // On a copy (a quarter of the first step's output at most): a step refused as too large, or
+    // cancelled, leaves the mesh as it was.
+    TriMesh work = mesh;
     for (std::uint32_t s = 0; s < result.params.steps; ++s)
     {
         report(progress, "subdivide", s, result.params.steps);
-        one_step(mesh, result.params, result.stats, s == 0);
+        one_step(work, result.params, result.stats, s);
     }
     report(progress, "subdivide", result.params.steps, result.params.steps);
     if (had_normals)
-        compute_normals(mesh);
+        compute_normals(work);
+    mesh = std::move(work);
     return result;
 }
 

@@ -67,7 +67,10 @@ SubdivideParams resolve(const SubdivideParams& params);
 /// on no scan line; normals are recomputed when the mesh has them (curved subdivision computes
 /// its own from the faces when it has none). Faces are split 1->2, 1->3 or 1->4 by how many of
 /// their edges split, so no T-junction is made and closed stays closed. Deterministic.
-/// \throws InvalidInput when the mesh does not validate() or a parameter is out of range.
+/// \throws InvalidInput when the mesh does not validate() or a parameter is out of range;
+/// TooLarge (naming `steps`) before a step allocates, when the run would make more than
+/// kMaxVertices vertices or more faces than memory_limit() holds (core/memory.h; about 64 bytes
+/// a face at the peak): with min_edge 0 the whole run is known before the first step.
 SubdivideResult subdivide(TriMesh& mesh, const SubdivideParams& params,
                           const Progress* progress = nullptr);
 

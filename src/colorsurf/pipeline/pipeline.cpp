@@ -119,7 +119,21 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.input_points = state.cloud.size();
     r.input_faces = state.mesh ? state.mesh->face_count() : 0;
     const std::size_t input_lines = state.cloud.line_count();
-    auto [outcome, ms] = timed([&] { return step.run(state, params, ctx); });
+    auto [outcome, ms] = [&]
+    {
+        try
+        {
+            return timed([&] { return step.run(state, params, ctx); });
+        }
+        catch (const TooLarge& e)
+        {
+            // The algorithm names the field as Struct.key; the user typed --key or step.key.
+            for (const ParamField& f : checked.fields())
+                if (f.info.key == e.key())
+                    throw e.named(ctx.name(step.key, f.info));
+            throw;
+        }
+    }();
     if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
         state.mesh.reset(); // the points changed under it
     r.ms = ms;

@@ -122,7 +122,8 @@ struct JobResult
 /// then runs `step` on `state`, measuring it: points and faces before and after, lines, the
 /// milliseconds of the work alone, the resolved parameters, the step's counts and warnings.
 /// \throws InvalidInput for a parameter out of its limits, a state the step cannot work on (no
-/// scan lines, no mesh), or from the step; Cancelled from ctx.progress.
+/// scan lines, no mesh), or from the step; TooLarge from the step (a value that would make
+/// more than memory holds) naming the field as ctx.name does; Cancelled from ctx.progress.
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                     const StepContext& ctx = {});
 

@@ -4,6 +4,7 @@
 #include "colorsurf/pipeline/steps/fit.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/memory.h"
 #include "colorsurf/fit/evaluate.h"
 #include "colorsurf/fit/fit_surface.h"
 #include "colorsurf/fit/patches.h"
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -208,6 +210,33 @@ void add_sampled(const PatchFit& f, const Vec3d& origin, TriMesh& m)
         }
 }
 
+// The bytes a surface fit holds at its peak per point of its grids (the grid, the fit's rows,
+// the surface evaluated as a mesh and its copy for the writer): 79 to 100 measured on `colorsurf
+// fit --surface` of 1.4 and 5.8 million grid points.
+constexpr double kBytesPerGridPoint = 100.0;
+
+// Refuses --columns that would make grids larger than memory holds, or more vertices than a mesh
+// indexes, before any is made: each patch's grid has a row per line piece (one more when it
+// closes round) and `columns` columns. Derived columns (0) come from the scan and are its size.
+void check_grid_size(const ScanCloud& cloud, const fit::ScanPatches& patches,
+                     const FitStepParams& p)
+{
+    if (p.columns == 0)
+        return;
+    double points = 0.0;
+    for (const fit::ScanPatch& patch : patches.patches)
+    {
+        const bool closed =
+            cloud.mode == ScanMode::Rotating && patch.runs.size() == cloud.line_count();
+        points += double(patch.runs.size() + (closed ? 1 : 0)) * double(p.columns);
+    }
+    const std::string what =
+        std::to_string(p.columns) + " would make grids of " + readable_count(points) + " points";
+    constexpr std::string_view name = "FitStepParams.columns";
+    require_vertices(points, name, "columns", what);
+    require_memory(points * kBytesPerGridPoint, name, "columns", what);
+}
+
 // A surface per patch of the scan (fit::scan_patches): no surface spans a line break or a
 // jump between lines, and short lines make a patch of their own.
 void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& run,
@@ -215,6 +244,7 @@ void fit_scan_surface(const ScanCloud& cloud, const FitStepParams& p, FitRun& ru
 {
     const std::size_t order = std::size_t(p.fit.degree) + 1;
     const fit::ScanPatches patches = fit::scan_patches(cloud, order, order);
+    check_grid_size(cloud, patches, p);
     TriMesh& m = run.fitted.sampled;
     m.origin = cloud.origin;
     double error_sum = 0.0, resample_sum = 0.0, resample_max = 0.0;
