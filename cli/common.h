@@ -63,14 +63,15 @@ io::Geometry read_input(const std::filesystem::path& path, Context& ctx);
 /// Refuses a point-free input with an InvalidInput naming the file (commands that transform
 /// points have nothing to do on it).
 void require_points(const io::Geometry& geometry, const std::filesystem::path& path);
-/// Writes atomically; refuses to overwrite `input` unless --in-place.
-void write_output(const ScanCloud& points, std::span<const Face> faces,
-                  const std::filesystem::path& path, const std::filesystem::path& input,
-                  Context& ctx, const io::WriteOptions& options = {});
+/// Writes atomically; refuses to overwrite `input` unless --in-place. Returns what the file
+/// holds (io::write).
+io::WriteSummary write_output(const ScanCloud& points, std::span<const Face> faces,
+                              const std::filesystem::path& path, const std::filesystem::path& input,
+                              Context& ctx, const io::WriteOptions& options = {});
 /// The same for any geometry (B-spline curves and surfaces too).
-void write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
-                  const std::filesystem::path& input, Context& ctx,
-                  const io::WriteOptions& options = {});
+io::WriteSummary write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
+                              const std::filesystem::path& input, Context& ctx,
+                              const io::WriteOptions& options = {});
 
 /// Prints the command's result: JSON on stdout with --json, else `human` unless quiet.
 /// Warnings collected in ctx.diagnostics go to stderr unless quiet.
@@ -102,6 +103,10 @@ struct StepOutput
 };
 void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
                    const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step);
+
+/// A flag's value that the input makes too large (TooLarge, named as the flag) as the usage
+/// error it is: "--steps: 8 would make ...", exit 1.
+CLI::ValidationError usage_error(const TooLarge& error);
 
 /// The CLI flag of a parameter: ParamInfo::flag, or "--" + its key with '-' for '_'.
 std::string flag_of(const ParamInfo& info);

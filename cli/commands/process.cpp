@@ -169,7 +169,16 @@ void add_process(CLI::App& app, Context& ctx)
             pipeline::JobResult job = [&]
             {
                 ProgressBar bar(ctx);
-                return pipeline::run_job(geometry.points, job_params, bar.get());
+                try
+                {
+                    return pipeline::run_job(geometry.points, job_params, bar.get());
+                }
+                catch (const InvalidParameter& e)
+                {
+                    // A value of the pipeline file (named "step.key"): the file is the bad
+                    // input, exit 2, as its values out of limits are.
+                    throw InvalidInput(e.what());
+                }
             }();
             for (auto& s : job.report.steps)
             {

@@ -174,6 +174,14 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
             {
                 return step.run(work, params, ctx);
             }
+            catch (const TooLarge& e)
+            {
+                // The algorithm names the field as Struct.key; the user typed --key or step.key.
+                for (const ParamField& f : checked.fields())
+                    if (f.info.key == e.key())
+                        throw e.named(ctx.name(step.key, f.info));
+                throw;
+            }
             catch (const InvalidParameter& e)
             {
                 throw InvalidParameter(front_names(e.what(), checked.fields(), step, ctx));
@@ -426,8 +434,12 @@ nlohmann::json to_json(const mesh::MeshStats& s)
 
 nlohmann::json to_json(const mesh::CompareResult& r)
 {
-    auto side = [](const mesh::DistanceStats& s) {
-        return nlohmann::json{{"max", s.max}, {"mean", s.mean}, {"samples", s.samples}};
+    auto side = [](const mesh::DistanceStats& s)
+    {
+        return nlohmann::json{{"max", s.max},
+                              {"mean", s.mean},
+                              {"samples", s.samples},
+                              {"unused_vertices", s.unused_vertices}};
     };
     auto color = [](const std::optional<mesh::ColorErrorStats>& c) {
         return c ? nlohmann::json{{"mean", c->mean}, {"p95", c->p95}} : nlohmann::json(nullptr);
