@@ -48,24 +48,7 @@ constexpr bool kSanitized = false;
 // address space limited to `kib` KiB (ulimit -v).
 test::CliRun run_limited(const std::string& args, const test::TempDir& dir, long kib)
 {
-    const auto err_file = dir / "stderr.txt";
-    const std::string command = "ulimit -v " + std::to_string(kib) + " && exec timeout -k 5 120 " +
-                                std::string(COLORSURF_CLI) + " " + args + " 2>'" +
-                                err_file.string() + "' </dev/null";
-    test::CliRun r;
-    const auto start = std::chrono::steady_clock::now();
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe)
-        return r;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0)
-        r.out.append(buf, n);
-    const int status = ::pclose(pipe);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.err = test::read_file(err_file);
-    return r;
+    return test::run_cli(args, dir, 120, "ulimit -v " + std::to_string(kib) + " && exec ");
 }
 
 constexpr long kTwoGiB = 2L << 20; // in KiB

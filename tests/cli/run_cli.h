@@ -25,11 +25,13 @@ struct CliRun
 
 /// Runs `colorsurf ARGS` through the shell (so ARGS may quote and redirect) with stdin from
 /// /dev/null, stderr captured through a file in `dir`, and `timeout_seconds` before it is killed.
-inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_seconds = 120)
+/// `shell_prefix` runs first in the same shell ("ulimit -v 2097152 && exec ").
+inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_seconds = 120,
+                      const std::string& shell_prefix = "")
 {
     const auto err_file = dir / "stderr.txt";
-    const std::string command = "timeout -k 5 " + std::to_string(timeout_seconds) + " " +
-                                std::string(COLORSURF_CLI) + " " + args + " 2>'" +
+    const std::string command = shell_prefix + "timeout -k 5 " + std::to_string(timeout_seconds) +
+                                " " + std::string(COLORSURF_CLI) + " " + args + " 2>'" +
                                 err_file.string() + "' </dev/null";
     CliRun r;
     const auto start = std::chrono::steady_clock::now();

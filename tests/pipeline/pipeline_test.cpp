@@ -170,7 +170,8 @@ TEST(JobFile, AFieldOfOneMethodSelectsItAndContradictionsAreRefused)
     const JobParams desbrun = parse_job_params(R"({"smooth_mesh": {"step": 0.2}})", "p.json");
     EXPECT_EQ(desbrun.params<mesh::MeshSmoothParams>("smooth_mesh").method,
               mesh::SmoothMethod::Desbrun);
-    for (const auto& [text, words] : std::vector<std::pair<std::string, std::string>>{
+    // Named, not bound: the lambda captures them (clang 14 cannot capture bindings).
+    for (const auto& bad_case : std::vector<std::pair<std::string, std::string>>{
              {R"({"outliers": {"method": "statistical", "radius": 0.5}})",
               "outliers.radius applies only when method is radius, and outliers.method says "
               "statistical"},
@@ -182,9 +183,9 @@ TEST(JobFile, AFieldOfOneMethodSelectsItAndContradictionsAreRefused)
              {R"({"smooth": {"window": 7, "degree": 3, "sigma": 2, "filter": "median"}})",
               "smooth.sigma applies only when filter is gaussian"},
          })
-        EXPECT_THAT([&] { (void)parse_job_params(text, "p.json"); },
-                    testing::ThrowsMessage<ParseError>(testing::HasSubstr(words)))
-            << text;
+        EXPECT_THAT([&] { (void)parse_job_params(bad_case.first, "p.json"); },
+                    testing::ThrowsMessage<ParseError>(testing::HasSubstr(bad_case.second)))
+            << bad_case.first;
     // What a report writes reads back: only the fields that apply are written.
     JobParams p;
     p.enabled("outliers") = true;
@@ -253,7 +254,7 @@ TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
     EXPECT_EQ(job.report.steps[4].output_faces, decimated.output_faces); // smoothing keeps faces
     EXPECT_EQ(job.faces.size(), decimated.output_faces);
 
-    for (const auto& [bad, words] : std::vector<std::pair<std::string, std::string>>{
+    for (const auto& bad_case : std::vector<std::pair<std::string, std::string>>{
              {R"({"steps": [{"smooth_mesh": {}}]})", "works on a mesh"},
              {R"({"steps": [{"despike": {}, "mesh": {}}]})", "one key, the step's name"},
              {R"({"steps": [{"despik": {}}]})", "steps[0]: unknown step 'despik'"},
@@ -264,11 +265,11 @@ TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
         EXPECT_THAT(
             [&]
             {
-                const JobParams q = parse_job_params(bad, "p.json");
+                const JobParams q = parse_job_params(bad_case.first, "p.json");
                 (void)run_job(scan::synthesize(sp).cloud, q);
             },
-            testing::ThrowsMessage<Error>(testing::HasSubstr(words)))
-            << bad;
+            testing::ThrowsMessage<Error>(testing::HasSubstr(bad_case.second)))
+            << bad_case.first;
     }
 }
 
