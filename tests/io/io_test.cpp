@@ -5,6 +5,7 @@
 #include "colorsurf/io/io.h"
 #include "support/test_util.h"
 
+#include <array>
 #include <csignal>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -231,38 +232,46 @@ TEST(Read, AFileThatShrinksUnderTheMappingIsAnErrorNotASignal)
         testing::ExitedWithCode(0), "");
 }
 
+// Writes and reads `path` as a host would; true when every signal's disposition is still the
+// host's (a sanitizer has its own SIGBUS handler) and the read was a copy, not a mapping.
+bool library_leaves_signals_alone(const std::filesystem::path& path)
+{
+    const std::array<int, 5> signals{SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGBUS};
+    std::array<struct sigaction, 5> before{};
+    for (std::size_t i = 0; i < signals.size(); ++i)
+        ::sigaction(signals[i], nullptr, &before[i]);
+    {
+        io::AtomicWriter w(path);
+        w.write(std::string(100000, '1') + " 2 3\n");
+        w.commit();
+    }
+    const io::MappedFile file(path);
+    bool ok = file.data().size() > 100000;
+    ok = ok && ::truncate(path.c_str(), 10) == 0;
+    std::size_t ones = 0;
+    for (const char c : file.data())
+        ones += c == '1';
+    ok = ok && ones == 100000; // a copy: what was read stays
+    for (std::size_t i = 0; i < signals.size(); ++i)
+    {
+        struct sigaction now
+        {
+        };
+        ::sigaction(signals[i], nullptr, &now);
+        ok = ok && now.sa_handler == before[i].sa_handler;
+    }
+    return ok;
+}
+
 // The library is a guest (issue 28): reading and writing install no signal handler, so a host
 // (Python, a GUI) keeps its own; without the SIGBUS guard a file is read, not mapped, so one
-// that shrinks cannot kill the host.
+// that shrinks cannot kill the host. In a child, as the test process may have installed them.
 TEST(Read, TheLibraryInstallsNoSignalHandlerOfItsOwn)
 {
     const test::TempDir dir;
     const auto path = dir.path() / "t.asc";
-    EXPECT_EXIT(
-        {
-            {
-                io::AtomicWriter w(path);
-                w.write(std::string(100000, '1') + " 2 3\n");
-                w.commit();
-            }
-            const io::MappedFile file(path);
-            bool ok = file.data().size() > 100000;
-            ok = ok && ::truncate(path.c_str(), 10) == 0;
-            std::size_t ones = 0;
-            for (const char c : file.data())
-                ones += c == '1';
-            ok = ok && ones == 100000; // a copy: what was read stays
-            for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGBUS})
-            {
-                struct sigaction now
-                {
-                };
-                ::sigaction(sig, nullptr, &now);
-                ok = ok && now.sa_handler == SIG_DFL;
-            }
-            std::exit(ok ? 0 : 1);
-        },
-        testing::ExitedWithCode(0), "");
+    EXPECT_EXIT(std::exit(library_leaves_signals_alone(path) ? 0 : 1), testing::ExitedWithCode(0),
+                "");
 }
 
 TEST(Read, AUtf8ByteOrderMarkIsSkippedByEveryTextFormat)
