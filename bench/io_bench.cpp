@@ -75,5 +75,3 @@ BENCHMARK(BM_WritePlyBinary)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMil
 
 } // namespace
 } // namespace colorsurf::bench
-
-
