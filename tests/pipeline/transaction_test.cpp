@@ -3,6 +3,7 @@
 // for bit, whether the step fails, is cancelled, or its progress callback throws. Every
 // registered step is cancelled at its first, a middle and its last progress report, and made
 // to throw from the callback there; the state's hash must be the input's.
+#include "colorsurf/core/channels.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/pipeline.h"
@@ -50,13 +51,16 @@ private:
     std::uint64_t h_ = 14695981039346656037ull;
 };
 
+// Every per-vertex channel of a cloud or a mesh: the containers' own list of them.
+template <class C>
+void add_channels(Hash& h, const C& c)
+{
+    visit_channels([&](const ChannelInfo&, const auto& values) { h.add(values); }, c);
+}
+
 void add_mesh(Hash& h, const TriMesh& m)
 {
-    h.add(m.positions);
-    h.add(m.colors);
-    h.add(m.normals);
-    h.add(m.intensity);
-    h.add(m.flags);
+    add_channels(h, m);
     h.add(m.faces);
 }
 
@@ -64,12 +68,7 @@ std::uint64_t hash_of(const pipeline::JobState& s)
 {
     Hash h;
     const ScanCloud& c = s.cloud;
-    h.add(c.positions);
-    h.add(c.colors);
-    h.add(c.normals);
-    h.add(c.intensity);
-    h.add(c.sample_index);
-    h.add(c.line_break);
+    add_channels(h, c);
     h.add(c.line_offsets);
     h.add_bytes(static_cast<std::uint64_t>(c.mode));
     h.add(std::span<const double>(c.origin.data(), 3));

@@ -260,13 +260,9 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         const auto c = std::find_if(p.steps.begin(), p.steps.end(),
                                     [&](const StepConfig& s) { return s.step->key == key; });
         if (c == p.steps.end())
-        {
-            std::string list;
-            for (const StepConfig& s : p.steps)
-                list += (list.empty() ? "" : ", ") + std::string(s.step->key);
-            throw ParseError(
-                source, 0, "pipeline: unknown step " + excerpt(key, 40) + " (steps: " + list + ")");
-        }
+            throw ParseError(source, 0,
+                             "pipeline: unknown step " + excerpt(key, 40) +
+                                 " (steps: " + step_list() + ")");
         if (v.is_boolean())
             c->enabled = v.get<bool>();
         else if (v.is_object())
