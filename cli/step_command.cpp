@@ -140,7 +140,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                 if (g.faces.empty())
                     throw InvalidInput(o->in + ": " + std::string(step.key) +
                                        " works on a mesh, and this file has no faces");
-                state.mesh = to_tri_mesh(g.points, g.faces);
+                state.faces = std::move(g.faces);
             }
             else if (!g.faces.empty())
                 ctx.diagnostics.warn(o->in + ": " + std::to_string(g.faces.size()) + " faces " +
@@ -175,7 +175,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             for (const auto& w : r.warnings)
                 ctx.diagnostics.warn(o->in + ": " + w);
             nlohmann::json j =
-                counts(r.input_points, r.output_points, g.faces.size(), r.output_faces, r.ms);
+                counts(r.input_points, r.output_points, r.input_faces, r.output_faces, r.ms);
             j["params"] = r.params;
             j.update(r.extra);
             std::string text =
@@ -193,7 +193,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             else
             {
                 const std::span<const Face> faces =
-                    state.mesh ? std::span<const Face>(state.mesh->faces) : std::span<const Face>();
+                    state.faces ? std::span<const Face>(*state.faces) : std::span<const Face>();
                 write_output(state.cloud, faces, o->out, o->in, ctx);
             }
             if (hooks.report)

@@ -81,12 +81,12 @@ void add_decimate(CLI::App& app, Context& ctx)
     {
         if (ratios->empty())
         {
-            write_output(state.cloud, state.mesh->faces, out, in, ctx);
+            write_output(state.cloud, *state.faces, out, in, ctx);
             return;
         }
         if (!ctx.in_place)
             io::check_not_same_file(in, out);
-        const TriMesh& original = *before.mesh;
+        const TriMesh original = to_tri_mesh(before.cloud, *before.faces);
         const std::filesystem::path out_path(out);
         const io::Format format = io::format_of(out_path);
         const bool gltf = format == io::Format::Glb || format == io::Format::Gltf;
@@ -113,32 +113,34 @@ void add_decimate(CLI::App& app, Context& ctx)
                 p.ratio = 0.0;
                 p.faces = static_cast<std::uint32_t>(
                     std::ceil((*ratios)[k] * double(original.face_count())));
+                p.viewpoint = pipeline::scan_viewpoint(state);
                 const ProgressBar bar(ctx);
+                TriMesh m = pipeline::lend_mesh(state);
                 pipeline::DecimateReport d =
-                    pipeline::decimate_against(*state.mesh, original, p, bar.get(), step.quality);
-                state.cloud = to_scan_cloud(*state.mesh);
+                    pipeline::decimate_against(m, original, p, bar.get(), step.quality);
+                pipeline::return_mesh(state, std::move(m), d.result.kept);
                 for (const auto& w : d.warnings)
                     ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
                 if (d.compare)
                     level = pipeline::to_json(*d.compare);
             }
-            const TriMesh& m = *state.mesh;
+            const std::vector<Face>& faces = *state.faces;
             const auto path = level_path(out_path, k + 1);
-            write_output(state.cloud, m.faces, path, in, ctx);
+            write_output(state.cloud, faces, path, in, ctx);
             level["file"] = path.string();
             level["ratio"] = (*ratios)[k];
-            level["output_points"] = m.vertex_count();
-            level["output_faces"] = m.face_count();
+            level["output_points"] = state.cloud.size();
+            level["output_faces"] = faces.size();
             text += fmt::format(
                 "decimate: level {}: {} -> {} faces{} -> {}\n", k + 1, original.face_count(),
-                m.face_count(),
+                faces.size(),
                 level.contains("hausdorff")
                     ? fmt::format(", Hausdorff {:.6g}", level["hausdorff"].get<double>())
                     : std::string(),
                 path.string());
             lod.push_back(std::move(level));
             if (gltf)
-                levels.emplace_back(state.cloud, m.faces);
+                levels.emplace_back(state.cloud, faces);
         }
         if (gltf)
         {

@@ -59,9 +59,9 @@ void add_mesh(CLI::App& app, Context& ctx)
                            stats.value("degenerate_skipped", 0)) +
                text.substr(time);
         j["triangulation"] = std::move(stats);
-        if (o->check && state.mesh)
+        if (o->check && state.faces)
         {
-            const mesh::MeshStats st = mesh::mesh_stats(*state.mesh);
+            const mesh::MeshStats st = mesh::mesh_stats(to_tri_mesh(state.cloud, *state.faces));
             j["mesh"] = pipeline::to_json(st);
             text += fmt::format("  {} boundary loops, {} components, {} non-manifold vertices, "
                                 "{} non-manifold edges\n",

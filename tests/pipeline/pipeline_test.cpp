@@ -515,8 +515,7 @@ TEST(RunStep, DecimatedVerticesKeepTheirScanChannels)
     (void)pipeline::run_step(decimate, state, decimate.defaults());
     const ScanCloud& after = state.cloud;
     ASSERT_LT(after.size(), before.size());
-    ASSERT_EQ(after.size(), state.mesh->vertex_count());
-    EXPECT_EQ(after.positions, state.mesh->positions);
+    ASSERT_TRUE(state.has_mesh());
     EXPECT_GT(after.line_count(), sp.lines / 2);
     ASSERT_EQ(after.sample_index.size(), after.size());
     ASSERT_EQ(after.line_break.size(), after.size());
@@ -524,7 +523,7 @@ TEST(RunStep, DecimatedVerticesKeepTheirScanChannels)
     // index it had, and two points of one line now were of one line before.
     pipeline::JobState redo{before, {}, {}};
     (void)pipeline::run_step(mesh, redo, mesh.defaults());
-    TriMesh m = *redo.mesh;
+    TriMesh m = to_tri_mesh(redo.cloud, *redo.faces);
     const mesh::DecimateResult r =
         mesh::decimate(m, decimate.defaults().as<pipeline::DecimateStepParams>().decimate);
     ASSERT_EQ(r.kept.size(), after.size());

@@ -72,9 +72,9 @@ std::uint64_t hash_of(const pipeline::JobState& s)
     h.add(c.line_offsets);
     h.add_bytes(static_cast<std::uint64_t>(c.mode));
     h.add(std::span<const double>(c.origin.data(), 3));
-    h.add_bytes(s.mesh.has_value());
-    if (s.mesh)
-        add_mesh(h, *s.mesh);
+    h.add_bytes(s.faces.has_value());
+    if (s.faces)
+        h.add(*s.faces);
     h.add_bytes(s.fitted.has_value());
     if (s.fitted)
     {

@@ -204,7 +204,7 @@ const ChannelInfo* find_bad_channel(const C& c)
     return bad;
 }
 
-/// Sizes `out`'s channels to n vertices: those present in `like`, the others cleared.
+/// Sizes `out`'s channels to n new values: those present in `like`, the others cleared.
 template <class C>
 void resize_channels(C& out, const C& like, std::size_t n)
 {
@@ -214,7 +214,7 @@ void resize_channels(C& out, const C& like, std::size_t n)
             if (l.empty())
                 o.clear();
             else
-                o.resize(n);
+                o = std::decay_t<decltype(o)>(n); // new storage: nothing to move
         },
         out, like);
 }
@@ -372,6 +372,29 @@ void copy_shared_channels(Out& out, const In& in)
                 in);
             if (!found)
                 o.clear();
+        },
+        out);
+}
+
+/// copy_shared_channels(), moving: in's shared channels are left empty, the others untouched.
+template <class Out, class In>
+void move_shared_channels(Out& out, In& in)
+{
+    visit_channels(
+        [&](const ChannelInfo& o_info, auto& o)
+        {
+            visit_channels(
+                [&](const ChannelInfo& i_info, auto& i)
+                {
+                    if constexpr (std::is_same_v<std::decay_t<decltype(o)>,
+                                                 std::decay_t<decltype(i)>>)
+                        if (o_info.id == i_info.id)
+                        {
+                            o = std::move(i);
+                            i.clear();
+                        }
+                },
+                in);
         },
         out);
 }

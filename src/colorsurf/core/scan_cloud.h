@@ -16,6 +16,14 @@
 namespace colorsurf
 {
 
+/// The bits of the per-point flags (ScanCloud::flags, TriMesh::flags).
+namespace vertex_flag
+{
+/// On a color boundary of the scan it came from (SPEC §5): the mesh step sets it, decimation
+/// avoids moving it off the boundary.
+inline constexpr std::uint8_t color_boundary = 1;
+} // namespace vertex_flag
+
 /// How the scan was acquired (SPEC §0, thesis 2.1).
 enum class ScanMode
 {
@@ -110,6 +118,9 @@ struct ScanCloud
                                              ///< Found on the raw scan (scan::mark_line_breaks),
                                              ///< then carried: removing a point moves its break to
                                              ///< the next point kept on its line
+    std::vector<std::uint8_t> flags;         ///< optional bits per point (vertex_flag): what a step
+                                     ///< marked for a later one (the mesh step's color-boundary
+                                     ///< points, for decimation)
     std::vector<std::uint32_t> line_offsets{0}; ///< line_count() + 1 entries, first 0, last size()
     ScanMode mode = ScanMode::Unknown;
     Vec3d origin = Vec3d::Zero(); ///< global shift: world position = origin + positions[i]
@@ -148,6 +159,7 @@ void visit_channels(F&& f, C& c, More&... more)
     f(channel::intensity, c.intensity, more.intensity...);
     f(channel::sample_index, c.sample_index, more.sample_index...);
     f(channel::line_break, c.line_break, more.line_break...);
+    f(channel::flags, c.flags, more.flags...);
 }
 
 /// Checks the invariants documented on ScanCloud.

@@ -16,14 +16,6 @@ namespace colorsurf
 
 using Face = std::array<std::uint32_t, 3>; ///< counter-clockwise seen from outside
 
-/// The bits of TriMesh::flags.
-namespace vertex_flag
-{
-/// On a color boundary of the scan it came from (SPEC §5): the mesh step sets it, decimation
-/// avoids moving it off the boundary.
-inline constexpr std::uint8_t color_boundary = 1;
-} // namespace vertex_flag
-
 /// An indexed triangle mesh. Vertex channels are empty or hold one value per vertex;
 /// world position = origin + positions[i] (see ScanCloud::origin).
 struct TriMesh
@@ -65,8 +57,8 @@ void visit_channels(F&& f, C& c, More&... more)
 void validate(const TriMesh& mesh);
 
 /// A mesh over the points of a cloud: vertex i is point i with every channel a mesh holds
-/// (color, normal, intensity) and the cloud's origin; lines and sample indices stay with the
-/// cloud.
+/// (color, normal, intensity, flags) and the cloud's origin; lines and sample indices stay with
+/// the cloud.
 [[nodiscard]] TriMesh to_tri_mesh(const ScanCloud& points, std::vector<Face> faces);
 
 /// The vertices of a mesh as a cloud of one line, with every channel a cloud holds (for

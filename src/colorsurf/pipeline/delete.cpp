@@ -97,7 +97,7 @@ StepOutcome delete_points(JobState& state, const DeleteParams& params, const Pro
     const std::size_t input_points = cloud.size();
     state.cloud = select_points(cloud, params.keep_inside ? inside(selection) : outside(selection));
     outcome.extra = {{"selected", selected}, {"removed", input_points - state.cloud.size()}};
-    state.mesh.reset(); // its vertices were the points before
+    state.faces.reset(); // their vertices were the points before
     return outcome;
 }
 

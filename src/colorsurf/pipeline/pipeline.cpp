@@ -141,6 +141,28 @@ std::size_t first_non_finite(std::span<const Vec3f> positions)
     return std::size_t(-1);
 }
 
+// A step's result is one sound geometry: every channel one value per point, lines that cover
+// the points, faces within them (a mesh step that did not give back what lend_mesh lent fails
+// here). A broken one is the step's bug, named as such.
+void check_geometry(const Step& step, const JobState& state)
+{
+    try
+    {
+        validate(state.cloud);
+        if (state.faces)
+            for (const Face& f : *state.faces)
+                for (const std::uint32_t v : f)
+                    if (v >= state.cloud.size())
+                        throw InvalidInput("a face refers to vertex " + std::to_string(v) + " of " +
+                                           std::to_string(state.cloud.size()));
+    }
+    catch (const InvalidInput& e)
+    {
+        throw Error("internal error: step \"" + std::string(step.key) +
+                    "\" left an inconsistent geometry: " + e.what());
+    }
+}
+
 } // namespace
 
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
@@ -152,7 +174,7 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
             check_limits(f.info, **number, ctx.name(step.key, f.info));
         else if (const auto* count = std::get_if<std::uint32_t*>(&f.ref))
             check_limits(f.info, double(**count), ctx.name(step.key, f.info));
-    if (step.needs_mesh && !state.mesh)
+    if (step.needs_mesh && !state.has_mesh())
         throw InvalidInput(std::string(step.title) + " works on a mesh, and there is none yet "
                                                      "(run the mesh step before it, or give a "
                                                      "mesh file)");
@@ -161,7 +183,7 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     StepReport r;
     r.name = std::string(step.title);
     r.input_points = state.cloud.size();
-    r.input_faces = state.mesh ? state.mesh->face_count() : 0;
+    r.input_faces = state.face_count();
     const std::size_t input_lines = state.cloud.line_count();
     // A transaction: the step works on a copy, which replaces the state only once the step
     // has finished and its result is sound. An error, a cancel or an exception from the progress
@@ -192,12 +214,13 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                            std::to_string(bad) +
                            " to a non-finite place: its parameters overflow on this data (" +
                            params_to_json(params).dump() + ")");
+    check_geometry(step, work);
     if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
-        work.mesh.reset(); // the points changed under it
+        work.faces.reset(); // the points changed under them
     state = std::move(work);
     r.ms = ms;
     r.output_points = state.cloud.size();
-    r.output_faces = state.mesh ? state.mesh->face_count() : 0;
+    r.output_faces = state.face_count();
     if (!outcome.name.empty())
         r.name = std::move(outcome.name);
     r.params = std::move(outcome.params);
@@ -297,8 +320,8 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     }
     report(progress, "done", stages, stages);
     job.cloud = std::move(state.cloud);
-    if (state.mesh)
-        job.faces = std::move(state.mesh->faces);
+    if (state.faces)
+        job.faces = std::move(*state.faces);
     job.fitted = std::move(state.fitted);
     return job;
 }

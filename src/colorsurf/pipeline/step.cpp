@@ -33,6 +33,70 @@ nlohmann::json params_to_json(StepParams params)
     return j;
 }
 
+TriMesh lend_mesh(JobState& state)
+{
+    if (!state.faces)
+        throw InvalidInput("lend_mesh: the job has no mesh");
+    TriMesh mesh;
+    move_shared_channels(mesh, state.cloud);
+    mesh.origin = state.cloud.origin;
+    mesh.faces = std::move(*state.faces);
+    state.faces->clear();
+    return mesh;
+}
+
+namespace
+{
+
+// Whether the vertices are points of the lent cloud (`points` of them), each once, in the
+// order they had.
+bool kept_in_order(std::span<const std::uint32_t> birth, std::size_t points)
+{
+    for (std::size_t v = 0; v < birth.size(); ++v)
+        if (birth[v] >= points || (v > 0 && birth[v] <= birth[v - 1]))
+            return false;
+    return true;
+}
+
+} // namespace
+
+void return_mesh(JobState& state, TriMesh&& mesh, std::span<const std::uint32_t> birth)
+{
+    ScanCloud& cloud = state.cloud;
+    const std::size_t lent = cloud.line_offsets.back(); // the points lend_mesh took
+    if (birth.empty() && mesh.vertex_count() != lent)
+        throw InvalidInput("return_mesh: " + std::to_string(mesh.vertex_count()) +
+                           " vertices for the " + std::to_string(lent) +
+                           " points lent, and no birth indices");
+    if (!birth.empty() && birth.size() != mesh.vertex_count())
+        throw InvalidInput("return_mesh: " + std::to_string(birth.size()) + " birth indices for " +
+                           std::to_string(mesh.vertex_count()) + " vertices");
+    if (!birth.empty())
+    {
+        ScanCloud lines;
+        lines.mode = cloud.mode;
+        lines.origin = cloud.origin;
+        if (kept_in_order(birth, lent))
+        {
+            // select_points carries the lines and their breaks; the positions are placeholders,
+            // replaced by the mesh's below.
+            cloud.positions.assign(lent, Vec3f::Zero());
+            Keep keep(lent, 0);
+            for (const std::uint32_t b : birth)
+                keep[b] = 1;
+            lines = select_points(cloud, keep);
+        }
+        cloud = std::move(lines); // else one line: new vertices are on no scan line
+    }
+    move_shared_channels(cloud, mesh);
+    if (cloud.line_offsets.back() != cloud.size())
+    {
+        cloud.line_offsets = {0};
+        cloud.end_line();
+    }
+    state.faces = std::move(mesh.faces);
+}
+
 std::string pipeline_name(std::string_view step, const ParamInfo& info)
 {
     return std::string(step) + "." + std::string(info.key);

@@ -15,6 +15,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <typeinfo>
@@ -23,9 +24,6 @@
 namespace colorsurf::pipeline
 {
 
-/// What a job has made so far: the points, and the mesh over them once a mesh step ran. The
-/// mesh's vertices are the cloud's points, channel for channel (a step that changes the mesh's
-/// vertex channels updates the cloud's too; a step that changes the points drops the mesh).
 /// What the fit step made: B-spline curves and surfaces, and the same evaluated (curves at
 /// their points' parameters, surfaces on their grid as triangles, with the scan's colors) for
 /// the formats that hold no B-splines.
@@ -36,12 +34,38 @@ struct Fitted
     TriMesh sampled;
 };
 
+/// What a job has made so far: one geometry. The points with every channel (colors, normals,
+/// scan lines, sample indices, line breaks, vertex flags), and once a mesh step ran the faces
+/// over them: the points are the mesh's vertices, so there is nothing to keep in step. A step
+/// that changes the points (not a mesh step) drops the faces (run_step).
 struct JobState
 {
     ScanCloud cloud;
-    std::optional<TriMesh> mesh;
+    std::optional<std::vector<Face>> faces;
     std::optional<Fitted> fitted;
+
+    bool has_mesh() const { return faces.has_value(); }
+    std::size_t face_count() const { return faces ? faces->size() : 0; }
 };
+
+/// The job's mesh for a mesh algorithm, moved (not copied) out of the state: the vertex
+/// channels a TriMesh holds and the faces. Until return_mesh() the state keeps only what a
+/// mesh does not hold (scan lines, sample indices, line breaks), and run_step refuses a step
+/// that does not give the mesh back.
+/// \throws InvalidInput if the state has no mesh.
+[[nodiscard]] TriMesh lend_mesh(JobState& state);
+
+/// The vertex each mesh vertex was before a step, for return_mesh(): kNewVertex for a vertex the
+/// step made.
+inline constexpr std::uint32_t kNewVertex = 0xFFFFFFFFu;
+
+/// Gives back what lend_mesh() lent, as the mesh algorithm left it. `birth` is the state's
+/// point each vertex was (decimation's kept vertices), empty when the vertices are the same
+/// points as lent (moved, recolored, flipped). Kept points, in their order, keep their scan
+/// lines, sample indices and line breaks (a removed point's break moves to the next kept point
+/// of its line); when a vertex is new or the order changed, the points become one line
+/// without scan channels, as vertices on no scan line. The scan mode and origin stay.
+void return_mesh(JobState& state, TriMesh&& mesh, std::span<const std::uint32_t> birth = {});
 
 /// The parameters of one step without their type: owned, copied deeply, and seen field by field.
 class StepParams
@@ -161,11 +185,11 @@ struct Step
     std::string_view details;  ///< how the parameters combine: the CLI command's --help footer
     bool on_by_default = true; ///< runs in the job unless the pipeline file switches it off
     bool needs_lines = true;   ///< works along scan lines (refuses an unorganized cloud)
-    bool needs_mesh = false;   ///< works on JobState::mesh (refuses a job without one)
-    bool makes_mesh = false;   ///< sets JobState::mesh; any other step that is not a mesh step
-                               ///< changes the points, and the mesh is dropped after it
+    bool needs_mesh = false;   ///< works on the job's mesh (refuses a job without one)
+    bool makes_mesh = false;   ///< sets JobState::faces; any other step that is not a mesh step
+                               ///< changes the points, and the faces are dropped after it
     bool keeps_points = false; ///< adds to the job (JobState::fitted) and leaves the points
-                               ///< and the mesh as they are
+                               ///< and the faces as they are
     std::function<StepParams()> defaults;
     /// The parameters the step takes in a job (`process`) where the pipeline file leaves them,
     /// when they differ from the command's `defaults` (decimate: a lighter default target).

@@ -18,33 +18,6 @@ std::string param_names(const StepContext& ctx, std::string_view step, StepParam
     return out;
 }
 
-void cloud_from_kept(JobState& state, std::span<const std::uint32_t> kept)
-{
-    const TriMesh& m = *state.mesh;
-    if (kept.size() != m.vertex_count() || state.cloud.size() < kept.size())
-        return cloud_from_mesh(state);
-    Keep keep(state.cloud.size(), 0);
-    for (const std::uint32_t v : kept)
-    {
-        if (v >= state.cloud.size())
-            return cloud_from_mesh(state);
-        keep[v] = 1;
-    }
-    ScanCloud cloud = select_points(state.cloud, keep);
-    cloud.positions = m.positions;
-    cloud.colors = m.colors;
-    cloud.normals = m.normals;
-    cloud.intensity = m.intensity;
-    state.cloud = std::move(cloud);
-}
-
-void cloud_from_mesh(JobState& state)
-{
-    const ScanMode mode = state.cloud.mode;
-    state.cloud = to_scan_cloud(*state.mesh);
-    state.cloud.mode = mode;
-}
-
 std::string removal_warning(std::string_view step, std::size_t input_points,
                             std::size_t output_points, std::string_view check)
 {

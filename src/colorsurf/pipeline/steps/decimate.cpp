@@ -42,24 +42,25 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
     return d;
 }
 
-std::optional<Vec3d> scan_viewpoint(const ScanCloud& cloud, const TriMesh& mesh)
+std::optional<Vec3d> scan_viewpoint(const JobState& state)
 {
+    const ScanCloud& cloud = state.cloud;
     const std::optional<Vec3d> sensor = sensor_position(cloud);
-    if (!sensor || mesh.face_count() == 0)
+    if (!sensor || state.face_count() == 0)
         return std::nullopt;
-    const Vec3d eye = *sensor; // local coordinates, as the mesh's positions
+    const Vec3d eye = *sensor; // local coordinates, as the positions
     double front = 0.0, all = 0.0;
-    for (const Face& f : mesh.faces)
+    for (const Face& f : *state.faces)
     {
-        const Vec3d a = mesh.positions[f[0]].cast<double>();
-        const Vec3d n = (mesh.positions[f[1]].cast<double>() - a)
-                            .cross(mesh.positions[f[2]].cast<double>() - a);
+        const Vec3d a = cloud.positions[f[0]].cast<double>();
+        const Vec3d n = (cloud.positions[f[1]].cast<double>() - a)
+                            .cross(cloud.positions[f[2]].cast<double>() - a);
         all += n.norm();
         front += n.dot(eye - a) > 0.0 ? n.norm() : 0.0;
     }
     if (!(front >= kSeenShare * all))
         return std::nullopt;
-    return eye + mesh.origin;
+    return eye + cloud.origin;
 }
 
 Step decimate_step()
@@ -91,12 +92,13 @@ Step decimate_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
-            const TriMesh input = *state.mesh;
             const DecimateStepParams& step = params.as<DecimateStepParams>();
             mesh::DecimateParams p = step.decimate;
-            p.viewpoint = scan_viewpoint(state.cloud, input);
-            DecimateReport d = decimate_against(*state.mesh, input, p, ctx.progress, step.quality);
-            cloud_from_kept(state, d.result.kept);
+            p.viewpoint = scan_viewpoint(state);
+            TriMesh m = lend_mesh(state);
+            const TriMesh input = step.quality ? m : TriMesh{};
+            DecimateReport d = decimate_against(m, input, p, ctx.progress, step.quality);
+            return_mesh(state, std::move(m), d.result.kept);
             const mesh::DecimateStats& s = d.result.stats;
             StepOutcome out;
             out.params =

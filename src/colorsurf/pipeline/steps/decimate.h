@@ -4,6 +4,9 @@
 
 #include "colorsurf/core/params.h"
 #include "colorsurf/mesh/decimate.h"
+#include "colorsurf/pipeline/step.h"
+
+#include <optional>
 
 namespace colorsurf::pipeline
 {
@@ -25,5 +28,11 @@ void visit_params(DecimateStepParams& p, V&& v)
                   .help = "Also measure the result against the input (Hausdorff, mean "
                           "distance, color error; costs about as much as the decimation)"});
 }
+
+/// A mesh is seen from its scan's sensor when at least this share of its area faces it.
+inline constexpr double kSeenShare = 0.9;
+/// The sensor a job's mesh was seen from, in world coordinates (DecimateParams::viewpoint):
+/// the points' sensor_position() when kSeenShare of the mesh's area faces it; none otherwise.
+std::optional<Vec3d> scan_viewpoint(const JobState& state);
 
 } // namespace colorsurf::pipeline

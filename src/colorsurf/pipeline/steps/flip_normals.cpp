@@ -41,15 +41,11 @@ Step flip_normals_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext&)
         {
-            TriMesh& m = *state.mesh;
-            for (Face& f : m.faces)
+            for (Face& f : *state.faces)
                 std::swap(f[1], f[2]);
             if (params.as<FlipNormalsParams>().normals)
-            {
-                for (Vec3f& n : m.normals)
+                for (Vec3f& n : state.cloud.normals)
                     n = -n;
-                state.cloud.normals = m.normals;
-            }
             StepOutcome out;
             out.params = params_to_json(params);
             return out;

@@ -37,17 +37,18 @@ Step mesh_step()
                                                                mesh::NormalWeighting::Area,
                                                                mesh::NormalWeighting::Unweighted};
                 mesh::compute_normals(t.mesh, weighting[static_cast<int>(p.normals)]);
-                state.cloud.normals = t.mesh.normals;
+                state.cloud.normals = std::move(t.mesh.normals);
             }
             // The scan's color-boundary points (SPEC §5, the thesis' rule along the lines)
-            // stay marked on the mesh, for decimation.
+            // stay marked on the points, for decimation.
             const Mask boundary = scan::color_boundaries(state.cloud);
+            state.cloud.flags.clear();
             if (std::find(boundary.begin(), boundary.end(), 1) != boundary.end())
             {
-                t.mesh.flags.assign(t.mesh.vertex_count(), 0);
+                state.cloud.flags.assign(state.cloud.size(), 0);
                 for (std::size_t i = 0; i < boundary.size(); ++i)
                     if (boundary[i])
-                        t.mesh.flags[i] |= vertex_flag::color_boundary;
+                        state.cloud.flags[i] |= vertex_flag::color_boundary;
             }
             StepOutcome out;
             out.params = params_to_json(params);
@@ -68,7 +69,7 @@ Step mesh_step()
                     "the mesh step made no triangle: the lines are too far apart for the edge "
                     "limit, or too short; check " +
                     param_names(ctx, "mesh", params, {"max_edge"}));
-            state.mesh = std::move(t.mesh);
+            state.faces = std::move(t.mesh.faces);
             return out;
         },
     };

@@ -27,13 +27,10 @@ Step smooth_mesh_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
-            TriMesh& m = *state.mesh;
+            TriMesh m = lend_mesh(state);
             const mesh::MeshSmoothResult r =
                 mesh::smooth_mesh(m, params.as<mesh::MeshSmoothParams>(), ctx.progress);
-            // The job writes the cloud with the mesh's faces: the same vertices, moved.
-            state.cloud.positions = m.positions;
-            if (m.has_normals())
-                state.cloud.normals = m.normals;
+            return_mesh(state, std::move(m));
             const mesh::MeshSmoothStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));

@@ -26,10 +26,15 @@ Step subdivide_step()
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
-            TriMesh& m = *state.mesh;
+            TriMesh m = lend_mesh(state);
+            const std::size_t old_vertices = m.vertex_count();
             const mesh::SubdivideResult r =
                 mesh::subdivide(m, params.as<mesh::SubdivideParams>(), ctx.progress);
-            cloud_from_mesh(state);
+            // The old vertices come first; the new ones are on no scan line.
+            std::vector<std::uint32_t> birth(m.vertex_count(), kNewVertex);
+            for (std::size_t v = 0; v < old_vertices && v < birth.size(); ++v)
+                birth[v] = static_cast<std::uint32_t>(v);
+            return_mesh(state, std::move(m), birth);
             const mesh::SubdivideStats& s = r.stats;
             StepOutcome out;
             out.params = params_to_json(StepParams(r.params));
