@@ -65,12 +65,13 @@ add_subdirectory(src/colorsurf/io)
 add_subdirectory(src/colorsurf/fit)
 add_subdirectory(src/colorsurf/scan)
 add_subdirectory(src/colorsurf/mesh)
+add_subdirectory(src/colorsurf/synth)
 add_subdirectory(src/colorsurf/pipeline)
 
 add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
 target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::fit colorsurf::scan
-                      colorsurf::mesh colorsurf::pipeline)
+                      colorsurf::mesh colorsurf::synth colorsurf::pipeline)
 
 if(COLORSURF_BUILD_CLI)
   add_subdirectory(cli)

@@ -5,7 +5,7 @@
 
 #include "colorsurf/io/file.h"
 #include "colorsurf/io/io.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -23,12 +23,12 @@ inline const ScanCloud& scan_of(std::uint32_t points)
     if (it == cache.end())
     {
         const std::uint32_t per_line = 1000;
-        scan::SynthParams p{.object = scan::SynthObject::Sphere,
-                            .mode = ScanMode::Rotating,
-                            .lines = points / per_line,
-                            .points_per_line = per_line,
-                            .noise = 0.01};
-        it = cache.emplace(points, scan::synthesize(p).cloud).first;
+        synth::SynthParams p{.object = synth::SynthObject::Sphere,
+                             .mode = ScanMode::Rotating,
+                             .lines = points / per_line,
+                             .points_per_line = per_line,
+                             .noise = 0.01};
+        it = cache.emplace(points, synth::synthesize(p).cloud).first;
     }
     return it->second;
 }

@@ -24,12 +24,12 @@ const ScanCloud& spiky_scan(std::uint32_t points)
     {
         const std::uint32_t per_line = 1000;
         it = cache
-                 .emplace(points, scan::synthesize({.object = scan::SynthObject::Vase,
-                                                    .mode = ScanMode::Rotating,
-                                                    .lines = points / per_line,
-                                                    .points_per_line = per_line,
-                                                    .noise = 0.02,
-                                                    .spike_rate = 0.005})
+                 .emplace(points, synth::synthesize({.object = synth::SynthObject::Vase,
+                                                     .mode = ScanMode::Rotating,
+                                                     .lines = points / per_line,
+                                                     .points_per_line = per_line,
+                                                     .noise = 0.02,
+                                                     .spike_rate = 0.005})
                                       .cloud)
                  .first;
     }

@@ -15,8 +15,9 @@ declare -A allowed=(
   [fit]="core"
   [scan]="core fit"
   [mesh]="core"
+  [synth]="core"
   [render]="core"
-  [pipeline]="core scan fit mesh"
+  [pipeline]="core scan fit mesh synth"
   [cli]="core pipeline io render"
   [viewer]="core pipeline io render"
 )

@@ -40,8 +40,8 @@ add_executable(colorsurf_tests
   io/gltf_test.cpp
   io/iges_test.cpp
   io/dxf_test.cpp
-  scan/synth_test.cpp
-  scan/depth_frame_test.cpp
+  synth/synth_test.cpp
+  synth/depth_frame_test.cpp
   scan/color_boundary_test.cpp
   scan/simplify_test.cpp
   scan/select_test.cpp

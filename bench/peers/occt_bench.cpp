@@ -19,7 +19,7 @@
 #include "colorsurf/fit/evaluate.h"
 #include "colorsurf/fit/fit_curve.h"
 #include "colorsurf/fit/fit_surface.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <AppDef_BSplineCompute.hxx>
 #include <AppDef_MultiLine.hxx>
@@ -68,11 +68,11 @@ const std::vector<Vec3d>& scan_line()
 {
     static const std::vector<Vec3d> line = []
     {
-        const ScanCloud cloud = scan::synthesize({.object = scan::SynthObject::Vase,
-                                                  .mode = ScanMode::Translating,
-                                                  .lines = 9,
-                                                  .points_per_line = 2600,
-                                                  .noise = kNoise})
+        const ScanCloud cloud = synth::synthesize({.object = synth::SynthObject::Vase,
+                                                   .mode = ScanMode::Translating,
+                                                   .lines = 9,
+                                                   .points_per_line = 2600,
+                                                   .noise = kNoise})
                                     .cloud;
         const auto [begin, end] = cloud.line_range(4);
         if (end - begin < kLinePoints)
@@ -94,11 +94,11 @@ const fit::SurfaceGrid& scan_grid(std::size_t n)
     auto it = cache.find(n);
     if (it == cache.end())
     {
-        const ScanCloud cloud = scan::synthesize({.object = scan::SynthObject::Vase,
-                                                  .mode = ScanMode::Translating,
-                                                  .lines = std::uint32_t(n),
-                                                  .points_per_line = 500,
-                                                  .noise = kNoise})
+        const ScanCloud cloud = synth::synthesize({.object = synth::SynthObject::Vase,
+                                                   .mode = ScanMode::Translating,
+                                                   .lines = std::uint32_t(n),
+                                                   .points_per_line = 500,
+                                                   .noise = kNoise})
                                     .cloud;
         fit::SurfaceGrid grid = fit::resample_lines(cloud, n, false).grid;
         if (grid.rows != n || grid.cols != n)

@@ -6,7 +6,7 @@
 #include "colorsurf/mesh/decimate.h"
 #include "colorsurf/mesh/subdivide.h"
 #include "colorsurf/mesh/triangulate.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
@@ -79,9 +79,9 @@ TEST(Subdivide, CurvedPointsLieOnTheSphereFarCloserThanMidpoints)
 // than 5 % more area than midpoint subdivision, no more than 1.5 x its folds.
 TEST(Subdivide, CurvedInventsNoSurfaceWhereNormalsAreNoisy)
 {
-    const scan::SynthParams sp{
-        .object = scan::SynthObject::Vase, .mode = ScanMode::Rotating, .noise = 0.3};
-    TriMesh decimated = mesh::triangulate_scan(scan::synthesize(sp).cloud).mesh;
+    const synth::SynthParams sp{
+        .object = synth::SynthObject::Vase, .mode = ScanMode::Rotating, .noise = 0.3};
+    TriMesh decimated = mesh::triangulate_scan(synth::synthesize(sp).cloud).mesh;
     (void)mesh::decimate(decimated, {.ratio = 0.1});
     decimated.normals.clear(); // the ones subdivide computes, as from a file without normals
     TriMesh curved = decimated, midpoint = decimated;

@@ -5,7 +5,7 @@
 #include "colorsurf/io/io.h"
 #include "colorsurf/mesh/checks.h"
 #include "colorsurf/mesh/triangulate.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 #include "support/mesh_fixtures.h"
 #include "support/test_util.h"
 
@@ -210,11 +210,11 @@ TEST(Triangulate, DuplicatePointsMakeNoDegenerateTriangles)
 
 TEST(Triangulate, RotatingScanClosesIntoABandFacingOutwards)
 {
-    scan::SynthParams p;
-    p.object = scan::SynthObject::Sphere;
+    synth::SynthParams p;
+    p.object = synth::SynthObject::Sphere;
     p.lines = 60;
     p.points_per_line = 80;
-    const ScanCloud cloud = scan::synthesize(p).cloud;
+    const ScanCloud cloud = synth::synthesize(p).cloud;
     const TriangulateResult closed = triangulate_scan(cloud);
     const TriangulateResult open = triangulate_scan(cloud, {.closure = Closure::Open});
     EXPECT_TRUE(closed.stats.closed);
@@ -245,12 +245,12 @@ TEST(Triangulate, RotatingScanClosesIntoABandFacingOutwards)
 
 TEST(Triangulate, TranslatingSynthScanFacesTheScanner)
 {
-    scan::SynthParams p;
-    p.object = scan::SynthObject::Vase;
+    synth::SynthParams p;
+    p.object = synth::SynthObject::Vase;
     p.mode = ScanMode::Translating;
     p.lines = 50;
     p.points_per_line = 120;
-    const ScanCloud cloud = scan::synthesize(p).cloud;
+    const ScanCloud cloud = synth::synthesize(p).cloud;
     const TriangulateResult r = triangulate_scan(cloud);
     EXPECT_FALSE(r.stats.closed);
     const MeshStats st = mesh_stats(r.mesh);
@@ -292,14 +292,14 @@ TEST(Triangulate, ARangeGridWithoutAViewpointFacesItsScannerByItsHandedness)
     // The rules that know the scanner's side say so, without "guess".
     EXPECT_EQ(triangulate_scan(cloud, {.viewpoint = Vec3d(0, 0, 5)}).stats.orientation,
               "viewpoint");
-    scan::SynthParams p;
+    synth::SynthParams p;
     p.mode = ScanMode::Translating;
     p.lines = 10;
     p.points_per_line = 20;
-    EXPECT_EQ(triangulate_scan(scan::synthesize(p).cloud).stats.orientation.rfind("translating", 0),
-              0u);
+    EXPECT_EQ(
+        triangulate_scan(synth::synthesize(p).cloud).stats.orientation.rfind("translating", 0), 0u);
     p.mode = ScanMode::Rotating;
-    EXPECT_EQ(triangulate_scan(scan::synthesize(p).cloud).stats.orientation.rfind("rotating", 0),
+    EXPECT_EQ(triangulate_scan(synth::synthesize(p).cloud).stats.orientation.rfind("rotating", 0),
               0u);
     // Without sample indices there is no grid to ask: outwards, a guess.
     EXPECT_EQ(
@@ -308,11 +308,11 @@ TEST(Triangulate, ARangeGridWithoutAViewpointFacesItsScannerByItsHandedness)
 
 TEST(Triangulate, SameFacesForAnyThreadCount)
 {
-    scan::SynthParams p;
+    synth::SynthParams p;
     p.lines = 200;
     p.points_per_line = 300;
     p.noise = 0.05;
-    const ScanCloud cloud = scan::synthesize(p).cloud;
+    const ScanCloud cloud = synth::synthesize(p).cloud;
     std::vector<Face> one;
     {
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
@@ -344,15 +344,15 @@ TEST(Triangulate, CancelStops)
 // failed the same way. The faces at sizes across float's range are those at size 1.
 TEST(Triangulate, Issue27_TheSameScanMeshesToTheSameFacesInAnyUnit)
 {
-    scan::SynthParams sp;
-    sp.object = scan::SynthObject::FlowerPot; // a step in the profile: line breaks
+    synth::SynthParams sp;
+    sp.object = synth::SynthObject::FlowerPot; // a step in the profile: line breaks
     sp.lines = 40;
     sp.points_per_line = 200;
     sp.platform = true; // a jump between the object and the platform
     sp.spike_rate = 0.01;
     sp.broken_lines = 3;
     sp.size = 1.0;
-    const TriangulateResult unit = triangulate_scan(scan::synthesize(sp).cloud);
+    const TriangulateResult unit = triangulate_scan(synth::synthesize(sp).cloud);
     ASSERT_GT(unit.stats.break_skipped, 0u);
     ASSERT_GT(unit.mesh.face_count(), 10'000u);
     // The scan synthesized at each size (its floats round differently, so a diagonal between
@@ -361,7 +361,7 @@ TEST(Triangulate, Issue27_TheSameScanMeshesToTheSameFacesInAnyUnit)
     {
         SCOPED_TRACE(size);
         sp.size = size;
-        const ScanCloud cloud = scan::synthesize(sp).cloud;
+        const ScanCloud cloud = synth::synthesize(sp).cloud;
         const TriangulateResult r = triangulate_scan(cloud);
         EXPECT_EQ(r.mesh.face_count(), unit.mesh.face_count());
         EXPECT_EQ(r.stats.break_skipped, unit.stats.break_skipped);
@@ -375,7 +375,7 @@ TEST(Triangulate, Issue27_TheSameScanMeshesToTheSameFacesInAnyUnit)
     }
     // The same floats times a power of two: the same faces, one for one.
     sp.size = 1.0;
-    const ScanCloud one = scan::synthesize(sp).cloud;
+    const ScanCloud one = synth::synthesize(sp).cloud;
     for (const int exponent : {-100, -40, 40, 100})
     {
         SCOPED_TRACE(exponent);
@@ -451,14 +451,14 @@ TEST(Triangulate, RawGridWithBreaksIsStitchedByCell)
 TEST(Triangulate, StrayLinesAreNotStitchedNorClosedOnTheSeam)
 {
     // The built-in sample's shape: a rotating scan with short stray lines appended last.
-    scan::SynthParams p{.object = scan::SynthObject::Vase,
-                        .mode = ScanMode::Rotating,
-                        .lines = 90,
-                        .points_per_line = 120,
-                        .noise = 0.02,
-                        .broken_lines = 4,
-                        .seed = 7};
-    const scan::SynthResult s = scan::synthesize(p);
+    synth::SynthParams p{.object = synth::SynthObject::Vase,
+                         .mode = ScanMode::Rotating,
+                         .lines = 90,
+                         .points_per_line = 120,
+                         .noise = 0.02,
+                         .broken_lines = 4,
+                         .seed = 7};
+    const synth::SynthResult s = synth::synthesize(p);
     const TriangulateResult r = triangulate_scan(s.cloud);
     EXPECT_TRUE(r.stats.closed);
     EXPECT_EQ(r.stats.stray_lines, s.truth.broken_lines.size());

@@ -140,10 +140,10 @@ TEST(JobFile, ADecimateTargetReplacesTheDefaultRatio)
 // the mesh and its smoothing, in that order, no decimation; a pipeline file goes on from it.
 TEST(RunJob, TheThesisChainRunsTheChapterSixSteps)
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 60;
     sp.points_per_line = 150;
-    const auto sample = scan::synthesize(sp);
+    const auto sample = synth::synthesize(sp);
     const JobResult job = run_job(sample.cloud, pipeline::thesis_job());
     std::vector<std::string> names;
     for (const auto& s : job.report.steps)
@@ -239,10 +239,10 @@ TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
     EXPECT_EQ(p.steps[4].params.as<mesh::MeshSmoothParams>().method, mesh::SmoothMethod::Laplace);
     EXPECT_EQ(to_json(parse_job_params(to_json(p).dump(), "p.json")), to_json(p));
 
-    scan::SynthParams sp;
+    synth::SynthParams sp;
     sp.lines = 40;
     sp.points_per_line = 100;
-    const JobResult job = run_job(scan::synthesize(sp).cloud, p);
+    const JobResult job = run_job(synth::synthesize(sp).cloud, p);
     std::vector<std::string> ran;
     for (const pipeline::StepReport& r : job.report.steps)
         ran.push_back(r.name);
@@ -266,7 +266,7 @@ TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
             [&]
             {
                 const JobParams q = parse_job_params(bad_case.first, "p.json");
-                (void)run_job(scan::synthesize(sp).cloud, q);
+                (void)run_job(synth::synthesize(sp).cloud, q);
             },
             testing::ThrowsMessage<Error>(testing::HasSubstr(bad_case.second)))
             << bad_case.first;
@@ -275,10 +275,10 @@ TEST(JobFile, AnOrderedPipelineRunsItsStepsInOrderAndRepeated)
 
 TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 90;
     sp.points_per_line = 200;
-    const auto sample = scan::synthesize(sp);
+    const auto sample = synth::synthesize(sp);
     const JobResult job = run_job(sample.cloud);
     ASSERT_FALSE(job.faces.empty());
     EXPECT_EQ(job.cloud.normals.size(), job.cloud.size());
@@ -299,10 +299,10 @@ TEST(RunJob, EndsWithACleanColoredMeshOverTheKeptPoints)
 // pipeline file switches it on, is reported, and does what it says: every face reversed.
 TEST(RunJob, ARegisteredStepRunsFromThePipelineFileAndIsReported)
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 40;
     sp.points_per_line = 80;
-    const auto sample = scan::synthesize(sp);
+    const auto sample = synth::synthesize(sp);
     const JobResult plain = run_job(sample.cloud);
     const JobResult flipped =
         run_job(sample.cloud, parse_job_params(R"({"flip_normals": true})", "p.json"));
@@ -328,10 +328,10 @@ TEST(RunJob, ARegisteredStepRunsFromThePipelineFileAndIsReported)
 // its errors, the points and the mesh after it as without it; all lines as curves too.
 TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 60;
     sp.points_per_line = 150;
-    const auto sample = scan::synthesize(sp);
+    const auto sample = synth::synthesize(sp);
     const JobResult plain = run_job(sample.cloud);
     const JobResult fitted =
         run_job(sample.cloud, parse_job_params(R"({"fit": {"control_points": 40}})", "p.json"));
@@ -365,11 +365,11 @@ TEST(RunJob, TheFitStepAddsBSplinesAndLeavesThePointsAndTheMesh)
 // (32-bit indices) on any machine.
 TEST(RunJob, Issue27_AValueThatWouldOutgrowWhatAMeshHoldsIsRefusedNamingItsKey)
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 4400; // x 1,000,000 columns: about 4.4 billion grid points
     sp.points_per_line = 10;
     sp.platform = false;
-    const ScanCloud tall = scan::synthesize(sp).cloud;
+    const ScanCloud tall = synth::synthesize(sp).cloud;
     EXPECT_THAT(
         [&]
         { (void)run_job(tall, parse_job_params(R"({"fit": {"columns": 1000000}})", "p.json")); },
@@ -380,7 +380,7 @@ TEST(RunJob, Issue27_AValueThatWouldOutgrowWhatAMeshHoldsIsRefusedNamingItsKey)
     sp = sample_scan_params(); // about 160,000 faces: x65,536, about 5 billion vertices
     sp.lines = 400;
     sp.points_per_line = 200;
-    const ScanCloud scan = scan::synthesize(sp).cloud;
+    const ScanCloud scan = synth::synthesize(sp).cloud;
     EXPECT_THAT(
         [&] { (void)run_job(scan, parse_job_params(R"({"subdivide": {"steps": 8}})", "p.json")); },
         testing::ThrowsMessage<TooLarge>(testing::StartsWith("subdivide.steps: 8 would make")));
@@ -390,10 +390,10 @@ TEST(RunJob, Issue27_AValueThatWouldOutgrowWhatAMeshHoldsIsRefusedNamingItsKey)
 // and one line of the same scan in its own order (a single profile).
 ScanCloud shuffled_scan()
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 40;
     sp.points_per_line = 100;
-    ScanCloud cloud = scan::synthesize(sp).cloud;
+    ScanCloud cloud = synth::synthesize(sp).cloud;
     std::vector<std::uint32_t> order(cloud.size());
     for (std::uint32_t i = 0; i < order.size(); ++i)
         order[i] = (i * 7919u) % std::uint32_t(order.size()); // 7919 is prime to 4000-odd sizes
@@ -410,12 +410,12 @@ ScanCloud shuffled_scan()
 
 ScanCloud one_profile()
 {
-    scan::SynthParams sp = sample_scan_params();
+    synth::SynthParams sp = sample_scan_params();
     sp.lines = 2;
     sp.points_per_line = 300;
     sp.platform = false;
     sp.broken_lines = 0;
-    ScanCloud cloud = scan::synthesize(sp).cloud;
+    ScanCloud cloud = synth::synthesize(sp).cloud;
     Keep keep(cloud.size(), 0);
     for (std::size_t i = 0; i < cloud.line_size(0); ++i)
         keep[i] = 1;
@@ -503,10 +503,10 @@ TEST(RunStep, AStepThatLeavesANonFinitePointIsNamed)
 // breaks (birth indices; issue 28: they used to become one line without them).
 TEST(RunStep, DecimatedVerticesKeepTheirScanChannels)
 {
-    scan::SynthParams sp;
+    synth::SynthParams sp;
     sp.lines = 30;
     sp.points_per_line = 120;
-    pipeline::JobState state{scan::synthesize(sp).cloud, {}, {}};
+    pipeline::JobState state{synth::synthesize(sp).cloud, {}, {}};
     ensure_line_breaks(state.cloud);
     const pipeline::Step& mesh = *pipeline::find_step("mesh");
     const pipeline::Step& decimate = *pipeline::find_step("decimate");
@@ -575,12 +575,12 @@ TEST(MeshStep, WarnsWhenThePointsDoNotLookLikeAScanGrid)
     // Noise of twice the spacing (1.3) folds ~19 % of the edges, of eight times ~26 %.
     for (const double noise : {0.0, 2.6, 10.0})
     {
-        scan::SynthParams sp;
+        synth::SynthParams sp;
         sp.mode = ScanMode::Translating;
         sp.lines = 60;
         sp.points_per_line = 120;
         sp.noise = noise;
-        pipeline::JobState scan{scan::synthesize(sp).cloud, {}, {}};
+        pipeline::JobState scan{synth::synthesize(sp).cloud, {}, {}};
         const pipeline::StepReport s = pipeline::run_step(mesh, scan, mesh.defaults());
         EXPECT_TRUE(s.warnings.empty()) << noise << ": " << s.warnings.front();
         EXPECT_GT(s.extra["interior_edges"].get<std::size_t>(), 10000u);

@@ -12,10 +12,10 @@
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
-#include "colorsurf/scan/depth_frame.h"
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/spikes.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/depth_frame.h"
+#include "colorsurf/synth/synth.h"
 #include "support/mesh_fixtures.h"
 
 #include <cmath>
@@ -56,10 +56,10 @@ std::size_t boundary_loops(const std::vector<Vec3f>& positions, const std::vecto
 
 // The full grid mesh of a synthetic frame, as ../shared/tools/gridref.py makes it: every cell
 // of four valid pixels as two triangles, edges at most `limit` x the range.
-std::vector<Face> full_grid_mesh(const ScanCloud& frame, const scan::DepthFrameParams& p,
+std::vector<Face> full_grid_mesh(const ScanCloud& frame, const synth::DepthFrameParams& p,
                                  double limit = 0.05)
 {
-    const double f = scan::depth_frame_focal_length(p);
+    const double f = synth::depth_frame_focal_length(p);
     const double cy = 0.5 * (p.height - 1.0);
     std::vector<std::uint32_t> at(std::size_t{p.width} * p.height, kNoIndex);
     for (std::size_t i = 0; i < frame.size(); ++i)
@@ -95,16 +95,16 @@ std::vector<Face> full_grid_mesh(const ScanCloud& frame, const scan::DepthFrameP
 // farther from the scene than noise and quantization put any point (6 units of
 // max(sigma(z), q(z), 3 mm), as the frame's spikes are placed).
 double curtain_share(const std::vector<Vec3f>& pos, const std::vector<Face>& faces,
-                     const scan::DepthFrameParams& p)
+                     const synth::DepthFrameParams& p)
 {
     std::size_t n = 0;
     for (const Face& f : faces)
     {
         const Vec3d c = ((pos[f[0]] + pos[f[1]] + pos[f[2]]) / 3.0f).cast<double>();
         const double z = c.z();
-        const double unit = std::max({p.noise * scan::kDepthNoiseAt1m * z * z,
-                                      p.quantization * scan::kDepthStepAt1m * z * z, 0.003});
-        n += scan::depth_frame_surface_distance(p, c) > 6.0 * unit;
+        const double unit = std::max({p.noise * synth::kDepthNoiseAt1m * z * z,
+                                      p.quantization * synth::kDepthStepAt1m * z * z, 0.003});
+        n += synth::depth_frame_surface_distance(p, c) > 6.0 * unit;
     }
     return double(n) / double(std::max<std::size_t>(1, faces.size()));
 }
@@ -114,14 +114,14 @@ double curtain_share(const std::vector<Vec3f>& pos, const std::vector<Face>& fac
 // (+ 10), without curtains. Quantization 2: steps of several levels; white noise as before.
 TEST(DepthFrame, MeshHasNoHolesAtDepthSteps)
 {
-    for (const scan::DepthFrameParams& p :
-         {scan::DepthFrameParams{.seed = 1},
-          scan::DepthFrameParams{.quantization = 2.0, .dropouts = 0.05, .seed = 2},
-          scan::DepthFrameParams{.noise_correlation = 0.0, .seed = 3},
+    for (const synth::DepthFrameParams& p :
+         {synth::DepthFrameParams{.seed = 1},
+          synth::DepthFrameParams{.quantization = 2.0, .dropouts = 0.05, .seed = 2},
+          synth::DepthFrameParams{.noise_correlation = 0.0, .seed = 3},
           // clean (no noise, no quantization): edges and spikes alone make no depth noise
-          scan::DepthFrameParams{.noise = 0.0, .quantization = 0.0, .seed = 4}})
+          synth::DepthFrameParams{.noise = 0.0, .quantization = 0.0, .seed = 4}})
     {
-        const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
+        const ScanCloud frame = synth::synthesize_depth_frame(p).cloud;
         const std::vector<Face> grid = full_grid_mesh(frame, p);
         const std::vector<Face> mesh = mesh::triangulate_scan(frame).mesh.faces;
         const double grid_cover = coverage(frame.positions, grid, Vec3d::Zero());
@@ -156,7 +156,7 @@ Outcome process_against_raw(const ScanCloud& scan, const Vec3d& eye)
             double(job.cloud.size()) / double(scan.size())};
 }
 
-class DepthFrames : public testing::TestWithParam<scan::DepthFrameParams>
+class DepthFrames : public testing::TestWithParam<synth::DepthFrameParams>
 {
 };
 
@@ -164,7 +164,7 @@ class DepthFrames : public testing::TestWithParam<scan::DepthFrameParams>
 // boundary loops, keeping <= 1/3 of the points.
 TEST_P(DepthFrames, DefaultProcessIsWholeLightAndFaithful)
 {
-    const scan::SynthResult frame = scan::synthesize_depth_frame(GetParam());
+    const synth::SynthResult frame = synth::synthesize_depth_frame(GetParam());
     const Outcome o = process_against_raw(frame.cloud, Vec3d::Zero());
     EXPECT_GE(o.coverage, 0.98);
     EXPECT_LE(o.loops, 1.5);
@@ -174,10 +174,10 @@ TEST_P(DepthFrames, DefaultProcessIsWholeLightAndFaithful)
 INSTANTIATE_TEST_SUITE_P(
     Job, DepthFrames,
     testing::Values(
-        scan::DepthFrameParams{.spike_rate = 0.002, .seed = 1},
-        scan::DepthFrameParams{
+        synth::DepthFrameParams{.spike_rate = 0.002, .seed = 1},
+        synth::DepthFrameParams{
             .width = 320, .height = 240, .dropouts = 0.05, .spike_rate = 0.004, .seed = 2},
-        scan::DepthFrameParams{.noise = 1.5, .quantization = 1.5, .seed = 3}));
+        synth::DepthFrameParams{.noise = 1.5, .quantization = 1.5, .seed = 3}));
 
 // Faces whose back the sensor at the origin sees.
 std::size_t back_facing(const TriMesh& m)
@@ -198,8 +198,8 @@ std::size_t back_facing(const TriMesh& m)
 // whose rows streaked (7.64 against 6.87 RGB on a real frame). The budget: a quarter.
 TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
 {
-    const scan::DepthFrameParams p{.width = 320, .height = 240, .seed = 5};
-    const ScanCloud frame = scan::synthesize_depth_frame(p).cloud;
+    const synth::DepthFrameParams p{.width = 320, .height = 240, .seed = 5};
+    const ScanCloud frame = synth::synthesize_depth_frame(p).cloud;
     const TriMesh full = mesh::triangulate_scan(frame).mesh;
     const pipeline::JobResult job = pipeline::run_job(frame);
     EXPECT_NEAR(double(job.faces.size()), pipeline::kJobDecimateRatio * double(full.face_count()),
@@ -235,7 +235,7 @@ TEST(DepthFrame, DefaultJobIsMoreFaithfulThanTheChordChainAtItsSize)
 // (max error 1.46 m): now a surface per patch, none across a jump.
 TEST(DepthFrame, SurfaceFitSpansNoJump)
 {
-    const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
+    const ScanCloud frame = synth::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
     pipeline::JobState state;
     state.cloud = frame;
     const pipeline::StepReport r = pipeline::run_step(*pipeline::find_step("fit"), state,
@@ -253,7 +253,7 @@ TEST(DepthFrame, SurfaceFitSpansNoJump)
 // 0.1 %, a clean manifold, no degenerate face.
 TEST(DepthFrame, DecimationMeetsASmallFaceBudgetOnAHoleyFrame)
 {
-    const ScanCloud frame = scan::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
+    const ScanCloud frame = synth::synthesize_depth_frame({.width = 320, .height = 240}).cloud;
     TriMesh m = mesh::triangulate_scan(frame).mesh;
     const auto target = std::uint32_t(m.face_count() / 100);
     ASSERT_EQ(back_facing(m), 0u);
@@ -287,15 +287,15 @@ TEST(LaserScans, DefaultProcessIsWholeAndLightWithDropouts)
 {
     for (const ScanMode mode : {ScanMode::Translating, ScanMode::Rotating})
     {
-        const scan::SynthParams p{.object = scan::SynthObject::Box,
-                                  .mode = mode,
-                                  .lines = 160,
-                                  .points_per_line = 300,
-                                  .noise = 0.05,
-                                  .spike_rate = 0.002,
-                                  .broken_lines = 3,
-                                  .seed = 4};
-        const ScanCloud scan = with_dropouts(scan::synthesize(p).cloud, 9);
+        const synth::SynthParams p{.object = synth::SynthObject::Box,
+                                   .mode = mode,
+                                   .lines = 160,
+                                   .points_per_line = 300,
+                                   .noise = 0.05,
+                                   .spike_rate = 0.002,
+                                   .broken_lines = 3,
+                                   .seed = 4};
+        const ScanCloud scan = with_dropouts(synth::synthesize(p).cloud, 9);
         // Seen from in front (the translating scanner looks along +y), from outside (rotating).
         const Vec3d eye = mode == ScanMode::Translating ? Vec3d(0, -300, 50) : Vec3d(300, 0, 50);
         const Outcome o = process_against_raw(scan, eye);
@@ -312,7 +312,7 @@ TEST(LaserScans, DefaultProcessIsWholeAndLightWithDropouts)
 // cells do.
 TEST(DepthFrame, WalkCoversWhatGridCellsCover)
 {
-    const scan::SynthResult frame = scan::synthesize_depth_frame({.spike_rate = 0.002});
+    const synth::SynthResult frame = synth::synthesize_depth_frame({.spike_rate = 0.002});
     const auto grid = mesh::triangulate_scan(frame.cloud);
     const auto walk = mesh::triangulate_scan(frame.cloud, {.organized = false});
     ASSERT_GT(grid.stats.organized_strips, 0u);
@@ -328,14 +328,14 @@ TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
     {
         // seed 3: a clean frame (no noise, no quantization), where only spikes stand out;
         // seed 4: quantization twice as coarse (a level is 7.4 cm at 3.6 m, 12 spacings)
-        const scan::SynthResult frame = scan::synthesize_depth_frame(
-            seed == 3 ? scan::DepthFrameParams{.noise = 0.0,
-                                               .quantization = 0.0,
-                                               .spike_rate = 0.005,
-                                               .seed = seed}
+        const synth::SynthResult frame = synth::synthesize_depth_frame(
+            seed == 3 ? synth::DepthFrameParams{.noise = 0.0,
+                                                .quantization = 0.0,
+                                                .spike_rate = 0.005,
+                                                .seed = seed}
             : seed == 4
-                ? scan::DepthFrameParams{.quantization = 2.0, .spike_rate = 0.005, .seed = seed}
-                : scan::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
+                ? synth::DepthFrameParams{.quantization = 2.0, .spike_rate = 0.005, .seed = seed}
+                : synth::DepthFrameParams{.spike_rate = 0.005, .seed = seed});
         const scan::SpikeResult r = scan::remove_spikes(frame.cloud);
         std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
         for (std::size_t i = 0; i < frame.cloud.size(); ++i)
@@ -355,8 +355,8 @@ TEST(DepthFrame, DespikeFindsSpikesAndSparesQuantizedDepth)
 // range noise: what neighbours share (noise_correlation) no window of 5 samples can remove.
 TEST(DepthFrame, SmoothingLowersTheFarWallsDeviation)
 {
-    const scan::DepthFrameParams params{.noise_correlation = 0.0, .dropouts = 0.02};
-    const scan::SynthResult frame = scan::synthesize_depth_frame(params);
+    const synth::DepthFrameParams params{.noise_correlation = 0.0, .dropouts = 0.02};
+    const synth::SynthResult frame = synth::synthesize_depth_frame(params);
     ScanCloud cloud = frame.cloud;
     ensure_line_breaks(cloud);
     (void)scan::smooth_lines(cloud);
@@ -380,7 +380,7 @@ TEST(DepthFrame, SmoothingLowersTheFarWallsDeviation)
 // Issue 9: the built-in sample's mesh has no folded fin at its seam (nor anywhere).
 TEST(Sample, MeshHasNoFolds)
 {
-    const scan::SynthResult sample = scan::synthesize(pipeline::sample_scan_params());
+    const synth::SynthResult sample = synth::synthesize(pipeline::sample_scan_params());
     const pipeline::JobResult job = pipeline::run_job(sample.cloud);
     ASSERT_GT(job.faces.size(), 1000u);
     EXPECT_EQ(test::folds(job.cloud.positions, job.faces), 0u);

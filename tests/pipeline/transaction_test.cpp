@@ -8,7 +8,7 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/scan/smooth.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <cstdint>
 #include <cstring>
@@ -92,12 +92,12 @@ std::uint64_t hash_of(const pipeline::JobState& s)
 // A small colored scan with noise and spikes, its line breaks found (as every front does).
 pipeline::JobState scan_state()
 {
-    scan::SynthParams p;
+    synth::SynthParams p;
     p.lines = 24;
     p.points_per_line = 80;
     p.noise = 0.05;
     p.spike_rate = 0.01;
-    pipeline::JobState state{scan::synthesize(p).cloud, {}, {}};
+    pipeline::JobState state{synth::synthesize(p).cloud, {}, {}};
     ensure_line_breaks(state.cloud);
     return state;
 }

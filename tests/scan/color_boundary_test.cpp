@@ -3,7 +3,7 @@
 // pair rule along lines and across them, and parameter checks.
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/color_boundary.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <array>
 #include <cmath>
@@ -250,10 +250,11 @@ TEST(ColorBoundaries, EveryMarkedPointOfASynthVaseHasADifferingNeighbour)
 {
     for (const ScanMode mode : {ScanMode::Translating, ScanMode::Rotating})
     {
-        const ScanCloud cloud =
-            synthesize(
-                {.object = SynthObject::Vase, .mode = mode, .lines = 40, .points_per_line = 200})
-                .cloud;
+        const ScanCloud cloud = synth::synthesize({.object = synth::SynthObject::Vase,
+                                                   .mode = mode,
+                                                   .lines = 40,
+                                                   .points_per_line = 200})
+                                    .cloud;
         const Mask mask = color_boundaries(cloud);
         std::size_t marked = 0;
         for (std::size_t k = 0; k < cloud.line_count(); ++k)
@@ -275,7 +276,8 @@ TEST(ColorBoundaries, EveryMarkedPointOfASynthVaseHasADifferingNeighbour)
 
 TEST(ColorBoundaries, SameMaskForOneAndTwoThreads)
 {
-    const ScanCloud cloud = synthesize({.object = SynthObject::Vase, .lines = 120}).cloud;
+    const ScanCloud cloud =
+        synth::synthesize({.object = synth::SynthObject::Vase, .lines = 120}).cloud;
     for (const ColorMetric metric : {ColorMetric::L1, ColorMetric::DeltaE76})
     {
         const ColorBoundaryParams params{.metric = metric, .across_lines = true};

@@ -2,7 +2,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/outliers.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <algorithm>
 #include <chrono>
@@ -27,7 +27,9 @@ struct Noisy
 Noisy scattered(std::size_t outliers)
 {
     Noisy n;
-    n.cloud = synthesize({.object = SynthObject::Vase, .lines = 100, .points_per_line = 200}).cloud;
+    n.cloud = synth::synthesize(
+                  {.object = synth::SynthObject::Vase, .lines = 100, .points_per_line = 200})
+                  .cloud;
     n.outlier.assign(n.cloud.size(), 0);
     const BBox box = bounding_box(n.cloud);
     std::mt19937 rng(9);

@@ -5,7 +5,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/select.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -368,7 +368,7 @@ TEST(SelectInPolygon, NeverSelectsPointsBehindTheEye)
 
 struct SphereView
 {
-    SynthParams params;
+    synth::SynthParams params;
     ScanCloud cloud;
     Camera camera;
     Vec3d eye;
@@ -386,11 +386,11 @@ struct SphereView
 SphereView sphere_view()
 {
     SphereView v;
-    v.params.object = SynthObject::Sphere;
+    v.params.object = synth::SynthObject::Sphere;
     v.params.mode = ScanMode::Rotating;
     v.params.lines = 360;
     v.params.points_per_line = 200;
-    v.cloud = synthesize(v.params).cloud;
+    v.cloud = synth::synthesize(v.params).cloud;
     v.radius = 0.5 * v.params.size;
     v.centre = Vec3d(0, 0, v.radius);
     v.camera =
@@ -572,13 +572,13 @@ TEST(SelectBrokenLines, SelectsTheSynthesizedStrayLinesAndNoRegularLine)
 {
     for (const ScanMode mode : {ScanMode::Rotating, ScanMode::Translating})
     {
-        SynthParams params;
-        params.object = SynthObject::Vase;
+        synth::SynthParams params;
+        params.object = synth::SynthObject::Vase;
         params.mode = mode;
         params.lines = 60;
         params.points_per_line = 120;
         params.broken_lines = 6;
-        const SynthResult scan = synthesize(params);
+        const synth::SynthResult scan = synth::synthesize(params);
         ASSERT_EQ(scan.truth.broken_lines.size(), 6u);
         const Selection selected = select_broken_lines(scan.cloud, {.min_points = 6});
         std::vector<bool> stray(scan.cloud.line_count(), false);
@@ -779,14 +779,14 @@ TEST(SelectSmallComponents, MatchesBruteForceOnRandomClouds)
 
 TEST(SelectSmallComponents, IsTheSameForAnyThreadCount)
 {
-    SynthParams params;
-    params.object = SynthObject::Box;
+    synth::SynthParams params;
+    params.object = synth::SynthObject::Box;
     params.mode = ScanMode::Translating;
     params.lines = 120;
     params.points_per_line = 300;
     params.platform = true;
     params.broken_lines = 5;
-    const ScanCloud cloud = synthesize(params).cloud;
+    const ScanCloud cloud = synth::synthesize(params).cloud;
     const ComponentParams cp{.keep_largest = 2};
     const Selection parallel = select_small_components(cloud, cp);
     tbb::task_arena one(1);

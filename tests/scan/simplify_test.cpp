@@ -7,7 +7,7 @@
 #include "colorsurf/core/spacing.h"
 #include "colorsurf/scan/color_boundary.h"
 #include "colorsurf/scan/simplify.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 #include "support/test_util.h"
 
 #include <algorithm>
@@ -79,11 +79,11 @@ std::size_t count(const Flags& mask)
 ScanCloud vase(ScanMode mode, double noise = 0.0, std::uint32_t lines = 40,
                std::uint32_t points = 300)
 {
-    return synthesize({.object = SynthObject::Vase,
-                       .mode = mode,
-                       .lines = lines,
-                       .points_per_line = points,
-                       .noise = noise})
+    return synth::synthesize({.object = synth::SynthObject::Vase,
+                              .mode = mode,
+                              .lines = lines,
+                              .points_per_line = points,
+                              .noise = noise})
         .cloud;
 }
 
@@ -457,11 +457,13 @@ TEST(SimplifyChord, IsExactlyTheGreedyChordOfTheSpec)
         }
         helix.end_line();
     }
-    std::vector<ScanCloud> clouds{
-        vase(ScanMode::Translating, 0.03), vase(ScanMode::Rotating, 0.0), helix,
-        synthesize(
-            {.object = SynthObject::Box, .mode = ScanMode::Translating, .lines = 20, .noise = 0.02})
-            .cloud};
+    std::vector<ScanCloud> clouds{vase(ScanMode::Translating, 0.03), vase(ScanMode::Rotating, 0.0),
+                                  helix,
+                                  synth::synthesize({.object = synth::SynthObject::Box,
+                                                     .mode = ScanMode::Translating,
+                                                     .lines = 20,
+                                                     .noise = 0.02})
+                                      .cloud};
     for (std::size_t c = 0; c < clouds.size(); ++c)
         for (const double tolerance : {0.01, 0.1, 0.5})
         {
@@ -868,10 +870,11 @@ TEST(SimplifyGrid, PlainModeWithColorBoundaryKeepsThemAsRealPoints)
 
 TEST(DownsampleVoxel, OneInputPointPerOccupiedVoxelNearestItsCentroid)
 {
-    const ScanCloud cloud =
-        synthesize(
-            {.object = SynthObject::Sphere, .lines = 60, .points_per_line = 200, .noise = 0.05})
-            .cloud;
+    const ScanCloud cloud = synth::synthesize({.object = synth::SynthObject::Sphere,
+                                               .lines = 60,
+                                               .points_per_line = 200,
+                                               .noise = 0.05})
+                                .cloud;
     const double voxel = 2.5;
     const Keep keep = downsample_voxel(cloud, {.voxel = voxel});
     ASSERT_EQ(keep.size(), cloud.size());

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/smooth.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,12 +15,12 @@ namespace colorsurf::scan
 namespace
 {
 
-double rms_error(const SynthParams& params, const ScanCloud& cloud)
+double rms_error(const synth::SynthParams& params, const ScanCloud& cloud)
 {
     double sum = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i)
     {
-        const double d = surface_distance(params, cloud.world(i));
+        const double d = synth::surface_distance(params, cloud.world(i));
         sum += d * d;
     }
     return std::sqrt(sum / double(cloud.size()));
@@ -36,13 +36,13 @@ TEST_P(SmoothLines, ReducesNoiseAgainstTheSurfaceKeepsEndsAndColors)
 {
     for (ScanMode mode : {ScanMode::Rotating, ScanMode::Translating})
     {
-        const SynthParams params{.object = SynthObject::Sphere,
-                                 .mode = mode,
-                                 .lines = 60,
-                                 .points_per_line = 600,
-                                 .noise = 0.1,
-                                 .seed = 3};
-        const ScanCloud before = synthesize(params).cloud;
+        const synth::SynthParams params{.object = synth::SynthObject::Sphere,
+                                        .mode = mode,
+                                        .lines = 60,
+                                        .points_per_line = 600,
+                                        .noise = 0.1,
+                                        .seed = 3};
+        const ScanCloud before = synth::synthesize(params).cloud;
         ScanCloud after = before;
         smooth_lines(after, {.filter = GetParam(), .window = 7, .iterations = 2});
         EXPECT_LT(rms_error(params, after), 0.75 * rms_error(params, before))

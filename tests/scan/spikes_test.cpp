@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/core/error.h"
 #include "colorsurf/scan/spikes.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -17,7 +17,7 @@ using testing::ThrowsMessage;
 
 struct Case
 {
-    SynthObject object;
+    synth::SynthObject object;
     ScanMode mode;
 };
 
@@ -29,14 +29,14 @@ class RemoveSpikes : public testing::TestWithParam<Case>
 // points go, in both scan modes, on every object (steps, holes and rims included).
 TEST_P(RemoveSpikes, FindsInjectedSpikesAndSparesCleanPoints)
 {
-    const SynthParams params{.object = GetParam().object,
-                             .mode = GetParam().mode,
-                             .lines = 120,
-                             .points_per_line = 400,
-                             .noise = 0.02,
-                             .spike_rate = 0.01,
-                             .seed = 11};
-    const SynthResult scan = synthesize(params);
+    const synth::SynthParams params{.object = GetParam().object,
+                                    .mode = GetParam().mode,
+                                    .lines = 120,
+                                    .points_per_line = 400,
+                                    .noise = 0.02,
+                                    .spike_rate = 0.01,
+                                    .seed = 11};
+    const synth::SynthResult scan = synth::synthesize(params);
     const SpikeResult result = remove_spikes(scan.cloud);
     std::size_t spikes = 0, found = 0, clean = 0, lost = 0;
     for (std::size_t i = 0; i < scan.cloud.size(); ++i)
@@ -61,14 +61,15 @@ TEST_P(RemoveSpikes, FindsInjectedSpikesAndSparesCleanPoints)
 }
 
 INSTANTIATE_TEST_SUITE_P(ObjectsAndModes, RemoveSpikes,
-                         testing::Values(Case{SynthObject::Sphere, ScanMode::Rotating},
-                                         Case{SynthObject::Sphere, ScanMode::Translating},
-                                         Case{SynthObject::Vase, ScanMode::Rotating},
-                                         Case{SynthObject::Vase, ScanMode::Translating},
-                                         Case{SynthObject::Box, ScanMode::Rotating},
-                                         Case{SynthObject::Box, ScanMode::Translating},
-                                         Case{SynthObject::FlowerPot, ScanMode::Rotating},
-                                         Case{SynthObject::FlowerPot, ScanMode::Translating}));
+                         testing::Values(Case{synth::SynthObject::Sphere, ScanMode::Rotating},
+                                         Case{synth::SynthObject::Sphere, ScanMode::Translating},
+                                         Case{synth::SynthObject::Vase, ScanMode::Rotating},
+                                         Case{synth::SynthObject::Vase, ScanMode::Translating},
+                                         Case{synth::SynthObject::Box, ScanMode::Rotating},
+                                         Case{synth::SynthObject::Box, ScanMode::Translating},
+                                         Case{synth::SynthObject::FlowerPot, ScanMode::Rotating},
+                                         Case{synth::SynthObject::FlowerPot,
+                                              ScanMode::Translating}));
 
 TEST(RemoveSpikesLine, ThreePointTestOnAHandMadeLine)
 {
@@ -114,7 +115,7 @@ TEST(RemoveSpikesLine, MaxRunOneMissesTwoPointSpikes)
 
 TEST(RemoveSpikesLine, ResultsDoNotDependOnTheThreadCount)
 {
-    const auto scan = synthesize(
+    const auto scan = synth::synthesize(
         {.lines = 200, .points_per_line = 300, .noise = 0.05, .spike_rate = 0.02, .seed = 5});
     Keep one, two;
     {

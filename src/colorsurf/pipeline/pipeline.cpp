@@ -303,9 +303,9 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     return job;
 }
 
-scan::SynthParams sample_scan_params()
+synth::SynthParams sample_scan_params()
 {
-    return {.object = scan::SynthObject::Vase,
+    return {.object = synth::SynthObject::Vase,
             .mode = ScanMode::Rotating,
             .lines = 240,
             .points_per_line = 500,
@@ -317,9 +317,9 @@ scan::SynthParams sample_scan_params()
             .seed = 2026};
 }
 
-scan::SynthResult sample_scan()
+synth::SynthResult sample_scan()
 {
-    return scan::synthesize(sample_scan_params());
+    return synth::synthesize(sample_scan_params());
 }
 
 CloudSummary summarize(const ScanCloud& cloud)
@@ -480,7 +480,7 @@ nlohmann::json to_json(const mesh::TriangulateStats& s)
             {"orientation", s.orientation}};
 }
 
-nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth)
+nlohmann::json to_json(const synth::SynthParams& p, const synth::SynthTruth& truth)
 {
     auto indices = [](const Mask& m)
     {
@@ -491,7 +491,7 @@ nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth
         return out;
     };
     return {{"params",
-             {{"object", std::string(scan::to_string(p.object))},
+             {{"object", std::string(synth::to_string(p.object))},
               {"mode", std::string(to_string(p.mode))},
               {"lines", p.lines},
               {"points_per_line", p.points_per_line},
@@ -508,7 +508,7 @@ nlohmann::json to_json(const scan::SynthParams& p, const scan::SynthTruth& truth
             {"broken_lines", truth.broken_lines}};
 }
 
-nlohmann::json to_json(const scan::DepthFrameParams& p, const scan::SynthTruth& truth)
+nlohmann::json to_json(const synth::DepthFrameParams& p, const synth::SynthTruth& truth)
 {
     nlohmann::json spikes = nlohmann::json::array();
     for (std::size_t i = 0; i < truth.spike.size(); ++i)
@@ -519,7 +519,7 @@ nlohmann::json to_json(const scan::DepthFrameParams& p, const scan::SynthTruth& 
               {"width", p.width},
               {"height", p.height},
               {"fov_deg", p.fov_deg},
-              {"focal_length", scan::depth_frame_focal_length(p)},
+              {"focal_length", synth::depth_frame_focal_length(p)},
               {"noise", p.noise},
               {"noise_correlation", p.noise_correlation},
               {"quantization", p.quantization},

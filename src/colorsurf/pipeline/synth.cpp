@@ -8,13 +8,13 @@ namespace colorsurf::pipeline
 
 Synthesized synthesize(const SynthParams& params)
 {
-    auto [result, ms] = timed([&] { return scan::synthesize(params); });
+    auto [result, ms] = timed([&] { return synth::synthesize(params); });
     return {std::move(result.cloud), to_json(params, result.truth), ms};
 }
 
 Synthesized synthesize(const DepthFrameParams& params)
 {
-    auto [result, ms] = timed([&] { return scan::synthesize_depth_frame(params); });
+    auto [result, ms] = timed([&] { return synth::synthesize_depth_frame(params); });
     return {std::move(result.cloud), to_json(params, result.truth), ms};
 }
 

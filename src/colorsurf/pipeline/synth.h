@@ -4,18 +4,18 @@
 #pragma once
 
 #include "colorsurf/core/scan_cloud.h"
-#include "colorsurf/scan/depth_frame.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/depth_frame.h"
+#include "colorsurf/synth/synth.h"
 
 #include <nlohmann/json.hpp>
 
 namespace colorsurf::pipeline
 {
 
-using scan::DepthFrameParams;
-using scan::synth_object_from_string;
-using scan::SynthObject;
-using scan::SynthParams;
+using synth::DepthFrameParams;
+using synth::synth_object_from_string;
+using synth::SynthObject;
+using synth::SynthParams;
 
 struct Synthesized
 {
@@ -24,9 +24,9 @@ struct Synthesized
     double ms = 0.0;
 };
 
-/// A laser scan of one of the synthetic objects (scan/synth.h).
+/// A laser scan of one of the synthetic objects (synth/synth.h).
 Synthesized synthesize(const SynthParams& params);
-/// One depth-camera frame of an office corner (scan/depth_frame.h).
+/// One depth-camera frame of an office corner (synth/depth_frame.h).
 Synthesized synthesize(const DepthFrameParams& params);
 
 } // namespace colorsurf::pipeline

@@ -1,3 +1,3 @@
 colorsurf_add_library(scan
-  SOURCES synth.cpp depth_frame.cpp color_boundary.cpp simplify.cpp select.cpp spikes.cpp smooth.cpp outliers.cpp
+  SOURCES color_boundary.cpp simplify.cpp select.cpp spikes.cpp smooth.cpp outliers.cpp
   DEPS colorsurf::core colorsurf::fit TBB::tbb)

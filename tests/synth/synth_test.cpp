@@ -3,7 +3,7 @@
 // geometrically honest: points on the surface, lines as the scan mode defines them, spikes
 // where the truth says and nowhere else.
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 #include "support/test_util.h"
 
 #include <Eigen/Geometry>
@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 namespace
 {
@@ -635,4 +635,4 @@ TEST(SynthScale, MillionPointScan)
 }
 
 } // namespace
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

@@ -5,11 +5,11 @@
 #pragma once
 
 #include "colorsurf/core/scan_cloud.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <cstdint>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 
 /// Range noise at 1 m, metres: sigma(z) = noise * kDepthNoiseAt1m * z^2 (structured light).
@@ -142,4 +142,4 @@ double depth_frame_surface_distance(const DepthFrameParams& params, const Vec3d&
 /// \throws InvalidInput when params are out of range.
 double depth_frame_focal_length(const DepthFrameParams& params);
 
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-namespace colorsurf::scan::detail
+namespace colorsurf::synth
 {
 
 /// The seed of random stream `stream` of a scan seeded `seed`: splitmix64, so that neighbouring
@@ -18,4 +18,4 @@ inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream)
     return z ^ (z >> 31);
 }
 
-} // namespace colorsurf::scan::detail
+} // namespace colorsurf::synth

@@ -4,7 +4,7 @@
 // noise and quantization as the sensor model says, dropouts and spikes as asked, and the same
 // frame for the same seed whatever the thread count.
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/depth_frame.h"
+#include "colorsurf/synth/depth_frame.h"
 #include "support/test_util.h"
 
 #include <algorithm>
@@ -20,7 +20,7 @@
 #include <tbb/task_arena.h>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 namespace
 {
@@ -551,4 +551,4 @@ TEST(SynthesizeDepthFrame, SmallAndWideFramesWork)
 }
 
 } // namespace
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

@@ -3,10 +3,10 @@
 // a box, a capped cylinder, a sphere), so every pixel's first hit and every projector shadow is
 // exact; the sensor's faults are then added in the order a structured-light camera makes them:
 // range noise, then disparity quantization, with dropout blobs and spikes on top.
-#include "colorsurf/scan/depth_frame.h"
+#include "colorsurf/synth/depth_frame.h"
 
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/synth_detail.h"
+#include "colorsurf/synth/random.h"
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -22,7 +22,7 @@
 #include <tbb/parallel_for.h>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 namespace
 {
@@ -169,8 +169,6 @@ private:
     double spare_ = 0.0;
     bool has_spare_ = false;
 };
-
-using detail::stream_seed;
 
 void validate_params(const DepthFrameParams& params)
 {
@@ -973,4 +971,4 @@ double depth_frame_focal_length(const DepthFrameParams& params)
     return focal_length(params);
 }
 
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 
 /// The scanned objects. Each stands on z = 0, is `size` tall and centred on the z axis; they are
@@ -145,4 +145,4 @@ struct SynthResult
 /// \throws InvalidInput when params are out of range, as synthesize() does.
 double surface_distance(const SynthParams& params, const Vec3d& point);
 
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

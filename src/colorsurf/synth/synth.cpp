@@ -2,10 +2,10 @@
 // The synthetic color laser scanner (SPEC §0). Every ray of both scan modes is horizontal, so
 // each object is cut by the plane z = const into a 2D shape (a disk, a rectangle, or a rectangle
 // split by the hole) and the first hit is found analytically in 2D: exact and cheap.
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 
 #include "colorsurf/core/error.h"
-#include "colorsurf/scan/synth_detail.h"
+#include "colorsurf/synth/random.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -19,7 +19,7 @@
 #include <random>
 #include <string>
 
-namespace colorsurf::scan
+namespace colorsurf::synth
 {
 namespace
 {
@@ -125,8 +125,6 @@ private:
     double spare_ = 0.0;
     bool has_spare_ = false;
 };
-
-using detail::stream_seed;
 
 void validate_params(const SynthParams& params)
 {
@@ -908,4 +906,4 @@ double surface_distance(const SynthParams& params, const Vec3d& point)
     return distance(make_geometry(params), point);
 }
 
-} // namespace colorsurf::scan
+} // namespace colorsurf::synth

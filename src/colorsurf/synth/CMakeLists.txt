@@ -1,0 +1,1 @@
+colorsurf_add_library(synth SOURCES synth.cpp depth_frame.cpp DEPS colorsurf::core TBB::tbb)
