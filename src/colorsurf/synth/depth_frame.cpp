@@ -16,7 +16,6 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -123,52 +122,6 @@ constexpr std::uint64_t kNoiseStream = 1;
 constexpr std::uint64_t kDropoutStream = 2;
 constexpr std::uint64_t kSpikeStream = 3;
 constexpr std::uint64_t kSharedNoiseStream = 4;
-
-// A mt19937_64 with its own distributions, as in synth.cpp (but for the normal's method): the
-// standard ones differ between standard libraries, and the same seed must give the same frame
-// everywhere.
-class Rng
-{
-public:
-    explicit Rng(std::uint64_t seed)
-        : engine_(seed)
-    {
-    }
-
-    double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; } // [0, 1)
-    double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-    std::size_t below(std::size_t n) // [0, n), n > 0
-    {
-        return std::min(n - 1, static_cast<std::size_t>(uniform() * static_cast<double>(n)));
-    }
-    bool coin() { return (engine_() >> 63) != 0; }
-    double normal() // Marsaglia's polar method: Box-Muller without the sine and cosine
-    {
-        if (has_spare_)
-        {
-            has_spare_ = false;
-            return spare_;
-        }
-        double u = 0.0;
-        double v = 0.0;
-        double r2 = 0.0;
-        do
-        {
-            u = 2.0 * uniform() - 1.0;
-            v = 2.0 * uniform() - 1.0;
-            r2 = u * u + v * v;
-        } while (r2 >= 1.0 || r2 == 0.0);
-        const double scale = std::sqrt(-2.0 * std::log(r2) / r2);
-        spare_ = v * scale;
-        has_spare_ = true;
-        return u * scale;
-    }
-
-private:
-    std::mt19937_64 engine_;
-    double spare_ = 0.0;
-    bool has_spare_ = false;
-};
 
 void validate_params(const DepthFrameParams& params)
 {
@@ -690,7 +643,7 @@ std::vector<double> shared_noise(const DepthFrameParams& params)
                           Rng rng(stream_seed(seed, row));
                           std::vector<double> white(pw);
                           for (double& v : white)
-                              v = rng.normal();
+                              v = rng.normal_polar();
                           for (std::size_t col = 0; col < w; ++col)
                           {
                               double v = 0.0;
@@ -751,7 +704,7 @@ Frame cast_frame(const DepthFrameParams& params)
                               {
                                   const std::size_t i = std::size_t{row} * params.width + col;
                                   // drawn for every pixel: no stream shift
-                                  const double e = own * rng.normal() +
+                                  const double e = own * rng.normal_polar() +
                                                    (shared.empty() ? 0.0 : common * shared[i]);
                                   const Vec3d d = f.ray(col, row);
                                   const Hit hit = cast_ray(d);

@@ -16,7 +16,6 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <string>
 
 namespace colorsurf::synth
@@ -87,43 +86,6 @@ enum class Face : std::uint8_t
     BoxLeft,  // local -x
     BoxRight, // local +x
     HoleWall,
-};
-
-// A mt19937_64 with its own distributions: the standard ones differ between standard
-// libraries, and the same seed must give the same scan everywhere.
-class Rng
-{
-public:
-    explicit Rng(std::uint64_t seed)
-        : engine_(seed)
-    {
-    }
-
-    double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; } // [0, 1)
-    double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-    std::size_t below(std::size_t n) // [0, n), n > 0
-    {
-        return std::min(n - 1, static_cast<std::size_t>(uniform() * static_cast<double>(n)));
-    }
-    bool coin() { return (engine_() >> 63) != 0; }
-    double normal() // Box-Muller
-    {
-        if (has_spare_)
-        {
-            has_spare_ = false;
-            return spare_;
-        }
-        const double radius = std::sqrt(-2.0 * std::log(1.0 - uniform()));
-        const double angle = 2.0 * pi * uniform();
-        spare_ = radius * std::sin(angle);
-        has_spare_ = true;
-        return radius * std::cos(angle);
-    }
-
-private:
-    std::mt19937_64 engine_;
-    double spare_ = 0.0;
-    bool has_spare_ = false;
 };
 
 void validate_params(const SynthParams& params)
@@ -780,7 +742,8 @@ void add_noise(const SynthParams& params, const std::vector<Vec3d>& line_ray, Sc
         const Vec3d& ray = line_ray[k];
         for (std::size_t i = begin; i < end; ++i)
         {
-            const Vec3d p = cloud.positions[i].cast<double>() + params.noise * rng.normal() * ray;
+            const Vec3d p =
+                cloud.positions[i].cast<double>() + params.noise * rng.normal_box_muller() * ray;
             cloud.positions[i] = p.cast<float>();
         }
     }
@@ -824,7 +787,7 @@ void add_broken_lines(const SynthParams& params, const Geometry& g, SynthResult&
         for (std::size_t j = 0; j < count; ++j)
         {
             const Vec3d p = start + static_cast<double>(j) * spacing * along +
-                            0.25 * spacing * rng.normal() * ray;
+                            0.25 * spacing * rng.normal_box_muller() * ray;
             cloud.positions.push_back(p.cast<float>());
             cloud.colors.push_back(color);
             cloud.sample_index.push_back(static_cast<std::uint32_t>(j));
