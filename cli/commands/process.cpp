@@ -5,6 +5,7 @@
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/synth.h"
 
 #include <algorithm>
 #include <deque>

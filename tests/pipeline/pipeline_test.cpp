@@ -8,7 +8,9 @@
 #include "colorsurf/pipeline/steps/outliers.h"
 #include "colorsurf/pipeline/steps/simplify.h"
 #include "colorsurf/pipeline/steps/steps.h"
+#include "colorsurf/pipeline/synth.h"
 #include "colorsurf/scan/smooth.h"
+#include "colorsurf/synth/synth.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

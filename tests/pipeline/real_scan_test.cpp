@@ -12,6 +12,7 @@
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/steps.h"
+#include "colorsurf/pipeline/synth.h"
 #include "colorsurf/scan/smooth.h"
 #include "colorsurf/scan/spikes.h"
 #include "colorsurf/synth/depth_frame.h"

@@ -3,6 +3,7 @@
 
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/core/spacing.h"
+#include "colorsurf/pipeline/synth.h"
 
 #include <algorithm>
 #include <cctype>

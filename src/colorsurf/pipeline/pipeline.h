@@ -10,8 +10,6 @@
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/step.h"
 #include "colorsurf/pipeline/steps/decimate.h"
-#include "colorsurf/synth/depth_frame.h"
-#include "colorsurf/synth/synth.h"
 
 #include <array>
 #include <chrono>
@@ -59,13 +57,6 @@ auto timed(F&& fn)
     const auto t1 = std::chrono::steady_clock::now();
     return std::pair{std::move(result), std::chrono::duration<double, std::milli>(t1 - t0).count()};
 }
-
-/// The built-in sample scan of `colorsurf process` with no input: a rotating scan of the
-/// painted vase with noise, spikes, the turntable and a few broken lines, as a real scan has.
-synth::SynthParams sample_scan_params();
-
-/// The built-in sample scan itself (synthesized from sample_scan_params()), with its truth.
-synth::SynthResult sample_scan();
 
 /// A registered step of a job, switched on or off, with its parameters.
 struct StepConfig
@@ -191,11 +182,5 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
 
 /// max_edge, closure and organized, as the job report and `colorsurf mesh --json` print them.
 nlohmann::json to_json(const mesh::TriangulateParams& params);
-
-/// Truth of a synthetic scan as JSON: the parameters and, per kind, the indices of the points.
-nlohmann::json to_json(const synth::SynthParams& params, const synth::SynthTruth& truth);
-/// Truth of a synthetic depth frame in the same shape: "params" (mode "depth", the frame's
-/// parameters, focal_length in pixels), spacing (the pixel pitch at 1 m) and the spike indices.
-nlohmann::json to_json(const synth::DepthFrameParams& params, const synth::SynthTruth& truth);
 
 } // namespace colorsurf::pipeline
