@@ -7,7 +7,7 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/pipeline.h"
-#include "colorsurf/scan/synth.h"
+#include "colorsurf/synth/synth.h"
 #include "run_cli.h"
 #include "support/test_util.h"
 
@@ -76,12 +76,12 @@ class OneTruth : public ::testing::Test
 protected:
     void SetUp() override
     {
-        scan::SynthParams p;
+        synth::SynthParams p;
         p.lines = 24;
         p.points_per_line = 80;
         p.noise = 0.05;
         p.spike_rate = 0.01;
-        io::write_scan(scan::synthesize(p).cloud, scan_);
+        io::write_scan(synth::synthesize(p).cloud, scan_);
         const test::CliRun meshed =
             test::run_cli("mesh " + test::quoted(scan_) + " " + test::quoted(mesh_), dir_);
         ASSERT_EQ(meshed.exit_code, 0) << meshed.err;

@@ -229,7 +229,8 @@ TEST(ReadPtx, ReportsProgressAndHonoursCancel)
             EXPECT_GE(done, last_done);
             last_done = done;
             ++calls;
-        });
+        },
+        Progress::Clock::duration::zero());
     (void)read_ptx_text(text, {.progress = &progress});
     EXPECT_GE(calls, 3u);
     EXPECT_EQ(last_done, text.size());

@@ -118,7 +118,9 @@ pipeline::JobState start_for(const pipeline::Step& step)
 std::size_t reports_of(const pipeline::Step& step, pipeline::JobState state)
 {
     std::size_t n = 0;
-    const Progress counting([&](std::string_view, std::size_t, std::size_t) { ++n; });
+    // Every report delivered (no interval), so a second run reaches the same ones.
+    const Progress counting([&](std::string_view, std::size_t, std::size_t) { ++n; },
+                            Progress::Clock::duration::zero());
     pipeline::StepContext ctx;
     ctx.progress = &counting;
     (void)pipeline::run_step(step, state, step.defaults(), ctx);
@@ -151,7 +153,8 @@ TEST(StepTransactions, CancelOrAThrowingCallbackLeavesTheStateBitForBit)
                         if (!cancel)
                             throw std::runtime_error("the host's callback failed");
                         self->cancel();
-                    });
+                    },
+                    Progress::Clock::duration::zero());
                 self = &progress;
                 pipeline::StepContext ctx;
                 ctx.progress = &progress;

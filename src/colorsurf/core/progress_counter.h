@@ -8,18 +8,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
-#include <mutex>
 #include <string_view>
+#include <thread>
 
 namespace colorsurf::detail
 {
 
 /// Counts the items (points, as a rule) that the tasks of a loop have finished and reports them
-/// to a possibly null Progress: at most once per kStep items, never two reports at a time (a
-/// task that finds another reporting skips its turn) and never a smaller done than before. The
-/// count changes nothing but the reports, so results stay the same for any thread count.
-/// Cancellation throws Cancelled out of the task that notices it; TBB cancels the loop's other
-/// tasks and rethrows it from parallel_for in the calling thread.
+/// to a possibly null Progress from the calling thread (the one that made the counter and runs
+/// tasks of the loop too), at most once per kStep items and never a smaller done than before.
+/// The count changes nothing but the reports, so results stay the same for any thread count.
+/// Cancellation throws Cancelled out of the task that notices it, on any thread; TBB cancels
+/// the loop's other tasks and rethrows it from parallel_for in the calling thread.
 class ProgressCounter
 {
 public:
@@ -31,6 +31,7 @@ public:
         : progress_(progress)
         , stage_(stage)
         , total_(total)
+        , caller_(std::this_thread::get_id())
     {
         report(progress_, stage_, 0, total_);
     }
@@ -43,13 +44,10 @@ public:
         const std::size_t done = done_.fetch_add(n, std::memory_order_relaxed) + n;
         if (progress_->cancelled())
             throw Cancelled();
-        if ((done - n) / kStep == done / kStep)
-            return;
-        const std::unique_lock lock(mutex_, std::try_to_lock);
-        if (!lock.owns_lock())
-            return;
-        const std::size_t now = std::min(done_.load(std::memory_order_relaxed), total_);
-        if (now <= reported_)
+        if (std::this_thread::get_id() != caller_)
+            return; // a worker: the calling thread's next block reports its count
+        const std::size_t now = std::min(done, total_);
+        if (now < reported_ + kStep)
             return;
         reported_ = now;
         progress_->update(stage_, now, total_);
@@ -62,9 +60,9 @@ private:
     const Progress* progress_;
     std::string_view stage_;
     std::size_t total_;
+    std::thread::id caller_;
     std::atomic<std::size_t> done_{0};
-    std::mutex mutex_;
-    std::size_t reported_ = 0; // under mutex_
+    std::size_t reported_ = 0; // the calling thread's only
 };
 
 } // namespace colorsurf::detail
