@@ -88,8 +88,28 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
                                         ref.set(i);
                             });
                 }
-                else
+                else if constexpr (std::is_same_v<R, double*> || std::is_same_v<R, std::uint32_t*>)
                     limits(cmd.add_option(flag, *ref, help));
+                else
+                {
+                    const std::size_t n = vector_size(f.ref);
+                    cmd.add_option_function<std::vector<double>>(
+                           flag,
+                           [field = f.ref, flag](const std::vector<double>& v)
+                           {
+                               try
+                               {
+                                   set_vector(field, v, flag);
+                               }
+                               catch (const InvalidParameter& e)
+                               {
+                                   throw CLI::ValidationError(e.what());
+                               }
+                           },
+                           help + (n == 3 ? " (x,y,z)" : " (x0,y0,z0,x1,y1,z1)"))
+                        ->delimiter(',')
+                        ->expected(int(n));
+                }
             },
             f.ref);
     }

@@ -18,6 +18,7 @@ add_executable(colorsurf_tests
   core/huge_pages_test.cpp
   core/memory_test.cpp
   core/progress_test.cpp
+  core/params_test.cpp
   fit/basis_test.cpp
   fit/fit_curve_test.cpp
   fit/fit_surface_test.cpp

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // colorsurf mesh IN OUT: the registered "mesh" step (scan-line triangulation with vertex
-// normals, SPEC §7) plus --closed/--open, --viewpoint and --check.
+// normals, SPEC §7) plus --closed/--open and --check.
 #include "colorsurf/pipeline/steps/mesh.h"
 
 #include "../common.h"
@@ -17,7 +17,6 @@ void add_mesh(CLI::App& app, Context& ctx)
     struct Options
     {
         bool closed = false, open = false, check = false;
-        std::vector<double> viewpoint;
     };
     auto o = std::make_shared<Options>();
     StepCommandHooks hooks;
@@ -25,9 +24,6 @@ void add_mesh(CLI::App& app, Context& ctx)
     {
         auto* closed = cmd.add_flag("--closed", o->closed, "Join the last line to the first");
         cmd.add_flag("--open", o->open, "Never join the last line to the first")->excludes(closed);
-        cmd.add_option("--viewpoint", o->viewpoint, "x,y,z the faces should face")
-            ->delimiter(',')
-            ->expected(3);
         cmd.add_flag("--check", o->check, "Also report mesh defects (non-manifold, loops, ...)");
     };
     hooks.adjust = [o](pipeline::StepParams& params)
@@ -37,8 +33,6 @@ void add_mesh(CLI::App& app, Context& ctx)
             p.closure = mesh::Closure::Closed;
         if (o->open)
             p.closure = mesh::Closure::Open;
-        if (o->viewpoint.size() == 3)
-            p.viewpoint = Vec3d(o->viewpoint[0], o->viewpoint[1], o->viewpoint[2]);
     };
     hooks.report = [o](const pipeline::StepReport& r, const pipeline::JobState& state,
                        nlohmann::json& j, std::string& text)

@@ -26,11 +26,16 @@ void add_steps(CLI::App& app, Context& ctx)
                                     s["on_by_default"].get<bool>() ? "on in the job" : "off",
                                     s["summary"].get<std::string>());
                 for (const nlohmann::json& f : s["fields"])
+                {
                     text +=
                         fmt::format("  {} = {} [{}{}]: {}\n", f["key"].get<std::string>(),
                                     f["default"].dump(), f["type"].get<std::string>(),
                                     f["unit"] == "none" ? "" : ", " + f["unit"].get<std::string>(),
                                     f["help"].get<std::string>());
+                    for (std::size_t w = 0; w < f.value("words", nlohmann::json()).size(); ++w)
+                        text += fmt::format("      {}: {}\n", f["words"][w].get<std::string>(),
+                                            f["word_help"][w].get<std::string>());
+                }
             }
             finish(ctx, j, text);
         });

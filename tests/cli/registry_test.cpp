@@ -5,6 +5,7 @@
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/step.h"
 #include "run_cli.h"
+#include "support/mesh_fixtures.h"
 #include "support/test_util.h"
 
 #include <algorithm>
@@ -64,6 +65,9 @@ TEST(Registry, EveryStepIsACommandAPipelineStepAReportEntryAndAPanel)
             if (f["type"] == "choice")
             {
                 EXPECT_GE(f["words"].size(), 2u) << name;
+                ASSERT_EQ(f["word_help"].size(), f["words"].size()) << name;
+                for (const auto& h : f["word_help"])
+                    EXPECT_FALSE(h.get<std::string>().empty()) << name << ": a word without help";
             }
             if (f.contains("applies"))
             {
@@ -90,6 +94,55 @@ TEST(Registry, EveryStepIsACommandAPipelineStepAReportEntryAndAPanel)
             }
         }
     }
+}
+
+// A point is a real parameter (issue 28): the mesh step's viewpoint is the same field from the
+// command line, from a pipeline file and in `colorsurf steps --json`; a wrong shape is refused
+// naming it.
+TEST(Registry, APointParameterIsTheSameFromTheFlagAndFromAPipelineFile)
+{
+    test::TempDir dir;
+    test::write_file(dir / "bowl.ply", test::bowl_range_grid_ply(12, 16));
+    const std::string in = test::quoted(dir / "bowl.ply");
+    const test::CliRun flag = test::run_cli(
+        "mesh " + in + " " + test::quoted(dir / "v.ply") + " --viewpoint 0,0,-5 --json", dir);
+    ASSERT_EQ(flag.exit_code, 0) << flag.err;
+    const nlohmann::json j = nlohmann::json::parse(flag.out);
+    EXPECT_EQ(j["triangulation"]["orientation"], "viewpoint");
+    EXPECT_EQ(j["params"]["viewpoint"], nlohmann::json::array({0, 0, -5})) << j["params"].dump();
+
+    test::write_file(dir / "p.json", R"({"steps": [{"mesh": {"viewpoint": [0, 0, -5]}}]})");
+    const test::CliRun file =
+        test::run_cli("process " + in + " -o " + test::quoted(dir / "out") + " --pipeline " +
+                          test::quoted(dir / "p.json") + " --formats ply -q",
+                      dir);
+    ASSERT_EQ(file.exit_code, 0) << file.err;
+    EXPECT_EQ(test::read_file(dir / "out" / "bowl_processed.ply"), test::read_file(dir / "v.ply"))
+        << "the same faces, facing the same side";
+
+    test::write_file(dir / "bad.json", R"({"mesh": {"viewpoint": [0, 0]}})");
+    const test::CliRun bad = test::run_cli("process " + in + " -o " + test::quoted(dir / "o2") +
+                                               " --pipeline " + test::quoted(dir / "bad.json"),
+                                           dir);
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("mesh.viewpoint"), std::string::npos) << bad.err;
+    const test::CliRun two =
+        test::run_cli("mesh " + in + " " + test::quoted(dir / "w.ply") + " --viewpoint 1,2", dir);
+    EXPECT_EQ(two.exit_code, 1) << two.err;
+
+    const test::CliRun listed = test::run_cli("steps --json", dir);
+    const nlohmann::json registry = nlohmann::json::parse(listed.out);
+    bool found = false;
+    for (const auto& s : registry["steps"])
+        for (const auto& f : s["fields"])
+            if (s["key"] == "mesh" && f["key"] == "viewpoint")
+            {
+                found = true;
+                EXPECT_EQ(f["type"], "point");
+                EXPECT_EQ(f["size"], 3);
+                EXPECT_TRUE(f["default"].is_null());
+            }
+    EXPECT_TRUE(found);
 }
 
 } // namespace

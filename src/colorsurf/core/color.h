@@ -13,15 +13,17 @@ namespace colorsurf
 
 enum class ColorMetric
 {
-    L1,       ///< |dR| + |dG| + |dB|, 0..765 (thesis eq. 3.8)
-    L2,       ///< Euclidean RGB distance, 0..441 (thesis eq. 3.7)
-    DeltaE76, ///< CIE76 ΔE in CIE L*a*b* (D65): perceptual, ~2.3 = just noticeable
+    L1,
+    L2,
+    DeltaE76,
 };
 
 constexpr std::array<EnumWord<ColorMetric>, 3> enum_words(ColorMetric)
 {
-    return {
-        {{ColorMetric::L1, "l1"}, {ColorMetric::L2, "l2"}, {ColorMetric::DeltaE76, "deltae76"}}};
+    return {{{ColorMetric::L1, "l1", "|dR| + |dG| + |dB|, 0..765 (thesis 3.8)"},
+             {ColorMetric::L2, "l2", "Euclidean RGB distance, 0..441 (thesis 3.7)"},
+             {ColorMetric::DeltaE76, "deltae76",
+              "CIE76 ΔE in L*a*b* (D65): perceptual, about 2.3 is just noticeable"}}};
 }
 
 /// The color-boundary threshold tau when none is given: L1 75 (the thesis finds 50..100 good),

@@ -154,4 +154,59 @@ void apply_conditions(const std::vector<ParamField>& fields,
     }
 }
 
+std::size_t vector_size(const ParamRef& ref)
+{
+    if (std::holds_alternative<std::optional<Vec3d>*>(ref))
+        return 3;
+    if (std::holds_alternative<std::optional<BBox>*>(ref))
+        return 6;
+    return 0;
+}
+
+std::vector<double> vector_values(const ParamRef& ref)
+{
+    if (const auto* point = std::get_if<std::optional<Vec3d>*>(&ref); point && **point)
+        return {(**point)->x(), (**point)->y(), (**point)->z()};
+    if (const auto* box = std::get_if<std::optional<BBox>*>(&ref); box && **box)
+    {
+        const BBox& b = ***box;
+        return {b.min.x(), b.min.y(), b.min.z(), b.max.x(), b.max.y(), b.max.z()};
+    }
+    return {};
+}
+
+void set_vector(const ParamRef& ref, std::span<const double> values, std::string_view name)
+{
+    const std::size_t n = vector_size(ref);
+    if (n == 0)
+        throw InvalidParameter(std::string(name) + ": not a point or box parameter");
+    if (!values.empty() && values.size() != n)
+        throw InvalidParameter(std::string(name) + ": takes " + std::to_string(n) + " numbers (" +
+                               (n == 3 ? "x,y,z" : "x0,y0,z0,x1,y1,z1") + "), not " +
+                               std::to_string(values.size()));
+    for (const double v : values)
+        if (!std::isfinite(v))
+            throw InvalidParameter(std::string(name) + ": every number must be finite");
+    if (auto* const* point = std::get_if<std::optional<Vec3d>*>(&ref))
+    {
+        **point = values.empty() ? std::nullopt
+                                 : std::optional<Vec3d>(Vec3d(values[0], values[1], values[2]));
+        return;
+    }
+    auto* const box = std::get<std::optional<BBox>*>(ref);
+    if (values.empty())
+    {
+        *box = std::nullopt;
+        return;
+    }
+    BBox b;
+    b.min = Vec3d(values[0], values[1], values[2]);
+    b.max = Vec3d(values[3], values[4], values[5]);
+    for (int a = 0; a < 3; ++a)
+        if (b.min[a] > b.max[a])
+            throw InvalidParameter(std::string(name) + ": the box's min exceeds its max on " +
+                                   std::string(1, char('x' + a)));
+    *box = b;
+}
+
 } // namespace colorsurf

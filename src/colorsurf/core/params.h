@@ -6,12 +6,14 @@
 #pragma once
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/types.h"
 
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -23,12 +25,13 @@
 namespace colorsurf
 {
 
-/// One word of an enum, as users type it.
+/// One word of an enum, as users type it, with one line of help (what a panel's choice shows).
 template <class E>
 struct EnumWord
 {
     E value;
     std::string_view word;
+    std::string_view help;
 };
 
 /// An enum with a word table: `enum_words(E{})` found by argument-dependent lookup returns a
@@ -52,32 +55,34 @@ std::string_view to_word(E value)
 /// What a parameter's number measures, for panels and reports.
 enum class Unit
 {
-    None,          ///< a pure number or factor (a Taubin lambda, a seed)
-    Length,        ///< in the scan's units (mm, m: whatever its coordinates are in)
-    Degrees,       ///< an angle
-    Count,         ///< points, faces, lines, iterations, neighbours
-    Fraction,      ///< a share of something, 0..1
-    Percent,       ///< a share of something, 0..100
-    ColorDistance, ///< a distance between two colors in the step's color metric
-    Pixels,        ///< image pixels
-    Samples,       ///< points along a scan line
-    Sigmas,        ///< standard deviations of a distribution
-    EdgeLengths,   ///< the mesh's mean edge length (squared for a time step)
+    None,
+    Length,
+    Degrees,
+    Count,
+    Fraction,
+    Percent,
+    ColorDistance,
+    Pixels,
+    Samples,
+    Sigmas,
+    EdgeLengths,
 };
 
 constexpr std::array<EnumWord<Unit>, 11> enum_words(Unit)
 {
-    return {{{Unit::None, "none"},
-             {Unit::Length, "length"},
-             {Unit::Degrees, "degrees"},
-             {Unit::Count, "count"},
-             {Unit::Fraction, "fraction"},
-             {Unit::Percent, "percent"},
-             {Unit::ColorDistance, "color distance"},
-             {Unit::Pixels, "pixels"},
-             {Unit::Samples, "samples"},
-             {Unit::Sigmas, "sigmas"},
-             {Unit::EdgeLengths, "edge lengths"}}};
+    return {{{Unit::None, "none", "a pure number or factor"},
+             {Unit::Length, "length", "in the scan's units (whatever its coordinates are in)"},
+             {Unit::Degrees, "degrees", "an angle in degrees"},
+             {Unit::Count, "count", "points, faces, lines, iterations, neighbours"},
+             {Unit::Fraction, "fraction", "a share, 0..1"},
+             {Unit::Percent, "percent", "a share, 0..100"},
+             {Unit::ColorDistance, "color distance",
+              "a distance between two colors in the step's color metric"},
+             {Unit::Pixels, "pixels", "image pixels"},
+             {Unit::Samples, "samples", "points along a scan line"},
+             {Unit::Sigmas, "sigmas", "standard deviations of a distribution"},
+             {Unit::EdgeLengths, "edge lengths",
+              "the mesh's mean edge length (squared for a time step)"}}};
 }
 
 /// What a parameter is: its key (snake_case: the pipeline-file and report key; the CLI flag is
@@ -173,10 +178,23 @@ inline constexpr auto kWordsOf = []
     return words;
 }();
 
-/// An enum field seen without its type: its words and the index of its value among them.
+/// The help of each word of E, in the order of kWordsOf<E>.
+template <Worded E>
+inline constexpr auto kWordHelpOf = []
+{
+    constexpr auto table = enum_words(E{});
+    std::array<std::string_view, table.size()> help{};
+    for (std::size_t i = 0; i < table.size(); ++i)
+        help[i] = table[i].help;
+    return help;
+}();
+
+/// An enum field seen without its type: its words (with their help) and the index of its value
+/// among them.
 struct ChoiceRef
 {
     std::span<const std::string_view> words;
+    std::span<const std::string_view> help;
     void* field = nullptr;
     std::size_t (*index_of)(const void* field) = nullptr;
     void (*assign)(void* field, std::size_t index) = nullptr;
@@ -186,8 +204,20 @@ struct ChoiceRef
 };
 
 /// A field seen without its struct's type, as the fronts bind flags and keys to it: a pointer
-/// into one parameter struct (valid while the struct lives and does not move).
-using ParamRef = std::variant<double*, std::uint32_t*, bool*, ChoiceRef>;
+/// into one parameter struct (valid while the struct lives and does not move). Besides numbers,
+/// bools and choices, a field may be a point (3 numbers: a viewpoint) or a box (6: min, then
+/// max), both unset until given (unset = none, or derived from the data).
+using ParamRef = std::variant<double*, std::uint32_t*, bool*, ChoiceRef, std::optional<Vec3d>*,
+                              std::optional<BBox>*>;
+
+/// How many numbers a point or box field takes (3, 6), 0 for any other field.
+std::size_t vector_size(const ParamRef& ref);
+/// The numbers a point or box field holds, empty when unset (or for any other field).
+std::vector<double> vector_values(const ParamRef& ref);
+/// Sets a point or box field from its numbers (an empty list unsets it).
+/// \throws InvalidParameter naming `name` for a wrong count, a number that is not finite, or a
+/// box whose min exceeds its max on an axis.
+void set_vector(const ParamRef& ref, std::span<const double> values, std::string_view name);
 
 struct ParamField
 {
@@ -208,6 +238,7 @@ std::vector<ParamField> param_fields(P& params)
                      {
                          ChoiceRef c;
                          c.words = kWordsOf<T>;
+                         c.help = kWordHelpOf<T>;
                          c.field = &field;
                          c.index_of = [](const void* f)
                          {
@@ -225,9 +256,11 @@ std::vector<ParamField> param_fields(P& params)
                      {
                          static_assert(std::is_same_v<T, double> ||
                                            std::is_same_v<T, std::uint32_t> ||
-                                           std::is_same_v<T, bool>,
-                                       "a parameter is a double, a std::uint32_t, a bool or a "
-                                       "worded enum");
+                                           std::is_same_v<T, bool> ||
+                                           std::is_same_v<T, std::optional<Vec3d>> ||
+                                           std::is_same_v<T, std::optional<BBox>>,
+                                       "a parameter is a double, a std::uint32_t, a bool, a "
+                                       "worded enum, an optional Vec3d or an optional BBox");
                          out.push_back({info, &field});
                      }
                  });

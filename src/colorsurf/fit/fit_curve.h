@@ -18,32 +18,34 @@ namespace colorsurf::fit
 /// How data points get their parameters ū_k in [0, 1] (thesis 4.5–4.6).
 enum class Parameterization
 {
-    Uniform,     ///< equal steps
-    Chord,       ///< steps in proportion to the distances
-    Centripetal, ///< in proportion to their square roots: follows sharp turns best
+    Uniform,
+    Chord,
+    Centripetal,
 };
 
 constexpr std::array<EnumWord<Parameterization>, 3> enum_words(Parameterization)
 {
-    return {{{Parameterization::Uniform, "uniform"},
-             {Parameterization::Chord, "chord"},
-             {Parameterization::Centripetal, "centripetal"}}};
+    return {
+        {{Parameterization::Uniform, "uniform", "equal parameter steps"},
+         {Parameterization::Chord, "chord", "steps in proportion to the distances between points"},
+         {Parameterization::Centripetal, "centripetal",
+          "in proportion to their square roots: follows sharp turns best"}}};
 }
 
 /// Where the interior knots go (thesis 4.7–4.9, SPEC §6).
 enum class KnotPlacement
 {
-    Uniform, ///< equal steps (4.7)
-    Average, ///< the mean of p consecutive parameters (4.8); for approximation, of parameters
-             ///< picked evenly among the data's
-    DeBoor,  ///< de Boor's rule (4.9 as SPEC §6 corrects it): every span holds data
+    Uniform,
+    Average,
+    DeBoor,
 };
 
 constexpr std::array<EnumWord<KnotPlacement>, 3> enum_words(KnotPlacement)
 {
-    return {{{KnotPlacement::Uniform, "uniform"},
-             {KnotPlacement::Average, "average"},
-             {KnotPlacement::DeBoor, "deboor"}}};
+    return {{{KnotPlacement::Uniform, "uniform", "equal knot steps (thesis 4.7)"},
+             {KnotPlacement::Average, "average", "the mean of p consecutive parameters (4.8)"},
+             {KnotPlacement::DeBoor, "deboor",
+              "de Boor's rule (4.9 as SPEC §6 corrects it): every span holds data"}}};
 }
 
 struct CurveFitParams

@@ -17,13 +17,16 @@ namespace colorsurf::mesh
 
 enum class DecimateColor
 {
-    Quadric, ///< position and color in one quadric (Hoppe 1999): collapses keep color edges
-    Mean,    ///< the thesis' rule: geometry alone decides, the target takes the mean color
+    Quadric,
+    Mean,
 };
 
 constexpr std::array<EnumWord<DecimateColor>, 2> enum_words(DecimateColor)
 {
-    return {{{DecimateColor::Quadric, "quadric"}, {DecimateColor::Mean, "mean"}}};
+    return {{{DecimateColor::Quadric, "quadric",
+              "position and color in one quadric (Hoppe 1999): color edges stay sharp"},
+             {DecimateColor::Mean, "mean",
+              "the thesis' rule: geometry alone decides, the merged vertex takes the mean color"}}};
 }
 
 struct DecimateParams

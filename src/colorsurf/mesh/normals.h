@@ -13,16 +13,18 @@ namespace colorsurf::mesh
 
 enum class NormalWeighting
 {
-    Unweighted, ///< the thesis' eq. 4.22: the mean of the adjacent unit face normals
-    Area,       ///< each face by its area (the raw cross product): robust on uneven meshes
-    Angle,      ///< each face by its corner angle at the vertex: independent of tessellation
+    Unweighted,
+    Area,
+    Angle,
 };
 
 constexpr std::array<EnumWord<NormalWeighting>, 3> enum_words(NormalWeighting)
 {
-    return {{{NormalWeighting::Unweighted, "unweighted"},
-             {NormalWeighting::Area, "area"},
-             {NormalWeighting::Angle, "angle"}}};
+    return {{{NormalWeighting::Unweighted, "unweighted",
+              "the mean of the adjacent unit face normals (thesis 4.22)"},
+             {NormalWeighting::Area, "area", "each face by its area: robust on uneven meshes"},
+             {NormalWeighting::Angle, "angle",
+              "each face by its corner angle at the vertex: independent of tessellation"}}};
 }
 
 inline std::string_view to_string(NormalWeighting weighting)

@@ -14,31 +14,35 @@ namespace colorsurf::mesh
 
 enum class SmoothMethod
 {
-    Laplace, ///< v' = v + λ Δv (4.23): smooths and shrinks
-    Taubin,  ///< a λ step then a μ step (4.24-4.27): smooths without shrinking
-    Desbrun, ///< mean-curvature flow with cotangent weights (4.28-4.29); a closed mesh is
-             ///< scaled back to its volume after each step (Desbrun et al. 1999)
+    Laplace,
+    Taubin,
+    Desbrun,
 };
 
 constexpr std::array<EnumWord<SmoothMethod>, 3> enum_words(SmoothMethod)
 {
-    return {{{SmoothMethod::Laplace, "laplace"},
-             {SmoothMethod::Taubin, "taubin"},
-             {SmoothMethod::Desbrun, "desbrun"}}};
+    return {
+        {{SmoothMethod::Laplace, "laplace", "v' = v + λ Δv (thesis 4.23): smooths and shrinks"},
+         {SmoothMethod::Taubin, "taubin",
+          "a λ step then a μ step (4.24-4.27): smooths without shrinking"},
+         {SmoothMethod::Desbrun, "desbrun",
+          "mean-curvature flow, cotangent weights (4.28-4.29); a closed mesh keeps its volume"}}};
 }
 
 enum class SmoothWeights
 {
-    Uniform,  ///< 1 / valence
-    Fujiwara, ///< 1 / |v_i - v_j|, normalized
-    Cotan,    ///< cot α + cot β of the two opposite corners, normalized
+    Uniform,
+    Fujiwara,
+    Cotan,
 };
 
 constexpr std::array<EnumWord<SmoothWeights>, 3> enum_words(SmoothWeights)
 {
-    return {{{SmoothWeights::Uniform, "uniform"},
-             {SmoothWeights::Fujiwara, "fujiwara"},
-             {SmoothWeights::Cotan, "cotan"}}};
+    return {
+        {{SmoothWeights::Uniform, "uniform", "1 / valence: every neighbour alike"},
+         {SmoothWeights::Fujiwara, "fujiwara",
+          "1 / edge length, normalized: near neighbours count more"},
+         {SmoothWeights::Cotan, "cotan", "cot α + cot β of the two opposite corners, normalized"}}};
 }
 
 struct MeshSmoothParams

@@ -14,16 +14,18 @@ namespace colorsurf::mesh
 
 enum class SubdivideMethod
 {
-    Curved,   ///< each split edge gets a point on the curve its end normals describe (SPEC §9)
-    Loop,     ///< Loop's scheme: every edge split, old vertices moved by Loop's weights
-    Midpoint, ///< each split edge gets its midpoint (flat)
+    Curved,
+    Loop,
+    Midpoint,
 };
 
 constexpr std::array<EnumWord<SubdivideMethod>, 3> enum_words(SubdivideMethod)
 {
-    return {{{SubdivideMethod::Curved, "curved"},
-             {SubdivideMethod::Loop, "loop"},
-             {SubdivideMethod::Midpoint, "midpoint"}}};
+    return {{{SubdivideMethod::Curved, "curved",
+              "a split edge gets a point on the curve its end normals describe"},
+             {SubdivideMethod::Loop, "loop",
+              "Loop's scheme: every edge split, old vertices moved by Loop's weights"},
+             {SubdivideMethod::Midpoint, "midpoint", "a split edge gets its midpoint (flat)"}}};
 }
 
 struct SubdivideParams

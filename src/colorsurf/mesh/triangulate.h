@@ -27,14 +27,17 @@ inline constexpr double kAcrossQuantile = 0.9;
 
 enum class Closure
 {
-    Auto,   ///< closed when the scan is rotating (ScanCloud::mode), else open
-    Open,   ///< the first and last lines are not joined
-    Closed, ///< the last line is stitched to the first (a rotating scan's seam)
+    Auto,
+    Open,
+    Closed,
 };
 
 constexpr std::array<EnumWord<Closure>, 3> enum_words(Closure)
 {
-    return {{{Closure::Auto, "auto"}, {Closure::Open, "open"}, {Closure::Closed, "closed"}}};
+    return {{{Closure::Auto, "auto", "closed when the scan is rotating, else open"},
+             {Closure::Open, "open", "the first and last lines are not joined"},
+             {Closure::Closed, "closed",
+              "the last line is stitched to the first (a rotating scan's seam)"}}};
 }
 
 inline std::string_view to_string(Closure closure)
@@ -59,7 +62,7 @@ struct TriangulateParams
                                     ///< mode's scanner (see triangulate_scan)
 };
 
-/// The fields of TriangulateParams (core/params.h); the viewpoint is no parameter of a file.
+/// The fields of TriangulateParams (core/params.h).
 template <class V>
 void visit_params(TriangulateParams& p, V&& v)
 {
@@ -78,6 +81,10 @@ void visit_params(TriangulateParams& p, V&& v)
                "leave holes",
        .flag = "--no-grid",
        .flag_help = "Ignore sample indices (PTX/PCD grids): stitch by shortest diagonal"});
+    v(p.viewpoint, {.key = "viewpoint",
+                    .help = "World position the faces should face (unset: the scanner the scan "
+                            "mode or the file implies)",
+                    .unit = Unit::Length});
 }
 
 struct TriangulateStats

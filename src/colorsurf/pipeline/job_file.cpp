@@ -141,7 +141,7 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                         fail(info, "true or false, not " + shown(v));
                     *ref = v.get<bool>();
                 }
-                else
+                else if constexpr (std::is_same_v<R, ChoiceRef>)
                 {
                     std::string words;
                     for (std::size_t i = 0; i < ref.words.size(); ++i)
@@ -152,6 +152,29 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
                     if (w == ref.words.end())
                         fail(info, "one of " + words + ", not " + shown(v));
                     ref.set(std::size_t(w - ref.words.begin()));
+                }
+                else
+                {
+                    // A point [x, y, z] or a box [x0, y0, z0, x1, y1, z1]; null unsets it.
+                    const std::size_t n = vector_size(f->ref);
+                    std::vector<double> values;
+                    const bool numbers =
+                        v.is_null() || (v.is_array() && v.size() == n &&
+                                        std::all_of(v.begin(), v.end(),
+                                                    [](const auto& x) { return x.is_number(); }));
+                    if (!numbers)
+                        fail(info, "null or a list of " + std::to_string(n) + " numbers, not " +
+                                       shown(v));
+                    for (const auto& x : v)
+                        values.push_back(x.get<double>());
+                    try
+                    {
+                        set_vector(f->ref, values, pipeline_name(step.key, info));
+                    }
+                    catch (const InvalidParameter& e)
+                    {
+                        throw ParseError(source, 0, std::string("pipeline: ") + e.what());
+                    }
                 }
             },
             f->ref);

@@ -25,6 +25,12 @@ nlohmann::json params_to_json(StepParams params)
                 using R = std::decay_t<decltype(ref)>;
                 if constexpr (std::is_same_v<R, ChoiceRef>)
                     j[key] = std::string(ref.words[ref.get()]);
+                else if constexpr (std::is_same_v<R, std::optional<Vec3d>*> ||
+                                   std::is_same_v<R, std::optional<BBox>*>)
+                {
+                    if (*ref) // unset: left out, so the file reads back unset
+                        j[key] = vector_values(f.ref);
+                }
                 else
                     j[key] = *ref;
             },
@@ -160,11 +166,20 @@ nlohmann::json field_json(const ParamField& f, const Step& step)
                 j["type"] = "choice";
                 j["default"] = ref.words[ref.get()];
                 j["words"] = std::vector<std::string_view>(ref.words.begin(), ref.words.end());
+                j["word_help"] = std::vector<std::string_view>(ref.help.begin(), ref.help.end());
             }
             else if constexpr (std::is_same_v<R, bool*>)
             {
                 j["type"] = "bool";
                 j["default"] = *ref;
+            }
+            else if constexpr (std::is_same_v<R, std::optional<Vec3d>*> ||
+                               std::is_same_v<R, std::optional<BBox>*>)
+            {
+                // [x, y, z] or [x0, y0, z0, x1, y1, z1]; null: unset (none, or from the data).
+                j["type"] = vector_size(f.ref) == 3 ? "point" : "box";
+                j["size"] = vector_size(f.ref);
+                j["default"] = *ref ? nlohmann::json(vector_values(f.ref)) : nlohmann::json();
             }
             else
             {
@@ -223,7 +238,9 @@ nlohmann::json registry_json()
         list.push_back(std::move(s));
     }
     return {{"steps", list},
-            {"units", std::vector<std::string_view>(kWordsOf<Unit>.begin(), kWordsOf<Unit>.end())}};
+            {"units", std::vector<std::string_view>(kWordsOf<Unit>.begin(), kWordsOf<Unit>.end())},
+            {"unit_help",
+             std::vector<std::string_view>(kWordHelpOf<Unit>.begin(), kWordHelpOf<Unit>.end())}};
 }
 
 } // namespace colorsurf::pipeline

@@ -210,9 +210,9 @@ const std::vector<Step>& steps();
 /// The whole registry as JSON, for fronts that build panels from it (`colorsurf steps --json`):
 /// {"steps": [{key, title, summary, details, on_by_default, needs_lines, needs_mesh,
 /// makes_mesh, keeps_points, job_defaults?, fields: [{key, pipeline_key, help, type (number,
-/// integer, bool, choice), default, unit, words?, min?, max?, min_open, max_open, odd,
-/// soft_max?, derived_at_zero, target, applies? {key, words}}]}], "units": [...]}. An end a
-/// field leaves open (infinite) is left out.
+/// integer, bool, choice, point, box), default, unit, size? (point 3, box 6), words? and word_help?
+/// (one line each), min?, max?, min_open, max_open, odd, soft_max?, derived_at_zero, target,
+/// applies? {key, words}}]}], "units": [...]}. An end a field leaves open (infinite) is left out.
 nlohmann::json registry_json();
 
 /// The step registered under `key`, or nullptr.

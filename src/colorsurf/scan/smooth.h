@@ -14,19 +14,21 @@ namespace colorsurf::scan
 
 enum class SmoothFilter
 {
-    Median,   ///< per-coordinate median of the window: removes spikes, keeps steps
-    Mean,     ///< box average of the window (thesis 3.5)
-    Gaussian, ///< Gaussian weights along the line, optionally with Taubin λ|μ anti-shrink
-    BSpline,  ///< a least-squares B-spline with fewer control points, evaluated at each point's
-              ///< parameter (thesis 4.1.3): control_points sets how much
+    Median,
+    Mean,
+    Gaussian,
+    BSpline,
 };
 
 constexpr std::array<EnumWord<SmoothFilter>, 4> enum_words(SmoothFilter)
 {
-    return {{{SmoothFilter::Median, "median"},
-             {SmoothFilter::Mean, "mean"},
-             {SmoothFilter::Gaussian, "gaussian"},
-             {SmoothFilter::BSpline, "bspline"}}};
+    return {{{SmoothFilter::Median, "median",
+              "per-coordinate median of the window: removes spikes, keeps steps"},
+             {SmoothFilter::Mean, "mean", "box average of the window (thesis 3.5)"},
+             {SmoothFilter::Gaussian, "gaussian",
+              "Gaussian weights along the line, optionally with Taubin's anti-shrink"},
+             {SmoothFilter::BSpline, "bspline",
+              "a least-squares B-spline with fewer control points (thesis 4.1.3)"}}};
 }
 
 struct SmoothParams

@@ -15,16 +15,17 @@ namespace colorsurf::pipeline
 /// What the fit step makes.
 enum class FitTarget
 {
-    Surface,  ///< one surface over every line, resampled to a grid by arc length
-    AllLines, ///< one curve per scan line
-    Curve,    ///< the curve of one line (FitStepParams::line)
+    Surface,
+    AllLines,
+    Curve,
 };
 
 constexpr std::array<EnumWord<FitTarget>, 3> enum_words(FitTarget)
 {
-    return {{{FitTarget::Surface, "surface"},
-             {FitTarget::AllLines, "all_lines"},
-             {FitTarget::Curve, "curve"}}};
+    return {{{FitTarget::Surface, "surface",
+              "one surface over every line, resampled to a grid by arc length"},
+             {FitTarget::AllLines, "all_lines", "one curve per scan line"},
+             {FitTarget::Curve, "curve", "the curve of one line"}}};
 }
 
 struct FitStepParams

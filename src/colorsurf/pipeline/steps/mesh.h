@@ -20,10 +20,10 @@ enum class VertexNormals
 
 constexpr std::array<EnumWord<VertexNormals>, 4> enum_words(VertexNormals)
 {
-    return {{{VertexNormals::Angle, "angle"},
-             {VertexNormals::Area, "area"},
-             {VertexNormals::Unweighted, "unweighted"},
-             {VertexNormals::None, "none"}}};
+    return {{{VertexNormals::Angle, "angle", "normals weighted by corner angle"},
+             {VertexNormals::Area, "area", "normals weighted by face area"},
+             {VertexNormals::Unweighted, "unweighted", "the mean of the face normals"},
+             {VertexNormals::None, "none", "no vertex normals"}}};
 }
 
 /// The mesh step warns when more than this share of the mesh's interior edges fold

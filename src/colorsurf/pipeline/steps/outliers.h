@@ -16,7 +16,10 @@ enum class OutlierMethod
 
 constexpr std::array<EnumWord<OutlierMethod>, 2> enum_words(OutlierMethod)
 {
-    return {{{OutlierMethod::Statistical, "statistical"}, {OutlierMethod::Radius, "radius"}}};
+    return {{{OutlierMethod::Statistical, "statistical",
+              "remove points whose mean distance to their k neighbours is far above the mean"},
+             {OutlierMethod::Radius, "radius",
+              "remove points with too few neighbours within a radius"}}};
 }
 
 struct OutlierStepParams

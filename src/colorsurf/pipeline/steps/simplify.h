@@ -23,12 +23,16 @@ enum class SimplifyMethod
 
 constexpr std::array<EnumWord<SimplifyMethod>, 6> enum_words(SimplifyMethod)
 {
-    return {{{SimplifyMethod::Factor, "factor"},
-             {SimplifyMethod::Spatial, "spatial"},
-             {SimplifyMethod::Height, "height"},
-             {SimplifyMethod::Chord, "chord"},
-             {SimplifyMethod::Grid, "grid"},
-             {SimplifyMethod::Voxel, "voxel"}}};
+    return {{{SimplifyMethod::Factor, "factor", "keep every n-th point of each line"},
+             {SimplifyMethod::Spatial, "spatial",
+              "keep a point once it is a least distance from the last kept one"},
+             {SimplifyMethod::Height, "height",
+              "keep a point where the line's height changes by a step"},
+             {SimplifyMethod::Chord, "chord",
+              "keep the points the line needs to stay within a tolerance (chord)"},
+             {SimplifyMethod::Grid, "grid", "one point per cell of a grid over the lines"},
+             {SimplifyMethod::Voxel, "voxel",
+              "one point per voxel, lines ignored (unorganized clouds too)"}}};
 }
 
 /// Each method's own parameter (scale parameters at 0 derive from the point spacing) and the
