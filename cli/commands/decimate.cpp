@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // colorsurf decimate: the registered step as a command, and --lod, a chain of levels of detail
 // in one run (thesis Fig 4.12), each decimated from the one before.
+#include "colorsurf/pipeline/steps/decimate.h"
+
 #include "../common.h"
 #include "colorsurf/io/file.h"
 #include "colorsurf/io/gltf.h"

@@ -4,6 +4,7 @@
 #include "colorsurf/mesh/smooth.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/pipeline/steps/mesh.h"
 #include "colorsurf/pipeline/steps/outliers.h"
 #include "colorsurf/pipeline/steps/simplify.h"

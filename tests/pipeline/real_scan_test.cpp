@@ -11,6 +11,7 @@
 #include "colorsurf/mesh/triangulate.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/pipeline/synth.h"
 #include "colorsurf/scan/smooth.h"

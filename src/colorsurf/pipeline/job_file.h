@@ -3,7 +3,7 @@
 // with which parameters (DESIGN.md, CLI contract).
 #pragma once
 
-#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/job.h"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>

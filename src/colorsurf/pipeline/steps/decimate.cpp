@@ -6,7 +6,7 @@
 
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/metrics.h"
-#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/pipeline/steps/steps.h"
 

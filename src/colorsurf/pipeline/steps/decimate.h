@@ -4,9 +4,12 @@
 
 #include "colorsurf/core/params.h"
 #include "colorsurf/mesh/decimate.h"
+#include "colorsurf/mesh/metrics.h"
 #include "colorsurf/pipeline/step.h"
 
 #include <optional>
+#include <string>
+#include <vector>
 
 namespace colorsurf::pipeline
 {
@@ -28,6 +31,20 @@ void visit_params(DecimateStepParams& p, V&& v)
                   .help = "Also measure the result against the input (Hausdorff, mean "
                           "distance, color error; costs about as much as the decimation)"});
 }
+
+/// What the decimate step reports of one decimation.
+struct DecimateReport
+{
+    mesh::DecimateResult result;
+    std::optional<mesh::CompareResult> compare; ///< against the reference; none when one is empty
+    std::vector<std::string> warnings;
+};
+
+/// Decimates `mesh` in place (mesh::decimate) and, with `quality`, compares it with
+/// `reference`: the step's input, or for the further levels of an LOD chain the chain's input.
+DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
+                                const mesh::DecimateParams& params,
+                                const Progress* progress = nullptr, bool quality = true);
 
 /// A mesh is seen from its scan's sensor when at least this share of its area faces it.
 inline constexpr double kSeenShare = 0.9;

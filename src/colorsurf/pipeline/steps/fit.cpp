@@ -8,7 +8,7 @@
 #include "colorsurf/fit/evaluate.h"
 #include "colorsurf/fit/fit_surface.h"
 #include "colorsurf/fit/patches.h"
-#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/steps/steps.h"
 
 #include <algorithm>

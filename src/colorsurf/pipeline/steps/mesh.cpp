@@ -3,7 +3,7 @@
 #include "colorsurf/pipeline/steps/mesh.h"
 
 #include "colorsurf/mesh/checks.h"
-#include "colorsurf/pipeline/pipeline.h"
+#include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/steps/steps.h"
 #include "colorsurf/scan/color_boundary.h"
 
