@@ -129,31 +129,18 @@ TriMesh fan()
     return m;
 }
 
-TEST(Channels, HalfEdgeMeshCarriesEveryChannelThroughSplitCollapseAndCompaction)
+TEST(Channels, HalfEdgeMeshCarriesEveryChannelThereAndBack)
 {
-    HalfEdgeMesh m = build_half_edge_mesh(fan());
+    const HalfEdgeMesh m = build_half_edge_mesh(fan());
     EXPECT_EQ(m.intensity, fan().intensity);
     EXPECT_EQ(m.flags, fan().flags) << "the mesh's flags, not zeros";
-    const std::uint32_t w = split_edge(m, m.find_halfedge(1, 2), 0.5f);
-    EXPECT_FLOAT_EQ(m.intensity[w], 1.5f);
-    EXPECT_EQ(m.flags[w], 1 & 2);
-    // Collapse 3 into 0, then compact: births name the vertices that are left.
-    const std::uint32_t h = m.find_halfedge(3, 0);
-    ASSERT_TRUE(is_collapse_ok(m, h));
-    collapse_edge(m, h);
-    HalfEdgeMesh copy = m;
-    std::vector<std::uint32_t> birth;
-    const TriMesh out = to_tri_mesh(m, &birth);
-    EXPECT_EQ(birth, (std::vector<std::uint32_t>{0, 1, 2, 4, 5}));
-    EXPECT_EQ(garbage_collection(copy), birth);
-    EXPECT_EQ(check_invariants(copy), "");
-    for (std::size_t v = 0; v < out.vertex_count(); ++v)
-    {
-        EXPECT_EQ(out.positions[v], m.positions[birth[v]]);
-        EXPECT_EQ(out.intensity[v], m.intensity[birth[v]]);
-        EXPECT_EQ(out.flags[v], m.flags[birth[v]]);
-        EXPECT_EQ(copy.colors[v], m.colors[birth[v]]);
-    }
+    const TriMesh out = to_tri_mesh(m);
+    EXPECT_EQ(out.positions, fan().positions);
+    EXPECT_EQ(out.colors, fan().colors);
+    EXPECT_EQ(out.normals, fan().normals);
+    EXPECT_EQ(out.intensity, fan().intensity);
+    EXPECT_EQ(out.flags, fan().flags);
+    EXPECT_EQ(out.faces, fan().faces);
 }
 
 } // namespace

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// HalfEdgeMesh: index-based half-edge connectivity over a triangle mesh (SPEC §7, thesis 4.2.2),
-// with the edge collapse and edge split that decimation and subdivision build on.
+// HalfEdgeMesh: index-based half-edge connectivity over a triangle mesh (SPEC §7, thesis 4.2.2):
+// what mesh checks walk (boundary loops, fans, orientation). The decimator and the subdivider
+// work on plain arrays of their own (mesh/decimate.cpp, mesh/subdivide.cpp).
 #pragma once
 
 #include "colorsurf/core/tri_mesh.h"
@@ -16,14 +17,13 @@ namespace colorsurf
 inline constexpr std::uint32_t kNoIndex = 0xffffffffu; ///< "none": boundary face, no half-edge
 
 /// Triangle mesh connectivity as half-edges, all links stored as indices (no pointers), plus
-/// the vertex channels every topological change carries along.
+/// the vertex channels.
 ///
 /// Half-edge h runs from `from(h)` to `to[h]` inside face `face[h]` (kNoIndex on a boundary);
 /// `next`/`prev` go around that face (or boundary loop) counter-clockwise, `opposite[h]` is the
 /// twin. A vertex's `vertex_halfedge` is one outgoing half-edge, the boundary one when the
 /// vertex lies on a boundary (so is_boundary_vertex() is O(1)); kNoIndex for an isolated
-/// vertex. Collapse marks elements deleted instead of moving arrays, so indices held by the
-/// caller stay valid; garbage_collection() compacts.
+/// vertex.
 struct HalfEdgeMesh
 {
     // Half-edges.
@@ -44,12 +44,8 @@ struct HalfEdgeMesh
     std::vector<std::uint8_t> flags; ///< one per vertex: the TriMesh's, or 0 (free for
                                      ///< algorithms: feature, locked, ...)
     Vec3d origin = Vec3d::Zero();
-    // Lazy deletion marks, one per element.
-    std::vector<std::uint8_t> vertex_deleted;
-    std::vector<std::uint8_t> face_deleted;
-    std::vector<std::uint8_t> halfedge_deleted;
 
-    std::size_t vertex_count() const { return positions.size(); } ///< deleted ones included
+    std::size_t vertex_count() const { return positions.size(); }
     std::size_t face_count() const { return face_halfedge.size(); }
     std::size_t halfedge_count() const { return to.size(); }
 
@@ -137,15 +133,8 @@ struct HalfEdgeBuildStats
 [[nodiscard]] HalfEdgeMesh build_half_edge_mesh(const TriMesh& mesh,
                                                 HalfEdgeBuildStats* stats = nullptr);
 
-/// The live faces and vertices as a TriMesh, deleted elements dropped and the rest renumbered
-/// in order (isolated vertices kept). `birth`, if given, gets the mesh vertex of each output
-/// vertex.
-[[nodiscard]] TriMesh to_tri_mesh(const HalfEdgeMesh& mesh,
-                                  std::vector<std::uint32_t>* birth = nullptr);
-
-/// Drops deleted vertices, faces and half-edges, renumbering the rest in order. Returns the
-/// birth index of each vertex kept: its index before.
-std::vector<std::uint32_t> garbage_collection(HalfEdgeMesh& mesh);
+/// The faces and vertices as a TriMesh (a bow tie's copies stay separate vertices).
+[[nodiscard]] TriMesh to_tri_mesh(const HalfEdgeMesh& mesh);
 
 /// Checks every link invariant (next/prev inverse, opposite an involution with swapped ends,
 /// triangles of three half-edges with one face, boundary loops closed, vertex half-edges
@@ -155,26 +144,5 @@ std::vector<std::uint32_t> garbage_collection(HalfEdgeMesh& mesh);
 
 /// Number of boundary loops (holes and outer borders) of the live mesh.
 std::size_t count_boundary_loops(const HalfEdgeMesh& mesh);
-
-/// \brief Whether collapsing half-edge h (from(h) merges into to[h]) keeps the mesh a manifold.
-/// \details The link condition (the common neighbours of both ends are exactly the apexes of the
-/// faces on the edge), no interior edge between two boundary vertices, no triangle left with
-/// two boundary edges, and no apex left with too small a valence (the tetrahedron case).
-bool is_collapse_ok(const HalfEdgeMesh& mesh, std::uint32_t h);
-
-/// Whether moving the vertices of edge h to `position` (the collapse target) turns any face
-/// that survives the collapse by more than acos(min_cos) — the "no flips" test decimation uses.
-bool collapse_flips(const HalfEdgeMesh& mesh, std::uint32_t h, const Vec3f& position,
-                    double min_cos = 0.0);
-
-/// \brief Collapses half-edge h: from(h) is deleted and its faces on h removed; to[h] stays
-/// with its own channels (set them before or after). Requires is_collapse_ok(mesh, h).
-void collapse_edge(HalfEdgeMesh& mesh, std::uint32_t h);
-
-/// \brief Splits the edge of h at from(h) + t (to[h] - from(h)), t in (0, 1): a new vertex with
-/// every channel interpolated (color rounded, normal renormalized, flags of both ends ANDed),
-/// and each face on the edge split in two. Returns the new vertex; the half-edge from from(h)
-/// to it keeps index h.
-std::uint32_t split_edge(HalfEdgeMesh& mesh, std::uint32_t h, float t = 0.5f);
 
 } // namespace colorsurf
