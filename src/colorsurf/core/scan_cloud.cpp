@@ -75,6 +75,14 @@ void validate(const ScanCloud& cloud)
         throw InvalidInput("ScanCloud.origin is not finite");
 }
 
+void require_indexable(std::uint64_t points, std::string_view what)
+{
+    if (points > kMaxCloudPoints)
+        throw InvalidParameter(std::string(what) + " = " + std::to_string(points) +
+                               " exceeds the " + std::to_string(kMaxCloudPoints) +
+                               " points a ScanCloud can index");
+}
+
 ScanCloud select_points(const ScanCloud& cloud, const Keep& keep, SelectStats* stats)
 {
     if (keep.size() != cloud.size())

@@ -162,6 +162,14 @@ void visit_channels(F&& f, C& c, More&... more)
     f(channel::flags, c.flags, more.flags...);
 }
 
+/// The most points a ScanCloud holds: its line offsets and sample indices are 32-bit.
+inline constexpr std::uint64_t kMaxCloudPoints = 0xFFFFFFFFu;
+
+/// Throws InvalidParameter "WHAT = N exceeds the ... points a ScanCloud can index" when
+/// `points` is more than kMaxCloudPoints (`what` names what makes them: "SynthParams.lines *
+/// SynthParams.points_per_line").
+void require_indexable(std::uint64_t points, std::string_view what);
+
 /// Checks the invariants documented on ScanCloud.
 /// \throws InvalidInput naming the first broken invariant.
 void validate(const ScanCloud& cloud);

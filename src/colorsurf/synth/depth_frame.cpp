@@ -127,13 +127,8 @@ void validate_params(const DepthFrameParams& params)
 {
     DepthFrameParams limits = params;
     check_param_limits(limits, "DepthFrameParams");
-    // line_offsets and sample_index are 32-bit
-    constexpr std::uint64_t kMaxPoints = std::numeric_limits<std::uint32_t>::max();
-    const std::uint64_t pixels = std::uint64_t{params.width} * params.height;
-    if (pixels > kMaxPoints)
-        throw InvalidParameter(
-            "DepthFrameParams.width * DepthFrameParams.height = " + std::to_string(pixels) +
-            " exceeds the " + std::to_string(kMaxPoints) + " points a ScanCloud can index");
+    require_indexable(std::uint64_t{params.width} * params.height,
+                      "DepthFrameParams.width * DepthFrameParams.height");
 }
 
 double focal_length(const DepthFrameParams& params)

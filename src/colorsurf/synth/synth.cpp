@@ -106,17 +106,11 @@ void validate_params(const SynthParams& params)
                            std::string(to_string(params.mode)));
     SynthParams limits = params;
     check_param_limits(limits, "SynthParams");
-    // line_offsets and sample_index are 32-bit; a broken line has at most 5 points
-    constexpr std::uint64_t kMaxPoints = std::numeric_limits<std::uint32_t>::max();
+    // A broken line has at most 5 points.
     const std::uint64_t grid = std::uint64_t{params.lines} * params.points_per_line;
-    if (grid > kMaxPoints)
-        throw InvalidParameter(
-            "SynthParams.lines * SynthParams.points_per_line = " + std::to_string(grid) +
-            " exceeds the " + std::to_string(kMaxPoints) + " points a ScanCloud can index");
-    if (grid + 5 * std::uint64_t{params.broken_lines} > kMaxPoints)
-        throw InvalidInput("SynthParams.broken_lines = " + std::to_string(params.broken_lines) +
-                           " makes the scan exceed the " + std::to_string(kMaxPoints) +
-                           " points a ScanCloud can index");
+    require_indexable(grid, "SynthParams.lines * SynthParams.points_per_line");
+    require_indexable(grid + 5 * std::uint64_t{params.broken_lines},
+                      "the grid + 5 x SynthParams.broken_lines");
 }
 
 // ---------------------------------------------------------------------------------------------
