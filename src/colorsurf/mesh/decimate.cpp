@@ -22,12 +22,10 @@
 #include <array>
 #include <bit>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #include <span>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -347,7 +345,33 @@ struct Candidate
         return std::minmax(gone, keep) < std::minmax(o.gone, o.keep);
     }
 };
-using Candidates = std::vector<Candidate, HugePageAllocator<Candidate>>; // (big: 16 B an edge)
+// A HugePageAllocator whose resize() leaves new elements as they are (no zeros written where
+// every element is written after).
+template <class T>
+struct NoInitAllocator : HugePageAllocator<T>
+{
+    template <class U>
+    struct rebind
+    {
+        using other = NoInitAllocator<U>;
+    };
+    NoInitAllocator() = default;
+    template <class U>
+    NoInitAllocator(const NoInitAllocator<U>&) noexcept
+    {
+    }
+    template <class U>
+    void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using Candidates = std::vector<Candidate, NoInitAllocator<Candidate>>; // (big: 16 B an edge)
 
 // The closest point to x on segment [a, b] (colors between the two merged ones only).
 Vec3d on_segment(const Vec3d& x, const Vec3d& a, const Vec3d& b)
@@ -469,54 +493,172 @@ bool plan_collapse(const Decimation<N>& d, std::uint32_t a, std::uint32_t b, Pla
     return true;
 }
 
-// The collapses of the edges of `from` (vertex v to each neighbour w; once an edge, the smaller
-// vertex's, when both are in `from` — told by touched == now, or all when now is 0), planned in
-// parallel and sorted.
+// Puts [first, last) in the order of the digit (key >> shift) & (digits - 1) of each candidate,
+// in place (American flag sort: each candidate swapped into its digit's next place); ends[d] is
+// then the end of digit d's run (`next` and `ends` hold `digits` each).
+void flag_pass(Candidate* first, Candidate* last, int shift, std::size_t digits,
+               std::uint32_t* next, std::uint32_t* ends)
+{
+    const auto digit = [&](const Candidate& c)
+    { return std::size_t(c.key >> shift) & (digits - 1); };
+    std::fill(ends, ends + digits, 0u);
+    for (const Candidate* c = first; c != last; ++c)
+        ++ends[digit(*c)];
+    std::uint32_t at = 0;
+    for (std::size_t d = 0; d < digits; ++d)
+    {
+        next[d] = at;
+        at += ends[d];
+        ends[d] = at;
+    }
+    for (std::size_t d = 0; d < digits; ++d)
+        while (next[d] < ends[d])
+        {
+            Candidate x = first[next[d]];
+            for (std::size_t e = digit(x); e != d; e = digit(x))
+                std::swap(x, first[next[e]++]);
+            first[next[d]++] = x;
+        }
+}
+
+// Sorts candidates as operator< orders them, in place: by the top 16 bits of the key (across
+// and the cost's exponent and first mantissa bits), then in parallel each run of those by the
+// next 8 bits, then each run of those by std::sort. No buffer (the sorts of a decimation of the
+// 1M-vertex benchmark mesh: 0.6 s with tbb::parallel_sort, 0.27 s so). The order is total: the
+// same result as any sort.
+void sort_candidates(Candidates& v)
+{
+    constexpr std::size_t kTop = std::size_t(1) << 16, kNext = 256;
+    std::vector<std::uint32_t> next(kTop), ends(kTop);
+    Candidate* const data = v.data();
+    flag_pass(data, data + v.size(), 48, kTop, next.data(), ends.data());
+    std::vector<std::uint32_t> runs; // the runs of two or more
+    for (std::size_t d = 0; d < kTop; ++d)
+        if (ends[d] - (d == 0 ? 0 : ends[d - 1]) > 1)
+            runs.push_back(static_cast<std::uint32_t>(d));
+    tbb::parallel_for(std::size_t(0), runs.size(),
+                      [&](std::size_t i)
+                      {
+                          const std::uint32_t d = runs[i];
+                          Candidate* const from = data + (d == 0 ? 0 : ends[d - 1]);
+                          Candidate* const to = data + ends[d];
+                          if (to - from <= 32)
+                          {
+                              std::sort(from, to);
+                              return;
+                          }
+                          std::array<std::uint32_t, kNext> at, end;
+                          flag_pass(from, to, 40, kNext, at.data(), end.data());
+                          for (std::size_t e = 0; e < kNext; ++e)
+                              std::sort(from + (e == 0 ? 0 : end[e - 1]), from + end[e]);
+                      });
+}
+
+// The neighbours w of v whose edges rank() plans (once an edge, the smaller vertex's, when both
+// are in its `from` — told by touched == now, or all when now is 0), into `near`.
 template <int N>
-Candidates rank(const Decimation<N>& d, const std::vector<std::uint32_t>& from, std::uint8_t now)
+void edges_of(const Decimation<N>& d, std::uint32_t v, std::uint8_t now,
+              std::vector<std::uint32_t>& near)
+{
+    // v's fan is one disk or one open fan (v is not locked): each neighbour is the next vertex
+    // of one face, but the border edge's end, a prev only.
+    near.clear();
+    for (const std::uint32_t t : d.fans.of(v))
+        near.push_back(Fans::after(d.fans.faces[t], v)[0]);
+    if (d.border[v])
+        for (const std::uint32_t t : d.fans.of(v))
+            if (const std::uint32_t w = Fans::after(d.fans.faces[t], v)[1];
+                std::find(near.begin(), near.end(), w) == near.end())
+                near.push_back(w);
+    std::erase_if(near,
+                  [&](std::uint32_t w)
+                  {
+                      const bool both = now == 0 ? !d.locked[w] : d.touched[w] == now;
+                      return both && w < v;
+                  });
+}
+
+// Asks for the cache lines of x (a quadric: most of a plan's time is waiting for them).
+template <class T>
+void prefetch(const T& x)
+{
+    const char* p = reinterpret_cast<const char*>(&x);
+    for (std::size_t line = 0; line < sizeof(T); line += 64)
+        __builtin_prefetch(p + line);
+}
+
+// The collapses of the edges of `from` (see edges_of), planned in parallel and sorted, into
+// `out`: the edges counted first, so that each block of `from` plans into its own place of out
+// (no copies, no buffer besides out). The quadrics of a vertex's neighbours are asked for while
+// the vertex before is planned.
+template <int N>
+void rank(const Decimation<N>& d, const std::vector<std::uint32_t>& from, std::uint8_t now,
+          Candidates& out)
 {
     constexpr std::size_t kChunk = 2048;
     const std::size_t chunks = (from.size() + kChunk - 1) / kChunk;
-    std::vector<std::vector<Candidate>> parts(chunks);
-    tbb::parallel_for(
-        std::size_t(0), chunks,
-        [&](std::size_t c)
-        {
-            std::vector<std::uint32_t> near;
-            auto& out = parts[c];
-            for (std::size_t i = c * kChunk; i < std::min(from.size(), (c + 1) * kChunk); ++i)
-            {
-                const std::uint32_t v = from[i];
-                // v's fan is one disk or one open fan (v is not locked): each neighbour is the
-                // next vertex of one face, but the border edge's end, a prev only.
-                near.clear();
-                for (const std::uint32_t f : d.fans.of(v))
-                    near.push_back(Fans::after(d.fans.faces[f], v)[0]);
-                if (d.border[v])
-                    for (const std::uint32_t f : d.fans.of(v))
-                        if (const std::uint32_t w = Fans::after(d.fans.faces[f], v)[1];
-                            std::find(near.begin(), near.end(), w) == near.end())
-                            near.push_back(w);
-                for (const std::uint32_t w : near)
-                {
-                    const bool both = now == 0 ? !d.locked[w] : d.touched[w] == now;
-                    if (both && w < v)
-                        continue;
-                    Plan plan;
-                    if (plan_collapse(d, v, w, plan))
-                        out.emplace_back(plan);
-                }
-            }
-        });
-    std::size_t total = 0;
-    for (const auto& part : parts)
-        total += part.size();
-    Candidates out;
-    out.reserve(total);
-    for (const auto& part : parts)
-        out.insert(out.end(), part.begin(), part.end());
-    tbb::parallel_sort(out.begin(), out.end());
-    return out;
+    std::vector<std::size_t> at(chunks + 1, 0), made(chunks, 0);
+    const auto chunk = [&](std::size_t c)
+    { return std::pair(c * kChunk, std::min(from.size(), (c + 1) * kChunk)); };
+    tbb::parallel_for(std::size_t(0), chunks,
+                      [&](std::size_t c)
+                      {
+                          std::vector<std::uint32_t> near;
+                          std::size_t edges = 0;
+                          for (auto [i, end] = chunk(c); i < end; ++i)
+                          {
+                              edges_of(d, from[i], now, near);
+                              edges += near.size();
+                          }
+                          at[c + 1] = edges;
+                      });
+    for (std::size_t c = 0; c < chunks; ++c)
+        at[c + 1] += at[c];
+    out.resize(at[chunks]);
+    tbb::parallel_for(std::size_t(0), chunks,
+                      [&](std::size_t c)
+                      {
+                          std::vector<std::uint32_t> near[2];
+                          Candidate* o = out.data() + at[c];
+                          const auto [begin, end] = chunk(c);
+                          const auto ask = [&](std::size_t i)
+                          {
+                              edges_of(d, from[i], now, near[i & 1]);
+                              prefetch(d.quadric[from[i]]);
+                              for (const std::uint32_t w : near[i & 1])
+                                  prefetch(d.quadric[w]);
+                          };
+                          ask(begin);
+                          for (std::size_t i = begin; i < end; ++i)
+                          {
+                              if (i + 1 < end)
+                                  ask(i + 1);
+                              for (const std::uint32_t w : near[i & 1])
+                                  if (Plan plan; plan_collapse(d, from[i], w, plan))
+                                      *o++ = Candidate(plan);
+                          }
+                          made[c] = std::size_t(o - (out.data() + at[c]));
+                      });
+    std::size_t size = made.empty() ? 0 : made[0]; // the blocks moved together (an edge that
+    for (std::size_t c = 1; c < chunks; ++c)       // may not collapse leaves a gap)
+    {
+        std::copy(out.begin() + std::ptrdiff_t(at[c]),
+                  out.begin() + std::ptrdiff_t(at[c] + made[c]),
+                  out.begin() + std::ptrdiff_t(size));
+        size += made[c];
+    }
+    out.resize(size);
+    sort_candidates(out);
+}
+
+// list = the merge of sorted `list` and sorted `fresh` (no candidate in both), in place: from
+// the back (list keeps its capacity from pass to pass: the lists get shorter).
+void merge_into(Candidates& list, const Candidates& fresh)
+{
+    std::size_t i = list.size(), j = fresh.size(), k = i + j;
+    list.resize(k);
+    while (j > 0)
+        list[--k] = i > 0 && fresh[j - 1] < list[i - 1] ? list[--i] : fresh[--j];
 }
 
 // ---- 6. Collapsing --------------------------------------------------------------------------
@@ -767,11 +909,13 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         for (std::uint32_t v = 0; v < vertices; ++v)
             if (!d.locked[v] && d.fans.count[v] > 0)
                 all.push_back(v);
-        return rank(d, all, /*now=*/0);
+        Candidates out;
+        rank(d, all, /*now=*/0, out);
+        return out;
     };
     std::vector<std::uint8_t>& touched = d.touched;
     Worker main; // the collapses made one by one
-    Candidates list = rank_all(), next;
+    Candidates list = rank_all(), fresh;
     std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
     std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
     std::uint32_t pass = 0;
@@ -849,11 +993,8 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         // Next pass: the edges of the merged vertices ranked again, the others as they were.
         std::erase_if(list, [&](const Candidate& c)
                       { return c.refused() || touched[c.gone] == now || touched[c.keep] == now; });
-        Candidates fresh = rank(d, merged, now);
-        next.clear(); // two buffers in turn: no new pages each pass
-        next.reserve(list.size() + fresh.size());
-        std::merge(list.begin(), list.end(), fresh.begin(), fresh.end(), std::back_inserter(next));
-        std::swap(list, next);
+        rank(d, merged, now, fresh); // (into the buffer of the pass before: no new pages)
+        merge_into(list, fresh);
         if (d.fans.pool.size() > 3 * d.fans.live_entries + 1024)
             d.fans.compact();
         report(progress, "decimate", start - live_faces, start - target);
@@ -908,7 +1049,7 @@ DecimateResult decimate(TriMesh& mesh, const DecimateParams& params, const Progr
         throw InvalidInput("decimate: more than 2^27 (134M) faces");
     // 1. Non-manifold parts are kept as they are: the faces on a bad edge, their vertices, and
     // vertices whose faces make more than one fan (a bowtie) are locked.
-    Fans fans = build_fans(mesh.faces, mesh.vertex_count());
+    Fans fans = build_fans(std::move(mesh.faces), mesh.vertex_count());
     FanClasses classes = classify_fans(fans);
     st.kept_faces = classes.kept_faces;
     st.locked_vertices = classes.locked_vertices;

@@ -11,21 +11,22 @@ namespace colorsurf::mesh::qem
 
 void Fans::compact()
 {
-    decltype(pool) fresh;
-    fresh.reserve(live_entries + live_entries / 2);
+    spare.clear();
+    spare.reserve(std::max(pool.capacity(), live_entries + live_entries / 2));
     for (std::size_t v = 0; v < first.size(); ++v)
     {
         const auto list = of(std::uint32_t(v));
-        first[v] = static_cast<std::uint32_t>(fresh.size());
-        fresh.insert(fresh.end(), list.begin(), list.end());
+        first[v] = static_cast<std::uint32_t>(spare.size());
+        spare.insert(spare.end(), list.begin(), list.end());
     }
-    pool = std::move(fresh);
+    std::swap(pool, spare);
 }
 
-Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
+Fans build_fans(std::vector<Face> faces_in, std::size_t vertices)
 {
     Fans fans;
-    fans.faces.assign(faces.begin(), faces.end());
+    fans.faces = std::move(faces_in);
+    const std::vector<Face>& faces = fans.faces;
     fans.first.assign(vertices + 1, 0);
     fans.count.assign(vertices, 0);
     for (const Face& t : faces)
@@ -34,6 +35,9 @@ Fans build_fans(const std::vector<Face>& faces, std::size_t vertices)
                 ++fans.first[v + 1];
     for (std::size_t v = 0; v < vertices; ++v)
         fans.first[v + 1] += fans.first[v];
+    // Room for a pass's lists to be appended or set aside (at most twice the live entries)
+    // before the first compaction, so that appending never moves the pool.
+    fans.pool.reserve(std::size_t(3) * fans.first[vertices] + 1024);
     fans.pool.resize(fans.first[vertices]);
     fans.live_entries = fans.pool.size();
     for (std::size_t f = 0; f < faces.size(); ++f)

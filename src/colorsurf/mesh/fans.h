@@ -57,10 +57,12 @@ inline Rgb8 mean_color(const Rgb8& a, const Rgb8& b)
 /// passes when it holds more than three times the live entries.
 struct Fans
 {
-    std::vector<Face, HugePageAllocator<Face>> faces; ///< a collapsed face has [0] == kDead
+    std::vector<Face> faces; ///< the mesh's (moved in); a collapsed face has [0] == kDead
     std::vector<std::uint32_t> first, count;
     std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> pool;
     std::size_t live_entries = 0; ///< sum of count
+    /// Where compact() puts the lists (then the old pool): two buffers in turn, no new pages.
+    std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> spare;
 
     static constexpr std::uint32_t kDead = ~std::uint32_t(0);
 
@@ -111,8 +113,9 @@ struct Fans
     void compact();
 };
 
-/// Each vertex's faces (degenerate faces in none: they are kept as they came).
-Fans build_fans(const std::vector<Face>& faces, std::size_t vertices);
+/// Each vertex's faces (degenerate faces in none: they are kept as they came). The pool has room
+/// for what the collapses append before it is first compacted.
+Fans build_fans(std::vector<Face> faces, std::size_t vertices);
 
 /// What decimation leaves alone, and where the border is.
 struct FanClasses
