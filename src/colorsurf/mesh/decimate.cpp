@@ -232,21 +232,26 @@ void build_quadrics(Decimation<N>& d)
     }
     const std::size_t per = small <= 4 * std::size_t(n) ? 4 : 64, block = per * kGrain;
     std::vector<Q, HugePageAllocator<Q>> face_q(std::min(faces, block));
+    std::vector<Eigen::Vector4d> face_n(face_q.size()); // a face's normal, and its length
     std::vector<std::uint32_t> cursor(n, 0);
     for (std::size_t g = 0; g < grains; g += per)
     {
         const std::size_t begin = g * kGrain, end = std::min(faces, begin + block);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 1024),
-                          [&](const tbb::blocked_range<std::size_t>& r)
-                          {
-                              for (std::size_t f = r.begin(); f != r.end(); ++f)
-                              {
-                                  const Face& t = fans.faces[f];
-                                  face_q[f - begin] =
-                                      face_quadric(d.point(t[0]), d.point(t[1]), d.point(t[2]),
-                                                   face_area(mesh.positions, t) / mean_area);
-                              }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(begin, end, 1024),
+            [&](const tbb::blocked_range<std::size_t>& r)
+            {
+                for (std::size_t f = r.begin(); f != r.end(); ++f)
+                {
+                    const Face& t = fans.faces[f];
+                    face_q[f - begin] = face_quadric(d.point(t[0]), d.point(t[1]), d.point(t[2]),
+                                                     face_area(mesh.positions, t) / mean_area);
+                    const Vec3d normal = face_normal(mesh.positions[t[0]], mesh.positions[t[1]],
+                                                     mesh.positions[t[2]]);
+                    face_n[f - begin] =
+                        Eigen::Vector4d(normal.x(), normal.y(), normal.z(), normal.norm());
+                }
+            });
         const auto [lo, hi] = span(g, g + per);
         tbb::parallel_for(tbb::blocked_range<std::uint32_t>(lo, hi, 1024),
                           [&](const tbb::blocked_range<std::uint32_t>& r)
@@ -256,10 +261,14 @@ void build_quadrics(Decimation<N>& d)
                                   const auto list = fans.of(v);
                                   std::uint32_t& i = cursor[v];
                                   for (; i < list.size() && list[i] < end; ++i)
+                                  {
                                       d.quadric[v] += face_q[list[i] - begin];
+                                      d.region[v] += face_n[list[i] - begin];
+                                  }
                               }
                           });
     }
+    // The border planes, after the faces' (a locked vertex's quadric is never read).
     tbb::parallel_for(
         tbb::blocked_range<std::uint32_t>(0, n, 1024),
         [&](const tbb::blocked_range<std::uint32_t>& r)
@@ -267,16 +276,13 @@ void build_quadrics(Decimation<N>& d)
             std::vector<std::uint32_t> nexts, prevs; // round v, face by face
             for (std::uint32_t v = r.begin(); v != r.end(); ++v)
             {
+                if (!d.border[v] || d.locked[v])
+                    continue;
                 Q& q = d.quadric[v];
-                const auto list = fans.of(v);
                 fans.around(v, nexts, prevs);
-                Eigen::Vector4d region = Eigen::Vector4d::Zero();
-                for (const std::uint32_t f : list)
+                for (const std::uint32_t f : fans.of(v))
                 {
                     const Face& t = fans.faces[f];
-                    const Vec3d normal = face_normal(mesh.positions[t[0]], mesh.positions[t[1]],
-                                                     mesh.positions[t[2]]);
-                    region += Eigen::Vector4d(normal.x(), normal.y(), normal.z(), normal.norm());
                     // Border planes at both ends of each border edge (an edge of this face no
                     // other face of v holds the other way): the border stays.
                     const auto [next, prev] = Fans::after(t, v);
@@ -289,6 +295,8 @@ void build_quadrics(Decimation<N>& d)
                         const auto& others = a == v ? prevs : nexts;
                         if (std::find(others.begin(), others.end(), a == v ? b : a) != others.end())
                             continue;
+                        const Vec3d normal = face_normal(mesh.positions[t[0]], mesh.positions[t[1]],
+                                                         mesh.positions[t[2]]);
                         const Vec3d p0 = mesh.positions[a].cast<double>();
                         const Vec3d e = mesh.positions[b].cast<double>() - p0;
                         const Vec3d side = e.cross(normal);
@@ -297,7 +305,6 @@ void build_quadrics(Decimation<N>& d)
                                       kBoundaryWeight * e.squaredNorm() / mean_area);
                     }
                 }
-                d.region[v] = region;
             }
         });
 }
@@ -918,6 +925,7 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
     Candidates list = rank_all(), fresh;
     std::vector<std::uint32_t> merged;   // the vertices merged into in this pass
     std::vector<std::uint32_t> selected; // the pass's collapses, as places in the list
+    std::vector<std::uint64_t> keyed;    // (scratch)
     std::uint32_t pass = 0;
     std::size_t strict_collapses = 0; // made before the turn limit was relaxed
     while (live_faces > target && !list.empty())
@@ -952,8 +960,14 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
             touched[c.gone] = touched[c.keep] = now;
             selected.push_back(static_cast<std::uint32_t>(i));
         }
-        std::sort(selected.begin(), selected.end(),
-                  [&](std::uint32_t x, std::uint32_t y) { return list[x].keep < list[y].keep; });
+        // In vertex order (a vertex is the merged one of one collapse at most): sorted as
+        // (merged vertex, place) words, not through the list.
+        keyed.clear();
+        for (const std::uint32_t k : selected)
+            keyed.push_back(std::uint64_t(list[k].keep) << 32 | k);
+        std::sort(keyed.begin(), keyed.end());
+        for (std::size_t i = 0; i < keyed.size(); ++i)
+            selected[i] = static_cast<std::uint32_t>(keyed[i]);
         if (selected.size() >= kSliceMin && live_faces - target >= 2 * selected.size())
             collapse_in_slices(d, list, selected, main);
         else
@@ -990,13 +1004,18 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         }
         if (merged.empty())
             break; // nothing within the limits can collapse
-        // Next pass: the edges of the merged vertices ranked again, the others as they were.
-        std::erase_if(list, [&](const Candidate& c)
-                      { return c.refused() || touched[c.gone] == now || touched[c.keep] == now; });
-        rank(d, merged, now, fresh); // (into the buffer of the pass before: no new pages)
-        merge_into(list, fresh);
-        if (d.fans.pool.size() > 3 * d.fans.live_entries + 1024)
-            d.fans.compact();
+        // Next pass (if any): the edges of the merged vertices ranked again, the others as they
+        // were.
+        if (live_faces > target)
+        {
+            std::erase_if(
+                list, [&](const Candidate& c)
+                { return c.refused() || touched[c.gone] == now || touched[c.keep] == now; });
+            rank(d, merged, now, fresh); // (into the buffer of the pass before: no new pages)
+            merge_into(list, fresh);
+            if (d.fans.pool.size() > 3 * d.fans.live_entries + 1024)
+                d.fans.compact();
+        }
         report(progress, "decimate", start - live_faces, start - target);
     }
     stats.reached_target = target == 0 || live_faces <= target; // 0: max_error alone
