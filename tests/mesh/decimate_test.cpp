@@ -109,10 +109,74 @@ TEST(Decimate, ErrorGrowsAsTheRatioFallsAndMaxErrorIsRespected)
         const auto r = mesh::decimate(m, {.max_error = max_error});
         EXPECT_LE(r.stats.max_error, max_error);
         EXPECT_LT(m.face_count(), input.face_count());
-        // The error is the root of the quadric: the distances to the planes merged; the surface
+        // The error is the root of the mean squared distance to the planes merged; the surface
         // moves by about that much, never by many times it.
         EXPECT_LT(mesh::compare_surfaces(input, m, {.samples = 20'000}).hausdorff,
                   3.0 * max_error + 0.003);
+    }
+}
+
+// A flat unit square as an n x n grid with a bump of height h in its middle (a cosine cap of
+// radius 0.2), one color or none.
+TriMesh bump_plane(std::uint32_t n, float h, bool colored)
+{
+    TriMesh m = test::grid_mesh(n, n);
+    if (colored)
+        m.colors.assign(m.vertex_count(), Rgb8{120, 120, 120});
+    else
+        m.colors.clear();
+    for (Vec3f& p : m.positions)
+    {
+        p.x() /= float(n - 1);
+        p.y() /= float(n - 1);
+        const float r = std::hypot(p.x() - 0.5f, p.y() - 0.5f);
+        const float c = std::cos(1.5707963f * r / 0.2f);
+        p.z() = r < 0.2f ? h * c * c : 0.0f;
+    }
+    return m;
+}
+
+float highest(const TriMesh& m)
+{
+    float z = -1e30f;
+    for (const Vec3f& p : m.positions)
+        z = std::max(z, p.z());
+    return z;
+}
+
+// max_error is a distance in the mesh's units, the same at any density (issue 28): a bump of
+// height h on a plane, as a 50 x 50 and a 200 x 200 grid, with colors in the quadrics and
+// without. At h / 2 the bump stays and the surface moves by about max_error (the root of the
+// mean squared distance to the planes merged: a point may move somewhat more); at 2 h it goes.
+// (The unnormalised root the limit was before kept the bump at 2 h, and moved the surface by
+// 0.085 h at 50 x 50 and 0.035 h at 200 x 200 for h / 2.)
+TEST(Decimate, MaxErrorIsADistanceWhateverTheDensity)
+{
+    const float h = 0.05f;
+    for (const bool colored : {true, false})
+    {
+        double moved[2] = {0, 0};
+        for (const std::uint32_t n : {50u, 200u})
+        {
+            SCOPED_TRACE(std::to_string(n) + (colored ? " colored" : " no colors"));
+            const TriMesh input = bump_plane(n, h, colored);
+            TriMesh kept = input;
+            const auto r = mesh::decimate(kept, {.max_error = 0.5 * h});
+            EXPECT_LE(r.stats.max_error, 0.5 * h);
+            EXPECT_GT(highest(kept), 0.25f * h) << "the bump stays";
+            const double hausdorff =
+                mesh::compare_surfaces(input, kept, {.samples = 100'000}).hausdorff;
+            EXPECT_LT(hausdorff, 2.0 * 0.5 * h);
+            EXPECT_GT(hausdorff, 0.5 * 0.5 * h) << "and the limit is used";
+            moved[n == 200] = hausdorff;
+
+            TriMesh flat = input;
+            (void)mesh::decimate(flat, {.max_error = 2.0 * h});
+            EXPECT_EQ(flat.face_count(), 2u) << "a flat square";
+            EXPECT_LT(highest(flat), 0.01f * h) << "the bump is gone";
+        }
+        EXPECT_LT(std::max(moved[0], moved[1]), 1.5 * std::min(moved[0], moved[1]))
+            << "the same distance at both densities: " << moved[0] << ", " << moved[1];
     }
 }
 

@@ -125,6 +125,8 @@ struct Decimation
     std::vector<std::uint8_t> touched; // per vertex: the stamp of the last pass that merged it
     std::vector<std::uint32_t> mark;   // per vertex: link_ok's stamps
     std::vector<std::uint32_t> gone;   // the vertices merged away, in order
+    // max_error squared (infinite without): no collapse of a larger Plan::distance2 is ranked.
+    double max_distance2 = std::numeric_limits<double>::infinity();
 
     // Vertex v in the quadrics' coordinates: position about the centre (and scaled color).
     Vec point(std::uint32_t v) const
@@ -316,8 +318,12 @@ struct Plan
     std::uint32_t gone = 0, keep = 0;
     Vec3f position;
     Rgb8 color{};
-    double cost = 0.0;   // the quadric error
+    double cost = 0.0;   // the quadric error (what the collapses are ordered by)
     bool across = false; // across a color boundary: costs the penalty more
+    // The error as a distance, squared: the mean squared distance of the target to the planes
+    // of the faces the two vertices stand for (mean_error(), with the cost as a float, as it is
+    // ordered), and the penalty when across. What max_error bounds.
+    double distance2 = 0.0;
 };
 
 // A planned collapse of `gone` into `keep`: collapses across a color boundary come after all
@@ -494,6 +500,7 @@ bool plan_collapse(const Decimation<N>& d, std::uint32_t a, std::uint32_t b, Pla
     plan.keep = v;
     plan.across = color_u != color_v || d.crosses_boundary(u, v);
     plan.cost = cost;
+    plan.distance2 = mean_error(q, double(float(cost))) + (plan.across ? d.frame.penalty : 0.0);
     plan.position = (best.template head<3>() + d.frame.centre).template cast<float>();
     if (d.mesh.has_colors())
         plan.color = snap ? d.mesh.colors[v] : color_of(d, best, u, v);
@@ -641,7 +648,8 @@ void rank(const Decimation<N>& d, const std::vector<std::uint32_t>& from, std::u
                               if (i + 1 < end)
                                   ask(i + 1);
                               for (const std::uint32_t w : near[i & 1])
-                                  if (Plan plan; plan_collapse(d, from[i], w, plan))
+                                  if (Plan plan; plan_collapse(d, from[i], w, plan) &&
+                                                 plan.distance2 <= d.max_distance2)
                                       *o++ = Candidate(plan);
                           }
                           made[c] = std::size_t(o - (out.data() + at[c]));
@@ -764,7 +772,7 @@ std::size_t collapse(Decimation<N>& d, const Plan& plan, Worker& w)
     w.gone.push_back(u);
     ++w.stats.collapses;
     w.stats.boundary_collapses += plan.across;
-    w.stats.max_error = std::max(w.stats.max_error, std::sqrt(plan.cost));
+    w.stats.max_error = std::max(w.stats.max_error, std::sqrt(plan.distance2));
     return removed;
 }
 
@@ -788,7 +796,6 @@ bool try_collapse(Decimation<N>& d, Candidate& c, Worker& w)
         c.refuse();
         return false;
     }
-    plan.cost = c.cost(); // the cost it was ordered and stopped by (a float): the error made
     w.faces_removed += collapse(d, plan, w);
     w.merged.push_back(plan.keep);
     return true;
@@ -887,12 +894,6 @@ void flush(Decimation<N>& d, DecimateStats& stats, Worker& w, std::vector<std::u
     w.entries = 0;
 }
 
-// The cost counted against max_error: the quadric error, and the penalty when across.
-double total_cost(const Frame& frame, double cost, bool across)
-{
-    return cost + (across ? frame.penalty : 0.0);
-}
-
 // Collapses until the face count reaches `target` or the cheapest collapse left costs more than
 // max_error (as a distance), in passes: every pass takes the cheapest collapses in order, at most
 // one per vertex (a collapse changes the cost of its merged vertex's edges only), as many as
@@ -906,8 +907,6 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
 {
     const std::size_t start = live_faces;
     const std::uint32_t vertices = static_cast<std::uint32_t>(d.mesh.vertex_count());
-    const double max_cost =
-        d.p.max_error > 0 ? d.p.max_error * d.p.max_error : std::numeric_limits<double>::infinity();
     // Every edge of the vertices that may move, ranked.
     auto rank_all = [&]
     {
@@ -950,8 +949,6 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         for (std::size_t i = 0; i < list.size() && selected.size() < goal; ++i)
         {
             const Candidate& c = list[i];
-            if (total_cost(d.frame, c.cost(), c.across()) > max_cost)
-                break;
             if (bounded && (c.across() > limit.across() ||
                             (c.across() == limit.across() && c.cost() > 1.5f * limit.cost())))
                 break;
@@ -983,7 +980,7 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         for (std::size_t i = 0; i < list.size() && merged.empty(); ++i)
         {
             Candidate& c = list[i];
-            if (live_faces <= target || total_cost(d.frame, c.cost(), c.across()) > max_cost)
+            if (live_faces <= target)
                 break;
             if (c.refused() || touched[c.gone] == now || touched[c.keep] == now)
                 continue;
@@ -992,7 +989,7 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
             flush(d, stats, main, merged, live_faces);
         }
         if (merged.empty() && d.turn.min_cos > kRelaxedMinCos && target > 0 &&
-            max_cost == std::numeric_limits<double>::infinity())
+            d.max_distance2 == std::numeric_limits<double>::infinity())
         {
             // Every collapse left turns a face too far for the strict limit: rank every edge
             // again under the relaxed one.
@@ -1034,6 +1031,8 @@ collapse_edges(TriMesh& mesh, Fans& fans, const std::vector<std::uint8_t>& locke
     if (p.viewpoint)
         d.turn.viewpoint = *p.viewpoint - mesh.origin;
     d.frame = measure(mesh, fans, p);
+    if (p.max_error > 0.0)
+        d.max_distance2 = p.max_error * p.max_error;
     d.boundary = p.color_boundary && p.color == DecimateColor::Mean && mesh.has_colors();
     d.flagged = std::any_of(mesh.flags.begin(), mesh.flags.end(),
                             [](std::uint8_t f) { return f & vertex_flag::color_boundary; });

@@ -30,8 +30,16 @@ struct DecimateParams
 {
     std::uint32_t faces = 0; ///< stop at this many faces (0: not a limit)
     double ratio = 0.0;      ///< stop at this fraction of the input's faces (0: not a limit)
-    /// Stop before a collapse that would move the surface farther than this, as the root of
-    /// its quadric error (a distance; 0: not a limit). With `faces`/`ratio` the first reached.
+    /// No collapse whose error is larger than this, in the mesh's units (0: not a limit). A
+    /// collapse's error is the root of the mean squared distance of its target to the planes of
+    /// the input faces its two vertices stand for, weighted by their area (their quadric's error
+    /// over its area): the same at any density. Where the surface is smooth it moves about that
+    /// far (the Hausdorff distance to the input was 1-2.5 times it on a bump, the sample and a
+    /// noisy synthetic flowerpot scan); a spike or a fringe, whose faces' planes pass near its
+    /// foot, can go for far less than its height. With the color quadrics a color difference counts
+    /// as a distance (`color_weight`); a collapse across a color boundary adds the mean rule's
+    /// penalty (in squares). Decimation stops when no collapse within it is left, or at
+    /// `faces`/`ratio`, whichever comes first.
     double max_error = 0.0;
     /// Garland–Heckbert's virtual pairs, in the one form that keeps the mesh a manifold:
     /// before the collapses, cracks narrower than this are zipped from their tips (a border
@@ -74,7 +82,8 @@ void visit_params(DecimateParams& p, V&& v)
                 .target = true,
                 .unit = Unit::Fraction});
     v(p.max_error, {.key = "max_error",
-                    .help = "Largest error a collapse may make, a distance (0: none)",
+                    .help = "Largest error a collapse may make: the root mean squared distance "
+                            "to the planes of the faces it merges, in scan units (0: none)",
                     .min = 0.0,
                     .target = true,
                     .unit = Unit::Length,
@@ -104,8 +113,10 @@ struct DecimateStats
     std::size_t locked_vertices = 0;    ///< vertices of non-manifold parts, never moved
     std::size_t kept_faces = 0;         ///< faces of non-manifold parts, kept as they are
     std::size_t zipped_pairs = 0;       ///< crack vertex pairs merged (pair_distance)
-    double max_error = 0.0;             ///< the largest error of a collapse made (a distance)
-    bool reached_target = false;        ///< the face target was met (or no target was set)
+    /// The largest error of a collapse made, as DecimateParams::max_error measures it (a
+    /// distance; at most max_error when that is set).
+    double max_error = 0.0;
+    bool reached_target = false; ///< the face target was met (or no target was set)
     /// No collapse turning faces by at most 60 degrees was left before the face target: the
     /// rest turned them by up to 90, none against the surface its corners stand for.
     bool relaxed = false;

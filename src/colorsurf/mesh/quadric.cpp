@@ -9,7 +9,10 @@ Quadric<3> face_quadric(const Vec3d& p, const Vec3d& q, const Vec3d& r, double w
     Quadric<3> out;
     const Vec3d n = (q - p).cross(r - p);
     if (n.norm() > 0.0)
+    {
         add_plane(out, p, n.normalized(), weight);
+        out.area = weight;
+    }
     return out;
 }
 

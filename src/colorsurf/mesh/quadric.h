@@ -11,12 +11,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace colorsurf::mesh::qem
 {
 
 /// Garland–Heckbert's quadric in N dimensions: error(x) = x'Ax + 2b'x + c, A symmetric and kept
 /// as its upper triangle. The geometry quadric is Quadric<3>; with colors, ColorQuadric.
+/// `area` is the weight of the faces summed in: error(x) / area is the weighted mean of the
+/// squared distances of x to their planes (Quadric::mean_error()), whatever the density.
 template <int N>
 struct Quadric
 {
@@ -25,6 +28,7 @@ struct Quadric
     std::array<double, kPacked> a{}; ///< row by row: (0,0) (0,1) .. (0,N-1) (1,1) ..
     Vec b = Vec::Zero();
     double c = 0.0;
+    double area = 0.0; ///< the faces' weights summed (planes added by add_plane() do not count)
 
     static constexpr int at(int i, int j) { return i * N - i * (i - 1) / 2 + (j - i); } // i <= j
 
@@ -34,6 +38,7 @@ struct Quadric
             a[k] += o.a[k];
         b += o.b;
         c += o.c;
+        area += o.area;
         return *this;
     }
     double trace() const
@@ -108,8 +113,8 @@ struct ColorQuadric
     static constexpr int at(int i, int j) { return Quadric<3>::at(i, j); }
     std::array<double, 6> a{};                   ///< P, packed as Quadric<3>'s
     Eigen::Matrix3d g = Eigen::Matrix3d::Zero(); ///< G: column j for color channel j
-    double area = 0.0;                           ///< the color block's scale
-    Vec b = Vec::Zero();                         ///< (bx, bs)
+    double area = 0.0;   ///< the color block's scale: the faces' weights summed, as Quadric's
+    Vec b = Vec::Zero(); ///< (bx, bs)
     double c = 0.0;
 
     ColorQuadric& operator+=(const ColorQuadric& o)
@@ -172,8 +177,19 @@ struct ColorQuadric
     }
 };
 
+/// An error of quadric q (error(x), summed over its faces with their weights) as the weighted
+/// mean of the squared distances to their planes: error / q.area (0 for 0; with no face weight,
+/// an error left by the border planes alone is infinite).
+template <class Q>
+double mean_error(const Q& q, double error)
+{
+    if (q.area > 0.0)
+        return error / q.area;
+    return error > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+}
+
 /// Adds the squared distance to the plane through p with unit normal n (geometry only), times
-/// weight, to q (either quadric kind).
+/// weight, to q (either quadric kind). The plane adds no face weight (`area`).
 template <class Q>
 void add_plane(Q& q, const Vec3d& p, const Vec3d& n, double weight)
 {
