@@ -23,6 +23,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <span>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -96,6 +97,46 @@ Frame measure(const TriMesh& mesh, const Fans& fans, const DecimateParams& p)
     return frame;
 }
 
+// A HugePageAllocator whose resize() constructs nothing (for trivially destructible values that
+// are all written after, such as by assign_in_parallel()).
+template <class T>
+struct UninitAllocator : HugePageAllocator<T>
+{
+    static_assert(std::is_trivially_destructible_v<T>);
+    template <class U>
+    struct rebind
+    {
+        using other = UninitAllocator<U>;
+    };
+    UninitAllocator() = default;
+    template <class U>
+    UninitAllocator(const UninitAllocator<U>&) noexcept
+    {
+    }
+    template <class U>
+    void construct(U*) noexcept
+    {
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+// v = n copies of value, written by all threads: the first touch of a big buffer's pages (the
+// kernel zeroing them, slow on a VM) on every core.
+template <class T>
+void assign_in_parallel(std::vector<T, UninitAllocator<T>>& v, std::size_t n, const T& value)
+{
+    v.clear();
+    v.resize(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16384),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          std::uninitialized_fill(v.data() + r.begin(), v.data() + r.end(), value);
+                      });
+}
+
 // ---- The decimation's data ------------------------------------------------------------------
 
 // The per-vertex arrays the phases share, with the geometry quadric (N = 3) or Hoppe's color
@@ -116,12 +157,12 @@ struct Decimation
     // With colors in the quadrics the collapses keep color edges already; the cost made them
     // worse there (the sample at 10 %: Hausdorff 1.00 -> 1.67, color error equal).
     bool boundary = false;
-    bool flagged = false;                         // some vertex has the scan's color-boundary flag
-    std::vector<std::uint8_t> color_boundary;     // per vertex, see find_color_boundary()
-    std::vector<Q, HugePageAllocator<Q>> quadric; // (the biggest buffer: 184 B a vertex)
+    bool flagged = false;                       // some vertex has the scan's color-boundary flag
+    std::vector<std::uint8_t> color_boundary;   // per vertex, see find_color_boundary()
+    std::vector<Q, UninitAllocator<Q>> quadric; // (the biggest buffer: 184 B a vertex)
     // Per vertex: the sum of the (area-weighted) normals of the input faces it stands for, and
     // of their lengths.
-    std::vector<Eigen::Vector4d, HugePageAllocator<Eigen::Vector4d>> region;
+    std::vector<Eigen::Vector4d, UninitAllocator<Eigen::Vector4d>> region;
     std::vector<std::uint8_t> touched; // per vertex: the stamp of the last pass that merged it
     std::vector<std::uint32_t> mark;   // per vertex: link_ok's stamps
     std::vector<std::uint32_t> gone;   // the vertices merged away, in order
@@ -182,8 +223,8 @@ void build_quadrics(Decimation<N>& d)
     Fans& fans = d.fans;
     const double mean_area = d.frame.mean_area;
     const std::uint32_t n = static_cast<std::uint32_t>(mesh.vertex_count());
-    d.quadric.assign(n, Q{});
-    d.region.assign(n, Eigen::Vector4d::Zero());
+    assign_in_parallel(d.quadric, n, Q{});
+    assign_in_parallel(d.region, n, Eigen::Vector4d(Eigen::Vector4d::Zero()));
     // The face lists in face order (a zip appends out of order), so that a block's faces are a
     // run of each list.
     tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, n, 4096),
@@ -358,33 +399,7 @@ struct Candidate
         return std::minmax(gone, keep) < std::minmax(o.gone, o.keep);
     }
 };
-// A HugePageAllocator whose resize() leaves new elements as they are (no zeros written where
-// every element is written after).
-template <class T>
-struct NoInitAllocator : HugePageAllocator<T>
-{
-    template <class U>
-    struct rebind
-    {
-        using other = NoInitAllocator<U>;
-    };
-    NoInitAllocator() = default;
-    template <class U>
-    NoInitAllocator(const NoInitAllocator<U>&) noexcept
-    {
-    }
-    template <class U>
-    void construct(U* p) noexcept
-    {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args)
-    {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-using Candidates = std::vector<Candidate, NoInitAllocator<Candidate>>; // (big: 16 B an edge)
+using Candidates = std::vector<Candidate, UninitAllocator<Candidate>>; // (big: 16 B an edge)
 
 // The closest point to x on segment [a, b] (colors between the two merged ones only).
 Vec3d on_segment(const Vec3d& x, const Vec3d& a, const Vec3d& b)
