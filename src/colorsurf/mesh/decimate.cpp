@@ -438,9 +438,10 @@ Rgb8 color_of(const Decimation<N>& d, const typename Decimation<N>::Vec& x, std:
 // The best target of the collapse of edge (a, b) and its cost, with the direction it takes
 // (plan.gone into plan.keep); false when the edge may not collapse. The border never moves: a
 // border vertex merged with an inner one stays where it is, and two border vertices merge at a
-// point of their edge.
+// point of their edge. Without `with_target`, the cost and direction only (not position, color).
 template <int N>
-bool plan_collapse(const Decimation<N>& d, std::uint32_t a, std::uint32_t b, Plan& plan)
+bool plan_collapse(const Decimation<N>& d, std::uint32_t a, std::uint32_t b, Plan& plan,
+                   bool with_target = true)
 {
     using Q = typename Decimation<N>::Q;
     using Vec = typename Decimation<N>::Vec;
@@ -516,6 +517,8 @@ bool plan_collapse(const Decimation<N>& d, std::uint32_t a, std::uint32_t b, Pla
     plan.across = color_u != color_v || d.crosses_boundary(u, v);
     plan.cost = cost;
     plan.distance2 = mean_error(q, double(float(cost))) + (plan.across ? d.frame.penalty : 0.0);
+    if (!with_target) // (ranking needs the cost only)
+        return true;
     plan.position = (best.template head<3>() + d.frame.centre).template cast<float>();
     if (d.mesh.has_colors())
         plan.color = snap ? d.mesh.colors[v] : color_of(d, best, u, v);
@@ -663,7 +666,7 @@ void rank(const Decimation<N>& d, const std::vector<std::uint32_t>& from, std::u
                               if (i + 1 < end)
                                   ask(i + 1);
                               for (const std::uint32_t w : near[i & 1])
-                                  if (Plan plan; plan_collapse(d, from[i], w, plan) &&
+                                  if (Plan plan; plan_collapse(d, from[i], w, plan, false) &&
                                                  plan.distance2 <= d.max_distance2)
                                       *o++ = Candidate(plan);
                           }
@@ -836,6 +839,22 @@ bool within(const Fans& fans, std::uint32_t u, std::uint32_t v, std::uint32_t lo
     return true;
 }
 
+// Asks for what the collapses a few places after place i of `selected` (up to end) read first:
+// their candidates, then their quadrics.
+template <int N>
+void ask_ahead(const Decimation<N>& d, const Candidates& list,
+               const std::vector<std::uint32_t>& selected, std::size_t i, std::size_t end)
+{
+    if (i + 8 < end)
+        prefetch(list[selected[i + 8]]);
+    if (i + 4 < end)
+    {
+        const Candidate& c = list[selected[i + 4]];
+        prefetch(d.quadric[c.gone]);
+        prefetch(d.quadric[c.keep]);
+    }
+}
+
 // A pass of at least this many collapses makes them in kSlices runs side by side.
 constexpr std::size_t kSliceMin = 4096, kSlices = 4;
 
@@ -874,8 +893,10 @@ void collapse_in_slices(Decimation<N>& d, Candidates& list,
     tbb::parallel_for(std::size_t(0), kSlices,
                       [&](std::size_t s)
                       {
-                          for (std::size_t i = s * n / kSlices; i < (s + 1) * n / kSlices; ++i)
+                          const std::size_t end = (s + 1) * n / kSlices;
+                          for (std::size_t i = s * n / kSlices; i < end; ++i)
                           {
+                              ask_ahead(d, list, selected, i, end);
                               Candidate& c = list[selected[i]];
                               if (!within(fans, c.gone, c.keep, from[s], from[s + 1]))
                                   later[s].push_back(selected[i]);
@@ -983,9 +1004,10 @@ void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, 
         if (selected.size() >= kSliceMin && live_faces - target >= 2 * selected.size())
             collapse_in_slices(d, list, selected, main);
         else
-            for (const std::uint32_t k : selected)
+            for (std::size_t i = 0; i < selected.size(); ++i)
             {
-                Candidate& c = list[k];
+                ask_ahead(d, list, selected, i, selected.size());
+                Candidate& c = list[selected[i]];
                 if (live_faces - main.faces_removed <= target || !try_collapse(d, c, main))
                     touched[c.gone] = touched[c.keep] = 0; // not merged: kept as listed
             }
