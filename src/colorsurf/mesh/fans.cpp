@@ -286,6 +286,7 @@ bool flips(const Fans& fans, std::span<const Vec3f> positions,
 {
     const auto& x = positions;
     const std::optional<Vec3d>& eye = limits.viewpoint;
+    const Eigen::Vector4d merged = region[u] + region[v];
     for (const std::uint32_t moved : {u, v})
         for (const std::uint32_t f : fans.of(moved))
         {
@@ -297,7 +298,8 @@ bool flips(const Fans& fans, std::span<const Vec3f> positions,
             for (int k = 0; k < 3; ++k)
                 q[k] = t[k] == moved ? position : x[t[k]];
             const Vec3d after = face_normal(q[0], q[1], q[2]);
-            const double len = before.norm() * after.norm();
+            const double after_norm = after.norm();
+            const double len = before.norm() * after_norm;
             if (!(len > 0.0) || before.dot(after) < limits.min_cos * len)
                 return true;
             // A face seen from the sensor stays seen from it.
@@ -309,10 +311,10 @@ bool flips(const Fans& fans, std::span<const Vec3f> positions,
             // must also face its way. (Not where it folds: fringes, noise, sharp edges.)
             Eigen::Vector4d sum = Eigen::Vector4d::Zero();
             for (const std::uint32_t w : t)
-                sum += w == u || w == v ? (region[u] + region[v]).eval() : region[w];
+                sum += w == u || w == v ? merged : region[w];
             const Vec3d mean = sum.head<3>();
             if (mean.norm() >= kFlat * sum[3] &&
-                after.dot(mean) < limits.min_cos * after.norm() * mean.norm())
+                after.dot(mean) < limits.min_cos * after_norm * mean.norm())
                 return true;
             // Past the strict limit, no face may turn its back on the surface it stands
             // for, flat or not.
