@@ -4,7 +4,7 @@
 //   2. zip       cracks narrower than pair_distance zipped from their tips (zip_cracks.h)
 //   3. frame     the scales: centre, mean edge length and face area, the color weight
 //   4. quadrics  a quadric per face (quadric.h), summed per vertex, with border planes
-//   5. rank      every edge's collapse planned (best target, cost) and sorted
+//   5. rank      every edge's collapse planned (its cost and direction) and sorted
 //   6. passes    the cheapest collapses, one per vertex, checked (link condition, turns: fans.h)
 //                and made; the merged vertices' edges ranked again
 //   7. result    the vertices left, in their order, and the faces left
@@ -930,13 +930,13 @@ void flush(Decimation<N>& d, DecimateStats& stats, Worker& w, std::vector<std::u
     w.entries = 0;
 }
 
-// Collapses until the face count reaches `target` or the cheapest collapse left costs more than
-// max_error (as a distance), in passes: every pass takes the cheapest collapses in order, at most
-// one per vertex (a collapse changes the cost of its merged vertex's edges only), as many as
-// would reach the target (two faces each) and none dearer than 1.5 times the last of those,
-// then checks each against the mesh as it is and makes it; the edges round the merged vertices
-// are ranked again for the next pass (Garland–Heckbert's order, a pass at a time, as
-// meshoptimizer does). `live_faces` counts every face of the result.
+// Collapses until the face count reaches `target` or no collapse is left (one whose error is beyond
+// max_error is never ranked: Plan::distance2), in passes: every pass takes the cheapest collapses
+// (by quadric error) in order, at most one per vertex (a collapse changes the cost of its merged
+// vertex's edges only), as many as would reach the target (two faces each) and none dearer than 1.5
+// times the last of those, then checks each against the mesh as it is and makes it; the edges round
+// the merged vertices are ranked again for the next pass (Garland–Heckbert's order, a pass at a
+// time, as meshoptimizer does). `live_faces` counts every face of the result.
 template <int N>
 void run_passes(Decimation<N>& d, DecimateStats& stats, std::size_t live_faces, std::size_t target,
                 const Progress* progress)
