@@ -22,13 +22,6 @@ namespace colorsurf
 namespace
 {
 
-std::string command_of(std::string_view key)
-{
-    std::string name(key);
-    std::replace(name.begin(), name.end(), '_', '-');
-    return name;
-}
-
 // What a front starts a step from, as the CLI reads it: the file's points, its faces for a
 // mesh step, the line breaks found for a step along lines.
 pipeline::JobState state_of(const std::filesystem::path& file, const pipeline::Step& step)
@@ -103,8 +96,8 @@ TEST_F(OneTruth, EveryStepsCommandWritesWhatTheStepComputed)
         const std::filesystem::path out = dir_ / (key + "_cli.ply");
         pipeline::JobState state = state_of(in, step);
         (void)pipeline::run_step(step, state, step.defaults());
-        const test::CliRun run =
-            test::run_cli(command_of(key) + " " + test::quoted(in) + " " + test::quoted(out), dir_);
+        const test::CliRun run = test::run_cli(
+            test::command_of(key) + " " + test::quoted(in) + " " + test::quoted(out), dir_);
         ASSERT_EQ(run.exit_code, 0) << key << ": " << run.err;
         EXPECT_EQ(differs(state, io::read(out)), "") << key;
     }

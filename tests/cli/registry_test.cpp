@@ -18,13 +18,6 @@ namespace colorsurf
 namespace
 {
 
-std::string command_of(std::string_view key)
-{
-    std::string name(key);
-    std::replace(name.begin(), name.end(), '_', '-');
-    return name;
-}
-
 TEST(Registry, EveryStepIsACommandAPipelineStepAReportEntryAndAPanel)
 {
     test::TempDir dir;
@@ -40,7 +33,7 @@ TEST(Registry, EveryStepIsACommandAPipelineStepAReportEntryAndAPanel)
         const std::string key(step.key);
         EXPECT_EQ(entry["key"], key);
         // A command whose --help names every field's flag.
-        const test::CliRun help = test::run_cli(command_of(key) + " --help", dir);
+        const test::CliRun help = test::run_cli(test::command_of(key) + " --help", dir);
         EXPECT_EQ(help.exit_code, 0) << key << ": " << help.err;
         // A pipeline step, and what the report writes of it reads back.
         const pipeline::JobParams job =

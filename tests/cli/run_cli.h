@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <sys/wait.h>
 
 namespace colorsurf::test
@@ -47,6 +48,15 @@ inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_s
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r.err = read_file(err_file);
     return r;
+}
+
+/// The command of a registered step: its key with '-' for '_' ("smooth_mesh": smooth-mesh).
+inline std::string command_of(std::string_view key)
+{
+    std::string name(key);
+    for (char& c : name)
+        c = c == '_' ? '-' : c;
+    return name;
 }
 
 /// A path quoted for the shell.

@@ -167,27 +167,23 @@ ParamInfo param_info(std::string_view key)
     return found;
 }
 
-/// The words of E as one static array of string views.
-template <Worded E>
-inline constexpr auto kWordsOf = []
+/// One column of E's word table (the words, or their help) as one static array.
+template <Worded E, std::string_view EnumWord<E>::*Column>
+inline constexpr auto kColumnOf = []
 {
     constexpr auto table = enum_words(E{});
-    std::array<std::string_view, table.size()> words{};
+    std::array<std::string_view, table.size()> column{};
     for (std::size_t i = 0; i < table.size(); ++i)
-        words[i] = table[i].word;
-    return words;
+        column[i] = table[i].*Column;
+    return column;
 }();
 
+/// The words of E as one static array of string views.
+template <Worded E>
+inline constexpr const auto& kWordsOf = kColumnOf<E, &EnumWord<E>::word>;
 /// The help of each word of E, in the order of kWordsOf<E>.
 template <Worded E>
-inline constexpr auto kWordHelpOf = []
-{
-    constexpr auto table = enum_words(E{});
-    std::array<std::string_view, table.size()> help{};
-    for (std::size_t i = 0; i < table.size(); ++i)
-        help[i] = table[i].help;
-    return help;
-}();
+inline constexpr const auto& kWordHelpOf = kColumnOf<E, &EnumWord<E>::help>;
 
 /// An enum field seen without its type: its words (with their help) and the index of its value
 /// among them.
