@@ -75,6 +75,29 @@ void validate(const ScanCloud& cloud)
         throw InvalidInput("ScanCloud.origin is not finite");
 }
 
+std::uint64_t grid_width(const ScanCloud& cloud, std::string_view written_as)
+{
+    std::uint64_t width = 0;
+    for (std::size_t k = 0; k < cloud.line_count(); ++k)
+    {
+        const auto [begin, end] = cloud.line_range(k);
+        width = std::max<std::uint64_t>(width, end - begin);
+        if (!cloud.has_sample_index())
+            continue;
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            if (i > begin && cloud.sample_index[i] <= cloud.sample_index[i - 1])
+                throw InvalidInput("ScanCloud.sample_index must increase along a line to be "
+                                   "written as " +
+                                   std::string(written_as) + "; line " + std::to_string(k) +
+                                   " has " + std::to_string(cloud.sample_index[i]) + " after " +
+                                   std::to_string(cloud.sample_index[i - 1]));
+            width = std::max<std::uint64_t>(width, std::uint64_t{cloud.sample_index[i]} + 1);
+        }
+    }
+    return width;
+}
+
 void require_indexable(std::uint64_t points, std::string_view what)
 {
     if (points > kMaxCloudPoints)

@@ -170,6 +170,12 @@ inline constexpr std::uint64_t kMaxCloudPoints = 0xFFFFFFFFu;
 /// SynthParams.points_per_line").
 void require_indexable(std::uint64_t points, std::string_view what);
 
+/// The width of the scanner's grid the lines sit in: the longest line, or the largest sample
+/// index + 1 (a writer of an organized format places point i at its sample index).
+/// \throws InvalidInput naming `written_as` ("PTX rows") when the sample indices do not
+/// increase along a line, so two points would share a cell.
+std::uint64_t grid_width(const ScanCloud& cloud, std::string_view written_as);
+
 /// Checks the invariants documented on ScanCloud.
 /// \throws InvalidInput naming the first broken invariant.
 void validate(const ScanCloud& cloud);

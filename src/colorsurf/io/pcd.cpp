@@ -899,30 +899,6 @@ private:
 
 // ---- writing ------------------------------------------------------------------------------
 
-/// Where point i goes in its row, checked to be a strictly increasing sample_index, so two
-/// points never share a cell.
-void check_placement(const ScanCloud& cloud, std::uint64_t& width)
-{
-    width = 0;
-    for (std::size_t k = 0; k < cloud.line_count(); ++k)
-    {
-        const auto [begin, end] = cloud.line_range(k);
-        width = std::max<std::uint64_t>(width, end - begin);
-        if (!cloud.has_sample_index())
-            continue;
-        for (std::size_t i = begin; i < end; ++i)
-        {
-            if (i > begin && cloud.sample_index[i] <= cloud.sample_index[i - 1])
-                throw InvalidInput(
-                    "ScanCloud.sample_index must increase along a line to be written "
-                    "as an organized PCD; line " +
-                    std::to_string(k) + " has " + std::to_string(cloud.sample_index[i]) +
-                    " after " + std::to_string(cloud.sample_index[i - 1]));
-            width = std::max<std::uint64_t>(width, std::uint64_t{cloud.sample_index[i]} + 1);
-        }
-    }
-}
-
 } // namespace
 
 ScanCloud read_pcd(std::string_view data, const std::filesystem::path& source,
@@ -946,7 +922,7 @@ void write_pcd(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
     std::uint64_t width = cloud.size(), height = 1;
     if (organized)
     {
-        check_placement(cloud, width);
+        width = grid_width(cloud, "an organized PCD");
         height = cloud.line_count();
     }
     if (width * height > kMaxPoints)

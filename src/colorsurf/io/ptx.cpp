@@ -319,24 +319,7 @@ void write_ptx(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
 {
     validate(cloud);
     // Check everything before the first byte goes out.
-    std::uint64_t rows = 0;
-    for (std::size_t k = 0; k < cloud.line_count(); ++k)
-    {
-        const auto [begin, end] = cloud.line_range(k);
-        rows = std::max<std::uint64_t>(rows, end - begin);
-        if (!cloud.has_sample_index())
-            continue;
-        for (std::size_t i = begin; i < end; ++i)
-        {
-            if (i > begin && cloud.sample_index[i] <= cloud.sample_index[i - 1])
-                throw InvalidInput(
-                    "ScanCloud.sample_index must increase along a line to be written "
-                    "as PTX rows; line " +
-                    std::to_string(k) + " has " + std::to_string(cloud.sample_index[i]) +
-                    " after " + std::to_string(cloud.sample_index[i - 1]));
-            rows = std::max<std::uint64_t>(rows, std::uint64_t{cloud.sample_index[i]} + 1);
-        }
-    }
+    const std::uint64_t rows = grid_width(cloud, "PTX rows");
     for (std::size_t i = 0; i < cloud.intensity.size(); ++i)
         if (!std::isfinite(cloud.intensity[i]))
             throw InvalidInput("ScanCloud.intensity[" + std::to_string(i) +
