@@ -15,6 +15,30 @@
 namespace colorsurf::cli
 {
 
+namespace
+{
+
+// The synthesizer names a field by its struct ("SynthParams.lines * SynthParams.points_per_line
+// = ..."): the user typed its flag.
+template <class P, class F>
+pipeline::Synthesized named_as_flags(P& params, F&& run)
+{
+    try
+    {
+        return run();
+    }
+    catch (const TooLarge&)
+    {
+        throw; // names its flag itself
+    }
+    catch (const InvalidParameter& e)
+    {
+        throw InvalidParameter(front_names(e.what(), param_fields(params), flag_of));
+    }
+}
+
+} // namespace
+
 void add_synth(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
@@ -119,7 +143,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 d.shadow = !o->no_shadow;
                 d.seed = o->p.seed;
                 check_given_flags(*cmd, d);
-                result = pipeline::synthesize(d);
+                result = named_as_flags(d, [&] { return pipeline::synthesize(d); });
                 what = fmt::format("synthetic {}x{} depth frame of an office corner", d.width,
                                    d.height);
             }
@@ -129,7 +153,7 @@ void add_synth(CLI::App& app, Context& ctx)
                 p.mode = scan_mode_from_string(mode);
                 p.object = pipeline::synth_object_from_string(object);
                 check_given_flags(*cmd, p);
-                result = pipeline::synthesize(p);
+                result = named_as_flags(p, [&] { return pipeline::synthesize(p); });
                 what = fmt::format("{} synthetic scan of a {}", mode, object);
             }
             io::CommitGroup outputs; // the scan and its truth together, or neither

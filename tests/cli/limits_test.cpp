@@ -128,6 +128,24 @@ TEST(Limits, Issue27_AValueWhoseOutputWouldNotFitIsRefusedAtOnceNamingItsFlag)
 }
 
 // Before: "colorsurf: internal error: std::bad_alloc", exit 3.
+// A grid too large for a ScanCloud's 32-bit indices is refused naming the flags the user
+// typed, not the synthesizer's struct fields.
+TEST(Limits, AnOversizedSynthGridNamesItsFlags)
+{
+    test::TempDir dir;
+    const auto scan = test::run_cli(
+        "synth " + quoted(dir / "s.ply") + " --lines 100000 --points-per-line 100000", dir);
+    EXPECT_EQ(scan.exit_code, 1);
+    EXPECT_NE(scan.err.find("--lines * --points-per-line = 10000000000 exceeds"), std::string::npos)
+        << scan.err;
+    const auto frame = test::run_cli(
+        "synth " + quoted(dir / "d.ply") + " --mode depth --width 100000 --height 100000", dir);
+    EXPECT_EQ(frame.exit_code, 1);
+    EXPECT_NE(frame.err.find("--width * --height = 10000000000 exceeds"), std::string::npos)
+        << frame.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "s.ply") || std::filesystem::exists(dir / "d.ply"));
+}
+
 TEST(Limits, Issue27_MemoryThatRunsOutIsOutOfMemoryExitTwoNotAnInternalError)
 {
     if (kSanitized)

@@ -2,6 +2,7 @@
 #include "colorsurf/core/params.h"
 
 #include <algorithm>
+#include <cctype>
 
 namespace colorsurf
 {
@@ -207,6 +208,33 @@ void set_vector(const ParamRef& ref, std::span<const double> values, std::string
             throw InvalidParameter(std::string(name) + ": the box's min exceeds its max on " +
                                    std::string(1, char('x' + a)));
     *box = b;
+}
+
+std::string front_names(std::string message, const std::vector<ParamField>& fields,
+                        const FieldNamer& name)
+{
+    static constexpr std::string_view kTail = "Params.";
+    auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    for (std::size_t at = message.find(kTail); at != std::string::npos;
+         at = message.find(kTail, at + 1))
+    {
+        std::size_t begin = at;
+        while (begin > 0 && word(message[begin - 1]))
+            --begin;
+        const std::size_t key_begin = at + kTail.size();
+        std::size_t end = key_begin;
+        while (end < message.size() && word(message[end]))
+            ++end;
+        const std::string_view key(message.data() + key_begin, end - key_begin);
+        const auto f = std::find_if(fields.begin(), fields.end(),
+                                    [&](const ParamField& p) { return p.info.key == key; });
+        if (f == fields.end())
+            continue;
+        const std::string named = name(f->info);
+        message.replace(begin, end - begin, named);
+        at = begin + named.size() - 1;
+    }
+    return message;
 }
 
 } // namespace colorsurf

@@ -312,6 +312,12 @@ void drop_default_targets(const std::vector<ParamField>& fields, WasSet&& was_se
 /// How a front names a field in messages ("--radius", "outliers.radius").
 using FieldNamer = std::function<std::string(const ParamInfo&)>;
 
+/// `message` with every "XxxParams.key" that names one of `fields` renamed as the front names
+/// it: an algorithm names a field by its struct ("SynthParams.lines"), the user typed "--lines"
+/// or "synth.lines".
+std::string front_names(std::string message, const std::vector<ParamField>& fields,
+                        const FieldNamer& name);
+
 /// The rule of ParamInfo::applies for the fields the user set (`was_set`): a field whose
 /// condition does not hold selects its word when the user left the condition's field alone;
 /// throws InvalidParameter when they set it otherwise ("--k applies only when method is

@@ -5,7 +5,6 @@
 #include "colorsurf/core/spacing.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -59,35 +58,6 @@ std::string unorganized_message(const Step& step)
            "points along it. Read the scan from a format with scan lines (ASC with Sendscan, PTX, "
            "organized PCD, PLY with scan_line or range_grid), or use a step that needs none "
            "(outliers, simplify with method voxel); the mesh needs scan lines too";
-}
-
-// An algorithm names a field as "SmoothParams.window"; the front named it otherwise
-// ("--window", "smooth.window"). Every such name of one of `fields` in `message` is renamed.
-std::string front_names(std::string message, const std::vector<ParamField>& fields,
-                        const Step& step, const StepContext& ctx)
-{
-    static constexpr std::string_view kTail = "Params.";
-    auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-    for (std::size_t at = message.find(kTail); at != std::string::npos;
-         at = message.find(kTail, at + 1))
-    {
-        std::size_t begin = at;
-        while (begin > 0 && word(message[begin - 1]))
-            --begin;
-        const std::size_t key_begin = at + kTail.size();
-        std::size_t end = key_begin;
-        while (end < message.size() && word(message[end]))
-            ++end;
-        const std::string_view key(message.data() + key_begin, end - key_begin);
-        const auto f = std::find_if(fields.begin(), fields.end(),
-                                    [&](const ParamField& p) { return p.info.key == key; });
-        if (f == fields.end())
-            continue;
-        const std::string name = ctx.name(step.key, f->info);
-        message.replace(begin, end - begin, name);
-        at = begin + name.size() - 1;
-    }
-    return message;
 }
 
 // The first point a step left at a non-finite place (an overflow the limits could not
@@ -165,7 +135,9 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
             }
             catch (const InvalidParameter& e)
             {
-                throw InvalidParameter(front_names(e.what(), checked.fields(), step, ctx));
+                throw InvalidParameter(front_names(e.what(), checked.fields(),
+                                                   [&](const ParamInfo& info)
+                                                   { return ctx.name(step.key, info); }));
             }
         });
     if (const std::size_t bad = first_non_finite(work.cloud.positions); bad != std::size_t(-1))
