@@ -348,41 +348,17 @@ void gather_vertices(Out& out, const In& in, const Order& order)
         out, in);
 }
 
-/// Copies every channel `in` has and `out`'s kind also holds (same ChannelId), whole, from
-/// one kind of container to another (a cloud's points to mesh vertices and back). Channels
-/// out holds that in lacks are cleared.
-template <class Out, class In>
-void copy_shared_channels(Out& out, const In& in)
+namespace detail
+{
+// Calls shared(o, i) for each channel of `out` that `in` holds too (same ChannelId and value
+// type), and missing(o) for each other channel of `out`.
+template <class Out, class In, class Shared, class Missing>
+void visit_shared_channels(Out& out, In& in, Shared&& shared, Missing&& missing)
 {
     visit_channels(
         [&](const ChannelInfo& o_info, auto& o)
         {
             bool found = false;
-            visit_channels(
-                [&](const ChannelInfo& i_info, const auto& i)
-                {
-                    if constexpr (std::is_same_v<std::decay_t<decltype(o)>,
-                                                 std::decay_t<decltype(i)>>)
-                        if (o_info.id == i_info.id)
-                        {
-                            o = i;
-                            found = true;
-                        }
-                },
-                in);
-            if (!found)
-                o.clear();
-        },
-        out);
-}
-
-/// copy_shared_channels(), moving: in's shared channels are left empty, the others untouched.
-template <class Out, class In>
-void move_shared_channels(Out& out, In& in)
-{
-    visit_channels(
-        [&](const ChannelInfo& o_info, auto& o)
-        {
             visit_channels(
                 [&](const ChannelInfo& i_info, auto& i)
                 {
@@ -390,13 +366,40 @@ void move_shared_channels(Out& out, In& in)
                                                  std::decay_t<decltype(i)>>)
                         if (o_info.id == i_info.id)
                         {
-                            o = std::move(i);
-                            i.clear();
+                            shared(o, i);
+                            found = true;
                         }
                 },
                 in);
+            if (!found)
+                missing(o);
         },
         out);
+}
+} // namespace detail
+
+/// Copies every channel `in` has and `out`'s kind also holds (same ChannelId), whole, from
+/// one kind of container to another (a cloud's points to mesh vertices and back). Channels
+/// out holds that in lacks are cleared.
+template <class Out, class In>
+void copy_shared_channels(Out& out, const In& in)
+{
+    detail::visit_shared_channels(
+        out, in, [](auto& o, const auto& i) { o = i; }, [](auto& o) { o.clear(); });
+}
+
+/// copy_shared_channels(), moving: in's shared channels are left empty, out's others untouched.
+template <class Out, class In>
+void move_shared_channels(Out& out, In& in)
+{
+    detail::visit_shared_channels(
+        out, in,
+        [](auto& o, auto& i)
+        {
+            o = std::move(i);
+            i.clear();
+        },
+        [](auto&) {});
 }
 
 } // namespace colorsurf

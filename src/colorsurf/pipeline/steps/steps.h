@@ -5,8 +5,6 @@
 #include "colorsurf/pipeline/step.h"
 
 #include <initializer_list>
-#include <optional>
-#include <span>
 
 namespace colorsurf::pipeline
 {
