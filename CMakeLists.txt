@@ -11,6 +11,7 @@ option(COLORSURF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COLORSURF_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(COLORSURF_BUILD_PEERS "Build bench/peers when the peer libraries are installed" ON)
 option(COLORSURF_BUILD_CLI "Build the colorsurf command-line tool" ON)
+option(COLORSURF_BUILD_RENDER "Build render/, colorsurf render and colorsurf-view when OpenGL, EGL, GLFW and Dear ImGui are installed" ON)
 option(COLORSURF_BUILD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(COLORSURF_WERROR "Treat warnings as errors" OFF)
 option(COLORSURF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -25,6 +26,8 @@ find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb) # Debian's libstb-dev: PNG, JPEG, BMP
 
 # Warnings and sanitizers apply to the project's own targets only.
 add_library(colorsurf_options INTERFACE)
@@ -68,6 +71,20 @@ add_subdirectory(src/colorsurf/mesh)
 add_subdirectory(src/colorsurf/synth)
 add_subdirectory(src/colorsurf/pipeline)
 
+# render/ and the viewer need OpenGL 3.3 and EGL (Debian: libegl-dev, libopengl-dev, Mesa); the
+# library, the CLI's other commands and their tests build without them.
+set(COLORSURF_HAVE_RENDER OFF)
+if(COLORSURF_BUILD_RENDER)
+  set(OpenGL_GL_PREFERENCE GLVND)
+  find_package(OpenGL COMPONENTS OpenGL EGL)
+  if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+    set(COLORSURF_HAVE_RENDER ON)
+    add_subdirectory(src/colorsurf/render)
+  else()
+    message(STATUS "colorsurf: no OpenGL/EGL found, building without render/ and the viewer")
+  endif()
+endif()
+
 add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
 target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::fit colorsurf::scan
@@ -75,6 +92,15 @@ target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsur
 
 if(COLORSURF_BUILD_CLI)
   add_subdirectory(cli)
+endif()
+if(COLORSURF_HAVE_RENDER)
+  find_package(glfw3 3.3 QUIET)
+  pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+  if(glfw3_FOUND AND IMGUI_FOUND)
+    add_subdirectory(viewer)
+  else()
+    message(STATUS "colorsurf: no GLFW or Dear ImGui found, building without colorsurf-view")
+  endif()
 endif()
 if(COLORSURF_BUILD_TESTS)
   enable_testing()

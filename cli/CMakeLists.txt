@@ -10,6 +10,11 @@ set_target_properties(colorsurf_cli PROPERTIES OUTPUT_NAME colorsurf)
 target_link_libraries(colorsurf_cli PRIVATE colorsurf::colorsurf CLI11::CLI11 fmt::fmt TBB::tbb
                       colorsurf_options)
 target_compile_definitions(colorsurf_cli PRIVATE COLORSURF_VERSION="${PROJECT_VERSION}")
+if(COLORSURF_HAVE_RENDER)
+  target_sources(colorsurf_cli PRIVATE commands/render.cpp)
+  target_link_libraries(colorsurf_cli PRIVATE colorsurf::render)
+  target_compile_definitions(colorsurf_cli PRIVATE COLORSURF_WITH_RENDER)
+endif()
 # Every command file instantiates the same CLI11 and nlohmann-json code (~30 s a file, ~100 s
 # under the sanitizers, nearly all of it the same inline functions); built as two unity batches it
 # is generated twice instead of thirteen times.

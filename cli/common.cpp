@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fmt/format.h>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 namespace colorsurf::cli
@@ -189,6 +190,18 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
 CLI::ValidationError usage_error(const TooLarge& error)
 {
     return CLI::ValidationError(error.what());
+}
+
+std::pair<int, int> parse_size(const std::string& text, const std::string& flag)
+{
+    int width = 0, height = 0;
+    char x = 0;
+    std::istringstream size(text);
+    if (!(size >> width >> x >> height) || x != 'x' || !size.eof() || width < 1 || height < 1 ||
+        width > 65536 || height > 65536)
+        throw CLI::ValidationError(flag,
+                                   "expected WxH in 1..65536, e.g. 1024x768, got '" + text + "'");
+    return {width, height};
 }
 
 nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,

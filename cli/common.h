@@ -86,6 +86,9 @@ void check_option_values(CLI::App& app);
 /// another encoding) has its bad bytes replaced by U+FFFD instead of failing the command.
 std::string json_text(const nlohmann::json& j, int indent = 2);
 
+/// A picture or viewport size "WxH" (1..65536 each), or a usage error naming `flag`.
+std::pair<int, int> parse_size(const std::string& text, const std::string& flag);
+
 /// Standard JSON fields of a transforming command (DESIGN.md, CLI contract).
 nlohmann::json counts(std::size_t input_points, std::size_t output_points, std::size_t input_faces,
                       std::size_t output_faces, double ms);
@@ -183,5 +186,6 @@ void add_compare(CLI::App& app, Context& ctx);
 void add_decimate(CLI::App& app, Context& ctx);
 void add_fit(CLI::App& app, Context& ctx);
 void add_steps(CLI::App& app, Context& ctx);
+void add_render(CLI::App& app, Context& ctx); // when built with render/
 
 } // namespace colorsurf::cli

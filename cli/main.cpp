@@ -86,6 +86,9 @@ int main(int argc, char** argv)
     cli::add_decimate(app, ctx);
     cli::add_fit(app, ctx);
     cli::add_steps(app, ctx);
+#ifdef COLORSURF_WITH_RENDER
+    cli::add_render(app, ctx);
+#endif
     // Every other registered step is a command as it is (despike, smooth, flip-normals, ...).
     for (const auto& step : pipeline::steps())
         if (app.get_subcommands([&](CLI::App* c)

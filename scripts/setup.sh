@@ -13,10 +13,15 @@ packages=(
   libassimp-dev                       # tests: our meshes must load in assimp
   libocct-data-exchange-dev           # tests: our IGES files must load in OpenCASCADE
   python3-ezdxf                       # tests: our DXF files must pass ezdxf's audit
+  libstb-dev                          # PNG, JPG and BMP pictures
+  libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # render/: OpenGL 3.3, EGL
+  libglfw3-dev libimgui-dev           # colorsurf-view
+  xvfb xauth                          # tests: the viewer's window on a virtual X server
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev
-             libocct-modeling-algorithms-dev)  # B-spline fitting: GeomAPI_PointsToBSpline*
+             libocct-modeling-algorithms-dev   # B-spline fitting: GeomAPI_PointsToBSpline*
+             f3d view3dscene)                  # screenshots from the command line
 fi
 
 missing=()

@@ -11,7 +11,6 @@
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 namespace colorsurf::cli
 {
@@ -41,27 +40,19 @@ void add_camera(CLI::App& app, Context& ctx)
     cmd->callback(
         [&ctx, o]
         {
-            int width = 0, height = 0;
-            char x = 0;
-            std::istringstream size(o->size);
-            if (!(size >> width >> x >> height) || x != 'x' || !size.eof() || width < 1 ||
-                height < 1 || width > 65536 || height > 65536)
-                throw CLI::ValidationError(
-                    "--size", "expected WxH in 1..65536, e.g. 1024x768, got '" + o->size + "'");
+            const auto [width, height] = parse_size(o->size, "--size");
             const io::Geometry g = read_input(o->in, ctx);
             require_points(g, o->in);
             const BBox box = bounding_box(g.points);
-            Vec3d direction(0, 1, 0), up(0, 0, 1); // front: eye at -y looking along +y
-            if (o->view == "top")
-                direction = Vec3d(0, 0, -1), up = Vec3d(0, 1, 0);
-            else if (o->view == "iso")
-                direction = Vec3d(1, 1, -1), up = Vec3d(0, 0, 1);
             std::optional<SensorView> sensor;
             auto [camera, ms] = pipeline::timed(
                 [&]
                 {
                     if (o->view != "sensor")
-                        return fit_camera(box, width, height, 45.0, direction, up);
+                    {
+                        const ViewAxes axes = view_axes(view_preset_from_string(o->view));
+                        return fit_camera(box, width, height, 45.0, axes.direction, axes.up);
+                    }
                     sensor = sensor_camera(g.points, width, height);
                     return sensor->camera;
                 });

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 namespace colorsurf
 {
@@ -61,6 +62,46 @@ Mat4d perspective(double fov_y_degrees, double aspect, double z_near, double z_f
     m(2, 3) = 2.0 * z_far * z_near / (z_near - z_far);
     m(3, 2) = -1.0;
     return m;
+}
+
+Mat4d orthographic(double left, double right, double bottom, double top, double z_near,
+                   double z_far)
+{
+    if (!(right > left) || !(top > bottom) || !(z_far > z_near))
+        throw InvalidInput("orthographic: need left < right, bottom < top, near < far");
+    Mat4d m = Mat4d::Identity();
+    m(0, 0) = 2.0 / (right - left);
+    m(1, 1) = 2.0 / (top - bottom);
+    m(2, 2) = -2.0 / (z_far - z_near);
+    m(0, 3) = -(right + left) / (right - left);
+    m(1, 3) = -(top + bottom) / (top - bottom);
+    m(2, 3) = -(z_far + z_near) / (z_far - z_near);
+    return m;
+}
+
+ViewAxes view_axes(ViewPreset preset)
+{
+    switch (preset)
+    {
+    case ViewPreset::Top:
+        return {Vec3d(0, 0, -1), Vec3d(0, 1, 0)};
+    case ViewPreset::Iso:
+        return {Vec3d(1, 1, -1), Vec3d(0, 0, 1)};
+    case ViewPreset::Front:
+        break;
+    }
+    return {Vec3d(0, 1, 0), Vec3d(0, 0, 1)}; // the eye at -y looking along +y
+}
+
+ViewPreset view_preset_from_string(std::string_view name)
+{
+    if (name == "front")
+        return ViewPreset::Front;
+    if (name == "top")
+        return ViewPreset::Top;
+    if (name == "iso")
+        return ViewPreset::Iso;
+    throw InvalidInput("unknown view '" + std::string(name) + "': expected front, top or iso");
 }
 
 Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees,

@@ -7,6 +7,7 @@
 #include "colorsurf/core/types.h"
 
 #include <array>
+#include <string_view>
 
 namespace colorsurf
 {
@@ -36,6 +37,28 @@ struct Camera
 Mat4d look_at(const Vec3d& eye, const Vec3d& center, const Vec3d& up);
 /// Perspective projection (gluPerspective); fov_y in degrees.
 Mat4d perspective(double fov_y_degrees, double aspect, double z_near, double z_far);
+
+/// Orthographic projection (glOrtho).
+Mat4d orthographic(double left, double right, double bottom, double top, double z_near,
+                   double z_far);
+
+/// The named views of `colorsurf camera --view`, `colorsurf render --view` and the viewer.
+enum class ViewPreset
+{
+    Front, ///< from -y, z up: the translating scanner's view
+    Top,   ///< from +z, y up
+    Iso,   ///< from -x -y +z, z up
+};
+
+/// A view's direction (from the eye to the center) and screen up.
+struct ViewAxes
+{
+    Vec3d direction;
+    Vec3d up;
+};
+ViewAxes view_axes(ViewPreset preset);
+/// "front", "top", "iso"; throws InvalidInput otherwise.
+ViewPreset view_preset_from_string(std::string_view name);
 
 /// A camera looking at the box center from distance d = (h/2)·cot(θ/2) (SPEC §11), along
 /// `direction` (from the eye to the center), with a viewport of width × height pixels.

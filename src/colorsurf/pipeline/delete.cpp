@@ -9,13 +9,12 @@
 namespace colorsurf::pipeline
 {
 
-StepOutcome delete_points(JobState& state, const DeleteParams& params, const Progress* progress)
+Selection select(const ScanCloud& cloud, const Selector& selector, const Progress* progress,
+                 nlohmann::json* described)
 {
-    const ScanCloud& cloud = state.cloud;
-    StepOutcome outcome;
-    outcome.name = "delete";
-    nlohmann::json& p = outcome.params;
-    const Selection selection = std::visit(
+    nlohmann::json unused;
+    nlohmann::json& p = described ? *described : unused;
+    return std::visit(
         [&](const auto& s) -> Selection
         {
             using S = std::decay_t<decltype(s)>;
@@ -70,8 +69,16 @@ StepOutcome delete_points(JobState& state, const DeleteParams& params, const Pro
                 return scan::select_small_components(cloud, s, progress);
             }
         },
-        params.select);
-    p["keep_inside"] = params.keep_inside;
+        selector);
+}
+
+StepOutcome delete_points(JobState& state, const DeleteParams& params, const Progress* progress)
+{
+    const ScanCloud& cloud = state.cloud;
+    StepOutcome outcome;
+    outcome.name = "delete";
+    const Selection selection = select(cloud, params.select, progress, &outcome.params);
+    outcome.params["keep_inside"] = params.keep_inside;
     const std::size_t selected = selection.count();
     if (selected == 0)
         if (const auto* polygon = std::get_if<PolygonSelection>(&params.select))
@@ -95,10 +102,34 @@ StepOutcome delete_points(JobState& state, const DeleteParams& params, const Pro
                 "vertices are window pixels from the top-left");
         }
     const std::size_t input_points = cloud.size();
-    state.cloud = select_points(cloud, params.keep_inside ? inside(selection) : outside(selection));
+    delete_selected(state, selection, params.keep_inside);
     outcome.extra = {{"selected", selected}, {"removed", input_points - state.cloud.size()}};
-    state.faces.reset(); // their vertices were the points before
     return outcome;
+}
+
+void delete_selected(JobState& state, const Selection& selection, bool keep_inside)
+{
+    if (selection.size() != state.cloud.size())
+        throw InvalidInput("delete: a selection of " + std::to_string(selection.size()) +
+                           " flags for " + std::to_string(state.cloud.size()) + " points");
+    const Keep keep = keep_inside ? inside(selection) : outside(selection);
+    if (state.faces)
+    {
+        // Kept points keep their order (select_points), so a face survives renumbered when
+        // all three of its points stay.
+        std::vector<std::uint32_t> renumber(keep.size(), kNewVertex);
+        std::uint32_t next = 0;
+        for (std::size_t i = 0; i < keep.size(); ++i)
+            if (keep[i])
+                renumber[i] = next++;
+        std::vector<Face> faces;
+        for (const Face& f : *state.faces)
+            if (renumber[f[0]] != kNewVertex && renumber[f[1]] != kNewVertex &&
+                renumber[f[2]] != kNewVertex)
+                faces.push_back({renumber[f[0]], renumber[f[1]], renumber[f[2]]});
+        state.faces = std::move(faces);
+    }
+    state.cloud = select_points(state.cloud, keep);
 }
 
 } // namespace colorsurf::pipeline

@@ -56,11 +56,25 @@ struct DeleteParams
     bool keep_inside = false; ///< keep the selection, delete the rest
 };
 
+/// The points a selector selects (scan/select.h), as every front selects them. `described`,
+/// when given, receives the selection's name and the values used (the component radius
+/// resolved), as the report prints them.
+[[nodiscard]] Selection select(const ScanCloud& cloud, const Selector& selector,
+                               const Progress* progress = nullptr,
+                               nlohmann::json* described = nullptr);
+
 /// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
 /// the line structure kept in step; outcome.params names the selection and the values used
 /// (the component radius resolved), outcome.extra counts the points `selected` and `removed`,
 /// and a polygon that selects no point is a warning (with how many points the camera sees).
 StepOutcome delete_points(JobState& state, const DeleteParams& params,
                           const Progress* progress = nullptr);
+
+/// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
+/// the line structure kept in step (select_points). A mesh keeps the faces whose three points
+/// stay, renumbered. The one deletion of every front: delete_points() and the viewer's delete
+/// and keep.
+/// \throws InvalidInput when the selection is not one flag per point.
+void delete_selected(JobState& state, const Selection& selection, bool keep_inside);
 
 } // namespace colorsurf::pipeline

@@ -79,10 +79,10 @@ struct DuplicateKeys
     }
 };
 
-// Reads the parameters of one step from its JSON object into `params`, rejecting what it does
-// not know, values of the wrong type and values out of their limits.
-void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
-               const std::filesystem::path& source)
+} // namespace
+
+void read_step_params(const nlohmann::json& j, const Step& step, StepParams& params,
+                      const std::filesystem::path& source)
 {
     std::vector<ParamField> fields = params.fields();
     auto fail = [&](const ParamInfo& info, const std::string& expected)
@@ -192,6 +192,9 @@ void read_step(const nlohmann::json& j, const Step& step, StepParams& params,
     }
 }
 
+namespace
+{
+
 // nlohmann's message quotes the text it failed on, in full (a 5,000-digit number).
 std::string clipped(std::string_view what)
 {
@@ -238,7 +241,7 @@ JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& sour
         if (v.is_boolean())
             c.enabled = v.get<bool>();
         else if (v.is_object())
-            read_step(v, *step, c.params, source);
+            read_step_params(v, *step, c.params, source);
         else
             throw ParseError(source, 0,
                              "pipeline: steps[" + std::to_string(n - 1) + "]: step \"" + key +
@@ -291,7 +294,7 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         else if (v.is_object())
         {
             c->enabled = true;
-            read_step(v, *c->step, c->params, source);
+            read_step_params(v, *c->step, c->params, source);
         }
         else
             throw ParseError(source, 0,

@@ -30,6 +30,15 @@ namespace colorsurf::pipeline
 JobParams parse_job_params(std::string_view json, const std::filesystem::path& source,
                            JobParams base = {});
 
+/// Reads one step's parameters from a JSON object as a pipeline file gives them ({"ratio":
+/// 0.2}) into `params`, with the rules of parse_job_params(): unknown keys, wrong types and
+/// values out of their limits refused naming `source`, default targets dropped when one is
+/// given, conditions applied. For fronts that take a step's parameters one by one (the
+/// viewer's scripts).
+/// \throws ParseError naming `source`.
+void read_step_params(const nlohmann::json& j, const Step& step, StepParams& params,
+                      const std::filesystem::path& source);
+
 /// The job's parameters in the pipeline-file form (what parse_job_params() reads back).
 nlohmann::json to_json(const JobParams& params);
 

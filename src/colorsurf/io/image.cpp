@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/io/image.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/file.h"
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cstdlib>
+#include <memory>
+#include <stb_image.h> // the implementation is Debian's libstb: no STB_*_IMPLEMENTATION here
+#include <stb_image_write.h>
+#include <string>
+
+namespace colorsurf::io
+{
+
+namespace
+{
+
+enum class Kind
+{
+    None,
+    Png,
+    Jpeg,
+    Bmp
+};
+
+Kind kind_of(const std::filesystem::path& path)
+{
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".png")
+        return Kind::Png;
+    if (ext == ".jpg" || ext == ".jpeg")
+        return Kind::Jpeg;
+    if (ext == ".bmp")
+        return Kind::Bmp;
+    return Kind::None;
+}
+
+// stb hands the encoded bytes over in pieces; they go straight into the writer's buffer.
+void append(void* context, void* data, int size)
+{
+    static_cast<AtomicWriter*>(context)->write(data, static_cast<std::size_t>(size));
+}
+
+} // namespace
+
+bool is_image_path(const std::filesystem::path& path)
+{
+    return kind_of(path) != Kind::None;
+}
+
+void write_image(const Image& image, const std::filesystem::path& path)
+{
+    const Kind kind = kind_of(path);
+    if (kind == Kind::None)
+        throw InvalidInput(path.string() + ": not a picture format (.png, .jpg, .jpeg or .bmp)");
+    if (image.empty() ||
+        image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
+        throw InvalidInput(path.string() + ": the picture is empty or its size is inconsistent");
+    AtomicWriter out(path);
+    int ok = 0;
+    switch (kind)
+    {
+    case Kind::Png:
+        ok = stbi_write_png_to_func(append, &out, image.width, image.height, 3, image.rgb.data(),
+                                    image.width * 3);
+        break;
+    case Kind::Jpeg:
+        ok = stbi_write_jpg_to_func(append, &out, image.width, image.height, 3, image.rgb.data(),
+                                    92);
+        break;
+    case Kind::Bmp:
+        ok = stbi_write_bmp_to_func(append, &out, image.width, image.height, 3, image.rgb.data());
+        break;
+    case Kind::None:
+        break;
+    }
+    if (!ok)
+        throw IoError(path.string() + ": could not encode the picture");
+    out.commit();
+}
+
+Image read_image(const std::filesystem::path& path)
+{
+    const MappedFile file(path);
+    const std::string_view bytes = file.data();
+    if (bytes.size() > static_cast<std::size_t>(INT_MAX))
+        throw ParseError(path, 0, "too large for a picture");
+    int w = 0, h = 0, channels = 0;
+    std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
+        stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()),
+                              static_cast<int>(bytes.size()), &w, &h, &channels, 3),
+        stbi_image_free);
+    file.check_unchanged();
+    if (!pixels)
+        throw ParseError(
+            path, 0,
+            "not a picture stb can read (" +
+                std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
+    Image image(w, h);
+    std::copy_n(pixels.get(), image.rgb.size(), image.rgb.begin());
+    return image;
+}
+
+} // namespace colorsurf::io

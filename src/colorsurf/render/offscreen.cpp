@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#include "colorsurf/render/offscreen.h"
+
+#include "colorsurf/render/framebuffer.h"
+
+namespace colorsurf::render
+{
+
+DrawSettings default_settings(const SceneData& data)
+{
+    DrawSettings s;
+    s.mesh = !data.faces.empty();
+    s.points = data.faces.empty();
+    return s;
+}
+
+OffscreenRenderer::OffscreenRenderer()
+    : renderer_(std::make_unique<Renderer>())
+{
+}
+
+OffscreenRenderer::~OffscreenRenderer()
+{
+    context_.make_current();
+    renderer_.reset();
+}
+
+Picture OffscreenRenderer::render(const SceneData& data, const Camera& camera,
+                                  const DrawSettings& settings, int samples, bool with_depth)
+{
+    context_.make_current();
+    const int width = camera.viewport[0] + camera.viewport[2];
+    const int height = camera.viewport[1] + camera.viewport[3];
+    Framebuffer target(width, height, samples);
+    Scene scene;
+    scene.set(data);
+    renderer_->draw(scene, camera, settings);
+    Picture out;
+    out.image = target.read_color();
+    if (with_depth)
+        out.depth = target.read_depth();
+    glFinish();
+    return out;
+}
+
+std::string OffscreenRenderer::description() const
+{
+    return describe_current_context();
+}
+
+} // namespace colorsurf::render

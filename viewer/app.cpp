@@ -1,0 +1,379 @@
+// SPDX-License-Identifier: MIT
+#include "app.h"
+
+#include "colorsurf/core/error.h"
+#include "colorsurf/io/camera_json.h"
+#include "colorsurf/io/image.h"
+#include "colorsurf/render/context.h"
+#include "colorsurf/render/framebuffer.h"
+#include "colorsurf/render/scene.h"
+#include "ui.h"
+
+#include <chrono>
+#include <fmt/format.h>
+
+namespace colorsurf::viewer
+{
+
+struct App::Gpu
+{
+    std::unique_ptr<render::OffscreenContext> offscreen; // without a window
+    std::unique_ptr<render::Framebuffer> target;         // the frame, without a window
+    std::unique_ptr<render::Renderer> renderer;
+    std::unique_ptr<render::Scene> scene;
+    std::uint64_t geometry_revision = 0;
+    std::uint64_t selection_revision = 0;
+    bool showing_before = false;
+    bool showing_boundaries = false;
+};
+
+struct App::Worker
+{
+    std::thread thread;
+    mutable std::mutex mutex;
+    StepStatus status;
+    Progress* progress = nullptr; // the running step's, while it runs
+    std::atomic<bool> finished{false};
+    std::optional<pipeline::JobState> result;
+    pipeline::StepReport report;
+    std::string error;
+    bool cancelled = false;
+};
+
+App::App(const ViewerOptions& options)
+    : width_(options.width)
+    , height_(options.height)
+    , window_(options.window)
+    , gpu_(std::make_unique<Gpu>())
+{
+    if (window_)
+        ui_ = std::make_unique<Ui>(*this, width_, height_, options.hidden);
+    else
+    {
+        gpu_->offscreen = std::make_unique<render::OffscreenContext>();
+        gpu_->target = std::make_unique<render::Framebuffer>(width_, height_, 0);
+    }
+    gpu_->renderer = std::make_unique<render::Renderer>();
+    gpu_->scene = std::make_unique<render::Scene>();
+    orbit_ = render::fit_orbit(BBox{}, ViewPreset::Iso);
+}
+
+App::~App()
+{
+    cancel_step();
+    if (worker_ && worker_->thread.joinable())
+        worker_->thread.join();
+    // GL objects go while their context is current; the window (and its context) last.
+    if (gpu_->offscreen)
+        gpu_->offscreen->make_current();
+    gpu_->scene.reset();
+    gpu_->renderer.reset();
+    gpu_->target.reset();
+    ui_.reset();
+    gpu_->offscreen.reset();
+}
+
+BBox App::scene_box() const
+{
+    return bounding_box(session.state().cloud);
+}
+
+void App::open(const std::filesystem::path& path)
+{
+    session.open(path);
+    fixed_.reset();
+    const pipeline::JobState& s = session.state();
+    settings.mesh = s.has_mesh();
+    settings.points = !s.has_mesh();
+    set_view(ViewPreset::Iso);
+}
+
+void App::save_camera(const std::filesystem::path& path) const
+{
+    io::write_camera(camera(), path);
+}
+
+void App::load_camera(const std::filesystem::path& path)
+{
+    const Camera cam = io::read_camera(path);
+    if (cam.viewport[0] != 0 || cam.viewport[1] != 0)
+        throw InvalidInput(path.string() + ": the viewer draws cameras whose viewport starts at "
+                                           "0,0");
+    resize(cam.viewport[2], cam.viewport[3]);
+    fixed_ = cam;
+    orbit_ = render::orbit_from_camera(cam, scene_box());
+}
+
+Camera App::camera() const
+{
+    if (fixed_)
+        return *fixed_;
+    return orbit_.camera(width_, height_);
+}
+
+void App::set_view(ViewPreset preset)
+{
+    const bool ortho = orbit_.orthographic;
+    orbit_ = render::fit_orbit(scene_box(), preset);
+    orbit_.orthographic = ortho;
+    fixed_.reset();
+}
+
+void App::rotate(double dx, double dy)
+{
+    fixed_.reset();
+    const Vec2d c(0.5 * width_, 0.5 * height_);
+    render::arcball(orbit_, c, c + Vec2d(dx, dy), width_, height_);
+}
+
+void App::pan_by(double dx, double dy)
+{
+    fixed_.reset();
+    render::pan(orbit_, Vec2d(dx, dy), height_);
+}
+
+void App::zoom_by(double factor)
+{
+    fixed_.reset();
+    render::zoom(orbit_, factor);
+}
+
+void App::set_orthographic(bool on)
+{
+    fixed_.reset();
+    orbit_.orthographic = on;
+}
+
+void App::resize(int width, int height)
+{
+    if (width < 1 || height < 1 || width > 16384 || height > 16384)
+        throw InvalidInput("a frame of " + std::to_string(width) + "x" + std::to_string(height) +
+                           " pixels: each side must be 1..16384");
+    if (width == width_ && height == height_)
+        return;
+    width_ = width;
+    height_ = height;
+    if (gpu_->target)
+        gpu_->target = std::make_unique<render::Framebuffer>(width_, height_, 0);
+    fixed_.reset();
+}
+
+void App::select_polygon(const std::vector<Vec2d>& polygon, Combine how)
+{
+    session.select_polygon(camera(), polygon, visible_only, how);
+}
+
+void App::select_rectangle(const Vec2d& a, const Vec2d& b, Combine how)
+{
+    const std::vector<Vec2d> r{{a.x(), a.y()}, {b.x(), a.y()}, {b.x(), b.y()}, {a.x(), b.y()}};
+    select_polygon(r, how);
+}
+
+bool App::pick_line(const Vec2d& mouse, Combine how)
+{
+    const auto line = session.line_at(camera(), mouse, depth_at(mouse));
+    if (!line)
+        return false;
+    const std::uint32_t k = *line;
+    session.select_lines(std::span<const std::uint32_t>(&k, 1), how);
+    return true;
+}
+
+void App::sync_scene()
+{
+    const pipeline::JobState* shown = &session.state();
+    const bool before = show_before && session.before();
+    if (before)
+        shown = session.before();
+    if (gpu_->geometry_revision != session.geometry_revision() || gpu_->showing_before != before)
+    {
+        gpu_->scene->set(render::scene_data(shown->cloud, shown->faces
+                                                              ? std::span<const Face>(*shown->faces)
+                                                              : std::span<const Face>()));
+        gpu_->geometry_revision = session.geometry_revision();
+        gpu_->showing_before = before;
+        gpu_->selection_revision = 0;
+    }
+    if (gpu_->selection_revision != session.selection_revision() ||
+        gpu_->showing_boundaries != show_boundaries)
+    {
+        // Marks in place: the selection (of the shown geometry) and the color boundaries.
+        const Selection& sel = session.selection();
+        const auto& flags = shown->cloud.flags;
+        std::vector<std::uint8_t> marks;
+        const bool any_boundary = show_boundaries && !flags.empty();
+        if (!before && (session.selected() > 0 || any_boundary))
+        {
+            marks.assign(shown->cloud.size(), 0);
+            for (std::size_t i = 0; i < marks.size(); ++i)
+                marks[i] = static_cast<std::uint8_t>(
+                    (i < sel.size() && sel[i] ? render::mark::selected : 0) |
+                    (any_boundary && (flags[i] & vertex_flag::color_boundary)
+                         ? render::mark::color_boundary
+                         : 0));
+        }
+        gpu_->scene->set_marks(marks);
+        gpu_->selection_revision = session.selection_revision();
+        gpu_->showing_boundaries = show_boundaries;
+    }
+}
+
+void App::draw_scene()
+{
+    sync_scene();
+    render::DrawSettings s = settings;
+    if (s.mesh && gpu_->scene->face_count() == 0)
+        s.points = true; // a mesh view of points shows the points
+    s.moving = ui_ && ui_->moving;
+    gpu_->renderer->draw(*gpu_->scene, camera(), s);
+}
+
+float App::depth_at(const Vec2d& mouse)
+{
+    const int x = static_cast<int>(mouse.x());
+    const int y = height_ - 1 - static_cast<int>(mouse.y());
+    if (x < 0 || y < 0 || x >= width_ || y >= height_)
+        return 1.0f;
+    if (gpu_->offscreen)
+    {
+        gpu_->offscreen->make_current();
+        gpu_->target->bind();
+        draw_scene();
+    }
+    return render::read_depth_at(x, y);
+}
+
+void App::screenshot(const std::filesystem::path& path)
+{
+    if (!io::is_image_path(path))
+        throw InvalidInput(path.string() + ": a screenshot is a .png, .jpg, .jpeg or .bmp file");
+    if (gpu_->offscreen)
+        gpu_->offscreen->make_current();
+    render::Framebuffer target(width_, height_, 4);
+    const bool moving = ui_ && ui_->moving;
+    if (ui_)
+        ui_->moving = false;
+    draw_scene();
+    if (ui_)
+        ui_->moving = moving;
+    const Image image = target.read_color();
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (gpu_->target)
+        gpu_->target->bind();
+    io::write_image(image, path);
+}
+
+void App::start_step(const pipeline::Step& step, const pipeline::StepParams& params)
+{
+    if (worker_ && !worker_->finished)
+        throw InvalidInput("a step is running: wait for it or cancel it first");
+    if (worker_ && worker_->thread.joinable())
+        worker_->thread.join();
+    worker_ = std::make_unique<Worker>();
+    worker_->status = {true, std::string(step.title), "", 0, 0};
+    Worker* w = worker_.get();
+    // The step runs on a copy: the frame keeps drawing the geometry meanwhile, and a cancel or
+    // a failure leaves it as it was.
+    w->thread = std::thread(
+        [w, &step, params, state = session.state()]() mutable
+        {
+            Progress progress(
+                [w](std::string_view stage, std::size_t done, std::size_t total)
+                {
+                    const std::lock_guard lock(w->mutex);
+                    w->status.stage.assign(stage);
+                    w->status.done = done;
+                    w->status.total = total;
+                });
+            {
+                const std::lock_guard lock(w->mutex);
+                w->progress = &progress;
+                if (w->cancelled)
+                    progress.cancel();
+            }
+            try
+            {
+                pipeline::StepReport report =
+                    pipeline::run_step(step, state, params, {.progress = &progress});
+                const std::lock_guard lock(w->mutex);
+                w->report = std::move(report);
+                w->result = std::move(state);
+            }
+            catch (const Cancelled&)
+            {
+                const std::lock_guard lock(w->mutex);
+                w->error = "cancelled";
+                w->cancelled = true;
+            }
+            catch (const std::exception& e)
+            {
+                const std::lock_guard lock(w->mutex);
+                w->error = e.what();
+            }
+            const std::lock_guard lock(w->mutex);
+            w->progress = nullptr;
+            w->status.running = false;
+            w->finished = true;
+        });
+}
+
+StepStatus App::step_status() const
+{
+    if (!worker_)
+        return {};
+    const std::lock_guard lock(worker_->mutex);
+    return worker_->status;
+}
+
+void App::cancel_step()
+{
+    if (!worker_)
+        return;
+    const std::lock_guard lock(worker_->mutex);
+    worker_->cancelled = true;
+    if (worker_->progress)
+        worker_->progress->cancel();
+}
+
+void App::finish_step()
+{
+    if (!worker_ || !worker_->finished)
+        return;
+    worker_->thread.join();
+    Worker& w = *worker_;
+    if (w.result)
+    {
+        const pipeline::StepReport& r = w.report;
+        last_message_ = fmt::format("{}: {} -> {} points", r.name, r.input_points, r.output_points);
+        if (r.input_faces || r.output_faces)
+            last_message_ += fmt::format(", {} -> {} faces", r.input_faces, r.output_faces);
+        last_message_ += fmt::format(" in {:.0f} ms", r.ms);
+        for (const std::string& warning : r.warnings)
+            last_message_ += "\nwarning: " + warning;
+        last_failed_ = false;
+        session.commit(std::move(*w.result), "step " + w.status.name);
+        if (session.state().has_mesh() && r.output_faces > 0 && r.input_faces == 0)
+            settings.mesh = true, settings.points = false;
+    }
+    else
+    {
+        last_message_ = w.status.name + ": " + w.error;
+        last_failed_ = true;
+    }
+    worker_.reset();
+}
+
+std::string App::wait_step()
+{
+    while (worker_ && !worker_->finished)
+    {
+        if (ui_)
+            frame();
+        else
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    finish_step();
+    return last_message_;
+}
+
+} // namespace colorsurf::viewer
