@@ -17,6 +17,7 @@ packages=(
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # render/: OpenGL 3.3, EGL
   libglfw3-dev libimgui-dev           # colorsurf-view
   xvfb xauth                          # tests: the viewer's window on a virtual X server
+  python3-pil                         # tests: our pictures must open in PIL
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev

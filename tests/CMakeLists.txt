@@ -94,3 +94,24 @@ if(OpenCASCADE_FOUND AND NOT COLORSURF_SANITIZE)
                         TKernel colorsurf_options)
   gtest_discover_tests(colorsurf_occt_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# render/ and the viewer, when built: offscreen pictures (EGL) in-process; the viewer and
+# `colorsurf render` as a user runs them (offscreen, and in a window under Xvfb).
+if(COLORSURF_HAVE_RENDER)
+  add_executable(colorsurf_render_tests render/render_test.cpp)
+  target_link_libraries(colorsurf_render_tests PRIVATE colorsurf_test_support colorsurf::render
+                        GTest::gmock_main colorsurf_options)
+  # Mesa keeps its allocations to the end of the process: not leaks of ours.
+  gtest_discover_tests(colorsurf_render_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  if(TARGET colorsurf_view AND COLORSURF_BUILD_CLI)
+    add_executable(colorsurf_viewer_tests viewer/viewer_test.cpp)
+    target_link_libraries(colorsurf_viewer_tests PRIVATE colorsurf_test_support
+                          GTest::gmock_main colorsurf_options)
+    target_compile_definitions(colorsurf_viewer_tests PRIVATE
+      COLORSURF_CLI="$<TARGET_FILE:colorsurf_cli>" COLORSURF_VIEW="$<TARGET_FILE:colorsurf_view>")
+    add_dependencies(colorsurf_viewer_tests colorsurf_cli colorsurf_view)
+    gtest_discover_tests(colorsurf_viewer_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+endif()

@@ -2,6 +2,7 @@
 #include "app.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/camera_json.h"
 #include "colorsurf/io/image.h"
 #include "colorsurf/render/context.h"
@@ -55,7 +56,7 @@ App::App(const ViewerOptions& options)
     }
     gpu_->renderer = std::make_unique<render::Renderer>();
     gpu_->scene = std::make_unique<render::Scene>();
-    orbit_ = render::fit_orbit(BBox{}, ViewPreset::Iso);
+    orbit_ = render::fit_orbit(BBox{}, ViewPreset::Iso, double(width_) / height_);
 }
 
 App::~App()
@@ -114,7 +115,7 @@ Camera App::camera() const
 void App::set_view(ViewPreset preset)
 {
     const bool ortho = orbit_.orthographic;
-    orbit_ = render::fit_orbit(scene_box(), preset);
+    orbit_ = render::fit_orbit(scene_box(), preset, double(width_) / height_);
     orbit_.orthographic = ortho;
     fixed_.reset();
 }
@@ -293,6 +294,9 @@ void App::start_step(const pipeline::Step& step, const pipeline::StepParams& par
             }
             try
             {
+                // As the step's CLI command: line breaks found first for a scan-line step.
+                if (step.needs_lines)
+                    ensure_line_breaks(state.cloud);
                 pipeline::StepReport report =
                     pipeline::run_step(step, state, params, {.progress = &progress});
                 const std::lock_guard lock(w->mutex);

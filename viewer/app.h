@@ -105,6 +105,7 @@ public:
     const std::string& last_message() const { return last_message_; }
     bool last_failed() const { return last_failed_; }
 
+    bool has_window() const { return window_; }
     /// One frame in a window: events, UI, drawing. False once the window is closed.
     bool frame();
     /// The window's loop until it is closed.

@@ -318,7 +318,8 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
                               {"selected", app.session.selected()},
                               {"undo", app.session.undo_label()},
                               {"redo", app.session.redo_label()},
-                              {"message", app.last_message()}}
+                              {"message", app.last_message()},
+                              {"window", app.has_window()}}
                    .dump()
             << "\n";
     }
@@ -346,6 +347,8 @@ void run_script(App& app, std::string_view text, const std::filesystem::path& so
         try
         {
             run_line(app, w, source, number, out);
+            if (app.has_window())
+                app.frame(); // the UI draws every action, as a user would see it
         }
         catch (const ParseError&)
         {

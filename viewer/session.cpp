@@ -32,8 +32,6 @@ void Session::open(const std::filesystem::path& path)
     io::Geometry g = io::read(path);
     pipeline::JobState state;
     state.cloud = std::move(g.points);
-    // As every step of the CLI and the job: the line breaks of the raw scan, found once.
-    ensure_line_breaks(state.cloud);
     if (!g.faces.empty())
         state.faces = std::move(g.faces);
     reset(std::move(state), path);
@@ -42,7 +40,6 @@ void Session::open(const std::filesystem::path& path)
 void Session::reset(pipeline::JobState state, std::filesystem::path name)
 {
     state_ = std::move(state);
-    ensure_line_breaks(state_.cloud);
     path_ = std::move(name);
     undo_.clear();
     redo_.clear();
@@ -52,17 +49,21 @@ void Session::reset(pipeline::JobState state, std::filesystem::path name)
 
 void Session::export_to(const std::filesystem::path& path) const
 {
-    if (state_.fitted && (state_.fitted->curves.size() + state_.fitted->surfaces.size()) > 0)
+    const std::span<const Face> faces =
+        state_.faces ? std::span<const Face>(*state_.faces) : std::span<const Face>();
+    if (!state_.fitted)
     {
-        io::GeometryView view(state_.cloud, state_.faces ? std::span<const Face>(*state_.faces)
-                                                         : std::span<const Face>());
-        view.curves = state_.fitted->curves;
-        view.surfaces = state_.fitted->surfaces;
-        io::write(view, path);
+        io::write(state_.cloud, faces, path);
         return;
     }
-    io::write(state_.cloud,
-              state_.faces ? std::span<const Face>(*state_.faces) : std::span<const Face>(), path);
+    // After a fit, what `colorsurf fit` writes: the B-splines in a CAD format, else the
+    // surfaces and curves as evaluated.
+    const pipeline::Fitted& f = *state_.fitted;
+    const io::FormatInfo& format = io::format_info(io::format_of(path));
+    if (format.curves || format.surfaces)
+        io::write(io::GeometryView(ScanCloud{}, {}, f.curves, f.surfaces), path);
+    else
+        io::write(to_scan_cloud(f.sampled), f.sampled.faces, path);
 }
 
 void Session::combine(Selection s, Combine how)
@@ -164,6 +165,9 @@ std::size_t Session::delete_selected(bool keep)
     if (selection_.size() != before)
         return 0;
     pipeline::JobState next = state_;
+    // As `colorsurf delete` does: the raw scan's line breaks found before any point goes, so
+    // the mesh later tells a deletion from a real gap.
+    ensure_line_breaks(next.cloud);
     pipeline::delete_selected(next, selection_, keep);
     const std::size_t removed = before - next.cloud.size();
     commit(std::move(next), (keep ? "keep " : "delete ") +

@@ -24,16 +24,16 @@ struct CliRun
     double seconds = 0.0;
 };
 
-/// Runs `colorsurf ARGS` through the shell (so ARGS may quote and redirect) with stdin from
+/// Runs `PROGRAM ARGS` through the shell (so ARGS may quote and redirect) with stdin from
 /// /dev/null, stderr captured through a file in `dir`, and `timeout_seconds` before it is killed.
 /// `shell_prefix` runs first in the same shell ("ulimit -v 2097152 && exec ").
-inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_seconds = 120,
-                      const std::string& shell_prefix = "")
+inline CliRun run_program(const std::string& program, const std::string& args, const TempDir& dir,
+                          int timeout_seconds = 120, const std::string& shell_prefix = "")
 {
     const auto err_file = dir / "stderr.txt";
     const std::string command = shell_prefix + "timeout -k 5 " + std::to_string(timeout_seconds) +
-                                " " + std::string(COLORSURF_CLI) + " " + args + " 2>'" +
-                                err_file.string() + "' </dev/null";
+                                " " + program + " " + args + " 2>'" + err_file.string() +
+                                "' </dev/null";
     CliRun r;
     const auto start = std::chrono::steady_clock::now();
     FILE* pipe = ::popen(command.c_str(), "r");
@@ -49,6 +49,15 @@ inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_s
     r.err = read_file(err_file);
     return r;
 }
+
+#ifdef COLORSURF_CLI
+/// Runs `colorsurf ARGS` (run_program).
+inline CliRun run_cli(const std::string& args, const TempDir& dir, int timeout_seconds = 120,
+                      const std::string& shell_prefix = "")
+{
+    return run_program(COLORSURF_CLI, args, dir, timeout_seconds, shell_prefix);
+}
+#endif
 
 /// The command of a registered step: its key with '-' for '_' ("smooth_mesh": smooth-mesh).
 inline std::string command_of(std::string_view key)

@@ -104,6 +104,31 @@ ViewPreset view_preset_from_string(std::string_view name)
     throw InvalidInput("unknown view '" + std::string(name) + "': expected front, top or iso");
 }
 
+double fit_distance(const BBox& box, const Vec3d& direction, const Vec3d& up, double fov_y_degrees,
+                    double aspect)
+{
+    const double tan_y = std::tan(fov_y_degrees * std::numbers::pi / 360.0);
+    const double tan_x = tan_y * aspect;
+    const double h = std::max(box.empty() ? 0.0 : box.diagonal(), 1e-9);
+    if (box.empty())
+        return (h / 2.0) / tan_y;
+    const Vec3d forward = direction.normalized();
+    const Vec3d right = forward.cross(up).normalized();
+    const Vec3d screen_up = right.cross(forward);
+    const Vec3d c = box.center();
+    double d = 0.0;
+    for (int k = 0; k < 8; ++k)
+    {
+        const Vec3d corner(k & 1 ? box.max.x() : box.min.x(), k & 2 ? box.max.y() : box.min.y(),
+                           k & 4 ? box.max.z() : box.min.z());
+        const Vec3d r = corner - c;
+        const double toward_eye = -r.dot(forward);
+        d = std::max({d, toward_eye + std::abs(r.dot(screen_up)) / tan_y,
+                      toward_eye + std::abs(r.dot(right)) / tan_x});
+    }
+    return std::max(1.02 * d, 1e-9);
+}
+
 Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees,
                   const Vec3d& direction, const Vec3d& up)
 {
@@ -111,7 +136,7 @@ Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees,
         throw InvalidInput("fit_camera: viewport must be at least 1x1 pixels");
     const Vec3d center = box.empty() ? Vec3d::Zero() : box.center();
     const double h = std::max(box.diagonal(), 1e-9);
-    const double d = (h / 2.0) / std::tan(fov_y_degrees * std::numbers::pi / 360.0);
+    const double d = fit_distance(box, direction, up, fov_y_degrees, double(width) / height);
     const Vec3d eye = center - direction.normalized() * d;
     Camera cam;
     cam.view = look_at(eye, center, up);

@@ -60,8 +60,17 @@ ViewAxes view_axes(ViewPreset preset);
 /// "front", "top", "iso"; throws InvalidInput otherwise.
 ViewPreset view_preset_from_string(std::string_view name);
 
-/// A camera looking at the box center from distance d = (h/2)·cot(θ/2) (SPEC §11), along
-/// `direction` (from the eye to the center), with a viewport of width × height pixels.
+/// The distance from the box center at which a camera looking along `direction` (screen up
+/// `up`) with a vertical field of view fov_y and the aspect width / height sees the whole box:
+/// d = (h/2)·cot(θ/2) (SPEC §11) taken for every corner, h/2 its offset across the view and
+/// θ the field of view on that side, plus the corner's offset toward the eye (a corner nearer
+/// the eye needs more room), with 2 % to spare.
+double fit_distance(const BBox& box, const Vec3d& direction, const Vec3d& up, double fov_y_degrees,
+                    double aspect);
+
+/// A camera looking at the box center from fit_distance() (SPEC §11), along `direction` (from
+/// the eye to the center), with a viewport of width × height pixels: every corner of the box
+/// is in the picture.
 Camera fit_camera(const BBox& box, int width, int height, double fov_y_degrees = 45.0,
                   const Vec3d& direction = Vec3d(0, 0, -1), const Vec3d& up = Vec3d(0, 1, 0));
 

@@ -71,14 +71,14 @@ Camera OrbitCamera::camera(int width, int height) const
     return cam;
 }
 
-OrbitCamera fit_orbit(const BBox& box, const Vec3d& direction, const Vec3d& up,
+OrbitCamera fit_orbit(const BBox& box, const Vec3d& direction, const Vec3d& up, double aspect,
                       double fov_y_degrees)
 {
     OrbitCamera o;
     o.center = box.empty() ? Vec3d::Zero() : box.center();
     o.scene_size = std::max(box.empty() ? 1.0 : box.diagonal(), 1e-9);
     o.fov_y_degrees = fov_y_degrees;
-    o.distance = (o.scene_size / 2.0) / half_angle_tan(fov_y_degrees);
+    o.distance = fit_distance(box, direction, up, fov_y_degrees, aspect);
     const Mat4d view = look_at(o.center - direction.normalized() * o.distance, o.center, up);
     o.rotation = view.block<3, 3>(0, 0);
     return o;

@@ -30,13 +30,14 @@ struct OrbitCamera
     Camera camera(int width, int height) const;
 };
 
-/// The camera of fit_camera() (d = (h/2) cot(θ/2), SPEC §11) as an orbit.
-OrbitCamera fit_orbit(const BBox& box, const Vec3d& direction, const Vec3d& up,
+/// The camera of fit_camera() (SPEC §11: the whole box in a picture of the aspect width /
+/// height) as an orbit.
+OrbitCamera fit_orbit(const BBox& box, const Vec3d& direction, const Vec3d& up, double aspect,
                       double fov_y_degrees = 45.0);
-inline OrbitCamera fit_orbit(const BBox& box, ViewPreset preset)
+inline OrbitCamera fit_orbit(const BBox& box, ViewPreset preset, double aspect)
 {
     const ViewAxes axes = view_axes(preset);
-    return fit_orbit(box, axes.direction, axes.up);
+    return fit_orbit(box, axes.direction, axes.up, aspect);
 }
 
 /// The orbit that sees what `camera` sees, turning about the point on its axis at the depth

@@ -44,8 +44,9 @@ void main()
 }
 )";
 
-// Faces: color material under a white headlight (thesis 5.2.4), so a face turned to the eye
-// shows its true color; two-sided, since scans are open surfaces seen from either side.
+// Faces: color material under a white headlight (thesis 5.2.4), diffuse only, so a face turned
+// to the eye shows exactly its true color; two-sided, since scans are open surfaces seen from
+// either side.
 constexpr const char* kLitFragmentShader = R"(#version 330 core
 in vec3 v_eye;
 in vec3 v_color;
@@ -59,8 +60,7 @@ void main()
     n = length(n) > 0.0 ? normalize(n) : vec3(0.0, 0.0, 1.0);
     vec3 to_eye = u_orthographic ? vec3(0.0, 0.0, 1.0) : normalize(-v_eye);
     float d = abs(dot(n, to_eye));
-    vec3 lit = v_color * (0.25 + 0.75 * d) + vec3(0.08) * pow(d, 40.0);
-    o_color = vec4(min(lit, vec3(1.0)), 1.0);
+    o_color = vec4(v_color * (0.25 + 0.75 * d), 1.0);
 }
 )";
 
