@@ -86,7 +86,23 @@ void App::open(const std::filesystem::path& path)
     const pipeline::JobState& s = session.state();
     settings.mesh = s.has_mesh();
     settings.points = !s.has_mesh();
+    set_default_view();
+}
+
+void App::set_default_view()
+{
     set_view(ViewPreset::Iso);
+    if (!scanner_position(session.state().cloud))
+        return;
+    try
+    {
+        fixed_ = sensor_camera(session.state().cloud, width_, height_).camera;
+        orbit_ = render::orbit_from_camera(*fixed_, scene_box());
+    }
+    catch (const InvalidInput&)
+    {
+        // A cloud that surrounds its scanner (a panorama): no one view from it.
+    }
 }
 
 void App::save_camera(const std::filesystem::path& path) const
@@ -262,6 +278,19 @@ void App::screenshot(const std::filesystem::path& path)
     if (gpu_->target)
         gpu_->target->bind();
     io::write_image(image, path);
+}
+
+void App::screenshot_window(const std::filesystem::path& path)
+{
+    if (!ui_)
+        throw InvalidInput("a window screenshot needs the window (not --offscreen)");
+    if (!io::is_image_path(path))
+        throw InvalidInput(path.string() + ": a screenshot is a .png, .jpg, .jpeg or .bmp file");
+    window_shot_ = path;
+    // Two frames: ImGui lays new windows out on the first.
+    frame();
+    window_shot_ = path;
+    frame();
 }
 
 void App::start_step(const pipeline::Step& step, const pipeline::StepParams& params)

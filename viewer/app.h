@@ -72,6 +72,8 @@ public:
     void export_to(const std::filesystem::path& path) { session.export_to(path); }
     /// The current frame without the UI, as PNG, JPG or BMP.
     void screenshot(const std::filesystem::path& path);
+    /// The window as the user sees it, panels included (a window only).
+    void screenshot_window(const std::filesystem::path& path);
     /// The camera file of the current view (colorsurf delete --camera reads it).
     void save_camera(const std::filesystem::path& path) const;
     /// Sees through a camera file exactly (its viewport becomes the frame's size) until the
@@ -81,6 +83,9 @@ public:
     // The view.
     Camera camera() const;
     void set_view(ViewPreset preset);
+    /// The view from the scanner when the cloud is in its scanner's frame (a depth frame: its
+    /// image), else the iso view. What opening a file shows.
+    void set_default_view();
     void rotate(double dx, double dy); ///< an arcball drag of dx, dy pixels from the center
     void pan_by(double dx, double dy);
     void zoom_by(double factor);
@@ -131,6 +136,7 @@ private:
     std::unique_ptr<Worker> worker_;
     std::unique_ptr<Ui> ui_;
     std::string last_message_;
+    std::filesystem::path window_shot_; // written by the next frame()
     bool last_failed_ = false;
 };
 

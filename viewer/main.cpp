@@ -33,7 +33,7 @@ int main(int argc, char** argv)
     using namespace colorsurf;
     CLI::App cli("colorsurf-view: look at scans and meshes in true color, select and delete by "
                  "hand with undo, run every step from a panel, save pictures");
-    std::string file, screenshot, camera, size = "1280x800", view = "iso", script;
+    std::string file, screenshot, camera, size = "1280x800", view = "auto", script;
     bool offscreen = false, hidden = false;
     cli.add_option("FILE", file,
                    "A scan or mesh in any format colorsurf reads (default: the "
@@ -43,8 +43,10 @@ int main(int argc, char** argv)
                    "Camera JSON to see through (colorsurf camera, the "
                    "viewer's saved camera); its viewport is the size");
     cli.add_option("--size", size, "Window or picture WxH")->capture_default_str();
-    cli.add_option("--view", view, "Fitted view: front, top or iso")
-        ->check(CLI::IsMember({"front", "top", "iso"}))
+    cli.add_option("--view", view,
+                   "Fitted view: front, top, iso, or auto (the scanner's view of a cloud in its "
+                   "scanner's frame, a depth frame's image; else iso)")
+        ->check(CLI::IsMember({"auto", "front", "top", "iso"}))
         ->capture_default_str();
     cli.add_option("--script", script, "Replay UI actions from a file, one a line, then exit");
     cli.add_flag("--offscreen", offscreen,
@@ -82,7 +84,10 @@ int main(int argc, char** argv)
             app.settings.points = true;
             app.settings.mesh = false;
         }
-        app.set_view(view_preset_from_string(view));
+        if (view == "auto")
+            app.set_default_view();
+        else
+            app.set_view(view_preset_from_string(view));
         if (!camera.empty())
             app.load_camera(camera);
         if (!script.empty())

@@ -29,7 +29,8 @@ const char* const kScriptHelp = R"(Script actions, one a line (# starts a commen
   start NAME key=value ... | cancel | wait    the same without waiting; cancel; wait for it
   show points|mesh|wireframe|lines|axes|boundaries|before on|off
   point-size N | background r,g,b
-  export FILE | screenshot FILE.png|jpg|bmp
+  export FILE | screenshot FILE.png|jpg|bmp   the frame without the panels
+  screenshot-window FILE         the window as the user sees it, panels included
   status                         prints {"points", "faces", "lines", "selected", "undo", "redo"}
 )";
 
@@ -309,6 +310,8 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
         app.export_to(arg(w, 1, "the file"));
     else if (a == "screenshot")
         app.screenshot(arg(w, 1, "the picture file"));
+    else if (a == "screenshot-window")
+        app.screenshot_window(arg(w, 1, "the picture file"));
     else if (a == "status")
     {
         const pipeline::JobState& s = app.session.state();

@@ -3,6 +3,8 @@
 #include "ui.h"
 
 #include "colorsurf/core/error.h"
+#include "colorsurf/io/image.h"
+#include "colorsurf/render/framebuffer.h"
 #include "colorsurf/render/gl.h"
 
 #include <GLFW/glfw3.h>
@@ -203,6 +205,12 @@ bool App::frame()
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     draw_scene();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!window_shot_.empty())
+    {
+        glReadBuffer(GL_BACK);
+        const Image image = render::read_pixels(0, 0, width_, height_);
+        io::write_image(image, std::exchange(window_shot_, {}));
+    }
     glfwSwapBuffers(ui.window);
     return true;
 }
@@ -262,8 +270,10 @@ void App::Ui::menu()
             app.set_view(ViewPreset::Front);
         if (ImGui::MenuItem("Top"))
             app.set_view(ViewPreset::Top);
-        if (ImGui::MenuItem("Iso", "R"))
+        if (ImGui::MenuItem("Iso"))
             app.set_view(ViewPreset::Iso);
+        if (ImGui::MenuItem("Default (the scanner's when known)", "R"))
+            app.set_default_view();
         bool ortho = app.orbit_.orthographic;
         if (ImGui::MenuItem("Orthographic", nullptr, &ortho))
             app.set_orthographic(ortho);
@@ -570,7 +580,7 @@ void App::Ui::handle_mouse()
         if (ImGui::IsKeyPressed(GLFW_KEY_K))
             app.session.delete_selected(true);
         if (ImGui::IsKeyPressed(GLFW_KEY_R))
-            app.set_view(ViewPreset::Iso);
+            app.set_default_view();
         if (ImGui::IsKeyPressed(ImGuiKey_Escape))
             outline.clear();
         if (tool == Tool::Polygon && ImGui::IsKeyPressed(ImGuiKey_Enter) && outline.size() >= 3)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
+#include "colorsurf/core/camera.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/smooth.h"
+#include "colorsurf/pipeline/delete.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/steps/decimate.h"
@@ -608,6 +610,59 @@ TEST(CheckJob, AnUnorganizedCloudIsRefusedInTheWordsOfTheLineSteps)
     voxel.enabled("simplify") = true;
     voxel.params<pipeline::SimplifyStepParams>("simplify").method = pipeline::SimplifyMethod::Voxel;
     EXPECT_NO_THROW(pipeline::check_job(shuffled_scan(), voxel));
+}
+
+TEST(Delete, AHoleCutByASelectionIsNotBridgedByTheMesh)
+{
+    // A depth frame, a rectangle of its image deleted: the mesh leaves the hole open. Before,
+    // each row's cut was taken for a simplified run and bridged by long faces across it.
+    pipeline::JobState state;
+    state.cloud = pipeline::synthesize(synth::DepthFrameParams{}).cloud;
+    ensure_line_breaks(state.cloud);
+    const SensorView sensor = sensor_camera(state.cloud, 640, 480);
+    const std::vector<Vec2d> rect{{200, 150}, {440, 150}, {440, 330}, {200, 330}};
+    const pipeline::StepOutcome out = pipeline::delete_points(
+        state, {.select = pipeline::PolygonSelection{sensor.camera, rect, false}});
+    ASSERT_GT(out.extra["removed"].get<std::size_t>(), 10000u);
+    const pipeline::Step& mesh = *pipeline::find_step("mesh");
+    pipeline::run_step(mesh, state, mesh.defaults());
+    ASSERT_TRUE(state.has_mesh());
+    std::size_t bridging = 0;
+    for (const Face& f : *state.faces)
+    {
+        const Vec3d c =
+            (state.cloud.world(f[0]) + state.cloud.world(f[1]) + state.cloud.world(f[2])) / 3.0;
+        const Vec3d w = sensor.camera.project(c);
+        const Vec2d mouse(w.x(), sensor.camera.viewport[3] - w.y());
+        bridging += mouse.x() > 205 && mouse.x() < 435 && mouse.y() > 155 && mouse.y() < 325;
+    }
+    EXPECT_EQ(bridging, 0u) << "faces across the deleted rectangle";
+}
+
+TEST(Delete, AMeshKeepsItsFacesAmongTheKeptPoints)
+{
+    pipeline::JobState state;
+    state.cloud = pipeline::sample_scan().cloud;
+    ensure_line_breaks(state.cloud);
+    const pipeline::Step& mesh = *pipeline::find_step("mesh");
+    pipeline::run_step(mesh, state, mesh.defaults());
+    const std::vector<Face> before = *state.faces;
+    const ScanCloud points = state.cloud;
+    BBox upper = bounding_box(points);
+    upper.min.z() = upper.center().z();
+    const auto in_upper = [&](const Vec3d& p)
+    { return (p.array() >= upper.min.array()).all() && (p.array() <= upper.max.array()).all(); };
+    pipeline::delete_points(state, {.select = pipeline::BoxSelection{upper}});
+    ASSERT_TRUE(state.has_mesh());
+    // Every face left is a face of before over three kept points, and every such face is left.
+    std::size_t expected = 0;
+    for (const Face& f : before)
+        expected += !in_upper(points.world(f[0])) && !in_upper(points.world(f[1])) &&
+                    !in_upper(points.world(f[2]));
+    EXPECT_EQ(state.faces->size(), expected);
+    for (const Face& f : *state.faces)
+        for (const std::uint32_t v : f)
+            EXPECT_FALSE(in_upper(state.cloud.world(v)));
 }
 
 } // namespace

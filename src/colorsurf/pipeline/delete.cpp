@@ -129,7 +129,35 @@ void delete_selected(JobState& state, const Selection& selection, bool keep_insi
                 faces.push_back({renumber[f[0]], renumber[f[1]], renumber[f[2]]});
         state.faces = std::move(faces);
     }
-    state.cloud = select_points(state.cloud, keep);
+    // A run of deleted points inside a line is a gap now, as a missing sample is: the kept
+    // point after it starts a new piece of the line, so meshing does not bridge the hole a
+    // selection cut (simplification, which thins a line, leaves no such break).
+    std::vector<std::uint8_t> cut; // per kept point, in order
+    cut.reserve(keep.size());
+    const ScanCloud& before = state.cloud;
+    for (std::size_t k = 0; k < before.line_count(); ++k)
+    {
+        const auto [begin, end] = before.line_range(k);
+        bool kept_one = false, deleted_since = false;
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            if (!keep[i])
+            {
+                deleted_since = kept_one;
+                continue;
+            }
+            cut.push_back(deleted_since ? 1 : 0);
+            kept_one = true;
+            deleted_since = false;
+        }
+    }
+    state.cloud = select_points(before, keep);
+    ScanCloud& after = state.cloud;
+    // A cloud without line breaks (unorganized: ensure_line_breaks() found none to mark) gets
+    // none.
+    if (!after.line_break.empty())
+        for (std::size_t j = 0; j < cut.size() && j < after.size(); ++j)
+            after.line_break[j] |= cut[j];
 }
 
 } // namespace colorsurf::pipeline
