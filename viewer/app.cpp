@@ -10,6 +10,7 @@
 #include "colorsurf/render/scene.h"
 #include "ui.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
 
@@ -242,7 +243,18 @@ void App::draw_scene()
     if (s.mesh && gpu_->scene->face_count() == 0)
         s.points = true; // a mesh view of points shows the points
     s.moving = ui_ && ui_->moving;
+    s.moving_points = moving_budget_;
     gpu_->renderer->draw(*gpu_->scene, camera(), s);
+}
+
+void App::adapt_moving_budget(double frame_seconds)
+{
+    if (!(frame_seconds > 0.0))
+        return;
+    constexpr double kTarget = 1.0 / 30.0;
+    const double factor = std::clamp(kTarget / frame_seconds, 0.5, 1.5);
+    moving_budget_ = std::clamp(static_cast<std::size_t>(double(moving_budget_) * factor),
+                                std::size_t{20'000}, render::kMovingPoints);
 }
 
 float App::depth_at(const Vec2d& mouse)
@@ -266,7 +278,7 @@ void App::screenshot(const std::filesystem::path& path)
         throw InvalidInput(path.string() + ": a screenshot is a .png, .jpg, .jpeg or .bmp file");
     if (gpu_->offscreen)
         gpu_->offscreen->make_current();
-    render::Framebuffer target(width_, height_, 4);
+    render::Framebuffer target(width_, height_, render::default_samples());
     const bool moving = ui_ && ui_->moving;
     if (ui_)
         ui_->moving = false;
@@ -278,6 +290,50 @@ void App::screenshot(const std::filesystem::path& path)
     if (gpu_->target)
         gpu_->target->bind();
     io::write_image(image, path);
+}
+
+double App::turn(int frames, double step)
+{
+    if (frames < 1)
+        throw InvalidInput("turn: at least one frame");
+    if (gpu_->offscreen)
+        gpu_->offscreen->make_current();
+    sync_scene(); // the upload is not part of the turning
+    const auto start = std::chrono::steady_clock::now();
+    for (int k = 0; k < frames; ++k)
+    {
+        rotate(step, 0.0);
+        if (ui_)
+        {
+            ui_->turning = true;
+            frame();
+        }
+        else
+        {
+            const auto t0 = std::chrono::steady_clock::now();
+            gpu_->target->bind();
+            render::DrawSettings s = settings;
+            s.moving = true;
+            s.moving_points = moving_budget_;
+            if (s.mesh && gpu_->scene->face_count() == 0)
+                s.points = true;
+            gpu_->renderer->draw(*gpu_->scene, camera(), s);
+            glFinish();
+            adapt_moving_budget(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    if (ui_)
+        ui_->turning = ui_->moving = false;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double fps = frames / std::max(seconds, 1e-9);
+    last_message_ =
+        fmt::format("turned {} frames at {:.1f} frames per second ({} points a "
+                    "frame while moving)",
+                    frames, fps, std::min(moving_budget_, session.state().cloud.size()));
+    last_failed_ = false;
+    return fps;
 }
 
 void App::screenshot_window(const std::filesystem::path& path)

@@ -111,6 +111,9 @@ public:
     bool last_failed() const { return last_failed_; }
 
     bool has_window() const { return window_; }
+    /// Turns the view by `step` pixels a frame for `frames` frames, drawing each (in the window,
+    /// or offscreen), as a user dragging the mouse; returns the frames per second.
+    double turn(int frames, double step = 4.0);
     /// One frame in a window: events, UI, drawing. False once the window is closed.
     bool frame();
     /// The window's loop until it is closed.
@@ -125,6 +128,8 @@ private:
     void draw_scene();
     void finish_step();
     float depth_at(const Vec2d& mouse);
+    /// Points drawn while moving, adapted to the frame time measured (30 frames a second).
+    void adapt_moving_budget(double frame_seconds);
     BBox scene_box() const;
 
     int width_ = 0;
@@ -137,6 +142,7 @@ private:
     std::unique_ptr<Ui> ui_;
     std::string last_message_;
     std::filesystem::path window_shot_; // written by the next frame()
+    std::size_t moving_budget_ = 1'000'000;
     bool last_failed_ = false;
 };
 

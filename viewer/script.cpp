@@ -20,6 +20,7 @@ const char* const kScriptHelp = R"(Script actions, one a line (# starts a commen
   save-camera CAM.json           the current view, as colorsurf delete --camera reads it
   view front|top|iso             a fitted view;  ortho on|off
   rotate DX DY | pan DX DY | zoom F    as a mouse drag of DX, DY pixels; F > 1 nearer
+  turn N                         N frames turning (status' message: frames per second)
   select [add|remove] polygon x,y x,y ...   mouse pixels, origin top-left (delete --polygon)
   select [add|remove] rect x,y x,y | lasso x,y ... | lines K,K,... | line-at x,y | broken
   select [add|remove] box x0,y0,z0,x1,y1,z1 | all | none | invert
@@ -272,6 +273,8 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
         app.pan_by(number(w, 1), number(w, 2));
     else if (a == "zoom")
         app.zoom_by(number(w, 1));
+    else if (a == "turn")
+        app.turn(static_cast<int>(number(w, 1)));
     else if (a == "select")
         select_line(app, w);
     else if (a == "delete" || a == "keep")

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <imgui.h>
@@ -205,6 +206,11 @@ bool App::frame()
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     draw_scene();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    // While moving, the frame's time sets how many points the next one draws.
+    const auto now = std::chrono::steady_clock::now();
+    if (ui.moving && ui.last_frame.time_since_epoch().count() != 0)
+        adapt_moving_budget(std::chrono::duration<double>(now - ui.last_frame).count());
+    ui.last_frame = now;
     if (!window_shot_.empty())
     {
         glReadBuffer(GL_BACK);
@@ -586,7 +592,7 @@ void App::Ui::handle_mouse()
         if (tool == Tool::Polygon && ImGui::IsKeyPressed(ImGuiKey_Enter) && outline.size() >= 3)
             app.select_polygon(outline, how), outline.clear();
     }
-    moving = false;
+    moving = turning; // a scripted turn moves without the mouse
     if (io.WantCaptureMouse)
         return;
     if (io.MouseWheel != 0.0f)

@@ -5,6 +5,7 @@
 
 #include "app.h"
 
+#include <chrono>
 #include <set>
 #include <string>
 #include <vector>
@@ -40,7 +41,9 @@ struct App::Ui
     Combine combine = Combine::Replace;
     std::vector<Vec2d> outline; // the polygon, lasso or rectangle being drawn
     bool dragging = false;
-    bool moving = false; // the camera moves: draw fewer points
+    bool moving = false;  // the camera moves: draw fewer points
+    bool turning = false; // a scripted turn (App::turn)
+    std::chrono::steady_clock::time_point last_frame{};
     Vec2d last_mouse = Vec2d::Zero();
     int drag_button = -1;
     std::vector<StepPanel> panels;

@@ -24,7 +24,7 @@ void add_render(CLI::App& app, Context& ctx)
         std::string in, out, camera, view = "iso", size = "1024x768", draw = "auto";
         bool wireframe = false, lines = false, axes = false, flat = false, square = false;
         float point_size = 3.0f;
-        int samples = 4;
+        int samples = -1;
         std::vector<int> background;
     };
     auto o = std::make_shared<Options>();
@@ -49,9 +49,9 @@ void add_render(CLI::App& app, Context& ctx)
     cmd->add_option("--point-size", o->point_size, "Point size in pixels")
         ->check(CLI::Range(1.0f, 64.0f))
         ->capture_default_str();
-    cmd->add_option("--samples", o->samples, "Multisampling (0 = none)")
-        ->check(CLI::Range(0, 16))
-        ->capture_default_str();
+    cmd->add_option("--samples", o->samples,
+                    "Multisampling, 0 = none (default: 4 on a GPU, none on Mesa's llvmpipe)")
+        ->check(CLI::Range(0, 16));
     cmd->add_option("--background", o->background, "Background r,g,b in 0..255")
         ->delimiter(',')
         ->expected(3)
@@ -118,7 +118,7 @@ void add_render(CLI::App& app, Context& ctx)
                            {"height", picture.image.height},
                            {"view", camera->count() ? "camera" : o->view},
                            {"draw", s.mesh && !g.faces.empty() ? "mesh" : "points"},
-                           {"samples", o->samples}};
+                           {"samples", picture.samples}};
             j["context_ms"] = init_ms;
             j["renderer"] = renderer.description();
             finish(ctx, j,

@@ -115,4 +115,14 @@ std::string describe_current_context()
     return text(GL_VERSION) + ", " + text(GL_RENDERER);
 }
 
+int default_samples()
+{
+    const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string renderer(r ? r : "");
+    const bool software = renderer.find("llvmpipe") != std::string::npos ||
+                          renderer.find("softpipe") != std::string::npos ||
+                          renderer.find("Software") != std::string::npos;
+    return software ? 0 : 4;
+}
+
 } // namespace colorsurf::render

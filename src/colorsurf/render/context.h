@@ -34,4 +34,9 @@ private:
 /// The GL version and renderer strings of the current context.
 std::string describe_current_context();
 
+/// The multisampling a picture gets when the caller does not say: 4 on a GPU, none on a
+/// software rasterizer (Mesa's llvmpipe, softpipe), where 4 samples cost three times the
+/// frame (2M faces at 1024x768: 0.50 s against 0.17 s) for smoother edges only.
+int default_samples();
+
 } // namespace colorsurf::render

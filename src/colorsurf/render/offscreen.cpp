@@ -31,11 +31,13 @@ Picture OffscreenRenderer::render(const SceneData& data, const Camera& camera,
     context_.make_current();
     const int width = camera.viewport[0] + camera.viewport[2];
     const int height = camera.viewport[1] + camera.viewport[3];
-    Framebuffer target(width, height, samples);
+    const int used = samples < 0 ? default_samples() : samples;
+    Framebuffer target(width, height, used);
     Scene scene;
-    scene.set(data);
+    scene.set(data, {.lines = settings.lines, .moving = false});
     renderer_->draw(scene, camera, settings);
     Picture out;
+    out.samples = used;
     out.image = target.read_color();
     if (with_depth)
         out.depth = target.read_depth();

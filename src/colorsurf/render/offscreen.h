@@ -24,6 +24,7 @@ struct Picture
 {
     Image image;
     std::vector<float> depth; ///< window depth per pixel, row 0 at the bottom (1 = nothing)
+    int samples = 0;          ///< the multisampling it was drawn with
 };
 
 /// A headless renderer: one context and its shaders, for any number of pictures.
@@ -35,9 +36,10 @@ public:
     ~OffscreenRenderer();
 
     /// Draws `data` through `camera` (its viewport's size, at most 16384 per side) with
-    /// `samples`-times multisampling. The depth is read only when asked.
+    /// `samples`-times multisampling (-1: default_samples()). The depth is read only when
+    /// asked.
     Picture render(const SceneData& data, const Camera& camera, const DrawSettings& settings,
-                   int samples = 4, bool with_depth = false);
+                   int samples = -1, bool with_depth = false);
     /// The GL version and renderer ("4.5 (Core Profile) Mesa ..., llvmpipe ...").
     std::string description() const;
 

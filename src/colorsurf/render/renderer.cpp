@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -262,7 +263,9 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const DrawSettings
     glVertexAttribI4ui(3, 0, 0, 0, 0);
 
     const GLsizei faces = static_cast<GLsizei>(3 * scene.face_count());
-    if (s.mesh && faces > 0)
+    // While moving, a mesh heavier than the budget shows as its points' sample.
+    const bool sample_mesh = s.moving && scene.face_count() > s.moving_points;
+    if (s.mesh && faces > 0 && !sample_mesh)
     {
         set_common(lit_, model_view, camera.projection, s);
         glUniform1i(at(lit_, "u_smooth"), s.shading == Shading::Smooth && scene.has_normals());
@@ -302,14 +305,14 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const DrawSettings
             glUniform4f(at(unlit_, "u_override"), 0, 0, 0, 0);
         }
     }
-    if (s.points && scene.point_count() > 0)
+    if ((s.points || (s.mesh && sample_mesh)) && scene.point_count() > 0)
     {
         glUniform1i(at(unlit_, "u_round"), s.round_points && s.point_size > 1.5f);
-        if (s.moving && scene.moving_count() > 0)
+        const std::size_t sample = std::min(s.moving_points, scene.moving_count());
+        if (s.moving && sample < scene.point_count())
         {
-            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, scene.moving_buffer());
-            glDrawElements(GL_POINTS, static_cast<GLsizei>(scene.moving_count()), GL_UNSIGNED_INT,
-                           nullptr);
+            glBindVertexArray(scene.moving_vertex_array());
+            glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(sample));
         }
         else
             glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(scene.point_count()));

@@ -32,8 +32,10 @@ struct DrawSettings
     Shading shading = Shading::Smooth;
     float point_size = 3.0f; ///< pixels
     bool round_points = true;
-    /// The camera is moving: draw at most kMovingPoints points (every k-th).
+    /// The camera is moving: draw a spread-out sample of `moving_points` points instead of
+    /// everything (a mesh too, when it has more faces than that), so turning stays fluid.
     bool moving = false;
+    std::size_t moving_points = 1'000'000;
     Rgb8 background{255, 255, 255};
     Rgb8 default_color{200, 200, 200}; ///< a scene without colors
     Rgb8 wire_color{40, 40, 40};

@@ -3,7 +3,9 @@
 
 #include "colorsurf/core/error.h"
 
+#include <algorithm>
 #include <limits>
+#include <numeric>
 #include <string>
 
 namespace colorsurf::render
@@ -92,7 +94,14 @@ SceneData scene_data(const TriMesh& mesh)
 Scene::Scene()
 {
     glGenVertexArrays(1, &vao_);
+    glGenVertexArrays(1, &moving_vao_);
     glGenBuffers(kBufferCount, buffers_);
+    glBindVertexArray(moving_vao_);
+    glBindBuffer(GL_ARRAY_BUFFER, buffers_[kMovingPositions]);
+    glVertexAttribPointer(kPositionAttribute, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, buffers_[kMovingColors]);
+    glVertexAttribPointer(kColorAttribute, 3, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+    glEnableVertexAttribArray(kPositionAttribute);
     glBindVertexArray(vao_);
     glBindBuffer(GL_ARRAY_BUFFER, buffers_[kPositions]);
     glVertexAttribPointer(kPositionAttribute, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
@@ -110,9 +119,10 @@ Scene::~Scene()
 {
     glDeleteBuffers(kBufferCount, buffers_);
     glDeleteVertexArrays(1, &vao_);
+    glDeleteVertexArrays(1, &moving_vao_);
 }
 
-void Scene::set(const SceneData& d)
+void Scene::set(const SceneData& d, Parts parts)
 {
     check(d);
     points_ = d.positions.size();
@@ -134,25 +144,38 @@ void Scene::set(const SceneData& d)
         glDisableVertexAttribArray(kNormalAttribute);
     // Faces, lines, breaks and the moving subset are index buffers drawn with glDrawElements.
     upload(GL_ELEMENT_ARRAY_BUFFER, buffers_[kFaces], d.faces);
-    const std::vector<std::uint32_t> strips = line_strips(d);
+    const std::vector<std::uint32_t> strips =
+        parts.lines ? line_strips(d) : std::vector<std::uint32_t>{};
     line_indices_ = strips.size();
     upload(GL_ELEMENT_ARRAY_BUFFER, buffers_[kLines], std::span<const std::uint32_t>(strips));
     std::vector<std::uint32_t> breaks;
-    for (std::size_t i = 0; i < d.line_break.size(); ++i)
+    for (std::size_t i = 0; parts.lines && i < d.line_break.size(); ++i)
         if (d.line_break[i])
             breaks.push_back(static_cast<std::uint32_t>(i));
     breaks_ = breaks.size();
     upload(GL_ELEMENT_ARRAY_BUFFER, buffers_[kBreaks], std::span<const std::uint32_t>(breaks));
-    std::vector<std::uint32_t> moving;
-    if (points_ > kMovingPoints)
+    // Points in an order whose every prefix is spread over the whole scan: i * step mod n with
+    // step near n / golden ratio and coprime to n, so the first N drawn while moving are a thin
+    // but even sample (any N).
+    order_.clear();
+    if (parts.moving && points_ > 1)
     {
-        const std::size_t step = (points_ + kMovingPoints - 1) / kMovingPoints;
-        moving.reserve(points_ / step + 1);
-        for (std::size_t i = 0; i < points_; i += step)
-            moving.push_back(static_cast<std::uint32_t>(i));
+        std::uint64_t step = static_cast<std::uint64_t>(double(points_) * 0.6180339887498949);
+        while (std::gcd(step, static_cast<std::uint64_t>(points_)) != 1)
+            ++step;
+        order_.resize(std::min(points_, kMovingPoints));
+        std::uint64_t at = 0;
+        for (std::uint32_t& v : order_)
+        {
+            v = static_cast<std::uint32_t>(at);
+            at = (at + step) % points_;
+        }
     }
-    moving_ = moving.size();
-    upload(GL_ELEMENT_ARRAY_BUFFER, buffers_[kMoving], std::span<const std::uint32_t>(moving));
+    std::vector<Vec3f> sample(order_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k)
+        sample[k] = d.positions[order_[k]];
+    glBindVertexArray(moving_vao_);
+    upload(GL_ARRAY_BUFFER, buffers_[kMovingPositions], std::span<const Vec3f>(sample));
     glBindVertexArray(0);
     set_colors(d.colors);
     set_marks({});
@@ -163,15 +186,27 @@ void Scene::set_colors(std::span<const Rgb8> colors)
     if (!colors.empty() && colors.size() != points_)
         throw InvalidInput("Scene::set_colors: " + std::to_string(colors.size()) + " colors for " +
                            std::to_string(points_) + " points");
-    glBindVertexArray(vao_);
     has_colors_ = !colors.empty();
+    std::vector<Rgb8> sample;
     if (has_colors_)
     {
-        upload(GL_ARRAY_BUFFER, buffers_[kColors], colors);
-        glEnableVertexAttribArray(kColorAttribute);
+        sample.resize(order_.size());
+        for (std::size_t k = 0; k < order_.size(); ++k)
+            sample[k] = colors[order_[k]];
     }
-    else
-        glDisableVertexAttribArray(kColorAttribute);
+    const GLuint arrays[2] = {vao_, moving_vao_};
+    const GLuint buffers[2] = {buffers_[kColors], buffers_[kMovingColors]};
+    for (int a = 0; a < 2; ++a)
+    {
+        glBindVertexArray(arrays[a]);
+        if (has_colors_)
+        {
+            upload(GL_ARRAY_BUFFER, buffers[a], a == 0 ? colors : std::span<const Rgb8>(sample));
+            glEnableVertexAttribArray(kColorAttribute);
+        }
+        else
+            glDisableVertexAttribArray(kColorAttribute);
+    }
     glBindVertexArray(0);
 }
 

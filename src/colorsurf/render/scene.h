@@ -43,8 +43,9 @@ SceneData scene_data(const ScanCloud& cloud, std::span<const Face> faces = {});
 /// A mesh's vertices and faces as SceneData.
 SceneData scene_data(const TriMesh& mesh);
 
-/// The most points a Scene draws while the camera moves (DrawSettings::moving): every k-th.
-inline constexpr std::size_t kMovingPoints = 2'000'000;
+/// The most points a Scene keeps for drawing while the camera moves (DrawSettings::moving):
+/// the first N of a spread-out order of the points, N as the frame time allows.
+inline constexpr std::size_t kMovingPoints = 4'000'000;
 
 /// GPU buffers of one SceneData. Needs a current OpenGL 3.3 context; its objects belong to it.
 class Scene
@@ -55,10 +56,17 @@ public:
     Scene(const Scene&) = delete;
     Scene& operator=(const Scene&) = delete;
 
+    /// What set() prepares besides the points and faces: a single picture needs neither.
+    struct Parts
+    {
+        bool lines = true;  ///< the scan lines' strips and breaks (DrawSettings::lines)
+        bool moving = true; ///< the sample drawn while moving (DrawSettings::moving)
+    };
     /// Uploads everything (the buffers are reused, grown when needed).
     /// \throws InvalidInput when a channel's size is not the point count, a face names a point
     /// that does not exist, or the line offsets do not cover the points.
-    void set(const SceneData& data);
+    void set(const SceneData& data, Parts parts);
+    void set(const SceneData& data) { set(data, Parts{}); }
     /// Replaces the colors in place (empty: the default gray).
     void set_colors(std::span<const Rgb8> colors);
     /// Replaces the per-point mark bits in place (empty: none).
@@ -80,8 +88,10 @@ public:
     std::size_t line_index_count() const { return line_indices_; }
     GLuint break_buffer() const { return buffers_[kBreaks]; }
     std::size_t break_count() const { return breaks_; }
-    GLuint moving_buffer() const { return buffers_[kMoving]; }
-    std::size_t moving_count() const { return moving_; }
+    /// The points in a spread-out order (every prefix an even sample of the scene), positions
+    /// and colors of their own so that a prefix is drawn from contiguous memory.
+    GLuint moving_vertex_array() const { return moving_vao_; }
+    std::size_t moving_count() const { return order_.size(); }
 
 private:
     enum Buffer
@@ -93,7 +103,8 @@ private:
         kFaces,
         kLines,
         kBreaks,
-        kMoving,
+        kMovingPositions,
+        kMovingColors,
         kBufferCount
     };
 
@@ -103,7 +114,8 @@ private:
     std::size_t faces_ = 0;
     std::size_t line_indices_ = 0;
     std::size_t breaks_ = 0;
-    std::size_t moving_ = 0;
+    GLuint moving_vao_ = 0;
+    std::vector<std::uint32_t> order_; // the moving sample's points, in their order
     bool has_colors_ = false;
     bool has_normals_ = false;
     bool has_marks_ = false;
