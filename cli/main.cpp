@@ -8,7 +8,6 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <new>
@@ -17,55 +16,9 @@
 #include <thread>
 #include <unistd.h>
 
-#if defined(__SANITIZE_ADDRESS__)
-#define COLORSURF_OWN_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-#define COLORSURF_OWN_ALLOCATOR 1
-#endif
-#endif
-
-namespace
-{
-
-// Big buffers on transparent huge pages. On the VMs this runs on, the first touch of a 4 KiB
-// page costs ~25 µs, and the big buffers of one `mesh` of 1M points pay 150-250 ms of it; with
-// huge pages the whole command takes a third of the time (docs/PERFORMANCE.md). glibc's malloc
-// asks for them (madvise) when its tunable glibc.malloc.hugetlb=1 is set, which it reads only at
-// start-up, so the tool runs itself again once with it set, when the kernel gives huge pages on
-// request only ("madvise" mode). COLORSURF_HUGE_PAGES=0 turns this off.
-void use_huge_pages(char** argv)
-{
-#ifndef COLORSURF_OWN_ALLOCATOR
-    if (const char* off = std::getenv("COLORSURF_HUGE_PAGES"); off && std::strcmp(off, "0") == 0)
-        return;
-    const char* tunables = std::getenv("GLIBC_TUNABLES");
-    if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb"))
-        return; // set already, by the user or by the first run
-    std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
-    std::string line;
-    if (!std::getline(mode, line) || line.find("[madvise]") == std::string::npos)
-        return;
-    const std::string value =
-        tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1" : "glibc.malloc.hugetlb=1";
-    if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0)
-        return;
-    execv("/proc/self/exe", argv);
-    // Could not run again: go on as we are, without the tunable.
-    if (tunables)
-        setenv("GLIBC_TUNABLES", tunables, 1);
-    else
-        unsetenv("GLIBC_TUNABLES");
-#else
-    (void)argv; // the sanitizers' allocator is not glibc's
-#endif
-}
-
-} // namespace
-
 int main(int argc, char** argv)
 {
-    use_huge_pages(argv);
+    colorsurf::io::use_huge_pages(argv);
     using namespace colorsurf;
     // The tool owns its process: Ctrl-C removes partial outputs, a shrinking input is an error.
     io::install_signal_handlers();

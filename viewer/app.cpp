@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/camera_json.h"
+#include "colorsurf/io/file.h"
 #include "colorsurf/io/image.h"
 #include "colorsurf/render/context.h"
 #include "colorsurf/render/framebuffer.h"
@@ -27,6 +28,7 @@ struct App::Gpu
     std::uint64_t selection_revision = 0;
     bool showing_before = false;
     bool showing_boundaries = false;
+    std::uint64_t preview_revision = 0;
 };
 
 struct App::Worker
@@ -40,6 +42,7 @@ struct App::Worker
     pipeline::StepReport report;
     std::string error;
     bool cancelled = false;
+    bool preview = false;
 };
 
 App::App(const ViewerOptions& options)
@@ -179,6 +182,25 @@ void App::resize(int width, int height)
 void App::select_polygon(const std::vector<Vec2d>& polygon, Combine how)
 {
     session.select_polygon(camera(), polygon, visible_only, how);
+    last_polygon_ = polygon;
+    last_polygon_visible_only_ = visible_only;
+}
+
+void App::save_polygon(const std::filesystem::path& path, const std::filesystem::path& camera_file)
+{
+    if (last_polygon_.empty())
+        throw InvalidInput("no polygon selected yet");
+    std::string text;
+    for (const Vec2d& v : last_polygon_)
+        text += (text.empty() ? "" : " ") + fmt::format("{},{}", v.x(), v.y());
+    save_camera(camera_file);
+    io::AtomicWriter out(path);
+    out.write(text + "\n");
+    out.commit();
+    last_message_ =
+        fmt::format("colorsurf delete IN OUT --polygon \"{}\" --camera {}{}", text,
+                    camera_file.string(), last_polygon_visible_only_ ? " --visible-only" : "");
+    last_failed_ = false;
 }
 
 void App::select_rectangle(const Vec2d& a, const Vec2d& b, Combine how)
@@ -213,14 +235,15 @@ void App::sync_scene()
         gpu_->selection_revision = 0;
     }
     if (gpu_->selection_revision != session.selection_revision() ||
-        gpu_->showing_boundaries != show_boundaries)
+        gpu_->showing_boundaries != show_boundaries || gpu_->preview_revision != preview_revision_)
     {
         // Marks in place: the selection (of the shown geometry) and the color boundaries.
         const Selection& sel = session.selection();
         const auto& flags = shown->cloud.flags;
         std::vector<std::uint8_t> marks;
         const bool any_boundary = show_boundaries && !flags.empty();
-        if (!before && (session.selected() > 0 || any_boundary))
+        const bool any_preview = previewed() > 0;
+        if (!before && (session.selected() > 0 || any_boundary || any_preview))
         {
             marks.assign(shown->cloud.size(), 0);
             for (std::size_t i = 0; i < marks.size(); ++i)
@@ -228,11 +251,13 @@ void App::sync_scene()
                     (i < sel.size() && sel[i] ? render::mark::selected : 0) |
                     (any_boundary && (flags[i] & vertex_flag::color_boundary)
                          ? render::mark::color_boundary
-                         : 0));
+                         : 0) |
+                    (any_preview && preview_[i] ? render::mark::preview : 0));
         }
         gpu_->scene->set_marks(marks);
         gpu_->selection_revision = session.selection_revision();
         gpu_->showing_boundaries = show_boundaries;
+        gpu_->preview_revision = preview_revision_;
     }
 }
 
@@ -349,6 +374,23 @@ void App::screenshot_window(const std::filesystem::path& path)
     frame();
 }
 
+std::size_t App::previewed() const
+{
+    if (preview_geometry_ != session.geometry_revision() ||
+        preview_.size() != session.state().cloud.size())
+        return 0;
+    std::size_t n = 0;
+    for (const std::uint8_t p : preview_)
+        n += p;
+    return n;
+}
+
+void App::preview_step(const pipeline::Step& step, const pipeline::StepParams& params)
+{
+    start_step(step, params);
+    worker_->preview = true;
+}
+
 void App::start_step(const pipeline::Step& step, const pipeline::StepParams& params)
 {
     if (worker_ && !worker_->finished)
@@ -430,7 +472,35 @@ void App::finish_step()
         return;
     worker_->thread.join();
     Worker& w = *worker_;
-    if (w.result)
+    if (w.result && w.preview)
+    {
+        // The points the step keeps are the input's in order when it only removes points:
+        // walk both, and what the output skips is what the step would remove.
+        const ScanCloud& in = session.state().cloud;
+        const ScanCloud& out = w.result->cloud;
+        preview_.assign(in.size(), 0);
+        std::size_t j = 0;
+        for (std::size_t i = 0; i < in.size(); ++i)
+        {
+            if (j < out.size() && in.world(i) == out.world(j))
+                ++j;
+            else
+                preview_[i] = 1;
+        }
+        preview_geometry_ = session.geometry_revision();
+        ++preview_revision_;
+        if (j != out.size())
+        {
+            preview_.clear();
+            last_message_ = w.status.name + " moves points: run it and compare with \"before "
+                                            "the last edit\"";
+        }
+        else
+            last_message_ = fmt::format("{} would remove {} of {} points (marked)", w.status.name,
+                                        in.size() - out.size(), in.size());
+        last_failed_ = false;
+    }
+    else if (w.result)
     {
         const pipeline::StepReport& r = w.report;
         last_message_ = fmt::format("{}: {} -> {} points", r.name, r.input_points, r.output_points);

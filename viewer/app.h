@@ -97,11 +97,20 @@ public:
     // Selection: polygons in mouse pixels of the current frame.
     void select_polygon(const std::vector<Vec2d>& polygon, Combine how = Combine::Replace);
     void select_rectangle(const Vec2d& a, const Vec2d& b, Combine how = Combine::Replace);
+    /// The last polygon selected (mouse pixels), as `colorsurf delete --polygon` takes it, with
+    /// the command that deletes the same points through the camera file `camera_file` (the
+    /// current view is saved there too).
+    void save_polygon(const std::filesystem::path& path, const std::filesystem::path& camera_file);
     /// Selects the scan line nearest to the pixel (depth buffer first); false if none.
     bool pick_line(const Vec2d& mouse, Combine how = Combine::Replace);
 
     // Steps, on the worker thread: the same run_step as the CLI's command.
     void start_step(const pipeline::Step& step, const pipeline::StepParams& params);
+    /// Runs the step on a copy and marks (mark::preview) the points it would remove, leaving
+    /// the geometry as it is; a step that moves points instead says so.
+    void preview_step(const pipeline::Step& step, const pipeline::StepParams& params);
+    /// Points the last preview marks (0 when none or the geometry changed since).
+    std::size_t previewed() const;
     StepStatus step_status() const;
     void cancel_step();
     /// Waits for the running step (drawing frames meanwhile in a window); returns its message.
@@ -143,6 +152,11 @@ private:
     std::string last_message_;
     std::filesystem::path window_shot_; // written by the next frame()
     std::size_t moving_budget_ = 1'000'000;
+    std::vector<Vec2d> last_polygon_;
+    bool last_polygon_visible_only_ = false;
+    std::vector<std::uint8_t> preview_;  // 1 = the previewed step removes the point
+    std::uint64_t preview_geometry_ = 0; // the geometry revision it was made for
+    std::uint64_t preview_revision_ = 0;
     bool last_failed_ = false;
 };
 

@@ -30,6 +30,7 @@ std::pair<int, int> parse_size(const std::string& text)
 
 int main(int argc, char** argv)
 {
+    colorsurf::io::use_huge_pages(argv);
     using namespace colorsurf;
     CLI::App cli("colorsurf-view: look at scans and meshes in true color, select and delete by "
                  "hand with undo, run every step from a panel, save pictures");

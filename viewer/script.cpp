@@ -28,6 +28,8 @@ const char* const kScriptHelp = R"(Script actions, one a line (# starts a commen
   delete | keep | undo | redo    the selection deleted or kept; every edit and step undoes
   step NAME key=value ...        a registered step (colorsurf steps), run and waited for
   start NAME key=value ... | cancel | wait    the same without waiting; cancel; wait for it
+  preview NAME key=value ...     marks what the step would remove, changing nothing
+  save-polygon FILE CAM.json     the last polygon and the view, for colorsurf delete
   show points|mesh|wireframe|lines|axes|boundaries|before on|off
   point-size N | background r,g,b
   export FILE | screenshot FILE.png|jpg|bmp   the frame without the panels
@@ -124,7 +126,14 @@ nlohmann::json value_of(const std::string& text)
     }
 }
 
-void run_step_line(App& app, const std::vector<std::string>& w, bool wait,
+enum class StepRun
+{
+    Wait,
+    Start,
+    Preview,
+};
+
+void run_step_line(App& app, const std::vector<std::string>& w, StepRun how,
                    const std::filesystem::path& source, std::size_t line_number)
 {
     std::string name = arg(w, 1, "the step's name");
@@ -150,8 +159,11 @@ void run_step_line(App& app, const std::vector<std::string>& w, bool wait,
     pipeline::StepParams params = step->defaults();
     pipeline::read_step_params(j, *step, params,
                                source.string() + ":" + std::to_string(line_number));
-    app.start_step(*step, params);
-    if (wait)
+    if (how == StepRun::Preview)
+        app.preview_step(*step, params);
+    else
+        app.start_step(*step, params);
+    if (how != StepRun::Start)
     {
         app.wait_step();
         if (app.last_failed())
@@ -289,8 +301,14 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
         if (!app.session.redo())
             throw InvalidInput("nothing to redo");
     }
-    else if (a == "step" || a == "start")
-        run_step_line(app, w, a == "step", source, line_number);
+    else if (a == "step" || a == "start" || a == "preview")
+        run_step_line(app, w,
+                      a == "step"    ? StepRun::Wait
+                      : a == "start" ? StepRun::Start
+                                     : StepRun::Preview,
+                      source, line_number);
+    else if (a == "save-polygon")
+        app.save_polygon(arg(w, 1, "the polygon file"), arg(w, 2, "the camera file"));
     else if (a == "cancel")
         app.cancel_step();
     else if (a == "wait")
@@ -325,7 +343,8 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
                               {"undo", app.session.undo_label()},
                               {"redo", app.session.redo_label()},
                               {"message", app.last_message()},
-                              {"window", app.has_window()}}
+                              {"window", app.has_window()},
+                              {"previewed", app.previewed()}}
                    .dump()
             << "\n";
     }

@@ -491,6 +491,18 @@ void App::Ui::selection_panel()
         app.session.select_box(b, combine);
     }
     tooltip("A partition of space: every point inside the box");
+    ImGui::InputText("polygon file", &polygon_text);
+    if (ImGui::Button("Save polygon and camera"))
+        try
+        {
+            app.save_polygon(polygon_text, camera_text.empty() ? "camera.json" : camera_text);
+        }
+        catch (const std::exception& e)
+        {
+            app.last_message_ = e.what(), app.last_failed_ = true;
+        }
+    tooltip("The last polygon (and the view, to the camera file of the Display panel): the "
+            "status line shows the colorsurf delete command that removes the same points");
     ImGui::End();
 }
 
@@ -539,7 +551,11 @@ void App::Ui::steps_panel()
         const bool can = !status.running && !app.session.state().cloud.empty() &&
                          (!step.needs_mesh || app.session.state().has_mesh());
         ImGui::BeginDisabled(!can);
-        if (ImGui::Button("Run"))
+        const bool run = ImGui::Button("Run");
+        ImGui::SameLine();
+        const bool preview = ImGui::Button("Preview");
+        tooltip("Marks what the step would remove, changing nothing");
+        if (run || preview)
         {
             // The CLI's rules for what the user set: a target given replaces the default ones.
             pipeline::StepParams params = panel.params;
@@ -552,7 +568,10 @@ void App::Ui::steps_panel()
                 apply_conditions(run_fields, edited,
                                  [&](const ParamInfo& info)
                                  { return pipeline::pipeline_name(step.key, info); });
-                app.start_step(step, params);
+                if (preview)
+                    app.preview_step(step, params);
+                else
+                    app.start_step(step, params);
             }
             catch (const std::exception& e)
             {

@@ -49,7 +49,8 @@ struct App::Ui
     std::vector<StepPanel> panels;
     std::string path_text;   // the file dialog's path
     std::string export_text; // the export and screenshot paths
-    std::string camera_text;
+    std::string camera_text = "camera.json";
+    std::string polygon_text = "polygon.txt";
     std::vector<std::string> dropped; // files dropped on the window
     bool show_axes_labels = true;
     bool open_dialog = false;

@@ -252,6 +252,50 @@ TEST(Viewer, ACancelledStepLeavesTheScanAsItWas)
     EXPECT_TRUE(same_bytes(dir / "a.ply", dir / "b.ply"));
 }
 
+TEST(Viewer, APreviewMarksWhatTheStepRemovesAndChangesNothing)
+{
+    const TempDir dir;
+    const auto scan = dir / "scan.ply";
+    ASSERT_EQ(
+        cli("synth " + quoted(scan) + " --lines 80 --points-per-line 100 --spikes 0.02 -q", dir)
+            .exit_code,
+        0);
+    ASSERT_EQ(cli("despike " + quoted(scan) + " " + quoted(dir / "d.ply") + " -q", dir).exit_code,
+              0);
+    const std::size_t removed = io::read_scan(scan).size() - io::read_scan(dir / "d.ply").size();
+    ASSERT_GT(removed, 0u);
+    const CliRun r = script(dir, "open " + scan.string() + "\npreview despike\nstatus\nexport " +
+                                     (dir / "same.ply").string() + "\npreview smooth\nstatus\n");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto st = statuses(r.out);
+    ASSERT_EQ(st.size(), 2u);
+    EXPECT_EQ(st[0]["previewed"], removed) << "the points despike removes, marked";
+    EXPECT_EQ(st[0]["points"], io::read_scan(scan).size()) << "and none removed";
+    EXPECT_EQ(st[0]["undo"], "");
+    EXPECT_EQ(st[1]["previewed"], 0) << "smooth moves points: nothing to mark";
+    EXPECT_THAT(st[1]["message"].get<std::string>(), HasSubstr("moves points"));
+}
+
+TEST(Viewer, ASavedPolygonAndCameraDeleteTheSamePointsFromTheCli)
+{
+    const Frame f;
+    const CliRun r = script(f.dir, "open " + f.scan.string() + "\ncamera " + f.camera.string() +
+                                       "\nrotate 40 -25\nselect visible-only on\nselect lasso " +
+                                       kLasso + "\nsave-polygon " + (f.dir / "poly.txt").string() +
+                                       " " + (f.dir / "view.json").string() + "\ndelete\nexport " +
+                                       (f.dir / "view.ply").string() + "\n");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::string polygon = read_file(f.dir / "poly.txt");
+    while (!polygon.empty() && polygon.back() == '\n')
+        polygon.pop_back();
+    ASSERT_EQ(cli("delete " + quoted(f.scan) + " " + quoted(f.dir / "cli.ply") + " --polygon '" +
+                      polygon + "' --camera " + quoted(f.dir / "view.json") + " --visible-only -q",
+                  f.dir)
+                  .exit_code,
+              0);
+    EXPECT_TRUE(same_bytes(f.dir / "view.ply", f.dir / "cli.ply"));
+}
+
 TEST(Viewer, ScreenshotsInEachFormatOpenInARealImageReader)
 {
     const Frame f;

@@ -10,8 +10,10 @@
 #include <climits>
 #include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -21,6 +23,14 @@
 #include <unistd.h>
 #include <utility>
 #include <vector>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define COLORSURF_OWN_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define COLORSURF_OWN_ALLOCATOR 1
+#endif
+#endif
 
 namespace colorsurf::io
 {
@@ -416,6 +426,34 @@ void remove_temporaries() noexcept
     for (TempSlot& slot : g_temps)
         if (slot.state.load(std::memory_order_acquire) == 2)
             ::unlink(slot.path);
+}
+
+// With huge pages a `mesh` of 1M points takes a third of the time (docs/PERFORMANCE.md).
+void use_huge_pages(char** argv)
+{
+#ifndef COLORSURF_OWN_ALLOCATOR
+    if (const char* off = std::getenv("COLORSURF_HUGE_PAGES"); off && std::strcmp(off, "0") == 0)
+        return;
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb"))
+        return; // set already, by the user or by the first run
+    std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string line;
+    if (!std::getline(mode, line) || line.find("[madvise]") == std::string::npos)
+        return;
+    const std::string value =
+        tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1" : "glibc.malloc.hugetlb=1";
+    if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0)
+        return;
+    execv("/proc/self/exe", argv);
+    // Could not run again: go on as we are, without the tunable.
+    if (tunables)
+        setenv("GLIBC_TUNABLES", tunables, 1);
+    else
+        unsetenv("GLIBC_TUNABLES");
+#else
+    (void)argv; // the sanitizers' allocator is not glibc's
+#endif
 }
 
 void install_signal_handlers()

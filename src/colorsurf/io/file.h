@@ -11,6 +11,15 @@
 namespace colorsurf::io
 {
 
+/// For a command-line tool's main(), first thing: big buffers on transparent huge pages. On the
+/// VMs this runs on the first touch of a 4 KiB page costs ~25 µs, so the big buffers of one
+/// `mesh` of 1M points pay 150-250 ms of it; glibc's malloc asks for huge pages when its tunable
+/// glibc.malloc.hugetlb=1 is set, which it reads only at start-up, so the process runs itself
+/// again once with it set when the kernel gives huge pages on request only ("madvise" mode).
+/// COLORSURF_HUGE_PAGES=0 turns this off; nothing happens under the sanitizers' allocator. A
+/// library host (Python, a GUI) does not call it.
+void use_huge_pages(char** argv);
+
 /// The process-wide signal handlers a command line tool wants, installed once; the library
 /// installs none itself, so a host (Python, a GUI) keeps its own:
 /// - SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the live temporary files of AtomicWriter, then
