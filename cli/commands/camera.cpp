@@ -40,7 +40,8 @@ void add_camera(CLI::App& app, Context& ctx)
     cmd->callback(
         [&ctx, o]
         {
-            const auto [width, height] = parse_size(o->size, "--size");
+            const std::pair<int, int> size = parse_size(o->size, "--size");
+            const int width = size.first, height = size.second;
             const io::Geometry g = read_input(o->in, ctx);
             require_points(g, o->in);
             const BBox box = bounding_box(g.points);

@@ -64,7 +64,8 @@ void add_render(CLI::App& app, Context& ctx)
                 throw CLI::ValidationError(
                     "OUT", "expected a .png, .jpg, .jpeg or .bmp file, got '" + o->out + "'");
             const bool sized = !camera->count() || o->size != "1024x768";
-            const auto [width, height] = parse_size(o->size, "--size");
+            const std::pair<int, int> size = parse_size(o->size, "--size");
+            const int width = size.first, height = size.second;
             const io::Geometry g = read_input(o->in, ctx);
             require_points(g, o->in);
             Camera cam;
