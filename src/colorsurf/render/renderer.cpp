@@ -84,42 +84,52 @@ void main()
 
 constexpr std::uint32_t kRestart = 0xFFFFFFFFu;
 
+// Throws the driver's log when a shader or a program was not built (its status 0), deleting it.
+template <class GetStatus, class GetLog, class Delete>
+void check_built(GLuint object, GLenum status, GetStatus get_status, GetLog get_log,
+                 Delete destroy, const char* what)
+{
+    GLint ok = 0;
+    get_status(object, status, &ok);
+    if (ok)
+        return;
+    char log[2048] = {};
+    get_log(object, sizeof log, nullptr, log);
+    destroy(object);
+    throw Error(std::string("rendering: ") + what + ": " + log);
+}
+
 GLuint compile(GLenum type, const char* source)
 {
     const GLuint shader = glCreateShader(type);
     glShaderSource(shader, 1, &source, nullptr);
     glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok)
-    {
-        char log[2048] = {};
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        glDeleteShader(shader);
-        throw Error(std::string("rendering: a shader does not compile (needs GLSL 3.30): ") + log);
-    }
+    check_built(shader, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader,
+                "a shader does not compile (needs GLSL 3.30)");
     return shader;
 }
 
 GLuint link(const char* fragment_source)
 {
     const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source);
+    GLuint fs = 0;
+    try
+    {
+        fs = compile(GL_FRAGMENT_SHADER, fragment_source);
+    }
+    catch (...)
+    {
+        glDeleteShader(vs);
+        throw;
+    }
     const GLuint program = glCreateProgram();
     glAttachShader(program, vs);
     glAttachShader(program, fs);
     glLinkProgram(program);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok)
-    {
-        char log[2048] = {};
-        glGetProgramInfoLog(program, sizeof log, nullptr, log);
-        glDeleteProgram(program);
-        throw Error(std::string("rendering: the shaders do not link: ") + log);
-    }
+    check_built(program, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram,
+                "the shaders do not link");
     return program;
 }
 
