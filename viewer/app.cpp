@@ -43,6 +43,7 @@ struct App::Worker
     std::string error;
     bool cancelled = false;
     bool preview = false;
+    std::uint64_t geometry = 0; // the session's geometry revision the step started from
 };
 
 App::App(const ViewerOptions& options)
@@ -70,7 +71,16 @@ App::~App()
         worker_->thread.join();
     // GL objects go while their context is current; the window (and its context) last.
     if (gpu_->offscreen)
-        gpu_->offscreen->make_current();
+    {
+        try
+        {
+            gpu_->offscreen->make_current();
+        }
+        catch (const Error&)
+        {
+            // The context is gone: the driver frees its objects with it.
+        }
+    }
     gpu_->scene.reset();
     gpu_->renderer.reset();
     gpu_->target.reset();
@@ -174,6 +184,8 @@ void App::resize(int width, int height)
         return;
     width_ = width;
     height_ = height;
+    if (ui_)
+        ui_->set_size(width, height);
     if (gpu_->target)
         gpu_->target = std::make_unique<render::Framebuffer>(width_, height_, 0);
     fixed_.reset();
@@ -183,6 +195,7 @@ void App::select_polygon(const std::vector<Vec2d>& polygon, Combine how)
 {
     session.select_polygon(camera(), polygon, visible_only, how);
     last_polygon_ = polygon;
+    last_polygon_camera_ = camera();
     last_polygon_visible_only_ = visible_only;
 }
 
@@ -193,10 +206,13 @@ void App::save_polygon(const std::filesystem::path& path, const std::filesystem:
     std::string text;
     for (const Vec2d& v : last_polygon_)
         text += (text.empty() ? "" : " ") + fmt::format("{},{}", v.x(), v.y());
-    save_camera(camera_file);
+    // Both files or neither, and the camera the polygon was drawn in, not today's view.
+    io::CommitGroup group;
+    io::write_camera(last_polygon_camera_, camera_file);
     io::AtomicWriter out(path);
     out.write(text + "\n");
     out.commit();
+    group.commit();
     last_message_ =
         fmt::format("colorsurf delete IN OUT --polygon \"{}\" --camera {}{}", text,
                     camera_file.string(), last_polygon_visible_only_ ? " --visible-only" : "");
@@ -288,13 +304,16 @@ float App::depth_at(const Vec2d& mouse)
     const int y = height_ - 1 - static_cast<int>(mouse.y());
     if (x < 0 || y < 0 || x >= width_ || y >= height_)
         return 1.0f;
+    // A frame of its own: a window's buffers are undefined after a swap.
     if (gpu_->offscreen)
-    {
         gpu_->offscreen->make_current();
+    render::Framebuffer target(width_, height_, 0);
+    draw_scene();
+    const float depth = render::read_depth_at(x, y);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (gpu_->target)
         gpu_->target->bind();
-        draw_scene();
-    }
-    return render::read_depth_at(x, y);
+    return depth;
 }
 
 void App::screenshot(const std::filesystem::path& path)
@@ -395,9 +414,9 @@ void App::start_step(const pipeline::Step& step, const pipeline::StepParams& par
 {
     if (worker_ && !worker_->finished)
         throw InvalidInput("a step is running: wait for it or cancel it first");
-    if (worker_ && worker_->thread.joinable())
-        worker_->thread.join();
+    finish_step(); // a finished step's result is taken before the next one starts
     worker_ = std::make_unique<Worker>();
+    worker_->geometry = session.geometry_revision();
     worker_->status = {true, std::string(step.title), "", 0, 0};
     Worker* w = worker_.get();
     // The step runs on a copy: the frame keeps drawing the geometry meanwhile, and a cancel or
@@ -472,7 +491,14 @@ void App::finish_step()
         return;
     worker_->thread.join();
     Worker& w = *worker_;
-    if (w.result && w.preview)
+    if (w.result && w.geometry != session.geometry_revision())
+    {
+        // The scan was edited (deleted, undone, another file opened) while the step ran on the
+        // copy it started from: its result belongs to a scan that is no longer there.
+        last_message_ = w.status.name + ": the scan changed while the step ran; run it again";
+        last_failed_ = true;
+    }
+    else if (w.result && w.preview)
     {
         // The points the step keeps are the input's in order when it only removes points:
         // walk both, and what the output skips is what the step would remove.

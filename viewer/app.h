@@ -153,6 +153,7 @@ private:
     std::filesystem::path window_shot_; // written by the next frame()
     std::size_t moving_budget_ = 1'000'000;
     std::vector<Vec2d> last_polygon_;
+    Camera last_polygon_camera_; // the view it was drawn in
     bool last_polygon_visible_only_ = false;
     std::vector<std::uint8_t> preview_;  // 1 = the previewed step removes the point
     std::uint64_t preview_geometry_ = 0; // the geometry revision it was made for

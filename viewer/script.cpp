@@ -4,6 +4,8 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/pipeline/job_file.h"
 
+#include <charconv>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -57,23 +59,29 @@ std::vector<double> numbers(const std::string& text, std::size_t expected = 0)
     std::istringstream in(text);
     while (std::getline(in, item, ','))
     {
-        std::size_t used = 0;
+        // Decimal numbers only (no hex, no inf or nan), each item whole.
         double v = 0;
-        try
-        {
-            v = std::stod(item, &used);
-        }
-        catch (const std::exception&)
-        {
-            used = 0;
-        }
-        if (used == 0 || used != item.size() || !std::isfinite(v))
-            throw InvalidInput("expected numbers separated by commas, got '" + text + "'");
+        const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+        if (item.empty() || ec != std::errc() || end != item.data() + item.size() ||
+            !std::isfinite(v))
+            throw InvalidInput("expected numbers separated by commas, got " + excerpt(text));
         out.push_back(v);
     }
+    if (text.empty() || text.back() == ',')
+        throw InvalidInput("expected numbers separated by commas, got " + excerpt(text));
     if (expected && out.size() != expected)
-        throw InvalidInput("expected " + std::to_string(expected) + " numbers, got '" + text + "'");
+        throw InvalidInput("expected " + std::to_string(expected) + " numbers, got " +
+                           excerpt(text));
     return out;
+}
+
+// A whole number in [lo, hi], for sizes and counts.
+int whole(double v, int lo, int hi, const char* what)
+{
+    if (v != std::floor(v) || v < lo || v > hi)
+        throw InvalidInput(std::string(what) + " must be a whole number in " + std::to_string(lo) +
+                           ".." + std::to_string(hi));
+    return static_cast<int>(v);
 }
 
 Vec2d pixel(const std::string& text)
@@ -265,11 +273,12 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
         if (w.size() == 2 && w[1].find('x') != std::string::npos)
         {
             const std::size_t x = w[1].find('x');
-            app.resize(static_cast<int>(numbers(w[1].substr(0, x), 1)[0]),
-                       static_cast<int>(numbers(w[1].substr(x + 1), 1)[0]));
+            app.resize(whole(numbers(w[1].substr(0, x), 1)[0], 1, 16384, "a width"),
+                       whole(numbers(w[1].substr(x + 1), 1)[0], 1, 16384, "a height"));
         }
         else
-            app.resize(static_cast<int>(number(w, 1)), static_cast<int>(number(w, 2)));
+            app.resize(whole(number(w, 1), 1, 16384, "a width"),
+                       whole(number(w, 2), 1, 16384, "a height"));
     }
     else if (a == "camera")
         app.load_camera(arg(w, 1, "the camera file"));
@@ -286,7 +295,7 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
     else if (a == "zoom")
         app.zoom_by(number(w, 1));
     else if (a == "turn")
-        app.turn(static_cast<int>(number(w, 1)));
+        app.turn(whole(number(w, 1), 1, 100000, "turn's frame count"));
     else if (a == "select")
         select_line(app, w);
     else if (a == "delete" || a == "keep")
@@ -316,7 +325,12 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
     else if (a == "show")
         show_line(app, w);
     else if (a == "point-size")
-        app.settings.point_size = static_cast<float>(number(w, 1));
+    {
+        const double size = number(w, 1);
+        if (!(size >= 1.0 && size <= 64.0))
+            throw InvalidInput("a point size is 1..64 pixels");
+        app.settings.point_size = static_cast<float>(size);
+    }
     else if (a == "background")
     {
         const std::vector<double> c = numbers(arg(w, 1, "the color r,g,b"), 3);
@@ -345,7 +359,7 @@ void run_line(App& app, const std::vector<std::string>& w, const std::filesystem
                               {"message", app.last_message()},
                               {"window", app.has_window()},
                               {"previewed", app.previewed()}}
-                   .dump()
+                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
             << "\n";
     }
     else

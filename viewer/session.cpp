@@ -162,8 +162,8 @@ std::optional<std::uint32_t> Session::line_at(const Camera& camera, const Vec2d&
 std::size_t Session::delete_selected(bool keep)
 {
     const std::size_t before = state_.cloud.size();
-    if (selection_.size() != before)
-        return 0;
+    if (selection_.size() != before || selected_ == 0)
+        return 0; // nothing selected: keep would delete everything, delete nothing
     pipeline::JobState next = state_;
     // As `colorsurf delete` does: the raw scan's line breaks found before any point goes, so
     // the mesh later tells a deletion from a real gap.

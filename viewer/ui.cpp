@@ -170,6 +170,15 @@ App::Ui::~Ui()
     glfwTerminate();
 }
 
+void App::Ui::set_size(int width, int height)
+{
+    // Window units are framebuffer pixels over the content scale (1 but on HiDPI screens).
+    float sx = 1.0f, sy = 1.0f;
+    glfwGetWindowContentScale(window, &sx, &sy);
+    glfwSetWindowSize(window, std::max(1, static_cast<int>(width / std::max(sx, 1.0f))),
+                      std::max(1, static_cast<int>(height / std::max(sy, 1.0f))));
+}
+
 bool App::frame()
 {
     Ui& ui = *ui_;
@@ -194,7 +203,7 @@ bool App::frame()
     int fb_width = 0, fb_height = 0;
     glfwGetFramebufferSize(ui.window, &fb_width, &fb_height);
     if (fixed_ && (fb_width != width_ || fb_height != height_))
-        glfwSetWindowSize(ui.window, width_, height_); // a loaded camera's viewport
+        ui.set_size(width_, height_); // a loaded camera's viewport
     else if (fb_width > 0 && fb_height > 0 && (fb_width != width_ || fb_height != height_))
         resize(fb_width, fb_height);
 
@@ -590,25 +599,27 @@ void App::Ui::steps_panel()
 void App::Ui::handle_mouse()
 {
     ImGuiIO& io = ImGui::GetIO();
-    const Vec2d mouse(io.MousePos.x, io.MousePos.y);
+    // Mouse positions in framebuffer pixels, as the camera's viewport (HiDPI: scaled).
+    const Vec2d scale(io.DisplayFramebufferScale.x, io.DisplayFramebufferScale.y);
+    const Vec2d mouse(io.MousePos.x * scale.x(), io.MousePos.y * scale.y());
     const Combine how = io.KeyShift
                             ? Combine::Add
                             : (io.KeyCtrl && tool != Tool::Orbit ? Combine::Remove : combine);
     if (!io.WantCaptureKeyboard)
     {
-        if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Z))
+        if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z))
             io.KeyShift ? app.session.redo() : app.session.undo();
-        if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Y))
+        if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y))
             app.session.redo();
-        if (ImGui::IsKeyPressed(ImGuiKey_Delete))
+        if (ImGui::IsKeyPressed(GLFW_KEY_DELETE))
             app.session.delete_selected(false);
         if (ImGui::IsKeyPressed(GLFW_KEY_K))
             app.session.delete_selected(true);
         if (ImGui::IsKeyPressed(GLFW_KEY_R))
             app.set_default_view();
-        if (ImGui::IsKeyPressed(ImGuiKey_Escape))
+        if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE))
             outline.clear();
-        if (tool == Tool::Polygon && ImGui::IsKeyPressed(ImGuiKey_Enter) && outline.size() >= 3)
+        if (tool == Tool::Polygon && ImGui::IsKeyPressed(GLFW_KEY_ENTER) && outline.size() >= 3)
             app.select_polygon(outline, how), outline.clear();
     }
     moving = turning; // a scripted turn moves without the mouse
@@ -616,7 +627,7 @@ void App::Ui::handle_mouse()
         return;
     if (io.MouseWheel != 0.0f)
         app.zoom_by(std::pow(1.15, io.MouseWheel));
-    const Vec2d delta(io.MouseDelta.x, io.MouseDelta.y);
+    const Vec2d delta(io.MouseDelta.x * scale.x(), io.MouseDelta.y * scale.y());
     // Right or middle drag pans with every tool.
     if ((ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
          ImGui::IsMouseDragging(ImGuiMouseButton_Middle)) &&
@@ -672,15 +683,19 @@ void App::Ui::handle_mouse()
 void App::Ui::overlays()
 {
     ImDrawList* draw = ImGui::GetForegroundDrawList();
+    // Framebuffer pixels to ImGui's window units.
+    const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+    const auto at = [&](double x, double y)
+    { return ImVec2(float(x) / scale.x, float(y) / scale.y); };
     const ImU32 color = rgba(app.settings.marks[0]);
     if (tool == Tool::Rectangle && outline.size() == 2)
-        draw->AddRect(ImVec2(float(outline[0].x()), float(outline[0].y())),
-                      ImVec2(float(outline[1].x()), float(outline[1].y())), color, 0, 0, 1.5f);
+        draw->AddRect(at(outline[0].x(), outline[0].y()), at(outline[1].x(), outline[1].y()), color,
+                      0, 0, 1.5f);
     else if (outline.size() >= 2)
     {
         std::vector<ImVec2> pts;
         for (const Vec2d& p : outline)
-            pts.emplace_back(float(p.x()), float(p.y()));
+            pts.push_back(at(p.x(), p.y()));
         if (tool == Tool::Polygon)
             pts.push_back(ImGui::GetIO().MousePos);
         draw->AddPolyline(pts.data(), static_cast<int>(pts.size()), color, ImDrawFlags_Closed,
@@ -699,8 +714,7 @@ void App::Ui::overlays()
             if (!std::isfinite(w.z()) || w.z() < 0 || w.z() > 1)
                 continue;
             const std::string label = fmt::format("{}{:g}", "xyz"[t.axis], t.value);
-            draw->AddText(ImVec2(float(w.x()) + 3, float(app.height_ - w.y()) + 2), text,
-                          label.c_str());
+            draw->AddText(at(w.x() + 3, app.height_ - w.y() + 2), text, label.c_str());
         }
     }
 }

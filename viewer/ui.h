@@ -34,6 +34,9 @@ struct App::Ui
 
     /// Draws the UI over the frame drawn; handles the mouse where the UI does not.
     void draw();
+    /// Sets the window's framebuffer to width x height pixels (a script's `size`, a camera's
+    /// viewport).
+    void set_size(int width, int height);
 
     App& app;
     GLFWwindow* window = nullptr;

@@ -296,6 +296,21 @@ TEST(Viewer, ASavedPolygonAndCameraDeleteTheSamePointsFromTheCli)
     EXPECT_TRUE(same_bytes(f.dir / "view.ply", f.dir / "cli.ply"));
 }
 
+TEST(Viewer, AStepWhoseScanChangedMeanwhileLeavesNoResultAndKeepWithoutSelectionKeepsAll)
+{
+    const Frame f;
+    const CliRun r = script(f.dir, "open " + f.scan.string() + "\nstart mesh\nopen " +
+                                       f.scan.string() + "\nwait\nstatus\nkeep\nstatus\n");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto st = statuses(r.out);
+    ASSERT_EQ(st.size(), 2u);
+    // The mesh ran on the scan opened first; the second open replaced it meanwhile.
+    EXPECT_EQ(st[0]["faces"], 0);
+    EXPECT_THAT(st[0]["message"].get<std::string>(), HasSubstr("changed while the step ran"));
+    EXPECT_EQ(st[1]["points"], io::read_scan(f.scan).size()) << "keep with nothing selected";
+    EXPECT_EQ(st[1]["undo"], "");
+}
+
 TEST(Viewer, ScreenshotsInEachFormatOpenInARealImageReader)
 {
     const Frame f;
@@ -346,7 +361,8 @@ TEST(Viewer, TheWindowUnderXvfbRunsTheSameScriptAndDrawsTheUi)
                   .exit_code,
               0);
     const CliRun r = script(f.dir,
-                            "open " + f.scan.string() +
+                            "open " + f.scan.string() + "\nsize 320 240\nscreenshot " +
+                                (f.dir / "small.png").string() +
                                 "\nshow axes on\nshow lines on\nstep "
                                 "despike\nundo\ncamera " +
                                 f.camera.string() + "\nselect lasso " + kLasso + "\nscreenshot " +
@@ -358,6 +374,9 @@ TEST(Viewer, TheWindowUnderXvfbRunsTheSameScriptAndDrawsTheUi)
     ASSERT_EQ(st.size(), 1u);
     EXPECT_EQ(st[0]["window"], true) << "the GLFW window, not the offscreen context";
     EXPECT_TRUE(same_bytes(f.dir / "view.ply", f.dir / "cli.ply"));
+    const Image small = io::read_image(f.dir / "small.png");
+    EXPECT_EQ(small.width, 320) << "size resizes the window too";
+    EXPECT_EQ(small.height, 240);
     const Image shot = io::read_image(f.dir / "sel.png");
     EXPECT_EQ(shot.width, 640);
     EXPECT_EQ(shot.height, 480);

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <climits>
 #include <cstdlib>
+#include <exception>
 #include <memory>
 #include <stb_image.h> // the implementation is Debian's libstb: no STB_*_IMPLEMENTATION here
 #include <stb_image_write.h>
@@ -41,10 +42,27 @@ Kind kind_of(const std::filesystem::path& path)
     return Kind::None;
 }
 
-// stb hands the encoded bytes over in pieces; they go straight into the writer's buffer.
+// stb hands the encoded bytes over in pieces; they go straight into the writer's buffer. No
+// exception may cross stb's C frames: a failed write is kept and thrown after the encode.
+struct Sink
+{
+    AtomicWriter& out;
+    std::exception_ptr error;
+};
+
 void append(void* context, void* data, int size)
 {
-    static_cast<AtomicWriter*>(context)->write(data, static_cast<std::size_t>(size));
+    auto* sink = static_cast<Sink*>(context);
+    if (sink->error)
+        return;
+    try
+    {
+        sink->out.write(data, static_cast<std::size_t>(size));
+    }
+    catch (...)
+    {
+        sink->error = std::current_exception();
+    }
 }
 
 } // namespace
@@ -63,23 +81,26 @@ void write_image(const Image& image, const std::filesystem::path& path)
         image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
         throw InvalidInput(path.string() + ": the picture is empty or its size is inconsistent");
     AtomicWriter out(path);
+    Sink sink{out, nullptr};
     int ok = 0;
     switch (kind)
     {
     case Kind::Png:
-        ok = stbi_write_png_to_func(append, &out, image.width, image.height, 3, image.rgb.data(),
+        ok = stbi_write_png_to_func(append, &sink, image.width, image.height, 3, image.rgb.data(),
                                     image.width * 3);
         break;
     case Kind::Jpeg:
-        ok = stbi_write_jpg_to_func(append, &out, image.width, image.height, 3, image.rgb.data(),
+        ok = stbi_write_jpg_to_func(append, &sink, image.width, image.height, 3, image.rgb.data(),
                                     92);
         break;
     case Kind::Bmp:
-        ok = stbi_write_bmp_to_func(append, &out, image.width, image.height, 3, image.rgb.data());
+        ok = stbi_write_bmp_to_func(append, &sink, image.width, image.height, 3, image.rgb.data());
         break;
     case Kind::None:
         break;
     }
+    if (sink.error)
+        std::rethrow_exception(sink.error);
     if (!ok)
         throw IoError(path.string() + ": could not encode the picture");
     out.commit();

@@ -152,6 +152,7 @@ void delete_selected(JobState& state, const Selection& selection, bool keep_insi
         }
     }
     state.cloud = select_points(before, keep);
+    state.fitted.reset(); // fitted to points some of which are gone
     ScanCloud& after = state.cloud;
     // A cloud without line breaks (unorganized: ensure_line_breaks() found none to mark) gets
     // none.

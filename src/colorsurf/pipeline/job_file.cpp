@@ -20,7 +20,8 @@ namespace
 // A value as a message shows it: at most 40 characters of its JSON text.
 std::string shown(const nlohmann::json& v)
 {
-    const std::string text = v.dump();
+    // A string of the file that is not UTF-8 is shown with U+FFFD, not thrown about.
+    const std::string text = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     return text.size() <= 40 ? text : excerpt(text, 40);
 }
 

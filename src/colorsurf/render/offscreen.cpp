@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/render/offscreen.h"
 
+#include "colorsurf/core/error.h"
 #include "colorsurf/render/framebuffer.h"
 
 namespace colorsurf::render
@@ -21,8 +22,16 @@ OffscreenRenderer::OffscreenRenderer()
 
 OffscreenRenderer::~OffscreenRenderer()
 {
-    context_.make_current();
-    renderer_.reset();
+    try
+    {
+        context_.make_current();
+        renderer_.reset();
+    }
+    catch (const Error&)
+    {
+        // The context cannot be made current: its objects go with it.
+        (void)renderer_.release();
+    }
 }
 
 Picture OffscreenRenderer::render(const SceneData& data, const Camera& camera,

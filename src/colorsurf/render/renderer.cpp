@@ -86,8 +86,8 @@ constexpr std::uint32_t kRestart = 0xFFFFFFFFu;
 
 // Throws the driver's log when a shader or a program was not built (its status 0), deleting it.
 template <class GetStatus, class GetLog, class Delete>
-void check_built(GLuint object, GLenum status, GetStatus get_status, GetLog get_log,
-                 Delete destroy, const char* what)
+void check_built(GLuint object, GLenum status, GetStatus get_status, GetLog get_log, Delete destroy,
+                 const char* what)
 {
     GLint ok = 0;
     get_status(object, status, &ok);
