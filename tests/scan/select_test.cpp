@@ -407,9 +407,9 @@ TEST(SelectInPolygonVisibleOnly, SelectsTheFrontHemisphereOfASphere)
     const Selection all = select_in_polygon(v.cloud, v.camera, whole);
     EXPECT_EQ(count(all), v.cloud.size()) << "without visible_only the back is selected too";
 
+    // Every point facing the eye is selected up to about 3 degrees from the silhouette, and
+    // none of the hidden side (Issue: a ring of 17 degrees along the silhouette stayed).
     const Selection visible = select_in_polygon(v.cloud, v.camera, whole, {.visible_only = true});
-    std::size_t front = 0;
-    std::size_t front_selected = 0;
     for (std::size_t i = 0; i < v.cloud.size(); ++i)
     {
         const double f = v.facing(i);
@@ -417,20 +417,11 @@ TEST(SelectInPolygonVisibleOnly, SelectsTheFrontHemisphereOfASphere)
         {
             EXPECT_FALSE(visible[i]) << "back point " << i << ", facing " << f;
         }
-        if (f > 0.4)
+        if (f > 0.05)
         {
             EXPECT_TRUE(visible[i]) << "front point " << i << ", facing " << f;
         }
-        if (f > 0.0)
-        {
-            ++front;
-            front_selected += visible[i] != 0;
-        }
     }
-    // Near the silhouette a neighbour's square may stand in front (as in OpenGL); the bulk of
-    // the front hemisphere is selected nevertheless.
-    EXPECT_GT(front_selected, front * 3 / 4);
-    EXPECT_LE(count(visible), front + v.cloud.size() / 100);
 }
 
 TEST(SelectInPolygonVisibleOnly, ALargerToleranceReachesTheSilhouette)
@@ -493,13 +484,16 @@ TEST(SelectInPolygonVisibleOnly, IsTheSameForAnyThreadCount)
 {
     const SphereView v = sphere_view();
     const Polygon lasso = star({150, 150}, 140, 60, 6);
-    const PolygonSelectParams params{.visible_only = true, .point_size = 2};
-    const Selection parallel = select_in_polygon(v.cloud, v.camera, lasso, params);
-    tbb::task_arena one(1);
-    Selection serial;
-    one.execute([&] { serial = select_in_polygon(v.cloud, v.camera, lasso, params); });
-    EXPECT_EQ(parallel, serial);
-    EXPECT_GT(count(serial), 0u);
+    for (const int point_size : {1, 2, 3, 5})
+    {
+        const PolygonSelectParams params{.visible_only = true, .point_size = point_size};
+        const Selection parallel = select_in_polygon(v.cloud, v.camera, lasso, params);
+        tbb::task_arena one(1);
+        Selection serial;
+        one.execute([&] { serial = select_in_polygon(v.cloud, v.camera, lasso, params); });
+        EXPECT_EQ(parallel, serial) << "point_size " << point_size;
+        EXPECT_GT(count(serial), 0u);
+    }
 }
 
 TEST(SelectInPolygonVisibleOnly, OnlyPointsInsideThePolygonAreSelected)
@@ -519,6 +513,370 @@ TEST(SelectInPolygonVisibleOnly, OnlyPointsInsideThePolygonAreSelected)
     }
     EXPECT_GE(count(visible), front_inside);
     EXPECT_LT(count(visible), count(inside));
+}
+
+// A sphere of `radius` at the origin sampled on rings of latitude `spacing` apart, each ring's
+// points `spacing` apart from a random phase: one scan line per ring, no holes, no crowding at
+// the poles.
+ScanCloud ring_sphere(double radius, double spacing, std::uint32_t seed)
+{
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> phase(0.0, 2.0 * std::numbers::pi);
+    ScanCloud cloud;
+    const int rings =
+        std::max(2, static_cast<int>(std::lround(std::numbers::pi * radius / spacing)));
+    for (int k = 0; k <= rings; ++k)
+    {
+        const double polar = std::numbers::pi * k / rings;
+        const double ring = radius * std::sin(polar);
+        const int n =
+            std::max(1, static_cast<int>(std::lround(2.0 * std::numbers::pi * ring / spacing)));
+        const double start = phase(rng);
+        for (int j = 0; j < n; ++j)
+        {
+            const double a = start + 2.0 * std::numbers::pi * j / n;
+            cloud.positions.emplace_back(static_cast<float>(ring * std::cos(a)),
+                                         static_cast<float>(ring * std::sin(a)),
+                                         static_cast<float>(radius * std::cos(polar)));
+        }
+        cloud.end_line();
+    }
+    return cloud;
+}
+
+// glOrtho with a symmetric box.
+Mat4d orthographic(double half_width, double half_height, double z_near, double z_far)
+{
+    Mat4d m = Mat4d::Identity();
+    m(0, 0) = 1.0 / half_width;
+    m(1, 1) = 1.0 / half_height;
+    m(2, 2) = -2.0 / (z_far - z_near);
+    m(2, 3) = -(z_far + z_near) / (z_far - z_near);
+    return m;
+}
+
+// A camera at `eye` looking at the origin, perspective (fov_y degrees) or orthographic
+// (`half_height` of the view at the origin), with a width x width viewport.
+struct View
+{
+    Camera camera;
+    Vec3d eye = Vec3d::Zero();
+    bool perspective = true;
+
+    /// Unit direction from world point p towards the eye.
+    Vec3d to_eye(const Vec3d& p) const
+    {
+        return perspective ? Vec3d((eye - p).normalized()) : Vec3d(eye.normalized());
+    }
+    /// Mouse-pixel polygon of the whole viewport.
+    Polygon whole() const
+    {
+        const double w = camera.viewport[2];
+        const double h = camera.viewport[3];
+        return {{0, 0}, {w, 0}, {w, h}, {0, h}};
+    }
+};
+
+View make_view(const Vec3d& eye, bool perspective, double fov_y_or_half_height, double z_near,
+               double z_far, int width)
+{
+    View v;
+    v.eye = eye;
+    v.perspective = perspective;
+    const Vec3d forward = -eye.normalized();
+    const Vec3d up = std::abs(forward.z()) > 0.9 ? Vec3d(0, 1, 0) : Vec3d(0, 0, 1);
+    v.camera.view = look_at(eye, Vec3d::Zero(), up);
+    v.camera.projection =
+        perspective ? colorsurf::perspective(fov_y_or_half_height, 1.0, z_near, z_far)
+                    : orthographic(fov_y_or_half_height, fov_y_or_half_height, z_near, z_far);
+    v.camera.viewport = {0, 0, width, width};
+    return v;
+}
+
+// A view of a sphere of `radius` at the origin from 6 radii along -direction, whose silhouette
+// is radius_px pixels in radius on screen.
+View view_of_sphere(const Vec3d& direction, bool perspective, double radius, double radius_px,
+                    int width)
+{
+    const double distance = 6.0 * radius;
+    const Vec3d eye = -distance * direction.normalized();
+    // Perspective: the silhouette's half angle is asin(r / d), on screen tan of it times the
+    // projection's cot(fov / 2) times half the viewport.
+    const double tan_half = std::tan(std::asin(radius / distance));
+    const double fov =
+        2.0 * std::atan(tan_half * 0.5 * width / radius_px) * 180.0 / std::numbers::pi;
+    return make_view(eye, perspective, perspective ? fov : radius * 0.5 * width / radius_px,
+                     distance - 2.0 * radius, distance + 2.0 * radius, width);
+}
+
+// The user's rule (the issue: a visible-only delete left a ring within 17 degrees of a sphere's
+// silhouette): every point that faces the eye and that nothing else covers is selected, and none
+// of the hidden side. Facing is the cosine between the outward normal and the direction to the
+// eye; 0.05 is 3 degrees from the silhouette, on this sphere of 120 pixels a seventh of a pixel
+// in from its outline. Points finer than a pixel (0.5 pixel apart at the sphere's centre, at most
+// 0.6 on its front in perspective: no pixel of the front without a point) and coarser (1.5, with
+// squares of 3 and 5 pixels that close the gaps: points of 1 pixel leave holes there, and the
+// back shows through them as on screen), seen straight down the axis and obliquely, in
+// perspective and orthographic views.
+TEST(SelectInPolygonVisibleOnly, SelectsAllOfASpheresFrontUpToNearItsSilhouetteAndNoneOfItsBack)
+{
+    constexpr double kRadius = 10.0;
+    constexpr double kRadiusPx = 120.0;
+    constexpr int kWidth = 320;
+    for (const double spacing_px : {0.5, 1.5})
+    {
+        const ScanCloud cloud = ring_sphere(kRadius, spacing_px * kRadius / kRadiusPx, 7);
+        for (const Vec3d& direction : {Vec3d(0, 0, -1), Vec3d(0.3, 1.0, -0.4)})
+            for (const bool perspective : {true, false})
+                for (const int point_size : {1, 3, 5})
+                {
+                    if (spacing_px > 1.0 && point_size == 1)
+                        continue;
+                    SCOPED_TRACE(::testing::Message()
+                                 << "spacing " << spacing_px << " px, direction "
+                                 << direction.transpose() << ", "
+                                 << (perspective ? "perspective" : "orthographic")
+                                 << ", point_size " << point_size);
+                    const View view =
+                        view_of_sphere(direction, perspective, kRadius, kRadiusPx, kWidth);
+                    const Selection visible =
+                        select_in_polygon(cloud, view.camera, view.whole(),
+                                          {.visible_only = true, .point_size = point_size});
+                    double front_missed = 0.0; // the largest facing of an unselected front point
+                    double back_taken = 0.0;   // the largest -facing of a selected back point
+                    for (std::size_t i = 0; i < cloud.size(); ++i)
+                    {
+                        const Vec3d p = cloud.world(i);
+                        const double f = p.normalized().dot(view.to_eye(p));
+                        if (f > 0.0 && !visible[i])
+                            front_missed = std::max(front_missed, f);
+                        if (f < 0.0 && visible[i])
+                            back_taken = std::max(back_taken, -f);
+                    }
+                    EXPECT_LE(front_missed, 0.05);
+                    // Squares of one pixel: only the nearest point of a pixel the silhouette
+                    // crosses judges the others there, so the back reaches a little further in
+                    // (0.08: within a quarter pixel of the outline).
+                    EXPECT_LE(back_taken, point_size == 1 ? 0.08 : 0.05);
+                }
+    }
+}
+
+// Two planes facing the eye, the front one (label 1) over x < 0 only, `gap` above the back one;
+// both reach beyond the view, points `spacing` apart with a jitter.
+ScanCloud two_planes(double half, double spacing, double gap, std::vector<int>& label)
+{
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> jitter(-0.3 * spacing, 0.3 * spacing);
+    ScanCloud cloud;
+    for (const int front : {0, 1})
+        for (double y = -half; y <= half; y += spacing)
+        {
+            for (double x = -half; x <= (front ? 0.0 : half); x += spacing)
+            {
+                const double jx = std::min(x + jitter(rng), front ? 0.0 : half);
+                cloud.positions.emplace_back(static_cast<float>(jx),
+                                             static_cast<float>(y + jitter(rng)),
+                                             static_cast<float>(front ? gap : 0.0));
+                label.push_back(front);
+            }
+            cloud.end_line();
+        }
+    return cloud;
+}
+
+// A genuine occluder hides what lies behind it, down to a gap of 3 point spacings: a flat
+// surface tolerates no slope. Beside its edge, within the reach of its squares, the back plane
+// is covered on screen too; beyond that it is visible again.
+TEST(SelectInPolygonVisibleOnly, APlaneHidesAnotherBehindItDownToAThinGap)
+{
+    constexpr int kWidth = 200;
+    constexpr double kPixel = 0.01; // world units per pixel at z = 0
+    const double half_view = 0.5 * kWidth * kPixel;
+    for (const double spacing_px : {0.6, 1.5})
+        for (const double gap : {3.0, 10.0})
+            for (const bool perspective : {true, false})
+                for (const int point_size : {1, 3, 5})
+                {
+                    if (spacing_px > 1.0 && point_size == 1)
+                        continue;
+                    SCOPED_TRACE(::testing::Message()
+                                 << "spacing " << spacing_px << " px, gap " << gap << " spacings, "
+                                 << (perspective ? "perspective" : "orthographic")
+                                 << ", point_size " << point_size);
+                    std::vector<int> label;
+                    const double spacing = spacing_px * kPixel;
+                    const ScanCloud cloud =
+                        two_planes(1.3 * half_view, spacing, gap * spacing, label);
+                    const double distance = half_view / std::tan(22.5 * std::numbers::pi / 180.0);
+                    const View view = make_view(Vec3d(0, 0, distance), perspective,
+                                                perspective ? 45.0 : half_view, 0.5 * distance,
+                                                2.0 * distance, kWidth);
+                    const Selection visible =
+                        select_in_polygon(cloud, view.camera, view.whole(),
+                                          {.visible_only = true, .point_size = point_size});
+                    // The occluder's edge x = 0 is the viewport's middle column in both views.
+                    const double reach = point_size / 2 + 2.0;
+                    std::size_t front_missed = 0;
+                    std::size_t hidden_taken = 0;
+                    std::size_t open_missed = 0;
+                    for (std::size_t i = 0; i < cloud.size(); ++i)
+                    {
+                        const Vec3d w = view.camera.project(cloud.world(i));
+                        if (!(w.x() >= 0 && w.x() < kWidth && w.y() >= 0 && w.y() < kWidth))
+                            continue;
+                        const double from_edge = w.x() - 0.5 * kWidth;
+                        if (label[i] == 1)
+                            front_missed += !visible[i];
+                        else if (from_edge < -reach)
+                            hidden_taken += visible[i] != 0;
+                        else if (from_edge > reach)
+                            open_missed += !visible[i];
+                    }
+                    EXPECT_EQ(front_missed, 0u) << "points of the occluder not selected";
+                    EXPECT_EQ(hidden_taken, 0u) << "points behind the occluder selected";
+                    EXPECT_EQ(open_missed, 0u) << "points beside the occluder not selected";
+                }
+}
+
+// A plane through the origin whose normal lies 80 degrees off the view (tilted about x, rising
+// towards the eye with y), points `spacing` apart (in the plane) over u in +-half_u, v in
+// [v_lo, v_hi].
+ScanCloud tilted_plane(double degrees, double spacing, double half_u, double v_lo, double v_hi)
+{
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.3 * spacing, 0.3 * spacing);
+    const double c = std::cos(degrees * std::numbers::pi / 180.0);
+    const double s = std::sin(degrees * std::numbers::pi / 180.0);
+    ScanCloud cloud;
+    for (double v = v_lo; v <= v_hi; v += spacing)
+    {
+        for (double u = -half_u; u <= half_u; u += spacing)
+        {
+            const double vv = std::clamp(v + jitter(rng), v_lo, v_hi);
+            cloud.positions.emplace_back(static_cast<float>(u + jitter(rng)),
+                                         static_cast<float>(vv * c), static_cast<float>(vv * s));
+        }
+        cloud.end_line();
+    }
+    return cloud;
+}
+
+std::size_t missed_in_view(const ScanCloud& cloud, const View& view, const Selection& visible)
+{
+    std::size_t missed = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+    {
+        const Vec3d w = view.camera.project(cloud.world(i));
+        const auto& vp = view.camera.viewport;
+        missed += w.x() >= 0 && w.x() < vp[2] && w.y() >= 0 && w.y() < vp[3] && w.z() >= 0 &&
+                  w.z() <= 1 && !visible[i];
+    }
+    return missed;
+}
+
+// Seen at a grazing 80 degrees a plane is steep on screen (5.7 pixel widths of depth per pixel),
+// and its own squares stood in front of its points; now all of it is visible, at any density
+// and point size. The plane reaches past the view on its near side (beyond the top edge).
+TEST(SelectInPolygonVisibleOnly, APlaneSeenAtAGrazing80DegreesIsVisibleAllOver)
+{
+    constexpr int kWidth = 120;
+    constexpr double kPixel = 0.01;
+    const double half_view = 0.5 * kWidth * kPixel;
+    const double cos80 = std::cos(80.0 * std::numbers::pi / 180.0);
+    for (const double spacing_px : {0.6, 1.5})
+        for (const bool perspective : {true, false})
+            for (const int point_size : {1, 3, 5})
+            {
+                if (spacing_px > 1.0 && point_size == 1)
+                    continue;
+                SCOPED_TRACE(::testing::Message() << "spacing " << spacing_px << " px, "
+                                                  << (perspective ? "perspective" : "orthographic")
+                                                  << ", point_size " << point_size);
+                // Perspective, eye at 2.4 half views: the plane leaves the view's top edge 0.7
+                // eye distances up its slope, recedes downwards to its far edge, and stops short
+                // of the eye. Orthographic, eye at 10: v spans the view's height / cos 80 and more.
+                const double distance =
+                    perspective ? half_view / std::tan(22.5 * std::numbers::pi / 180.0) : 10.0;
+                const double v_hi = perspective ? 0.9 * distance : 1.2 * half_view / cos80;
+                const ScanCloud cloud =
+                    tilted_plane(80.0, spacing_px * kPixel, 1.2 * half_view, -v_hi, v_hi);
+                const View view =
+                    make_view(Vec3d(0, 0, distance), perspective, perspective ? 45.0 : half_view,
+                              0.05 * distance, 4.0 * distance, kWidth);
+                const Selection visible =
+                    select_in_polygon(cloud, view.camera, view.whole(),
+                                      {.visible_only = true, .point_size = point_size});
+                EXPECT_GT(count(visible), cloud.size() / 4);
+                EXPECT_EQ(missed_in_view(cloud, view, visible), 0u);
+            }
+}
+
+// The same plane ending inside the view on its near side: the nearest squares have no nearer
+// neighbour to tell their slope, and take it from the rise behind them, since nothing lies
+// beyond them. Points finer than a pixel: all visible; coarser: all but a few within the reach
+// of the squares of the edge.
+TEST(SelectInPolygonVisibleOnly, AGrazingPlanesNearEdgeDoesNotHideItsNextRows)
+{
+    constexpr int kWidth = 120;
+    constexpr double kPixel = 0.01;
+    const double half_view = 0.5 * kWidth * kPixel;
+    const double cos80 = std::cos(80.0 * std::numbers::pi / 180.0);
+    for (const double spacing_px : {0.6, 1.5})
+        for (const int point_size : {1, 3, 5})
+        {
+            if (spacing_px > 1.0 && point_size == 1)
+                continue;
+            SCOPED_TRACE(::testing::Message()
+                         << "spacing " << spacing_px << " px, point_size " << point_size);
+            // Its near edge 20 pixels below the view's top edge.
+            const double v_hi = (half_view - 20 * kPixel) / cos80;
+            const double sin80 = std::sin(80.0 * std::numbers::pi / 180.0);
+            const ScanCloud cloud =
+                tilted_plane(80.0, spacing_px * kPixel, 1.3 * half_view, -2.0 * v_hi, v_hi);
+            const View view = make_view(Vec3d(0, 0, 10.0), false, half_view, 1.0, 30.0, kWidth);
+            const Selection visible = select_in_polygon(
+                cloud, view.camera, view.whole(), {.visible_only = true, .point_size = point_size});
+            const double edge_y = view.camera.project(Vec3d(0, v_hi * cos80, v_hi * sin80)).y();
+            std::size_t missed = 0;
+            std::size_t missed_by_edge = 0;
+            for (std::size_t i = 0; i < cloud.size(); ++i)
+            {
+                const Vec3d w = view.camera.project(cloud.world(i));
+                if (!(w.x() >= 0 && w.x() < kWidth && w.y() >= 0 && w.y() < kWidth) || visible[i])
+                    continue;
+                ++missed;
+                missed_by_edge += edge_y - w.y() < point_size / 2 + 2.0;
+            }
+            if (spacing_px < 1.0)
+            {
+                EXPECT_EQ(missed, 0u);
+            }
+            else
+            {
+                EXPECT_EQ(missed, missed_by_edge) << "only next to the edge";
+                EXPECT_LT(missed, cloud.size() / 1000);
+            }
+        }
+}
+
+// An explicit tolerance is taken as is, without the squares' slope: the grazing plane's own
+// squares hide most of it again.
+TEST(SelectInPolygonVisibleOnly, AnExplicitToleranceIsTakenAsIs)
+{
+    constexpr int kWidth = 120;
+    constexpr double kPixel = 0.01;
+    const double half_view = 0.5 * kWidth * kPixel;
+    const double v_hi = 1.2 * half_view / std::cos(80.0 * std::numbers::pi / 180.0);
+    const ScanCloud cloud = tilted_plane(80.0, 0.6 * kPixel, 1.3 * half_view, -v_hi, v_hi);
+    const View view = make_view(Vec3d(0, 0, 10.0), false, half_view, 1.0, 40.0, kWidth);
+    const Selection derived =
+        select_in_polygon(cloud, view.camera, view.whole(), {.visible_only = true});
+    EXPECT_EQ(missed_in_view(cloud, view, derived), 0u);
+    // A tenth of a pixel width: the depth across a pixel of this plane is 5.7 of them.
+    const Selection tight = select_in_polygon(
+        cloud, view.camera, view.whole(), {.visible_only = true, .depth_tolerance = 0.1 * kPixel});
+    EXPECT_GT(missed_in_view(cloud, view, tight), cloud.size() / 4);
 }
 
 // ------------------------------------------------------------------------------------------

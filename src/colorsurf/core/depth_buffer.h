@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Camera projection of many points at once and a CPU depth buffer of them (SPEC §2, §11).
+// Camera projection of many points at once, a CPU depth buffer of them, and the depth test of
+// "visible only" against the surface they draw (SPEC §2, §11).
 #pragma once
 
 #include "colorsurf/core/camera.h"
@@ -11,6 +12,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 namespace colorsurf
@@ -33,10 +36,11 @@ inline float key_depth(std::uint32_t key)
 
 constexpr std::uint32_t kEmptyKey = 0xffff'ffffu; // above every finite depth's key
 
-inline void atomic_min(std::uint32_t& slot, std::uint32_t key)
+template <class Key>
+void atomic_min(Key& slot, Key key)
 {
-    std::atomic_ref<std::uint32_t> ref(slot);
-    std::uint32_t current = ref.load(std::memory_order_relaxed);
+    std::atomic_ref<Key> ref(slot);
+    Key current = ref.load(std::memory_order_relaxed);
     while (key < current && !ref.compare_exchange_weak(current, key, std::memory_order_relaxed))
     {
     }
@@ -138,6 +142,117 @@ private:
     int height_;
     int size_;
     std::vector<std::uint32_t> keys_;
+};
+
+/// Pixels [x0, x0 + width) x [y0, y0 + height) of a viewport, counted from its bottom-left
+/// corner; they may reach beyond the viewport, where points drawn off screen still shape the
+/// surface next to its edge.
+struct PixelRect
+{
+    int x0 = 0;
+    int y0 = 0;
+    int width = 0;
+    int height = 0;
+};
+
+/// \brief The depth test of "visible only" against the surface the points draw (SPEC §2, thesis
+/// 5.2.3): a point is visible unless the square of another point (point_size pixels, as OpenGL
+/// draws it) covers its pixel and lies in front of it by more than that square's own surface
+/// explains.
+/// \details A square stands for the patch of surface around its point. Where the view meets the
+/// surface at a grazing angle the patch is steep, and the depth of the points around changes
+/// across it by their distance times the slope: a buffer of one depth per pixel calls them
+/// hidden (every front point within 17 degrees of a sphere's silhouette, say). So add() keeps
+/// the nearest point of each pixel with its exact window position, finish() estimates for each
+/// the depth slope of the surface it lies on (eye depth per pixel) from the points around it,
+/// and visible() hides a point only behind a square nearer by more than
+/// base + kSlopeFactor x slope x (screen distance of the two points), or by more than base
+/// with follow_slope off. Pure CPU, no OpenGL context; the same result for any thread count.
+class VisibilityBuffer
+{
+public:
+    struct Tolerance
+    {
+        double base = 0.0;        ///< eye-space depth a point may always lie behind a square, >= 0
+        bool follow_slope = true; ///< plus the squares' own slope; false: base alone
+    };
+
+    /// The buffer over `rect` (pixels of camera's viewport) for points drawn as point_size
+    /// squares, 1..64.
+    VisibilityBuffer(const Camera& camera, int point_size, const PixelRect& rect,
+                     const Tolerance& tolerance);
+
+    /// Offers a point at window position `window` with eye depth `depth`; each pixel keeps its
+    /// nearest (ties to the smaller position within the pixel, so the order of the calls does not
+    /// matter). Points outside the rectangle are ignored. Concurrent calls are safe.
+    void add(const Vec2d& window, float depth)
+    {
+        const double tx = window.x() - origin_x_;
+        const double ty = window.y() - origin_y_;
+        const double fx = std::floor(tx);
+        const double fy = std::floor(ty);
+        if (!(fx >= 0.0 && fx < rect_.width && fy >= 0.0 && fy < rect_.height))
+            return;
+        const std::uint64_t key = std::uint64_t{detail::depth_key(depth)} << 32 |
+                                  fraction(tx - fx) << 16 | fraction(ty - fy);
+        detail::atomic_min(
+            keys_[static_cast<std::size_t>(fy) * rect_.width + static_cast<std::size_t>(fx)], key);
+    }
+
+    /// Once every point was added: the surfaces' slopes, and per pixel the depth bounds that
+    /// decide most points at once.
+    void finish();
+
+    /// After finish(): whether a point at window position `window` and eye depth `depth` is
+    /// visible; false outside the rectangle. \pre The point was added.
+    bool visible(const Vec2d& window, float depth) const
+    {
+        const double fx = std::floor(window.x() - origin_x_);
+        const double fy = std::floor(window.y() - origin_y_);
+        if (!(fx >= 0.0 && fx < rect_.width && fy >= 0.0 && fy < rect_.height))
+            return false;
+        const auto px = static_cast<int>(fx);
+        const auto py = static_cast<int>(fy);
+        const float* bounds = &bounds_[2 * (static_cast<std::size_t>(py) * rect_.width + px)];
+        if (depth <= bounds[0])
+            return true;
+        if (depth > bounds[1])
+            return false;
+        return visible_near(window, depth, px, py);
+    }
+
+private:
+    // A position within a pixel, [0, 1), in 1/65536 pixel.
+    static std::uint64_t fraction(double f)
+    {
+        return std::min(static_cast<std::uint64_t>(f * 65536.0), std::uint64_t{65535});
+    }
+    std::pair<int, int> columns(int y0, int y1, int reach) const;
+    void find_spans(int y0, int y1);
+    void find_slopes(int y0, int y1);
+    void find_bounds(int y0, int y1);
+    template <class F>
+    bool any_cover(int px, int py, F&& f) const;
+    // visible() for a point between its pixel's bounds: the test against each square.
+    bool visible_near(const Vec2d& window, float depth, int px, int py) const;
+
+    double origin_x_; // window position of the rectangle's bottom-left corner
+    double origin_y_;
+    double w_per_depth_; // clip w = w_per_depth_ * eye depth + w_at_eye_ (gluPerspective, glOrtho)
+    double w_at_eye_;
+    double pixel_per_w_;
+    PixelRect rect_;
+    int size_;
+    Tolerance tolerance_;
+    // Per pixel, depth_key << 32 | its nearest point's position within the pixel, x << 16 | y;
+    // all ones when empty.
+    std::vector<std::uint64_t> keys_;
+    // Per row, the first and last pixel holding a point (first > last: none). Per pixel of those
+    // spans, the slope of its point's surface (eye depth per pixel), and two depths: below the
+    // first a point there is visible, above the second hidden.
+    std::vector<std::pair<int, int>> spans_;
+    std::unique_ptr<float[]> slopes_;
+    std::unique_ptr<float[]> bounds_;
 };
 
 } // namespace colorsurf

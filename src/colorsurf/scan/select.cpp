@@ -38,8 +38,10 @@ namespace
 
 constexpr std::size_t kGrain = 16'384; // points per TBB task: enough work to beat the overhead
 
-// The largest depth buffer visible_only builds (8192 x 8192 floats = 256 MiB), so that a camera
-// file with an absurd viewport is an error instead of an allocation failure.
+// The largest viewport visible_only takes, so that a camera file with an absurd viewport is an
+// error instead of an allocation failure: its buffer holds 20 bytes per pixel of the polygon's
+// bounds within the viewport (plus a margin of the point size), 1.25 GiB when the polygon spans
+// all of 8192 x 8192.
 constexpr std::int64_t kMaxDepthPixels = std::int64_t{8192} * 8192;
 constexpr std::size_t kMaxComponentPoints = std::size_t{1} << 29;
 // OpenGL implementations cap point sizes around 64 too; larger squares would only cost time.
@@ -494,45 +496,55 @@ Selection select_in_polygon(const ScanCloud& cloud, const Camera& camera,
         return selected;
     }
 
-    // A point inside the polygon looks only at its own pixel, whose centre is covered only by
-    // squares centred within point_size / 2 + 1/2 of it: points farther from the polygon's
-    // bounds than point_size / 2 + 1 cannot matter.
-    const double margin = 0.5 * params.point_size + 1.0;
-    const Box2 writers{bounds.min - Vec2d::Constant(margin), bounds.max + Vec2d::Constant(margin)};
-    DepthBuffer buffer(camera, params.point_size);
+    // Only points in the viewport can be selected, inside the polygon's bounds: the buffer
+    // covers those pixels, the squares that can cover them (size / 2 pixels on) and the points
+    // that shape those squares' slopes (size / 2 + 1 more).
+    const auto& vp = camera.viewport;
+    const double lo_x = std::max(0.0, std::floor(bounds.min.x() - vp[0]));
+    const double lo_y = std::max(0.0, std::floor(bounds.min.y() - vp[1]));
+    const double hi_x = std::min(double(vp[2] - 1), std::floor(bounds.max.x() - vp[0]));
+    const double hi_y = std::min(double(vp[3] - 1), std::floor(bounds.max.y() - vp[1]));
+    if (!(lo_x <= hi_x && lo_y <= hi_y))
+    {
+        counter.finish();
+        return selected; // the polygon misses the viewport
+    }
+    const int margin = 2 * (params.point_size / 2) + 2;
+    const PixelRect rect{static_cast<int>(lo_x) - margin, static_cast<int>(lo_y) - margin,
+                         static_cast<int>(hi_x - lo_x) + 1 + 2 * margin,
+                         static_cast<int>(hi_y - lo_y) + 1 + 2 * margin};
+    // The default tolerance is 2 s plus each square's own slope (VisibilityBuffer): a surface
+    // seen at a grazing angle tolerates its own steepness up to its silhouette, while a flat
+    // surface hides what lies more than 2 s behind it. An explicit tolerance is taken as is.
+    const bool explicit_tolerance = params.depth_tolerance > 0.0;
+    const VisibilityBuffer::Tolerance tolerance{
+        .base = explicit_tolerance ? params.depth_tolerance : 2.0 * median_spacing(cloud),
+        .follow_slope = !explicit_tolerance};
+    VisibilityBuffer buffer(camera, params.point_size, rect, tolerance);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           for (std::size_t i = range.begin(); i < range.end(); ++i)
                           {
                               const Projected q = project(projector, cloud.positions[i]);
-                              if (q.front && q.in_depth && writers.contains(q.window))
-                                  buffer.splat(q.window, static_cast<float>(q.depth));
+                              if (q.front && q.in_depth)
+                                  buffer.add(q.window, static_cast<float>(q.depth));
                           }
                           counter.add(range.size());
                       });
-    // The default tolerance adds the width of a point's square at its depth: a neighbour on the
-    // same surface, tilted by up to 45 degrees, covers the point's pixel at most that much nearer
-    // (its square reaches (point_size + 1) / 2 pixels, the spacing term covers the rest), so
-    // tilted surfaces are not hidden by their own points. An explicit tolerance is taken as is.
-    const bool explicit_tolerance = params.depth_tolerance > 0.0;
-    const double base = explicit_tolerance ? params.depth_tolerance : 2.0 * median_spacing(cloud);
-    const double footprint = explicit_tolerance ? 0.0 : params.point_size * projector.pixel_per_w;
+    buffer.finish();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           for (std::size_t i = range.begin(); i < range.end(); ++i)
                           {
                               const Projected q = project(projector, cloud.positions[i]);
-                              if (!q.in_depth || !inside(q))
-                                  continue;
-                              const std::int64_t pixel = buffer.pixel(q.window);
-                              // The point's own depth goes through float as it did into the buffer,
-                              // so the nearest point of a pixel always passes, even with tolerance
-                              // 0.
-                              selected[i] = pixel >= 0 && double(static_cast<float>(q.depth)) <=
-                                                              double(buffer.depth(pixel)) + base +
-                                                                  footprint * q.w;
+                              // The point's depth goes through float as it did into the buffer,
+                              // so the nearest point of a pixel always passes.
+                              selected[i] = q.in_depth && inside(q) && q.window.x() >= vp[0] &&
+                                            q.window.x() < vp[0] + vp[2] && q.window.y() >= vp[1] &&
+                                            q.window.y() < vp[1] + vp[3] &&
+                                            buffer.visible(q.window, static_cast<float>(q.depth));
                           }
                           counter.add(range.size());
                       });

@@ -36,21 +36,24 @@ struct PolygonSelectParams
 {
     bool visible_only = false;    ///< only points not occluded in the view (depth test, 5.2.3)
     int point_size = 3;           ///< pixels each point covers in the depth buffer, 1..64
-    double depth_tolerance = 0.0; ///< eye-space distance a point may lie behind the nearest
-                                  ///< surface and still count as visible, >= 0; 0 = 2 s plus
-                                  ///< the width of point_size pixels at the point's depth (so
-                                  ///< tilted surfaces do not hide behind their own points)
+    double depth_tolerance = 0.0; ///< eye-space distance a point may lie behind another
+                                  ///< point's square and still count as visible, >= 0, taken
+                                  ///< as is; 0 = 2 s plus that square's own depth slope times
+                                  ///< the two points' screen distance (so that no surface hides
+                                  ///< behind its own points, however steeply it is seen)
 };
 
 /// \brief Points whose window position (Camera::project) lies inside a polygon given in mouse
 /// pixels (origin top-left, as DESIGN.md's CLI takes it). Convex polygons take the cross-product
 /// test, others the winding rule; both give the same answer on convex polygons. Points behind the
 /// eye (clip w <= 0) are never selected.
-/// \details visible_only (thesis 5.2.3) renders the cloud itself into a depth buffer of the
-/// viewport's size, each point a point_size square holding its eye-space depth, and keeps the
-/// points whose depth is within depth_tolerance of their own pixel's nearest depth; points
-/// outside the viewport or outside the near/far planes are not visible. No GL context is needed;
-/// the result is the same for any thread count. Reports to `progress` per block of points.
+/// \details visible_only (thesis 5.2.3) draws the cloud itself, each point a point_size square
+/// (core/depth_buffer.h, VisibilityBuffer), and keeps the points that no other point's square
+/// covers from further in front than the tolerance: every point of a surface facing the eye up
+/// to near its silhouette, and none that another part of the surface (or another surface, down
+/// to a gap of a few point spacings) covers; points outside the viewport or outside the near/far
+/// planes are not visible. No GL context is needed; the result is the same for any thread count.
+/// Reports to `progress` per block of points.
 /// \throws InvalidInput for fewer than 3 vertices or a non-finite one, invalid params, a camera
 /// with non-finite matrices or an empty viewport (or, with visible_only, one over 8192 x 8192
 /// pixels), or a cloud that fails validate(); Cancelled once `progress` is cancelled.
