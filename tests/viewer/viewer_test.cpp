@@ -132,9 +132,11 @@ TEST(Viewer, AScriptedLassoDeletesExactlyWhatTheCliDeletes)
 
 TEST(Viewer, VisibleOnlyKeepsTheHiddenSideOfASphereAndRemovesTheVisibleOne)
 {
+    // Dense enough that its points cover the view without gaps (about 1.3 pixels apart): a
+    // back point seen through a hole between front points is visible, by the depth buffer's rule.
     const TempDir dir;
     ASSERT_EQ(cli("synth " + quoted(dir / "sphere.ply") +
-                      " --object sphere --mode rotating --lines 180 --points-per-line 200 -q",
+                      " --object sphere --mode rotating --lines 720 --points-per-line 600 -q",
                   dir)
                   .exit_code,
               0);
