@@ -371,7 +371,9 @@ void VisibilityBuffer::find_bounds(int y0, int y1)
     const float* slope_of = rows.slope.empty() ? no_slopes.data() : rows.slope.data();
     for (int y = y0; y < y1; ++y)
     {
-        const auto [first, last] = spans_[static_cast<std::size_t>(y)];
+        // Named, not bound: the lambda below uses them (clang 14 cannot capture bindings).
+        const int first = spans_[static_cast<std::size_t>(y)].first;
+        const int last = spans_[static_cast<std::size_t>(y)].second;
         if (first > last)
             continue;
         const int n = last - first + 1;
@@ -422,8 +424,8 @@ void VisibilityBuffer::find_bounds(int y0, int y1)
                                                ((side_y == 0.0f) | (to_y > -kHalfTie));
                             const bool surely = ((side_x == 0.0f) | (to_x > kHalfTie)) &
                                                 ((side_y == 0.0f) | (to_y > kHalfTie));
-                            lows[k] = maybe & (lo < lows[k]) ? lo : lows[k];
-                            highs[k] = surely & (hi < highs[k]) ? hi : highs[k];
+                            lows[k] = (maybe & (lo < lows[k])) ? lo : lows[k];
+                            highs[k] = (surely & (hi < highs[k])) ? hi : highs[k];
                         }
                         else
                         {
