@@ -512,7 +512,9 @@ TEST(Cli, ScanLineCommandsReportCountsAndParameters)
 TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
 {
     test::TempDir dir;
-    const RunResult r = run("process -o " + q(dir / "out") + " --json", dir);
+    // The whole job: about a minute under the sanitizers on two busy cores, so more time than
+    // the 120 s that catches a hang elsewhere.
+    const RunResult r = test::run_cli("process -o " + q(dir / "out") + " --json", dir, 400);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_GT(j["output_points"].get<int>(), 1000);
