@@ -277,13 +277,13 @@ void App::sync_scene()
     }
 }
 
-void App::draw_scene()
+void App::draw_scene(bool moving)
 {
     sync_scene();
     render::DrawSettings s = settings;
     if (s.mesh && gpu_->scene->face_count() == 0)
         s.points = true; // a mesh view of points shows the points
-    s.moving = ui_ && ui_->moving;
+    s.moving = moving;
     s.moving_points = moving_budget_;
     gpu_->renderer->draw(*gpu_->scene, camera(), s);
 }
@@ -323,12 +323,7 @@ void App::screenshot(const std::filesystem::path& path)
     if (gpu_->offscreen)
         gpu_->offscreen->make_current();
     render::Framebuffer target(width_, height_, render::default_samples());
-    const bool moving = ui_ && ui_->moving;
-    if (ui_)
-        ui_->moving = false;
     draw_scene();
-    if (ui_)
-        ui_->moving = moving;
     const Image image = target.read_color();
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (gpu_->target)
@@ -356,12 +351,7 @@ double App::turn(int frames, double step)
         {
             const auto t0 = std::chrono::steady_clock::now();
             gpu_->target->bind();
-            render::DrawSettings s = settings;
-            s.moving = true;
-            s.moving_points = moving_budget_;
-            if (s.mesh && gpu_->scene->face_count() == 0)
-                s.points = true;
-            gpu_->renderer->draw(*gpu_->scene, camera(), s);
+            draw_scene(true);
             glFinish();
             adapt_moving_budget(
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -134,7 +134,8 @@ private:
     struct Gpu;
     struct Worker;
     void sync_scene();
-    void draw_scene();
+    /// The frame, everything drawn, or the moving sample while the view moves.
+    void draw_scene(bool moving = false);
     void finish_step();
     float depth_at(const Vec2d& mouse);
     /// Points drawn while moving, adapted to the frame time measured (30 frames a second).

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <imgui.h>
 #include <imgui_stdlib.h>
 #include <set>
@@ -213,7 +214,7 @@ bool App::frame()
     ui.draw();
     ImGui::Render();
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    draw_scene();
+    draw_scene(ui.moving);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     // While moving, the frame's time sets how many points the next one draws.
     const auto now = std::chrono::steady_clock::now();
@@ -234,6 +235,20 @@ void App::run()
 {
     while (frame())
     {
+    }
+}
+
+void App::Ui::attempt(const std::function<void()>& action, std::string done)
+{
+    try
+    {
+        action();
+        if (!done.empty())
+            app.last_message_ = std::move(done), app.last_failed_ = false;
+    }
+    catch (const std::exception& e)
+    {
+        app.last_message_ = e.what(), app.last_failed_ = true;
     }
 }
 
@@ -332,17 +347,7 @@ void App::Ui::file_dialog()
         }
         if (ImGui::Button("Open") && !fs::is_directory(path_text, ec))
         {
-            try
-            {
-                app.open(path_text);
-                app.last_message_ = "opened " + path_text;
-                app.last_failed_ = false;
-            }
-            catch (const std::exception& e)
-            {
-                app.last_message_ = e.what();
-                app.last_failed_ = true;
-            }
+            attempt([&] { app.open(path_text); }, "opened " + path_text);
             ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
@@ -388,48 +393,17 @@ void App::Ui::display_panel()
     ImGui::Separator();
     ImGui::InputText("file", &export_text);
     if (ImGui::Button("Export"))
-        try
-        {
-            app.export_to(export_text);
-            app.last_message_ = "exported " + export_text, app.last_failed_ = false;
-        }
-        catch (const std::exception& e)
-        {
-            app.last_message_ = e.what(), app.last_failed_ = true;
-        }
+        attempt([&] { app.export_to(export_text); }, "exported " + export_text);
     ImGui::SameLine();
     if (ImGui::Button("Screenshot"))
-        try
-        {
-            app.screenshot(export_text);
-            app.last_message_ = "wrote " + export_text, app.last_failed_ = false;
-        }
-        catch (const std::exception& e)
-        {
-            app.last_message_ = e.what(), app.last_failed_ = true;
-        }
+        attempt([&] { app.screenshot(export_text); }, "wrote " + export_text);
     tooltip("Any format colorsurf writes (export), .png/.jpg/.bmp (screenshot)");
     ImGui::InputText("camera", &camera_text);
     if (ImGui::Button("Save camera"))
-        try
-        {
-            app.save_camera(camera_text);
-            app.last_message_ = "saved " + camera_text, app.last_failed_ = false;
-        }
-        catch (const std::exception& e)
-        {
-            app.last_message_ = e.what(), app.last_failed_ = true;
-        }
+        attempt([&] { app.save_camera(camera_text); }, "saved " + camera_text);
     ImGui::SameLine();
     if (ImGui::Button("Load camera"))
-        try
-        {
-            app.load_camera(camera_text);
-        }
-        catch (const std::exception& e)
-        {
-            app.last_message_ = e.what(), app.last_failed_ = true;
-        }
+        attempt([&] { app.load_camera(camera_text); });
     ImGui::End();
 }
 
@@ -502,14 +476,9 @@ void App::Ui::selection_panel()
     tooltip("A partition of space: every point inside the box");
     ImGui::InputText("polygon file", &polygon_text);
     if (ImGui::Button("Save polygon and camera"))
-        try
-        {
-            app.save_polygon(polygon_text, camera_text.empty() ? "camera.json" : camera_text);
-        }
-        catch (const std::exception& e)
-        {
-            app.last_message_ = e.what(), app.last_failed_ = true;
-        }
+        attempt(
+            [&]
+            { app.save_polygon(polygon_text, camera_text.empty() ? "camera.json" : camera_text); });
     tooltip("The last polygon (and the view, to the camera file of the Display panel): the "
             "status line shows the colorsurf delete command that removes the same points");
     ImGui::End();

@@ -6,6 +6,7 @@
 #include "app.h"
 
 #include <chrono>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -59,6 +60,8 @@ struct App::Ui
     bool open_dialog = false;
 
 private:
+    /// Runs a user's action; its error, or `done` when it worked, goes to the status line.
+    void attempt(const std::function<void()>& action, std::string done = {});
     void handle_mouse();
     void menu();
     void display_panel();
