@@ -1,16 +1,23 @@
 // SPDX-License-Identifier: MIT
 // colorsurf process [IN]: the whole chapter-6 job; with no input, on the built-in sample scan.
+#include "colorsurf/pipeline/process.h"
+
 #include "../common.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/io/image.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/job_file.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "colorsurf/pipeline/synth.h"
+#ifdef COLORSURF_WITH_RENDER
+#include "colorsurf/render/offscreen.h"
+#endif
 
 #include <algorithm>
 #include <deque>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 
 namespace colorsurf::cli
 {
@@ -28,6 +35,79 @@ pipeline::StepReport step(std::string name, std::size_t in, std::size_t out, dou
     return s;
 }
 
+// The mesh formats of "ply,glb,stl" (or a pipeline file's "export"), as ".ext", each once;
+// `what` names where they came from in errors.
+std::vector<std::string> mesh_formats(const std::vector<std::string>& names,
+                                      const std::string& what)
+{
+    std::vector<std::string> formats;
+    for (std::string ext : names)
+    {
+        if (ext.empty())
+            continue;
+        if (ext.front() != '.')
+            ext.insert(ext.begin(), '.');
+        io::Format f{};
+        try
+        {
+            f = io::format_of("x" + ext); // names the supported ones
+        }
+        catch (const Error& e)
+        {
+            throw InvalidInput(what + ": " + e.what());
+        }
+        if (!io::has_faces(f))
+            throw InvalidInput(what + ": " + ext + " holds no mesh");
+        if (std::find(formats.begin(), formats.end(), ext) == formats.end())
+            formats.push_back(ext);
+    }
+    if (formats.empty())
+        throw InvalidInput(what + ": names no format");
+    return formats;
+}
+
+std::vector<std::string> split_commas(const std::string& text)
+{
+    std::vector<std::string> out;
+    for (std::size_t at = 0; at <= text.size();)
+    {
+        const std::size_t comma = std::min(text.find(',', at), text.size());
+        out.push_back(text.substr(at, comma - at));
+        at = comma + 1;
+    }
+    return out;
+}
+
+// The front's renderer for the report's pictures: render/ offscreen, when this build and this
+// machine have it; `reason` says why not otherwise.
+pipeline::PictureMaker picture_maker([[maybe_unused]] std::string& reason)
+{
+#ifdef COLORSURF_WITH_RENDER
+    std::shared_ptr<render::OffscreenRenderer> renderer;
+    try
+    {
+        renderer = std::make_shared<render::OffscreenRenderer>();
+    }
+    catch (const Error& e)
+    {
+        reason = std::string("no offscreen OpenGL on this machine (") + e.what() + ")";
+        return {};
+    }
+    return [renderer](const ScanCloud& points, std::span<const Face> faces, const Camera& camera)
+    {
+        const render::SceneData data = render::scene_data(points, faces);
+        render::DrawSettings settings = render::default_settings(data);
+        if (faces.empty())
+            settings.point_size = 2;
+        const render::Picture p = renderer->render(data, camera, settings);
+        return pipeline::EncodedPicture{"image/jpeg", io::encode_image(p.image, "jpg")};
+    };
+#else
+    reason = "this colorsurf was built without render/ (OpenGL and EGL)";
+    return {};
+#endif
+}
+
 } // namespace
 
 void add_process(CLI::App& app, Context& ctx)
@@ -36,7 +116,8 @@ void add_process(CLI::App& app, Context& ctx)
         app.add_subcommand("process", "Run the whole workflow (no IN: the built-in sample)");
     struct Options
     {
-        std::string in, outdir = "out", pipeline, formats = "ply", chain = "budget";
+        std::string in, outdir = "out", pipeline, formats = "ply,glb,stl", chain = "budget";
+        bool no_pictures = false, no_comparison = false, no_quality = false;
         // The face budget: decimate's count and ratio targets as flags (their keys, help and
         // limits from the step's fields).
         pipeline::StepParams budget = pipeline::find_step("decimate")->job_defaults();
@@ -61,8 +142,15 @@ void add_process(CLI::App& app, Context& ctx)
         ->capture_default_str();
     cmd->add_option("--formats", o->formats,
                     "Mesh formats to write, comma-separated extensions: ply, glb, gltf, obj, stl, "
-                    "off, wrl (OUTDIR/<name>_processed.<ext> each)")
+                    "off, wrl, igs, dxf (OUTDIR/<name>_processed.<ext> each; default: the "
+                    "pipeline file's \"export\", else ply,glb,stl)")
         ->capture_default_str();
+    cmd->add_flag("--no-pictures", o->no_pictures,
+                  "No pictures in report.html (for machines without any OpenGL)");
+    cmd->add_flag("--no-comparison", o->no_comparison,
+                  "Leave out the Fig 6.9 comparison (plain vs color-boundary simplification)");
+    cmd->add_flag("--no-quality", o->no_quality,
+                  "Do not measure the result against the input scan (report.json's quality)");
     add_common_flags(*cmd, ctx, false);
     cmd->callback(
         [&ctx, o, cmd]
@@ -70,23 +158,15 @@ void add_process(CLI::App& app, Context& ctx)
             if (cmd->count("--faces") > 0 && cmd->count("--ratio") > 0)
                 throw CLI::ValidationError("--faces", "give --faces or --ratio, not both");
             std::vector<std::string> formats;
-            for (std::size_t at = 0; at <= o->formats.size();)
-            {
-                const std::size_t comma = std::min(o->formats.find(',', at), o->formats.size());
-                std::string ext = o->formats.substr(at, comma - at);
-                at = comma + 1;
-                if (ext.empty())
-                    continue;
-                if (ext.front() != '.')
-                    ext.insert(ext.begin(), '.');
-                const io::Format f = io::format_of("x" + ext); // names the supported ones
-                if (!io::has_faces(f))
-                    throw CLI::ValidationError("--formats", ext + " holds no mesh");
-                if (std::find(formats.begin(), formats.end(), ext) == formats.end())
-                    formats.push_back(ext);
-            }
-            if (formats.empty())
-                throw CLI::ValidationError("--formats", "names no format");
+            if (cmd->count("--formats") > 0)
+                try
+                {
+                    formats = mesh_formats(split_commas(o->formats), "--formats");
+                }
+                catch (const InvalidInput& e)
+                {
+                    throw CLI::ValidationError("--formats", e.what());
+                }
             const std::string &in = o->in, &outdir = o->outdir;
             pipeline::JobParams job_params =
                 o->chain == "thesis" ? pipeline::thesis_job() : pipeline::JobParams{};
@@ -95,6 +175,10 @@ void add_process(CLI::App& app, Context& ctx)
                 const io::MappedFile file(o->pipeline);
                 job_params = pipeline::parse_job_params(file.data(), o->pipeline, job_params);
             }
+            if (formats.empty())
+                formats = job_params.exports.empty()
+                              ? mesh_formats(split_commas(o->formats), "--formats")
+                              : mesh_formats(job_params.exports, o->pipeline + ": export");
             auto typed = [&](const ParamInfo& info)
             {
                 return std::any_of(o->budget_fields.begin(), o->budget_fields.end(),
@@ -125,7 +209,11 @@ void add_process(CLI::App& app, Context& ctx)
             pipeline::Report report;
             std::filesystem::path input = in;
             io::Geometry geometry;
-            auto read = [&]
+            // A given input is read and checked before anything is written: a job that cannot
+            // finish leaves no output directory, mesh or report behind.
+            std::optional<pipeline::SynthResult> sample;
+            const pipeline::SynthParams sample_params = pipeline::sample_scan_params();
+            if (!input.empty())
             {
                 auto [g, rms] = pipeline::timed([&] { return read_input(input, ctx); });
                 require_points(g, input);
@@ -133,46 +221,36 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.back().extra = {{"lines", g.points.line_count()},
                                              {"file", input.string()}};
                 geometry = std::move(g);
-            };
-            // A given input is read and checked before anything is written: a job that cannot
-            // finish leaves no output directory, mesh or report behind.
-            if (!input.empty())
-            {
-                read();
-                pipeline::check_job(geometry.points, job_params);
             }
-            if (input.empty())
+            else
             {
-                std::filesystem::create_directories(outdir);
-                const auto params = pipeline::sample_scan_params();
-                auto [sample, ms] = pipeline::timed([] { return pipeline::sample_scan(); });
-                report.steps.push_back(step("synthesize", 0, sample.cloud.size(), ms));
-                report.steps.back().params = pipeline::to_json(params, sample.truth)["params"];
+                // The built-in sample, written with the other outputs (sample.asc and its truth).
+                auto [made, ms] = pipeline::timed([] { return pipeline::sample_scan(); });
+                report.steps.push_back(step("synthesize", 0, made.cloud.size(), ms));
+                report.steps.back().params = pipeline::to_json(sample_params, made.truth)["params"];
                 input = dir / "sample.asc";
-                const ScanCloud& cloud = sample.cloud; // clang 14 cannot capture a binding
-                auto [ok, wms] = pipeline::timed(
-                    [&]
-                    {
-                        write_output(cloud, {}, input, {}, ctx);
-                        return true;
-                    });
-                report.steps.push_back(
-                    step("write asc", sample.cloud.size(), sample.cloud.size(), wms));
-                io::AtomicWriter truth(dir / "sample_truth.json");
-                truth.write(json_text(pipeline::to_json(params, sample.truth), 1) + "\n");
-                truth.commit();
-                read();
+                geometry.points = made.cloud;
+                sample = std::move(made);
             }
-
+            pipeline::check_job(geometry.points, job_params);
             if (!geometry.faces.empty())
                 ctx.diagnostics.warn(input.string() + ": " + std::to_string(geometry.faces.size()) +
                                      " faces dropped (the job starts from scan points)");
-            pipeline::JobResult job = [&]
+
+            pipeline::ProcessOptions options;
+            std::string no_pictures = o->no_pictures ? "--no-pictures" : "";
+            if (!o->no_pictures)
+                options.picture = picture_maker(no_pictures);
+            if (!no_pictures.empty() && !o->no_pictures)
+                ctx.diagnostics.warn("report.html without pictures: " + no_pictures);
+            options.quality = !o->no_quality;
+            options.comparison = !o->no_comparison;
+            pipeline::ProcessResult processed = [&]
             {
                 ProgressBar bar(ctx);
                 try
                 {
-                    return pipeline::run_job(geometry.points, job_params, bar.get());
+                    return pipeline::process(geometry.points, job_params, options, bar.get());
                 }
                 catch (const InvalidParameter& e)
                 {
@@ -181,6 +259,8 @@ void add_process(CLI::App& app, Context& ctx)
                     throw InvalidInput(e.what());
                 }
             }();
+            pipeline::JobResult& job = processed.job;
+            const std::size_t first_step = report.steps.size();
             for (auto& s : job.report.steps)
             {
                 for (const auto& w : s.warnings)
@@ -188,10 +268,25 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(std::move(s));
             }
 
-            // The mesh and its report are committed together: a failed write leaves the
-            // previous pair (or nothing), never a new mesh beside an old report.
+            // Every output is committed together: a failed write or Ctrl-C leaves the previous
+            // set (or nothing), never a new mesh beside an old report.
             std::filesystem::create_directories(outdir); // only once the job has succeeded
             io::CommitGroup outputs;
+            if (sample)
+            {
+                const ScanCloud& cloud = sample->cloud; // clang 14 cannot capture a binding
+                auto [ok, wms] = pipeline::timed(
+                    [&]
+                    {
+                        write_output(cloud, {}, input, {}, ctx);
+                        return true;
+                    });
+                report.steps.insert(report.steps.begin() + 1,
+                                    step("write asc", cloud.size(), cloud.size(), wms));
+                io::AtomicWriter truth(dir / "sample_truth.json");
+                truth.write(json_text(pipeline::to_json(sample_params, sample->truth), 1) + "\n");
+                truth.commit();
+            }
             const ScanCloud& cloud = job.cloud;
             std::string meshes;
             for (const std::string& ext : formats)
@@ -234,9 +329,26 @@ void add_process(CLI::App& app, Context& ctx)
             nlohmann::json j = pipeline::to_json(report);
             j["input_points"] = geometry.points.size(); // of the job, not of its first step
             j["pipeline"] = pipeline::to_json(job_params);
+            if (!processed.quality.is_null())
+                j["quality"] = processed.quality;
+            if (!processed.report.comparison.empty())
+                j["comparison"] = pipeline::to_json(processed.report.comparison);
             {
                 io::AtomicWriter w(dir / "report.json");
                 w.write(json_text(j) + "\n");
+                w.commit();
+            }
+            {
+                pipeline::HtmlReportInput& html = processed.report;
+                html.title = "colorsurf process: " + input.filename().string();
+                html.report = j;
+                for (pipeline::StepPictures& p : html.step_pictures)
+                    p.step += first_step + (sample ? 1 : 0);
+                html.result = &job.cloud;
+                html.result_faces = job.faces;
+                html.no_pictures_reason = no_pictures;
+                io::AtomicWriter w(dir / "report.html");
+                w.write(pipeline::report_html(html));
                 w.commit();
             }
             outputs.commit();
@@ -247,10 +359,19 @@ void add_process(CLI::App& app, Context& ctx)
             for (const auto& s : report.steps)
                 text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
                                     s.input_points, s.output_points, s.output_faces, s.ms);
-            text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json\n",
+            if (!processed.quality.is_null() && processed.quality.contains("color_error") &&
+                processed.quality["color_error"].is_object())
+                text += fmt::format(
+                    "  against the input: mean distance {:.4g}, Hausdorff {:.4g}, color error "
+                    "{:.3g}\n",
+                    processed.quality["mean_distance"].get<double>(),
+                    processed.quality["hausdorff"].get<double>(),
+                    processed.quality["color_error"]["mean"].get<double>());
+            text += fmt::format("  {}, {}; outputs: {}{}, {}/report.json, {}/report.html\n",
                                 job.faces.empty() ? counted(cloud.line_count(), "scan line")
                                                   : counted(cloud.size(), "point"),
-                                counted(job.faces.size(), "triangle"), meshes, fitted_file, outdir);
+                                counted(job.faces.size(), "triangle"), meshes, fitted_file, outdir,
+                                outdir);
             finish(ctx, j, text);
         });
 }

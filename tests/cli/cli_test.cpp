@@ -529,8 +529,8 @@ TEST(Cli, ProcessWithoutInputRunsTheSampleAndWritesItsOutputs)
         names.push_back(step["name"]);
     }
     // The chapter-6 scan-line stages ran, in order, and the job made the scan lighter.
-    EXPECT_THAT(names, testing::IsSupersetOf({"read", "delete broken lines", "despike", "mesh",
-                                              "decimate", "write ply"}));
+    EXPECT_THAT(names, testing::IsSupersetOf({"synthesize", "delete broken lines", "despike",
+                                              "mesh", "decimate", "write ply"}));
     EXPECT_LT(j["output_points"].get<int>(), report["steps"][0]["output_points"].get<int>());
     // The processed file is the mesh: its faces are the job's, and it is a clean manifold.
     EXPECT_GT(j["output_faces"].get<int>(), j["output_points"].get<int>());

@@ -9,6 +9,7 @@
 #include <climits>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <stb_image.h> // the implementation is Debian's libstb: no STB_*_IMPLEMENTATION here
 #include <stb_image_write.h>
@@ -42,11 +43,11 @@ Kind kind_of(const std::filesystem::path& path)
     return Kind::None;
 }
 
-// stb hands the encoded bytes over in pieces; they go straight into the writer's buffer. No
-// exception may cross stb's C frames: a failed write is kept and thrown after the encode.
+// stb hands the encoded bytes over in pieces; they go straight to `put`. No exception may
+// cross stb's C frames: a failed write is kept and thrown after the encode.
 struct Sink
 {
-    AtomicWriter& out;
+    std::function<void(const void*, std::size_t)> put;
     std::exception_ptr error;
 };
 
@@ -57,7 +58,7 @@ void append(void* context, void* data, int size)
         return;
     try
     {
-        sink->out.write(data, static_cast<std::size_t>(size));
+        sink->put(data, static_cast<std::size_t>(size));
     }
     catch (...)
     {
@@ -65,23 +66,14 @@ void append(void* context, void* data, int size)
     }
 }
 
-} // namespace
-
-bool is_image_path(const std::filesystem::path& path)
+// Encodes `image` as `kind` into `put`; `name` names the picture in errors.
+void encode(const Image& image, Kind kind, const std::string& name,
+            std::function<void(const void*, std::size_t)> put)
 {
-    return kind_of(path) != Kind::None;
-}
-
-void write_image(const Image& image, const std::filesystem::path& path)
-{
-    const Kind kind = kind_of(path);
-    if (kind == Kind::None)
-        throw InvalidInput(path.string() + ": not a picture format (.png, .jpg, .jpeg or .bmp)");
     if (image.empty() ||
         image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
-        throw InvalidInput(path.string() + ": the picture is empty or its size is inconsistent");
-    AtomicWriter out(path);
-    Sink sink{out, nullptr};
+        throw InvalidInput(name + ": the picture is empty or its size is inconsistent");
+    Sink sink{std::move(put), nullptr};
     int ok = 0;
     switch (kind)
     {
@@ -102,8 +94,41 @@ void write_image(const Image& image, const std::filesystem::path& path)
     if (sink.error)
         std::rethrow_exception(sink.error);
     if (!ok)
-        throw IoError(path.string() + ": could not encode the picture");
+        throw IoError(name + ": could not encode the picture");
+}
+
+} // namespace
+
+bool is_image_path(const std::filesystem::path& path)
+{
+    return kind_of(path) != Kind::None;
+}
+
+void write_image(const Image& image, const std::filesystem::path& path)
+{
+    const Kind kind = kind_of(path);
+    if (kind == Kind::None)
+        throw InvalidInput(path.string() + ": not a picture format (.png, .jpg, .jpeg or .bmp)");
+    AtomicWriter out(path);
+    encode(image, kind, path.string(),
+           [&](const void* data, std::size_t size) { out.write(data, size); });
     out.commit();
+}
+
+std::vector<std::uint8_t> encode_image(const Image& image, std::string_view format)
+{
+    const Kind kind = kind_of(std::filesystem::path("x." + std::string(format)));
+    if (kind == Kind::None)
+        throw InvalidInput("encode_image: not a picture format: " + std::string(format) +
+                           " (png, jpg, jpeg or bmp)");
+    std::vector<std::uint8_t> bytes;
+    encode(image, kind, "the " + std::string(format) + " picture",
+           [&](const void* data, std::size_t size)
+           {
+               const auto* b = static_cast<const std::uint8_t*>(data);
+               bytes.insert(bytes.end(), b, b + size);
+           });
+    return bytes;
 }
 
 Image read_image(const std::filesystem::path& path)

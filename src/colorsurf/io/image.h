@@ -4,8 +4,10 @@
 
 #include "colorsurf/core/image.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 namespace colorsurf::io
 {
@@ -18,6 +20,11 @@ bool is_image_path(const std::filesystem::path& path);
 /// through AtomicWriter (no partial file, the target replaced at once).
 /// \throws InvalidInput for an empty image or another extension; IoError when writing fails.
 void write_image(const Image& image, const std::filesystem::path& path);
+
+/// The bytes of `image` encoded as `format` says ("png", "jpg", "jpeg" or "bmp"), as
+/// write_image() would write them: for pictures embedded in another file (a report).
+/// \throws InvalidInput for an empty image or another format.
+std::vector<std::uint8_t> encode_image(const Image& image, std::string_view format);
 
 /// Reads a PNG, JPEG or BMP file (whatever its extension) as 8-bit RGB.
 /// \throws ParseError naming the file when stb cannot decode it; IoError when it cannot be read.

@@ -216,7 +216,8 @@ void check_job(const ScanCloud& input, const JobParams& params)
     }
 }
 
-JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress)
+JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress,
+                  const StepObserver& observe)
 {
     check_job(input, params);
     JobState state;
@@ -247,6 +248,8 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
                                "pipeline file");
         }
         job.report.steps.push_back(run_step(*c.step, state, c.params, ctx));
+        if (observe)
+            observe(*c.step, job.report.steps.back(), state);
         previous = c.step;
     }
     report(progress, "done", stages, stages);

@@ -8,7 +8,9 @@
 #include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/step.h"
 
+#include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -37,6 +39,10 @@ struct JobParams
     /// each as often as listed; to_json writes the list back. Otherwise `steps` holds every
     /// registered step once, in the registry's order.
     bool ordered = false;
+    /// The file formats the job's result is written in, as extensions without the dot
+    /// ({"export": ["ply", "glb"]} in a pipeline file); empty: the front's default. The front
+    /// checks them (io knows the formats).
+    std::vector<std::string> exports;
 
     /// The (first) step registered as `key`; throws InvalidParameter for a key no step of the
     /// job has.
@@ -88,10 +94,17 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
 /// before it), so a front can refuse before any work or output.
 void check_job(const ScanCloud& input, const JobParams& params);
 
+/// Called after each step of a job with the step's report and the state it left (a report's
+/// pictures of each step are taken here).
+using StepObserver =
+    std::function<void(const Step& step, const StepReport& report, const JobState& after)>;
+
 /// Runs the enabled steps of the job on `input`, in order, each through run_step(). Line breaks
-/// are found on `input` first (ensure_line_breaks) and carried through every step.
-/// \throws InvalidInput from check_job() or a step; Cancelled from `progress`.
+/// are found on `input` first (ensure_line_breaks) and carried through every step. `observe`,
+/// when set, sees the state after each step.
+/// \throws InvalidInput from check_job() or a step; Cancelled from `progress`; whatever
+/// `observe` throws.
 JobResult run_job(const ScanCloud& input, const JobParams& params = {},
-                  const Progress* progress = nullptr);
+                  const Progress* progress = nullptr, const StepObserver& observe = {});
 
 } // namespace colorsurf::pipeline

@@ -211,14 +211,39 @@ std::string step_list()
     return list;
 }
 
+// The key of the formats a job exports: {"export": ["ply", "glb"]}.
+constexpr const char* kExport = "export";
+
+std::vector<std::string> read_exports(const nlohmann::json& v, const std::filesystem::path& source)
+{
+    std::vector<std::string> out;
+    if (!v.is_array() || v.empty())
+        throw ParseError(source, 0,
+                         "pipeline: \"export\" must be a list of file extensions, e.g. "
+                         "[\"ply\", \"glb\", \"stl\"]");
+    for (const nlohmann::json& e : v)
+    {
+        if (!e.is_string() || e.get<std::string>().empty())
+            throw ParseError(source, 0,
+                             "pipeline: \"export\" holds " + excerpt(e.dump(), 40) +
+                                 ", not a file extension such as \"ply\"");
+        std::string ext = e.get<std::string>();
+        if (ext.front() == '.')
+            ext.erase(ext.begin());
+        if (std::find(out.begin(), out.end(), ext) == out.end())
+            out.push_back(ext);
+    }
+    return out;
+}
+
 // The ordered form: {"steps": [{"despike": {}}, {"mesh": {}}, {"decimate": {"ratio": 0.2}}]}.
 // Exactly the steps listed run, in their order, as often as listed.
 JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& source)
 {
-    if (j.size() != 1 || !j["steps"].is_array())
+    if (j.size() != (j.contains(kExport) ? 2u : 1u) || !j["steps"].is_array())
         throw ParseError(source, 0,
                          "pipeline: an ordered pipeline is {\"steps\": [{\"STEP\": {...}}, ...]} "
-                         "and nothing else");
+                         "and nothing else but \"export\"");
     JobParams p;
     p.steps.clear();
     p.ordered = true;
@@ -249,6 +274,8 @@ JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& sour
                                  "\" must be true, false or an object of parameters");
         p.steps.push_back(std::move(c));
     }
+    if (j.contains(kExport))
+        p.exports = read_exports(j[kExport], source);
     return p;
 }
 
@@ -284,6 +311,11 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
         // Named, not bound: lambdas below capture them (clang 14 cannot capture bindings).
         const std::string& key = item.key();
         const nlohmann::json& v = item.value();
+        if (key == kExport)
+        {
+            p.exports = read_exports(v, source);
+            continue;
+        }
         const auto c = std::find_if(p.steps.begin(), p.steps.end(),
                                     [&](const StepConfig& s) { return s.step->key == key; });
         if (c == p.steps.end())
@@ -314,11 +346,16 @@ nlohmann::json to_json(const JobParams& p)
         for (const StepConfig& c : p.steps)
             list.push_back({{std::string(c.step->key),
                              c.enabled ? params_to_json(c.params) : nlohmann::json(false)}});
-        return {{"steps", list}};
+        nlohmann::json j = {{"steps", list}};
+        if (!p.exports.empty())
+            j[kExport] = p.exports;
+        return j;
     }
     nlohmann::json j = nlohmann::json::object();
     for (const StepConfig& c : p.steps)
         j[std::string(c.step->key)] = c.enabled ? params_to_json(c.params) : nlohmann::json(false);
+    if (!p.exports.empty())
+        j[kExport] = p.exports;
     return j;
 }
 

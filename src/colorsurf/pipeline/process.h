@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// The main job with its report (SPEC §12): run_job, and around it what a person reads it by:
+// pictures of the input, the result and every step from one camera, the result's quality
+// against the input scan, and the thesis' Fig 6.9 comparison. Fronts write the files.
+#pragma once
+
+#include "colorsurf/pipeline/job.h"
+#include "colorsurf/pipeline/report_html.h"
+
+#include <string>
+
+namespace colorsurf::pipeline
+{
+
+struct ProcessOptions
+{
+    /// Makes the pictures (the front's renderer); empty: no pictures.
+    PictureMaker picture;
+    int picture_width = 800;
+    int picture_height = 600;
+    /// Measure the result against the input scan (mesh/metrics), as report.json's "quality".
+    bool quality = true;
+    /// The Fig 6.9 comparison on the cleaned scan (the state the first mesh step started
+    /// from, else the job's input).
+    bool comparison = true;
+};
+
+struct ProcessResult
+{
+    JobResult job;
+    /// compare_surfaces(the input scan's points, the result) as to_json(CompareResult); null
+    /// when not measured.
+    nlohmann::json quality;
+    /// The pictures and the comparison; StepPictures::step indexes job.report.steps.
+    HtmlReportInput report;
+};
+
+/// Runs the job on `input` (run_job) and makes what its report shows (ProcessOptions). The
+/// pictures come from one camera (report_camera of the input): the input, the state after
+/// each step that changes the points or the mesh beside the state before it, the result, and
+/// the three columns of the comparison.
+/// \throws what run_job throws; Cancelled from `progress`; what the PictureMaker throws.
+ProcessResult process(const ScanCloud& input, const JobParams& params,
+                      const ProcessOptions& options = {}, const Progress* progress = nullptr);
+
+} // namespace colorsurf::pipeline

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// The files are taken in by the assembler (.incbin): no generated source, no string literal
+// beyond what compilers must support, and a rebuild when a file changes (OBJECT_DEPENDS).
+#include "colorsurf/pipeline/report_assets.h"
+
+#ifdef COLORSURF_THREE_JS
+#define COLORSURF_ASSET(name, path)                                                                \
+    asm(".pushsection .rodata\n"                                                                   \
+        ".globl colorsurf_asset_" #name "\n"                                                       \
+        ".hidden colorsurf_asset_" #name "\n"                                                      \
+        "colorsurf_asset_" #name ":\n"                                                             \
+        ".incbin \"" path "\"\n"                                                                   \
+        ".globl colorsurf_asset_" #name "_end\n"                                                   \
+        ".hidden colorsurf_asset_" #name "_end\n"                                                  \
+        "colorsurf_asset_" #name "_end:\n"                                                         \
+        ".byte 0\n"                                                                                \
+        ".popsection\n");                                                                          \
+    extern "C" const char colorsurf_asset_##name[];                                                \
+    extern "C" const char colorsurf_asset_##name##_end[];
+
+COLORSURF_ASSET(three, COLORSURF_THREE_JS)
+COLORSURF_ASSET(orbit, COLORSURF_ORBIT_CONTROLS_JS)
+#endif
+
+namespace colorsurf::pipeline
+{
+
+std::string_view three_js()
+{
+#ifdef COLORSURF_THREE_JS
+    return {colorsurf_asset_three,
+            static_cast<std::size_t>(colorsurf_asset_three_end - colorsurf_asset_three)};
+#else
+    return {};
+#endif
+}
+
+std::string_view orbit_controls_js()
+{
+#ifdef COLORSURF_THREE_JS
+    return {colorsurf_asset_orbit,
+            static_cast<std::size_t>(colorsurf_asset_orbit_end - colorsurf_asset_orbit)};
+#else
+    return {};
+#endif
+}
+
+} // namespace colorsurf::pipeline

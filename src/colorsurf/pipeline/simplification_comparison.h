@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// The thesis' Fig 6.9 comparison (SPEC §12): the complete data meshed, a plain chord
+// simplification and a color-boundary one at the same kept count, each meshed, each measured
+// against the complete mesh.
+#pragma once
+
+#include "colorsurf/core/progress.h"
+#include "colorsurf/mesh/metrics.h"
+#include "colorsurf/pipeline/step.h"
+
+#include <string>
+#include <vector>
+
+namespace colorsurf::pipeline
+{
+
+struct SimplificationComparisonParams
+{
+    /// The chord tolerance S of the color-boundary simplification, in median point spacings
+    /// (the plain one's S is searched for to keep as many points).
+    double tolerance_spacings = 0.5;
+    /// The kept counts of the two simplifications may differ by this share.
+    double count_tolerance = 0.005;
+    mesh::CompareParams compare;
+};
+
+/// One column of the figure.
+struct ComparedSimplification
+{
+    std::string name;          ///< "complete data", "plain simplification", ...
+    JobState state;            ///< the points kept, meshed
+    double tolerance = 0.0;    ///< the chord tolerance S (0 for the complete data)
+    double simplify_ms = 0.0;  ///< the simplification alone
+    double mesh_ms = 0.0;      ///< the triangulation alone
+    mesh::CompareResult error; ///< against the complete data's mesh
+};
+
+/// \brief The three columns of Fig 6.9 on `scan` (a cleaned scan with lines): every point
+/// meshed; chord simplification with color boundaries at S = tolerance_spacings × the median
+/// spacing; plain chord simplification (no color boundary) at the S, found by bisection, that
+/// keeps the same count (within count_tolerance). Each is triangulated by the job's mesh step
+/// at its defaults and compared with the complete mesh (mesh/metrics: distances and the color
+/// error at the closest point).
+/// \throws InvalidInput for a scan without lines; Cancelled from `progress`.
+std::vector<ComparedSimplification>
+compare_simplifications(const ScanCloud& scan, const SimplificationComparisonParams& params = {},
+                        const Progress* progress = nullptr);
+
+} // namespace colorsurf::pipeline
