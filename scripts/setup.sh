@@ -18,6 +18,8 @@ packages=(
   libglfw3-dev libimgui-dev           # colorsurf-view
   xvfb xauth                          # tests: the viewer's window on a virtual X server
   python3-pil                         # tests: our pictures must open in PIL
+  libjs-three                         # report.html's 3D view (three.js, embedded at build time)
+  chromium                            # tests: report.html in a headless browser
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev

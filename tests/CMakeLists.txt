@@ -95,6 +95,29 @@ if(OpenCASCADE_FOUND AND NOT COLORSURF_SANITIZE)
   gtest_discover_tests(colorsurf_occt_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The whole job as a user runs it, with its files in real readers and report.html in a headless
+# browser (issue 30). Release build only: each run is a whole job, the sanitizer build runs the
+# sample's job in colorsurf_cli_tests, and OCCT is not instrumented.
+if(COLORSURF_BUILD_CLI AND NOT COLORSURF_SANITIZE)
+  add_executable(colorsurf_process_tests cli/process_test.cpp)
+  target_link_libraries(colorsurf_process_tests PRIVATE colorsurf_test_support GTest::gmock_main
+                        colorsurf_options)
+  target_compile_definitions(colorsurf_process_tests PRIVATE
+    COLORSURF_CLI="$<TARGET_FILE:colorsurf_cli>")
+  if(assimp_FOUND)
+    target_link_libraries(colorsurf_process_tests PRIVATE assimp::assimp)
+    target_compile_definitions(colorsurf_process_tests PRIVATE COLORSURF_WITH_ASSIMP)
+  endif()
+  if(OpenCASCADE_FOUND)
+    target_include_directories(colorsurf_process_tests SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+    target_link_libraries(colorsurf_process_tests PRIVATE TKIGES TKXSBase TKBRep TKGeomBase
+                          TKG3d TKG2d TKMath TKernel)
+    target_compile_definitions(colorsurf_process_tests PRIVATE COLORSURF_WITH_OCCT)
+  endif()
+  add_dependencies(colorsurf_process_tests colorsurf_cli)
+  gtest_discover_tests(colorsurf_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
 # render/ and the viewer, when built: offscreen pictures (EGL) in-process; the viewer and
 # `colorsurf render` as a user runs them (offscreen, and in a window under Xvfb).
 if(COLORSURF_HAVE_RENDER)

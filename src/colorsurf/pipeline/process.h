@@ -20,6 +20,8 @@ struct ProcessOptions
     int picture_height = 600;
     /// Measure the result against the input scan (mesh/metrics), as report.json's "quality".
     bool quality = true;
+    /// Its samples of the result besides the vertices (every input point is taken).
+    mesh::CompareParams quality_compare{.samples = 200'000};
     /// The Fig 6.9 comparison on the cleaned scan (the state the first mesh step started
     /// from, else the job's input).
     bool comparison = true;

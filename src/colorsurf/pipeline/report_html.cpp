@@ -194,7 +194,7 @@ std::string comparison_section(const HtmlReportInput& in)
         "<section id=\"comparison\"><h2>Simplification with and without color boundaries "
         "(thesis Fig 6.9)</h2>\n<p>The cleaned scan meshed whole, simplified by the chord rule "
         "without color boundaries, and with them, at the same number of kept points; each "
-        "meshed, seen from the same camera and measured against the complete mesh.</p>\n";
+        "meshed, seen from the same camera and measured against the scan's points.</p>\n";
     if (!in.comparison_pictures.empty())
     {
         out += "<div class=\"row three\">";
@@ -485,7 +485,7 @@ nlohmann::json to_json(const std::vector<ComparedSimplification>& columns)
                        {"tolerance", c.tolerance},
                        {"simplify_ms", c.simplify_ms},
                        {"mesh_ms", c.mesh_ms},
-                       {"against_complete", to_json(c.error)}});
+                       {"against_scan", to_json(c.error)}});
     return out;
 }
 

@@ -82,7 +82,8 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
     out[1].tolerance = hi;
     out[1].state = std::move(state);
     out[1].simplify_ms = ms;
-    for (int i = 0; i < 40; ++i)
+    int searches = 0;
+    for (; searches < 40; ++searches)
     {
         const double kept = static_cast<double>(out[1].state.cloud.size());
         if (std::abs(kept - target) <= params.count_tolerance * target)
@@ -104,10 +105,13 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
     for (int i = 1; i < 3; ++i)
         out[i].mesh_ms = mesh(out[i].state, progress);
 
-    const TriMesh complete = to_tri_mesh(out[0].state.cloud, *out[0].state.faces);
-    for (ComparedSimplification& c : out)
-        c.error = mesh::compare_surfaces(complete, to_tri_mesh(c.state.cloud, *c.state.faces),
-                                         params.compare, progress);
+    // Against the scan's points, as the job's quality is measured: the complete mesh's vertices
+    // are those points, so its own figures are zero.
+    const TriMesh points = to_tri_mesh(input.cloud, {});
+    for (int i = 1; i < 3; ++i)
+        out[i].error = mesh::compare_surfaces(
+            points, to_tri_mesh(out[i].state.cloud, *out[i].state.faces), params.compare,
+            progress);
     return out;
 }
 

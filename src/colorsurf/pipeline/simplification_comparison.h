@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The thesis' Fig 6.9 comparison (SPEC §12): the complete data meshed, a plain chord
 // simplification and a color-boundary one at the same kept count, each meshed, each measured
-// against the complete mesh.
+// against the scan.
 #pragma once
 
 #include "colorsurf/core/progress.h"
@@ -21,7 +21,9 @@ struct SimplificationComparisonParams
     double tolerance_spacings = 0.5;
     /// The kept counts of the two simplifications may differ by this share.
     double count_tolerance = 0.005;
-    mesh::CompareParams compare;
+    /// The samples of each simplified mesh besides its vertices (the scan's points are all
+    /// taken): enough for the means to three digits.
+    mesh::CompareParams compare{.samples = 50'000};
 };
 
 /// One column of the figure.
@@ -32,14 +34,14 @@ struct ComparedSimplification
     double tolerance = 0.0;    ///< the chord tolerance S (0 for the complete data)
     double simplify_ms = 0.0;  ///< the simplification alone
     double mesh_ms = 0.0;      ///< the triangulation alone
-    mesh::CompareResult error; ///< against the complete data's mesh
+    mesh::CompareResult error; ///< against the scan's points (zero for the complete mesh)
 };
 
 /// \brief The three columns of Fig 6.9 on `scan` (a cleaned scan with lines): every point
 /// meshed; chord simplification with color boundaries at S = tolerance_spacings × the median
 /// spacing; plain chord simplification (no color boundary) at the S, found by bisection, that
 /// keeps the same count (within count_tolerance). Each is triangulated by the job's mesh step
-/// at its defaults and compared with the complete mesh (mesh/metrics: distances and the color
+/// at its defaults and compared with the scan's points (mesh/metrics: distances and the color
 /// error at the closest point).
 /// \throws InvalidInput for a scan without lines; Cancelled from `progress`.
 std::vector<ComparedSimplification>

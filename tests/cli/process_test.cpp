@@ -1,0 +1,341 @@
+// SPDX-License-Identifier: MIT
+// The whole job as a user runs it (issue 30): `colorsurf process` with no flags on the built-in
+// sample, each synthetic scanner and scans with gaps comes out whole; its report adds up; every
+// file it writes loads in our readers and in real ones (assimp, OpenCASCADE, ezdxf); report.html
+// works in a headless browser (Debian's chromium) without the network; Ctrl-C leaves nothing.
+#include "cli/run_cli.h"
+#include "colorsurf/io/image.h"
+#include "colorsurf/io/io.h"
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#ifdef COLORSURF_WITH_ASSIMP
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#endif
+#ifdef COLORSURF_WITH_OCCT
+#include <IGESControl_Reader.hxx>
+#endif
+
+namespace colorsurf
+{
+namespace
+{
+
+using test::quoted;
+using test::run_cli;
+using testing::HasSubstr;
+
+nlohmann::json parse(const std::string& text)
+{
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << text.substr(0, 400);
+    return j;
+}
+
+nlohmann::json info(const std::filesystem::path& file, const test::TempDir& dir)
+{
+    const auto r = run_cli("info " + quoted(file) + " --json", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return parse(r.out);
+}
+
+// The names of the steps, in order.
+std::vector<std::string> names_of(const nlohmann::json& steps)
+{
+    std::vector<std::string> names;
+    for (const auto& s : steps)
+        names.push_back(s["name"]);
+    return names;
+}
+
+bool is_write(const std::string& name)
+{
+    return name.rfind("write ", 0) == 0;
+}
+
+#ifdef COLORSURF_WITH_ASSIMP
+// The triangles assimp reads from `file`.
+std::size_t assimp_faces(const std::filesystem::path& file)
+{
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(file.string(), aiProcess_JoinIdenticalVertices);
+    EXPECT_NE(scene, nullptr) << file << ": " << importer.GetErrorString();
+    if (!scene)
+        return 0;
+    std::size_t faces = 0;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+        faces += scene->mMeshes[m]->mNumFaces;
+    return faces;
+}
+#endif
+
+struct Input
+{
+    const char* name;
+    const char* synth; ///< `colorsurf synth` flags for the input; null: no input (the sample)
+};
+
+class ProcessInput : public testing::TestWithParam<Input>
+{
+};
+
+// Run with no flag but the outputs: every step of the default job runs, the counts add up,
+// the result is as whole as the full-resolution mesh of the same input (no area lost, no new
+// hole), keeps its colors, and every file loads in our reader and in assimp.
+TEST_P(ProcessInput, ComesOutWholeAndItsReportAddsUp)
+{
+    const Input in = GetParam();
+    test::TempDir dir;
+    std::string input;
+    if (in.synth)
+    {
+        const auto r = run_cli("synth " + quoted(dir / "in.ply") + " " + in.synth + " -q", dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        input = quoted(dir / "in.ply") + " ";
+    }
+    const auto r = run_cli("process " + input + "-o " + quoted(dir / "out") + " --json", dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = parse(r.out);
+    const nlohmann::json report = parse(test::read_file(dir / "out" / "report.json"));
+    ASSERT_EQ(report["steps"], j["steps"]);
+    const nlohmann::json& steps = j["steps"];
+    const std::vector<std::string> names = names_of(steps);
+    EXPECT_THAT(names, testing::IsSupersetOf({"delete broken lines", "despike", "mesh", "decimate",
+                                              "write ply", "write glb", "write stl"}));
+    EXPECT_EQ(names.front(), in.synth ? "read" : "synthesize");
+
+    // Each step starts from what the one before it left; every file holds the result.
+    std::size_t points = steps[0]["output_points"], faces = 0;
+    EXPECT_EQ(j["input_points"].get<std::size_t>(), points);
+    for (std::size_t i = 1; i < steps.size(); ++i)
+    {
+        const auto& s = steps[i];
+        EXPECT_EQ(s["input_points"].get<std::size_t>(), points) << s.dump();
+        if (is_write(names[i]))
+        {
+            EXPECT_EQ(s["output_points"].get<std::size_t>(), points) << s.dump();
+            continue;
+        }
+        EXPECT_EQ(s["input_faces"].get<std::size_t>(), faces) << s.dump();
+        points = s["output_points"];
+        faces = s["output_faces"];
+    }
+    EXPECT_EQ(j["output_points"].get<std::size_t>(), points);
+    EXPECT_EQ(j["output_faces"].get<std::size_t>(), faces);
+    EXPECT_GT(faces, 1000u);
+
+    // As whole as every point of the cleaned scan meshed (broken lines and spikes deleted, as
+    // the job does; a spike's faces are area no surface has): the same area within 3 %, no more
+    // boundary loops.
+    const auto scan = in.synth ? dir / "in.ply" : dir / "out" / "sample.asc";
+    for (const std::string& command :
+         {"delete-broken-lines " + quoted(scan) + " " + quoted(dir / "c1.ply"),
+          "despike " + quoted(dir / "c1.ply") + " " + quoted(dir / "c2.ply"),
+          "mesh " + quoted(dir / "c2.ply") + " " + quoted(dir / "full.ply")})
+        ASSERT_EQ(run_cli(command + " -q", dir).exit_code, 0) << command;
+    const nlohmann::json full = info(dir / "full.ply", dir)["mesh"];
+    const nlohmann::json result =
+        info(dir / "out" / (scan.stem().string() + "_processed.ply"), dir);
+    EXPECT_NEAR(result["mesh"]["area"].get<double>() / full["area"].get<double>(), 1.0, 0.03);
+    EXPECT_LE(result["mesh"]["boundary_loops"], full["boundary_loops"]);
+    EXPECT_EQ(result["mesh"]["non_manifold_edges"], 0);
+    EXPECT_TRUE(result["colors"].get<bool>());
+    EXPECT_LE(faces, full["faces"].get<std::size_t>() / 3); // decimated: a quarter by default
+
+    // The result against the input: near it in shape and in color.
+    const nlohmann::json& q = j["quality"];
+    ASSERT_TRUE(q.is_object()) << j.dump().substr(0, 400);
+    EXPECT_LT(q["a_to_b"]["mean"].get<double>(), 0.5 * result["median_spacing"].get<double>());
+    EXPECT_LT(q["color_error"]["mean"].get<double>(), 8.0);
+
+    for (const std::string& name : names)
+    {
+        if (!is_write(name) || name == "write asc")
+            continue;
+        const std::string ext = name.substr(6);
+        const auto file = dir / "out" / (scan.stem().string() + "_processed." + ext);
+        const io::Geometry g = io::read(file);
+        EXPECT_EQ(g.faces.size(), faces) << file;
+        if (ext != "stl")
+        {
+            EXPECT_EQ(g.points.size(), points) << file;
+        }
+        EXPECT_TRUE(g.points.has_colors() || ext == "stl") << file;
+#ifdef COLORSURF_WITH_ASSIMP
+        EXPECT_EQ(assimp_faces(file), faces) << file;
+#endif
+    }
+    const std::string html = test::read_file(dir / "out" / "report.html");
+    for (const std::string& name : names)
+        EXPECT_THAT(html, HasSubstr(">" + name + "<"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scans, ProcessInput,
+    testing::Values(Input{"sample", nullptr}, Input{"turntable", "--mode rotating"},
+                    Input{"laser", "--mode translating --object flowerpot"},
+                    Input{"depth", "--mode depth"},
+                    Input{"gaps", "--mode translating --broken-lines 12 --spikes 0.01"},
+                    Input{"depth_dropouts", "--mode depth --dropouts 0.2 --seed 7"}),
+    [](const testing::TestParamInfo<Input>& i) { return std::string(i.param.name); });
+
+// The CAD formats of the job: IGES read by OpenCASCADE, DXF audited by ezdxf, OBJ and VRML by
+// our readers, from a pipeline file's "export".
+TEST(Process, ExportsTheFormatsThePipelineFileLists)
+{
+    test::TempDir dir;
+    test::write_file(dir / "p.json",
+                     R"({"decimate": {"faces": 3000}, "export": ["igs", "dxf", "obj", "wrl"]})");
+    const auto r = run_cli("process -o " + quoted(dir / "out") + " --pipeline " +
+                               quoted(dir / "p.json") + " --json --no-pictures --no-comparison",
+                           dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = parse(r.out);
+    EXPECT_THAT(names_of(j["steps"]),
+                testing::IsSupersetOf({"write igs", "write dxf", "write obj", "write wrl"}));
+    EXPECT_THAT(names_of(j["steps"]), testing::Not(testing::Contains("write ply")));
+    EXPECT_EQ(j["pipeline"]["export"], nlohmann::json({"igs", "dxf", "obj", "wrl"}));
+    const std::size_t faces = j["output_faces"];
+    EXPECT_LE(faces, 3000u);
+    EXPECT_EQ(io::read(dir / "out" / "sample_processed.obj").faces.size(), faces);
+    EXPECT_EQ(io::read(dir / "out" / "sample_processed.wrl").faces.size(), faces);
+#ifdef COLORSURF_WITH_OCCT
+    IGESControl_Reader reader;
+    ASSERT_EQ(reader.ReadFile((dir / "out" / "sample_processed.igs").c_str()), IFSelect_RetDone);
+    EXPECT_EQ(static_cast<std::size_t>(reader.NbRootsForTransfer()), faces);
+#endif
+    const std::string python = "/usr/bin/python3";
+    const auto audit = test::run_program(python,
+                                         quoted(test::data_dir() / ".." / "io" / "dxf_audit.py") +
+                                             " " + quoted(dir / "out" / "sample_processed.dxf"),
+                                         dir);
+    ASSERT_EQ(audit.exit_code, 0) << audit.out << audit.err;
+    EXPECT_THAT(audit.out, HasSubstr("\"audit_errors\": []"));
+
+    // A format that holds no mesh, or none at all, is the file's error (exit 2), before any work.
+    test::write_file(dir / "bad.json", R"({"export": ["asc"]})");
+    const auto bad = run_cli(
+        "process -o " + quoted(dir / "out2") + " --pipeline " + quoted(dir / "bad.json"), dir);
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_THAT(bad.err, HasSubstr("bad.json: export"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+}
+
+// report.html in Debian's chromium, headless: the page's own check ("#selftest") finds every
+// picture loaded, the 3D view drawn, no script error and no request beyond the file; a
+// screenshot of the page is not blank.
+TEST(Process, ReportOpensInAHeadlessBrowser)
+{
+    const std::string chromium = "/usr/bin/chromium";
+    ASSERT_TRUE(std::filesystem::exists(chromium))
+        << "no " << chromium << " (scripts/setup.sh installs Debian's chromium)";
+    test::TempDir dir;
+    ASSERT_EQ(run_cli("synth " + quoted(dir / "d.ply") + " --mode depth -q", dir).exit_code, 0);
+    const auto r = run_cli(
+        "process " + quoted(dir / "d.ply") + " -o " + quoted(dir / "out") + " --json", dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = parse(r.out);
+    const auto html = dir / "out" / "report.html";
+    const std::string flags = "--headless --no-sandbox --disable-dev-shm-usage "
+                              "--use-angle=swiftshader --enable-unsafe-swiftshader "
+                              "--no-first-run --user-data-dir=" +
+                              quoted(dir / "profile") + " --virtual-time-budget=10000 ";
+    const auto dom = test::run_program(
+        chromium,
+        flags + "--dump-dom " +
+            test::quoted(std::filesystem::path("file://" + html.string() + "#selftest")),
+        dir, 120);
+    ASSERT_EQ(dom.exit_code, 0) << dom.err.substr(0, 2000);
+    const std::string open = "<pre id=\"selftest\" hidden=\"\">";
+    const std::size_t at = dom.out.find(open);
+    ASSERT_NE(at, std::string::npos) << dom.out.substr(0, 400);
+    const std::size_t end = dom.out.find("</pre>", at);
+    const nlohmann::json check = parse(dom.out.substr(at + open.size(), end - at - open.size()));
+    // Input, result, a before/after pair for each of the 4 steps, the 3 columns of Fig 6.9.
+    EXPECT_GE(check["images"].get<int>(), 2 + 2 * 4 + 3) << check.dump();
+    EXPECT_EQ(check["images_loaded"], check["images"]) << check.dump();
+    EXPECT_EQ(check["external"], nlohmann::json::array()) << check.dump();
+    EXPECT_EQ(check["errors"], nlohmann::json::array()) << check.dump();
+    EXPECT_EQ(check["step_rows"].get<std::size_t>(), j["steps"].size());
+    ASSERT_TRUE(check["canvas"]["present"].get<bool>()) << check.dump();
+    const double canvas_pixels =
+        check["canvas"]["width"].get<double>() * check["canvas"]["height"].get<double>();
+    EXPECT_GT(check["canvas"]["drawn_pixels"].get<double>(), 0.05 * canvas_pixels) << check.dump();
+
+    const auto shot = dir / "page.png";
+    const auto s =
+        test::run_program(chromium,
+                          flags + "--window-size=1280,2000 --screenshot=" + quoted(shot) + " " +
+                              test::quoted(std::filesystem::path("file://" + html.string())),
+                          dir, 120);
+    ASSERT_EQ(s.exit_code, 0) << s.err.substr(0, 2000);
+    const Image page = io::read_image(shot);
+    std::size_t inked = 0, n = 0;
+    for (int y = 0; y < page.height; y += 4)
+        for (int x = 0; x < page.width; x += 4, ++n)
+        {
+            const Rgb8 c = page.at(x, y);
+            inked += (c.r < 235 || c.g < 235 || c.b < 235) ? 1 : 0;
+        }
+    EXPECT_GT(static_cast<double>(inked) / static_cast<double>(n), 0.10);
+}
+
+// --no-pictures: the page says why and holds no picture; the table and the 3D view stay.
+TEST(Process, NoPicturesLeavesThePicturesOut)
+{
+    test::TempDir dir;
+    const auto r = run_cli("process -o " + quoted(dir / "out") + " --no-pictures -q", dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string html = test::read_file(dir / "out" / "report.html");
+    EXPECT_THAT(html, HasSubstr("No pictures: --no-pictures"));
+    EXPECT_THAT(html, testing::Not(HasSubstr("<img")));
+    EXPECT_THAT(html, HasSubstr("<table class=\"steps\">"));
+    EXPECT_THAT(html, HasSubstr("id=\"view3d\""));
+}
+
+// Ctrl-C in the middle of the job: the command stops at once and leaves no output, not even
+// the output directory.
+TEST(Process, CtrlCLeavesNoPartialOutput)
+{
+    test::TempDir dir;
+    ASSERT_EQ(
+        run_cli("synth " + quoted(dir / "d.ply") + " --mode depth --width 1280 --height 960 -q",
+                dir)
+            .exit_code,
+        0);
+    const std::string command = std::string(COLORSURF_CLI) + " process " + quoted(dir / "d.ply") +
+                                " -o " + quoted(dir / "out") + " -q";
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0)
+    {
+        ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    ::kill(pid, SIGINT);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
+        << "status " << status << " (the job finished before Ctrl-C: make the frame larger)";
+    EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+    std::size_t left = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+        left += e.path().filename().string().find(".tmp") != std::string::npos ? 1 : 0;
+    EXPECT_EQ(left, 0u);
+}
+
+} // namespace
+} // namespace colorsurf
