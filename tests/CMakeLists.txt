@@ -52,7 +52,8 @@ add_executable(colorsurf_tests
   scan/outliers_test.cpp
   pipeline/pipeline_test.cpp
   pipeline/transaction_test.cpp
-  pipeline/real_scan_test.cpp)
+  pipeline/real_scan_test.cpp
+  pipeline/report_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
 # Built in unity batches: GoogleTest, gmock and Eigen are parsed and their inline code generated
