@@ -665,5 +665,60 @@ TEST(Delete, AMeshKeepsItsFacesAmongTheKeptPoints)
             EXPECT_FALSE(in_upper(state.cloud.world(v)));
 }
 
+// The job's region deletion from a pipeline file: exactly the points in the box go, or all
+// but them, before the cleaning steps, and the rest of the job runs on what is left.
+TEST(Delete, APipelineFilesRegionDeletesExactlyThePointsInIt)
+{
+    const ScanCloud scan = pipeline::sample_scan().cloud;
+    BBox box = bounding_box(scan);
+    box.max.z() = box.center().z();
+    auto in_box = [&](const Vec3d& p)
+    { return (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all(); };
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < scan.size(); ++i)
+        inside += in_box(scan.world(i));
+    ASSERT_GT(inside, scan.size() / 4);
+    ASSERT_LT(inside, scan.size());
+    const nlohmann::json region = {box.min.x(), box.min.y(), box.min.z(),
+                                   box.max.x(), box.max.y(), box.max.z()};
+    for (const bool keep : {false, true})
+    {
+        const nlohmann::json file = {
+            {"steps",
+             {{{"delete_region", {{"box", region}, {"keep_inside", keep}}}},
+              {{"despike", nlohmann::json::object()}}}}};
+        const JobParams p = parse_job_params(file.dump(), "region.json");
+        const JobResult job = run_job(scan, p);
+        ASSERT_EQ(job.report.steps.size(), 2u);
+        const auto& step = job.report.steps[0];
+        EXPECT_EQ(step.name, "delete region");
+        EXPECT_EQ(step.output_points, keep ? inside : scan.size() - inside);
+        EXPECT_EQ(step.extra["removed"].get<std::size_t>(), scan.size() - step.output_points);
+        for (std::size_t i = 0; i < job.cloud.size(); ++i)
+            ASSERT_EQ(in_box(job.cloud.world(i)), keep) << i;
+        EXPECT_GT(job.cloud.line_count(), 100u); // the scan lines of what is left
+    }
+    // A plane: the points on its normal's side go.
+    const nlohmann::json plane = {
+        {"steps",
+         {{{"delete_region",
+            {{"plane_point", {0, 0, box.max.z()}}, {"plane_normal", {0, 0, 1}}}}}}}};
+    const JobResult upper = run_job(scan, parse_job_params(plane.dump(), "plane.json"));
+    for (std::size_t i = 0; i < upper.cloud.size(); ++i)
+        ASSERT_LE(upper.cloud.world(i).z(), box.max.z() + 1e-4) << i;
+    EXPECT_EQ(upper.cloud.size(), inside);
+    // Half a plane, or a box and a plane, is the file's error naming the keys.
+    const nlohmann::json half = {{"delete_region", {{"plane_point", {0, 0, 1}}}}};
+    EXPECT_THAT([&] { run_job(scan, parse_job_params(half.dump(), "half.json")); },
+                testing::ThrowsMessage<InvalidParameter>(
+                    testing::HasSubstr("delete_region.plane_normal is needed")));
+    // No region: nothing deleted, said.
+    const nlohmann::json none = {{"steps", {{{"delete_region", nlohmann::json::object()}}}}};
+    const JobResult same = run_job(scan, parse_job_params(none.dump(), "none.json"));
+    EXPECT_EQ(same.cloud.size(), scan.size());
+    ASSERT_EQ(same.report.steps[0].warnings.size(), 1u);
+    EXPECT_THAT(same.report.steps[0].warnings[0], testing::HasSubstr("nothing deleted"));
+}
+
 } // namespace
 } // namespace colorsurf

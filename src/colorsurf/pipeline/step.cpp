@@ -118,6 +118,7 @@ const std::vector<Step>& steps()
     // The registration: one line per step, in the order the job runs them.
     // clang-format off
     static const std::vector<Step> registry{
+        delete_region_step(),
         outliers_step(),
         delete_broken_lines_step(),
         despike_step(),
