@@ -4,6 +4,7 @@
 
 #include "../common.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/io/gltf.h"
 #include "colorsurf/io/image.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/job_file.h"
@@ -268,6 +269,23 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(std::move(s));
             }
 
+            for (std::size_t k = 0; k < processed.lods.size(); ++k)
+            {
+                const pipeline::LevelOfDetail& lod = processed.lods[k];
+                const pipeline::JobState& from = k == 0
+                                                     ? pipeline::JobState{job.cloud, job.faces, {}}
+                                                     : processed.lods[k - 1].state;
+                pipeline::StepReport r = step("level of detail " + std::to_string(k + 1),
+                                              from.cloud.size(), lod.state.cloud.size(), lod.ms);
+                r.input_faces = from.face_count();
+                r.output_faces = lod.state.face_count();
+                r.params = {{"ratio", lod.ratio}};
+                r.warnings = lod.warnings;
+                for (const auto& w : lod.warnings)
+                    ctx.diagnostics.warn(r.name + ": " + w);
+                report.steps.push_back(std::move(r));
+            }
+
             // Every output is committed together: a failed write or Ctrl-C leaves the previous
             // set (or nothing), never a new mesh beside an old report.
             std::filesystem::create_directories(outdir); // only once the job has succeeded
@@ -289,13 +307,53 @@ void add_process(CLI::App& app, Context& ctx)
             }
             const ScanCloud& cloud = job.cloud;
             std::string meshes;
+            nlohmann::json lods = nlohmann::json::array();
+            for (const pipeline::LevelOfDetail& lod : processed.lods)
+                lods.push_back({{"ratio", lod.ratio},
+                                {"output_points", lod.state.cloud.size()},
+                                {"output_faces", lod.state.face_count()},
+                                {"ms", lod.ms},
+                                {"files", nlohmann::json::array()}});
             for (const std::string& ext : formats)
             {
                 const auto path = dir / (input.stem().string() + "_processed" + ext);
+                const io::Format format = io::format_of(path);
+                // glTF holds the levels as nodes of the one file (as `decimate --lod` writes
+                // them); every other format a file per level.
+                const bool nodes = !processed.lods.empty() &&
+                                   (format == io::Format::Glb || format == io::Format::Gltf);
                 auto [ok, pms] = pipeline::timed(
                     [&]
                     {
-                        write_output(cloud, job.faces, path, input, ctx);
+                        if (!nodes)
+                        {
+                            write_output(cloud, job.faces, path, input, ctx);
+                            for (std::size_t k = 0; k < processed.lods.size(); ++k)
+                            {
+                                const pipeline::JobState& level = processed.lods[k].state;
+                                const auto lod_path =
+                                    dir / (input.stem().string() + "_processed_lod" +
+                                           std::to_string(k + 1) + ext);
+                                write_output(level.cloud, *level.faces, lod_path, input, ctx);
+                                lods[k]["files"].push_back(lod_path.string());
+                            }
+                            return true;
+                        }
+                        io::check_not_same_file(input, path);
+                        std::vector<io::GltfMesh> nodes_of{{cloud, job.faces, "lod0"}};
+                        for (std::size_t k = 0; k < processed.lods.size(); ++k)
+                        {
+                            const pipeline::JobState& level = processed.lods[k].state;
+                            nodes_of.push_back(
+                                {level.cloud, *level.faces, "lod" + std::to_string(k + 1)});
+                            lods[k]["files"].push_back(path.string());
+                        }
+                        io::AtomicWriter writer(path);
+                        if (format == io::Format::Glb)
+                            io::write_glb(nodes_of, writer);
+                        else
+                            io::write_gltf(nodes_of, writer);
+                        writer.commit();
                         return true;
                     });
                 report.steps.push_back(
@@ -303,6 +361,8 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.back().input_faces = report.steps.back().output_faces =
                     job.faces.size();
                 report.steps.back().extra = {{"file", path.string()}};
+                if (!processed.lods.empty())
+                    report.steps.back().extra["levels"] = processed.lods.size();
                 meshes += (meshes.empty() ? "" : ", ") + path.string();
             }
             std::string fitted_file;
@@ -333,6 +393,13 @@ void add_process(CLI::App& app, Context& ctx)
                 j["quality"] = processed.quality;
             if (!processed.report.comparison.empty())
                 j["comparison"] = pipeline::to_json(processed.report.comparison);
+            if (!processed.lods.empty())
+            {
+                for (std::size_t k = 0; k < processed.lods.size(); ++k)
+                    if (!processed.lods[k].quality.is_null())
+                        lods[k]["quality"] = processed.lods[k].quality;
+                j["lod"] = std::move(lods);
+            }
             {
                 io::AtomicWriter w(dir / "report.json");
                 w.write(json_text(j) + "\n");

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -230,6 +231,52 @@ TEST(Process, ExportsTheFormatsThePipelineFileLists)
         "process -o " + quoted(dir / "out2") + " --pipeline " + quoted(dir / "bad.json"), dir);
     EXPECT_EQ(bad.exit_code, 2);
     EXPECT_THAT(bad.err, HasSubstr("bad.json: export"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+}
+
+// Levels of detail from the pipeline file: each a share of the result's faces, a file each, and
+// in a GLB all levels as nodes of the one file; a job without a mesh refuses them up front.
+TEST(Process, WritesTheLevelsOfDetailThePipelineFileAsksFor)
+{
+    test::TempDir dir;
+    test::write_file(dir / "p.json", R"({"lod": [0.5, 0.2], "export": ["ply", "glb"]})");
+    const auto r = run_cli("process -o " + quoted(dir / "out") + " --pipeline " +
+                               quoted(dir / "p.json") + " --json --no-pictures --no-comparison",
+                           dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = parse(r.out);
+    const std::size_t faces = j["output_faces"];
+    ASSERT_EQ(j["lod"].size(), 2u);
+    std::size_t previous = faces;
+    for (std::size_t k = 0; k < 2; ++k)
+    {
+        const nlohmann::json& level = j["lod"][k];
+        const double ratio = level["ratio"];
+        const std::size_t n = level["output_faces"];
+        EXPECT_NEAR(double(n), ratio * double(faces), 0.01 * double(faces)) << level.dump();
+        EXPECT_LT(n, previous);
+        previous = n;
+        const auto file = dir / "out" / ("sample_processed_lod" + std::to_string(k + 1) + ".ply");
+        EXPECT_EQ(io::read(file).faces.size(), n) << file;
+        EXPECT_LT(level["quality"]["color_error"]["mean"].get<double>(), 8.0);
+    }
+    // The GLB: three meshes, the first node listing the others (MSFT_lod); a reader that does
+    // not know the extension (assimp) sees the result.
+    const std::string glb = test::read_file(dir / "out" / "sample_processed.glb");
+    ASSERT_GT(glb.size(), 20u);
+    std::uint32_t json_length = 0;
+    std::memcpy(&json_length, glb.data() + 12, 4);
+    const auto doc = nlohmann::json::parse(glb.substr(20, json_length));
+    EXPECT_EQ(doc["meshes"].size(), 3u);
+    EXPECT_EQ(doc["nodes"][0]["extensions"]["MSFT_lod"]["ids"], nlohmann::json::array({1, 2}));
+#ifdef COLORSURF_WITH_ASSIMP
+    EXPECT_EQ(assimp_faces(dir / "out" / "sample_processed.glb"), faces);
+#endif
+    test::write_file(dir / "flat.json", R"({"mesh": false, "lod": [0.5]})");
+    const auto flat = run_cli(
+        "process -o " + quoted(dir / "out2") + " --pipeline " + quoted(dir / "flat.json"), dir);
+    EXPECT_EQ(flat.exit_code, 2);
+    EXPECT_THAT(flat.err, HasSubstr("\"lod\""));
     EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
 }
 

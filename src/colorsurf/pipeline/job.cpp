@@ -187,6 +187,17 @@ std::vector<const StepConfig*> steps_to_run(const JobParams& params)
 
 } // namespace
 
+bool ends_with_mesh(const JobParams& params)
+{
+    bool mesh = false;
+    for (const StepConfig* c : steps_to_run(params))
+        if (c->step->makes_mesh)
+            mesh = true;
+        else if (!c->step->needs_mesh && !c->step->keeps_points)
+            mesh = false;
+    return mesh;
+}
+
 void check_job(const ScanCloud& input, const JobParams& params)
 {
     bool mesh = false;

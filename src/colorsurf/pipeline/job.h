@@ -43,6 +43,9 @@ struct JobParams
     /// ({"export": ["ply", "glb"]} in a pipeline file); empty: the front's default. The front
     /// checks them (io knows the formats).
     std::vector<std::string> exports;
+    /// Levels of detail made from the result ({"lod": [0.5, 0.25]}): each a fraction of the
+    /// result's faces, each decimated from the level before (pipeline/process.h).
+    std::vector<double> lods;
 
     /// The (first) step registered as `key`; throws InvalidParameter for a key no step of the
     /// job has.
@@ -93,6 +96,10 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
 /// the mesh need scan lines: an unorganized cloud has none; a mesh step needs a mesh step
 /// before it), so a front can refuse before any work or output.
 void check_job(const ScanCloud& input, const JobParams& params);
+
+/// Whether the job, as it will run (unchosen mesh steps without a mesh skipped), ends with a
+/// mesh.
+bool ends_with_mesh(const JobParams& params);
 
 /// Called after each step of a job with the step's report and the state it left (a report's
 /// pictures of each step are taken here).

@@ -236,14 +236,38 @@ std::vector<std::string> read_exports(const nlohmann::json& v, const std::filesy
     return out;
 }
 
+// The key of a job's levels of detail: {"lod": [0.5, 0.25, 0.1]}.
+constexpr const char* kLod = "lod";
+
+std::vector<double> read_lods(const nlohmann::json& v, const std::filesystem::path& source)
+{
+    std::vector<double> out;
+    if (!v.is_array() || v.empty())
+        throw ParseError(source, 0,
+                         "pipeline: \"lod\" must be a list of fractions of the result's faces, "
+                         "each below the one before, e.g. [0.5, 0.25, 0.1]");
+    for (const nlohmann::json& e : v)
+    {
+        const double r = e.is_number() ? e.get<double>() : -1.0;
+        if (!(r > 0.0 && r < 1.0) || (!out.empty() && r >= out.back()))
+            throw ParseError(source, 0,
+                             "pipeline: \"lod\" holds " + excerpt(e.dump(), 40) +
+                                 ": each level is a fraction of the result's faces in (0, 1), "
+                                 "below the level before it");
+        out.push_back(r);
+    }
+    return out;
+}
+
 // The ordered form: {"steps": [{"despike": {}}, {"mesh": {}}, {"decimate": {"ratio": 0.2}}]}.
 // Exactly the steps listed run, in their order, as often as listed.
 JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& source)
 {
-    if (j.size() != (j.contains(kExport) ? 2u : 1u) || !j["steps"].is_array())
+    if (j.size() != 1u + (j.contains(kExport) ? 1u : 0u) + (j.contains(kLod) ? 1u : 0u) ||
+        !j["steps"].is_array())
         throw ParseError(source, 0,
                          "pipeline: an ordered pipeline is {\"steps\": [{\"STEP\": {...}}, ...]} "
-                         "and nothing else but \"export\"");
+                         "and nothing else but \"export\" and \"lod\"");
     JobParams p;
     p.steps.clear();
     p.ordered = true;
@@ -276,6 +300,8 @@ JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& sour
     }
     if (j.contains(kExport))
         p.exports = read_exports(j[kExport], source);
+    if (j.contains(kLod))
+        p.lods = read_lods(j[kLod], source);
     return p;
 }
 
@@ -316,6 +342,11 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
             p.exports = read_exports(v, source);
             continue;
         }
+        if (key == kLod)
+        {
+            p.lods = read_lods(v, source);
+            continue;
+        }
         const auto c = std::find_if(p.steps.begin(), p.steps.end(),
                                     [&](const StepConfig& s) { return s.step->key == key; });
         if (c == p.steps.end())
@@ -349,6 +380,8 @@ nlohmann::json to_json(const JobParams& p)
         nlohmann::json j = {{"steps", list}};
         if (!p.exports.empty())
             j[kExport] = p.exports;
+        if (!p.lods.empty())
+            j[kLod] = p.lods;
         return j;
     }
     nlohmann::json j = nlohmann::json::object();
@@ -356,6 +389,8 @@ nlohmann::json to_json(const JobParams& p)
         j[std::string(c.step->key)] = c.enabled ? params_to_json(c.params) : nlohmann::json(false);
     if (!p.exports.empty())
         j[kExport] = p.exports;
+    if (!p.lods.empty())
+        j[kLod] = p.lods;
     return j;
 }
 

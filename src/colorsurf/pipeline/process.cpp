@@ -2,7 +2,9 @@
 #include "colorsurf/pipeline/process.h"
 
 #include "colorsurf/core/line_breaks.h"
+#include "colorsurf/pipeline/steps/decimate.h"
 
+#include <cmath>
 #include <optional>
 
 namespace colorsurf::pipeline
@@ -25,6 +27,11 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
                       const ProcessOptions& options, const Progress* progress)
 {
     ProcessResult out;
+    // Levels of detail need the mesh the job ends with: refused before any work.
+    if (!params.lods.empty() && !ends_with_mesh(params))
+        throw InvalidInput("the pipeline's \"lod\" levels are made from the job's mesh, and the "
+                           "job ends with none: switch the mesh step on (after the last step "
+                           "that moves points), or leave \"lod\" out");
     const Camera camera = report_camera(input, options.picture_width, options.picture_height);
     auto picture = [&](const JobState& state, std::string title, std::string caption)
     {
@@ -72,6 +79,43 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
         report(progress, "quality", 0, 1);
         out.quality = to_json(mesh::compare_surfaces(
             to_tri_mesh(input, {}), to_tri_mesh(out.job.cloud, out.job.faces), {}, progress));
+    }
+    if (!params.lods.empty())
+    {
+        // The job's own decimation settings where it has a decimate step (its colors, its
+        // boundary rule), the level's count instead of its targets.
+        mesh::DecimateParams dp;
+        for (const StepConfig& c : params.steps)
+            if (c.step->key == "decimate")
+                dp = c.params.as<DecimateStepParams>().decimate;
+        dp.ratio = dp.max_error = 0.0;
+        JobState level = result;
+        const TriMesh points = to_tri_mesh(input, {});
+        for (const double ratio : params.lods)
+        {
+            report(progress, "level of detail", out.lods.size(), params.lods.size());
+            dp.faces = static_cast<std::uint32_t>(
+                std::ceil(ratio * static_cast<double>(result.face_count())));
+            dp.viewpoint = scan_viewpoint(level);
+            LevelOfDetail lod;
+            lod.ratio = ratio;
+            auto [warnings, ms] = timed(
+                [&]
+                {
+                    TriMesh m = lend_mesh(level);
+                    DecimateReport d = decimate_against(m, m, dp, progress, false);
+                    return_mesh(level, std::move(m), d.result.kept);
+                    return std::move(d.warnings);
+                });
+            lod.ms = ms;
+            lod.warnings = std::move(warnings);
+            if (options.quality)
+                lod.quality =
+                    to_json(mesh::compare_surfaces(points, to_tri_mesh(level.cloud, *level.faces),
+                                                   options.quality_compare, progress));
+            lod.state = level;
+            out.lods.push_back(std::move(lod));
+        }
     }
     if (options.comparison)
     {

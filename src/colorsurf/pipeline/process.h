@@ -27,9 +27,23 @@ struct ProcessOptions
     bool comparison = true;
 };
 
+/// One level of detail of the result (JobParams::lods).
+struct LevelOfDetail
+{
+    double ratio = 0.0; ///< of the result's faces
+    JobState state;     ///< the level's points and faces
+    double ms = 0.0;    ///< its decimation
+    /// Against the input scan, as ProcessResult::quality; null when not measured.
+    nlohmann::json quality;
+    std::vector<std::string> warnings; ///< the decimation's (a target not reached, ...)
+};
+
 struct ProcessResult
 {
     JobResult job;
+    /// The levels of detail, each decimated from the one before (the first from the result)
+    /// with the job's decimate parameters (or decimate's defaults), viewpoint from the scan.
+    std::vector<LevelOfDetail> lods;
     /// compare_surfaces(the input scan's points, the result) as to_json(CompareResult); null
     /// when not measured.
     nlohmann::json quality;
@@ -40,8 +54,9 @@ struct ProcessResult
 /// Runs the job on `input` (run_job) and makes what its report shows (ProcessOptions). The
 /// pictures come from one camera (report_camera of the input): the input, the state after
 /// each step that changes the points or the mesh beside the state before it, the result, and
-/// the three columns of the comparison.
-/// \throws what run_job throws; Cancelled from `progress`; what the PictureMaker throws.
+/// the three columns of the comparison. Then the levels of detail params.lods asks for.
+/// \throws InvalidInput when params.lods asks for levels and the job makes no mesh (before
+/// any work); what run_job throws; Cancelled from `progress`; what the PictureMaker throws.
 ProcessResult process(const ScanCloud& input, const JobParams& params,
                       const ProcessOptions& options = {}, const Progress* progress = nullptr);
 

@@ -557,6 +557,28 @@ std::string report_html(const HtmlReportInput& in)
         out += "</section>\n";
     }
 
+    if (const auto lod = r.find("lod"); lod != r.end() && lod->is_array() && !lod->empty())
+    {
+        out += "<section id=\"lod\"><h2>Levels of detail</h2>\n<table class=\"steps\"><thead><tr>"
+               "<th>level</th><th>share of the faces</th><th>points</th><th>triangles</th>"
+               "<th>time</th><th>mean distance</th><th>color error</th></tr></thead><tbody>\n";
+        std::size_t k = 0;
+        for (const auto& level : *lod)
+        {
+            const nlohmann::json q = level.value("quality", nlohmann::json::object());
+            const nlohmann::json color = q.value("color_error", nlohmann::json());
+            out +=
+                "<tr><td>" + std::to_string(++k) + "</td><td>" +
+                number(json_number(level, "ratio"), 3) + "</td><td>" +
+                count(json_number(level, "output_points")) + "</td><td>" +
+                count(json_number(level, "output_faces")) + "</td><td>" +
+                milliseconds(json_number(level, "ms")) + "</td><td>" +
+                (q.contains("mean_distance") ? number(json_number(q, "mean_distance"), 3) : "-") +
+                "</td><td>" + (color.is_object() ? number(json_number(color, "mean"), 3) : "-") +
+                "</td></tr>\n";
+        }
+        out += "</tbody></table></section>\n";
+    }
     out += comparison_section(in);
     out += view_section(in);
     if (const auto p = r.find("pipeline"); p != r.end())
