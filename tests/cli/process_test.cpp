@@ -82,6 +82,18 @@ std::size_t assimp_faces(const std::filesystem::path& file)
 }
 #endif
 
+// A pipeline file `p2.json` holding `pipeline` is refused as bad input (exit 2) with a message
+// holding `message`, before any work: no output directory.
+void expect_refused(const test::TempDir& dir, std::string_view pipeline, std::string_view message)
+{
+    test::write_file(dir / "p2.json", pipeline);
+    const auto r = run_cli(
+        "process -o " + quoted(dir / "refused") + " --pipeline " + quoted(dir / "p2.json"), dir);
+    EXPECT_EQ(r.exit_code, 2) << pipeline;
+    EXPECT_THAT(r.err, HasSubstr(std::string(message))) << pipeline;
+    EXPECT_FALSE(std::filesystem::exists(dir / "refused")) << pipeline;
+}
+
 struct Input
 {
     const char* name;
@@ -226,12 +238,7 @@ TEST(Process, ExportsTheFormatsThePipelineFileLists)
     EXPECT_THAT(audit.out, HasSubstr("\"audit_errors\": []"));
 
     // A format that holds no mesh, or none at all, is the file's error (exit 2), before any work.
-    test::write_file(dir / "bad.json", R"({"export": ["asc"]})");
-    const auto bad = run_cli(
-        "process -o " + quoted(dir / "out2") + " --pipeline " + quoted(dir / "bad.json"), dir);
-    EXPECT_EQ(bad.exit_code, 2);
-    EXPECT_THAT(bad.err, HasSubstr("bad.json: export"));
-    EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+    expect_refused(dir, R"({"export": ["asc"]})", "p2.json: export");
 }
 
 // Levels of detail from the pipeline file: each a share of the result's faces, a file each, and
@@ -272,12 +279,7 @@ TEST(Process, WritesTheLevelsOfDetailThePipelineFileAsksFor)
 #ifdef COLORSURF_WITH_ASSIMP
     EXPECT_EQ(assimp_faces(dir / "out" / "sample_processed.glb"), faces);
 #endif
-    test::write_file(dir / "flat.json", R"({"mesh": false, "lod": [0.5]})");
-    const auto flat = run_cli(
-        "process -o " + quoted(dir / "out2") + " --pipeline " + quoted(dir / "flat.json"), dir);
-    EXPECT_EQ(flat.exit_code, 2);
-    EXPECT_THAT(flat.err, HasSubstr("\"lod\""));
-    EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+    expect_refused(dir, R"({"mesh": false, "lod": [0.5]})", "\"lod\"");
 }
 
 // report.html in Debian's chromium, headless: the page's own check ("#selftest") finds every
