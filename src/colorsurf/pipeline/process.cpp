@@ -42,6 +42,7 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
                                              camera)};
     };
     const bool pictures = static_cast<bool>(options.picture);
+    out.report.camera = camera;
     const JobState input_state{input, {}, {}};
     if (pictures)
         out.report.input_picture = picture(input_state, "input", counts(input_state));

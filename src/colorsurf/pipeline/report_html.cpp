@@ -239,15 +239,30 @@ std::string view_section(const HtmlReportInput& in)
             ? 1
             : std::max<std::size_t>(1, (cloud.size() + in.view_max_faces - 1) / in.view_max_faces);
     BBox box;
-    for (const Vec3f& p : cloud.positions)
-        box.add(p.cast<double>());
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+        box.add(cloud.world(i));
     const Vec3d center = box.center();
+    // Where the view starts, about the center: the pictures' camera, else none (an iso view).
+    std::string start = "null";
+    if (in.camera)
+    {
+        const Mat4d& v = in.camera->view;
+        const Eigen::Matrix3d r = v.block<3, 3>(0, 0);
+        const Vec3d eye = -r.transpose() * v.block<3, 1>(0, 3);
+        const Vec3d forward = -r.row(2).transpose(), up = r.row(1).transpose();
+        const Vec3d target = eye + forward * std::max(forward.dot(center - eye), 1e-9);
+        const double fov = 2.0 * std::atan(1.0 / in.camera->projection(1, 1)) * 180.0 / M_PI;
+        auto vec = [](const Vec3d& a)
+        { return "[" + number(a.x(), 9) + "," + number(a.y(), 9) + "," + number(a.z(), 9) + "]"; };
+        start = "{eye:" + vec(eye - center) + ",target:" + vec(target - center) + ",up:" + vec(up) +
+                ",fov:" + number(std::isfinite(fov) ? fov : 40.0, 6) + "}";
+    }
     std::vector<float> positions;
     std::vector<std::uint8_t> colors;
     positions.reserve(cloud.size() / step * 3);
     for (std::size_t i = 0; i < cloud.size(); i += step)
     {
-        const Vec3d p = cloud.positions[i].cast<double>() - center;
+        const Vec3d p = cloud.world(i) - center;
         positions.insert(positions.end(), {float(p.x()), float(p.y()), float(p.z())});
         const Rgb8 c = cloud.has_colors() ? cloud.colors[i] : Rgb8{200, 200, 200};
         colors.insert(colors.end(), {c.r, c.g, c.b});
@@ -288,6 +303,7 @@ std::string view_section(const HtmlReportInput& in)
     out += "\n</script>\n<script>\n";
     out += orbit;
     out += "\n</script>\n";
+    out += "<script>var colorsurfViewStart = " + start + ";</script>\n";
     out += R"js(<script>
 (function () {
   "use strict";
@@ -334,11 +350,20 @@ std::string view_section(const HtmlReportInput& in)
   light.position.set(0, 0, 1);
   camera.add(light);
   var controls = new THREE.OrbitControls(camera, canvas);
+  var start = window.colorsurfViewStart;
   function reset() {
-    var d = radius / Math.sin(20 * Math.PI / 180) * 1.05;
-    camera.up.set(0, 0, 1);
-    camera.position.set(-d * 0.55, -d * 0.7, d * 0.45);
-    controls.target.set(0, 0, 0);
+    if (start) {
+      camera.fov = start.fov;
+      camera.updateProjectionMatrix();
+      camera.up.set(start.up[0], start.up[1], start.up[2]);
+      camera.position.set(start.eye[0], start.eye[1], start.eye[2]);
+      controls.target.set(start.target[0], start.target[1], start.target[2]);
+    } else {
+      var d = radius / Math.sin(20 * Math.PI / 180) * 1.05;
+      camera.up.set(0, 0, 1);
+      camera.position.set(-d * 0.55, -d * 0.7, d * 0.45);
+      controls.target.set(0, 0, 0);
+    }
     controls.update();
   }
   function draw() { renderer.render(scene, camera); }

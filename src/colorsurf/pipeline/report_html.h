@@ -66,6 +66,8 @@ struct HtmlReportInput
     /// Why there are no pictures (--no-pictures, no OpenGL), said on the page; empty when there
     /// are pictures.
     std::string no_pictures_reason;
+    /// The pictures' camera: the 3D view starts from it (else an iso view of the result).
+    std::optional<Camera> camera;
     /// The result for the 3D view (nothing to show when null or empty).
     const ScanCloud* result = nullptr;
     std::span<const Face> result_faces;
