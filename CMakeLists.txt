@@ -20,6 +20,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -54,13 +55,25 @@ if(COLORSURF_BUILD_FUZZ)
   target_link_options(colorsurf_options INTERFACE -fsanitize=address,undefined)
 endif()
 
-# colorsurf_add_library(NAME SOURCES... DEPS ...): one static library per src/colorsurf folder.
+# colorsurf_add_library(NAME SOURCES... DEPS ...): one static library per src/colorsurf folder,
+# installed with the folder's headers as include/colorsurf/NAME/ and exported as colorsurf::NAME
+# in the export set colorsurf_export_set names.
+set(colorsurf_export_set colorsurfTargets)
 function(colorsurf_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(colorsurf_${name} STATIC ${ARG_SOURCES})
   add_library(colorsurf::${name} ALIAS colorsurf_${name})
-  target_include_directories(colorsurf_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(colorsurf_${name} PUBLIC ${ARG_DEPS} PRIVATE colorsurf_options)
+  set_target_properties(colorsurf_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(colorsurf_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(colorsurf_${name} PUBLIC cxx_std_20) # the headers are C++20
+  # The warnings and sanitizers are the project's own: not passed on to a consumer.
+  target_link_libraries(colorsurf_${name} PUBLIC ${ARG_DEPS}
+                        PRIVATE $<BUILD_INTERFACE:colorsurf_options>)
+  install(TARGETS colorsurf_${name} EXPORT ${colorsurf_export_set}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/colorsurf/${name} FILES_MATCHING PATTERN "*.h")
 endfunction()
 
 add_subdirectory(src/colorsurf/core)
@@ -79,7 +92,10 @@ if(COLORSURF_BUILD_RENDER)
   find_package(OpenGL COMPONENTS OpenGL EGL)
   if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
     set(COLORSURF_HAVE_RENDER ON)
+    # An export set of its own: a consumer without OpenGL still finds the other libraries.
+    set(colorsurf_export_set colorsurfRenderTargets)
     add_subdirectory(src/colorsurf/render)
+    set(colorsurf_export_set colorsurfTargets)
   else()
     message(STATUS "colorsurf: no OpenGL/EGL found, building without render/ and the viewer")
   endif()
@@ -89,6 +105,7 @@ add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
 target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::fit colorsurf::scan
                       colorsurf::mesh colorsurf::synth colorsurf::pipeline)
+install(TARGETS colorsurf EXPORT colorsurfTargets)
 
 if(COLORSURF_BUILD_CLI)
   add_subdirectory(cli)
@@ -112,3 +129,6 @@ endif()
 if(COLORSURF_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# cmake --install: headers, libraries, tools, colorsurfConfig.cmake, colorsurf.pc.
+include(cmake/install.cmake)

@@ -19,3 +19,4 @@ endif()
 # under the sanitizers, nearly all of it the same inline functions); built as two unity batches it
 # is generated twice instead of thirteen times.
 set_target_properties(colorsurf_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+install(TARGETS colorsurf_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

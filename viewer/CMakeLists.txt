@@ -7,3 +7,4 @@ target_include_directories(colorsurf_view PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(colorsurf_view PRIVATE colorsurf::colorsurf colorsurf::render glfw
                       PkgConfig::IMGUI PkgConfig::STB CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS}
                       colorsurf_options)
+install(TARGETS colorsurf_view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
