@@ -130,5 +130,6 @@ if(COLORSURF_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# cmake --install: headers, libraries, tools, colorsurfConfig.cmake, colorsurf.pc.
+# cmake --install: headers, libraries, tools, colorsurfConfig.cmake, colorsurf.pc; cpack -G DEB.
 include(cmake/install.cmake)
+include(cmake/package.cmake)

@@ -20,6 +20,7 @@ packages=(
   python3-pil                         # tests: our pictures must open in PIL
   libjs-three                         # report.html's 3D view (three.js, embedded at build time)
   chromium                            # tests: report.html in a headless browser
+  dpkg-dev file                       # cpack -G DEB: dpkg-shlibdeps computes Depends
 )
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev
