@@ -139,3 +139,5 @@ if(COLORSURF_HAVE_RENDER)
                          PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
 endif()
+
+add_subdirectory(install)
