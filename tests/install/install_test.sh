@@ -74,7 +74,7 @@ run_consumer() {
   ((BASH_REMATCH[1] > 0 && BASH_REMATCH[2] > 0)) || fail "the consumer wrote an empty mesh: $last"
   faces=${BASH_REMATCH[2]}
   quietly "$prefix/bin/colorsurf" info "$out" --json
-  grep -q "\"faces\": *$faces[,}]" "$tmp/log" ||
+  grep -q "\"faces\": *${faces}[,}]" "$tmp/log" ||
     { cat "$tmp/log" >&2; fail "colorsurf info does not read $faces faces in the mesh"; }
 }
 
