@@ -70,6 +70,29 @@ void ProgressBar::draw(std::string_view stage, std::size_t done, std::size_t tot
     std::fflush(stderr);
 }
 
+std::filesystem::path level_path(const std::filesystem::path& out, std::size_t k)
+{
+    std::filesystem::path p = out;
+    p.replace_filename(out.stem().string() + "_lod" + std::to_string(k) + out.extension().string());
+    return p;
+}
+
+void write_gltf_levels(std::span<const io::GltfMesh> levels, const std::filesystem::path& path,
+                       const std::filesystem::path& input, Context& ctx)
+{
+    if (!ctx.in_place)
+        io::check_not_same_file(input, path);
+    const ProgressBar bar(ctx);
+    io::WriteOptions options;
+    options.progress = bar.get();
+    io::AtomicWriter writer(path);
+    if (io::format_of(path) == io::Format::Glb)
+        io::write_glb(levels, writer, options);
+    else
+        io::write_gltf(levels, writer, options);
+    writer.commit();
+}
+
 io::Geometry read_input(const std::filesystem::path& path, Context& ctx)
 {
     ProgressBar bar(ctx);

@@ -6,6 +6,7 @@
 #include "colorsurf/core/diagnostics.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/progress.h"
+#include "colorsurf/io/gltf.h"
 #include "colorsurf/io/io.h"
 #include "colorsurf/pipeline/pipeline.h"
 
@@ -68,6 +69,12 @@ void require_points(const io::Geometry& geometry, const std::filesystem::path& p
 io::WriteSummary write_output(const ScanCloud& points, std::span<const Face> faces,
                               const std::filesystem::path& path, const std::filesystem::path& input,
                               Context& ctx, const io::WriteOptions& options = {});
+/// A level of detail's file beside OUT: NAME_lodK.EXT.
+std::filesystem::path level_path(const std::filesystem::path& out, std::size_t k);
+/// Levels of detail as the nodes of one glTF/GLB file (MSFT_lod: the first node the finest,
+/// listing the others), written atomically; refuses to overwrite `input` unless --in-place.
+void write_gltf_levels(std::span<const io::GltfMesh> levels, const std::filesystem::path& path,
+                       const std::filesystem::path& input, Context& ctx);
 /// The same for any geometry (B-spline curves and surfaces too).
 io::WriteSummary write_output(const io::GeometryView& geometry, const std::filesystem::path& path,
                               const std::filesystem::path& input, Context& ctx,

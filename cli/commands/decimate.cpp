@@ -17,14 +17,6 @@ namespace colorsurf::cli
 namespace
 {
 
-// OUT's NAME_lodK.EXT.
-std::filesystem::path level_path(const std::filesystem::path& out, std::size_t k)
-{
-    std::filesystem::path p = out;
-    p.replace_filename(out.stem().string() + "_lod" + std::to_string(k) + out.extension().string());
-    return p;
-}
-
 void check_levels(const std::vector<double>& ratios)
 {
     for (std::size_t i = 0; i < ratios.size(); ++i)
@@ -92,15 +84,27 @@ void add_decimate(CLI::App& app, Context& ctx)
         const std::filesystem::path out_path(out);
         const io::Format format = io::format_of(out_path);
         const bool gltf = format == io::Format::Glb || format == io::Format::Gltf;
-        io::CommitGroup group;                                       // every level written, or none
-        std::vector<std::pair<ScanCloud, std::vector<Face>>> levels; // for the glTF
+        // Level 1 is the step's result, compared with the input already; each further one is
+        // decimated from the one before and compared with the input too.
+        const auto& step = params.as<pipeline::DecimateStepParams>();
+        std::vector<std::uint32_t> counts;
+        for (std::size_t k = 1; k < ratios->size(); ++k)
+            counts.push_back(static_cast<std::uint32_t>(
+                std::ceil((*ratios)[k] * double(original.face_count()))));
+        std::vector<pipeline::DecimatedLevel> further = [&]
+        {
+            const ProgressBar bar(ctx);
+            return pipeline::decimate_levels(state, counts, step.decimate,
+                                             step.quality ? &original : nullptr, {}, bar.get());
+        }();
+        io::CommitGroup group; // every level written, or none
+        std::vector<io::GltfMesh> meshes;
         nlohmann::json lod = nlohmann::json::array();
         text.clear();
         for (std::size_t k = 0; k < ratios->size(); ++k)
         {
-            // Level 1 is the step's result, compared with the input already; each further one
-            // is decimated from the one before and compared with the input too.
             nlohmann::json level;
+            const pipeline::JobState& levelled = k == 0 ? state : further[k - 1].state;
             if (k == 0)
             {
                 for (const char* key : {"hausdorff", "mean_distance", "a_to_b", "b_to_a",
@@ -110,28 +114,17 @@ void add_decimate(CLI::App& app, Context& ctx)
             }
             else
             {
-                const auto& step = params.as<pipeline::DecimateStepParams>();
-                mesh::DecimateParams p = step.decimate;
-                p.ratio = 0.0;
-                p.faces = static_cast<std::uint32_t>(
-                    std::ceil((*ratios)[k] * double(original.face_count())));
-                p.viewpoint = pipeline::scan_viewpoint(state);
-                const ProgressBar bar(ctx);
-                TriMesh m = pipeline::lend_mesh(state);
-                pipeline::DecimateReport d =
-                    pipeline::decimate_against(m, original, p, bar.get(), step.quality);
-                pipeline::return_mesh(state, std::move(m), d.result.kept);
-                for (const auto& w : d.warnings)
+                for (const auto& w : further[k - 1].warnings)
                     ctx.diagnostics.warn(in + ": level " + std::to_string(k + 1) + ": " + w);
-                if (d.compare)
-                    level = pipeline::to_json(*d.compare);
+                if (further[k - 1].compare)
+                    level = pipeline::to_json(*further[k - 1].compare);
             }
-            const std::vector<Face>& faces = *state.faces;
+            const std::vector<Face>& faces = *levelled.faces;
             const auto path = level_path(out_path, k + 1);
-            write_output(state.cloud, faces, path, in, ctx);
+            write_output(levelled.cloud, faces, path, in, ctx);
             level["file"] = path.string();
             level["ratio"] = (*ratios)[k];
-            level["output_points"] = state.cloud.size();
+            level["output_points"] = levelled.cloud.size();
             level["output_faces"] = faces.size();
             text += fmt::format(
                 "decimate: level {}: {} -> {} faces{} -> {}\n", k + 1, original.face_count(),
@@ -141,25 +134,15 @@ void add_decimate(CLI::App& app, Context& ctx)
                     : std::string(),
                 path.string());
             lod.push_back(std::move(level));
-            if (gltf)
-                levels.emplace_back(state.cloud, faces);
+            meshes.push_back({levelled.cloud, faces, fmt::format("lod{}", k + 1)});
         }
         if (gltf)
         {
-            std::vector<io::GltfMesh> meshes;
-            for (std::size_t k = 0; k < levels.size(); ++k)
-                meshes.push_back({levels[k].first, levels[k].second, fmt::format("lod{}", k + 1)});
-            const ProgressBar bar(ctx);
-            io::WriteOptions options;
-            options.progress = bar.get();
-            io::AtomicWriter writer(out_path);
-            if (format == io::Format::Glb)
-                io::write_glb(meshes, writer, options);
-            else
-                io::write_gltf(meshes, writer, options);
-            writer.commit();
-            text += fmt::format("decimate: {} levels as nodes -> {}\n", levels.size(), out);
+            write_gltf_levels(meshes, out_path, in, ctx);
+            text += fmt::format("decimate: {} levels as nodes -> {}\n", meshes.size(), out);
         }
+        if (!further.empty())
+            state = std::move(further.back().state); // the command's result: the last level
         group.commit();
         j["lod"] = std::move(lod);
     };

@@ -269,23 +269,6 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(std::move(s));
             }
 
-            for (std::size_t k = 0; k < processed.lods.size(); ++k)
-            {
-                const pipeline::LevelOfDetail& lod = processed.lods[k];
-                const pipeline::JobState& from = k == 0
-                                                     ? pipeline::JobState{job.cloud, job.faces, {}}
-                                                     : processed.lods[k - 1].state;
-                pipeline::StepReport r = step("level of detail " + std::to_string(k + 1),
-                                              from.cloud.size(), lod.state.cloud.size(), lod.ms);
-                r.input_faces = from.face_count();
-                r.output_faces = lod.state.face_count();
-                r.params = {{"ratio", lod.ratio}};
-                r.warnings = lod.warnings;
-                for (const auto& w : lod.warnings)
-                    ctx.diagnostics.warn(r.name + ": " + w);
-                report.steps.push_back(std::move(r));
-            }
-
             // Every output is committed together: a failed write or Ctrl-C leaves the previous
             // set (or nothing), never a new mesh beside an old report.
             std::filesystem::create_directories(outdir); // only once the job has succeeded
@@ -325,35 +308,22 @@ void add_process(CLI::App& app, Context& ctx)
                 auto [ok, pms] = pipeline::timed(
                     [&]
                     {
-                        if (!nodes)
-                        {
-                            write_output(cloud, job.faces, path, input, ctx);
-                            for (std::size_t k = 0; k < processed.lods.size(); ++k)
-                            {
-                                const pipeline::JobState& level = processed.lods[k].state;
-                                const auto lod_path =
-                                    dir / (input.stem().string() + "_processed_lod" +
-                                           std::to_string(k + 1) + ext);
-                                write_output(level.cloud, *level.faces, lod_path, input, ctx);
-                                lods[k]["files"].push_back(lod_path.string());
-                            }
-                            return true;
-                        }
-                        io::check_not_same_file(input, path);
-                        std::vector<io::GltfMesh> nodes_of{{cloud, job.faces, "lod0"}};
+                        std::vector<io::GltfMesh> levels{{cloud, job.faces, "lod0"}};
                         for (std::size_t k = 0; k < processed.lods.size(); ++k)
                         {
                             const pipeline::JobState& level = processed.lods[k].state;
-                            nodes_of.push_back(
-                                {level.cloud, *level.faces, "lod" + std::to_string(k + 1)});
-                            lods[k]["files"].push_back(path.string());
+                            const auto at = nodes ? path : level_path(path, k + 1);
+                            if (nodes)
+                                levels.push_back(
+                                    {level.cloud, *level.faces, "lod" + std::to_string(k + 1)});
+                            else
+                                write_output(level.cloud, *level.faces, at, input, ctx);
+                            lods[k]["files"].push_back(at.string());
                         }
-                        io::AtomicWriter writer(path);
-                        if (format == io::Format::Glb)
-                            io::write_glb(nodes_of, writer);
+                        if (nodes)
+                            write_gltf_levels(levels, path, input, ctx);
                         else
-                            io::write_gltf(nodes_of, writer);
-                        writer.commit();
+                            write_output(cloud, job.faces, path, input, ctx);
                         return true;
                     });
                 report.steps.push_back(
@@ -388,6 +358,10 @@ void add_process(CLI::App& app, Context& ctx)
 
             nlohmann::json j = pipeline::to_json(report);
             j["input_points"] = geometry.points.size(); // of the job, not of its first step
+            // The formats written, so that the pipeline reproduces the run (--formats too).
+            job_params.exports.clear();
+            for (const std::string& ext : formats)
+                job_params.exports.push_back(ext.substr(1));
             j["pipeline"] = pipeline::to_json(job_params);
             if (!processed.quality.is_null())
                 j["quality"] = processed.quality;

@@ -223,6 +223,9 @@ TEST(Process, ExportsTheFormatsThePipelineFileLists)
     const std::size_t faces = j["output_faces"];
     EXPECT_LE(faces, 3000u);
     EXPECT_EQ(io::read(dir / "out" / "sample_processed.obj").faces.size(), faces);
+#ifdef COLORSURF_WITH_ASSIMP
+    EXPECT_EQ(assimp_faces(dir / "out" / "sample_processed.obj"), faces);
+#endif
     EXPECT_EQ(io::read(dir / "out" / "sample_processed.wrl").faces.size(), faces);
 #ifdef COLORSURF_WITH_OCCT
     IGESControl_Reader reader;
@@ -352,6 +355,27 @@ TEST(Process, NoPicturesLeavesThePicturesOut)
     EXPECT_THAT(html, testing::Not(HasSubstr("<img")));
     EXPECT_THAT(html, HasSubstr("<table class=\"steps\">"));
     EXPECT_THAT(html, HasSubstr("id=\"view3d\""));
+}
+
+// A write that fails (report.html's place taken by a directory) leaves the outputs of the run
+// before as they were, and none of this run's: every output is committed together.
+TEST(Process, AFailedWriteLeavesThePreviousOutputs)
+{
+    test::TempDir dir;
+    const auto r = run_cli("process -o " + quoted(dir / "out") + " --no-pictures -q", dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string mesh = test::read_file(dir / "out" / "sample_processed.ply");
+    const std::string json = test::read_file(dir / "out" / "report.json");
+    std::filesystem::remove(dir / "out" / "report.html");
+    std::filesystem::create_directory(dir / "out" / "report.html");
+    const auto again =
+        run_cli("process -o " + quoted(dir / "out") + " --no-pictures --faces 5000 -q", dir, 400);
+    EXPECT_EQ(again.exit_code, 2) << again.err;
+    EXPECT_THAT(again.err, HasSubstr("report.html"));
+    EXPECT_EQ(test::read_file(dir / "out" / "sample_processed.ply"), mesh);
+    EXPECT_EQ(test::read_file(dir / "out" / "report.json"), json);
+    for (const auto& e : std::filesystem::directory_iterator(dir / "out"))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
 // Ctrl-C in the middle of the job: the command stops at once and leaves no output, not even

@@ -712,6 +712,15 @@ TEST(Delete, APipelineFilesRegionDeletesExactlyThePointsInIt)
     EXPECT_THAT([&] { run_job(scan, parse_job_params(half.dump(), "half.json")); },
                 testing::ThrowsMessage<InvalidParameter>(
                     testing::HasSubstr("delete_region.plane_normal is needed")));
+    const nlohmann::json both = {
+        {"delete_region",
+         {{"box", region}, {"plane_point", {0, 0, 1}}, {"plane_normal", {0, 0, 1}}}}};
+    EXPECT_THAT([&] { run_job(scan, parse_job_params(both.dump(), "both.json")); },
+                testing::ThrowsMessage<InvalidParameter>(testing::HasSubstr("not both")));
+    const nlohmann::json flat = {
+        {"delete_region", {{"plane_point", {0, 0, 1}}, {"plane_normal", {0, 0, 0}}}}};
+    EXPECT_THAT([&] { run_job(scan, parse_job_params(flat.dump(), "flat.json")); },
+                testing::ThrowsMessage<InvalidParameter>(testing::HasSubstr("must not be 0,0,0")));
     // No region: nothing deleted, said.
     const nlohmann::json none = {{"steps", {{{"delete_region", nlohmann::json::object()}}}}};
     const JobResult same = run_job(scan, parse_job_params(none.dump(), "none.json"));

@@ -8,6 +8,7 @@
 #include "colorsurf/pipeline/simplification_comparison.h"
 #include "colorsurf/synth/synth.h"
 
+#include <algorithm>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <regex>
@@ -143,6 +144,50 @@ TEST(ProcessJob, TakesEveryPictureFromOneCameraThroughTheFrontsMaker)
     EXPECT_FALSE(bare.report.input_picture || bare.report.result_picture);
     EXPECT_TRUE(bare.report.step_pictures.empty() && bare.report.comparison.empty());
     EXPECT_EQ(bare.job.faces, r.job.faces);
+}
+
+// The comparison starts from the cleaned scan, never from a simplified one (the thesis' chain
+// simplifies before it meshes), and is left out for a scan without colors (both columns would
+// be the same).
+TEST(ProcessJob, ComparesTheCleanedScanAndOnlyWithColors)
+{
+    const ScanCloud scan = striped_scan();
+    const ProcessResult thesis = process(scan, thesis_job(), {.quality = false});
+    const auto& steps = thesis.job.report.steps;
+    const auto simplify =
+        std::find_if(steps.begin(), steps.end(),
+                     [](const StepReport& s) { return s.name.rfind("simplify", 0) == 0; });
+    ASSERT_NE(simplify, steps.end());
+    ASSERT_EQ(thesis.report.comparison.size(), 3u);
+    EXPECT_EQ(thesis.report.comparison[0].state.cloud.size(), simplify->input_points);
+    EXPECT_GT(simplify->input_points, simplify->output_points);
+
+    ScanCloud gray = scan;
+    gray.colors.clear();
+    const ProcessResult plain = process(gray, JobParams{}, {.quality = false});
+    EXPECT_TRUE(plain.report.comparison.empty());
+    EXPECT_FALSE(plain.job.faces.empty());
+}
+
+// Text from the report (step names, warnings, parameters, the title) is escaped: a name with
+// markup shows as text and adds no element.
+TEST(ReportHtml, EscapesEveryText)
+{
+    HtmlReportInput in;
+    in.title = "<b>scan</b>";
+    in.report = {{"steps",
+                  {{{"name", "<script>alert(1)</script>"},
+                    {"params", {{"file", "a\"b&c"}}},
+                    {"warnings", {"<img src=x onerror=alert(1)>", 42}}}}},
+                 {"warnings", {"<i>top</i>"}}};
+    const std::string html = report_html(in);
+    EXPECT_THAT(html, testing::Not(HasSubstr("<script>alert")));
+    EXPECT_THAT(html, testing::Not(HasSubstr("<img src=x")));
+    EXPECT_THAT(html, testing::Not(HasSubstr("<b>scan")));
+    EXPECT_THAT(html, testing::Not(HasSubstr("<i>top")));
+    EXPECT_THAT(html, HasSubstr("&lt;script&gt;alert(1)&lt;/script&gt;"));
+    EXPECT_THAT(html, HasSubstr("file=a&quot;b&amp;c"));
+    EXPECT_THAT(html, HasSubstr("<div class=\"warning\">42</div>"));
 }
 
 TEST(ReportHtml, HoldsEveryStepAndPictureAndFetchesNothing)

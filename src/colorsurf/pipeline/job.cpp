@@ -164,6 +164,16 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
 namespace
 {
 
+// Whether the job has a mesh after `step`, having one (`before`) or not: a mesh step makes one,
+// a step that is no mesh step changes the points under it (a step that keeps the points keeps
+// it too).
+bool mesh_after(const Step& step, bool before)
+{
+    if (step.makes_mesh)
+        return true;
+    return before && (step.needs_mesh || step.keeps_points);
+}
+
 // The steps the job runs, in order: the enabled ones, less the unchosen default mesh steps
 // that have no mesh to work on (StepConfig::chosen).
 std::vector<const StepConfig*> steps_to_run(const JobParams& params)
@@ -177,10 +187,7 @@ std::vector<const StepConfig*> steps_to_run(const JobParams& params)
         if (c.step->needs_mesh && !mesh && !c.chosen && c.step->on_by_default)
             continue;
         out.push_back(&c);
-        if (c.step->makes_mesh)
-            mesh = true;
-        else if (!c.step->needs_mesh && !c.step->keeps_points)
-            mesh = false; // the points change under the mesh
+        mesh = mesh_after(*c.step, mesh);
     }
     return out;
 }
@@ -191,10 +198,7 @@ bool ends_with_mesh(const JobParams& params)
 {
     bool mesh = false;
     for (const StepConfig* c : steps_to_run(params))
-        if (c->step->makes_mesh)
-            mesh = true;
-        else if (!c->step->needs_mesh && !c->step->keeps_points)
-            mesh = false;
+        mesh = mesh_after(*c->step, mesh);
     return mesh;
 }
 
@@ -220,10 +224,7 @@ void check_job(const ScanCloud& input, const JobParams& params)
         if (c.step->needs_mesh && !mesh)
             throw InvalidInput("step \"" + std::string(c.step->key) +
                                "\" works on a mesh: switch the mesh step on before it");
-        if (c.step->makes_mesh)
-            mesh = true;
-        else if (!c.step->needs_mesh && !c.step->keeps_points)
-            mesh = false; // the points change under the mesh
+        mesh = mesh_after(*c.step, mesh);
     }
 }
 

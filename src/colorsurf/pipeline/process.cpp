@@ -4,6 +4,7 @@
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/steps/decimate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -13,12 +14,28 @@ namespace colorsurf::pipeline
 namespace
 {
 
-std::string counts(const JobState& state)
+std::string counts(std::size_t points, std::size_t faces)
 {
-    std::string text = std::to_string(state.cloud.size()) + " points";
-    if (state.has_mesh())
-        text += ", " + std::to_string(state.face_count()) + " triangles";
+    std::string text = std::to_string(points) + " points";
+    if (faces > 0)
+        text += ", " + std::to_string(faces) + " triangles";
     return text;
+}
+
+std::span<const Face> faces_of(const JobState& state)
+{
+    return state.faces ? std::span<const Face>(*state.faces) : std::span<const Face>();
+}
+
+// The decimation settings of the levels of detail: the job's own decimate step's where it has
+// one (its colors, its boundary rule), else the step's job defaults.
+mesh::DecimateParams level_params(const JobParams& params)
+{
+    for (const StepConfig& c : params.steps)
+        if (c.step->key == "decimate")
+            return c.params.as<DecimateStepParams>().decimate;
+    const Step& decimate = *find_step("decimate");
+    return decimate.job_defaults().as<DecimateStepParams>().decimate;
 }
 
 } // namespace
@@ -32,102 +49,102 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
         throw InvalidInput("the pipeline's \"lod\" levels are made from the job's mesh, and the "
                            "job ends with none: switch the mesh step on (after the last step "
                            "that moves points), or leave \"lod\" out");
-    const Camera camera = report_camera(input, options.picture_width, options.picture_height);
-    auto picture = [&](const JobState& state, std::string title, std::string caption)
-    {
-        return ReportPicture{std::move(title), std::move(caption),
-                             options.picture(state.cloud,
-                                             state.faces ? std::span<const Face>(*state.faces)
-                                                         : std::span<const Face>(),
-                                             camera)};
-    };
     const bool pictures = static_cast<bool>(options.picture);
+    if (pictures && (options.picture_width <= 0 || options.picture_height <= 0))
+        throw InvalidParameter("ProcessOptions: pictures of " +
+                               std::to_string(options.picture_width) + " x " +
+                               std::to_string(options.picture_height) + " pixels");
+    const Camera camera = report_camera(input, std::max(options.picture_width, 1),
+                                        std::max(options.picture_height, 1));
     out.report.camera = camera;
-    const JobState input_state{input, {}, {}};
+    auto picture = [&](const ScanCloud& points, std::span<const Face> faces, std::string title)
+    {
+        return ReportPicture{std::move(title), counts(points.size(), faces.size()),
+                             options.picture(points, faces, camera)};
+    };
     if (pictures)
-        out.report.input_picture = picture(input_state, "input", counts(input_state));
+        out.report.input_picture = picture(input, {}, "input");
 
-    // The state each step left, for the next step's "before" and the comparison's scan.
+    // The state each step left, for the next step's "before"; the comparison's scan is the last
+    // point state before the first simplification or mesh (the cleaned scan).
     std::optional<ReportPicture> before = out.report.input_picture;
     std::optional<ScanCloud> cleaned;
+    bool cleaned_final = false;
     std::size_t index = 0;
     const StepObserver observe = [&](const Step& step, const StepReport& r, const JobState& after)
     {
         const std::size_t at = index++;
-        // The comparison's scan: the last point state before a mesh is made.
-        if (options.comparison && !after.has_mesh() && after.cloud.line_count() >= 2)
+        if (step.key == "simplify" || step.makes_mesh || after.has_mesh())
+            cleaned_final = true;
+        else if (options.comparison && !cleaned_final && after.cloud.line_count() >= 2)
             cleaned = after.cloud;
         if (!pictures || step.keeps_points)
             return;
-        ReportPicture now = picture(after, "after " + r.name, counts(after));
+        ReportPicture now = picture(after.cloud, faces_of(after), "after " + r.name);
         if (before)
             out.report.step_pictures.push_back(
                 {at, ReportPicture{"before " + r.name, before->caption, before->picture}, now});
         before = std::move(now);
     };
     out.job = run_job(input, params, progress, observe);
-    const JobState result{out.job.cloud,
-                          out.job.faces.empty() ? std::nullopt
-                                                : std::optional<std::vector<Face>>(out.job.faces),
-                          {}};
     if (pictures)
         out.report.result_picture = before
                                         ? ReportPicture{"result", before->caption, before->picture}
-                                        : picture(result, "result", counts(result));
+                                        : picture(out.job.cloud, out.job.faces, "result");
 
+    const TriMesh input_points = to_tri_mesh(input, {});
     if (options.quality && !out.job.cloud.empty())
     {
         report(progress, "quality", 0, 1);
-        out.quality = to_json(mesh::compare_surfaces(
-            to_tri_mesh(input, {}), to_tri_mesh(out.job.cloud, out.job.faces), {}, progress));
+        out.quality =
+            to_json(mesh::compare_surfaces(input_points, to_tri_mesh(out.job.cloud, out.job.faces),
+                                           options.quality_compare, progress));
     }
     if (!params.lods.empty())
     {
-        // The job's own decimation settings where it has a decimate step (its colors, its
-        // boundary rule), the level's count instead of its targets.
-        mesh::DecimateParams dp;
-        for (const StepConfig& c : params.steps)
-            if (c.step->key == "decimate")
-                dp = c.params.as<DecimateStepParams>().decimate;
-        dp.ratio = dp.max_error = 0.0;
-        JobState level = result;
-        const TriMesh points = to_tri_mesh(input, {});
+        report(progress, "levels of detail", 0, 1);
+        std::vector<std::uint32_t> faces;
         for (const double ratio : params.lods)
+            faces.push_back(static_cast<std::uint32_t>(
+                std::ceil(ratio * static_cast<double>(out.job.faces.size()))));
+        // The result lent to the chain and given back, not copied.
+        JobState result{std::move(out.job.cloud), std::move(out.job.faces), {}};
+        std::vector<DecimatedLevel> levels = decimate_levels(
+            result, faces, level_params(params), options.quality ? &input_points : nullptr,
+            options.quality_compare, progress);
+        out.job.cloud = std::move(result.cloud);
+        out.job.faces = std::move(*result.faces);
+        std::size_t points_before = out.job.cloud.size(), faces_before = out.job.faces.size();
+        for (std::size_t k = 0; k < levels.size(); ++k)
         {
-            report(progress, "level of detail", out.lods.size(), params.lods.size());
-            dp.faces = static_cast<std::uint32_t>(
-                std::ceil(ratio * static_cast<double>(result.face_count())));
-            dp.viewpoint = scan_viewpoint(level);
-            LevelOfDetail lod;
-            lod.ratio = ratio;
-            auto [warnings, ms] = timed(
-                [&]
-                {
-                    TriMesh m = lend_mesh(level);
-                    DecimateReport d = decimate_against(m, m, dp, progress, false);
-                    return_mesh(level, std::move(m), d.result.kept);
-                    return std::move(d.warnings);
-                });
-            lod.ms = ms;
-            lod.warnings = std::move(warnings);
-            if (options.quality)
-                lod.quality =
-                    to_json(mesh::compare_surfaces(points, to_tri_mesh(level.cloud, *level.faces),
-                                                   options.quality_compare, progress));
-            lod.state = level;
+            DecimatedLevel& level = levels[k];
+            StepReport r;
+            r.name = "level of detail " + std::to_string(k + 1);
+            r.input_points = points_before;
+            r.input_faces = faces_before;
+            r.output_points = points_before = level.state.cloud.size();
+            r.output_faces = faces_before = level.state.face_count();
+            r.ms = level.ms;
+            r.params = {{"ratio", params.lods[k]}};
+            r.warnings = level.warnings;
+            out.job.report.steps.push_back(std::move(r));
+            LevelOfDetail lod{params.lods[k], std::move(level.state), level.ms,
+                              level.compare ? to_json(*level.compare) : nlohmann::json(),
+                              std::move(level.warnings)};
             out.lods.push_back(std::move(lod));
         }
     }
     if (options.comparison)
     {
         const ScanCloud& scan = cleaned ? *cleaned : input;
-        if (scan.line_count() >= 2)
+        // Without colors both simplifications are the same: nothing to compare.
+        if (scan.line_count() >= 2 && scan.has_colors())
         {
             out.report.comparison = compare_simplifications(scan, {}, progress);
             if (pictures)
                 for (const ComparedSimplification& c : out.report.comparison)
                     out.report.comparison_pictures.push_back(
-                        picture(c.state, c.name, counts(c.state)));
+                        picture(c.state.cloud, faces_of(c.state), c.name));
         }
     }
     return out;

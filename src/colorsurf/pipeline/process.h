@@ -22,8 +22,8 @@ struct ProcessOptions
     bool quality = true;
     /// Its samples of the result besides the vertices (every input point is taken).
     mesh::CompareParams quality_compare{.samples = 200'000};
-    /// The Fig 6.9 comparison on the cleaned scan (the state the first mesh step started
-    /// from, else the job's input).
+    /// The Fig 6.9 comparison on the cleaned scan (the last point state before the first
+    /// simplification or mesh, else the job's input); none for a scan without colors.
     bool comparison = true;
 };
 
@@ -40,6 +40,7 @@ struct LevelOfDetail
 
 struct ProcessResult
 {
+    /// The job; its report's steps end with one "level of detail K" per level.
     JobResult job;
     /// The levels of detail, each decimated from the one before (the first from the result)
     /// with the job's decimate parameters (or decimate's defaults), viewpoint from the scan.

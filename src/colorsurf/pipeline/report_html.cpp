@@ -6,8 +6,10 @@
 #include "colorsurf/pipeline/report_assets.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string_view>
 
 namespace colorsurf::pipeline
@@ -75,6 +77,42 @@ double json_number(const nlohmann::json& j, const char* key)
     return it != j.end() && it->is_number() ? it->get<double>() : 0.0;
 }
 
+// A script as an HTML <script> element's content: "</script" (any case) would end the element
+// early, "<!--" starts the script-data escape; both are written with an escaped slash or
+// bang, which JavaScript reads the same in strings and regular expressions.
+std::string script_text(std::string_view js)
+{
+    std::string out;
+    out.reserve(js.size());
+    for (std::size_t i = 0; i < js.size(); ++i)
+    {
+        const std::string_view rest = js.substr(i);
+        auto starts = [&](std::string_view word)
+        {
+            if (rest.size() < word.size())
+                return false;
+            for (std::size_t k = 0; k < word.size(); ++k)
+                if (std::tolower(static_cast<unsigned char>(rest[k])) != word[k])
+                    return false;
+            return true;
+        };
+        if (starts("</script"))
+        {
+            out += "<\\/";
+            ++i; // the '/'
+            continue;
+        }
+        if (starts("<!--"))
+        {
+            out += "<\\!";
+            ++i; // the '!'
+            continue;
+        }
+        out += js[i];
+    }
+    return out;
+}
+
 std::string data_uri(const EncodedPicture& picture)
 {
     return "data:" + picture.mime + ";base64," + base64(picture.bytes);
@@ -116,7 +154,8 @@ std::string steps_table(const nlohmann::json& steps)
                parameter_list(s.value("params", nlohmann::json::object()));
         if (const auto w = s.find("warnings"); w != s.end() && w->is_array())
             for (const auto& text : *w)
-                out += "<div class=\"warning\">" + escape(text.get<std::string>()) + "</div>";
+                out += "<div class=\"warning\">" +
+                       escape(text.is_string() ? text.get<std::string>() : text.dump()) + "</div>";
         out += "</td></tr>\n";
     }
     return out + "</tbody></table>\n";
@@ -212,12 +251,17 @@ std::string comparison_section(const HtmlReportInput& in)
                count(double(c.state.face_count())) + "</td><td>" +
                (c.tolerance > 0 ? number(c.tolerance, 3) : "-") + "</td><td>" +
                (c.tolerance > 0 ? milliseconds(c.simplify_ms) : "-") + "</td><td>" +
-               milliseconds(c.mesh_ms) + "</td><td>" + number(c.error.mean_distance, 3) +
-               "</td><td>" + number(c.error.hausdorff, 3) + "</td><td>" +
-               (c.error.color_error ? number(c.error.color_error->mean, 3) + ", " +
-                                          number(c.error.color_error->p95, 3)
-                                    : "-") +
-               "</td></tr>\n";
+               milliseconds(c.mesh_ms) + "</td>";
+        if (c.tolerance > 0) // the complete data is the scan: nothing to measure
+            out += "<td>" + number(c.error.mean_distance, 3) + "</td><td>" +
+                   number(c.error.hausdorff, 3) + "</td><td>" +
+                   (c.error.color_error ? number(c.error.color_error->mean, 3) + ", " +
+                                              number(c.error.color_error->p95, 3)
+                                        : "-") +
+                   "</td>";
+        else
+            out += "<td>-</td><td>-</td><td>-</td>";
+        out += "</tr>\n";
     }
     return out + "</tbody></table></section>\n";
 }
@@ -251,7 +295,8 @@ std::string view_section(const HtmlReportInput& in)
         const Vec3d eye = -r.transpose() * v.block<3, 1>(0, 3);
         const Vec3d forward = -r.row(2).transpose(), up = r.row(1).transpose();
         const Vec3d target = eye + forward * std::max(forward.dot(center - eye), 1e-9);
-        const double fov = 2.0 * std::atan(1.0 / in.camera->projection(1, 1)) * 180.0 / M_PI;
+        const double fov =
+            2.0 * std::atan(1.0 / in.camera->projection(1, 1)) * 180.0 / std::numbers::pi;
         auto vec = [](const Vec3d& a)
         { return "[" + number(a.x(), 9) + "," + number(a.y(), 9) + "," + number(a.z(), 9) + "]"; };
         start = "{eye:" + vec(eye - center) + ",target:" + vec(target - center) + ",up:" + vec(up) +
@@ -298,11 +343,8 @@ std::string view_section(const HtmlReportInput& in)
     out += block("view-colors", colors.data(), colors.size());
     if (faces)
         out += block("view-faces", indices.data(), indices.size() * sizeof(std::uint32_t));
-    out += "<script>\n";
-    out += three;
-    out += "\n</script>\n<script>\n";
-    out += orbit;
-    out += "\n</script>\n";
+    out += "<script>\n" + script_text(three) + "\n</script>\n<script>\n" + script_text(orbit) +
+           "\n</script>\n";
     out += "<script>var colorsurfViewStart = " + start + ";</script>\n";
     out += R"js(<script>
 (function () {
@@ -349,8 +391,10 @@ std::string view_section(const HtmlReportInput& in)
   var light = new THREE.DirectionalLight(0xffffff, 0.75);
   light.position.set(0, 0, 1);
   camera.add(light);
-  var controls = new THREE.OrbitControls(camera, canvas);
   var start = window.colorsurfViewStart;
+  // OrbitControls turns about the camera's up as it is when they are made.
+  if (start) camera.up.set(start.up[0], start.up[1], start.up[2]); else camera.up.set(0, 0, 1);
+  var controls = new THREE.OrbitControls(camera, canvas);
   function reset() {
     if (start) {
       camera.fov = start.fov;
@@ -510,7 +554,7 @@ nlohmann::json to_json(const std::vector<ComparedSimplification>& columns)
                        {"tolerance", c.tolerance},
                        {"simplify_ms", c.simplify_ms},
                        {"mesh_ms", c.mesh_ms},
-                       {"against_scan", to_json(c.error)}});
+                       {"against_scan", c.tolerance > 0 ? to_json(c.error) : nlohmann::json()}});
     return out;
 }
 

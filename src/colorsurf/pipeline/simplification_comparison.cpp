@@ -105,13 +105,12 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
     for (int i = 1; i < 3; ++i)
         out[i].mesh_ms = mesh(out[i].state, progress);
 
-    // Against the scan's points, as the job's quality is measured: the complete mesh's vertices
-    // are those points, so its own figures are zero.
+    // Against the scan's points, as the job's quality is measured (the complete mesh's vertices
+    // are those points: not measured).
     const TriMesh points = to_tri_mesh(input.cloud, {});
     for (int i = 1; i < 3; ++i)
         out[i].error = mesh::compare_surfaces(
-            points, to_tri_mesh(out[i].state.cloud, *out[i].state.faces), params.compare,
-            progress);
+            points, to_tri_mesh(out[i].state.cloud, *out[i].state.faces), params.compare, progress);
     return out;
 }
 

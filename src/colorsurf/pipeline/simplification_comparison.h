@@ -29,12 +29,13 @@ struct SimplificationComparisonParams
 /// One column of the figure.
 struct ComparedSimplification
 {
-    std::string name;          ///< "complete data", "plain simplification", ...
-    JobState state;            ///< the points kept, meshed
-    double tolerance = 0.0;    ///< the chord tolerance S (0 for the complete data)
-    double simplify_ms = 0.0;  ///< the simplification alone
-    double mesh_ms = 0.0;      ///< the triangulation alone
-    mesh::CompareResult error; ///< against the scan's points (zero for the complete mesh)
+    std::string name;         ///< "complete data", "plain simplification", ...
+    JobState state;           ///< the points kept, meshed
+    double tolerance = 0.0;   ///< the chord tolerance S (0 for the complete data)
+    double simplify_ms = 0.0; ///< the simplification alone
+    double mesh_ms = 0.0;     ///< the triangulation alone
+    /// Against the scan's points; not measured for the complete data (its vertices are them).
+    mesh::CompareResult error;
 };
 
 /// \brief The three columns of Fig 6.9 on `scan` (a cleaned scan with lines): every point

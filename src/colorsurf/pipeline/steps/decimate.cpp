@@ -10,6 +10,8 @@
 #include "colorsurf/pipeline/steps/decimate.h"
 #include "colorsurf/pipeline/steps/steps.h"
 
+#include <chrono>
+
 namespace colorsurf::pipeline
 {
 
@@ -40,6 +42,40 @@ DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
             " (" + std::to_string(s.rejected_flip) + " refused as they would flip a face, " +
             std::to_string(s.rejected_topology) + " by the link condition)");
     return d;
+}
+
+std::vector<DecimatedLevel> decimate_levels(const JobState& from,
+                                            std::span<const std::uint32_t> faces,
+                                            mesh::DecimateParams params, const TriMesh* reference,
+                                            const mesh::CompareParams& compare,
+                                            const Progress* progress)
+{
+    if (!from.has_mesh())
+        throw InvalidInput("decimate_levels: the job has no mesh to make levels of detail of");
+    std::vector<DecimatedLevel> levels;
+    levels.reserve(faces.size());
+    params.ratio = params.max_error = 0.0;
+    const JobState* previous = &from;
+    for (const std::uint32_t count : faces)
+    {
+        DecimatedLevel level;
+        level.state = *previous;
+        params.faces = count;
+        params.viewpoint = scan_viewpoint(level.state);
+        const auto t0 = std::chrono::steady_clock::now();
+        TriMesh m = lend_mesh(level.state);
+        DecimateReport d = decimate_against(m, m, params, progress, false);
+        return_mesh(level.state, std::move(m), d.result.kept);
+        level.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                       .count();
+        level.warnings = std::move(d.warnings);
+        if (reference)
+            level.compare = mesh::compare_surfaces(
+                *reference, to_tri_mesh(level.state.cloud, *level.state.faces), compare, progress);
+        levels.push_back(std::move(level));
+        previous = &levels.back().state;
+    }
+    return levels;
 }
 
 std::optional<Vec3d> scan_viewpoint(const JobState& state)

@@ -8,6 +8,7 @@
 #include "colorsurf/pipeline/step.h"
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,25 @@ struct DecimateReport
 DecimateReport decimate_against(TriMesh& mesh, const TriMesh& reference,
                                 const mesh::DecimateParams& params,
                                 const Progress* progress = nullptr, bool quality = true);
+
+/// One level of a chain of levels of detail (decimate_levels).
+struct DecimatedLevel
+{
+    JobState state;                             ///< the level's points and faces
+    double ms = 0.0;                            ///< its decimation alone
+    std::optional<mesh::CompareResult> compare; ///< against the reference, when given
+    std::vector<std::string> warnings;
+};
+
+/// \brief A chain of levels of detail: `from`'s mesh decimated to faces[0], that to faces[1],
+/// and so on (each count below the one before), with `params` (its targets replaced by the
+/// count, the viewpoint the scan's: scan_viewpoint), each compared with `reference` when one is
+/// given. The one chain of `decimate --lod` and the job's "lod".
+/// \throws InvalidInput when `from` has no mesh; Cancelled from `progress`.
+std::vector<DecimatedLevel>
+decimate_levels(const JobState& from, std::span<const std::uint32_t> faces,
+                mesh::DecimateParams params, const TriMesh* reference = nullptr,
+                const mesh::CompareParams& compare = {}, const Progress* progress = nullptr);
 
 /// A mesh is seen from its scan's sensor when at least this share of its area faces it.
 inline constexpr double kSeenShare = 0.9;

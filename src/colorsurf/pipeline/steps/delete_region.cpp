@@ -53,13 +53,7 @@ Step delete_region_step()
         {
             const auto& p = params.as<DeleteRegionParams>();
             auto name = [&](std::string_view key)
-            {
-                DeleteRegionParams copy = p;
-                for (const ParamField& f : param_fields(copy))
-                    if (f.info.key == key)
-                        return ctx.name("delete_region", f.info);
-                return std::string(key);
-            };
+            { return param_names(ctx, "delete_region", params, {key}); };
             if (p.plane_point.has_value() != p.plane_normal.has_value())
                 throw InvalidParameter(name(p.plane_point ? "plane_normal" : "plane_point") +
                                        " is needed with " +
