@@ -107,7 +107,22 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
 
     // Against the scan's points, as the job's quality is measured (the complete mesh's vertices
     // are those points: not measured).
-    const TriMesh points = to_tri_mesh(input.cloud, {});
+    TriMesh points = to_tri_mesh(input.cloud, {});
+    if (params.reference_points > 0 && points.vertex_count() > params.reference_points)
+    {
+        // Every k-th point, its position and color (the measures use no other channel).
+        const std::size_t n = points.vertex_count();
+        const std::size_t k = (n + params.reference_points - 1) / params.reference_points;
+        TriMesh sample;
+        for (std::size_t i = 0; i < n; i += k)
+        {
+            sample.positions.push_back(points.positions[i]);
+            if (!points.colors.empty())
+                sample.colors.push_back(points.colors[i]);
+        }
+        sample.origin = points.origin;
+        points = std::move(sample);
+    }
     for (int i = 1; i < 3; ++i)
         out[i].error = mesh::compare_surfaces(
             points, to_tri_mesh(out[i].state.cloud, *out[i].state.faces), params.compare, progress);

@@ -120,10 +120,11 @@ Step decimate_step()
         .needs_lines = false,
         .needs_mesh = true,
         .defaults = [] { return StepParams(DecimateStepParams{{.ratio = kDecimateRatio}}); },
-        // The job's report keeps the figures (one measure per job).
+        // No figures of its own in the job: process measures the result against the input scan
+        // once (report.json's "quality"), where this would cost about a decimation more.
         .job_defaults =
             [] {
-                return StepParams(DecimateStepParams{{.ratio = kJobDecimateRatio}, true});
+                return StepParams(DecimateStepParams{{.ratio = kJobDecimateRatio}, false});
             },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
