@@ -8,6 +8,7 @@
 //
 //   colorsurf_open3d_chain IN.ply OUT.ply --faces N [--voxel V] [--surface poisson|ball-pivoting]
 //                          [--orient camera|away|tangent|none] [--camera X,Y,Z] [--depth D]
+//                          [--taubin-scope all|vertex]
 //
 // --voxel: default the median nearest-neighbour distance of the filtered cloud
 // (ComputeNearestNeighborDistance, timed as its own step), the finest voxel that still merges
@@ -17,6 +18,8 @@
 // then every normal reversed, for a turntable scan (its scanner circles the object, which no
 // single camera location describes, but every ray comes from outside); tangent:
 // OrientNormalsConsistentTangentPlane(20), Open3D's answer when nothing is known of the sensor.
+// --taubin-scope all (default, Open3D's own default): FilterSmoothTaubin smooths the vertex colors
+// and normals with the positions; vertex: the positions only.
 // Only Open3D's API runs the algorithms; this file times them and picks their parameters.
 #include <algorithm>
 #include <chrono>
@@ -61,6 +64,7 @@ struct Options
     Eigen::Vector3d camera = Eigen::Vector3d::Zero();
     bool camera_given = false;
     int depth = 9;
+    std::string taubin_scope = "all";
 };
 
 [[noreturn]] void usage(const std::string& why)
@@ -68,7 +72,7 @@ struct Options
     std::fprintf(stderr,
                  "%s\nusage: colorsurf_open3d_chain IN.ply OUT.ply --faces N [--voxel V] "
                  "[--surface poisson|ball-pivoting] [--orient camera|away|tangent|none] "
-                 "[--camera X,Y,Z] [--depth D]\n",
+                 "[--camera X,Y,Z] [--depth D] [--taubin-scope all|vertex]\n",
                  why.c_str());
     std::exit(2);
 }
@@ -94,6 +98,8 @@ Options parse(int argc, char** argv)
             o.surface = value();
         else if (a == "--orient")
             o.orient = value();
+        else if (a == "--taubin-scope")
+            o.taubin_scope = value();
         else if (a == "--depth")
             o.depth = std::stoi(value());
         else if (a == "--camera")
@@ -116,6 +122,8 @@ Options parse(int argc, char** argv)
         usage("--surface is poisson or ball-pivoting");
     if (o.orient != "camera" && o.orient != "away" && o.orient != "tangent" && o.orient != "none")
         usage("--orient is camera, away, tangent or none");
+    if (o.taubin_scope != "all" && o.taubin_scope != "vertex")
+        usage("--taubin-scope is all or vertex");
     o.in = positional[0];
     o.out = positional[1];
     return o;
@@ -222,7 +230,9 @@ int main(int argc, char** argv)
     const std::size_t surface_faces = mesh->triangles_.size();
     cloud.reset();
 
-    mesh = mesh->FilterSmoothTaubin(10);
+    using Scope = open3d::geometry::MeshBase::FilterScope;
+    mesh = mesh->FilterSmoothTaubin(10, 0.5, -0.53,
+                                    o.taubin_scope == "all" ? Scope::All : Scope::Vertex);
     lap("taubin", mesh->vertices_.size(), mesh->triangles_.size());
 
     mesh =
@@ -245,8 +255,9 @@ int main(int argc, char** argv)
     const double total = std::chrono::duration<double, std::milli>(last - start).count();
     std::printf("{\n  \"input\": \"%s\",\n  \"input_points\": %zu,\n  \"input_colors\": %s,\n",
                 o.in.c_str(), input_points, input_colors ? "true" : "false");
-    std::printf("  \"surface\": \"%s\",\n  \"orient\": \"%s\",\n  \"voxel\": %.9g,\n",
-                o.surface.c_str(), o.orient.c_str(), voxel);
+    std::printf("  \"surface\": \"%s\",\n  \"orient\": \"%s\",\n  \"taubin_scope\": \"%s\",\n",
+                o.surface.c_str(), o.orient.c_str(), o.taubin_scope.c_str());
+    std::printf("  \"voxel\": %.9g,\n", voxel);
     if (!radii.empty())
         std::printf("  \"radii\": [%.9g, %.9g],\n", radii[0], radii[1]);
     std::printf("  \"surface_faces\": %zu,\n  \"target_faces\": %ld,\n", surface_faces, o.faces);
