@@ -365,6 +365,7 @@ void add_process(CLI::App& app, Context& ctx)
             j["pipeline"] = pipeline::to_json(job_params);
             if (!processed.quality.is_null())
                 j["quality"] = processed.quality;
+            j["extras_ms"] = processed.extras_ms;
             if (!processed.report.comparison.empty())
                 j["comparison"] = pipeline::to_json(processed.report.comparison);
             if (!processed.lods.empty())

@@ -57,10 +57,13 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
     const Camera camera = report_camera(input, std::max(options.picture_width, 1),
                                         std::max(options.picture_height, 1));
     out.report.camera = camera;
+    double pictures_ms = 0.0;
     auto picture = [&](const ScanCloud& points, std::span<const Face> faces, std::string title)
     {
+        auto [bytes, ms] = timed([&] { return options.picture(points, faces, camera); });
+        pictures_ms += ms;
         return ReportPicture{std::move(title), counts(points.size(), faces.size()),
-                             options.picture(points, faces, camera)};
+                             std::move(bytes)};
     };
     if (pictures)
         out.report.input_picture = picture(input, {}, "input");
@@ -96,9 +99,15 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
     if (options.quality && !out.job.cloud.empty())
     {
         report(progress, "quality", 0, 1);
-        out.quality =
-            to_json(mesh::compare_surfaces(input_points, to_tri_mesh(out.job.cloud, out.job.faces),
-                                           options.quality_compare, progress));
+        auto [quality, ms] = timed(
+            [&]
+            {
+                return to_json(mesh::compare_surfaces(input_points,
+                                                      to_tri_mesh(out.job.cloud, out.job.faces),
+                                                      options.quality_compare, progress));
+            });
+        out.quality = std::move(quality);
+        out.extras_ms["quality"] = ms;
     }
     if (!params.lods.empty())
     {
@@ -140,13 +149,17 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
         // Without colors both simplifications are the same: nothing to compare.
         if (scan.line_count() >= 2 && scan.has_colors())
         {
-            out.report.comparison = compare_simplifications(scan, {}, progress);
+            auto [columns, ms] = timed([&] { return compare_simplifications(scan, {}, progress); });
+            out.report.comparison = std::move(columns);
+            out.extras_ms["comparison"] = ms;
             if (pictures)
                 for (const ComparedSimplification& c : out.report.comparison)
                     out.report.comparison_pictures.push_back(
                         picture(c.state.cloud, faces_of(c.state), c.name));
         }
     }
+    if (pictures)
+        out.extras_ms["pictures"] = pictures_ms;
     return out;
 }
 

@@ -50,6 +50,10 @@ struct ProcessResult
     nlohmann::json quality;
     /// The pictures and the comparison; StepPictures::step indexes job.report.steps.
     HtmlReportInput report;
+    /// What the report's extras took besides the job, in milliseconds: "pictures" (all of them,
+    /// the ones taken between the steps too), "quality", "comparison" (its pictures not
+    /// included); a key for each that ran. The levels of detail are steps of the job's report.
+    nlohmann::json extras_ms = nlohmann::json::object();
 };
 
 /// Runs the job on `input` (run_job) and makes what its report shows (ProcessOptions). The

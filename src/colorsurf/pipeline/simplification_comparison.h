@@ -23,10 +23,10 @@ struct SimplificationComparisonParams
     double count_tolerance = 0.005;
     /// The samples of each simplified mesh besides its vertices (the scan's points are all
     /// taken): enough for the means to three digits.
-    mesh::CompareParams compare{.samples = 50'000};
+    mesh::CompareParams compare{.samples = 20'000};
     /// The scan's points the columns are measured against: every k-th, at most this many (the
-    /// means and the 95th percentile to about three digits; 0 = all).
-    std::uint32_t reference_points = 200'000;
+    /// means and the 95th percentile to about two digits; 0 = all).
+    std::uint32_t reference_points = 50'000;
 };
 
 /// One column of the figure.
