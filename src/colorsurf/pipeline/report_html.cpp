@@ -233,7 +233,8 @@ std::string comparison_section(const HtmlReportInput& in)
         "<section id=\"comparison\"><h2>Simplification with and without color boundaries "
         "(thesis Fig 6.9)</h2>\n<p>The cleaned scan meshed whole, simplified by the chord rule "
         "without color boundaries, and with them, at the same number of kept points; each "
-        "meshed, seen from the same camera and measured against the scan's points.</p>\n";
+        "meshed, seen from the same camera and measured against the scan's points (every k-th, at "
+        "most 50,000): how far they lie from the mesh, and the color error there.</p>\n";
     if (!in.comparison_pictures.empty())
     {
         out += "<div class=\"row three\">";
@@ -242,8 +243,8 @@ std::string comparison_section(const HtmlReportInput& in)
         out += "</div>\n";
     }
     out += "<table class=\"steps\"><thead><tr><th></th><th>points</th><th>triangles</th>"
-           "<th>tolerance S</th><th>simplify</th><th>mesh</th><th>mean distance</th>"
-           "<th>Hausdorff</th><th>color error (mean, p95)</th></tr></thead><tbody>\n";
+           "<th>tolerance S</th><th>simplify</th><th>mesh</th><th>scan to mesh: mean</th>"
+           "<th>max</th><th>color error (mean, p95)</th></tr></thead><tbody>\n";
     for (const ComparedSimplification& c : in.comparison)
     {
         out += "<tr><td class=\"name\">" + escape(c.name) + "</td><td>" +
@@ -253,8 +254,8 @@ std::string comparison_section(const HtmlReportInput& in)
                (c.tolerance > 0 ? milliseconds(c.simplify_ms) : "-") + "</td><td>" +
                milliseconds(c.mesh_ms) + "</td>";
         if (c.tolerance > 0) // the complete data is the scan: nothing to measure
-            out += "<td>" + number(c.error.mean_distance, 3) + "</td><td>" +
-                   number(c.error.hausdorff, 3) + "</td><td>" +
+            out += "<td>" + number(c.error.a_to_b.mean, 3) + "</td><td>" +
+                   number(c.error.a_to_b.max, 3) + "</td><td>" +
                    (c.error.color_error ? number(c.error.color_error->mean, 3) + ", " +
                                               number(c.error.color_error->p95, 3)
                                         : "-") +

@@ -38,6 +38,9 @@ struct ComparedSimplification
     double simplify_ms = 0.0; ///< the simplification alone
     double mesh_ms = 0.0;     ///< the triangulation alone
     /// Against the scan's points; not measured for the complete data (its vertices are them).
+    /// a_to_b and the color error are the scan's points to the mesh; b_to_a (and so the mean
+    /// and Hausdorff distances) go to the nearest of the sampled points, so they grow with
+    /// the sampling: compare columns by a_to_b.
     mesh::CompareResult error;
 };
 
