@@ -212,9 +212,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                 hooks.write(state, o->params, before, o->in, o->out, j, text);
             else
             {
-                const std::span<const Face> faces =
-                    state.faces ? std::span<const Face>(*state.faces) : std::span<const Face>();
-                write_output(state.cloud, faces, o->out, o->in, ctx);
+                write_output(state.cloud, state.face_span(), o->out, o->in, ctx);
             }
             if (hooks.report)
                 hooks.report(r, state, j, text);

@@ -243,9 +243,7 @@ void App::sync_scene()
         shown = session.before();
     if (gpu_->geometry_revision != session.geometry_revision() || gpu_->showing_before != before)
     {
-        gpu_->scene->set(render::scene_data(shown->cloud, shown->faces
-                                                              ? std::span<const Face>(*shown->faces)
-                                                              : std::span<const Face>()));
+        gpu_->scene->set(render::scene_data(shown->cloud, shown->face_span()));
         gpu_->geometry_revision = session.geometry_revision();
         gpu_->showing_before = before;
         gpu_->selection_revision = 0;

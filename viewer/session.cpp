@@ -49,8 +49,7 @@ void Session::reset(pipeline::JobState state, std::filesystem::path name)
 
 void Session::export_to(const std::filesystem::path& path) const
 {
-    const std::span<const Face> faces =
-        state_.faces ? std::span<const Face>(*state_.faces) : std::span<const Face>();
+    const std::span<const Face> faces = state_.face_span();
     if (!state_.fitted)
     {
         io::write(state_.cloud, faces, path);

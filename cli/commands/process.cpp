@@ -212,7 +212,7 @@ void add_process(CLI::App& app, Context& ctx)
             io::Geometry geometry;
             // A given input is read and checked before anything is written: a job that cannot
             // finish leaves no output directory, mesh or report behind.
-            std::optional<pipeline::SynthResult> sample;
+            std::optional<pipeline::SynthTruth> sample; // the built-in sample's, when it runs
             const pipeline::SynthParams sample_params = pipeline::sample_scan_params();
             if (!input.empty())
             {
@@ -230,8 +230,8 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.push_back(step("synthesize", 0, made.cloud.size(), ms));
                 report.steps.back().params = pipeline::to_json(sample_params, made.truth)["params"];
                 input = dir / "sample.asc";
-                geometry.points = made.cloud;
-                sample = std::move(made);
+                geometry.points = std::move(made.cloud);
+                sample = std::move(made.truth);
             }
             pipeline::check_job(geometry.points, job_params);
             if (!geometry.faces.empty())
@@ -275,7 +275,7 @@ void add_process(CLI::App& app, Context& ctx)
             io::CommitGroup outputs;
             if (sample)
             {
-                const ScanCloud& cloud = sample->cloud; // clang 14 cannot capture a binding
+                const ScanCloud& cloud = geometry.points; // the job's input, as it ran
                 auto [ok, wms] = pipeline::timed(
                     [&]
                     {
@@ -285,18 +285,17 @@ void add_process(CLI::App& app, Context& ctx)
                 report.steps.insert(report.steps.begin() + 1,
                                     step("write asc", cloud.size(), cloud.size(), wms));
                 io::AtomicWriter truth(dir / "sample_truth.json");
-                truth.write(json_text(pipeline::to_json(sample_params, sample->truth), 1) + "\n");
+                truth.write(json_text(pipeline::to_json(sample_params, *sample), 1) + "\n");
                 truth.commit();
             }
             const ScanCloud& cloud = job.cloud;
             std::string meshes;
             nlohmann::json lods = nlohmann::json::array();
             for (const pipeline::LevelOfDetail& lod : processed.lods)
-                lods.push_back({{"ratio", lod.ratio},
-                                {"output_points", lod.state.cloud.size()},
-                                {"output_faces", lod.state.face_count()},
-                                {"ms", lod.ms},
-                                {"files", nlohmann::json::array()}});
+            {
+                lods.push_back(pipeline::to_json(lod));
+                lods.back()["files"] = nlohmann::json::array();
+            }
             for (const std::string& ext : formats)
             {
                 const auto path = dir / (input.stem().string() + "_processed" + ext);
@@ -369,12 +368,7 @@ void add_process(CLI::App& app, Context& ctx)
             if (!processed.report.comparison.empty())
                 j["comparison"] = pipeline::to_json(processed.report.comparison);
             if (!processed.lods.empty())
-            {
-                for (std::size_t k = 0; k < processed.lods.size(); ++k)
-                    if (!processed.lods[k].quality.is_null())
-                        lods[k]["quality"] = processed.lods[k].quality;
                 j["lod"] = std::move(lods);
-            }
             {
                 io::AtomicWriter w(dir / "report.json");
                 w.write(json_text(j) + "\n");

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/pipeline/process.h"
 
-#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/steps/decimate.h"
 
 #include <algorithm>
@@ -22,11 +21,6 @@ std::string counts(std::size_t points, std::size_t faces)
     return text;
 }
 
-std::span<const Face> faces_of(const JobState& state)
-{
-    return state.faces ? std::span<const Face>(*state.faces) : std::span<const Face>();
-}
-
 // The decimation settings of the levels of detail: the job's own decimate step's where it has
 // one (its colors, its boundary rule), else the step's job defaults.
 mesh::DecimateParams level_params(const JobParams& params)
@@ -39,6 +33,17 @@ mesh::DecimateParams level_params(const JobParams& params)
 }
 
 } // namespace
+
+nlohmann::json to_json(const LevelOfDetail& level)
+{
+    nlohmann::json j = {{"ratio", level.ratio},
+                        {"output_points", level.state.cloud.size()},
+                        {"output_faces", level.state.face_count()},
+                        {"ms", level.ms}};
+    if (!level.quality.is_null())
+        j["quality"] = level.quality;
+    return j;
+}
 
 ProcessResult process(const ScanCloud& input, const JobParams& params,
                       const ProcessOptions& options, const Progress* progress)
@@ -83,7 +88,7 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
             cleaned = after.cloud;
         if (!pictures || step.keeps_points)
             return;
-        ReportPicture now = picture(after.cloud, faces_of(after), "after " + r.name);
+        ReportPicture now = picture(after.cloud, after.face_span(), "after " + r.name);
         if (before)
             out.report.step_pictures.push_back(
                 {at, ReportPicture{"before " + r.name, before->caption, before->picture}, now});
@@ -155,7 +160,7 @@ ProcessResult process(const ScanCloud& input, const JobParams& params,
             if (pictures)
                 for (const ComparedSimplification& c : out.report.comparison)
                     out.report.comparison_pictures.push_back(
-                        picture(c.state.cloud, faces_of(c.state), c.name));
+                        picture(c.state.cloud, c.state.face_span(), c.name));
         }
     }
     if (pictures)

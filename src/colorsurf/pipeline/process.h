@@ -38,6 +38,10 @@ struct LevelOfDetail
     std::vector<std::string> warnings; ///< the decimation's (a target not reached, ...)
 };
 
+/// ratio, output_points, output_faces, ms and quality (when measured), as report.json's "lod"
+/// lists each level.
+nlohmann::json to_json(const LevelOfDetail& level);
+
 struct ProcessResult
 {
     /// The job; its report's steps end with one "level of detail K" per level.

@@ -46,6 +46,11 @@ struct JobState
 
     bool has_mesh() const { return faces.has_value(); }
     std::size_t face_count() const { return faces ? faces->size() : 0; }
+    /// The faces, empty without a mesh.
+    std::span<const Face> face_span() const
+    {
+        return faces ? std::span<const Face>(*faces) : std::span<const Face>();
+    }
 };
 
 /// The job's mesh for a mesh algorithm, moved (not copied) out of the state: the vertex
