@@ -259,6 +259,20 @@ std::vector<double> read_lods(const nlohmann::json& v, const std::filesystem::pa
     return out;
 }
 
+// The keys beside the steps: the formats the job writes and its levels of detail.
+bool is_output_key(std::string_view key)
+{
+    return key == kExport || key == kLod;
+}
+
+void read_output_keys(const nlohmann::json& j, const std::filesystem::path& source, JobParams& p)
+{
+    if (j.contains(kExport))
+        p.exports = read_exports(j[kExport], source);
+    if (j.contains(kLod))
+        p.lods = read_lods(j[kLod], source);
+}
+
 // The ordered form: {"steps": [{"despike": {}}, {"mesh": {}}, {"decimate": {"ratio": 0.2}}]}.
 // Exactly the steps listed run, in their order, as often as listed.
 JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& source)
@@ -298,10 +312,6 @@ JobParams ordered_job(const nlohmann::json& j, const std::filesystem::path& sour
                                  "\" must be true, false or an object of parameters");
         p.steps.push_back(std::move(c));
     }
-    if (j.contains(kExport))
-        p.exports = read_exports(j[kExport], source);
-    if (j.contains(kLod))
-        p.lods = read_lods(j[kLod], source);
     return p;
 }
 
@@ -330,23 +340,20 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
     duplicates.check(json, source);
 
     if (j.contains("steps"))
-        return ordered_job(j, source);
+    {
+        JobParams p = ordered_job(j, source);
+        read_output_keys(j, source, p);
+        return p;
+    }
     JobParams p = std::move(base);
+    read_output_keys(j, source, p);
     for (const auto& item : j.items())
     {
         // Named, not bound: lambdas below capture them (clang 14 cannot capture bindings).
         const std::string& key = item.key();
         const nlohmann::json& v = item.value();
-        if (key == kExport)
-        {
-            p.exports = read_exports(v, source);
+        if (is_output_key(key))
             continue;
-        }
-        if (key == kLod)
-        {
-            p.lods = read_lods(v, source);
-            continue;
-        }
         const auto c = std::find_if(p.steps.begin(), p.steps.end(),
                                     [&](const StepConfig& s) { return s.step->key == key; });
         if (c == p.steps.end())
@@ -371,22 +378,19 @@ JobParams parse_job_params(std::string_view json, const std::filesystem::path& s
 
 nlohmann::json to_json(const JobParams& p)
 {
+    nlohmann::json j = nlohmann::json::object();
     if (p.ordered)
     {
         nlohmann::json list = nlohmann::json::array();
         for (const StepConfig& c : p.steps)
             list.push_back({{std::string(c.step->key),
                              c.enabled ? params_to_json(c.params) : nlohmann::json(false)}});
-        nlohmann::json j = {{"steps", list}};
-        if (!p.exports.empty())
-            j[kExport] = p.exports;
-        if (!p.lods.empty())
-            j[kLod] = p.lods;
-        return j;
+        j = {{"steps", list}};
     }
-    nlohmann::json j = nlohmann::json::object();
-    for (const StepConfig& c : p.steps)
-        j[std::string(c.step->key)] = c.enabled ? params_to_json(c.params) : nlohmann::json(false);
+    else
+        for (const StepConfig& c : p.steps)
+            j[std::string(c.step->key)] =
+                c.enabled ? params_to_json(c.params) : nlohmann::json(false);
     if (!p.exports.empty())
         j[kExport] = p.exports;
     if (!p.lods.empty())

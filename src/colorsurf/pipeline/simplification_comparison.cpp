@@ -82,8 +82,7 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
     out[1].tolerance = hi;
     out[1].state = std::move(state);
     out[1].simplify_ms = ms;
-    int searches = 0;
-    for (; searches < 40; ++searches)
+    for (int search = 0; search < 40; ++search)
     {
         const double kept = static_cast<double>(out[1].state.cloud.size());
         if (std::abs(kept - target) <= params.count_tolerance * target)
@@ -105,23 +104,19 @@ compare_simplifications(const ScanCloud& scan, const SimplificationComparisonPar
     for (int i = 1; i < 3; ++i)
         out[i].mesh_ms = mesh(out[i].state, progress);
 
-    // Against the scan's points, as the job's quality is measured (the complete mesh's vertices
-    // are those points: not measured).
-    TriMesh points = to_tri_mesh(input.cloud, {});
-    if (params.reference_points > 0 && points.vertex_count() > params.reference_points)
+    // Against every k-th of the scan's points (at most reference_points; their positions and
+    // colors are all the measures use), as the job's quality is measured. The complete mesh's
+    // vertices are those points: not measured.
+    const ScanCloud& cloud = input.cloud;
+    const std::size_t n = cloud.size(), most = params.reference_points;
+    const std::size_t k = most > 0 && n > most ? (n + most - 1) / most : 1;
+    TriMesh points;
+    points.origin = cloud.origin;
+    for (std::size_t i = 0; i < n; i += k)
     {
-        // Every k-th point, its position and color (the measures use no other channel).
-        const std::size_t n = points.vertex_count();
-        const std::size_t k = (n + params.reference_points - 1) / params.reference_points;
-        TriMesh sample;
-        for (std::size_t i = 0; i < n; i += k)
-        {
-            sample.positions.push_back(points.positions[i]);
-            if (!points.colors.empty())
-                sample.colors.push_back(points.colors[i]);
-        }
-        sample.origin = points.origin;
-        points = std::move(sample);
+        points.positions.push_back(cloud.positions[i]);
+        if (cloud.has_colors())
+            points.colors.push_back(cloud.colors[i]);
     }
     for (int i = 1; i < 3; ++i)
         out[i].error = mesh::compare_surfaces(

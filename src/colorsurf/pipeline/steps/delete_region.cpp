@@ -65,21 +65,20 @@ Step delete_region_step()
                 throw InvalidParameter(name("plane_normal") + " must not be 0,0,0");
             StepOutcome out;
             if (!p.box && !p.plane_point)
-            {
-                out.params = params_to_json(params);
                 out.warnings.push_back("no region given (" + name("box") + ", or " +
                                        name("plane_point") + " and " + name("plane_normal") +
                                        "): nothing deleted");
-                return out;
-            }
-            DeleteParams d{.keep_inside = p.keep_inside};
-            if (p.box)
-                d.select = BoxSelection{*p.box};
             else
-                d.select = HalfspaceSelection{*p.plane_point, *p.plane_normal};
-            // A deliberate deletion: no warning for how much it removes.
-            out = delete_points(state, d, ctx.progress);
-            out.name.clear(); // the step's title
+            {
+                DeleteParams d{.keep_inside = p.keep_inside};
+                if (p.box)
+                    d.select = BoxSelection{*p.box};
+                else
+                    d.select = HalfspaceSelection{*p.plane_point, *p.plane_normal};
+                // A deliberate deletion: no warning for how much it removes.
+                out = delete_points(state, d, ctx.progress);
+                out.name.clear(); // the step's title
+            }
             out.params = params_to_json(params);
             return out;
         },
