@@ -190,6 +190,24 @@ TEST(ReportHtml, EscapesEveryText)
     EXPECT_THAT(html, HasSubstr("<div class=\"warning\">42</div>"));
 }
 
+// A result of one point: its camera is degenerate, and the 3D view starts from the iso view
+// instead of writing NaN into the page's script; a view that holds no face shows the point.
+TEST(ReportHtml, ADegenerateCameraWritesNoStart)
+{
+    if (three_js().empty())
+        GTEST_SKIP() << "built without three.js: no 3D view";
+    ScanCloud one;
+    one.positions = {Vec3f(1, 2, 3)};
+    one.line_offsets = {0, 1};
+    HtmlReportInput in;
+    in.result = &one;
+    in.camera = report_camera(one, 640, 480);
+    in.view_max_faces = 0;
+    const std::string html = report_html(in);
+    EXPECT_THAT(html, HasSubstr("var colorsurfViewStart = null;"));
+    EXPECT_THAT(html, HasSubstr("id=\"view-positions\""));
+}
+
 TEST(ReportHtml, HoldsEveryStepAndPictureAndFetchesNothing)
 {
     const ScanCloud scan = striped_scan();

@@ -278,11 +278,9 @@ std::string view_section(const HtmlReportInput& in)
         return "<section id=\"view\"><h2>3D view</h2><p>This colorsurf was built without "
                "three.js (Debian: libjs-three), so the report has no 3D view.</p></section>\n";
     const ScanCloud& cloud = *in.result;
-    const bool faces = !in.result_faces.empty() && in.result_faces.size() <= in.view_max_faces;
-    const std::size_t step =
-        faces
-            ? 1
-            : std::max<std::size_t>(1, (cloud.size() + in.view_max_faces - 1) / in.view_max_faces);
+    const std::size_t most = std::max<std::size_t>(1, in.view_max_faces);
+    const bool faces = !in.result_faces.empty() && in.result_faces.size() <= most;
+    const std::size_t step = faces ? 1 : std::max<std::size_t>(1, (cloud.size() + most - 1) / most);
     BBox box;
     for (std::size_t i = 0; i < cloud.size(); ++i)
         box.add(cloud.world(i));
@@ -300,8 +298,12 @@ std::string view_section(const HtmlReportInput& in)
             2.0 * std::atan(1.0 / in.camera->projection(1, 1)) * 180.0 / std::numbers::pi;
         auto vec = [](const Vec3d& a)
         { return "[" + number(a.x(), 9) + "," + number(a.y(), 9) + "," + number(a.z(), 9) + "]"; };
-        start = "{eye:" + vec(eye - center) + ",target:" + vec(target - center) + ",up:" + vec(up) +
-                ",fov:" + number(std::isfinite(fov) ? fov : 40.0, 6) + "}";
+        // A degenerate camera (one point, an empty box: no field of view to speak of) writes no
+        // start: the iso view.
+        if (eye.allFinite() && target.allFinite() && up.allFinite() && up.norm() > 0 &&
+            std::isfinite(fov) && fov >= 1 && fov <= 170)
+            start = "{eye:" + vec(eye - center) + ",target:" + vec(target - center) +
+                    ",up:" + vec(up) + ",fov:" + number(fov, 6) + "}";
     }
     std::vector<float> positions;
     std::vector<std::uint8_t> colors;
@@ -561,7 +563,9 @@ nlohmann::json to_json(const std::vector<ComparedSimplification>& columns)
 
 std::string report_html(const HtmlReportInput& in)
 {
-    const nlohmann::json& r = in.report;
+    // A report that is no object (none given) shows as one of no step.
+    static const nlohmann::json kEmpty = nlohmann::json::object();
+    const nlohmann::json& r = in.report.is_object() ? in.report : kEmpty;
     const nlohmann::json steps = r.value("steps", nlohmann::json::array());
     std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
                       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
