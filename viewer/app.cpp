@@ -106,16 +106,11 @@ void App::open(const std::filesystem::path& path)
 void App::set_default_view()
 {
     set_view(ViewPreset::Iso);
-    if (!scanner_position(session.state().cloud))
-        return;
-    try
+    if (const std::optional<SensorView> sensor =
+            scanner_view(session.state().cloud, width_, height_))
     {
-        fixed_ = sensor_camera(session.state().cloud, width_, height_).camera;
+        fixed_ = sensor->camera;
         orbit_ = render::orbit_from_camera(*fixed_, scene_box());
-    }
-    catch (const InvalidInput&)
-    {
-        // A cloud that surrounds its scanner (a panorama): no one view from it.
     }
 }
 

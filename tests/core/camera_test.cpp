@@ -161,6 +161,30 @@ TEST(SensorCamera, AZUpScanLooksOutWithZUpAndAViewWithoutAScannerIsRefused)
     EXPECT_THROW((void)sensor_camera(ring, 200, 200), InvalidInput);
 }
 
+// The first view of the viewer and the report: the scanner's where there is one view from it,
+// none for a cloud with no scanner, a panorama or an empty viewport.
+TEST(ScannerView, IsTheSensorsViewWhereThereIsOneAndNoneElsewhere)
+{
+    const ScanCloud frame = depth_frame(60, 80);
+    const std::optional<SensorView> v = scanner_view(frame, 400, 300);
+    ASSERT_TRUE(v.has_value());
+    EXPECT_TRUE(v->camera.view.isApprox(sensor_camera(frame, 400, 300).camera.view));
+    EXPECT_FALSE(scanner_view(frame, 0, 300).has_value());
+    ScanCloud around; // a wall with the origin inside its box: no scanner
+    for (int i = 0; i < 20; ++i)
+        for (int j = 0; j < 20; ++j)
+            around.positions.emplace_back(10.0f, float(i - 10), float(j - 5));
+    around.end_line();
+    around.origin = Vec3d(-10, 0, 0);
+    EXPECT_FALSE(scanner_view(around, 200, 200).has_value());
+    ScanCloud ring;
+    for (int i = 0; i < 36; ++i)
+        ring.positions.emplace_back(float(5 * std::cos(i * 0.1745)),
+                                    float(5 * std::sin(i * 0.1745)), 0.5f);
+    ring.end_line();
+    EXPECT_FALSE(scanner_view(ring, 200, 200).has_value());
+}
+
 TEST(DepthBuffer, ProjectorAgreesWithGluProjectAndTheBufferKeepsTheNearestDepth)
 {
     BBox box;

@@ -244,4 +244,18 @@ SensorView sensor_camera(const ScanCloud& cloud, int width, int height)
     return v;
 }
 
+std::optional<SensorView> scanner_view(const ScanCloud& cloud, int width, int height)
+{
+    if (width <= 0 || height <= 0 || !scanner_position(cloud))
+        return std::nullopt;
+    try
+    {
+        return sensor_camera(cloud, width, height);
+    }
+    catch (const InvalidInput&)
+    {
+        return std::nullopt; // a cloud that surrounds its scanner (a panorama): no one view
+    }
+}
+
 } // namespace colorsurf

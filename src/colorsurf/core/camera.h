@@ -7,6 +7,7 @@
 #include "colorsurf/core/types.h"
 
 #include <array>
+#include <optional>
 #include <string_view>
 
 namespace colorsurf
@@ -99,5 +100,10 @@ inline constexpr double kMaxSensorHalfAngleDeg = 80.0;
 /// or surrounds it (a point more than kMaxSensorHalfAngleDeg off the view's axis or behind the
 /// eye), or the viewport is empty.
 SensorView sensor_camera(const ScanCloud& cloud, int width, int height);
+
+/// The view a scan is first shown in by the viewer and the report: its scanner's
+/// (sensor_camera) when it is in its scanner's frame and no panorama; none otherwise (the
+/// caller's fitted view), nor for an empty viewport.
+std::optional<SensorView> scanner_view(const ScanCloud& cloud, int width, int height);
 
 } // namespace colorsurf

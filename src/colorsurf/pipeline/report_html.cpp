@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "colorsurf/pipeline/report_html.h"
 
-#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/report_assets.h"
 
@@ -504,17 +503,8 @@ pre { background: #f7f7f7; padding: 8px; overflow: auto; font-size: 12px; }
 
 Camera report_camera(const ScanCloud& scan, int width, int height)
 {
-    if (scanner_position(scan))
-    {
-        try
-        {
-            return sensor_camera(scan, width, height).camera;
-        }
-        catch (const InvalidInput&)
-        {
-            // A panorama: no single view from its scanner; the fitted view below.
-        }
-    }
+    if (const std::optional<SensorView> sensor = scanner_view(scan, width, height))
+        return sensor->camera;
     const ViewAxes axes = view_axes(ViewPreset::Iso);
     return fit_camera(bounding_box(scan), width, height, 45.0, axes.direction, axes.up);
 }
