@@ -188,6 +188,8 @@ void add_outliers(CLI::App& app, Context& ctx);
 void add_delete(CLI::App& app, Context& ctx);
 void add_simplify(CLI::App& app, Context& ctx);
 void add_mesh(CLI::App& app, Context& ctx);
+void add_merge(CLI::App& app, Context& ctx);
+void add_transform(CLI::App& app, Context& ctx);
 void add_camera(CLI::App& app, Context& ctx);
 void add_compare(CLI::App& app, Context& ctx);
 void add_decimate(CLI::App& app, Context& ctx);

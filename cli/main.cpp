@@ -34,6 +34,8 @@ int main(int argc, char** argv)
     cli::add_delete(app, ctx);
     cli::add_simplify(app, ctx);
     cli::add_mesh(app, ctx);
+    cli::add_merge(app, ctx);
+    cli::add_transform(app, ctx);
     cli::add_camera(app, ctx);
     cli::add_compare(app, ctx);
     cli::add_decimate(app, ctx);

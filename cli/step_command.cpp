@@ -106,7 +106,7 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
                                    throw CLI::ValidationError(e.what());
                                }
                            },
-                           help + (n == 3 ? " (x,y,z)" : " (x0,y0,z0,x1,y1,z1)"))
+                           help + " (" + std::string(vector_form(f.ref)) + ")")
                         ->delimiter(',')
                         ->expected(int(n));
                 }
@@ -162,6 +162,8 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                                        " works on a mesh, and this file has no faces");
                 state.faces = std::move(g.faces);
             }
+            else if (step.moves_whole && !g.faces.empty())
+                state.faces = std::move(g.faces); // moved with their points
             else if (!g.faces.empty())
                 ctx.diagnostics.warn(o->in + ": " + std::to_string(g.faces.size()) + " faces " +
                                      (step.makes_mesh ? "replaced by the new mesh"

@@ -19,6 +19,7 @@ add_executable(colorsurf_tests
   core/memory_test.cpp
   core/progress_test.cpp
   core/params_test.cpp
+  core/transform_test.cpp
   fit/basis_test.cpp
   fit/fit_curve_test.cpp
   fit/fit_surface_test.cpp
@@ -42,6 +43,7 @@ add_executable(colorsurf_tests
   io/gltf_test.cpp
   io/iges_test.cpp
   io/dxf_test.cpp
+  io/pose_test.cpp
   synth/synth_test.cpp
   synth/depth_frame_test.cpp
   scan/color_boundary_test.cpp
@@ -63,6 +65,7 @@ gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)
 
 if(COLORSURF_BUILD_CLI)
   add_executable(colorsurf_cli_tests cli/cli_test.cpp cli/adversarial_test.cpp cli/limits_test.cpp
+                 cli/transform_test.cpp
                  cli/mutation_test.cpp cli/registry_test.cpp cli/one_truth_test.cpp)
   target_link_libraries(colorsurf_cli_tests PRIVATE colorsurf_test_support GTest::gmock_main
                         colorsurf_options)

@@ -92,7 +92,8 @@ bool field_widget(const ParamField& f)
             }
             else
             {
-                // A point or a box: unset (derived) until given.
+                // A point, box, quaternion or matrix: unset (derived) until given, then a
+                // start that is valid (a unit box, no rotation, the identity).
                 const std::size_t n = vector_size(f.ref);
                 std::vector<double> values = vector_values(f.ref);
                 bool set = !values.empty();
@@ -101,6 +102,11 @@ bool field_widget(const ParamField& f)
                     values.assign(n, 0.0);
                     if (set && n == 6)
                         values = {-1, -1, -1, 1, 1, 1};
+                    if (set && n == 4)
+                        values[0] = 1.0;
+                    if (set && n == 16)
+                        for (std::size_t d = 0; d < 16; d += 5)
+                            values[d] = 1.0;
                     set_vector(f.ref, set ? values : std::vector<double>{}, info.key);
                     changed = true;
                 }

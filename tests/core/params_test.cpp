@@ -78,9 +78,54 @@ TEST(Params, APointOrBoxOfTheWrongShapeIsRefusedNamingTheField)
     EXPECT_NE(message(0, {1, std::numeric_limits<double>::quiet_NaN(), 3}).find("finite"),
               std::string::npos);
     EXPECT_NE(message(1, {0, 0, 0, 1, -1, 1}).find("min exceeds its max on y"), std::string::npos);
-    EXPECT_EQ(message(2, {1, 2, 3}).find("crop.x: not a point or box"), 0u);
+    EXPECT_EQ(message(2, {1, 2, 3}).find("crop.x: not a vector parameter"), 0u);
     EXPECT_FALSE(p.eye) << "a refused value leaves the field as it was";
     EXPECT_FALSE(p.box);
+}
+
+struct MoveParams
+{
+    std::optional<Vec4d> quaternion;
+    std::optional<Mat4d> matrix;
+};
+
+template <class V>
+void visit_params(MoveParams& p, V&& v)
+{
+    v(p.quaternion, {.key = "quaternion", .help = "qw,qx,qy,qz"});
+    v(p.matrix, {.key = "matrix", .help = "row by row"});
+}
+
+TEST(Params, QuaternionAndMatrixFieldsKeepTheNumbersInTheOrderTyped)
+{
+    MoveParams p;
+    const std::vector<ParamField> fields = param_fields(p);
+    ASSERT_EQ(fields.size(), 2u);
+    EXPECT_EQ(vector_type(fields[0].ref), "quaternion");
+    EXPECT_EQ(vector_type(fields[1].ref), "matrix");
+    EXPECT_EQ(vector_size(fields[1].ref), 16u);
+    const std::vector<double> q = {0.5, 0.1, 0.2, 0.3};
+    set_vector(fields[0].ref, q, "move.quaternion");
+    EXPECT_EQ(vector_values(fields[0].ref), q);
+    std::vector<double> rows(16);
+    for (std::size_t i = 0; i < 16; ++i)
+        rows[i] = double(i) + 0.25;
+    set_vector(fields[1].ref, rows, "move.matrix");
+    ASSERT_TRUE(p.matrix);
+    EXPECT_EQ((*p.matrix)(0, 1), 1.25) << "row by row: the second number is row 0, column 1";
+    EXPECT_EQ((*p.matrix)(1, 0), 4.25);
+    EXPECT_EQ(vector_values(fields[1].ref), rows);
+    try
+    {
+        set_vector(fields[1].ref, std::vector<double>{1, 2, 3}, "move.matrix");
+        ADD_FAILURE() << "3 numbers accepted for a matrix";
+    }
+    catch (const InvalidParameter& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("takes 16 numbers (16 numbers, row by row)"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 } // namespace

@@ -155,13 +155,43 @@ void apply_conditions(const std::vector<ParamField>& fields,
     }
 }
 
-std::size_t vector_size(const ParamRef& ref)
+namespace
+{
+
+struct VectorKind
+{
+    std::size_t size;
+    std::string_view type, form;
+};
+
+VectorKind vector_kind(const ParamRef& ref)
 {
     if (std::holds_alternative<std::optional<Vec3d>*>(ref))
-        return 3;
+        return {3, "point", "x,y,z"};
     if (std::holds_alternative<std::optional<BBox>*>(ref))
-        return 6;
-    return 0;
+        return {6, "box", "x0,y0,z0,x1,y1,z1"};
+    if (std::holds_alternative<std::optional<Vec4d>*>(ref))
+        return {4, "quaternion", "qw,qx,qy,qz"};
+    if (std::holds_alternative<std::optional<Mat4d>*>(ref))
+        return {16, "matrix", "16 numbers, row by row"};
+    return {0, "", ""};
+}
+
+} // namespace
+
+std::size_t vector_size(const ParamRef& ref)
+{
+    return vector_kind(ref).size;
+}
+
+std::string_view vector_type(const ParamRef& ref)
+{
+    return vector_kind(ref).type;
+}
+
+std::string_view vector_form(const ParamRef& ref)
+{
+    return vector_kind(ref).form;
 }
 
 std::vector<double> vector_values(const ParamRef& ref)
@@ -173,18 +203,28 @@ std::vector<double> vector_values(const ParamRef& ref)
         const BBox& b = ***box;
         return {b.min.x(), b.min.y(), b.min.z(), b.max.x(), b.max.y(), b.max.z()};
     }
+    if (const auto* q = std::get_if<std::optional<Vec4d>*>(&ref); q && **q)
+        return {(**q)->x(), (**q)->y(), (**q)->z(), (**q)->w()};
+    if (const auto* m = std::get_if<std::optional<Mat4d>*>(&ref); m && **m)
+    {
+        std::vector<double> rows;
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                rows.push_back((***m)(r, c));
+        return rows;
+    }
     return {};
 }
 
 void set_vector(const ParamRef& ref, std::span<const double> values, std::string_view name)
 {
-    const std::size_t n = vector_size(ref);
+    const VectorKind kind = vector_kind(ref);
+    const std::size_t n = kind.size;
     if (n == 0)
-        throw InvalidParameter(std::string(name) + ": not a point or box parameter");
+        throw InvalidParameter(std::string(name) + ": not a vector parameter");
     if (!values.empty() && values.size() != n)
         throw InvalidParameter(std::string(name) + ": takes " + std::to_string(n) + " numbers (" +
-                               (n == 3 ? "x,y,z" : "x0,y0,z0,x1,y1,z1") + "), not " +
-                               std::to_string(values.size()));
+                               std::string(kind.form) + "), not " + std::to_string(values.size()));
     for (const double v : values)
         if (!std::isfinite(v))
             throw InvalidParameter(std::string(name) + ": every number must be finite");
@@ -192,6 +232,28 @@ void set_vector(const ParamRef& ref, std::span<const double> values, std::string
     {
         **point = values.empty() ? std::nullopt
                                  : std::optional<Vec3d>(Vec3d(values[0], values[1], values[2]));
+        return;
+    }
+    if (auto* const* q = std::get_if<std::optional<Vec4d>*>(&ref))
+    {
+        // The numbers in the order typed (qw, qx, qy, qz), not Eigen's quaternion order.
+        **q = values.empty()
+                  ? std::nullopt
+                  : std::optional<Vec4d>(Vec4d(values[0], values[1], values[2], values[3]));
+        return;
+    }
+    if (auto* const* m = std::get_if<std::optional<Mat4d>*>(&ref))
+    {
+        if (values.empty())
+            **m = std::nullopt;
+        else
+        {
+            Mat4d matrix;
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c)
+                    matrix(r, c) = values[static_cast<std::size_t>(r * 4 + c)];
+            **m = matrix;
+        }
         return;
     }
     auto* const box = std::get<std::optional<BBox>*>(ref);

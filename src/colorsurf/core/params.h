@@ -201,16 +201,31 @@ struct ChoiceRef
 
 /// A field seen without its struct's type, as the fronts bind flags and keys to it: a pointer
 /// into one parameter struct (valid while the struct lives and does not move). Besides numbers,
-/// bools and choices, a field may be a point (3 numbers: a viewpoint) or a box (6: min, then
-/// max), both unset until given (unset = none, or derived from the data).
+/// bools and choices, a field may be a vector of numbers, unset until given (unset = none, or
+/// derived from the data): a point (3 numbers: a viewpoint), a box (6: min, then max), a
+/// quaternion (4: w, x, y, z) or a matrix (16: a 4x4 matrix row by row).
 using ParamRef = std::variant<double*, std::uint32_t*, bool*, ChoiceRef, std::optional<Vec3d>*,
-                              std::optional<BBox>*>;
+                              std::optional<BBox>*, std::optional<Vec4d>*, std::optional<Mat4d>*>;
 
-/// How many numbers a point or box field takes (3, 6), 0 for any other field.
+/// Whether a ParamRef alternative is a vector field (point, box, quaternion, matrix).
+template <class R>
+inline constexpr bool kIsVectorRef =
+    std::is_same_v<R, std::optional<Vec3d>*> || std::is_same_v<R, std::optional<BBox>*> ||
+    std::is_same_v<R, std::optional<Vec4d>*> || std::is_same_v<R, std::optional<Mat4d>*>;
+
+/// How many numbers a vector field takes (point 3, box 6, quaternion 4, matrix 16), 0 for any
+/// other field.
 std::size_t vector_size(const ParamRef& ref);
-/// The numbers a point or box field holds, empty when unset (or for any other field).
+/// What a vector field is, as panels and `steps --json` name it: "point", "box", "quaternion"
+/// or "matrix"; empty for any other field.
+std::string_view vector_type(const ParamRef& ref);
+/// Its numbers as a user types them: "x,y,z", "x0,y0,z0,x1,y1,z1", "qw,qx,qy,qz",
+/// "16 numbers, row by row".
+std::string_view vector_form(const ParamRef& ref);
+/// The numbers a vector field holds, empty when unset (or for any other field); a matrix row
+/// by row.
 std::vector<double> vector_values(const ParamRef& ref);
-/// Sets a point or box field from its numbers (an empty list unsets it).
+/// Sets a vector field from its numbers (an empty list unsets it).
 /// \throws InvalidParameter naming `name` for a wrong count, a number that is not finite, or a
 /// box whose min exceeds its max on an axis.
 void set_vector(const ParamRef& ref, std::span<const double> values, std::string_view name);
@@ -254,9 +269,11 @@ std::vector<ParamField> param_fields(P& params)
                                            std::is_same_v<T, std::uint32_t> ||
                                            std::is_same_v<T, bool> ||
                                            std::is_same_v<T, std::optional<Vec3d>> ||
-                                           std::is_same_v<T, std::optional<BBox>>,
+                                           std::is_same_v<T, std::optional<BBox>> ||
+                                           std::is_same_v<T, std::optional<Vec4d>> ||
+                                           std::is_same_v<T, std::optional<Mat4d>>,
                                        "a parameter is a double, a std::uint32_t, a bool, a "
-                                       "worded enum, an optional Vec3d or an optional BBox");
+                                       "worded enum, or an optional Vec3d, BBox, Vec4d or Mat4d");
                          out.push_back({info, &field});
                      }
                  });

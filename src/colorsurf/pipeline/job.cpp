@@ -146,7 +146,7 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                            " to a non-finite place: its parameters overflow on this data (" +
                            params_to_json(params).dump() + ")");
     check_geometry(step, work);
-    if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
+    if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points && !step.moves_whole)
         work.faces.reset(); // the points changed under them
     state = std::move(work);
     r.ms = ms;
@@ -171,7 +171,7 @@ bool mesh_after(const Step& step, bool before)
 {
     if (step.makes_mesh)
         return true;
-    return before && (step.needs_mesh || step.keeps_points);
+    return before && (step.needs_mesh || step.keeps_points || step.moves_whole);
 }
 
 // The steps the job runs, in order: the enabled ones, less the unchosen default mesh steps

@@ -25,8 +25,7 @@ nlohmann::json params_to_json(StepParams params)
                 using R = std::decay_t<decltype(ref)>;
                 if constexpr (std::is_same_v<R, ChoiceRef>)
                     j[key] = std::string(ref.words[ref.get()]);
-                else if constexpr (std::is_same_v<R, std::optional<Vec3d>*> ||
-                                   std::is_same_v<R, std::optional<BBox>*>)
+                else if constexpr (kIsVectorRef<R>)
                 {
                     if (*ref) // unset: left out, so the file reads back unset
                         j[key] = vector_values(f.ref);
@@ -118,6 +117,7 @@ const std::vector<Step>& steps()
     // The registration: one line per step, in the order the job runs them.
     // clang-format off
     static const std::vector<Step> registry{
+        transform_step(),
         delete_region_step(),
         outliers_step(),
         delete_broken_lines_step(),
@@ -174,11 +174,11 @@ nlohmann::json field_json(const ParamField& f, const Step& step)
                 j["type"] = "bool";
                 j["default"] = *ref;
             }
-            else if constexpr (std::is_same_v<R, std::optional<Vec3d>*> ||
-                               std::is_same_v<R, std::optional<BBox>*>)
+            else if constexpr (kIsVectorRef<R>)
             {
-                // [x, y, z] or [x0, y0, z0, x1, y1, z1]; null: unset (none, or from the data).
-                j["type"] = vector_size(f.ref) == 3 ? "point" : "box";
+                // The numbers as typed (a point, a box, a quaternion, a matrix row by row);
+                // null: unset (none, or from the data).
+                j["type"] = vector_type(f.ref);
                 j["size"] = vector_size(f.ref);
                 j["default"] = *ref ? nlohmann::json(vector_values(f.ref)) : nlohmann::json();
             }
@@ -233,6 +233,7 @@ nlohmann::json registry_json()
                             {"needs_mesh", step.needs_mesh},
                             {"makes_mesh", step.makes_mesh},
                             {"keeps_points", step.keeps_points},
+                            {"moves_whole", step.moves_whole},
                             {"fields", fj}};
         if (step.job_defaults)
             s["job_defaults"] = params_to_json(step.job_defaults());

@@ -195,6 +195,8 @@ struct Step
                                ///< changes the points, and the faces are dropped after it
     bool keeps_points = false; ///< adds to the job (JobState::fitted) and leaves the points
                                ///< and the faces as they are
+    bool moves_whole = false;  ///< moves the points (and the mesh and fitted surfaces with
+                               ///< them) as one body, so the faces stay valid: transform
     std::function<StepParams()> defaults;
     /// The parameters the step takes in a job (`process`) where the pipeline file leaves them,
     /// when they differ from the command's `defaults` (decimate: a lighter default target).
@@ -214,10 +216,11 @@ const std::vector<Step>& steps();
 
 /// The whole registry as JSON, for fronts that build panels from it (`colorsurf steps --json`):
 /// {"steps": [{key, title, summary, details, on_by_default, needs_lines, needs_mesh,
-/// makes_mesh, keeps_points, job_defaults?, fields: [{key, pipeline_key, help, type (number,
-/// integer, bool, choice, point, box), default, unit, size? (point 3, box 6), words? and word_help?
-/// (one line each), min?, max?, min_open, max_open, odd, soft_max?, derived_at_zero, target,
-/// applies? {key, words}}]}], "units": [...]}. An end a field leaves open (infinite) is left out.
+/// makes_mesh, keeps_points, moves_whole, job_defaults?, fields: [{key, pipeline_key, help, type
+/// (number, integer, bool, choice, point, box, quaternion, matrix), default, unit, size? (point 3,
+/// box 6, quaternion 4, matrix 16), words? and word_help? (one line each), min?, max?, min_open,
+/// max_open, odd, soft_max?, derived_at_zero, target, applies? {key, words}}]}], "units": [...]}.
+/// An end a field leaves open (infinite) is left out.
 nlohmann::json registry_json();
 
 /// The step registered under `key`, or nullptr.

@@ -9,6 +9,7 @@
 namespace colorsurf::pipeline
 {
 
+Step transform_step();           ///< steps/transform.cpp
 Step delete_region_step();       ///< steps/delete_region.cpp
 Step delete_broken_lines_step(); ///< steps/delete_broken_lines.cpp
 Step despike_step();             ///< steps/despike.cpp
