@@ -30,6 +30,9 @@ enum class ChannelId : std::uint8_t
     SampleIndex,
     LineBreak,
     Flags,
+    GpsTime,
+    ScanAngle,
+    Classification,
 };
 
 /// How a channel's values combine when a vertex is made between two others (lerp) or from
@@ -59,6 +62,10 @@ inline constexpr ChannelInfo intensity{ChannelId::Intensity, "intensity", Blend:
 inline constexpr ChannelInfo sample_index{ChannelId::SampleIndex, "sample_index", Blend::Nearest};
 inline constexpr ChannelInfo line_break{ChannelId::LineBreak, "line_break", Blend::Flags};
 inline constexpr ChannelInfo flags{ChannelId::Flags, "flags", Blend::Flags};
+inline constexpr ChannelInfo gps_time{ChannelId::GpsTime, "gps_time", Blend::Mix};
+inline constexpr ChannelInfo scan_angle{ChannelId::ScanAngle, "scan_angle", Blend::Mix};
+inline constexpr ChannelInfo classification{ChannelId::Classification, "classification",
+                                            Blend::Nearest};
 } // namespace channel
 
 // Each container lists its channels once, beside its definition, as

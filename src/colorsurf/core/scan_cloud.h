@@ -121,6 +121,11 @@ struct ScanCloud
     std::vector<std::uint8_t> flags;         ///< optional bits per point (vertex_flag): what a step
                                      ///< marked for a later one (the mesh step's color-boundary
                                      ///< points, for decimation)
+    std::vector<double> gps_time;  ///< optional: the time each point was taken, in seconds (LAS
+                                   ///< GPS time: double, as a float would round survey times of
+                                   ///< ~1e9 s to a minute)
+    std::vector<float> scan_angle; ///< optional: the scanner's angle to nadir, degrees (LAS)
+    std::vector<std::uint8_t> classification;   ///< optional: the ASPRS class (LAS: 2 = ground)
     std::vector<std::uint32_t> line_offsets{0}; ///< line_count() + 1 entries, first 0, last size()
     ScanMode mode = ScanMode::Unknown;
     Vec3d origin = Vec3d::Zero(); ///< global shift: world position = origin + positions[i]
@@ -160,6 +165,9 @@ void visit_channels(F&& f, C& c, More&... more)
     f(channel::sample_index, c.sample_index, more.sample_index...);
     f(channel::line_break, c.line_break, more.line_break...);
     f(channel::flags, c.flags, more.flags...);
+    f(channel::gps_time, c.gps_time, more.gps_time...);
+    f(channel::scan_angle, c.scan_angle, more.scan_angle...);
+    f(channel::classification, c.classification, more.classification...);
 }
 
 /// The most points a ScanCloud holds: its line offsets and sample indices are 32-bit.

@@ -7,6 +7,7 @@
 #include "colorsurf/io/file.h"
 #include "colorsurf/io/gltf.h"
 #include "colorsurf/io/iges.h"
+#include "colorsurf/io/las.h"
 #include "colorsurf/io/obj.h"
 #include "colorsurf/io/off.h"
 #include "colorsurf/io/pcd.h"
@@ -37,6 +38,7 @@ constexpr std::string_view kOff[] = {".off"};
 constexpr std::string_view kWrl[] = {".wrl"};
 constexpr std::string_view kGltf[] = {".gltf"};
 constexpr std::string_view kGlb[] = {".glb"};
+constexpr std::string_view kLas[] = {".las"};
 constexpr std::string_view kIges[] = {".igs", ".iges"};
 constexpr std::string_view kDxf[] = {".dxf"};
 
@@ -103,6 +105,11 @@ const FormatInfo kFormats[] = {
     {Format::Glb, "glb", kGlb, true, false, false, false, false, read_gltf,
      [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
      { write_glb(g.points, g.faces, out, o); }},
+    {Format::Las, "las", kLas, false, false, false, true, false,
+     [](std::string_view d, const std::filesystem::path& s, const ReadOptions& o, Diagnostics* w)
+     { return Geometry{read_las(d, s, o, w)}; },
+     [](const GeometryView& g, AtomicWriter& out, const WriteOptions& o)
+     { write_las(g.points, out, o); }},
     // Write-only CAD formats: points, faces, curves and surfaces (docs/FORMATS.md).
     {Format::Iges, "iges", kIges, true, true, true, false, true, nullptr, write_iges,
      FormatInfo::Encodings::One, FormatInfo::Points::OfFaces},
@@ -167,6 +174,11 @@ Format format_of(const std::filesystem::path& path)
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".laz") // no Debian package decompresses it (docs/FORMATS.md)
+        throw InvalidInput(path.string() +
+                           ": LAZ (compressed LAS) is not supported: decompress it to .las "
+                           "first, e.g. `las2las -i in.laz -o out.las` or `pdal translate "
+                           "in.laz out.las`");
     std::string known;
     for (const FormatInfo& f : kFormats)
         for (const std::string_view e : f.extensions)

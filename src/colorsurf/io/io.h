@@ -27,6 +27,7 @@ enum class Format
     Vrml, ///< .wrl: VRML97 IndexedFaceSet / PointSet with per-vertex Color
     Gltf, ///< .gltf: glTF 2.0 JSON with an embedded buffer
     Glb,  ///< .glb: glTF 2.0 binary container
+    Las,  ///< .las: ASPRS LAS 1.0-1.4, point formats 0-10 (LAZ refused)
     Iges, ///< .igs .iges: IGES 5.3 points, bilinear patches, B-spline curves and surfaces (write)
     Dxf,  ///< .dxf: AutoCAD R2000 ASCII: POINT, 3DFACE, SPLINE, layers and true colors (write)
 };
