@@ -10,7 +10,7 @@ cmake --preset asan-ubsan >/dev/null
 cmake --build --preset asan-ubsan -j "$(nproc)"
 build=build/asan-ubsan
 work=$build/corpus
-for target in asc ply ptx pcd camera obj stl off wrl gltf pipeline mesh fit; do
+for target in asc ply ptx pcd camera obj stl off wrl gltf las pipeline mesh fit; do
   corpus="$work/$target"
   mkdir -p "$corpus"
   # Seed with every fixture of this format (good and bad).

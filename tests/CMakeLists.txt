@@ -40,6 +40,7 @@ add_executable(colorsurf_tests
   io/off_test.cpp
   io/vrml_test.cpp
   io/gltf_test.cpp
+  io/las_test.cpp
   io/iges_test.cpp
   io/dxf_test.cpp
   synth/synth_test.cpp
