@@ -58,6 +58,14 @@ void BM_ReadPlyBinary(benchmark::State& s)
 {
     read_format(s, ".ply");
 }
+void BM_ReadLas(benchmark::State& s)
+{
+    read_format(s, ".las");
+}
+void BM_WriteLas(benchmark::State& s)
+{
+    write_format(s, ".las");
+}
 void BM_WriteAsc(benchmark::State& s)
 {
     write_format(s, ".asc");
@@ -72,6 +80,8 @@ BENCHMARK(BM_ReadXyzrgb)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadPlyBinary)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WriteAsc)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WritePlyBinary)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReadLas)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WriteLas)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace colorsurf::bench

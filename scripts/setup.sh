@@ -13,6 +13,7 @@ packages=(
   libassimp-dev                       # tests: our meshes must load in assimp
   libocct-data-exchange-dev           # tests: our IGES files must load in OpenCASCADE
   python3-ezdxf                       # tests: our DXF files must pass ezdxf's audit
+  cloudcompare                        # tests: LAS interop (skipped while its build lacks LAS I/O)
   libstb-dev                          # PNG, JPG and BMP pictures
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # render/: OpenGL 3.3, EGL
   libglfw3-dev libimgui-dev           # colorsurf-view
