@@ -281,6 +281,28 @@ TEST(ReadLas, ScanLinesComeFromTheDirectionFlagOrElseTheEdgeBit)
     EXPECT_EQ(read_las(raw.bytes(), "none.las").line_offsets, (std::vector<std::uint32_t>{0, 6}));
 }
 
+TEST(ReadLas, TheCheckedInLas14FileHasTwoScanLines)
+{
+    // Made by a separate script from the LAS 1.4 R15 tables: format 7, legacy counts 0.
+    Diagnostics d;
+    const ScanCloud c =
+        io::read_scan(test::data_dir() / "good" / "las14_format7_two_lines.las", {}, &d);
+    EXPECT_EQ(d.warning_count, 0u);
+    EXPECT_EQ(c.line_offsets, (std::vector<std::uint32_t>{0, 3, 5}));
+    EXPECT_EQ(c.origin, Vec3d(300000, 5000000, 100));
+    EXPECT_EQ(c.positions[1], Vec3f(1, 0, 0));
+    EXPECT_EQ(c.positions[4], Vec3f(1, 1, 0));
+    EXPECT_EQ(c.colors, (std::vector<Rgb8>{
+                            {255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {10, 20, 30}, {40, 50, 60}}));
+    EXPECT_EQ(c.intensity, (std::vector<float>{100, 200, 300, 400, 500}));
+    EXPECT_EQ(c.classification, (std::vector<std::uint8_t>{2, 2, 2, 6, 6}));
+    EXPECT_EQ(c.gps_time,
+              (std::vector<double>{1e9 + 0.5, 1e9 + 0.6, 1e9 + 0.7, 1e9 + 0.8, 1e9 + 0.9}));
+    ASSERT_EQ(c.scan_angle.size(), 5u);
+    EXPECT_FLOAT_EQ(c.scan_angle[0], 6.0f);
+    EXPECT_FLOAT_EQ(c.scan_angle[4], -6.0f);
+}
+
 TEST(ReadLas, Las14ReadsThe64BitCountWhenTheLegacyOneIsZero)
 {
     RawLas raw{.minor = 4, .format = 7, .legacy_count = false};
