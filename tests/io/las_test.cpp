@@ -196,7 +196,7 @@ TEST(ReadLas, HandBuiltFilesOfEveryVersionAndPointFormat)
                        .format = format,
                        .extra_bytes = format % 3 == 0 ? 7u : 0u,
                        .vlr_payload = format % 2 == 0 ? 10u : 0u,
-                       .legacy_count = format < 6};
+                       .legacy_count = format < 6 || minor < 4};
             raw.points = three_points();
             if (format >= 6)
                 for (RawPoint& p : raw.points)
@@ -552,6 +552,7 @@ TEST(LasRoundTrip, AnUnorganizedCloudStaysOneLineAndUnitIntensityIsScaled)
     ScanCloud c;
     c.positions = {{0.25f, 1, 2}, {3, -4, 5.5f}, {0, 0, 0}};
     c.intensity = {0.5f, 1.0f, 0.0f};
+    c.end_line();
     const test::TempDir dir;
     io::write_scan(c, dir / "u.las");
     const ScanCloud back = io::read_scan(dir / "u.las");
