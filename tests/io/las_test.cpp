@@ -564,6 +564,11 @@ TEST(LasRoundTrip, AnUnorganizedCloudStaysOneLineAndUnitIntensityIsScaled)
     EXPECT_TRUE(back.gps_time.empty());
     EXPECT_TRUE(back.scan_angle.empty());
 
+    // A scan angle LAS cannot hold (NaN) is written as 0, never as garbage.
+    c.scan_angle = {std::numeric_limits<float>::quiet_NaN(), 2.0f, 0.0f};
+    io::write_scan(c, dir / "nan.las");
+    EXPECT_EQ(io::read_scan(dir / "nan.las").scan_angle, (std::vector<float>{0, 2, 0}));
+
     // An empty cloud is a valid file too.
     io::write_scan(ScanCloud{}, dir / "e.las");
     EXPECT_TRUE(io::read_scan(dir / "e.las").empty());

@@ -441,7 +441,7 @@ int auto_format(const ScanCloud& cloud)
     for (const std::uint8_t c : cloud.classification)
         needs_14 |= c > 31;
     for (const float a : cloud.scan_angle)
-        needs_14 |= !(a >= -90.0f && a <= 90.0f) || a != std::round(a);
+        needs_14 |= std::isfinite(a) && (!(a >= -90.0f && a <= 90.0f) || a != std::round(a));
     const bool colors = cloud.has_colors(), gps = !cloud.gps_time.empty();
     if (needs_14)
         return colors ? 7 : 6;
@@ -602,7 +602,9 @@ void write_las(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
             if (lines)
                 scan = (parity & 1u ? 1u << 6 : 0u) | (i + 1 == line_end ? 1u << 7 : 0u);
             const std::uint8_t cls = cloud.classification.empty() ? 0 : cloud.classification[i];
-            const float angle = cloud.scan_angle.empty() ? 0.0f : cloud.scan_angle[i];
+            float angle = cloud.scan_angle.empty() ? 0.0f : cloud.scan_angle[i];
+            if (!std::isfinite(angle)) // no angle LAS can hold
+                angle = 0.0f;
             if (legacy)
             {
                 p[14] = static_cast<char>(1u | 1u << 3 | scan); // return 1 of 1
