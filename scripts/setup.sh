@@ -25,7 +25,8 @@ packages=(
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopen3d-dev libpcl-dev libopenmesh-dev libcgal-dev libmeshoptimizer-dev
              libocct-modeling-algorithms-dev   # B-spline fitting: GeomAPI_PointsToBSpline*
-             f3d view3dscene)                  # screenshots from the command line
+             f3d view3dscene                   # screenshots from the command line
+             cloudcompare)                     # ICP, RANSAC, transforms side by side (its LAS test: when its build has LAS I/O)
 fi
 
 missing=()
