@@ -30,6 +30,7 @@ add_executable(colorsurf_tests
   mesh/subdivide_test.cpp
   mesh/metrics_test.cpp
   mesh/decimate_test.cpp
+  mesh/fill_holes_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp

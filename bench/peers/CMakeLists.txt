@@ -59,6 +59,10 @@ if(CGAL_FOUND)
   target_link_libraries(colorsurf_peers_cgal PRIVATE colorsurf::colorsurf benchmark::benchmark
                         CGAL::CGAL Eigen3::Eigen)
   message(STATUS "colorsurf: CGAL ${CGAL_VERSION} found, building bench/peers/cgal_bench")
+  add_executable(colorsurf_peers_cgal_holes ../main.cpp cgal_holes_bench.cpp)
+  target_include_directories(colorsurf_peers_cgal_holes PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_cgal_holes PRIVATE colorsurf::colorsurf
+                        benchmark::benchmark CGAL::CGAL Eigen3::Eigen)
 else()
   message(STATUS "colorsurf: CGAL not found, skipping its side-by-side benchmark")
 endif()

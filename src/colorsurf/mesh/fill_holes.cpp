@@ -599,12 +599,16 @@ void refine_fill(Fill& fill, const Forbidden& forbidden, std::size_t max_vertice
 }
 
 // ---------------------------------------------------------------------------------------------
-// Phase 5: fairing. The new vertices solve Δ²x = 0 (uniform umbrella weights) with the rim and
-// the ring of mesh vertices around it fixed: the surface joins its surroundings with their
-// tangent plane (C1), as Liepa's and CGAL's fairing do.
+// Phase 5: fairing. The new vertices solve Δ²x = 0 with the rim and the ring of mesh vertices
+// around it fixed: the surface joins its surroundings with their tangent plane (C1), as Liepa's
+// and CGAL's fairing do. Δ is the cotangent Laplacian over the barycentric areas, on the
+// refined (flat) fill; where its system has no solution, the uniform one (umbrella weights).
 
-// Vertex keys of the fairing: a mesh vertex by its index, a new vertex as kNewKey + local.
-constexpr std::uint64_t kNewKey = std::uint64_t(1) << 32;
+enum class FairWeights
+{
+    Cotan,
+    Uniform,
+};
 
 std::vector<std::vector<std::uint32_t>> patch_neighbors(const Fill& fill)
 {
@@ -623,75 +627,144 @@ std::vector<std::vector<std::uint32_t>> patch_neighbors(const Fill& fill)
     return nb;
 }
 
-bool fair_fill(Fill& fill, std::span<const std::uint32_t> loop, std::span<const Vec3f> positions,
-               const HalfEdges& he, std::span<const Face> faces)
+// The fill and the mesh around its rim with one numbering: the fill's own vertices (rim, then
+// new), then the ring of mesh vertices around the rim; the fill's faces and the mesh faces at
+// the rim.
+struct FairPatch
+{
+    std::vector<Vec3d> pos;
+    std::vector<Tri> faces;
+};
+
+FairPatch fair_patch(const Fill& fill, std::span<const std::uint32_t> loop,
+                     std::span<const Vec3f> positions, const HalfEdges& he,
+                     std::span<const Face> faces)
+{
+    FairPatch patch{fill.pos, fill.tris};
+    std::unordered_map<std::uint32_t, std::uint32_t> local;
+    for (std::uint32_t i = 0; i < fill.rim; ++i)
+        local.emplace(loop[i], i);
+    std::vector<std::uint32_t> around;
+    for (std::uint32_t i = 0; i < fill.rim; ++i)
+        for (std::uint32_t s = he.offsets[loop[i]]; s < he.offsets[loop[i] + 1]; ++s)
+            around.push_back(he.face[s]);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    for (const std::uint32_t f : around)
+    {
+        Tri t;
+        for (int k = 0; k < 3; ++k)
+        {
+            const auto it = local.find(faces[f][k]);
+            if (it != local.end())
+                t[k] = it->second;
+            else
+            {
+                t[k] = std::uint32_t(patch.pos.size());
+                local.emplace(faces[f][k], t[k]);
+                patch.pos.push_back(positions[faces[f][k]].cast<double>());
+            }
+        }
+        patch.faces.push_back(t);
+    }
+    return patch;
+}
+
+// Per vertex of the patch, its neighbours with their weights and its own 1 / area (sorted by
+// neighbour): complete for the fill's vertices, partial for the ring (never used).
+struct Laplacian
+{
+    std::vector<std::vector<std::pair<std::uint32_t, double>>> weights;
+    std::vector<double> inverse_area;
+};
+
+Laplacian laplacian(const FairPatch& patch, FairWeights kind)
+{
+    const std::size_t n = patch.pos.size();
+    Laplacian lap;
+    lap.weights.resize(n);
+    lap.inverse_area.assign(n, 0.0);
+    std::vector<double> area(n, 0.0);
+    for (const Tri& t : patch.faces)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t c = t[k], a = t[(k + 1) % 3], b = t[(k + 2) % 3];
+            double w = 1.0;
+            if (kind == FairWeights::Cotan)
+            {
+                const Vec3d u = patch.pos[a] - patch.pos[c], v = patch.pos[b] - patch.pos[c];
+                const double cr = u.cross(v).norm();
+                // the cotangent of the corner facing edge (a, b), kept within ±100 (a corner
+                // of 0.6 degrees) so that no sliver outweighs its neighbours
+                w = 0.5 * std::clamp(cr > 0.0 ? u.dot(v) / cr : 0.0, -100.0, 100.0);
+                area[c] += cr / 6.0;
+            }
+            else
+                area[c] += 1.0;
+            lap.weights[a].emplace_back(b, w);
+            lap.weights[b].emplace_back(a, w);
+        }
+    for (std::size_t v = 0; v < n; ++v)
+    {
+        auto& list = lap.weights[v];
+        std::sort(list.begin(), list.end());
+        std::size_t out = 0;
+        for (std::size_t i = 0; i < list.size(); ++i)
+        {
+            if (out > 0 && list[out - 1].first == list[i].first)
+                list[out - 1].second += list[i].second;
+            else
+                list[out++] = list[i];
+        }
+        list.resize(out);
+        if (kind == FairWeights::Uniform)
+        {
+            // the umbrella: every neighbour 1 / valence
+            for (auto& e : list)
+                e.second = 1.0;
+            area[v] = double(list.size());
+        }
+        lap.inverse_area[v] = area[v] > 0.0 ? 1.0 / area[v] : 0.0;
+    }
+    return lap;
+}
+
+bool fair_fill(Fill& fill, const FairPatch& patch, FairWeights kind)
 {
     const std::uint32_t n = fill.rim;
     const std::size_t free = fill.pos.size() - n;
     if (free == 0)
         return true;
-    const auto nb = patch_neighbors(fill);
-    auto key_of = [&](std::uint32_t local)
-    { return local < n ? std::uint64_t(loop[local]) : kNewKey + local; };
-    // The neighbours of each rim vertex: its mesh ring and its fill ring, as keys.
-    std::vector<std::vector<std::uint64_t>> rim_ring(n);
-    for (std::uint32_t i = 0; i < n; ++i)
-    {
-        auto& ring = rim_ring[i];
-        for (const std::uint32_t g : mesh_neighbors(he, faces, loop[i]))
-            ring.push_back(g);
-        for (const std::uint32_t j : nb[i])
-            ring.push_back(key_of(j));
-        std::sort(ring.begin(), ring.end());
-        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-    }
-    std::unordered_map<std::uint32_t, std::uint32_t> rim_index;
-    for (std::uint32_t i = 0; i < n; ++i)
-        rim_index.emplace(loop[i], i);
-    std::vector<std::vector<std::uint64_t>> new_ring(free);
-    for (std::size_t r = 0; r < free; ++r)
-        for (const std::uint32_t j : nb[n + r])
-            new_ring[r].push_back(key_of(j));
-    auto ring = [&](std::uint64_t key) -> const std::vector<std::uint64_t>&
-    {
-        if (key >= kNewKey)
-            return new_ring[std::size_t(key - kNewKey) - n];
-        return rim_ring[rim_index.at(std::uint32_t(key))];
-    };
-    auto position = [&](std::uint64_t key) -> Vec3d
-    {
-        if (key >= kNewKey)
-            return fill.pos[std::size_t(key - kNewKey)];
-        return positions[std::size_t(key)].cast<double>();
-    };
-
+    const Laplacian lap = laplacian(patch, kind);
+    auto is_free = [&](std::uint32_t v) { return v >= n && v < fill.pos.size(); };
     std::vector<Eigen::Triplet<double>> triplets;
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(Eigen::Index(free), 3);
-    std::unordered_map<std::uint64_t, double> row;
+    std::unordered_map<std::uint32_t, double> row;
     for (std::size_t r = 0; r < free; ++r)
     {
         row.clear();
-        const std::uint64_t self = kNewKey + n + r;
-        // (L²x)_i = Σ_j w_ij (Lx)_j - (Lx)_i, (Lx)_j = Σ_k w_jk x_k - x_j, w = 1 / valence.
-        auto add_laplacian = [&](std::uint64_t j, double scale)
+        const auto self = std::uint32_t(n + r);
+        // A_i (L²x)_i = Σ_j w_ij ((Lx)_j - (Lx)_i), (Lx)_j = 1/A_j Σ_k w_jk (x_k - x_j).
+        auto add_laplacian = [&](std::uint32_t j, double scale)
         {
-            const auto& rj = ring(j);
-            const double w = scale / double(rj.size());
-            for (const std::uint64_t k : rj)
-                row[k] += w;
-            row[j] -= scale;
+            const double s = scale * lap.inverse_area[j];
+            for (const auto& e : lap.weights[j])
+            {
+                row[e.first] += s * e.second;
+                row[j] -= s * e.second;
+            }
         };
-        const auto& ri = ring(self);
-        add_laplacian(self, -1.0);
-        for (const std::uint64_t j : ri)
-            add_laplacian(j, 1.0 / double(ri.size()));
+        for (const auto& e : lap.weights[self])
+        {
+            add_laplacian(e.first, e.second);
+            add_laplacian(self, -e.second);
+        }
         for (const auto& kv : row)
         {
-            if (kv.first >= kNewKey)
-                triplets.emplace_back(Eigen::Index(r), Eigen::Index(kv.first - kNewKey - n),
-                                      kv.second);
+            if (is_free(kv.first))
+                triplets.emplace_back(Eigen::Index(r), Eigen::Index(kv.first - n), kv.second);
             else
-                rhs.row(Eigen::Index(r)) -= kv.second * position(kv.first).transpose();
+                rhs.row(Eigen::Index(r)) -= kv.second * patch.pos[kv.first].transpose();
         }
     }
     const auto size = Eigen::Index(free);
@@ -709,6 +782,39 @@ bool fair_fill(Fill& fill, std::span<const std::uint32_t> loop, std::span<const 
     for (std::size_t r = 0; r < free; ++r)
         fill.pos[n + r] = x.row(Eigen::Index(r)).transpose();
     return true;
+}
+
+// Moves each new vertex towards the centroid of its neighbours within its tangent plane (the
+// normal from its faces): evens the triangles without leaving the faired surface by more than
+// the square of the step over the curvature radius.
+constexpr int kTangentialSteps = 5;
+
+void tangential_smooth(Fill& fill, int iterations)
+{
+    const auto nb = patch_neighbors(fill);
+    std::vector<Vec3d> normal(fill.pos.size(), Vec3d::Zero());
+    for (int it = 0; it < iterations; ++it)
+    {
+        std::fill(normal.begin(), normal.end(), Vec3d::Zero());
+        for (const Tri& t : fill.tris)
+        {
+            const Vec3d c = tri_cross(fill, t);
+            for (const std::uint32_t v : t)
+                normal[v] += c;
+        }
+        std::vector<Vec3d> next = fill.pos;
+        for (std::size_t v = fill.rim; v < fill.pos.size(); ++v)
+        {
+            Vec3d c = Vec3d::Zero();
+            for (const std::uint32_t j : nb[v])
+                c += fill.pos[j];
+            c /= double(nb[v].size());
+            const Vec3d nv = normal[v].normalized();
+            const Vec3d d = c - fill.pos[v];
+            next[v] = fill.pos[v] + 0.5 * (d - d.dot(nv) * nv);
+        }
+        fill.pos = std::move(next);
+    }
 }
 
 // Interior edges of the fill whose faces fold back (normals more than 120 degrees apart), and
@@ -1070,14 +1176,34 @@ FillHolesResult fill_holes(TriMesh& mesh, const FillHolesParams& params, const P
         }
         if (p.fair && fill.pos.size() > fill.rim)
         {
+            // Cotangent weights, else the umbrella, else the fill stays flat: whichever first
+            // solves without folding a face the flat fill did not.
             const std::vector<Vec3d> flat = fill.pos;
             const std::size_t folds_before = fill_folds(fill);
-            if (!fair_fill(fill, loop, mesh.positions, he, mesh.faces) ||
-                fill_folds(fill) > folds_before)
+            const FairPatch patch = fair_patch(fill, loop, mesh.positions, he, mesh.faces);
+            bool faired = false;
+            for (const FairWeights kind : {FairWeights::Cotan, FairWeights::Uniform})
             {
+                if (fair_fill(fill, patch, kind) && fill_folds(fill) <= folds_before)
+                {
+                    faired = true;
+                    break;
+                }
                 fill.pos = flat;
-                ++st.fair_fallbacks;
             }
+            st.fair_fallbacks += !faired;
+        }
+        if (fill.pos.size() > fill.rim)
+        {
+            // Phase 5b: even the triangles out (cotangent fairing keeps the flat fill's
+            // tangential spacing): a few tangential steps, then the edges relaxed again.
+            const std::vector<Vec3d> before = fill.pos;
+            const std::size_t folds_before = fill_folds(fill);
+            tangential_smooth(fill, kTangentialSteps);
+            if (fill_folds(fill) > folds_before)
+                fill.pos = before;
+            EdgeMap edges(fill.tris);
+            relax_all(fill, edges, forbidden);
         }
         for (const Tri& t : fill.tris)
             for (int k = 0; k < 3; ++k)
