@@ -309,7 +309,9 @@ bool triangulate_program(std::span<const std::uint32_t> q, std::span<const Vec3d
             {
                 const Cost& left = w[at(i, m)];
                 const Cost& right = w[at(m, k)];
-                if (left.bend == kInf || right.bend == kInf)
+                // No triangle can make the worst bend of its sides' solutions better.
+                if (left.bend == kInf || right.bend == kInf ||
+                    std::max(left.bend, right.bend) > c_best.bend)
                     continue;
                 const Vec3d e1 = pos[q[m]] - pi, e2 = pk - pi;
                 const Vec3d cr = e1.cross(e2);
@@ -486,7 +488,8 @@ Vec3d tri_cross(const Fill& fill, const Tri& t)
 // locally Delaunay) and the swap makes no sliver, no fold and no edge that exists.
 template <class Forbidden>
 bool relax_edge(Fill& fill, EdgeMap& edges, std::uint32_t a, std::uint32_t b,
-                const Forbidden& forbidden)
+                const Forbidden& forbidden, std::uint32_t* c_out = nullptr,
+                std::uint32_t* d_out = nullptr)
 {
     const EdgeFaces* e = edges.find(a, b);
     if (!e || e->t[1] == kNone)
@@ -531,21 +534,34 @@ bool relax_edge(Fill& fill, EdgeMap& edges, std::uint32_t a, std::uint32_t b,
     fill.tris[t2] = n2;
     edges.add(n1, t1);
     edges.add(n2, t2);
+    if (c_out)
+        *c_out = c;
+    if (d_out)
+        *d_out = d;
     return true;
 }
 
+// Lawson's flips: every edge once, then the four sides of each quad flipped, until none is
+// left (at most 16 flips an edge: on a non-planar fill the criterion may cycle).
 template <class Forbidden>
 void relax_all(Fill& fill, EdgeMap& edges, const Forbidden& forbidden)
 {
-    for (int sweep = 0; sweep < 32; ++sweep)
+    std::vector<std::uint64_t> queue = edges.keys();
+    std::unordered_set<std::uint64_t> queued(queue.begin(), queue.end());
+    std::size_t budget = 16 * queue.size();
+    for (std::size_t i = 0; i < queue.size() && budget > 0; ++i)
     {
-        bool any = false;
-        for (const std::uint64_t key : edges.keys())
-            any =
-                relax_edge(fill, edges, std::uint32_t(key >> 32), std::uint32_t(key), forbidden) ||
-                any;
-        if (!any)
-            return;
+        const std::uint64_t key = queue[i];
+        queued.erase(key);
+        const auto a = std::uint32_t(key >> 32), b = std::uint32_t(key);
+        std::uint32_t c = kNone, d = kNone;
+        if (!relax_edge(fill, edges, a, b, forbidden, &c, &d))
+            continue;
+        --budget;
+        for (const std::uint64_t side :
+             {edge_key(a, c), edge_key(c, b), edge_key(b, d), edge_key(d, a)})
+            if (queued.insert(side).second)
+                queue.push_back(side);
     }
 }
 
@@ -771,14 +787,23 @@ bool fair_fill(Fill& fill, const FairPatch& patch, FairWeights kind)
     Eigen::SparseMatrix<double> a(size, size);
     a.setFromTriplets(triplets.begin(), triplets.end());
     a.makeCompressed();
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
-    solver.analyzePattern(a);
-    solver.factorize(a);
-    if (solver.info() != Eigen::Success)
-        return false;
-    const Eigen::MatrixXd x = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !x.allFinite())
-        return false;
+    // The rows are L M⁻¹ L (L the symmetric weights, M the areas) on the free vertices: a
+    // symmetric positive semi-definite matrix, so LDLᵀ; LU where that fails.
+    Eigen::MatrixXd x;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(a);
+    if (ldlt.info() == Eigen::Success)
+        x = ldlt.solve(rhs);
+    if (ldlt.info() != Eigen::Success || !x.allFinite())
+    {
+        Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+        lu.analyzePattern(a);
+        lu.factorize(a);
+        if (lu.info() != Eigen::Success)
+            return false;
+        x = lu.solve(rhs);
+        if (lu.info() != Eigen::Success || !x.allFinite())
+            return false;
+    }
     for (std::size_t r = 0; r < free; ++r)
         fill.pos[n + r] = x.row(Eigen::Index(r)).transpose();
     return true;

@@ -129,6 +129,7 @@ const std::vector<Step>& steps()
         smooth_mesh_step(),
         subdivide_step(),
         decimate_step(),
+        fill_holes_step(),
         flip_normals_step(),
     };
     // clang-format on

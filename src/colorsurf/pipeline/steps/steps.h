@@ -23,6 +23,7 @@ Step decimate_step();            ///< steps/decimate.cpp
 /// keeps a quarter of the full-resolution mesh's faces.
 inline constexpr double kDecimateRatio = 0.5;
 inline constexpr double kJobDecimateRatio = 0.25;
+Step fill_holes_step();   ///< steps/fill_holes.cpp
 Step flip_normals_step(); ///< steps/flip_normals.cpp
 Step outliers_step();     ///< steps/outliers.cpp
 
