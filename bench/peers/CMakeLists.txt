@@ -7,6 +7,10 @@ if(Open3D_FOUND)
   target_link_libraries(colorsurf_peers_open3d PRIVATE colorsurf::colorsurf benchmark::benchmark
                         Open3D::Open3D)
   message(STATUS "colorsurf: Open3D ${Open3D_VERSION} found, building bench/peers/open3d_bench")
+  add_executable(colorsurf_peers_open3d_holes ../main.cpp open3d_holes_bench.cpp)
+  target_include_directories(colorsurf_peers_open3d_holes PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_open3d_holes PRIVATE colorsurf::colorsurf
+                        benchmark::benchmark Open3D::Open3D)
   # The whole job as a chain of Open3D calls, a program of its own (bench/process_bench.sh).
   add_executable(colorsurf_open3d_chain open3d_chain.cpp)
   target_link_libraries(colorsurf_open3d_chain PRIVATE Open3D::Open3D colorsurf_options)

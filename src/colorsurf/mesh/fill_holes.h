@@ -57,7 +57,8 @@ void visit_params(FillHolesParams& p, V&& v)
                    .help = "Fill holes whose fill has at most this area, in squared scan units "
                            "(0: no area limit)",
                    .min = 0.0,
-                   .applies = "watertight=false"});
+                   .applies = "watertight=false",
+                   .soft_max = 100});
     v(p.watertight, {.key = "watertight",
                      .help = "Close every hole whatever its size, the outer border too (for 3D "
                              "printing); what cannot be closed is reported"});
