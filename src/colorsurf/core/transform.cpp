@@ -99,7 +99,7 @@ ScanCloud merge_clouds(std::span<const ScanCloud> clouds, MergeStats* stats)
     require_indexable(total, "the merged clouds' points");
 
     // A channel is kept when every cloud with points has it.
-    constexpr std::size_t kChannels = 7;
+    constexpr std::size_t kChannels = 256; // every ChannelId (a byte)
     std::array<bool, kChannels> held{}, lacking{}, names_seen{};
     std::array<std::string_view, kChannels> names{};
     for (const ScanCloud& c : clouds)
