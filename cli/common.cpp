@@ -4,6 +4,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/pipeline/delete.h"
 
 #include <cctype>
 #include <cstdio>
@@ -182,11 +183,14 @@ void finish(const Context& ctx, const nlohmann::json& result, const std::string&
 }
 
 void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
-                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step)
+                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step,
+                   const std::string& removed)
 {
     io::format_of(out); // an unsupported output type fails before the work
     if (!ctx.in_place)
         io::check_not_same_file(in, out);
+    if (!removed.empty())
+        check_removed_path(in, out, removed, ctx);
     io::Geometry g = read_input(in, ctx);
     require_points(g, in);
     if (!g.faces.empty())
@@ -196,18 +200,37 @@ void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
     // tells what this one removed from a real gap.
     ensure_line_breaks(g.points);
     StepOutput result = step(g.points);
-    write_output(result.cloud, {}, out, in, ctx);
+    nlohmann::json removed_file;
+    if (removed.empty())
+        write_output(result.cloud, {}, out, in, ctx);
+    else
+    {
+        if (!result.kept)
+            throw InvalidInput("internal error: " + name + " did not say which points it kept");
+        const ScanCloud gone = pipeline::removed_points(g.points, *result.kept);
+        io::CommitGroup outputs; // OUT and the removed points together, or neither
+        write_output(result.cloud, {}, out, in, ctx);
+        write_output(gone, {}, removed, in, ctx);
+        outputs.commit();
+        removed_file = {{"path", removed}, {"points", gone.size()}, {"lines", gone.line_count()}};
+    }
     nlohmann::json j = counts(g.points.size(), result.cloud.size(), g.faces.size(), 0, result.ms);
+    if (!removed_file.is_null())
+        j["removed_file"] = removed_file;
     j["params"] = result.params;
     j["input_lines"] = g.points.line_count();
     j["output_lines"] = result.cloud.line_count();
     j.update(result.extra);
-    finish(ctx, j,
-           fmt::format(
-               "{}: {} -> {} points ({} removed), {} -> {} lines ({:.1f} ms) -> {}\n", name,
-               g.points.size(), result.cloud.size(),
-               g.points.size() >= result.cloud.size() ? g.points.size() - result.cloud.size() : 0,
-               g.points.line_count(), result.cloud.line_count(), result.ms, out));
+    std::string text = fmt::format(
+        "{}: {} -> {} points ({} removed), {} -> {} lines ({:.1f} ms) -> {}\n", name,
+        g.points.size(), result.cloud.size(),
+        g.points.size() >= result.cloud.size() ? g.points.size() - result.cloud.size() : 0,
+        g.points.line_count(), result.cloud.line_count(), result.ms, out);
+    if (!removed_file.is_null())
+        text += fmt::format("  {} removed points in {} lines -> {}\n",
+                            removed_file["points"].get<std::size_t>(),
+                            removed_file["lines"].get<std::size_t>(), removed);
+    finish(ctx, j, text);
 }
 
 CLI::ValidationError usage_error(const TooLarge& error)

@@ -110,9 +110,17 @@ struct StepOutput
     nlohmann::json params = nlohmann::json::object();
     nlohmann::json extra = nlohmann::json::object();
     double ms = 0;
+    std::optional<Keep> kept; ///< which input points stayed, for `removed`
 };
+/// Refuses a --removed file that cannot be written (its type), is IN (unless --in-place) or is
+/// OUT, before any work.
+void check_removed_path(const std::string& in, const std::string& out, const std::string& removed,
+                        const Context& ctx);
+/// `removed`, when not empty, receives the points the step deleted (StepOutput::kept), written
+/// with OUT in one io::CommitGroup.
 void run_scan_step(Context& ctx, const std::string& name, const std::string& in,
-                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step);
+                   const std::string& out, const std::function<StepOutput(const ScanCloud&)>& step,
+                   const std::string& removed = {});
 
 /// A flag's value that the input makes too large (TooLarge, named as the flag) as the usage
 /// error it is: "--steps: 8 would make ...", exit 1.

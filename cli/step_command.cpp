@@ -3,6 +3,7 @@
 // pipeline::run_step (the same path as the step in `colorsurf process`).
 #include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/file.h"
+#include "colorsurf/pipeline/delete.h"
 #include "colorsurf/pipeline/pipeline.h"
 #include "common.h"
 
@@ -115,6 +116,19 @@ void add_param_flags(CLI::App& cmd, std::vector<ParamField>& fields,
     }
 }
 
+void check_removed_path(const std::string& in, const std::string& out, const std::string& removed,
+                        const Context& ctx)
+{
+    io::format_of(removed); // an unsupported type fails before the work
+    if (!ctx.in_place)
+        io::check_not_same_file(in, removed);
+    std::error_code ec1, ec2;
+    const auto a = std::filesystem::weakly_canonical(out, ec1);
+    const auto b = std::filesystem::weakly_canonical(removed, ec2);
+    if (!ec1 && !ec2 && a == b)
+        throw CLI::ValidationError("--removed", "names OUT (" + out + "): give another file");
+}
+
 CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& step,
                            StepCommandHooks hooks)
 {
@@ -122,6 +136,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
     struct Options
     {
         std::string in, out;
+        std::string removed; // --removed: a deleting step's deleted points
         pipeline::StepParams params;
         std::vector<ParamField> fields;
         std::deque<std::string> choices; // storage of the enum flags' words
@@ -139,6 +154,10 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
     if (!step.details.empty())
         cmd->footer(std::string(step.details));
     add_param_flags(*cmd, o->fields, o->choices);
+    if (step.deletes)
+        cmd->add_option("--removed", o->removed,
+                        "Also write the points deleted, with every channel and their scan lines, "
+                        "to this scan file (written with OUT, or neither)");
     if (hooks.flags)
         hooks.flags(*cmd);
     add_common_flags(*cmd, ctx, true);
@@ -152,6 +171,8 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             io::format_of(o->out); // an unsupported output type fails before the work
             if (!ctx.in_place)
                 io::check_not_same_file(o->in, o->out);
+            if (!o->removed.empty())
+                check_removed_path(o->in, o->out, o->removed, ctx);
             io::Geometry g = read_input(o->in, ctx);
             require_points(g, o->in);
             pipeline::JobState state;
@@ -177,6 +198,10 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
             pipeline::JobState before; // a copy, for a write hook that asks for it
             if (hooks.keep_input && hooks.keep_input())
                 before = state;
+            ScanCloud input; // the points before a deleting step, for --removed
+            if (!o->removed.empty())
+                input = state.cloud;
+            Keep kept;
             pipeline::StepContext sctx;
             sctx.name = [](std::string_view, const ParamInfo& info) { return flag_of(info); };
             pipeline::StepReport r = [&]
@@ -185,7 +210,7 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                 sctx.progress = bar.get();
                 try
                 {
-                    return pipeline::run_step(step, state, o->params, sctx);
+                    return pipeline::run_step(step, state, o->params, sctx, &kept);
                 }
                 catch (const TooLarge& e)
                 {
@@ -210,10 +235,21 @@ CLI::App* add_step_command(CLI::App& app, Context& ctx, const pipeline::Step& st
                                   input_lines, state.cloud.line_count(), r.ms, o->out);
             if (hooks.write)
                 hooks.write(state, o->params, before, o->in, o->out, j, text);
-            else
+            else if (!o->removed.empty())
             {
+                const ScanCloud removed = pipeline::removed_points(input, kept);
+                io::CommitGroup outputs; // OUT and the removed points together, or neither
                 write_output(state.cloud, state.face_span(), o->out, o->in, ctx);
+                write_output(removed, {}, o->removed, o->in, ctx);
+                outputs.commit();
+                j["removed_file"] = {{"path", o->removed},
+                                     {"points", removed.size()},
+                                     {"lines", removed.line_count()}};
+                text += fmt::format("  {} removed points in {} lines -> {}\n", removed.size(),
+                                    removed.line_count(), o->removed);
             }
+            else
+                write_output(state.cloud, state.face_span(), o->out, o->in, ctx);
             if (hooks.report)
                 hooks.report(r, state, j, text);
             finish(ctx, j, text);

@@ -50,10 +50,12 @@ add_executable(colorsurf_tests
   scan/spikes_test.cpp
   scan/smooth_test.cpp
   scan/outliers_test.cpp
+  scan/shapes_test.cpp
   pipeline/pipeline_test.cpp
   pipeline/transaction_test.cpp
   pipeline/real_scan_test.cpp
-  pipeline/report_test.cpp)
+  pipeline/report_test.cpp
+  pipeline/removed_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
 # Built in unity batches: GoogleTest, gmock and Eigen are parsed and their inline code generated
@@ -63,7 +65,8 @@ gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)
 
 if(COLORSURF_BUILD_CLI)
   add_executable(colorsurf_cli_tests cli/cli_test.cpp cli/adversarial_test.cpp cli/limits_test.cpp
-                 cli/mutation_test.cpp cli/registry_test.cpp cli/one_truth_test.cpp)
+                 cli/mutation_test.cpp cli/registry_test.cpp cli/one_truth_test.cpp
+                 cli/removed_test.cpp)
   target_link_libraries(colorsurf_cli_tests PRIVATE colorsurf_test_support GTest::gmock_main
                         colorsurf_options)
   target_compile_definitions(colorsurf_cli_tests PRIVATE

@@ -92,3 +92,21 @@ if(OpenCASCADE_FOUND)
 else()
   message(STATUS "colorsurf: OpenCASCADE not found, skipping its side-by-side benchmark")
 endif()
+
+# RANSAC planes (issue 31): find_shapes against Open3D's SegmentPlane and PCL's SACSegmentation,
+# one program per peer from the same source.
+if(Open3D_FOUND)
+  add_executable(colorsurf_ransac_open3d ransac_planes.cpp)
+  target_compile_definitions(colorsurf_ransac_open3d PRIVATE COLORSURF_PEER_OPEN3D)
+  target_link_libraries(colorsurf_ransac_open3d PRIVATE colorsurf::colorsurf Open3D::Open3D)
+endif()
+find_library(COLORSURF_PCL_SEGMENTATION pcl_segmentation)
+find_library(COLORSURF_PCL_SAMPLE_CONSENSUS pcl_sample_consensus)
+if(PCL_FOUND AND COLORSURF_PCL_SEGMENTATION AND COLORSURF_PCL_SAMPLE_CONSENSUS)
+  add_executable(colorsurf_ransac_pcl ransac_planes.cpp)
+  target_include_directories(colorsurf_ransac_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(colorsurf_ransac_pcl PRIVATE COLORSURF_PEER_PCL ${PCL_DEFINITIONS})
+  target_link_libraries(colorsurf_ransac_pcl PRIVATE colorsurf::colorsurf
+                        ${COLORSURF_PCL_SEGMENTATION} ${COLORSURF_PCL_SAMPLE_CONSENSUS}
+                        ${PCL_LIBRARIES})
+endif()

@@ -47,7 +47,7 @@ void add_delete(CLI::App& app, Context& ctx)
         "delete", "Delete points in a screen polygon, whole lines, or a spatial partition");
     struct Options
     {
-        std::string in, out, polygon, camera;
+        std::string in, out, polygon, camera, removed;
         bool visible_only = false, keep_inside = false, components = false;
         std::vector<std::uint32_t> lines;
         std::uint32_t min_line_points = 0;
@@ -88,6 +88,9 @@ void add_delete(CLI::App& app, Context& ctx)
         ->check(limits_check(param_info<scan::ComponentParams>("keep_largest")))
         ->needs(comp);
     cmd->add_flag("--keep-inside", o->keep_inside, "Keep the selection, delete the rest");
+    cmd->add_option("--removed", o->removed,
+                    "Also write the points deleted, with every channel and their scan lines, to "
+                    "this scan file (written with OUT, or neither)");
     for (auto* a : {poly, lines, minp, box, half, comp})
         for (auto* b : {poly, lines, minp, box, half, comp})
             if (a != b)
@@ -148,8 +151,10 @@ void add_delete(CLI::App& app, Context& ctx)
                         [&] { return pipeline::delete_points(state, params, bar.get()); });
                     for (const std::string& w : outcome.warnings)
                         ctx.diagnostics.warn(o->in + ": " + w);
-                    return StepOutput{std::move(state.cloud), outcome.params, outcome.extra, ms};
-                });
+                    return StepOutput{std::move(state.cloud), outcome.params, outcome.extra, ms,
+                                      std::move(outcome.kept)};
+                },
+                o->removed);
         });
 }
 

@@ -102,9 +102,22 @@ StepOutcome delete_points(JobState& state, const DeleteParams& params, const Pro
                 "vertices are window pixels from the top-left");
         }
     const std::size_t input_points = cloud.size();
+    outcome.kept = params.keep_inside ? inside(selection) : outside(selection);
     delete_selected(state, selection, params.keep_inside);
     outcome.extra = {{"selected", selected}, {"removed", input_points - state.cloud.size()}};
     return outcome;
+}
+
+ScanCloud removed_points(const ScanCloud& before, const Keep& kept)
+{
+    if (kept.size() != before.size())
+        throw InvalidInput("removed_points: " + std::to_string(kept.size()) + " flags for " +
+                           std::to_string(before.size()) + " points");
+    JobState removed;
+    removed.cloud = before;
+    // Deleting what was kept leaves what was removed, with the breaks a deletion makes.
+    delete_selected(removed, Selection(kept.flags()), false);
+    return std::move(removed.cloud);
 }
 
 void delete_selected(JobState& state, const Selection& selection, bool keep_inside)

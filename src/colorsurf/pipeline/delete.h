@@ -66,9 +66,17 @@ struct DeleteParams
 /// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
 /// the line structure kept in step; outcome.params names the selection and the values used
 /// (the component radius resolved), outcome.extra counts the points `selected` and `removed`,
-/// and a polygon that selects no point is a warning (with how many points the camera sees).
+/// and a polygon that selects no point is a warning (with how many points the camera sees);
+/// outcome.kept says which points stayed.
 StepOutcome delete_points(JobState& state, const DeleteParams& params,
                           const Progress* progress = nullptr);
+
+/// The points of `before` that `kept` does not keep (what a deleting step removed: its
+/// StepOutcome::kept), with every channel and their scan lines; a run of kept points inside a
+/// line is a line break of the removed points, as a deletion makes one. Kept and removed points
+/// add up to `before`.
+/// \throws InvalidInput when `kept` is not one flag per point.
+[[nodiscard]] ScanCloud removed_points(const ScanCloud& before, const Keep& kept);
 
 /// Deletes the selected points of state.cloud (or all others, keep_inside), every channel and
 /// the line structure kept in step (select_points). A mesh keeps the faces whose three points

@@ -95,7 +95,7 @@ void check_geometry(const Step& step, const JobState& state)
 } // namespace
 
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
-                    const StepContext& ctx)
+                    const StepContext& ctx, Keep* kept)
 {
     StepParams checked = params;
     for (const ParamField& f : checked.fields())
@@ -146,6 +146,15 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                            " to a non-finite place: its parameters overflow on this data (" +
                            params_to_json(params).dump() + ")");
     check_geometry(step, work);
+    if (step.deletes && (!outcome.kept || outcome.kept->size() != r.input_points ||
+                         outcome.kept->count() != work.cloud.size()))
+        throw InvalidInput("internal error: step \"" + std::string(step.key) +
+                           "\" deletes points and did not say which it kept (" +
+                           (outcome.kept ? std::to_string(outcome.kept->count()) + " of " +
+                                               std::to_string(outcome.kept->size()) + " flags set"
+                                         : std::string("no flags")) +
+                           " for " + std::to_string(r.input_points) + " -> " +
+                           std::to_string(work.cloud.size()) + " points)");
     if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
         work.faces.reset(); // the points changed under them
     state = std::move(work);
@@ -158,6 +167,8 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
     r.extra = {{"input_lines", input_lines}, {"output_lines", state.cloud.line_count()}};
     r.extra.update(outcome.extra);
     r.warnings = std::move(outcome.warnings);
+    if (kept)
+        *kept = step.deletes ? std::move(*outcome.kept) : Keep();
     return r;
 }
 

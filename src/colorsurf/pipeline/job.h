@@ -88,9 +88,10 @@ struct JobResult
 /// scan lines, no mesh), or from the step; TooLarge from the step (a value that would make
 /// more than memory holds) naming the field as ctx.name does; Cancelled from ctx.progress. On
 /// any exception (one from the progress callback too) `state` is left as it was: the step runs
-/// on a copy.
+/// on a copy. `kept`, when given, receives for a step that deletes points (Step::deletes) which
+/// of the input points it kept (StepOutcome::kept), and is emptied for any other step.
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
-                    const StepContext& ctx = {});
+                    const StepContext& ctx = {}, Keep* kept = nullptr);
 
 /// Throws InvalidInput when the job cannot run to its end on `input` (the scan-line steps and
 /// the mesh need scan lines: an unorganized cloud has none; a mesh step needs a mesh step

@@ -120,6 +120,7 @@ const std::vector<Step>& steps()
     static const std::vector<Step> registry{
         delete_region_step(),
         outliers_step(),
+        planes_step(),
         delete_broken_lines_step(),
         despike_step(),
         smooth_step(),
@@ -233,6 +234,7 @@ nlohmann::json registry_json()
                             {"needs_mesh", step.needs_mesh},
                             {"makes_mesh", step.makes_mesh},
                             {"keeps_points", step.keeps_points},
+                            {"deletes", step.deletes},
                             {"fields", fj}};
         if (step.job_defaults)
             s["job_defaults"] = params_to_json(step.job_defaults());

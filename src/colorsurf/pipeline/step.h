@@ -156,6 +156,10 @@ struct StepOutcome
                                                       ///< concrete), as the report prints them
     nlohmann::json extra = nlohmann::json::object();  ///< step-specific counts and quality
     std::vector<std::string> warnings;
+    /// A step that deletes points (Step::deletes): 1 for each input point it kept, in order, so
+    /// the output's points are select_points(input, *kept) and a front can write the others
+    /// (removed_points, pipeline/delete.h). run_step checks it against the counts.
+    std::optional<Keep> kept;
 };
 
 /// A cleaning step (broken lines, despike, outliers) that removes more than this share of the
@@ -195,6 +199,8 @@ struct Step
                                ///< changes the points, and the faces are dropped after it
     bool keeps_points = false; ///< adds to the job (JobState::fitted) and leaves the points
                                ///< and the faces as they are
+    bool deletes = false;      ///< only deletes points, and says which it kept (StepOutcome::kept):
+                               ///< its command writes the deleted ones with --removed
     std::function<StepParams()> defaults;
     /// The parameters the step takes in a job (`process`) where the pipeline file leaves them,
     /// when they differ from the command's `defaults` (decimate: a lighter default target).
@@ -214,10 +220,11 @@ const std::vector<Step>& steps();
 
 /// The whole registry as JSON, for fronts that build panels from it (`colorsurf steps --json`):
 /// {"steps": [{key, title, summary, details, on_by_default, needs_lines, needs_mesh,
-/// makes_mesh, keeps_points, job_defaults?, fields: [{key, pipeline_key, help, type (number,
-/// integer, bool, choice, point, box), default, unit, size? (point 3, box 6), words? and word_help?
-/// (one line each), min?, max?, min_open, max_open, odd, soft_max?, derived_at_zero, target,
-/// applies? {key, words}}]}], "units": [...]}. An end a field leaves open (infinite) is left out.
+/// makes_mesh, keeps_points, deletes, job_defaults?, fields: [{key, pipeline_key, help, type
+/// (number, integer, bool, choice, point, box), default, unit, size? (point 3, box 6), words? and
+/// word_help? (one line each), min?, max?, min_open, max_open, odd, soft_max?, derived_at_zero,
+/// target, applies? {key, words}}]}], "units": [...]}. An end a field leaves open (infinite) is
+/// left out.
 nlohmann::json registry_json();
 
 /// The step registered under `key`, or nullptr.

@@ -15,15 +15,16 @@ Step delete_broken_lines_step()
         .details = "A line is broken when it has fewer than --min-points points, is shorter than "
                    "--min-length, or has fewer points or a shorter polyline than --min-share of "
                    "the scan's median line.",
+        .deletes = true,
         .defaults = [] { return StepParams(scan::BrokenLineParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
         {
             const auto& p = params.as<scan::BrokenLineParams>();
             const std::size_t before = state.cloud.size();
-            state.cloud =
-                select_points(state.cloud, outside(scan::select_broken_lines(state.cloud, p)));
             StepOutcome out;
+            out.kept = outside(scan::select_broken_lines(state.cloud, p));
+            state.cloud = select_points(state.cloud, *out.kept);
             out.params = params_to_json(params);
             if (auto w = removal_warning("delete broken lines", before, state.cloud.size(),
                                          param_names(ctx, "delete_broken_lines", params,

@@ -47,6 +47,7 @@ Step delete_region_step()
                    "run deleted inside a line becomes a line break.",
         .on_by_default = false,
         .needs_lines = false,
+        .deletes = true,
         .defaults = [] { return StepParams(DeleteRegionParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
@@ -65,9 +66,12 @@ Step delete_region_step()
                 throw InvalidParameter(name("plane_normal") + " must not be 0,0,0");
             StepOutcome out;
             if (!p.box && !p.plane_point)
+            {
+                out.kept = Keep(state.cloud.size(), 1);
                 out.warnings.push_back("no region given (" + name("box") + ", or " +
                                        name("plane_point") + " and " + name("plane_normal") +
                                        "): nothing deleted");
+            }
             else
             {
                 DeleteParams d{.keep_inside = p.keep_inside};

@@ -20,6 +20,7 @@ Step despike_step()
                    "noise around it (range noise, depth-quantization steps) and, seen from a "
                    "sensor, 2 x the typical depth step at that range (one disparity level), "
                    "whichever is largest.",
+        .deletes = true,
         .defaults = [] { return StepParams(scan::SpikeParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
@@ -29,6 +30,7 @@ Step despike_step()
             const std::size_t before = state.cloud.size();
             state.cloud = select_points(state.cloud, r.keep);
             StepOutcome out;
+            out.kept = r.keep;
             out.params = params_to_json(StepParams(r.params));
             out.extra = {{"single_spikes", r.single_spikes}, {"run_spikes", r.run_spikes}};
             if (auto w = removal_warning(

@@ -21,6 +21,7 @@ Step outliers_step()
                    "other points within --radius is one.",
         .on_by_default = false,
         .needs_lines = false,
+        .deletes = true,
         .defaults = [] { return StepParams(OutlierStepParams{}); },
         .run =
             [](JobState& state, const StepParams& params, const StepContext& ctx)
@@ -36,6 +37,7 @@ Step outliers_step()
             if (radius)
                 p.radius.radius = r.threshold; // the radius used
             StepOutcome out;
+            out.kept = r.keep;
             out.params = params_to_json(StepParams(p));
             out.extra = {{"threshold", r.threshold}};
             if (!radius)

@@ -25,6 +25,7 @@ inline constexpr double kDecimateRatio = 0.5;
 inline constexpr double kJobDecimateRatio = 0.25;
 Step flip_normals_step(); ///< steps/flip_normals.cpp
 Step outliers_step();     ///< steps/outliers.cpp
+Step planes_step();       ///< steps/planes.cpp
 
 /// "--max-height, --max-angle" / "despike.max_height, despike.max_angle": the names of some of
 /// a step's parameters as the front spells them, for a warning that says what to check.
