@@ -53,7 +53,7 @@ for name, y, label in (("floor", 1.1, 1), ("table", 0.35, 2)):
     for n, d, ids in planes:
         angle = math.degrees(math.acos(min(1.0, -n[1])))
         gap = abs(d - y) + 0.01 * angle
-        if angle < 10 and (best is None or gap < best[0]):
+        if angle < 10 and abs(d - y) < 0.1 and (best is None or gap < best[0]):
             best = (gap, n, d, ids)
     if best is None:
         print(f"    {name:6s} not found")

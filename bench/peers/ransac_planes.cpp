@@ -80,7 +80,7 @@ void evaluate(const char* method, const std::vector<Plane>& planes, double best_
             }
             const double angle = std::acos(std::min(1.0, -n.y())) * 180.0 / std::numbers::pi;
             const double gap = std::abs(d - t.y) + angle * 0.01;
-            if (angle < 10.0 && gap < best_gap)
+            if (angle < 10.0 && std::abs(d - t.y) < 0.1 && gap < best_gap)
             {
                 best_gap = gap;
                 best = &p;

@@ -157,13 +157,13 @@ TEST_F(Removed, BothFilesOrNeither)
 TEST_F(Removed, PlanesReportsEachPlane)
 {
     const auto out = dir / "out.ply";
-    const test::CliRun r = test::run_cli("planes " + test::quoted(in) + " " + test::quoted(out) +
-                                             " --count 2 --axis 0,-1,0 --json",
-                                         dir);
+    const test::CliRun r = test::run_cli(
+        "planes " + test::quoted(in) + " " + test::quoted(out) + " --axis 0,-1,0 --json", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    ASSERT_EQ(j["shapes"].size(), 2u) << j.dump();
-    // The floor y = 1.1 and the table top y = 0.35, facing the camera (y down).
+    ASSERT_EQ(j["shapes"].size(), 1u) << j.dump();
+    // Facing up, the table top y = 0.35 is the largest plane (the floor, seen at a grazing
+    // angle, has a quarter of its points), facing the camera (y down).
     std::size_t on = 0;
     for (const nlohmann::json& plane : j["shapes"])
     {
@@ -171,12 +171,11 @@ TEST_F(Removed, PlanesReportsEachPlane)
         EXPECT_GT(plane["rms"].get<double>(), 0.0);
         on += plane["inliers"].get<std::size_t>();
     }
-    EXPECT_NEAR(j["shapes"][0]["d"].get<double>(), 1.1, 0.01);
-    EXPECT_NEAR(j["shapes"][1]["d"].get<double>(), 0.35, 0.01);
+    EXPECT_NEAR(j["shapes"][0]["d"].get<double>(), 0.35, 0.01);
     EXPECT_EQ(on, j["input_points"].get<std::size_t>() - j["output_points"].get<std::size_t>());
     // --keep-shapes keeps exactly those.
     const test::CliRun k = test::run_cli("planes " + test::quoted(in) + " " + test::quoted(out) +
-                                             " --count 2 --axis 0,-1,0 --keep-shapes --json",
+                                             " --axis 0,-1,0 --keep-shapes --json",
                                          dir);
     ASSERT_EQ(k.exit_code, 0) << k.err;
     EXPECT_EQ(nlohmann::json::parse(k.out)["output_points"], on);

@@ -21,11 +21,17 @@ namespace colorsurf::scan
 namespace
 {
 
-// Derived threshold: this many typical depth steps along the ray, or sample spacings.
+// Derived threshold: this many typical depth steps along the ray, or sample spacings (seen
+// from a sensor, where a point's error lies along its ray, one spacing across it).
 constexpr double kRangeSteps = 2.0;
 constexpr double kSpacings = 3.0;
+constexpr double kSensorSpacings = 1.0;
 // Points hypotheses are scored on, at most; hypotheses scored in parallel per batch.
-constexpr std::size_t kScoringPoints = 20000;
+constexpr std::size_t kScoringPoints = 10000;
+// Every other hypothesis draws its further points near its first one (in scan order: the same
+// or the next lines), which lie on the same shape far more often than points anywhere; the
+// share of such neighbours assumed on the first one's shape, for the hypotheses needed.
+constexpr double kLocalShare = 0.5;
 constexpr std::size_t kBatch = 64;
 constexpr std::size_t kMinHypotheses = 64;
 constexpr int kRefinePasses = 5;
@@ -54,6 +60,30 @@ std::size_t draw(std::uint64_t& state, std::size_t n)
 {
     // Lemire's multiply-shift: uniform enough for n far below 2^32, the same on every platform.
     return std::size_t((splitmix(state) >> 32) * std::uint64_t(n) >> 32);
+}
+
+// The indices of a minimal sample of `size` distinct points of n (n > size): uniform, or with
+// `window` > 0 the further ones within `window` of the first (local sampling).
+void draw_sample(std::uint64_t& state, std::size_t n, std::size_t size, std::size_t window,
+                 std::array<std::size_t, 4>& idx)
+{
+    const bool local = window > 0 && n > 2 * size;
+    for (std::size_t q = 0; q < size; ++q)
+    {
+        bool again = true;
+        for (int tries = 0; again && tries < 16; ++tries)
+        {
+            if (q == 0 || !local)
+                idx[q] = draw(state, n);
+            else
+            {
+                const std::size_t lo = idx[0] > window ? idx[0] - window : 0;
+                const std::size_t hi = std::min(n, idx[0] + window + 1);
+                idx[q] = lo + draw(state, hi - lo);
+            }
+            again = std::find(idx.begin(), idx.begin() + q, idx[q]) != idx.begin() + q;
+        }
+    }
 }
 
 // A hypothesis: a plane n · p + d = 0 or a sphere |p - c| = r, in local coordinates.
@@ -146,23 +176,31 @@ bool minimal_model(ShapeKind kind, const Sample* const* pick, const ShapeParams&
     return true;
 }
 
-// The least-squares shape of the points: a plane through their centroid along the smallest
-// eigenvector, or the algebraic sphere fit. False when it is degenerate.
-bool refit(ShapeKind kind, const std::vector<Vec3f>& pts, Model& m)
+// The weighted least-squares shape of the points (weights w, the inverse square of each one's
+// tolerance: a sensor's near points, whose noise is small, count most): a plane through their
+// weighted centroid along the smallest eigenvector, or the algebraic sphere fit. False when it
+// is degenerate.
+bool refit(ShapeKind kind, const std::vector<Vec3f>& pts, const std::vector<double>& w, Model& m)
 {
     if (pts.size() < (kind == ShapeKind::Plane ? 3u : 4u))
         return false;
     Vec3d mean = Vec3d::Zero();
-    for (const Vec3f& p : pts)
-        mean += p.cast<double>();
-    mean /= double(pts.size());
+    double total = 0.0;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+    {
+        mean += w[i] * pts[i].cast<double>();
+        total += w[i];
+    }
+    if (!(total > 0.0))
+        return false;
+    mean /= total;
     if (kind == ShapeKind::Plane)
     {
         Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-        for (const Vec3f& p : pts)
+        for (std::size_t i = 0; i < pts.size(); ++i)
         {
-            const Vec3d q = p.cast<double>() - mean;
-            cov += q * q.transpose();
+            const Vec3d q = pts[i].cast<double>() - mean;
+            cov += w[i] * q * q.transpose();
         }
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
         Vec3d n = es.eigenvectors().col(0);
@@ -178,12 +216,12 @@ bool refit(ShapeKind kind, const std::vector<Vec3f>& pts, Model& m)
     // |q|² + D·q + E = 0 over q = p - mean, linear least squares in (D, E).
     Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
     Eigen::Vector4d Atb = Eigen::Vector4d::Zero();
-    for (const Vec3f& p : pts)
+    for (std::size_t i = 0; i < pts.size(); ++i)
     {
-        const Vec3d q = p.cast<double>() - mean;
+        const Vec3d q = pts[i].cast<double>() - mean;
         const Eigen::Vector4d row(q.x(), q.y(), q.z(), 1.0);
-        AtA += row * row.transpose();
-        Atb -= row * q.squaredNorm();
+        AtA += w[i] * row * row.transpose();
+        Atb -= w[i] * row * q.squaredNorm();
     }
     const Eigen::Vector4d x = AtA.ldlt().solve(Atb);
     const Vec3d c = -0.5 * x.head<3>();
@@ -271,7 +309,7 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
                                   const Vec3f v = s.p - steps->scanner;
                                   const float range = v.norm();
                                   s.ray = range > 0.0f ? Vec3f(v / range) : Vec3f::Zero();
-                                  s.flat = float(kSpacings * scale->at(s.p));
+                                  s.flat = float(kSensorSpacings * scale->at(s.p));
                                   s.along = float(kRangeSteps * steps->noise.at(range));
                               }
                               else
@@ -313,6 +351,12 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
         for (std::size_t j = 0; j < active.size(); j += stride)
             scoring.push_back(all[active[j]]);
         const std::size_t s_n = scoring.size();
+        // Local samples: within about two lines of the first point, in the scoring order.
+        const double line_points =
+            double(active.size()) / double(std::max<std::size_t>(1, cloud.line_count()));
+        const std::size_t window =
+            std::clamp<std::size_t>(std::size_t(2.5 * line_points / double(stride)), 16,
+                                    std::max<std::size_t>(16, s_n / 2));
 
         Model best;
         double best_cost = std::numeric_limits<double>::infinity();
@@ -329,35 +373,27 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
                 bool ok = false;
             };
             std::vector<Scored> scored(batch);
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch, 1),
-                              [&](const tbb::blocked_range<std::size_t>& r)
-                              {
-                                  for (std::size_t b = r.begin(); b < r.end(); ++b)
-                                  {
-                                      std::uint64_t state =
-                                          (std::uint64_t(params.seed) << 32) ^
-                                          (std::uint64_t(k) << 48) ^
-                                          std::uint64_t(drawn + b) * 0xD1B54A32D192ED03ull;
-                                      std::array<const Sample*, 4> pick{};
-                                      std::array<std::size_t, 4> idx{};
-                                      for (std::size_t q = 0; q < m_size; ++q)
-                                      {
-                                          bool again = true;
-                                          for (int tries = 0; again && tries < 16; ++tries)
-                                          {
-                                              idx[q] = draw(state, s_n);
-                                              again = std::find(idx.begin(), idx.begin() + q,
-                                                                idx[q]) != idx.begin() + q;
-                                          }
-                                          pick[q] = &scoring[idx[q]];
-                                      }
-                                      Scored& out = scored[b];
-                                      out.ok = minimal_model(params.shape, pick.data(), params,
-                                                             cos_axis, extent, out.m);
-                                      if (out.ok)
-                                          out.t = tally(params.shape, out.m, scoring, cos_normal);
-                                  }
-                              });
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, batch, 1),
+                [&](const tbb::blocked_range<std::size_t>& r)
+                {
+                    for (std::size_t b = r.begin(); b < r.end(); ++b)
+                    {
+                        std::uint64_t state = (std::uint64_t(params.seed) << 32) ^
+                                              (std::uint64_t(k) << 48) ^
+                                              std::uint64_t(drawn + b) * 0xD1B54A32D192ED03ull;
+                        std::array<const Sample*, 4> pick{};
+                        std::array<std::size_t, 4> idx{};
+                        draw_sample(state, s_n, m_size, (drawn + b) % 2 == 1 ? window : 0, idx);
+                        for (std::size_t q = 0; q < m_size; ++q)
+                            pick[q] = &scoring[idx[q]];
+                        Scored& out = scored[b];
+                        out.ok = minimal_model(params.shape, pick.data(), params, cos_axis, extent,
+                                               out.m);
+                        if (out.ok)
+                            out.t = tally(params.shape, out.m, scoring, cos_normal);
+                    }
+                });
             if (progress && progress->cancelled())
                 throw Cancelled();
             for (std::size_t b = 0; b < batch; ++b)
@@ -372,7 +408,8 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
             drawn += batch;
             // Hypotheses for `confidence` that one all-inlier sample was drawn.
             const double w = double(best_inliers) / double(std::max<std::size_t>(1, s_n));
-            const double p_good = std::pow(w, double(m_size));
+            const double p_good = 0.5 * std::pow(w, double(m_size)) +
+                                  0.5 * w * std::pow(kLocalShare, double(m_size - 1));
             if (p_good >= 1.0)
                 needed = drawn;
             else if (p_good > 0.0)
@@ -392,6 +429,7 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
         // Local optimization on all remaining points: refit on the inliers while they grow.
         std::vector<std::uint32_t> inliers;
         std::vector<Vec3f> pts;
+        std::vector<double> weights;
         double sum_sq = 0.0;
         Model model = best;
         auto collect = [&](const Model& m, std::vector<std::uint32_t>& out, double& sq)
@@ -413,10 +451,15 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
         {
             report(progress, "shapes", k, params.count);
             pts.clear();
+            weights.clear();
             for (const std::uint32_t i : inliers)
+            {
                 pts.push_back(all[i].p);
+                const double tol = std::max(all[i].flat, all[i].along);
+                weights.push_back(tol > 0.0 ? 1.0 / (tol * tol) : 1.0);
+            }
             Model next = model;
-            if (!refit(params.shape, pts, next))
+            if (!refit(params.shape, pts, weights, next))
                 break;
             std::vector<std::uint32_t> more;
             double more_sq = 0.0;
