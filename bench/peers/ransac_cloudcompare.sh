@@ -13,7 +13,7 @@ export QT_QPA_PLATFORM=offscreen
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 best() { # best wall seconds of $runs runs of "$@"
-  local b=1e9 t0 t1 s
+  local b=1000000 t0 t1 s
   for _ in $(seq "$runs"); do
     rm -rf "$out/cc" && mkdir -p "$out/cc"
     t0=$(date +%s.%N)
