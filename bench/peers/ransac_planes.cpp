@@ -266,9 +266,9 @@ int main(int argc, char** argv)
         {
             const Vec3d p = cloud.world(i);
             const bool on_table = p.x() > -0.7 && p.x() < 0.6 && p.z() > 0.8 && p.z() < 1.6;
-            t.member[i] = std::abs(p.y() - t.y) <=
-                              synth::depth_frame_surface_distance(frame, p) + 1e-9 &&
-                          (t.y > 1.0 || on_table);
+            t.member[i] =
+                std::abs(p.y() - t.y) <= synth::depth_frame_surface_distance(frame, p) + 1e-9 &&
+                (t.y > 1.0 || on_table);
         }
     }
     const std::string stem =
