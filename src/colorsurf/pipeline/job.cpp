@@ -155,7 +155,7 @@ StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                                          : std::string("no flags")) +
                            " for " + std::to_string(r.input_points) + " -> " +
                            std::to_string(work.cloud.size()) + " points)");
-    if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points)
+    if (!step.needs_mesh && !step.makes_mesh && !step.keeps_points && !step.moves_whole)
         work.faces.reset(); // the points changed under them
     state = std::move(work);
     r.ms = ms;
@@ -182,7 +182,7 @@ bool mesh_after(const Step& step, bool before)
 {
     if (step.makes_mesh)
         return true;
-    return before && (step.needs_mesh || step.keeps_points);
+    return before && (step.needs_mesh || step.keeps_points || step.moves_whole);
 }
 
 // The steps the job runs, in order: the enabled ones, less the unchosen default mesh steps
