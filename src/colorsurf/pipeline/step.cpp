@@ -120,6 +120,7 @@ const std::vector<Step>& steps()
         transform_step(),
         delete_region_step(),
         outliers_step(),
+        planes_step(),
         delete_broken_lines_step(),
         despike_step(),
         smooth_step(),
@@ -235,6 +236,7 @@ nlohmann::json registry_json()
                             {"makes_mesh", step.makes_mesh},
                             {"keeps_points", step.keeps_points},
                             {"moves_whole", step.moves_whole},
+                            {"deletes", step.deletes},
                             {"fields", fj}};
         if (step.job_defaults)
             s["job_defaults"] = params_to_json(step.job_defaults());
