@@ -82,6 +82,7 @@ add_subdirectory(src/colorsurf/fit)
 add_subdirectory(src/colorsurf/scan)
 add_subdirectory(src/colorsurf/mesh)
 add_subdirectory(src/colorsurf/synth)
+add_subdirectory(src/colorsurf/align)
 add_subdirectory(src/colorsurf/pipeline)
 
 # render/ and the viewer need OpenGL 3.3 and EGL (Debian: libegl-dev, libopengl-dev, Mesa); the
@@ -104,7 +105,7 @@ endif()
 add_library(colorsurf INTERFACE)
 add_library(colorsurf::colorsurf ALIAS colorsurf)
 target_link_libraries(colorsurf INTERFACE colorsurf::core colorsurf::io colorsurf::fit colorsurf::scan
-                      colorsurf::mesh colorsurf::synth colorsurf::pipeline)
+                      colorsurf::mesh colorsurf::synth colorsurf::align colorsurf::pipeline)
 install(TARGETS colorsurf EXPORT colorsurfTargets)
 
 if(COLORSURF_BUILD_CLI)

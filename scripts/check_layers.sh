@@ -16,9 +16,10 @@ declare -A allowed=(
   [scan]="core fit"
   [mesh]="core"
   [synth]="core"
+  [align]="core"
   [render]="core"
-  [pipeline]="core scan fit mesh synth"
-  [cli]="core pipeline io render"
+  [pipeline]="core scan fit mesh synth align"
+  [cli]="core pipeline io render align"
   [viewer]="core pipeline io render"
 )
 

@@ -9,6 +9,7 @@ target_compile_definitions(colorsurf_test_support PUBLIC
   COLORSURF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_executable(colorsurf_tests
+  align/icp_test.cpp
   core/bspline_test.cpp
   core/channels_test.cpp
   core/scan_cloud_test.cpp

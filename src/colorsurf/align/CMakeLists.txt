@@ -1,0 +1,1 @@
+colorsurf_add_library(align SOURCES icp.cpp DEPS colorsurf::core TBB::tbb)
