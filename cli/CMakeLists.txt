@@ -5,6 +5,7 @@ add_executable(colorsurf_cli main.cpp common.cpp commands/info.cpp commands/conv
                commands/outliers.cpp commands/delete.cpp
                commands/simplify.cpp commands/mesh.cpp commands/camera.cpp commands/compare.cpp
                commands/decimate.cpp commands/fit.cpp commands/merge.cpp commands/transform.cpp
+               commands/register.cpp
                step_command.cpp)
 set_target_properties(colorsurf_cli PROPERTIES OUTPUT_NAME colorsurf)
 target_link_libraries(colorsurf_cli PRIVATE colorsurf::colorsurf CLI11::CLI11 fmt::fmt TBB::tbb

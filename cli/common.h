@@ -192,6 +192,7 @@ void add_merge(CLI::App& app, Context& ctx);
 void add_transform(CLI::App& app, Context& ctx);
 void add_camera(CLI::App& app, Context& ctx);
 void add_compare(CLI::App& app, Context& ctx);
+void add_register(CLI::App& app, Context& ctx);
 void add_decimate(CLI::App& app, Context& ctx);
 void add_fit(CLI::App& app, Context& ctx);
 void add_steps(CLI::App& app, Context& ctx);

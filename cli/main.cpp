@@ -38,6 +38,7 @@ int main(int argc, char** argv)
     cli::add_transform(app, ctx);
     cli::add_camera(app, ctx);
     cli::add_compare(app, ctx);
+    cli::add_register(app, ctx);
     cli::add_decimate(app, ctx);
     cli::add_fit(app, ctx);
     cli::add_steps(app, ctx);

@@ -47,19 +47,45 @@ void place(ScanCloud& cloud, const Mat4d& m)
             cloud.origin.cast<float>();
 }
 
-/// A target and a source scan of one object, sampled apart (other profiles, other noise), the
-/// source moved off by the inverse of `truth`: registering it onto the target finds `truth`.
+/// `b`'s lines appended to `a`, moved by `offset`.
+void append(ScanCloud& a, const ScanCloud& b, const Vec3d& offset)
+{
+    for (std::size_t k = 0; k < b.line_count(); ++k)
+    {
+        const auto [begin, end] = b.line_range(k);
+        for (std::size_t i = begin; i < end; ++i)
+        {
+            a.positions.push_back(b.positions[i] + offset.cast<float>());
+            a.colors.push_back(b.colors[i]);
+            a.sample_index.push_back(b.sample_index[i]);
+        }
+        a.end_line();
+    }
+}
+
+/// A target and a source scan, sampled apart (other profiles, other noise), the source moved off
+/// by the inverse of `truth`: registering it onto the target finds `truth`.
 struct Case
 {
     ScanCloud source, target;
     Mat4d truth;
 };
 
-Case partial_scans(synth::SynthObject object, double source_from, double source_to,
-                   double target_from, double target_to, const Mat4d& truth)
+/// A turntable scans only vertical rays: the box alone leaves z free (its faces are vertical),
+/// the vase alone its turn about z. The box with the vase beside it holds every motion.
+enum class Scene
 {
-    synth::SynthParams t{.object = object,
-                         .lines = 240,
+    BoxAndVase,
+    Vase,
+};
+
+Case partial_scans(Scene scene, double source_from, double source_to, double target_from,
+                   double target_to, const Mat4d& truth)
+{
+    // 241 target profiles: no multiple of the vase's 12 stripes, so its color edges fall
+    // anywhere between two profiles, not all at the same place.
+    synth::SynthParams t{.object = synth::SynthObject::Box,
+                         .lines = 241,
                          .points_per_line = 200,
                          .size = kSize,
                          .noise = 0.02,
@@ -68,7 +94,17 @@ Case partial_scans(synth::SynthObject object, double source_from, double source_
     s.lines = 229; // other profiles, other samples
     s.points_per_line = 190;
     s.seed = 11;
-    Case c{profiles(s, source_from, source_to), profiles(t, target_from, target_to), truth};
+    Case c{{}, {}, truth};
+    for (const synth::SynthObject object : {synth::SynthObject::Box, synth::SynthObject::Vase})
+    {
+        if (scene == Scene::Vase && object == synth::SynthObject::Box)
+            continue;
+        t.object = s.object = object;
+        const Vec3d offset(
+            object == synth::SynthObject::Vase && scene != Scene::Vase ? 1.2 * kSize : 0.0, 0, 0);
+        append(c.source, profiles(s, source_from, source_to), offset);
+        append(c.target, profiles(t, target_from, target_to), offset);
+    }
     place(c.source, truth.inverse());
     return c;
 }
@@ -79,7 +115,7 @@ TEST(RegisterIcp, RecoversAKnownMotionOfHalfOverlappingScans)
 {
     const Mat4d truth = motion(10.0, Vec3d(1, 2, 3), 0.05 * kSize * Vec3d(1, -1, 0.5).normalized());
     // Target: profiles at 0..240 degrees, source 120..360: half of each lies in the other.
-    const Case c = partial_scans(synth::SynthObject::Box, 120, 360, 0, 240, truth);
+    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const IcpResult r = register_icp(c.source, c.target);
     const PoseError e = pose_error(r.transform, c.truth);
     EXPECT_LE(e.degrees, 0.01);
@@ -97,7 +133,7 @@ TEST(RegisterIcp, RecoversAKnownMotionOfHalfOverlappingScans)
 TEST(RegisterIcp, StartsFromTheInitialPose)
 {
     const Mat4d truth = motion(40.0, Vec3d(0, 0, 1), Vec3d(30, 0, 0));
-    const Case c = partial_scans(synth::SynthObject::Box, 120, 360, 0, 240, truth);
+    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const Mat4d near = motion(35.0, Vec3d(0.1, 0, 1), Vec3d(28, 2, 0));
     const IcpResult r = register_icp(c.source, c.target, near);
     const PoseError e = pose_error(r.transform, c.truth);
@@ -110,7 +146,7 @@ TEST(RegisterIcp, StartsFromTheInitialPose)
 TEST(RegisterIcp, OutliersAndClutterDoNotBiasTheResult)
 {
     const Mat4d truth = motion(8.0, Vec3d(-1, 2, 1), Vec3d(2, 3, -2));
-    Case c = partial_scans(synth::SynthObject::Box, 120, 360, 0, 240, truth);
+    Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const std::size_t clean = c.source.size();
     const BBox box = bounding_box(c.source);
     std::mt19937 rng(5);
@@ -144,20 +180,22 @@ TEST(RegisterIcp, OutliersAndClutterDoNotBiasTheResult)
 TEST(RegisterIcp, ColoredIcpFixesWhatTheGeometryLeavesFree)
 {
     const Mat4d truth = motion(6.0, Vec3d(0, 0, 1), Vec3d(0.5, -0.3, 0.2));
-    const Case c = partial_scans(synth::SynthObject::Vase, 0, 270, 0, 360, truth);
+    const Case c = partial_scans(Scene::Vase, 0, 270, 0, 360, truth);
     const PoseError plane = pose_error(register_icp(c.source, c.target).transform, c.truth);
-    EXPECT_GT(plane.degrees, 1.0) << "geometry alone should not tell the turn";
+    EXPECT_GT(plane.degrees, 2.0) << "geometry alone should not tell the turn";
     const IcpResult r =
         register_icp(c.source, c.target, Mat4d::Identity(), {.method = IcpMethod::Colored});
     const PoseError colored = pose_error(r.transform, c.truth);
-    EXPECT_LE(colored.degrees, 0.05);
+    // Color edges are located to within the target's spacing across its profiles (0.9 at the
+    // vase's belly): 0.25 degree is 0.15 there.
+    EXPECT_LE(colored.degrees, 0.25);
     EXPECT_LE(colored.translation, 1e-3 * kSize);
     EXPECT_TRUE(r.converged);
 }
 
 TEST(RegisterIcp, SameResultForAnyThreadCount)
 {
-    const Case c = partial_scans(synth::SynthObject::FlowerPot, 90, 360, 0, 270,
+    const Case c = partial_scans(Scene::BoxAndVase, 90, 360, 0, 270,
                                  motion(5.0, Vec3d(1, 0, 1), Vec3d(1, 2, 3)));
     const IcpParams params{.method = IcpMethod::Colored, .levels = 2};
     const IcpResult all = register_icp(c.source, c.target, Mat4d::Identity(), params);
@@ -176,7 +214,7 @@ TEST(RegisterIcp, SameResultForAnyThreadCount)
 TEST(RegisterIcp, WorksAtSurveyCoordinates)
 {
     const Mat4d local = motion(7.0, Vec3d(1, 1, 1), Vec3d(3, -2, 1));
-    Case c = partial_scans(synth::SynthObject::Box, 120, 360, 0, 240, local);
+    Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, local);
     const Vec3d far(1.2e6, -3.4e6, 250.0);
     c.source.origin = far;
     c.target.origin = far;
@@ -194,7 +232,7 @@ TEST(RegisterIcp, WorksAtSurveyCoordinates)
 
 TEST(RegisterIcp, RefusesWhatItCannotRegister)
 {
-    const Case c = partial_scans(synth::SynthObject::Box, 120, 360, 0, 240, Mat4d::Identity());
+    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, Mat4d::Identity());
     ScanCloud tiny;
     tiny.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)};
     tiny.end_line();

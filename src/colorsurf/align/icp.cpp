@@ -63,8 +63,11 @@ struct NearestWithin
 };
 
 /// Indices of the first point of each voxel of edge `voxel` (all points for voxel 0), in the
-/// points' order.
-std::vector<std::uint32_t> voxel_sample(const std::vector<Vec3d>& points, double voxel)
+/// points' order. A voxel holding fewer than an eighth of the points a surface sampled at
+/// `spacing` puts in it, (voxel / spacing)^2 / 8, is left out: on coarse voxels isolated
+/// outliers would each keep a point as a whole stretch of surface does, and outnumber it.
+std::vector<std::uint32_t> voxel_sample(const std::vector<Vec3d>& points, double voxel,
+                                        double spacing)
 {
     std::vector<std::uint32_t> out;
     if (!(voxel > 0.0))
@@ -77,17 +80,27 @@ std::vector<std::uint32_t> voxel_sample(const std::vector<Vec3d>& points, double
     CellIndex cells;
     cells.reserve(points.size() / 4 + 16);
     const double inv = 1.0 / voxel;
+    std::vector<std::uint32_t> first, count;
     for (std::size_t i = 0; i < points.size(); ++i)
     {
         const Vec3d& p = points[i];
         const Cell c{static_cast<std::int64_t>(std::floor(p.x() * inv)),
                      static_cast<std::int64_t>(std::floor(p.y() * inv)),
                      static_cast<std::int64_t>(std::floor(p.z() * inv))};
-        const std::size_t before = cells.size();
-        cells.insert(c);
-        if (cells.size() > before)
-            out.push_back(static_cast<std::uint32_t>(i));
+        const std::uint32_t id = cells.insert(c);
+        if (id == first.size())
+        {
+            first.push_back(static_cast<std::uint32_t>(i));
+            count.push_back(0);
+        }
+        ++count[id];
     }
+    const double ratio = voxel / spacing;
+    const std::uint32_t least =
+        static_cast<std::uint32_t>(std::clamp(std::floor(ratio * ratio / 8.0), 1.0, 1e6));
+    for (std::size_t id = 0; id < first.size(); ++id)
+        if (count[id] >= least)
+            out.push_back(first[id]);
     return out;
 }
 
@@ -381,9 +394,10 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
         const double voxel = std::max(distance / 4.0, spacing);
         IcpLevel info{.distance = distance, .voxel = voxel};
 
-        const std::vector<std::uint32_t> src_sample = voxel_sample(src, voxel);
+        const std::vector<std::uint32_t> src_sample = voxel_sample(src, voxel, spacing);
         LevelTarget dst_level(dst, dst_gray, target.has_normals() ? &target.normals : nullptr,
-                              voxel_sample(dst, finest ? 0.0 : voxel), p.neighbors, colored);
+                              voxel_sample(dst, finest ? 0.0 : voxel, spacing), p.neighbors,
+                              colored);
         info.source_points = src_sample.size();
         info.target_points = dst_level.size();
         const std::size_t n = src_sample.size();
@@ -443,16 +457,6 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
                                    "near, is start_distance large enough?");
             const double cg =
                 std::clamp(kTukey * 1.4826 * median_abs(scratch), 0.01 * spacing, distance);
-            double cc = 1.0;
-            if (colored)
-            {
-                scratch.clear();
-                for (std::size_t i = 0; i < n; ++i)
-                    if (pair[i] != kNone)
-                        scratch.push_back(rc[i]);
-                cc = std::clamp(kTukey * 1.4826 * median_abs(scratch), 0.01, 1.0);
-            }
-
             // The normal equations of the linearized motion (rotation ω about the local
             // origin, translation t): a pair's row is [q × n, n] against its residual.
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
@@ -479,16 +483,16 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
                                               s.add(row * geometric_scale, rg[i] * geometric_scale,
                                                     wg);
                                           }
-                                          if (colored)
+                                          // The color residual of a pair the geometry
+                                          // keeps, with its weight: a color kernel of its own
+                                          // would drop the very pairs that pull (an edge seen
+                                          // where there is none).
+                                          if (colored && wg > 0.0)
                                           {
-                                              const double wc = tukey(rc[i], cc);
-                                              if (wc > 0.0)
-                                              {
-                                                  const Vec3d& g = dst_level.gradient(j);
-                                                  Vec6d row;
-                                                  row << q.cross(g), g;
-                                                  s.add(row * color_scale, rc[i] * color_scale, wc);
-                                              }
+                                              const Vec3d& g = dst_level.gradient(j);
+                                              Vec6d row;
+                                              row << q.cross(g), g;
+                                              s.add(row * color_scale, rc[i] * color_scale, wg);
                                           }
                                       }
                                       sums[blk] = s;
