@@ -69,7 +69,8 @@ gtest_discover_tests(colorsurf_tests DISCOVERY_TIMEOUT 60)
 if(COLORSURF_BUILD_CLI)
   add_executable(colorsurf_cli_tests cli/cli_test.cpp cli/adversarial_test.cpp cli/limits_test.cpp
                  cli/transform_test.cpp
-                 cli/mutation_test.cpp cli/registry_test.cpp cli/one_truth_test.cpp)
+                 cli/mutation_test.cpp cli/registry_test.cpp cli/one_truth_test.cpp
+                 cli/register_test.cpp)
   target_link_libraries(colorsurf_cli_tests PRIVATE colorsurf_test_support GTest::gmock_main
                         colorsurf_options)
   target_compile_definitions(colorsurf_cli_tests PRIVATE

@@ -100,3 +100,20 @@ if(OpenCASCADE_FOUND)
 else()
   message(STATUS "colorsurf: OpenCASCADE not found, skipping its side-by-side benchmark")
 endif()
+
+# ICP registration (issue 31): Open3D's and PCL's on the input of bench/align_bench.cpp.
+if(Open3D_FOUND)
+  add_executable(colorsurf_peers_icp_open3d ../main.cpp icp_open3d_bench.cpp)
+  target_include_directories(colorsurf_peers_icp_open3d PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_icp_open3d PRIVATE colorsurf::colorsurf
+                        benchmark::benchmark Open3D::Open3D)
+endif()
+find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree features registration)
+if(PCL_FOUND)
+  add_executable(colorsurf_peers_icp_pcl ../main.cpp icp_pcl_bench.cpp)
+  target_include_directories(colorsurf_peers_icp_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_include_directories(colorsurf_peers_icp_pcl PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_compile_definitions(colorsurf_peers_icp_pcl PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(colorsurf_peers_icp_pcl PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        ${PCL_LIBRARIES})
+endif()

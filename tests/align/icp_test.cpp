@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "align/icp_scenes.h"
 #include "colorsurf/align/icp.h"
 #include "colorsurf/core/error.h"
 #include "colorsurf/synth/synth.h"
@@ -14,100 +15,11 @@ namespace colorsurf::align
 namespace
 {
 
-constexpr double kSize = 100.0;
-
-Mat4d motion(double degrees, const Vec3d& axis, const Vec3d& translation)
-{
-    Mat4d m = Mat4d::Identity();
-    m.topLeftCorner<3, 3>() =
-        Eigen::AngleAxisd(degrees * M_PI / 180.0, axis.normalized()).toRotationMatrix();
-    m.topRightCorner<3, 1>() = translation;
-    return m;
-}
-
-/// The profiles of a turntable scan whose angle lies in [from, to) degrees.
-ScanCloud profiles(const synth::SynthParams& params, double from, double to)
-{
-    const ScanCloud cloud = synth::synthesize(params).cloud;
-    Keep keep(cloud.size(), 0);
-    for (std::size_t k = 0; k < cloud.line_count(); ++k)
-    {
-        const double angle = 360.0 * double(k) / double(params.lines);
-        const auto [begin, end] = cloud.line_range(k);
-        for (std::size_t i = begin; i < end; ++i)
-            keep[i] = angle >= from && angle < to;
-    }
-    return select_points(cloud, keep);
-}
-
-void place(ScanCloud& cloud, const Mat4d& m)
-{
-    for (Vec3f& p : cloud.positions)
-        p = (m * (cloud.origin + p.cast<double>()).homogeneous()).head<3>().cast<float>() -
-            cloud.origin.cast<float>();
-}
-
-/// `b`'s lines appended to `a`, moved by `offset`.
-void append(ScanCloud& a, const ScanCloud& b, const Vec3d& offset)
-{
-    for (std::size_t k = 0; k < b.line_count(); ++k)
-    {
-        const auto [begin, end] = b.line_range(k);
-        for (std::size_t i = begin; i < end; ++i)
-        {
-            a.positions.push_back(b.positions[i] + offset.cast<float>());
-            a.colors.push_back(b.colors[i]);
-            a.sample_index.push_back(b.sample_index[i]);
-        }
-        a.end_line();
-    }
-}
-
-/// A target and a source scan, sampled apart (other profiles, other noise), the source moved off
-/// by the inverse of `truth`: registering it onto the target finds `truth`.
-struct Case
-{
-    ScanCloud source, target;
-    Mat4d truth;
-};
-
-/// A turntable scans only vertical rays: the box alone leaves z free (its faces are vertical),
-/// the vase alone its turn about z. The box with the vase beside it holds every motion.
-enum class Scene
-{
-    BoxAndVase,
-    Vase,
-};
-
-Case partial_scans(Scene scene, double source_from, double source_to, double target_from,
-                   double target_to, const Mat4d& truth)
-{
-    // 241 target profiles: no multiple of the vase's 12 stripes, so its color edges fall
-    // anywhere between two profiles, not all at the same place.
-    synth::SynthParams t{.object = synth::SynthObject::Box,
-                         .lines = 241,
-                         .points_per_line = 200,
-                         .size = kSize,
-                         .noise = 0.02,
-                         .seed = 3};
-    synth::SynthParams s = t;
-    s.lines = 229; // other profiles, other samples
-    s.points_per_line = 190;
-    s.seed = 11;
-    Case c{{}, {}, truth};
-    for (const synth::SynthObject object : {synth::SynthObject::Box, synth::SynthObject::Vase})
-    {
-        if (scene == Scene::Vase && object == synth::SynthObject::Box)
-            continue;
-        t.object = s.object = object;
-        const Vec3d offset(
-            object == synth::SynthObject::Vase && scene != Scene::Vase ? 1.2 * kSize : 0.0, 0, 0);
-        append(c.source, profiles(s, source_from, source_to), offset);
-        append(c.target, profiles(t, target_from, target_to), offset);
-    }
-    place(c.source, truth.inverse());
-    return c;
-}
+using test::kSize;
+using test::motion;
+using test::partial_scans;
+using test::ScanPair;
+using test::Scene;
 
 // The promise: from a 10 degree / 5 % start with half of the source overlapping the
 // target, the motion is found within 0.01 degree and 1e-4 of the object's size.
@@ -115,7 +27,7 @@ TEST(RegisterIcp, RecoversAKnownMotionOfHalfOverlappingScans)
 {
     const Mat4d truth = motion(10.0, Vec3d(1, 2, 3), 0.05 * kSize * Vec3d(1, -1, 0.5).normalized());
     // Target: profiles at 0..240 degrees, source 120..360: half of each lies in the other.
-    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
+    const ScanPair c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const IcpResult r = register_icp(c.source, c.target);
     const PoseError e = pose_error(r.transform, c.truth);
     EXPECT_LE(e.degrees, 0.01);
@@ -133,7 +45,7 @@ TEST(RegisterIcp, RecoversAKnownMotionOfHalfOverlappingScans)
 TEST(RegisterIcp, StartsFromTheInitialPose)
 {
     const Mat4d truth = motion(40.0, Vec3d(0, 0, 1), Vec3d(30, 0, 0));
-    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
+    const ScanPair c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const Mat4d near = motion(35.0, Vec3d(0.1, 0, 1), Vec3d(28, 2, 0));
     const IcpResult r = register_icp(c.source, c.target, near);
     const PoseError e = pose_error(r.transform, c.truth);
@@ -146,7 +58,7 @@ TEST(RegisterIcp, StartsFromTheInitialPose)
 TEST(RegisterIcp, OutliersAndClutterDoNotBiasTheResult)
 {
     const Mat4d truth = motion(8.0, Vec3d(-1, 2, 1), Vec3d(2, 3, -2));
-    Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
+    ScanPair c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, truth);
     const std::size_t clean = c.source.size();
     const BBox box = bounding_box(c.source);
     std::mt19937 rng(5);
@@ -180,7 +92,7 @@ TEST(RegisterIcp, OutliersAndClutterDoNotBiasTheResult)
 TEST(RegisterIcp, ColoredIcpFixesWhatTheGeometryLeavesFree)
 {
     const Mat4d truth = motion(6.0, Vec3d(0, 0, 1), Vec3d(0.5, -0.3, 0.2));
-    const Case c = partial_scans(Scene::Vase, 0, 270, 0, 360, truth);
+    const ScanPair c = partial_scans(Scene::Vase, 0, 270, 0, 360, truth);
     const PoseError plane = pose_error(register_icp(c.source, c.target).transform, c.truth);
     EXPECT_GT(plane.degrees, 2.0) << "geometry alone should not tell the turn";
     const IcpResult r =
@@ -195,8 +107,8 @@ TEST(RegisterIcp, ColoredIcpFixesWhatTheGeometryLeavesFree)
 
 TEST(RegisterIcp, SameResultForAnyThreadCount)
 {
-    const Case c = partial_scans(Scene::BoxAndVase, 90, 360, 0, 270,
-                                 motion(5.0, Vec3d(1, 0, 1), Vec3d(1, 2, 3)));
+    const ScanPair c = partial_scans(Scene::BoxAndVase, 90, 360, 0, 270,
+                                     motion(5.0, Vec3d(1, 0, 1), Vec3d(1, 2, 3)));
     const IcpParams params{.method = IcpMethod::Colored, .levels = 2};
     const IcpResult all = register_icp(c.source, c.target, Mat4d::Identity(), params);
     IcpResult one;
@@ -214,7 +126,7 @@ TEST(RegisterIcp, SameResultForAnyThreadCount)
 TEST(RegisterIcp, WorksAtSurveyCoordinates)
 {
     const Mat4d local = motion(7.0, Vec3d(1, 1, 1), Vec3d(3, -2, 1));
-    Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, local);
+    ScanPair c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, local);
     const Vec3d far(1.2e6, -3.4e6, 250.0);
     c.source.origin = far;
     c.target.origin = far;
@@ -232,7 +144,7 @@ TEST(RegisterIcp, WorksAtSurveyCoordinates)
 
 TEST(RegisterIcp, RefusesWhatItCannotRegister)
 {
-    const Case c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, Mat4d::Identity());
+    const ScanPair c = partial_scans(Scene::BoxAndVase, 120, 360, 0, 240, Mat4d::Identity());
     ScanCloud tiny;
     tiny.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)};
     tiny.end_line();
