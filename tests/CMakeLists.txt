@@ -9,7 +9,6 @@ target_compile_definitions(colorsurf_test_support PUBLIC
   COLORSURF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_executable(colorsurf_tests
-  align/icp_test.cpp
   core/bspline_test.cpp
   core/channels_test.cpp
   core/scan_cloud_test.cpp
@@ -58,7 +57,8 @@ add_executable(colorsurf_tests
   pipeline/pipeline_test.cpp
   pipeline/transaction_test.cpp
   pipeline/real_scan_test.cpp
-  pipeline/report_test.cpp)
+  pipeline/report_test.cpp
+  align/icp_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
 # Built in unity batches: GoogleTest, gmock and Eigen are parsed and their inline code generated

@@ -108,12 +108,16 @@ if(Open3D_FOUND)
   target_link_libraries(colorsurf_peers_icp_open3d PRIVATE colorsurf::colorsurf
                         benchmark::benchmark Open3D::Open3D)
 endif()
-find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree features registration)
-if(PCL_FOUND)
+# As for pcl_surface above: the two libraries directly, not their components (VTK's MPI).
+find_library(COLORSURF_PCL_REGISTRATION pcl_registration)
+find_library(COLORSURF_PCL_FEATURES pcl_features)
+find_package(OpenMP QUIET)
+if(PCL_FOUND AND COLORSURF_PCL_REGISTRATION AND COLORSURF_PCL_FEATURES AND OpenMP_CXX_FOUND)
   add_executable(colorsurf_peers_icp_pcl ../main.cpp icp_pcl_bench.cpp)
   target_include_directories(colorsurf_peers_icp_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_include_directories(colorsurf_peers_icp_pcl PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(colorsurf_peers_icp_pcl PRIVATE ${PCL_DEFINITIONS})
   target_link_libraries(colorsurf_peers_icp_pcl PRIVATE colorsurf::colorsurf benchmark::benchmark
-                        ${PCL_LIBRARIES})
+                        ${COLORSURF_PCL_REGISTRATION} ${COLORSURF_PCL_FEATURES} ${PCL_LIBRARIES}
+                        OpenMP::OpenMP_CXX)
 endif()

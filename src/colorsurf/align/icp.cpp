@@ -308,6 +308,48 @@ struct Sums
     }
 };
 
+/// The source points' pairs of one iteration.
+struct Pairs
+{
+    std::vector<std::uint32_t> target; ///< the paired target point, kNone for none
+    std::vector<Vec3d> moved;          ///< the source point at the current pose
+    std::vector<double> rg, rc;        ///< point-to-plane and color residuals (rc: colored only)
+};
+
+/// The sums of pairs [begin, end): a pair's row is [q × n, n] against its point-to-plane
+/// residual (the linearized motion: rotation ω about the local origin, translation t), and
+/// [q × d, d] against its color residual (d the gray gradient), Tukey-weighed by the geometry.
+Sums block_sums(std::size_t begin, std::size_t end, const Pairs& pairs, const LevelTarget& target,
+                double cg, double geometric_scale, double color_scale)
+{
+    Sums s;
+    for (std::size_t i = begin; i < end; ++i)
+    {
+        const std::uint32_t j = pairs.target[i];
+        if (j == kNone)
+            continue;
+        const double w = tukey(pairs.rg[i], cg);
+        if (!(w > 0.0))
+            continue;
+        const Vec3d& q = pairs.moved[i];
+        ++s.inliers;
+        s.squares += pairs.rg[i] * pairs.rg[i];
+        const Vec3d& n = target.normal(j);
+        Vec6d row;
+        row << q.cross(n), n;
+        s.add(row * geometric_scale, pairs.rg[i] * geometric_scale, w);
+        // The color residual of a pair the geometry keeps, with its weight: a color kernel of
+        // its own would drop the very pairs that pull (an edge seen where there is none).
+        if (!pairs.rc.empty())
+        {
+            const Vec3d& g = target.gradient(j);
+            row << q.cross(g), g;
+            s.add(row * color_scale, pairs.rc[i] * color_scale, w);
+        }
+    }
+    return s;
+}
+
 } // namespace
 
 PoseError pose_error(const Mat4d& estimate, const Mat4d& truth)
@@ -402,9 +444,12 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
         info.target_points = dst_level.size();
         const std::size_t n = src_sample.size();
         const std::size_t blocks = (n + kBlock - 1) / kBlock;
-        std::vector<std::uint32_t> pair(n, kNone);
-        std::vector<Vec3d> moved(n);
-        std::vector<double> rg(n), rc(colored ? n : 0), scratch;
+        Pairs pairs{std::vector<std::uint32_t>(n, kNone), std::vector<Vec3d>(n),
+                    std::vector<double>(n), std::vector<double>(colored ? n : 0)};
+        std::vector<std::uint32_t>& pair = pairs.target;
+        std::vector<Vec3d>& moved = pairs.moved;
+        std::vector<double>&rg = pairs.rg, &rc = pairs.rc;
+        std::vector<double> scratch;
         std::vector<Sums> sums(blocks);
         const float radius2 = float(distance * distance);
         const double level_tolerance = p.tolerance * diagonal * (distance / result.max_distance);
@@ -457,46 +502,14 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
                                    "near, is start_distance large enough?");
             const double cg =
                 std::clamp(kTukey * 1.4826 * median_abs(scratch), 0.01 * spacing, distance);
-            // The normal equations of the linearized motion (rotation ω about the local
-            // origin, translation t): a pair's row is [q × n, n] against its residual.
+            // The normal equations of the linearized motion, summed in blocks added in order.
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
                               [&](const tbb::blocked_range<std::size_t>& range)
                               {
                                   for (std::size_t blk = range.begin(); blk != range.end(); ++blk)
-                                  {
-                                      Sums s;
-                                      const std::size_t end = std::min(n, (blk + 1) * kBlock);
-                                      for (std::size_t i = blk * kBlock; i < end; ++i)
-                                      {
-                                          const std::uint32_t j = pair[i];
-                                          if (j == kNone)
-                                              continue;
-                                          const Vec3d& q = moved[i];
-                                          const double wg = tukey(rg[i], cg);
-                                          if (wg > 0.0)
-                                          {
-                                              ++s.inliers;
-                                              s.squares += rg[i] * rg[i];
-                                              const Vec3d& nj = dst_level.normal(j);
-                                              Vec6d row;
-                                              row << q.cross(nj), nj;
-                                              s.add(row * geometric_scale, rg[i] * geometric_scale,
-                                                    wg);
-                                          }
-                                          // The color residual of a pair the geometry
-                                          // keeps, with its weight: a color kernel of its own
-                                          // would drop the very pairs that pull (an edge seen
-                                          // where there is none).
-                                          if (colored && wg > 0.0)
-                                          {
-                                              const Vec3d& g = dst_level.gradient(j);
-                                              Vec6d row;
-                                              row << q.cross(g), g;
-                                              s.add(row * color_scale, rc[i] * color_scale, wg);
-                                          }
-                                      }
-                                      sums[blk] = s;
-                                  }
+                                      sums[blk] = block_sums(
+                                          blk * kBlock, std::min(n, (blk + 1) * kBlock), pairs,
+                                          dst_level, cg, geometric_scale, color_scale);
                               });
             Sums all;
             for (const Sums& s : sums)
