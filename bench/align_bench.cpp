@@ -39,9 +39,12 @@ void BM_RegisterIcp(benchmark::State& state, align::IcpMethod method)
     report(state, r.transform, r.rms, r.overlap);
     state.counters["iterations"] = r.iterations;
 }
-BENCHMARK_CAPTURE(BM_RegisterIcp, plane, align::IcpMethod::Plane)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RegisterIcp, plane, align::IcpMethod::Plane)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 BENCHMARK_CAPTURE(BM_RegisterIcp, colored, align::IcpMethod::Colored)
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 // CloudCompare 2.11's command line: -ICP on the two PLY files, its matrix read back from the
 // _REGISTRATION_MATRIX file it writes. The time includes its start and reading both files

@@ -72,8 +72,12 @@ void BM_Open3dIcp(benchmark::State& state, bool colored)
     state.counters["rms"] = last.inlier_rmse_;
     state.counters["overlap"] = last.fitness_;
 }
-BENCHMARK_CAPTURE(BM_Open3dIcp, plane, false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Open3dIcp, colored, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Open3dIcp, plane, false)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK_CAPTURE(BM_Open3dIcp, colored, true)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 } // namespace
 } // namespace colorsurf::bench

@@ -93,7 +93,7 @@ void BM_PclIcpWithNormals(benchmark::State& state)
     state.counters["true_rms"] = a.rms;
     state.counters["rms"] = std::sqrt(fitness);
 }
-BENCHMARK(BM_PclIcpWithNormals)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclIcpWithNormals)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 } // namespace
 } // namespace colorsurf::bench

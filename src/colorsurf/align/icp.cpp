@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -354,10 +355,13 @@ Sums block_sums(std::size_t begin, std::size_t end, const Pairs& pairs, const Le
 
 PoseError pose_error(const Mat4d& estimate, const Mat4d& truth)
 {
-    const Eigen::Matrix3d r =
-        estimate.topLeftCorner<3, 3>() * truth.topLeftCorner<3, 3>().transpose();
-    const double cosine = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
-    return {std::acos(cosine) * 180.0 / M_PI,
+    // The nearest rotation first: a matrix printed with a few digits is not quite orthogonal,
+    // and its trace alone can say 0 degrees for what is 0.02.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(estimate.topLeftCorner<3, 3>() *
+                                                    truth.topLeftCorner<3, 3>().transpose(),
+                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+    return {Eigen::AngleAxisd(Eigen::Quaterniond(r).normalized()).angle() * 180.0 / M_PI,
             (estimate.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm()};
 }
 
