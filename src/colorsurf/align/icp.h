@@ -37,7 +37,7 @@ struct IcpParams
     /// Share λ of the color term in the colored energy (1 - λ) Σ (r_G / s)² + λ Σ (r_C / 0.1)²:
     /// the geometric residual r_G counted in target spacings s, the color residual r_C (gray,
     /// 0..1) in tenths of the full range. Only for method = colored.
-    double color_weight = 0.1;
+    double color_weight = 0.03;
     /// Coarse-to-fine levels, >= 1: each samples both scans on voxels a quarter of its
     /// correspondence distance (never finer than the target's spacing), the distance shrinking
     /// geometrically from start_distance to max_distance.
