@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace colorsurf
 {
@@ -28,6 +29,16 @@ Mat4d read_matrix(const std::filesystem::path& path)
         if (!(in >> m(i / 4, i % 4)))
             ADD_FAILURE() << path << " holds fewer than 16 numbers";
     return m;
+}
+
+/// "tx ty tz qx qy qz qw" with every digit.
+std::string fmt_pose(const Vec3d& t, const Eigen::Quaterniond& q)
+{
+    std::ostringstream out;
+    out.precision(17);
+    out << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z()
+        << ' ' << q.w() << '\n';
+    return out.str();
 }
 
 /// Distance of a point of the scene of icp_scenes.h (the box, the vase 1.2 sizes along x) to
@@ -90,6 +101,23 @@ TEST(CliRegister, MovesTheSourceOntoTheTargetAndWritesTheMatrix)
         dir);
     ASSERT_EQ(again.exit_code, 0) << again.err;
     EXPECT_LE(align::pose_error(read_matrix(dir / "m2.txt"), m).degrees, 0.002);
+
+    // A Stanford-style pose (tx ty tz qx qy qz qw) of the truth as --init: the scans are placed
+    // already and stay within the noise of each other.
+    const Eigen::Quaterniond rotation(Eigen::Matrix3d(truth.topLeftCorner<3, 3>()));
+    const Vec3d t = truth.topRightCorner<3, 1>();
+    test::write_file(dir / "pose.txt", fmt_pose(t, rotation));
+    const test::CliRun stanford =
+        test::run_cli("register " + test::quoted(dir / "src.ply") + " " +
+                          test::quoted(dir / "dst.ply") + " " + test::quoted(dir / "placed.ply") +
+                          " --init " + test::quoted(dir / "pose.txt") + " --json",
+                      dir);
+    ASSERT_EQ(stanford.exit_code, 0) << stanford.err;
+    const auto js = nlohmann::json::parse(stanford.out);
+    EXPECT_LT(js["rms"].get<double>(), 3 * 0.02);
+    const align::PoseError es = align::pose_error(read_matrix(dir / "placed_matrix.txt"), truth);
+    EXPECT_LE(es.degrees, 0.01);
+    EXPECT_LE(es.translation, 1e-4 * test::kSize);
 }
 
 TEST(CliRegister, TooLittleOverlapWritesNothing)

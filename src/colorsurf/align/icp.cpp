@@ -5,6 +5,7 @@
 #include "colorsurf/core/error.h"
 #include "colorsurf/core/kd_tree.h"
 #include "colorsurf/core/spacing.h"
+#include "colorsurf/core/transform.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -285,11 +286,7 @@ void check_cloud(const ScanCloud& cloud, std::string_view name)
 
 void check_rigid(const Mat4d& m)
 {
-    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-    const bool ok = m.allFinite() && m.row(3).isApprox(Vec4d(0, 0, 0, 1).transpose(), 1e-9) &&
-                    (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-                    r.determinant() > 0.0;
-    if (!ok)
+    if (!is_rigid(m))
         throw InvalidInput("register_icp: the initial pose is no rigid motion (a rotation and a "
                            "translation, last row 0 0 0 1)");
 }
