@@ -118,3 +118,24 @@ if(PCL_FOUND AND COLORSURF_PCL_SEGMENTATION AND COLORSURF_PCL_SAMPLE_CONSENSUS)
                         ${COLORSURF_PCL_SEGMENTATION} ${COLORSURF_PCL_SAMPLE_CONSENSUS}
                         ${PCL_LIBRARIES})
 endif()
+
+# ICP registration (issue 31): Open3D's and PCL's on the input of bench/align_bench.cpp.
+if(Open3D_FOUND)
+  add_executable(colorsurf_peers_icp_open3d ../main.cpp icp_open3d_bench.cpp)
+  target_include_directories(colorsurf_peers_icp_open3d PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(colorsurf_peers_icp_open3d PRIVATE colorsurf::colorsurf
+                        benchmark::benchmark Open3D::Open3D)
+endif()
+# As for pcl_surface above: the two libraries directly, not their components (VTK's MPI).
+find_library(COLORSURF_PCL_REGISTRATION pcl_registration)
+find_library(COLORSURF_PCL_FEATURES pcl_features)
+find_package(OpenMP QUIET)
+if(PCL_FOUND AND COLORSURF_PCL_REGISTRATION AND COLORSURF_PCL_FEATURES AND OpenMP_CXX_FOUND)
+  add_executable(colorsurf_peers_icp_pcl ../main.cpp icp_pcl_bench.cpp)
+  target_include_directories(colorsurf_peers_icp_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_include_directories(colorsurf_peers_icp_pcl PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_compile_definitions(colorsurf_peers_icp_pcl PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(colorsurf_peers_icp_pcl PRIVATE colorsurf::colorsurf benchmark::benchmark
+                        ${COLORSURF_PCL_REGISTRATION} ${COLORSURF_PCL_FEATURES} ${PCL_LIBRARIES}
+                        OpenMP::OpenMP_CXX)
+endif()

@@ -34,17 +34,11 @@ void add_transform(CLI::App& app, Context& ctx)
     {
         if (o->pose.empty())
             return;
-        std::string entry = o->entry;
-        if (entry.empty())
-        {
-            // IN's name picks the entry of a .conf that has several; one entry needs none.
-            const io::MappedFile file(o->pose);
-            const std::string in = o->cmd->get_option("IN")->as<std::string>();
-            const auto entries = io::parse_pose_entries(file.data(), o->pose);
-            if (entries.size() > 1)
-                entry = in;
-        }
-        const Mat4d pose = io::read_pose(o->pose, entry);
+        // IN's name picks the entry of a .conf that has several, unless --pose-entry says.
+        const Mat4d pose =
+            o->entry.empty()
+                ? io::read_pose_of(o->pose, o->cmd->get_option("IN")->as<std::string>())
+                : io::read_pose(o->pose, o->entry);
         for (const ParamField& f : params.fields())
             if (f.info.key == "matrix")
             {

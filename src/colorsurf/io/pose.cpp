@@ -177,6 +177,13 @@ Mat4d read_pose(const std::filesystem::path& path, std::string_view entry)
     return parse_pose(file.data(), path, entry);
 }
 
+Mat4d read_pose_of(const std::filesystem::path& path, const std::filesystem::path& scan)
+{
+    const MappedFile file(path);
+    const bool several = parse_pose_entries(file.data(), path).size() > 1;
+    return parse_pose(file.data(), path, several ? scan.string() : std::string());
+}
+
 std::string pose_to_text(const Mat4d& pose)
 {
     std::string out;

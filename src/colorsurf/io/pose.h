@@ -41,6 +41,9 @@ std::vector<PoseEntry> parse_pose_entries(std::string_view text,
 Mat4d parse_pose(std::string_view text, const std::filesystem::path& source,
                  std::string_view entry = {});
 Mat4d read_pose(const std::filesystem::path& path, std::string_view entry = {});
+/// The pose `path` gives the scan `scan`: a .conf's entry of the scan's name when it has several,
+/// else the file's one pose (what `transform --pose` and `register --init` read).
+Mat4d read_pose_of(const std::filesystem::path& path, const std::filesystem::path& scan);
 
 /// The 4x4 matrix as four lines of four numbers (the form read_pose() reads first), each
 /// number with the digits that read back to the same double.
