@@ -3,6 +3,7 @@
 #include "colorsurf/pipeline/process.h"
 
 #include "../common.h"
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/io/file.h"
 #include "colorsurf/io/gltf.h"
 #include "colorsurf/io/image.h"
@@ -233,6 +234,16 @@ void add_process(CLI::App& app, Context& ctx)
                 geometry.points = std::move(made.cloud);
                 sample = std::move(made.truth);
             }
+            // An unorganized cloud's sensor pose from the file (PCD VIEWPOINT) is the organize
+            // step's unless the pipeline gave one: then the job organizes it (route_job).
+            if (geometry.viewpoint && is_unorganized(geometry.points))
+            {
+                const Eigen::Quaterniond& q = geometry.viewpoint->orientation;
+                pipeline::set_sensor_pose(job_params, geometry.viewpoint->origin,
+                                          q.isApprox(Eigen::Quaterniond::Identity())
+                                              ? std::optional<Vec3d>()
+                                              : std::optional<Vec3d>(q * Vec3d::UnitZ()));
+            }
             pipeline::check_job(geometry.points, job_params);
             if (!geometry.faces.empty())
                 ctx.diagnostics.warn(input.string() + ": " + std::to_string(geometry.faces.size()) +
@@ -261,6 +272,8 @@ void add_process(CLI::App& app, Context& ctx)
                 }
             }();
             pipeline::JobResult& job = processed.job;
+            for (const std::string& w : job.route.warnings)
+                ctx.diagnostics.warn(w);
             const std::size_t first_step = report.steps.size();
             for (auto& s : job.report.steps)
             {
@@ -362,6 +375,7 @@ void add_process(CLI::App& app, Context& ctx)
             for (const std::string& ext : formats)
                 job_params.exports.push_back(ext.substr(1));
             j["pipeline"] = pipeline::to_json(job_params);
+            j["route"] = pipeline::to_json(job.route);
             if (!processed.quality.is_null())
                 j["quality"] = processed.quality;
             j["extras_ms"] = processed.extras_ms;
@@ -395,6 +409,8 @@ void add_process(CLI::App& app, Context& ctx)
             for (const auto& s : report.steps)
                 text += fmt::format("  {:<20} {:>10} {:>10} {:>10} {:>10.1f}\n", s.name,
                                     s.input_points, s.output_points, s.output_faces, s.ms);
+            if (job.route.route != "scan lines")
+                text += fmt::format("  route: {}: {}\n", job.route.route, job.route.reason);
             if (!processed.quality.is_null() && processed.quality.contains("color_error") &&
                 processed.quality["color_error"].is_object())
                 text += fmt::format(

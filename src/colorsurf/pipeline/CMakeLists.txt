@@ -2,7 +2,7 @@ colorsurf_add_library(
     pipeline SOURCES job.cpp report.cpp report_html.cpp report_assets.cpp summary.cpp delete.cpp
     job_file.cpp synth.cpp step.cpp simplification_comparison.cpp process.cpp steps/common.cpp
     steps/delete_region.cpp steps/delete_broken_lines.cpp steps/despike.cpp steps/smooth.cpp steps/fit.cpp steps/simplify.cpp
-    steps/mesh.cpp steps/smooth_mesh.cpp steps/subdivide.cpp steps/decimate.cpp steps/flip_normals.cpp steps/outliers.cpp DEPS colorsurf::core colorsurf::fit colorsurf::scan colorsurf::mesh colorsurf::synth nlohmann_json::nlohmann_json)
+    steps/mesh.cpp steps/smooth_mesh.cpp steps/subdivide.cpp steps/decimate.cpp steps/flip_normals.cpp steps/outliers.cpp steps/organize.cpp steps/reconstruct.cpp DEPS colorsurf::core colorsurf::fit colorsurf::scan colorsurf::mesh colorsurf::synth nlohmann_json::nlohmann_json)
 
 # The report's 3D view: three.js from Debian's libjs-three, taken into the library at build time.
 set(COLORSURF_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH

@@ -5,6 +5,7 @@
 #include "colorsurf/core/spacing.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -56,8 +57,9 @@ std::string unorganized_message(const Step& step)
            "\" works along scan lines, and this cloud is unorganized: one line whose consecutive "
            "points are not neighbours (the file's order is no scan order), so the step would move "
            "points along it. Read the scan from a format with scan lines (ASC with Sendscan, PTX, "
-           "organized PCD, PLY with scan_line or range_grid), or use a step that needs none "
-           "(outliers, simplify with method voxel); the mesh needs scan lines too";
+           "organized PCD, PLY with scan_line or range_grid), give the sensor's viewpoint "
+           "(organize.viewpoint) to organize it, or use a step that needs none "
+           "(outliers, simplify with method voxel, reconstruct); the mesh needs scan lines too";
 }
 
 // The first point a step left at a non-finite place (an overflow the limits could not
@@ -202,13 +204,108 @@ bool ends_with_mesh(const JobParams& params)
     return mesh;
 }
 
-void check_job(const ScanCloud& input, const JobParams& params)
+nlohmann::json to_json(const JobRoute& route)
 {
+    return {{"route", route.route}, {"reason", route.reason}};
+}
+
+JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* route)
+{
+    JobRoute taken;
+    JobParams out = params;
+    auto find = [&](std::string_view key) -> StepConfig*
+    {
+        for (StepConfig& c : out.steps)
+            if (c.step->key == key)
+                return &c;
+        return nullptr;
+    };
+    StepConfig* organize = find("organize");
+    bool posed = false; // the organize step's viewpoint is given
+    if (organize)
+        for (const ParamField& f : organize->params.fields())
+            posed = posed || (f.info.key == "viewpoint" && !vector_values(f.ref).empty());
+    if (!is_unorganized(input))
+    {
+        if (organize && organize->enabled)
+            taken = {"organize", "the organize step is switched on", {}};
+    }
+    else if (organize && (posed || (organize->enabled && organize->chosen)))
+    {
+        organize->enabled = true;
+        taken = {"organize",
+                 "the cloud is unorganized (no scan lines) and its sensor's viewpoint is " +
+                     std::string(posed ? "given" : "to be given") +
+                     ": its points are put into the sensor's grid, then the usual steps",
+                 {}};
+    }
+    else
+    {
+        taken = {"reconstruct",
+                 "the cloud is unorganized (no scan lines) and gives no sensor pose (no "
+                 "VIEWPOINT, no organize.viewpoint): a surface is reconstructed through its "
+                 "points, the steps along scan lines are skipped",
+                 {}};
+        StepConfig* reconstruct = find("reconstruct");
+        for (StepConfig& c : out.steps)
+        {
+            if (!c.enabled || c.chosen || !needs_lines(*c.step, c.params))
+                continue;
+            c.enabled = false;
+            if (c.step->makes_mesh && reconstruct && !reconstruct->enabled)
+            {
+                reconstruct->enabled = true;
+                taken.warnings.push_back("step \"" + std::string(c.step->key) +
+                                         "\" replaced by \"reconstruct\": the cloud has no scan "
+                                         "lines to triangulate between");
+            }
+            else
+                taken.warnings.push_back("step \"" + std::string(c.step->key) +
+                                         "\" skipped: it works along scan lines, and the cloud has "
+                                         "none");
+        }
+    }
+    if (route)
+        *route = std::move(taken);
+    return out;
+}
+
+bool set_sensor_pose(JobParams& params, const Vec3d& viewpoint,
+                     const std::optional<Vec3d>& direction)
+{
+    for (StepConfig& c : params.steps)
+    {
+        if (c.step->key != "organize")
+            continue;
+        const std::vector<ParamField> fields = c.params.fields();
+        auto field = [&](std::string_view key)
+        {
+            return std::find_if(fields.begin(), fields.end(),
+                                [&](const ParamField& f) { return f.info.key == key; });
+        };
+        const auto at = field("viewpoint");
+        if (at == fields.end() || !vector_values(at->ref).empty())
+            return false;
+        set_vector(at->ref, std::array{viewpoint.x(), viewpoint.y(), viewpoint.z()}, "viewpoint");
+        const auto towards = field("direction");
+        if (direction && towards != fields.end() && vector_values(towards->ref).empty())
+            set_vector(towards->ref, std::array{direction->x(), direction->y(), direction->z()},
+                       "direction");
+        return true;
+    }
+    return false;
+}
+
+void check_job(const ScanCloud& input, const JobParams& unrouted)
+{
+    const JobParams params = route_job(input, unrouted);
     bool mesh = false;
+    bool lines = input.line_count() >= 2; // the organize step makes them
     for (const StepConfig* config : steps_to_run(params))
     {
         const StepConfig& c = *config;
-        if (needs_lines(*c.step, c.params) && input.line_count() < 2)
+        lines = lines || c.step->key == "organize";
+        if (needs_lines(*c.step, c.params) && !lines)
         {
             if (is_unorganized(input))
                 throw InvalidInput(unorganized_message(*c.step) +
@@ -228,9 +325,11 @@ void check_job(const ScanCloud& input, const JobParams& params)
     }
 }
 
-JobResult run_job(const ScanCloud& input, const JobParams& params, const Progress* progress,
+JobResult run_job(const ScanCloud& input, const JobParams& unrouted, const Progress* progress,
                   const StepObserver& observe)
 {
+    JobRoute route;
+    const JobParams params = route_job(input, unrouted, &route);
     check_job(input, params);
     JobState state;
     state.cloud = input;
@@ -239,6 +338,7 @@ JobResult run_job(const ScanCloud& input, const JobParams& params, const Progres
     const std::vector<const StepConfig*> run = steps_to_run(params);
     const std::size_t stages = run.size();
     JobResult job;
+    job.route = std::move(route);
     std::size_t done = 0;
     const StepContext ctx{progress, pipeline_name};
     const Step* previous = nullptr;

@@ -73,12 +73,39 @@ struct JobParams
 /// (docs/FIDELITY.md).
 JobParams thesis_job();
 
+/// How a job takes its input (issue 31): along the input's scan lines, organized into its
+/// sensor's grid first, or as a surface reconstructed without scan lines.
+struct JobRoute
+{
+    std::string route = "scan lines"; ///< "scan lines", "organize" or "reconstruct"
+    std::string reason;               ///< why, in a line
+    std::vector<std::string> warnings; ///< each step skipped or replaced, named
+};
+
+/// {"route", "reason"}, as report.json's "route".
+nlohmann::json to_json(const JobRoute& route);
+
+/// \brief The job as it runs on `input`, the one rule for an unorganized cloud (is_unorganized):
+/// with a sensor pose (the organize step switched on, or its viewpoint given: a front passes the
+/// file's VIEWPOINT there) the organize step runs first and the rest as usual; without one, each
+/// step that works along scan lines and that the pipeline file did not choose is skipped (a
+/// warning each), and the mesh step's place is taken by the reconstruct step. A line step the
+/// file chose stays, and check_job refuses it. A cloud with scan lines runs as given.
+JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* route = nullptr);
+
+/// Gives the job's organize step (when it has one) a sensor pose where the pipeline gave none:
+/// a front passes the file's (a PCD's VIEWPOINT origin, and its view direction when the file
+/// turns the sensor). Returns whether the step took it.
+bool set_sensor_pose(JobParams& params, const Vec3d& viewpoint,
+                     const std::optional<Vec3d>& direction = {});
+
 struct JobResult
 {
     ScanCloud cloud;              ///< the processed points; with vertex normals when meshed
     std::vector<Face> faces;      ///< the mesh over `cloud` (empty without a mesh step)
     std::optional<Fitted> fitted; ///< what the fit step made, when it ran
     Report report;                ///< one step per stage that ran
+    JobRoute route;               ///< how the job took its input (route_job)
 };
 
 /// Checks `params` against the limits of its fields (ParamInfo), naming a field by ctx.name,
@@ -92,9 +119,9 @@ struct JobResult
 StepReport run_step(const Step& step, JobState& state, const StepParams& params,
                     const StepContext& ctx = {});
 
-/// Throws InvalidInput when the job cannot run to its end on `input` (the scan-line steps and
-/// the mesh need scan lines: an unorganized cloud has none; a mesh step needs a mesh step
-/// before it), so a front can refuse before any work or output.
+/// Throws InvalidInput when the job, as route_job() makes it for `input`, cannot run to its end
+/// (a scan-line step the pipeline file chose on a cloud without scan lines; a mesh step needs a
+/// mesh step before it), so a front can refuse before any work or output.
 void check_job(const ScanCloud& input, const JobParams& params);
 
 /// Whether the job, as it will run (unchosen mesh steps without a mesh skipped), ends with a
@@ -106,7 +133,8 @@ bool ends_with_mesh(const JobParams& params);
 using StepObserver =
     std::function<void(const Step& step, const StepReport& report, const JobState& after)>;
 
-/// Runs the enabled steps of the job on `input`, in order, each through run_step(). Line breaks
+/// Runs the enabled steps of the job as route_job() makes it for `input`, in order, each through
+/// run_step() (JobResult::route says which route and why). Line breaks
 /// are found on `input` first (ensure_line_breaks) and carried through every step. `observe`,
 /// when set, sees the state after each step.
 /// \throws InvalidInput from check_job() or a step; Cancelled from `progress`; whatever

@@ -118,6 +118,7 @@ const std::vector<Step>& steps()
     // The registration: one line per step, in the order the job runs them.
     // clang-format off
     static const std::vector<Step> registry{
+        organize_step(),
         delete_region_step(),
         outliers_step(),
         delete_broken_lines_step(),
@@ -126,6 +127,7 @@ const std::vector<Step>& steps()
         fit_step(),
         simplify_step(),
         mesh_step(),
+        reconstruct_step(),
         smooth_mesh_step(),
         subdivide_step(),
         decimate_step(),

@@ -1,3 +1,3 @@
 colorsurf_add_library(scan
-  SOURCES color_boundary.cpp simplify.cpp select.cpp spikes.cpp smooth.cpp outliers.cpp
+  SOURCES color_boundary.cpp simplify.cpp select.cpp spikes.cpp smooth.cpp outliers.cpp organize.cpp
   DEPS colorsurf::core colorsurf::fit TBB::tbb)

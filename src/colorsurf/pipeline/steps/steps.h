@@ -9,6 +9,7 @@
 namespace colorsurf::pipeline
 {
 
+Step organize_step();            ///< steps/organize.cpp
 Step delete_region_step();       ///< steps/delete_region.cpp
 Step delete_broken_lines_step(); ///< steps/delete_broken_lines.cpp
 Step despike_step();             ///< steps/despike.cpp
@@ -16,6 +17,7 @@ Step smooth_step();              ///< steps/smooth.cpp
 Step fit_step();                 ///< steps/fit.cpp
 Step simplify_step();            ///< steps/simplify.cpp
 Step mesh_step();                ///< steps/mesh.cpp
+Step reconstruct_step();         ///< steps/reconstruct.cpp
 Step smooth_mesh_step();         ///< steps/smooth_mesh.cpp
 Step subdivide_step();           ///< steps/subdivide.cpp
 Step decimate_step();            ///< steps/decimate.cpp
