@@ -14,6 +14,7 @@ packages=(
   libocct-data-exchange-dev           # tests: our IGES files must load in OpenCASCADE
   python3-ezdxf                       # tests: our DXF files must pass ezdxf's audit
   libstb-dev                          # PNG, JPG and BMP pictures
+  libcgal-dev                         # the reconstruct step (header-only; unorganized clouds)
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # render/: OpenGL 3.3, EGL
   libglfw3-dev libimgui-dev           # colorsurf-view
   xvfb xauth                          # tests: the viewer's window on a virtual X server

@@ -30,6 +30,7 @@ add_executable(colorsurf_tests
   mesh/subdivide_test.cpp
   mesh/metrics_test.cpp
   mesh/decimate_test.cpp
+  mesh/reconstruct_test.cpp
   io/asc_test.cpp
   io/ply_test.cpp
   io/ptx_test.cpp
@@ -50,10 +51,12 @@ add_executable(colorsurf_tests
   scan/spikes_test.cpp
   scan/smooth_test.cpp
   scan/outliers_test.cpp
+  scan/organize_test.cpp
   pipeline/pipeline_test.cpp
   pipeline/transaction_test.cpp
   pipeline/real_scan_test.cpp
-  pipeline/report_test.cpp)
+  pipeline/report_test.cpp
+  pipeline/route_test.cpp)
 target_link_libraries(colorsurf_tests PRIVATE colorsurf_test_support GTest::gmock_main
                       colorsurf_options)
 # Built in unity batches: GoogleTest, gmock and Eigen are parsed and their inline code generated

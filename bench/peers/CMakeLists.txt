@@ -7,6 +7,10 @@ if(Open3D_FOUND)
   target_link_libraries(colorsurf_peers_open3d PRIVATE colorsurf::colorsurf benchmark::benchmark
                         Open3D::Open3D)
   message(STATUS "colorsurf: Open3D ${Open3D_VERSION} found, building bench/peers/open3d_bench")
+  # Unorganized clouds (issue 31): reconstruct against Open3D's Poisson and ball pivoting.
+  add_executable(colorsurf_open3d_reconstruct open3d_reconstruct.cpp)
+  target_link_libraries(colorsurf_open3d_reconstruct PRIVATE colorsurf::colorsurf Open3D::Open3D
+                        colorsurf_options)
   # The whole job as a chain of Open3D calls, a program of its own (bench/process_bench.sh).
   add_executable(colorsurf_open3d_chain open3d_chain.cpp)
   target_link_libraries(colorsurf_open3d_chain PRIVATE Open3D::Open3D colorsurf_options)

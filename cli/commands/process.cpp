@@ -236,14 +236,11 @@ void add_process(CLI::App& app, Context& ctx)
             }
             // An unorganized cloud's sensor pose from the file (PCD VIEWPOINT) is the organize
             // step's unless the pipeline gave one: then the job organizes it (route_job).
+            // A sensor looks along its +z (PCL's and PCD's convention), turned by the file's
+            // orientation.
             if (geometry.viewpoint && is_unorganized(geometry.points))
-            {
-                const Eigen::Quaterniond& q = geometry.viewpoint->orientation;
                 pipeline::set_sensor_pose(job_params, geometry.viewpoint->origin,
-                                          q.isApprox(Eigen::Quaterniond::Identity())
-                                              ? std::optional<Vec3d>()
-                                              : std::optional<Vec3d>(q * Vec3d::UnitZ()));
-            }
+                                          geometry.viewpoint->orientation * Vec3d::UnitZ());
             pipeline::check_job(geometry.points, job_params);
             if (!geometry.faces.empty())
                 ctx.diagnostics.warn(input.string() + ": " + std::to_string(geometry.faces.size()) +

@@ -38,8 +38,12 @@ std::string q(const std::filesystem::path& p)
 TEST(Cli, ProcessRefusesAJobItCannotFinishBeforeWritingAnything)
 {
     test::TempDir dir;
+    // A line step chosen on an unorganized cloud (without the choice the job routes around it).
     test::write_file(dir / "cloud.xyz", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 0 1\n");
-    const RunResult r = run("process " + q(dir / "cloud.xyz") + " -o " + q(dir / "out"), dir);
+    test::write_file(dir / "job.json", "{\"despike\": true}");
+    const RunResult r = run("process " + q(dir / "cloud.xyz") + " -o " + q(dir / "out") +
+                                " --pipeline " + q(dir / "job.json"),
+                            dir);
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, HasSubstr("unorganized"));
     EXPECT_FALSE(std::filesystem::exists(dir / "out"));

@@ -6,14 +6,18 @@
 #include "cli/run_cli.h"
 #include "colorsurf/io/image.h"
 #include "colorsurf/io/io.h"
+#include "colorsurf/synth/depth_frame.h"
+#include "colorsurf/synth/synth.h"
 
 #include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <sys/wait.h>
 #include <thread>
@@ -408,6 +412,78 @@ TEST(Process, CtrlCLeavesNoPartialOutput)
     for (const auto& e : std::filesystem::directory_iterator(dir.path()))
         left += e.path().filename().string().find(".tmp") != std::string::npos ? 1 : 0;
     EXPECT_EQ(left, 0u);
+}
+
+// An unorganized cloud (issue 31) as an ASCII PCD: `cloud`'s points in a random order, moved by
+// `shift`, with VIEWPOINT shift (the sensor where the points' frame had its origin).
+void write_unorganized_pcd(const std::filesystem::path& path, const ScanCloud& cloud,
+                           const Vec3f& shift)
+{
+    std::vector<std::size_t> order(cloud.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+    std::mt19937_64 rng(23);
+    std::shuffle(order.begin(), order.end(), rng);
+    std::string text = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\n"
+                       "COUNT 1 1 1 1\nWIDTH " +
+                       std::to_string(cloud.size()) + "\nHEIGHT 1\nVIEWPOINT " +
+                       std::to_string(shift.x()) + " " + std::to_string(shift.y()) + " " +
+                       std::to_string(shift.z()) + " 1 0 0 0\nPOINTS " +
+                       std::to_string(cloud.size()) + "\nDATA ascii\n";
+    char line[128];
+    for (const std::size_t i : order)
+    {
+        const Vec3f p = cloud.positions[i] + shift;
+        const Rgb8 c = cloud.colors[i];
+        std::snprintf(line, sizeof line, "%.9g %.9g %.9g %u\n", p.x(), p.y(), p.z(),
+                      unsigned(c.r) << 16 | unsigned(c.g) << 8 | unsigned(c.b));
+        text += line;
+    }
+    test::write_file(path, text);
+}
+
+// `process` on an unorganized cloud: without a sensor pose it reconstructs (the line steps
+// skipped by name), with a PCD's VIEWPOINT it organizes; the report says which and why.
+TEST(Process, RoutesAnUnorganizedCloudByItsSensorPose)
+{
+    test::TempDir dir;
+    synth::SynthParams sp;
+    sp.object = synth::SynthObject::Sphere;
+    sp.lines = 120;
+    sp.points_per_line = 60;
+    write_unorganized_pcd(dir / "sphere.pcd", synth::synthesize(sp).cloud, Vec3f::Zero());
+    auto r = run_cli("process " + quoted(dir / "sphere.pcd") + " -o " + quoted(dir / "a") +
+                         " --no-pictures --no-comparison --json",
+                     dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json j = parse(r.out);
+    EXPECT_EQ(j["route"]["route"], "reconstruct");
+    EXPECT_THAT(j["route"]["reason"].get<std::string>(), HasSubstr("no sensor pose"));
+    EXPECT_THAT(r.err, HasSubstr("\"despike\" skipped"));
+    EXPECT_THAT(r.err, HasSubstr("\"mesh\" replaced by \"reconstruct\""));
+    EXPECT_THAT(names_of(j["steps"]), testing::IsSupersetOf({"reconstruct", "decimate"}));
+    const io::Geometry mesh = io::read(dir / "a" / "sphere_processed.ply");
+    EXPECT_GT(mesh.faces.size(), 2000u);
+
+    synth::DepthFrameParams dp;
+    dp.width = 160;
+    dp.height = 120;
+    write_unorganized_pcd(dir / "frame.pcd", synth::synthesize_depth_frame(dp).cloud,
+                          Vec3f(1.0f, 2.0f, -3.0f));
+    r = run_cli("process " + quoted(dir / "frame.pcd") + " -o " + quoted(dir / "b") +
+                    " --no-pictures --no-comparison --json",
+                dir, 400);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    j = parse(r.out);
+    EXPECT_EQ(j["route"]["route"], "organize");
+    EXPECT_THAT(names_of(j["steps"]),
+                testing::IsSupersetOf({"organize", "despike", "mesh", "decimate"}));
+    const auto organized =
+        std::find_if(j["steps"].begin(), j["steps"].end(),
+                     [](const nlohmann::json& s) { return s["name"] == "organize"; });
+    ASSERT_NE(organized, j["steps"].end());
+    EXPECT_GT((*organized)["extra"]["output_lines"].get<std::size_t>(), 100u);
+    EXPECT_EQ((*organized)["params"]["viewpoint"], nlohmann::json::array({1.0, 2.0, -3.0}));
 }
 
 } // namespace

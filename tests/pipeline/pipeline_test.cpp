@@ -598,7 +598,11 @@ TEST(MeshStep, WarnsWhenThePointsDoNotLookLikeAScanGrid)
 
 TEST(CheckJob, AnUnorganizedCloudIsRefusedInTheWordsOfTheLineSteps)
 {
-    EXPECT_THAT([] { pipeline::check_job(shuffled_scan(), JobParams{}); },
+    // A line step the pipeline file chose (the default job routes around the line steps:
+    // route_job, tests/pipeline/route_test.cpp).
+    JobParams chosen;
+    chosen.step("despike").chosen = true;
+    EXPECT_THAT([&] { pipeline::check_job(shuffled_scan(), chosen); },
                 testing::ThrowsMessage<InvalidInput>(
                     testing::AllOf(testing::HasSubstr("this cloud is unorganized"),
                                    testing::HasSubstr("format with scan lines"),

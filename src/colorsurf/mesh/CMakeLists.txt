@@ -10,9 +10,11 @@ colorsurf_add_library(mesh
 set(CGAL_DISABLE_GMP ON)
 find_package(CGAL 5 QUIET)
 if(CGAL_FOUND)
+  set(cgal_include_dirs ${CGAL_INCLUDE_DIRS})
+  list(REMOVE_ITEM cgal_include_dirs /usr/include) # a system directory as -isystem hides libc's
   set_source_files_properties(reconstruct.cpp PROPERTIES
     COMPILE_DEFINITIONS "COLORSURF_WITH_CGAL;CGAL_DISABLE_GMP=1"
-    INCLUDE_DIRECTORIES "${CGAL_INCLUDE_DIRS}"
+    INCLUDE_DIRECTORIES "${cgal_include_dirs}"
     COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-frounding-math>")
   message(STATUS "colorsurf: reconstruct with CGAL ${CGAL_VERSION}")
 else()

@@ -13,8 +13,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 #include <numbers>
+#include <tuple>
 #include <utility>
 
 namespace colorsurf::mesh
@@ -165,8 +165,9 @@ ReconstructResult reconstruct_surface(std::span<const Vec3f> points,
     report(progress, "reconstruct", 0, 3);
     out.max_perimeter = p.max_perimeter;
     if (out.max_perimeter == 0.0)
-        out.max_perimeter = kPerimeterSpacingFactor *
-                            median_nearest_distance(std::vector<Vec3f>(points.begin(), points.end()));
+        out.max_perimeter =
+            kPerimeterSpacingFactor *
+            median_nearest_distance(std::vector<Vec3f>(points.begin(), points.end()));
     if (points.size() < 4)
     {
         out.flat = true;

@@ -60,12 +60,12 @@ void visit_params(ReconstructParams& p, V&& v)
 
 struct ReconstructResult
 {
-    std::vector<Face> faces;      ///< over the input points' indices
-    double max_perimeter = 0.0;   ///< the bound used
-    std::size_t used_points = 0;  ///< points in some face (the rest are left as they are)
-    std::size_t components = 0;   ///< vertex-connected pieces of the surface
-    std::size_t flipped = 0;      ///< of which were turned to face outwards or the sensor
-    bool flat = false;            ///< the points span no volume (all on one plane): no faces
+    std::vector<Face> faces;     ///< over the input points' indices
+    double max_perimeter = 0.0;  ///< the bound used
+    std::size_t used_points = 0; ///< points in some face (the rest are left as they are)
+    std::size_t components = 0;  ///< vertex-connected pieces of the surface
+    std::size_t flipped = 0;     ///< of which were turned to face outwards or the sensor
+    bool flat = false;           ///< the points span no volume (all on one plane): no faces
 };
 
 /// Whether this build has CGAL, which reconstruct_surface() needs.

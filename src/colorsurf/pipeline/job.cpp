@@ -204,6 +204,21 @@ bool ends_with_mesh(const JobParams& params)
     return mesh;
 }
 
+namespace
+{
+
+// Whether the organize step has a viewpoint: it then gives the cloud scan lines.
+bool has_viewpoint(const StepConfig& organize)
+{
+    StepParams params = organize.params; // fields() views a struct it may write
+    for (const ParamField& f : params.fields())
+        if (f.info.key == "viewpoint")
+            return !vector_values(f.ref).empty();
+    return false;
+}
+
+} // namespace
+
 nlohmann::json to_json(const JobRoute& route)
 {
     return {{"route", route.route}, {"reason", route.reason}};
@@ -221,22 +236,18 @@ JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* r
         return nullptr;
     };
     StepConfig* organize = find("organize");
-    bool posed = false; // the organize step's viewpoint is given
-    if (organize)
-        for (const ParamField& f : organize->params.fields())
-            posed = posed || (f.info.key == "viewpoint" && !vector_values(f.ref).empty());
+    const bool posed = organize && has_viewpoint(*organize);
     if (!is_unorganized(input))
     {
         if (organize && organize->enabled)
             taken = {"organize", "the organize step is switched on", {}};
     }
-    else if (organize && (posed || (organize->enabled && organize->chosen)))
+    else if (posed)
     {
         organize->enabled = true;
         taken = {"organize",
-                 "the cloud is unorganized (no scan lines) and its sensor's viewpoint is " +
-                     std::string(posed ? "given" : "to be given") +
-                     ": its points are put into the sensor's grid, then the usual steps",
+                 "the cloud is unorganized (no scan lines) and its sensor's viewpoint is given: "
+                 "its points are put into the sensor's grid, then the usual steps",
                  {}};
     }
     else
@@ -304,7 +315,7 @@ void check_job(const ScanCloud& input, const JobParams& unrouted)
     for (const StepConfig* config : steps_to_run(params))
     {
         const StepConfig& c = *config;
-        lines = lines || c.step->key == "organize";
+        lines = lines || (c.step->key == "organize" && has_viewpoint(c));
         if (needs_lines(*c.step, c.params) && !lines)
         {
             if (is_unorganized(input))

@@ -77,8 +77,8 @@ JobParams thesis_job();
 /// sensor's grid first, or as a surface reconstructed without scan lines.
 struct JobRoute
 {
-    std::string route = "scan lines"; ///< "scan lines", "organize" or "reconstruct"
-    std::string reason;               ///< why, in a line
+    std::string route = "scan lines";  ///< "scan lines", "organize" or "reconstruct"
+    std::string reason;                ///< why, in a line
     std::vector<std::string> warnings; ///< each step skipped or replaced, named
 };
 

@@ -26,8 +26,9 @@ Vec3d unit_or_throw(const Vec3d& v, const char* key)
 {
     const double n = v.norm();
     if (!(n > 0.0) || !std::isfinite(n))
-        throw InvalidParameter(std::string("OrganizeParams.") + key + " must be a finite non-zero "
-                                                                      "vector");
+        throw InvalidParameter(std::string("OrganizeParams.") + key +
+                               " must be a finite non-zero "
+                               "vector");
     return v / n;
 }
 
@@ -151,9 +152,9 @@ OrganizeResult organize(const ScanCloud& cloud, const OrganizeParams& params,
             mean += ray[i] / r;
     }
     const bool all_round = !(mean.norm() > 1e-9 * double(std::max<std::size_t>(n, 1)));
-    const Vec3d forward = p.direction                ? unit_or_throw(*p.direction, "direction")
-                          : all_round                ? Vec3d::UnitZ()
-                                                     : Vec3d(mean.normalized());
+    const Vec3d forward = p.direction ? unit_or_throw(*p.direction, "direction")
+                          : all_round ? Vec3d::UnitZ()
+                                      : Vec3d(mean.normalized());
     SensorModel model = p.model;
     if (model == SensorModel::Auto)
     {
@@ -175,7 +176,7 @@ OrganizeResult organize(const ScanCloud& cloud, const OrganizeParams& params,
     {
         Vec3d up = p.up ? unit_or_throw(*p.up, "up")
                         : (std::abs(forward.z()) > std::cos(kPi / 4) ? Vec3d(-Vec3d::UnitY())
-                                                                      : Vec3d::UnitZ());
+                                                                     : Vec3d::UnitZ());
         Vec3d down = -(up - up.dot(forward) * forward);
         if (!(down.norm() > 1e-6))
             throw InvalidParameter("OrganizeParams.up must not be parallel to the view direction");
@@ -339,8 +340,18 @@ OrganizeResult organize(const ScanCloud& cloud, const OrganizeParams& params,
         o.sample_index[k] = std::uint32_t(col[order[k]] - col_min);
     o.mode = ScanMode::Unknown;
     o.origin = cloud.origin;
-    o.line_break.clear(); // found on the organized points, as a reader's frame has them
-    o.line_break = find_line_breaks(o);
+    // The breaks found on the organized points, as a reader's frame has them, seen from the
+    // sensor: judged in a copy whose world origin is the viewpoint (core scanner_position).
+    o.line_break.clear();
+    {
+        ScanCloud seen;
+        seen.positions.resize(o.size());
+        for (std::size_t k = 0; k < o.size(); ++k)
+            seen.positions[k] = (o.positions[k].cast<double>() - eye).cast<float>();
+        seen.sample_index = o.sample_index;
+        seen.line_offsets = o.line_offsets;
+        o.line_break = find_line_breaks(seen);
+    }
     st.cells = order.size();
     st.lines = o.line_count();
     report(progress, "organize", 4, 4);

@@ -78,16 +78,18 @@ struct OrganizeStats
     std::size_t rows = 0;                  ///< grid rows spanned (scan lines, with empty ones)
     std::size_t columns = 0;               ///< grid columns spanned (samples per line)
     std::size_t cells = 0;                 ///< cells holding a point
-    std::size_t merged = 0;   ///< points dropped because a nearer one fell in their cell
-    std::size_t unseen = 0;   ///< points the sensor cannot see: at the viewpoint, or behind a frame
-    std::size_t lines = 0;    ///< lines of the result
-    Vec3d direction;          ///< the view direction used (pinhole) or the up axis (spherical)
+    std::size_t merged = 0; ///< points dropped because a nearer one fell in their cell
+    std::size_t unseen = 0; ///< points the sensor cannot see: at the viewpoint, or behind a frame
+    std::size_t lines = 0;  ///< lines of the result
+    Vec3d direction;        ///< the view direction used (pinhole) or the up axis (spherical)
 };
 
 struct OrganizeResult
 {
     ScanCloud cloud; ///< one line per grid row with points; sample_index the column; every
-                     ///< channel carried; line breaks found on it (find_line_breaks)
+                     ///< channel carried; line breaks found on it as seen from the
+                     ///< viewpoint (find_line_breaks with the sensor at the origin; later steps
+                     ///< take the world origin for the scanner, core scanner_position)
     OrganizeStats stats;
 };
 

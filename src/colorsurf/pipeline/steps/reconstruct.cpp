@@ -2,8 +2,9 @@
 // Step "reconstruct": a surface through an unorganized cloud, where no scan line tells the
 // neighbours (issue 31): CGAL's advancing front over the points themselves, so the mesh's
 // vertices are the job's points with every channel.
-#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/mesh/reconstruct.h"
+
+#include "colorsurf/core/line_breaks.h"
 #include "colorsurf/pipeline/report.h"
 #include "colorsurf/pipeline/steps/mesh.h"
 #include "colorsurf/pipeline/steps/steps.h"
