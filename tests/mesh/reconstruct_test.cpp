@@ -20,7 +20,7 @@ namespace
 {
 
 // The synth scan's points in a random order, one line, without scan channels.
-ScanCloud shuffled(const ScanCloud& cloud)
+ScanCloud reconstruct_shuffled(const ScanCloud& cloud)
 {
     std::vector<std::uint32_t> order(cloud.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -37,7 +37,7 @@ ScanCloud shuffled(const ScanCloud& cloud)
 }
 
 // n points spread evenly over the unit sphere (a Fibonacci lattice), a little jittered.
-std::vector<Vec3f> sphere_points(std::size_t n)
+std::vector<Vec3f> reconstruct_sphere_points(std::size_t n)
 {
     std::vector<Vec3f> out;
     std::mt19937_64 rng(5);
@@ -58,7 +58,7 @@ TEST(Reconstruct, ASphereIsClosedManifoldAndOutward)
     if (!mesh::have_reconstruction())
         GTEST_SKIP() << "built without CGAL";
     TriMesh m;
-    m.positions = sphere_points(20'000);
+    m.positions = reconstruct_sphere_points(20'000);
     const mesh::ReconstructResult r = mesh::reconstruct_surface(m.positions);
     m.faces = r.faces;
     const mesh::MeshStats s = mesh::mesh_stats(m);
@@ -86,7 +86,7 @@ TEST(Reconstruct, AShuffledLaserScanKeepsItsPointsAndColors)
     sp.object = synth::SynthObject::Sphere;
     sp.lines = 120;
     sp.points_per_line = 60;
-    const ScanCloud scan = shuffled(synth::synthesize(sp).cloud);
+    const ScanCloud scan = reconstruct_shuffled(synth::synthesize(sp).cloud);
     // Through the registered step, as the job runs it.
     const pipeline::Step& step = *pipeline::find_step("reconstruct");
     pipeline::JobState state{scan, {}, {}};

@@ -23,7 +23,7 @@ namespace
 using pipeline::JobParams;
 using testing::HasSubstr;
 
-ScanCloud shuffled(const ScanCloud& cloud)
+ScanCloud route_shuffled(const ScanCloud& cloud)
 {
     std::vector<std::uint32_t> order(cloud.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -39,7 +39,7 @@ ScanCloud shuffled(const ScanCloud& cloud)
     return out;
 }
 
-std::vector<std::string> names(const pipeline::JobResult& job)
+std::vector<std::string> route_step_names(const pipeline::JobResult& job)
 {
     std::vector<std::string> out;
     for (const pipeline::StepReport& s : job.report.steps)
@@ -55,7 +55,7 @@ TEST(Route, AnUnorganizedCloudWithoutPoseIsReconstructedAndTheLineStepsNamed)
     sp.object = synth::SynthObject::Sphere;
     sp.lines = 120;
     sp.points_per_line = 60;
-    const ScanCloud cloud = shuffled(synth::synthesize(sp).cloud);
+    const ScanCloud cloud = route_shuffled(synth::synthesize(sp).cloud);
     pipeline::JobRoute route;
     const JobParams routed = pipeline::route_job(cloud, JobParams{}, &route);
     EXPECT_EQ(route.route, "reconstruct");
@@ -69,7 +69,7 @@ TEST(Route, AnUnorganizedCloudWithoutPoseIsReconstructedAndTheLineStepsNamed)
 
     const pipeline::JobResult job = pipeline::run_job(cloud, JobParams{});
     EXPECT_EQ(job.route.route, "reconstruct");
-    EXPECT_EQ(names(job), (std::vector<std::string>{"reconstruct", "decimate"}));
+    EXPECT_EQ(route_step_names(job), (std::vector<std::string>{"reconstruct", "decimate"}));
     EXPECT_GT(job.faces.size(), cloud.size() / 3); // a quarter of ~2 faces a point
     const mesh::MeshStats s = mesh::mesh_stats(to_tri_mesh(job.cloud, job.faces));
     EXPECT_EQ(s.non_manifold_edges, 0u);
@@ -81,7 +81,7 @@ TEST(Route, AnUnorganizedFrameWithItsViewpointIsOrganizedThenMeshed)
     dp.width = 160;
     dp.height = 120;
     const ScanCloud frame = synth::synthesize_depth_frame(dp).cloud;
-    const ScanCloud cloud = shuffled(frame);
+    const ScanCloud cloud = route_shuffled(frame);
     ASSERT_TRUE(is_unorganized(cloud));
     JobParams params;
     ASSERT_TRUE(pipeline::set_sensor_pose(params, Vec3d::Zero(), Vec3d::UnitZ()));
@@ -89,8 +89,8 @@ TEST(Route, AnUnorganizedFrameWithItsViewpointIsOrganizedThenMeshed)
     const pipeline::JobResult job = pipeline::run_job(cloud, params);
     EXPECT_EQ(job.route.route, "organize");
     EXPECT_TRUE(job.route.warnings.empty());
-    EXPECT_EQ(names(job), (std::vector<std::string>{"organize", "delete broken lines", "despike",
-                                                    "mesh", "decimate"}));
+    EXPECT_EQ(route_step_names(job), (std::vector<std::string>{"organize", "delete broken lines",
+                                                               "despike", "mesh", "decimate"}));
     EXPECT_EQ(job.report.steps[0].extra["merged"].get<std::size_t>(), 0u);
     EXPECT_EQ(job.report.steps[0].extra["output_lines"].get<std::size_t>(), frame.line_count());
     // As the organized frame's job makes it, face for face.
@@ -109,7 +109,7 @@ TEST(Route, AScanWithLinesAndAChosenLineStepAreLeftAsTheyAre)
     // On an unorganized cloud, a mesh step the pipeline file chose is refused, as before.
     JobParams chosen;
     chosen.step("mesh").chosen = true;
-    EXPECT_THAT([&] { pipeline::check_job(shuffled(frame), chosen); },
+    EXPECT_THAT([&] { pipeline::check_job(route_shuffled(frame), chosen); },
                 testing::ThrowsMessage<InvalidInput>(HasSubstr("step \"mesh\"")));
 }
 

@@ -19,7 +19,7 @@ namespace
 {
 
 // The cloud's points in a random order, as one line without scan channels.
-ScanCloud shuffled(const ScanCloud& cloud, std::uint64_t seed = 7)
+ScanCloud organize_shuffled(const ScanCloud& cloud, std::uint64_t seed = 7)
 {
     std::vector<std::uint32_t> order(cloud.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -38,7 +38,8 @@ ScanCloud shuffled(const ScanCloud& cloud, std::uint64_t seed = 7)
 }
 
 // Sum of the faces' solid angles seen from `eye`: how much of the view the mesh covers.
-double solid_angle(const ScanCloud& cloud, const std::vector<Face>& faces, const Vec3d& eye)
+double organize_solid_angle(const ScanCloud& cloud, const std::vector<Face>& faces,
+                            const Vec3d& eye)
 {
     double total = 0.0;
     for (const Face& f : faces)
@@ -53,7 +54,7 @@ double solid_angle(const ScanCloud& cloud, const std::vector<Face>& faces, const
     return total;
 }
 
-synth::DepthFrameParams small_frame()
+synth::DepthFrameParams organize_small_frame()
 {
     synth::DepthFrameParams p;
     p.width = 160;
@@ -63,9 +64,9 @@ synth::DepthFrameParams small_frame()
 
 TEST(Organize, AShuffledDepthFrameComesBackAsItsGrid)
 {
-    ScanCloud frame = synth::synthesize_depth_frame(small_frame()).cloud;
+    ScanCloud frame = synth::synthesize_depth_frame(organize_small_frame()).cloud;
     ensure_line_breaks(frame);
-    const ScanCloud cloud = shuffled(frame);
+    const ScanCloud cloud = organize_shuffled(frame);
     ASSERT_TRUE(is_unorganized(cloud));
     scan::OrganizeParams p;
     p.viewpoint = Vec3d::Zero();
@@ -75,7 +76,7 @@ TEST(Organize, AShuffledDepthFrameComesBackAsItsGrid)
     EXPECT_EQ(r.stats.merged, 0u);
     EXPECT_EQ(r.stats.unseen, 0u);
     // The pitch is the pixel's: atan(1 / fx).
-    const double fx = synth::depth_frame_focal_length(small_frame());
+    const double fx = synth::depth_frame_focal_length(organize_small_frame());
     EXPECT_NEAR(r.stats.step_deg[0], std::atan(1.0 / fx) * 180.0 / std::numbers::pi, 1e-4);
     EXPECT_NEAR(r.stats.step_deg[1], std::atan(1.0 / fx) * 180.0 / std::numbers::pi, 1e-4);
     // The same rows, each with the same points in the same order at the same columns (up to
@@ -95,19 +96,19 @@ TEST(Organize, AShuffledDepthFrameComesBackAsItsGrid)
     // Its mesh covers what the frame's does, seen from the camera.
     const mesh::TriangulateResult a = mesh::triangulate_scan(frame);
     const mesh::TriangulateResult b = mesh::triangulate_scan(o);
-    const double covered = solid_angle(frame, a.mesh.faces, Vec3d::Zero());
+    const double covered = organize_solid_angle(frame, a.mesh.faces, Vec3d::Zero());
     ASSERT_GT(covered, 0.5);
-    EXPECT_NEAR(solid_angle(o, b.mesh.faces, Vec3d::Zero()), covered, 1e-3 * covered);
+    EXPECT_NEAR(organize_solid_angle(o, b.mesh.faces, Vec3d::Zero()), covered, 1e-3 * covered);
 }
 
 TEST(Organize, APosedFrameOrganizesFromItsViewpointAndTheNearestPointWinsACell)
 {
     // The frame moved to (2, -1, 5): the sensor with it.
-    ScanCloud frame = synth::synthesize_depth_frame(small_frame()).cloud;
+    ScanCloud frame = synth::synthesize_depth_frame(organize_small_frame()).cloud;
     const Vec3f shift(2.0f, -1.0f, 5.0f);
     for (Vec3f& q : frame.positions)
         q += shift;
-    ScanCloud cloud = shuffled(frame);
+    ScanCloud cloud = organize_shuffled(frame);
     // A second point behind the first one's on the same ray: the same cell, farther.
     cloud.positions.push_back(shift + 1.5f * (cloud.positions[0] - shift));
     cloud.colors.push_back({1, 2, 3});
@@ -147,7 +148,7 @@ TEST(Organize, ATerrestrialScanComesBackAsItsProfiles)
         }
     }
     scan.line_offsets = {0, std::uint32_t(scan.size())};
-    const ScanCloud cloud = shuffled(scan, 3);
+    const ScanCloud cloud = organize_shuffled(scan, 3);
     scan::OrganizeParams p;
     p.viewpoint = eye;
     const scan::OrganizeResult r = scan::organize(cloud, p);
@@ -173,7 +174,8 @@ TEST(Organize, ATerrestrialScanComesBackAsItsProfiles)
 
 TEST(Organize, ItNeedsAViewpoint)
 {
-    const ScanCloud cloud = shuffled(synth::synthesize_depth_frame(small_frame()).cloud);
+    const ScanCloud cloud =
+        organize_shuffled(synth::synthesize_depth_frame(organize_small_frame()).cloud);
     EXPECT_THAT(
         [&] { (void)scan::organize(cloud, {}); },
         testing::ThrowsMessage<InvalidParameter>(testing::HasSubstr("OrganizeParams.viewpoint")));
