@@ -30,11 +30,21 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <sys/resource.h>
 
 using namespace colorsurf;
 
 namespace
 {
+
+// The process's CPU time (all threads): on a shared machine wall time says little.
+double cpu_ms()
+{
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 double now_ms()
 {
@@ -84,19 +94,20 @@ Measured to_truth(const TriMesh& m, const synth::SynthParams& sp)
     return out;
 }
 
-void print(std::string_view method, double ms, const TriMesh& result, const TriMesh& input,
-           const synth::SynthParams& sp, bool last)
+void print(std::string_view method, double ms, double cpu, const TriMesh& result,
+           const TriMesh& input, const synth::SynthParams& sp, bool last)
 {
     const Measured t = to_truth(result, sp);
     const mesh::CompareResult c = mesh::compare_surfaces(input, result, {.samples = 200'000});
     const mesh::MeshStats s = mesh::mesh_stats(result);
-    std::printf("  {\"method\": \"%s\", \"ms\": %.0f, \"faces\": %zu, \"truth_mean\": %.4f, "
+    std::printf("  {\"method\": \"%s\", \"ms\": %.0f, \"cpu_ms\": %.0f, \"faces\": %zu, "
+                "\"truth_mean\": %.4f, "
                 "\"truth_max\": %.4f, \"input_to_result_mean\": %.4f, \"input_to_result_max\": "
                 "%.4f, \"color_error\": %.2f, \"non_manifold_edges\": %zu, \"boundary_loops\": "
                 "%zu}%s\n",
-                std::string(method).c_str(), ms, s.faces, t.truth_mean, t.truth_max, c.a_to_b.mean,
-                c.a_to_b.max, c.color_error ? c.color_error->mean : -1.0, s.non_manifold_edges,
-                s.boundary_loops, last ? "" : ",");
+                std::string(method).c_str(), ms, cpu, s.faces, t.truth_mean, t.truth_max,
+                c.a_to_b.mean, c.a_to_b.max, c.color_error ? c.color_error->mean : -1.0,
+                s.non_manifold_edges, s.boundary_loops, last ? "" : ",");
 }
 
 TriMesh from_open3d(const open3d::geometry::TriangleMesh& m)
@@ -158,10 +169,10 @@ int main(int argc, char** argv)
     {
         const pipeline::Step& step = *pipeline::find_step("reconstruct");
         pipeline::JobState state{cloud, {}, {}};
-        const double t0 = now_ms();
+        const double t0 = now_ms(), c0 = cpu_ms();
         (void)pipeline::run_step(step, state, step.defaults());
-        const double ms = now_ms() - t0;
-        print("colorsurf reconstruct (CGAL AFSR)", ms, to_tri_mesh(state.cloud, *state.faces),
+        const double ms = now_ms() - t0, cpu = cpu_ms() - c0;
+        print("colorsurf reconstruct (CGAL AFSR)", ms, cpu, to_tri_mesh(state.cloud, *state.faces),
               input, sp, false);
     }
     open3d::geometry::PointCloud o3d;
@@ -171,13 +182,14 @@ int main(int argc, char** argv)
         o3d.colors_.push_back(
             Eigen::Vector3d(cloud.colors[i].r, cloud.colors[i].g, cloud.colors[i].b) / 255.0);
     }
-    double t0 = now_ms();
+    double t0 = now_ms(), c0 = cpu_ms();
     open3d::geometry::PointCloud with_normals = o3d;
     with_normals.EstimateNormals(open3d::geometry::KDTreeSearchParamKNN(30));
     with_normals.OrientNormalsConsistentTangentPlane(20);
-    const double normals_ms = now_ms() - t0;
+    const double normals_ms = now_ms() - t0, normals_cpu = cpu_ms() - c0;
     {
         t0 = now_ms();
+        c0 = cpu_ms();
         auto [mesh, density] =
             open3d::geometry::TriangleMesh::CreateFromPointCloudPoisson(with_normals, 9);
         std::vector<double> sorted = density;
@@ -187,18 +199,20 @@ int main(int argc, char** argv)
         for (std::size_t i = 0; i < density.size(); ++i)
             low[i] = density[i] < *q;
         mesh->RemoveVerticesByMask(low);
-        const double ms = now_ms() - t0 + normals_ms;
-        print("Open3D Poisson depth 9 (+ normals)", ms, from_open3d(*mesh), input, sp, false);
+        const double ms = now_ms() - t0 + normals_ms, cpu = cpu_ms() - c0 + normals_cpu;
+        print("Open3D Poisson depth 9 (+ normals)", ms, cpu, from_open3d(*mesh), input, sp, false);
     }
     {
         t0 = now_ms();
+        c0 = cpu_ms();
         const std::vector<double> nn = with_normals.ComputeNearestNeighborDistance();
         const double r = 3.0 * std::accumulate(nn.begin(), nn.end(), 0.0) / double(nn.size());
         auto mesh = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(with_normals,
                                                                                      {r, 2.0 * r});
-        const double ms = now_ms() - t0 + normals_ms;
-        print("Open3D ball pivoting (+ normals)", ms, from_open3d(*mesh), input, sp, true);
+        const double ms = now_ms() - t0 + normals_ms, cpu = cpu_ms() - c0 + normals_cpu;
+        print("Open3D ball pivoting (+ normals)", ms, cpu, from_open3d(*mesh), input, sp, true);
     }
-    std::printf("], \"open3d_normals_ms\": %.0f}\n", normals_ms);
+    std::printf("], \"open3d_normals_ms\": %.0f, \"open3d_normals_cpu_ms\": %.0f}\n", normals_ms,
+                normals_cpu);
     return 0;
 }

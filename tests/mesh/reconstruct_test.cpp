@@ -10,6 +10,7 @@
 #include <cmath>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <memory>
 #include <numbers>
 #include <numeric>
 #include <random>
@@ -120,6 +121,23 @@ TEST(Reconstruct, AShuffledLaserScanKeepsItsPointsAndColors)
         outward +=
             state.cloud.normals[i].cast<double>().dot(state.cloud.world(i) - Vec3d(0, 0, 50)) > 0.0;
     EXPECT_GT(outward, state.cloud.size() * 99 / 100);
+}
+
+TEST(Reconstruct, TheSameCloudGivesTheSameSurfaceEveryRun)
+{
+    if (!mesh::have_reconstruction())
+        GTEST_SKIP() << "built without CGAL";
+    // A regular grid (a synth scan) has many ties between equal priorities; the allocations
+    // between the runs move CGAL's edges to other addresses.
+    synth::SynthParams sp;
+    sp.lines = 24;
+    sp.points_per_line = 80;
+    const ScanCloud scan = synth::synthesize(sp).cloud;
+    const std::vector<Face> first = mesh::reconstruct_surface(scan.positions).faces;
+    std::vector<std::unique_ptr<int[]>> noise;
+    for (int i = 0; i < 1000; ++i)
+        noise.push_back(std::make_unique<int[]>(std::size_t(1 + i % 37)));
+    EXPECT_EQ(mesh::reconstruct_surface(scan.positions).faces, first);
 }
 
 TEST(Reconstruct, FlatPointsGiveNoSurface)

@@ -12,7 +12,9 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <tuple>
 #include <utility>
@@ -57,7 +59,24 @@ struct BoundedPerimeter
                                  std::sqrt(CGAL::squared_distance(c, a));
         if (perimeter > bound)
             return front.infinity();
-        return front.smallest_radius_delaunay_sphere(cell, index);
+        const double radius = front.smallest_radius_delaunay_sphere(cell, index);
+        if (radius == front.infinity())
+            return radius;
+        // CGAL breaks ties between equal priorities (a regular grid has many) by the address
+        // of its edges, which differs from run to run: a deterministic tie-breaker from the
+        // facet's points makes the surface the same on every run.
+        std::array<std::size_t, 3> id{cell->vertex((index + 1) % 4)->id(),
+                                      cell->vertex((index + 2) % 4)->id(),
+                                      cell->vertex((index + 3) % 4)->id()};
+        std::sort(id.begin(), id.end());
+        std::uint64_t h = 0x9E3779B97F4A7C15ull;
+        for (const std::size_t v : id)
+        {
+            h ^= std::uint64_t(v) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+            h *= 0xBF58476D1CE4E5B9ull;
+            h ^= h >> 31;
+        }
+        return radius * (1.0 + 1e-9 * double(h >> 11) * 0x1.0p-53);
     }
 };
 
