@@ -4,6 +4,8 @@
 
 #include "colorsurf/core/spacing.h"
 
+#include <Eigen/Eigenvalues>
+
 #ifdef COLORSURF_WITH_CGAL
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Delaunay_triangulation_3.h>
@@ -59,24 +61,7 @@ struct BoundedPerimeter
                                  std::sqrt(CGAL::squared_distance(c, a));
         if (perimeter > bound)
             return front.infinity();
-        const double radius = front.smallest_radius_delaunay_sphere(cell, index);
-        if (radius == front.infinity())
-            return radius;
-        // CGAL breaks ties between equal priorities (a regular grid has many) by the address
-        // of its edges, which differs from run to run: a deterministic tie-breaker from the
-        // facet's points makes the surface the same on every run.
-        std::array<std::size_t, 3> id{cell->vertex((index + 1) % 4)->id(),
-                                      cell->vertex((index + 2) % 4)->id(),
-                                      cell->vertex((index + 3) % 4)->id()};
-        std::sort(id.begin(), id.end());
-        std::uint64_t h = 0x9E3779B97F4A7C15ull;
-        for (const std::size_t v : id)
-        {
-            h ^= std::uint64_t(v) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-            h *= 0xBF58476D1CE4E5B9ull;
-            h ^= h >> 31;
-        }
-        return radius * (1.0 + 1e-9 * double(h >> 11) * 0x1.0p-53);
+        return front.smallest_radius_delaunay_sphere(cell, index);
     }
 };
 
@@ -192,10 +177,70 @@ ReconstructResult reconstruct_surface(std::span<const Vec3f> points,
         out.flat = true;
         return out;
     }
-    // Each point with its index: the triangulation's vertex keeps it as its id.
-    std::vector<std::pair<Point, std::size_t>> indexed(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        indexed[i] = {Point(points[i].x(), points[i].y(), points[i].z()), i};
+    // Each point with its index: the triangulation's vertex keeps it as its id. CGAL breaks
+    // ties between equal priorities and angles (a regular grid has many) by the addresses of its
+    // edges, which differ from run to run; moved by a billionth of the extent, each point by its
+    // own fixed amount, the points have no ties, and the surface is the same on every run. The
+    // faces index the points as given.
+    BBox box;
+    Vec3d mean = Vec3d::Zero();
+    for (const Vec3f& q : points)
+    {
+        box.add(q.cast<double>());
+        mean += q.cast<double>();
+    }
+    mean /= double(points.size());
+    // Points on one plane span no volume (checked before the wiggle would lift them off it).
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Vec3f& q : points)
+        scatter += (q.cast<double>() - mean) * (q.cast<double>() - mean).transpose();
+    const double thinnest = std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter, Eigen::EigenvaluesOnly)
+                     .eigenvalues()(0) /
+                 double(points.size())));
+    if (!(thinnest > 1e-7 * box.diagonal()))
+    {
+        out.flat = true;
+        return out;
+    }
+    const double wiggle = 1e-9 * box.diagonal();
+    // Duplicates are one vertex, the first (the wiggle would part them into slivers).
+    std::vector<std::uint32_t> unique(points.size());
+    for (std::uint32_t i = 0; i < unique.size(); ++i)
+        unique[i] = i;
+    auto before = [&](std::uint32_t a, std::uint32_t b)
+    {
+        const Vec3f& p = points[a];
+        const Vec3f& q = points[b];
+        if (p.x() != q.x())
+            return p.x() < q.x();
+        if (p.y() != q.y())
+            return p.y() < q.y();
+        if (p.z() != q.z())
+            return p.z() < q.z();
+        return a < b;
+    };
+    std::sort(unique.begin(), unique.end(), before);
+    unique.erase(std::unique(unique.begin(), unique.end(),
+                             [&](std::uint32_t a, std::uint32_t b)
+                             { return points[a] == points[b]; }),
+                 unique.end());
+    std::sort(unique.begin(), unique.end());
+    std::vector<std::pair<Point, std::size_t>> indexed(unique.size());
+    for (std::size_t j = 0; j < unique.size(); ++j)
+    {
+        const std::size_t i = unique[j];
+        std::array<double, 3> at{};
+        for (std::size_t k = 0; k < 3; ++k)
+        {
+            std::uint64_t h = (std::uint64_t(i) * 3 + k + 1) * 0x9E3779B97F4A7C15ull;
+            h ^= h >> 30;
+            h *= 0xBF58476D1CE4E5B9ull;
+            h ^= h >> 27;
+            at[k] = double(points[i][int(k)]) + wiggle * (double(h >> 11) * 0x1.0p-52 - 1.0);
+        }
+        indexed[j] = {Point(at[0], at[1], at[2]), i};
+    }
     Delaunay triangulation(indexed.begin(), indexed.end());
     std::vector<std::pair<Point, std::size_t>>().swap(indexed);
     report(progress, "reconstruct", 1, 3);
