@@ -210,14 +210,14 @@ ReconstructResult reconstruct_surface(std::span<const Vec3f> points,
         unique[i] = i;
     auto before = [&](std::uint32_t a, std::uint32_t b)
     {
-        const Vec3f& p = points[a];
-        const Vec3f& q = points[b];
-        if (p.x() != q.x())
-            return p.x() < q.x();
-        if (p.y() != q.y())
-            return p.y() < q.y();
-        if (p.z() != q.z())
-            return p.z() < q.z();
+        const Vec3f& u = points[a];
+        const Vec3f& w = points[b];
+        if (u.x() != w.x())
+            return u.x() < w.x();
+        if (u.y() != w.y())
+            return u.y() < w.y();
+        if (u.z() != w.z())
+            return u.z() < w.z();
         return a < b;
     };
     std::sort(unique.begin(), unique.end(), before);
