@@ -140,7 +140,7 @@ std::pair<std::size_t, std::size_t> orient(std::span<const Vec3f> points, std::v
     std::size_t turned = 0;
     for (std::size_t k = 0; k < pieces.size(); ++k)
     {
-        turn[k] = open[k] ? (sensor && pieces[k].facing < 0.0) : pieces[k].volume < 0.0;
+        turn[k] = open[k] && sensor ? pieces[k].facing < 0.0 : pieces[k].volume < 0.0;
         turned += turn[k];
     }
     for (std::size_t i = 0; i < faces.size(); ++i)
@@ -269,6 +269,11 @@ ReconstructResult reconstruct_surface(std::span<const Vec3f> points,
     for (const std::uint8_t u : used)
         out.used_points += u;
     std::tie(out.components, out.flipped) = orient(points, out.faces, sensor);
+    // In a fixed order (CGAL's follows its cells' addresses): each face from its smallest
+    // index, the faces sorted.
+    for (Face& f : out.faces)
+        std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+    std::sort(out.faces.begin(), out.faces.end());
     report(progress, "reconstruct", 3, 3);
     return out;
 #endif

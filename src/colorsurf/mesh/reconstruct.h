@@ -79,7 +79,8 @@ bool have_reconstruction();
 /// one vertex (the first). Points on one plane (no volume) give no face and `flat`. Each piece
 /// is turned so that its faces run counter-clockwise seen from outside: a closed piece by the sign
 /// of its volume, an open one, when `sensor` is given (local coordinates), by facing it (its
-/// area-weighted normals towards the sensor); otherwise as CGAL made it.
+/// area-weighted normals towards the sensor), else by its volume as if it were closed (right for
+/// a scan of a solid with a few holes). The faces come sorted, each from its smallest index.
 /// \throws InvalidParameter naming ReconstructParams.KEY for a value out of its limits;
 /// InvalidInput when built without CGAL (have_reconstruction()); Cancelled from `progress`
 /// (between the phases: triangulation, front, faces).
