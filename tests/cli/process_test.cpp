@@ -482,7 +482,8 @@ TEST(Process, RoutesAnUnorganizedCloudByItsSensorPose)
         std::find_if(j["steps"].begin(), j["steps"].end(),
                      [](const nlohmann::json& s) { return s["name"] == "organize"; });
     ASSERT_NE(organized, j["steps"].end());
-    EXPECT_GT((*organized)["extra"]["output_lines"].get<std::size_t>(), 100u);
+    EXPECT_GT((*organized)["output_lines"].get<std::size_t>(), 100u);
+    EXPECT_EQ((*organized)["merged"].get<std::size_t>(), 0u);
     EXPECT_EQ((*organized)["params"]["viewpoint"], nlohmann::json::array({1.0, 2.0, -3.0}));
 }
 
