@@ -117,6 +117,7 @@ const std::vector<Step>& steps()
     // The registration: one line per step, in the order the job runs them.
     // clang-format off
     static const std::vector<Step> registry{
+        organize_step(),
         transform_step(),
         delete_region_step(),
         outliers_step(),
@@ -127,6 +128,7 @@ const std::vector<Step>& steps()
         fit_step(),
         simplify_step(),
         mesh_step(),
+        reconstruct_step(),
         smooth_mesh_step(),
         subdivide_step(),
         decimate_step(),
