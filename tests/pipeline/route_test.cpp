@@ -75,6 +75,29 @@ TEST(Route, AnUnorganizedCloudWithoutPoseIsReconstructedAndTheLineStepsNamed)
     EXPECT_EQ(s.non_manifold_edges, 0u);
 }
 
+TEST(Route, AScanWrittenAsOneLineInItsOrderIsReconstructedToo)
+{
+    if (!mesh::have_reconstruction())
+        GTEST_SKIP() << "built without CGAL";
+    // A scan exported without its lines (XYZ): one line whose consecutive points are mostly
+    // neighbours, so not "unorganized", and still nothing for the mesh step to join.
+    synth::SynthParams sp;
+    sp.object = synth::SynthObject::Vase;
+    sp.lines = 60;
+    sp.points_per_line = 80;
+    ScanCloud cloud = synth::synthesize(sp).cloud;
+    cloud.line_offsets = {0, std::uint32_t(cloud.size())};
+    cloud.sample_index.clear();
+    ASSERT_FALSE(is_unorganized(cloud));
+    pipeline::JobRoute route;
+    (void)pipeline::route_job(cloud, JobParams{}, &route);
+    EXPECT_EQ(route.route, "reconstruct");
+    EXPECT_THAT(route.reason, HasSubstr("one line of " + std::to_string(cloud.size())));
+    const pipeline::JobResult job = pipeline::run_job(cloud, JobParams{});
+    EXPECT_EQ(route_step_names(job), (std::vector<std::string>{"reconstruct", "decimate"}));
+    EXPECT_GT(job.faces.size(), cloud.size() / 3);
+}
+
 TEST(Route, AnUnorganizedFrameWithItsViewpointIsOrganizedThenMeshed)
 {
     synth::DepthFrameParams dp;

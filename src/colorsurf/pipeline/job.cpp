@@ -248,7 +248,14 @@ JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* r
     };
     StepConfig* organize = find("organize");
     const bool posed = organize && has_viewpoint(*organize);
-    if (!is_unorganized(input))
+    // One line has no neighbouring line to triangulate against, whether its points are in no
+    // order (unorganized) or in a scan's order written without its lines (an XYZ export).
+    const bool no_lines = input.line_count() < 2 && input.size() >= 4;
+    const std::string what = is_unorganized(input)
+                                 ? "the cloud is unorganized (no scan lines)"
+                                 : "the cloud is one line of " + std::to_string(input.size()) +
+                                       " points (no scan lines to mesh between)";
+    if (!no_lines)
     {
         if (organize && organize->enabled)
             taken = {"organize", "the organize step is switched on", {}};
@@ -257,16 +264,16 @@ JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* r
     {
         organize->enabled = true;
         taken = {"organize",
-                 "the cloud is unorganized (no scan lines) and its sensor's viewpoint is given: "
-                 "its points are put into the sensor's grid, then the usual steps",
+                 what + " and its sensor's viewpoint is given: its points are put into the "
+                        "sensor's grid, then the usual steps",
                  {}};
     }
     else
     {
         taken = {"reconstruct",
-                 "the cloud is unorganized (no scan lines) and gives no sensor pose (no "
-                 "VIEWPOINT, no organize.viewpoint): a surface is reconstructed through its "
-                 "points, the steps along scan lines are skipped",
+                 what + " and gives no sensor pose (no VIEWPOINT, no organize.viewpoint): a "
+                        "surface is reconstructed through its points, the steps along scan "
+                        "lines are skipped",
                  {}};
         StepConfig* reconstruct = find("reconstruct");
         for (StepConfig& c : out.steps)
