@@ -129,6 +129,7 @@ void add_register(CLI::App& app, Context& ctx)
             align::IcpParams resolved = o->params;
             resolved.max_distance = r.max_distance;
             resolved.start_distance = r.start_distance;
+            resolved.method = r.method;
             j["params"] = pipeline::params_to_json(pipeline::StepParams(resolved));
             j["target_points"] = dst.points.size();
             j["rms"] = r.rms;

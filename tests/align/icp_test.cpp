@@ -93,10 +93,13 @@ TEST(RegisterIcp, ColoredIcpFixesWhatTheGeometryLeavesFree)
 {
     const Mat4d truth = motion(6.0, Vec3d(0, 0, 1), Vec3d(0.5, -0.3, 0.2));
     const ScanPair c = partial_scans(Scene::Vase, 0, 270, 0, 360, truth);
-    const PoseError plane = pose_error(register_icp(c.source, c.target).transform, c.truth);
+    const PoseError plane = pose_error(
+        register_icp(c.source, c.target, Mat4d::Identity(), {.method = IcpMethod::Plane}).transform,
+        c.truth);
     EXPECT_GT(plane.degrees, 2.0) << "geometry alone should not tell the turn";
-    const IcpResult r =
-        register_icp(c.source, c.target, Mat4d::Identity(), {.method = IcpMethod::Colored});
+    // The default (auto) takes the colors where both scans have them.
+    const IcpResult r = register_icp(c.source, c.target);
+    EXPECT_EQ(r.method, IcpMethod::Colored);
     const PoseError colored = pose_error(r.transform, c.truth);
     // Color edges are located to within the target's spacing across its profiles (0.9 at the
     // vase's belly): 0.25 degree is 0.15 there.

@@ -370,6 +370,9 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
     check_cloud(source, "source");
     check_cloud(target, "target");
     check_rigid(initial);
+    if (p.method == IcpMethod::Auto)
+        p.method =
+            source.has_colors() && target.has_colors() ? IcpMethod::Colored : IcpMethod::Plane;
     const bool colored = p.method == IcpMethod::Colored;
     if (colored && (!source.has_colors() || !target.has_colors()))
         throw InvalidInput("register_icp: colored ICP needs colors on both scans (the " +
@@ -410,6 +413,7 @@ IcpResult register_icp(const ScanCloud& source, const ScanCloud& target, const M
     radius = std::max(radius, 1e-300);
 
     IcpResult result;
+    result.method = p.method;
     double spacing = median_spacing(target);
     if (!(spacing > 0.0))
         spacing = median_nearest_distance(target.positions);

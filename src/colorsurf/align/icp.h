@@ -19,13 +19,17 @@ namespace colorsurf::align
 /// What the registration minimizes.
 enum class IcpMethod
 {
+    Auto,    ///< Colored when both scans have colors, else Plane
     Plane,   ///< point-to-plane distance to the target's tangent planes
     Colored, ///< point-to-plane plus the color difference on the target's tangent plane
 };
 
-constexpr std::array<EnumWord<IcpMethod>, 2> enum_words(IcpMethod)
+constexpr std::array<EnumWord<IcpMethod>, 3> enum_words(IcpMethod)
 {
-    return {{{IcpMethod::Plane, "plane", "point-to-plane distance (geometry only)"},
+    return {{{IcpMethod::Auto, "auto",
+              "colored when both scans have colors, else plane (geometry alone slides where "
+              "the overlap is a few planes: a wall and a floor)"},
+             {IcpMethod::Plane, "plane", "point-to-plane distance (geometry only)"},
              {IcpMethod::Colored, "colored",
               "point-to-plane distance plus color (slides on no plane or surface of revolution "
               "whose colors differ)"}}};
@@ -33,7 +37,7 @@ constexpr std::array<EnumWord<IcpMethod>, 2> enum_words(IcpMethod)
 
 struct IcpParams
 {
-    IcpMethod method = IcpMethod::Plane;
+    IcpMethod method = IcpMethod::Auto;
     /// Share λ of the color term in the colored energy (1 - λ) Σ (r_G / s)² + λ Σ (r_C / 0.1)²:
     /// the geometric residual r_G counted in target spacings s, the color residual r_C (gray,
     /// 0..1) in tenths of the full range. Only for method = colored.
@@ -137,6 +141,7 @@ struct IcpResult
     double start_distance = 0.0;     ///< resolved
     double target_spacing = 0.0;     ///< the target's median spacing the defaults derive from
     std::vector<IcpLevel> levels;
+    IcpMethod method = IcpMethod::Plane; ///< the method used (Auto resolved)
 };
 
 /// \brief Registers `source` onto `target` rigidly, starting from `initial` (source world to
