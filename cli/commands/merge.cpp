@@ -42,14 +42,13 @@ void add_merge(CLI::App& app, Context& ctx)
             if (!ctx.in_place)
                 for (const std::string& f : in)
                     io::check_not_same_file(f, out);
-            std::vector<io::PoseEntry> poses;
+            // Each input's .conf entry, or an error naming the missing one, before any read.
+            std::vector<Mat4d> poses;
             if (!o->conf.empty())
             {
                 const io::MappedFile file(o->conf);
-                poses = io::parse_pose_entries(file.data(), o->conf);
-                // The entry of each input, or an error naming the missing one before any read.
                 for (const std::string& f : in)
-                    (void)io::parse_pose(file.data(), o->conf, f);
+                    poses.push_back(io::parse_pose(file.data(), o->conf, f));
             }
             const auto start = std::chrono::steady_clock::now();
             std::vector<ScanCloud> clouds;
@@ -61,14 +60,8 @@ void add_merge(CLI::App& app, Context& ctx)
             {
                 io::Geometry g = read_input(f, ctx);
                 require_points(g, f);
-                if (!o->conf.empty())
-                    for (const io::PoseEntry& e : poses)
-                        if (e.name == f || std::filesystem::path(e.name).filename() ==
-                                               std::filesystem::path(f).filename())
-                        {
-                            transform_cloud(g.points, e.pose);
-                            break;
-                        }
+                if (!poses.empty())
+                    transform_cloud(g.points, poses[clouds.size()]);
                 inputs.push_back({{"file", f},
                                   {"points", g.points.size()},
                                   {"lines", g.points.line_count()},

@@ -100,7 +100,7 @@ ScanCloud merge_clouds(std::span<const ScanCloud> clouds, MergeStats* stats)
 
     // A channel is kept when every cloud with points has it.
     constexpr std::size_t kChannels = 256; // every ChannelId (a byte)
-    std::array<bool, kChannels> held{}, lacking{}, names_seen{};
+    std::array<bool, kChannels> held{}, lacking{};
     std::array<std::string_view, kChannels> names{};
     for (const ScanCloud& c : clouds)
         if (!c.empty())
@@ -109,7 +109,6 @@ ScanCloud merge_clouds(std::span<const ScanCloud> clouds, MergeStats* stats)
                 {
                     const auto id = static_cast<std::size_t>(info.id);
                     names[id] = info.name;
-                    names_seen[id] = true;
                     (values.empty() ? lacking : held)[id] = true;
                 },
                 c);
@@ -122,7 +121,7 @@ ScanCloud merge_clouds(std::span<const ScanCloud> clouds, MergeStats* stats)
     {
         stats->dropped_channels.clear();
         for (std::size_t id = 0; id < kChannels; ++id)
-            if (names_seen[id] && held[id] && lacking[id])
+            if (held[id] && lacking[id])
                 stats->dropped_channels.emplace_back(names[id]);
     }
 
