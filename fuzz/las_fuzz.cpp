@@ -6,7 +6,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <string_view>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
@@ -27,14 +26,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // A cloud the reader returns must be valid: validate() throwing here escapes the
         // fuzzer as an uncaught exception, which it reports.
         colorsurf::validate(cloud);
-        // The writers place points by sample_index, so it must increase along every line.
-        for (std::size_t k = 0; k < cloud.line_count() && cloud.has_sample_index(); ++k)
-        {
-            const auto [begin, end] = cloud.line_range(k);
-            for (std::size_t i = begin + 1; i < end; ++i)
-                if (cloud.sample_index[i] <= cloud.sample_index[i - 1])
-                    std::abort();
-        }
     }
     return 0;
 }

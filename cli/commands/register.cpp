@@ -85,8 +85,10 @@ void add_register(CLI::App& app, Context& ctx)
             io::format_of(o->out); // an unsupported output type fails before the work
             if (!ctx.in_place)
             {
-                io::check_not_same_file(o->src, o->out);
-                io::check_not_same_file(o->dst, o->out);
+                for (const std::string& input : {o->src, o->dst})
+                    for (const std::filesystem::path& output :
+                         {std::filesystem::path(o->out), matrix_path})
+                        io::check_not_same_file(input, output);
             }
             const Mat4d initial =
                 o->init.empty() ? Mat4d::Identity() : io::read_pose_of(o->init, o->src);
@@ -117,8 +119,6 @@ void add_register(CLI::App& app, Context& ctx)
             {
                 io::CommitGroup group;
                 write_output(src.points, src.faces, o->out, o->src, ctx);
-                if (!ctx.in_place)
-                    io::check_not_same_file(o->src, matrix_path);
                 io::AtomicWriter writer(matrix_path);
                 io::write_pose(r.transform, writer);
                 writer.commit();

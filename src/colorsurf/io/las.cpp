@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -77,13 +76,6 @@ std::size_t rgb_at(int format)
     default:
         return 0;
     }
-}
-
-std::string number(double v)
-{
-    char buffer[32];
-    const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-    return std::string(buffer, r.ptr);
 }
 
 class LasReader
@@ -215,11 +207,11 @@ private:
             info_.offset[k] = field<double>(155 + 8 * std::size_t(k));
             const char axis = static_cast<char>('X' + k);
             if (!std::isfinite(info_.scale[k]) || info_.scale[k] == 0.0)
-                fail(std::string(1, axis) + " scale factor " + number(info_.scale[k]) + " (byte " +
-                     std::to_string(131 + 8 * k) + ") is not a finite nonzero number");
+                fail(std::string(1, axis) + " scale factor " + readable_number(info_.scale[k]) +
+                     " (byte " + std::to_string(131 + 8 * k) + ") is not a finite nonzero number");
             if (!std::isfinite(info_.offset[k]))
-                fail(std::string(1, axis) + " offset " + number(info_.offset[k]) + " (byte " +
-                     std::to_string(155 + 8 * k) + ") is not finite");
+                fail(std::string(1, axis) + " offset " + readable_number(info_.offset[k]) +
+                     " (byte " + std::to_string(155 + 8 * k) + ") is not finite");
         }
         // Max X, Min X, Max Y, ... (bytes 179-226).
         for (int k = 0; k < 3; ++k)
@@ -486,7 +478,7 @@ void write_las(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
                            ": colorsurf writes point formats 0-3 (LAS 1.2) and 6-8 (LAS 1.4)");
     const double s = las.scale == 0.0 ? las_scale(cloud) : las.scale;
     if (!(std::isfinite(s) && s > 0.0))
-        throw InvalidInput("LasWriteOptions.scale = " + number(las.scale) +
+        throw InvalidInput("LasWriteOptions.scale = " + readable_number(las.scale) +
                            ": must be a positive number");
     const bool v14 = format >= 6;
     const std::size_t header_size = v14 ? kHeader14 : kHeader12;
@@ -506,9 +498,9 @@ void write_las(const ScanCloud& cloud, AtomicWriter& out, const WriteOptions& op
         {
             const double v = std::round(double(cloud.positions[i][k]) / s);
             if (!(std::fabs(v) <= double(std::numeric_limits<std::int32_t>::max())))
-                throw InvalidInput("LasWriteOptions.scale = " + number(s) + ": point " +
+                throw InvalidInput("LasWriteOptions.scale = " + readable_number(s) + ": point " +
                                    std::to_string(i) + "'s coordinate " +
-                                   number(cloud.positions[i][k]) +
+                                   readable_number(cloud.positions[i][k]) +
                                    " needs more than 32 bits at that scale");
             q[3 * i + std::size_t(k)] = static_cast<std::int32_t>(v);
             const double world = cloud.origin[k] + v * s;

@@ -331,11 +331,11 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
         }
     }
     const BBox box = bounding_box(cloud);
-    const double extent = box.empty() ? 1.0 : std::max((box.max - box.min).norm(), 1e-30);
-    const std::size_t min_inliers = std::max<std::size_t>(
-        {std::size_t(params.min_points), std::size_t(std::ceil(params.min_share * double(n))),
-         params.shape == ShapeKind::Plane ? 3u : 4u});
+    const double extent = box.empty() ? 1.0 : std::max(box.diagonal(), 1e-30);
     const std::size_t m_size = params.shape == ShapeKind::Plane ? 3 : 4;
+    const std::size_t min_inliers =
+        std::max<std::size_t>({std::size_t(params.min_points),
+                               std::size_t(std::ceil(params.min_share * double(n))), m_size});
 
     std::vector<std::uint32_t> active(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -360,7 +360,7 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
 
         Model best;
         double best_cost = std::numeric_limits<double>::infinity();
-        std::size_t best_inliers = 0, best_index = 0, needed = kMinHypotheses, drawn = 0;
+        std::size_t best_inliers = 0, needed = kMinHypotheses, drawn = 0;
         bool found = false;
         const std::size_t max_h = params.max_iterations;
         while (drawn < std::min(needed, max_h))
@@ -402,7 +402,6 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
                     best_cost = scored[b].t.cost;
                     best = scored[b].m;
                     best_inliers = scored[b].t.inliers;
-                    best_index = drawn + b;
                     found = true;
                 }
             drawn += batch;
@@ -422,7 +421,6 @@ ShapeResult find_shapes(const ScanCloud& cloud, const ShapeParams& params_in,
                 needed = max_h;
             report(progress, "shapes", k, params.count);
         }
-        (void)best_index;
         if (!found)
             break;
 

@@ -135,13 +135,13 @@ struct ShapeResult
 /// \brief Finds up to params.count shapes one after the other (each the largest among the points
 /// no earlier shape took), with at least max(min_points, min_share × size) inliers each.
 /// \details MSAC: minimal samples (3 points for a plane, 4 for a sphere) from an evenly spread
-/// subset of the remaining points (at most 20000), scored by the truncated squared distance,
+/// subset of the remaining points (at most 10000), scored by the truncated squared distance,
 /// hypotheses in parallel batches, as many as `confidence` asks for the best inlier share so far
 /// (at least 64, at most max_iterations); then local optimization on all remaining points: a
 /// least-squares refit on the inliers and the inliers found again, until they stop growing.
 /// The derived threshold: in a sensor's frame (core/line_breaks.h, surface_steps), a point is an
-/// inlier when its distance to the shape along its own ray is within 3 × the typical depth step
-/// at its range, or its distance within 3 × the sample spacing there (noise and spacing grow
+/// inlier when its distance to the shape along its own ray is within 2 × the typical depth step
+/// at its range, or its distance within 1 × the sample spacing there (noise and spacing grow
 /// with range); otherwise 3 × the median spacing. A given threshold is one distance for every
 /// point. With normals in the cloud and max_angle > 0, an inlier's normal also lies within
 /// max_angle of the shape's. Deterministic: each hypothesis draws from its own stream seeded by

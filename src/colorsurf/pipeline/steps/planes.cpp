@@ -58,8 +58,8 @@ Step planes_step()
         .details = "Finds up to --count shapes one after the other, each the largest of the points "
                    "left, with at least --min-points inliers and --min-share of the points. An "
                    "inlier lies within --threshold of the shape; by default the threshold follows "
-                   "the data: seen from a sensor, 3 typical depth steps along the point's ray or 3 "
-                   "sample spacings at its range, else 3 median spacings. --axis (with "
+                   "the data: seen from a sensor, 2 typical depth steps along the point's ray or 1 "
+                   "sample spacing at its range, else 3 median spacings. --axis (with "
                    "--axis-angle) takes only planes facing that way: the floor and the table with "
                    "the up direction. With normals, an inlier's normal is within --max-angle of "
                    "the shape's. Same --seed, same shapes. Scan lines, colors and every channel "
@@ -89,8 +89,7 @@ Step planes_step()
             if (r.shapes.size() < p.shapes.count)
                 out.warnings.push_back(
                     "found " + std::to_string(r.shapes.size()) + " of the " +
-                    std::to_string(p.shapes.count) + " " + std::string(to_word(p.shapes.shape)) +
-                    (p.shapes.count == 1 ? "" : "s") + " asked for (each needs " +
+                    counted(p.shapes.count, to_word(p.shapes.shape)) + " asked for (each needs " +
                     param_names(ctx, "planes", params, {"min_points", "min_share"}) + ")" +
                     (r.shapes.empty()
                          ? (p.keep_shapes ? ": every point deleted" : ": nothing deleted")
