@@ -234,11 +234,11 @@ void add_process(CLI::App& app, Context& ctx)
                 geometry.points = std::move(made.cloud);
                 sample = std::move(made.truth);
             }
-            // An unorganized cloud's sensor pose from the file (PCD VIEWPOINT) is the organize
-            // step's unless the pipeline gave one: then the job organizes it (route_job).
+            // The sensor pose of a cloud without lines from the file (PCD VIEWPOINT) is the
+            // organize step's unless the pipeline gave one: then the job organizes it (route_job).
             // A sensor looks along its +z (PCL's and PCD's convention), turned by the file's
             // orientation.
-            if (geometry.viewpoint && is_unorganized(geometry.points))
+            if (geometry.viewpoint && pipeline::lacks_lines(geometry.points))
                 pipeline::set_sensor_pose(job_params, geometry.viewpoint->origin,
                                           geometry.viewpoint->orientation * Vec3d::UnitZ());
             pipeline::check_job(geometry.points, job_params);

@@ -235,6 +235,13 @@ nlohmann::json to_json(const JobRoute& route)
     return {{"route", route.route}, {"reason", route.reason}};
 }
 
+bool lacks_lines(const ScanCloud& input)
+{
+    // One line has no neighbouring line to triangulate against, whether its points are in no
+    // order (unorganized) or in a scan's order written without its lines (an XYZ export).
+    return input.line_count() < 2 && input.size() >= 4;
+}
+
 JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* route)
 {
     JobRoute taken;
@@ -248,9 +255,7 @@ JobParams route_job(const ScanCloud& input, const JobParams& params, JobRoute* r
     };
     StepConfig* organize = find("organize");
     const bool posed = organize && has_viewpoint(*organize);
-    // One line has no neighbouring line to triangulate against, whether its points are in no
-    // order (unorganized) or in a scan's order written without its lines (an XYZ export).
-    const bool no_lines = input.line_count() < 2 && input.size() >= 4;
+    const bool no_lines = lacks_lines(input);
     const std::string what = is_unorganized(input)
                                  ? "the cloud is unorganized (no scan lines)"
                                  : "the cloud is one line of " + std::to_string(input.size()) +

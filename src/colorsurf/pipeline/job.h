@@ -85,7 +85,11 @@ struct JobRoute
 /// {"route", "reason"}, as report.json's "route".
 nlohmann::json to_json(const JobRoute& route);
 
-/// \brief The job as it runs on `input`, the one rule for an unorganized cloud (is_unorganized):
+/// Whether `input` has no scan lines to mesh between (one line, its points in no order or in a
+/// scan's order written without its lines): route_job takes it through organize or reconstruct.
+bool lacks_lines(const ScanCloud& input);
+
+/// \brief The job as it runs on `input`, the one rule for a cloud without lines (lacks_lines):
 /// with a sensor pose (the organize step switched on, or its viewpoint given: a front passes the
 /// file's VIEWPOINT there) the organize step runs first and the rest as usual; without one, each
 /// step that works along scan lines and that the pipeline file did not choose is skipped (a
