@@ -877,7 +877,8 @@ class Blender
 {
 public:
     explicit Blender(const Fill& fill)
-        : rim_(fill.rim)
+        : pos_(&fill.pos)
+        , rim_(fill.rim)
         , free_(fill.pos.size() - fill.rim)
     {
         if (free_ == 0)
@@ -902,20 +903,6 @@ public:
         a.setFromTriplets(triplets.begin(), triplets.end());
         solver_.compute(a);
         ok_ = solver_.info() == Eigen::Success;
-        nearest_.resize(free_);
-        for (std::size_t r = 0; r < free_; ++r)
-        {
-            double best = kInf;
-            for (std::uint32_t j = 0; j < rim_; ++j)
-            {
-                const double d = (fill.pos[rim_ + r] - fill.pos[j]).squaredNorm();
-                if (d < best)
-                {
-                    best = d;
-                    nearest_[r] = j;
-                }
-            }
-        }
     }
 
     /// The new vertices' values of `channels` columns given each rim vertex's (rim × columns);
@@ -934,17 +921,40 @@ public:
         }
         Eigen::MatrixXd x(Eigen::Index(free_), rim.cols());
         for (std::size_t r = 0; r < free_; ++r)
-            x.row(Eigen::Index(r)) = rim.row(Eigen::Index(nearest_[r]));
+            x.row(Eigen::Index(r)) = rim.row(Eigen::Index(nearest(r)));
         return x;
     }
-    std::uint32_t nearest(std::size_t r) const { return nearest_[r]; }
+    /// The rim vertex nearest new vertex r (found on the first call: only a fallback asks).
+    std::uint32_t nearest(std::size_t r) const
+    {
+        if (nearest_.empty())
+        {
+            const std::vector<Vec3d>& pos = *pos_;
+            nearest_.assign(free_, 0);
+            for (std::size_t k = 0; k < free_; ++k)
+            {
+                double best = kInf;
+                for (std::uint32_t j = 0; j < rim_; ++j)
+                {
+                    const double d = (pos[rim_ + k] - pos[j]).squaredNorm();
+                    if (d < best)
+                    {
+                        best = d;
+                        nearest_[k] = j;
+                    }
+                }
+            }
+        }
+        return nearest_[r];
+    }
     std::size_t free() const { return free_; }
 
 private:
+    const std::vector<Vec3d>* pos_;
     std::uint32_t rim_;
     std::size_t free_;
     std::vector<std::vector<std::uint32_t>> rim_weights_;
-    std::vector<std::uint32_t> nearest_;
+    mutable std::vector<std::uint32_t> nearest_;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
     bool ok_ = false;
 };
