@@ -325,16 +325,7 @@ OrganizeResult organize(const ScanCloud& cloud, const OrganizeParams& params,
         order.push_back(i);
     }
     o.line_offsets.push_back(std::uint32_t(order.size()));
-    visit_channels(
-        [&](const auto&, auto& to, const auto& from)
-        {
-            if (from.empty())
-                return;
-            to.resize(order.size());
-            for (std::size_t k = 0; k < order.size(); ++k)
-                to[k] = from[order[k]];
-        },
-        o, cloud);
+    gather_vertices(o, cloud, order);
     o.sample_index.resize(order.size());
     for (std::size_t k = 0; k < order.size(); ++k)
         o.sample_index[k] = std::uint32_t(col[order[k]] - col_min);
